@@ -1,0 +1,96 @@
+# SPDX-License-Identifier: BSD-3-Clause
+cmake_minimum_required(VERSION 3.16)
+# C as well as C++: Debian's PCL 1.13 with the surface or io components does not configure without it.
+project(pcl_ppss VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(CTest)   # defines BUILD_TESTING (ON by default)
+include(GNUInstallDirs)
+include(GenerateExportHeader)
+include(CMakePackageConfigHelpers)
+
+option(BUILD_SHARED_LIBS "Build pcl_ppss as a shared library" ON)
+option(PCL_PPSS_BUILD_SAMPLES "Build the command-line tools under samples/" ON)
+option(PCL_PPSS_BUILD_BENCH "Build the benchmarks under bench/" ON)
+set(PCL_PPSS_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data" CACHE PATH "Bundled models used by tests and benchmarks")
+
+# Components the library needs (kept in one list: the package config repeats it for users).
+set(PCL_PPSS_PCL_COMPONENTS common search kdtree filters surface)
+find_package(PCL 1.13 REQUIRED COMPONENTS ${PCL_PPSS_PCL_COMPONENTS} io features)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+# The decoder repeats the encoder's floating-point work bit for bit: no contraction into FMAs, no
+# fast-math, on every target of this project.
+add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra)
+
+# ---------------------------------------------------------------------------------------------- library
+add_library(pcl_ppss
+  src/mls/local_frame.cpp
+  src/mls/reference_plane.cpp
+  src/mls/local_polynomial.cpp
+  src/mls/differential_geometry.cpp
+  src/mls/mls_projection.cpp
+  src/mls_surface.cpp
+  src/mls_smoothing.cpp
+  src/point_spacing.cpp
+  src/eval/triangle_mesh.cpp
+  src/eval/error_measures.cpp
+)
+add_library(pcl_ppss::pcl_ppss ALIAS pcl_ppss)
+generate_export_header(pcl_ppss
+  BASE_NAME PCL_PPSS
+  EXPORT_FILE_NAME "${CMAKE_CURRENT_BINARY_DIR}/include/pcl_ppss/pcl_ppss_export.h")
+target_include_directories(pcl_ppss PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(pcl_ppss SYSTEM PUBLIC "$<BUILD_INTERFACE:${PCL_INCLUDE_DIRS}>")
+target_compile_definitions(pcl_ppss PUBLIC ${PCL_DEFINITIONS})
+set(PCL_PPSS_PCL_TARGETS)
+foreach(component IN LISTS PCL_PPSS_PCL_COMPONENTS)
+  list(APPEND PCL_PPSS_PCL_TARGETS pcl_${component})
+endforeach()
+target_link_libraries(pcl_ppss PUBLIC ${PCL_PPSS_PCL_TARGETS} Eigen3::Eigen OpenMP::OpenMP_CXX)
+set_target_properties(pcl_ppss PROPERTIES
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+  POSITION_INDEPENDENT_CODE ON)
+
+# ---------------------------------------------------------------------------------------------- tools
+if(PCL_PPSS_BUILD_SAMPLES)
+  add_subdirectory(samples)
+endif()
+if(BUILD_TESTING)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PCL_PPSS_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# ---------------------------------------------------------------------------------------------- install
+install(TARGETS pcl_ppss EXPORT pcl_ppssTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/pcl_ppss DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/include/pcl_ppss/pcl_ppss_export.h"
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pcl_ppss)
+set(PCL_PPSS_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/pcl_ppss)
+install(EXPORT pcl_ppssTargets NAMESPACE pcl_ppss:: DESTINATION ${PCL_PPSS_CMAKE_DIR})
+configure_package_config_file(cmake/pcl_ppssConfig.cmake.in
+  "${CMAKE_CURRENT_BINARY_DIR}/pcl_ppssConfig.cmake"
+  INSTALL_DESTINATION ${PCL_PPSS_CMAKE_DIR})
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/pcl_ppssConfigVersion.cmake"
+  COMPATIBILITY SameMinorVersion)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/pcl_ppssConfig.cmake" "${CMAKE_CURRENT_BINARY_DIR}/pcl_ppssConfigVersion.cmake"
+  DESTINATION ${PCL_PPSS_CMAKE_DIR})
+install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/pcl_ppss)

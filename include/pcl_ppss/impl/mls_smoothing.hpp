@@ -1,0 +1,159 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <pcl_ppss/impl/mls_surface.hpp>
+#include <pcl_ppss/impl/point_spacing.hpp>
+#include <pcl_ppss/mls_smoothing.h>
+
+#include <pcl/common/copy_point.h>
+#include <pcl/common/point_tests.h>
+#include <pcl/console/print.h>
+#include <pcl/type_traits.h>
+
+#include <limits>
+
+namespace pcl_ppss {
+namespace detail {
+
+template <typename PointT>
+Eigen::Vector3d
+normalHintOf (const PointT& p, const Eigen::Vector3d& position, const Eigen::Vector3d& viewpoint)
+{
+  if constexpr (pcl::traits::has_normal_v<PointT>)
+  {
+    const Eigen::Vector3d n (p.normal_x, p.normal_y, p.normal_z);
+    if (n.allFinite () && n.squaredNorm () > 0.0)
+      return n;
+  }
+  return viewpoint - position;
+}
+
+template <typename PointOutT>
+void
+writeSurfacePoint (const mls::MLSResult& result, double curvature, PointOutT& out)
+{
+  out.x = static_cast<float> (result.point.x ());
+  out.y = static_cast<float> (result.point.y ());
+  out.z = static_cast<float> (result.point.z ());
+  if constexpr (pcl::traits::has_normal_v<PointOutT>)
+  {
+    out.normal_x = static_cast<float> (result.geometry.normal.x ());
+    out.normal_y = static_cast<float> (result.geometry.normal.y ());
+    out.normal_z = static_cast<float> (result.geometry.normal.z ());
+  }
+  if constexpr (pcl::traits::has_curvature_v<PointOutT>)
+    out.curvature = static_cast<float> (curvature);
+}
+
+} // namespace detail
+} // namespace pcl_ppss
+
+template <typename PointInT, typename PointOutT>
+void
+pcl_ppss::MLSSmoothing<PointInT, PointOutT>::process (PointCloudOut& output)
+{
+  output.clear ();
+  corresponding_indices_.clear ();
+  status_counts_.fill (0);
+  skipped_non_finite_ = 0;
+  if (!input_ || input_->empty ())
+  {
+    PCL_ERROR ("[pcl_ppss::MLSSmoothing::process] The input cloud is missing or empty.\n");
+    return;
+  }
+  output.header = input_->header;
+  if (!this->initCompute ())
+    return;
+  performProcessing (output);
+  this->deinitCompute ();
+}
+
+template <typename PointInT, typename PointOutT>
+void
+pcl_ppss::MLSSmoothing<PointInT, PointOutT>::performProcessing (PointCloudOut& output)
+{
+  used_h_ = h_;
+  if (used_h_ == 0.0)
+  {
+    used_h_ = default_h_over_spacing * estimatePointSpacing (*input_);
+    if (!(used_h_ > 0.0))
+    {
+      PCL_ERROR ("[pcl_ppss::MLSSmoothing::performProcessing] Cannot derive h: the cloud has fewer than 9 "
+                 "finite points or no extent. Set it with setGaussianWidth().\n");
+      return;
+    }
+  }
+  MLSSurface<PointInT> surface;
+  mls::MLSParameters params;
+  params.h = used_h_;
+  params.order = order_;
+  params.cutoff = cutoff_;
+  params.max_rounds = max_rounds_;
+  surface.setParameters (params);
+  surface.setInputCloud (input_);
+  surface.setNumberOfThreads (threads_);
+  if (search_)
+    surface.setSearchMethod (search_);
+  if (!surface.initCompute ())
+    return;
+
+  // The queries: finite points of indices_, in order.
+  const Eigen::Vector3d viewpoint = input_->sensor_origin_.template head<3> ().template cast<double> ();
+  std::vector<Eigen::Vector3d> queries;
+  std::vector<Eigen::Vector3d> hints;
+  pcl::Indices query_indices;
+  queries.reserve (indices_->size ());
+  hints.reserve (indices_->size ());
+  query_indices.reserve (indices_->size ());
+  for (const auto index : *indices_)
+  {
+    const PointInT& p = (*input_)[index];
+    if (!pcl::isFinite (p))
+    {
+      ++skipped_non_finite_;
+      continue;
+    }
+    const Eigen::Vector3d x (p.x, p.y, p.z);
+    queries.push_back (x);
+    hints.push_back (detail::normalHintOf (p, x, viewpoint));
+    query_indices.push_back (index);
+  }
+
+  std::vector<PointOutT> projected (queries.size ());
+  std::vector<mls::ProjectionStatus> statuses (queries.size ());
+  const CurvatureField field = curvature_field_;
+  const auto sink = [&] (std::size_t i, const mls::MLSResult& result) {
+    statuses[i] = result.status;
+    if (!result.valid ())
+      return;
+    double curvature = result.plane.surface_variation;
+    if (field == CurvatureField::MeanCurvature)
+      curvature = result.geometry.meanCurvature ();
+    else if (field == CurvatureField::GaussianCurvature)
+      curvature = result.geometry.gaussianCurvature ();
+    PointOutT out;
+    pcl::copyPoint ((*input_)[query_indices[i]], out);
+    detail::writeSurfacePoint (result, curvature, out);
+    projected[i] = out;
+  };
+  if (!surface.projectAll (queries, sink, &hints, progress_))
+  {
+    PCL_ERROR ("[pcl_ppss::MLSSmoothing::performProcessing] Cancelled.\n");
+    return;
+  }
+
+  output.reserve (queries.size ());
+  for (std::size_t i = 0; i < queries.size (); ++i)
+  {
+    ++status_counts_[static_cast<std::size_t> (statuses[i])];
+    if (!mls::isValid (statuses[i]))
+      continue;
+    output.push_back (projected[i]);
+    corresponding_indices_.push_back (query_indices[i]);
+  }
+  output.width = static_cast<std::uint32_t> (output.size ());
+  output.height = 1;
+  output.is_dense = true;
+}
+
+#define PCL_PPSS_INSTANTIATE_MLSSmoothing(In, Out) template class pcl_ppss::MLSSmoothing<In, Out>;

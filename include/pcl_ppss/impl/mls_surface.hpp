@@ -1,0 +1,136 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <pcl_ppss/mls_surface.h>
+
+#include <pcl/common/point_tests.h>
+#include <pcl/console/print.h>
+#include <pcl/search/kdtree.h>
+
+#include <algorithm>
+#include <cmath>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+template <typename PointT>
+bool
+pcl_ppss::MLSSurface<PointT>::initCompute ()
+{
+  if (!params_.valid ())
+  {
+    PCL_ERROR ("[pcl_ppss::MLSSurface::initCompute] Invalid parameters: h = %g (must be > 0), cutoff = %g, "
+               "order = %d (1..4), max_rounds = %d.\n",
+               params_.h, params_.cutoff, params_.order, params_.max_rounds);
+    return false;
+  }
+  if (!input_)
+  {
+    PCL_ERROR ("[pcl_ppss::MLSSurface::initCompute] No input cloud was given.\n");
+    return false;
+  }
+  const auto finite = std::count_if (input_->begin (), input_->end (), [] (const PointT& p) { return pcl::isFinite (p); });
+  if (finite < 3)
+  {
+    PCL_ERROR ("[pcl_ppss::MLSSurface::initCompute] The input cloud has %zu finite points; at least 3 are needed.\n",
+               static_cast<std::size_t> (finite));
+    return false;
+  }
+  if (!search_)
+    search_.reset (new pcl::search::KdTree<PointT> (true));
+  search_->setInputCloud (input_);
+  initialized_ = true;
+  return true;
+}
+
+template <typename PointT>
+pcl_ppss::mls::MLSResult
+pcl_ppss::MLSSurface<PointT>::project (const Eigen::Vector3d& x,
+                                        double displacement,
+                                        const Eigen::Vector3d& orientation_hint,
+                                        mls::Neighbourhood& neighbours,
+                                        mls::SearchScratch& scratch) const
+{
+  if (!x.allFinite ())
+  {
+    neighbours.clear ();
+    mls::MLSResult result;
+    result.point = x;
+    return result;
+  }
+  mls::gatherNeighbourhood (*search_, x, params_.searchRadius (), neighbours, scratch);
+  mls::MLSResult result = mls::projectPoint (x, neighbours, params_, displacement, orientation_hint);
+  if (displacement != 0.0)
+    return result; // Eq. (6) is one step by definition
+  // Settle onto a fixed point of the operator (see MLSParameters::max_settle_steps).
+  Eigen::Vector3d from = x;
+  for (int step = 0; step < params_.max_settle_steps && result.valid () &&
+                     (result.point - from).norm () > params_.settle_tolerance * params_.h;
+       ++step)
+  {
+    from = result.point;
+    mls::gatherNeighbourhood (*search_, from, params_.searchRadius (), neighbours, scratch);
+    const Eigen::Vector3d& n = result.plane.normal ();
+    mls::MLSResult settled = mls::projectPoint (from, neighbours, params_, 0.0, n, n);
+    if (!settled.valid ())
+      break;
+    result = settled;
+  }
+  return result;
+}
+
+template <typename PointT>
+pcl_ppss::mls::MLSResult
+pcl_ppss::MLSSurface<PointT>::project (const Eigen::Vector3d& x) const
+{
+  mls::Neighbourhood neighbours;
+  mls::SearchScratch scratch;
+  return project (x, 0.0, Eigen::Vector3d::Zero (), neighbours, scratch);
+}
+
+template <typename PointT>
+bool
+pcl_ppss::MLSSurface<PointT>::projectAll (const std::vector<Eigen::Vector3d>& queries,
+                                           const ResultSink& sink,
+                                           const std::vector<Eigen::Vector3d>* hints,
+                                           const ProgressCallback& progress) const
+{
+  if (!initialized_)
+  {
+    PCL_ERROR ("[pcl_ppss::MLSSurface::projectAll] initCompute() has not succeeded.\n");
+    return false;
+  }
+  if (hints && hints->size () != queries.size ())
+  {
+    PCL_ERROR ("[pcl_ppss::MLSSurface::projectAll] %zu hints for %zu queries.\n", hints->size (), queries.size ());
+    return false;
+  }
+  const std::size_t total = queries.size ();
+  // Chunks bound the time between progress reports; inside a chunk points are independent, so the
+  // schedule cannot change any result.
+  constexpr std::size_t chunk = 1u << 14;
+#ifdef _OPENMP
+  const int threads = threads_ == 0 ? omp_get_max_threads () : static_cast<int> (threads_);
+#endif
+  for (std::size_t begin = 0; begin < total; begin += chunk)
+  {
+    const std::ptrdiff_t end = static_cast<std::ptrdiff_t> (std::min (total, begin + chunk));
+#pragma omp parallel num_threads(threads)
+    {
+      mls::Neighbourhood neighbours;
+      mls::SearchScratch scratch;
+#pragma omp for schedule(dynamic, 64)
+      for (std::ptrdiff_t i = static_cast<std::ptrdiff_t> (begin); i < end; ++i)
+      {
+        const Eigen::Vector3d hint = hints ? (*hints)[i] : Eigen::Vector3d::Zero ();
+        sink (static_cast<std::size_t> (i), project (queries[i], 0.0, hint, neighbours, scratch));
+      }
+    }
+    if (progress && !progress (static_cast<std::size_t> (end), total))
+      return false;
+  }
+  return true;
+}
+
+#define PCL_PPSS_INSTANTIATE_MLSSurface(T) template class pcl_ppss::MLSSurface<T>;

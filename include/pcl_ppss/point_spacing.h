@@ -1,0 +1,29 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * \file point_spacing.h
+ * \brief The sampling density of a cloud, and the Gaussian width h derived from it.
+ */
+#pragma once
+
+#include <pcl/point_cloud.h>
+
+namespace pcl_ppss {
+
+/** \brief Mean point spacing s of a surface sample: for a sample of density 1/s^2 the distance to the
+ * k-th nearest neighbour is about s sqrt(k / pi); s is the mean over (up to 20,000, evenly strided)
+ * finite points of d_8 / sqrt(8 / pi). Deterministic.
+ * \return s, or 0 when the cloud has fewer than 9 finite points or no extent
+ */
+template <typename PointT>
+double
+estimatePointSpacing (const pcl::PointCloud<PointT>& cloud);
+
+/** \brief The default Gaussian width h of the projection operator: twice the mean point spacing,
+ * so that the Gaussian weight covers about 12 points (pi h^2 / s^2), enough for a quadratic fit. */
+constexpr double default_h_over_spacing = 2.0;
+
+} // namespace pcl_ppss
+
+#ifdef PCL_NO_PRECOMPILE
+#include <pcl_ppss/impl/point_spacing.hpp>
+#endif

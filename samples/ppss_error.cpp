@@ -1,0 +1,313 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * \file ppss_error.cpp
+ * \brief ppss_error TEST REF [-mesh MESH.ply] ...: the error measures of DESIGN.md section 6.
+ *
+ * - Metro-style (the paper's Sec. 6): points near TEST projected onto the MLS surfaces of TEST and
+ *   of REF; statistics of the distance between the two projections.
+ * - With -mesh: accuracy (TEST points to the triangles) and coverage (dense mesh samples to the
+ *   nearest TEST point).
+ * Every figure is printed relative to REF's bounding-box diagonal, in units of 1e-4 of it, as one
+ * line of key=value pairs on stdout; everything else goes to stderr.
+ */
+#include "tool_common.h"
+
+#include <pcl_ppss/eval/error_measures.h>
+#include <pcl_ppss/eval/triangle_mesh.h>
+#include <pcl_ppss/point_spacing.h>
+
+#include <pcl/console/time.h>
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+#include <pcl/io/ply_io.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <vector>
+
+using namespace pcl::console;
+
+namespace {
+
+constexpr int default_samples = 30000;
+constexpr int default_seed = 1;
+constexpr std::size_t min_coverage_samples = 200000;
+constexpr double relative_unit = 1e-4; // figures are printed in units of 1e-4 of the diagonal
+
+/** \brief The command line, with its defaults (0 radius: derive from the data). */
+struct Options
+{
+  std::string test_path;
+  std::string ref_path;
+  std::string mesh_path;
+  double radius = 0.0;
+  double test_radius = 0.0;
+  int samples = default_samples;
+  int seed = default_seed;
+  int threads = 0;
+};
+
+void
+printHelp (const char* program)
+{
+  print_info ("Syntax is: %s TEST REF <options>\n", program);
+  print_info ("The error of the point set TEST against the reference point set REF (.pcd or .ply):\n"
+              "the Metro-style MLS distance of Fleishman et al. 2003, Sec. 6, and with -mesh the\n"
+              "point-to-triangle accuracy and the coverage of a ground-truth mesh. Prints one line of\n"
+              "key=value pairs on stdout, in units of 1e-4 of REF's bounding-box diagonal.\n");
+  print_info ("  where options are:\n");
+  print_info ("    -mesh MESH.ply  = ground-truth triangle mesh for accuracy and coverage\n");
+  print_info ("    -radius h       = Gaussian width h of REF's MLS surface (default: %g x REF's point spacing)\n",
+              pcl_ppss::default_h_over_spacing);
+  print_info ("    -test_radius h  = Gaussian width h of TEST's MLS surface (default: %g x TEST's point spacing)\n",
+              pcl_ppss::default_h_over_spacing);
+  print_info ("    -samples n      = number of Metro samples near TEST (default: %d)\n", default_samples);
+  print_info ("    -seed s         = seed of the samples (default: %d)\n", default_seed);
+  print_info ("    -threads n      = threads, 0 for all cores (default: 0); results do not depend on it\n");
+  print_info ("  output keys: metro_mean metro_rms metro_max [accuracy_mean accuracy_rms accuracy_max\n"
+              "  coverage_mean coverage_max] test_points ref_points non_finite_skipped diagonal h_ref h_test\n"
+              "  metro_samples metro_failed\n");
+}
+
+/** \brief Parse and validate the whole command line before anything is loaded. One message on error. */
+bool
+parseCommandLine (int argc, char** argv, Options& options)
+{
+  std::vector<std::string> positional;
+  if (!pcl_ppss::tools::splitArguments (argc, argv, {"-mesh", "-radius", "-test_radius", "-samples", "-seed", "-threads"},
+                                        {}, positional))
+    return false;
+  if (positional.size () != 2)
+  {
+    print_error ("Need exactly two point sets, TEST and REF (got %zu; see %s -h).\n", positional.size (), argv[0]);
+    return false;
+  }
+  options.test_path = positional[0];
+  options.ref_path = positional[1];
+  const double max_double = std::numeric_limits<double>::max ();
+  if (!pcl_ppss::tools::parseDoubleOption (argc, argv, "-radius", options.radius, 0.0, max_double) ||
+      !pcl_ppss::tools::parseDoubleOption (argc, argv, "-test_radius", options.test_radius, 0.0, max_double) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-samples", options.samples, 1, 1000000000) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-seed", options.seed, 0, std::numeric_limits<int>::max ()) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", options.threads, 0, 1024))
+    return false;
+  // Both widths parse as >= 0 (0 means "derive"); a width given on the command line must be > 0.
+  if ((find_argument (argc, argv, "-radius") >= 0 && !(options.radius > 0.0)) ||
+      (find_argument (argc, argv, "-test_radius") >= 0 && !(options.test_radius > 0.0)))
+  {
+    print_error ("-radius and -test_radius: the Gaussian width must be > 0.\n");
+    return false;
+  }
+  const int mesh_at = find_argument (argc, argv, "-mesh");
+  if (mesh_at >= 0)
+  {
+    if (mesh_at + 1 >= argc)
+    {
+      print_error ("-mesh needs a value.\n");
+      return false;
+    }
+    options.mesh_path = argv[mesh_at + 1];
+    if (pcl_ppss::tools::extensionOf (options.mesh_path) != ".ply")
+    {
+      print_error ("%s: unsupported mesh type (expected .ply).\n", options.mesh_path.c_str ());
+      return false;
+    }
+  }
+  for (const std::string& path : {options.test_path, options.ref_path})
+    if (!pcl_ppss::tools::isCloudExtension (path))
+    {
+      print_error ("%s: unsupported file type (expected .pcd or .ply).\n", path.c_str ());
+      return false;
+    }
+  return true;
+}
+
+bool
+loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::size_t& non_finite)
+{
+  pcl::console::TicToc tt;
+  tt.tic ();
+  if (!pcl_ppss::tools::loadCloud (path, cloud, non_finite))
+    return false;
+  print_info (stderr, "> Loaded %s [%g ms : %zu points, %zu non-finite skipped]\n", path.c_str (), tt.toc (),
+              cloud.size (), non_finite);
+  return true;
+}
+
+bool
+loadMesh (const std::string& path, pcl_ppss::eval::TriangleMesh& mesh)
+{
+  pcl::console::TicToc tt;
+  tt.tic ();
+  if (!std::ifstream (path, std::ios::binary))
+  {
+    print_error ("%s: cannot open the file (missing or unreadable).\n", path.c_str ());
+    return false;
+  }
+  pcl::PolygonMesh polygon_mesh;
+  bool converted = false;
+  {
+    const pcl_ppss::tools::ScopedQuietConsole quiet;
+    try
+    {
+      converted = pcl::io::loadPLYFile (path, polygon_mesh) >= 0 && pcl_ppss::eval::fromPolygonMesh (polygon_mesh, mesh);
+    }
+    catch (const std::exception&)
+    {
+      converted = false;
+    }
+  }
+  if (!converted)
+  {
+    print_error ("%s: not a readable triangle mesh (a PLY file with vertices and faces).\n", path.c_str ());
+    return false;
+  }
+  print_info (stderr, "> Loaded mesh %s [%g ms : %zu vertices, %zu triangles]\n", path.c_str (), tt.toc (),
+              mesh.vertices.size (), mesh.triangles.size ());
+  return true;
+}
+
+/** \brief h from the option, or default_h_over_spacing times the cloud's point spacing. */
+bool
+gaussianWidth (const pcl::PointCloud<pcl::PointXYZ>& cloud, double given, const char* name, const char* flag, double& h)
+{
+  if (given > 0.0)
+  {
+    h = given;
+    return true;
+  }
+  const double spacing = pcl_ppss::estimatePointSpacing (cloud);
+  if (!(spacing > 0.0))
+  {
+    print_error ("Cannot derive h from %s (%zu points, too few or without extent); give %s.\n", name, cloud.size (),
+                 flag);
+    return false;
+  }
+  h = pcl_ppss::default_h_over_spacing * spacing;
+  print_info (stderr, "> h of %s: %g (%g x point spacing %g)\n", name, h, pcl_ppss::default_h_over_spacing, spacing);
+  return true;
+}
+
+/** \brief The MLS surface of \a cloud with Gaussian width \a h (initCompute prints its own error). */
+bool
+makeSurface (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, double h, unsigned int threads,
+             pcl_ppss::MLSSurface<pcl::PointXYZ>& surface)
+{
+  pcl_ppss::mls::MLSParameters params;
+  params.h = h;
+  surface.setParameters (params);
+  surface.setNumberOfThreads (threads);
+  surface.setInputCloud (cloud);
+  return surface.initCompute ();
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
+  {
+    printHelp (argv[0]);
+    return EXIT_SUCCESS;
+  }
+  Options options;
+  if (!parseCommandLine (argc, argv, options))
+    return EXIT_FAILURE;
+  const auto threads = static_cast<unsigned int> (options.threads);
+  pcl::console::TicToc total_time;
+  total_time.tic ();
+
+  auto test = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  auto ref = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  std::size_t test_non_finite = 0;
+  std::size_t ref_non_finite = 0;
+  if (!loadCloud (options.test_path, *test, test_non_finite) || !loadCloud (options.ref_path, *ref, ref_non_finite))
+    return EXIT_FAILURE;
+  pcl_ppss::eval::TriangleMesh mesh;
+  if (!options.mesh_path.empty () && !loadMesh (options.mesh_path, mesh))
+    return EXIT_FAILURE;
+
+  const double diagonal = pcl_ppss::tools::boundingBoxDiagonal (*ref);
+  if (!(diagonal > 0.0))
+  {
+    print_error ("%s: the reference has no extent (bounding-box diagonal 0).\n", options.ref_path.c_str ());
+    return EXIT_FAILURE;
+  }
+  double h_ref = 0.0;
+  double h_test = 0.0;
+  if (!gaussianWidth (*ref, options.radius, "REF", "-radius", h_ref) ||
+      !gaussianWidth (*test, options.test_radius, "TEST", "-test_radius", h_test))
+    return EXIT_FAILURE;
+  pcl_ppss::MLSSurface<pcl::PointXYZ> test_surface;
+  pcl_ppss::MLSSurface<pcl::PointXYZ> ref_surface;
+  if (!makeSurface (test, h_test, threads, test_surface) || !makeSurface (ref, h_ref, threads, ref_surface))
+    return EXIT_FAILURE;
+
+  // Samples within half the smaller width of a TEST point: near S_test, and within the range where
+  // both projection operators are trustworthy (the reference plane keeps |t| <= h).
+  const double offset = 0.5 * std::min (h_test, h_ref);
+  pcl::console::TicToc tt;
+  tt.tic ();
+  print_info (stderr, "> Metro: %d samples within %g of TEST, projected onto both MLS surfaces\n", options.samples,
+              offset);
+  const pcl_ppss::eval::DistanceStats metro =
+      pcl_ppss::eval::metroError (test_surface, ref_surface, static_cast<std::size_t> (options.samples), offset,
+                                  static_cast<std::uint64_t> (options.seed), threads,
+                                  pcl_ppss::tools::makeProgressPrinter ("metro"));
+  print_info (stderr, "> Metro [%g ms : %zu measured, %zu failed]\n", tt.toc (), metro.count, metro.failed);
+  if (metro.count == 0)
+  {
+    print_error ("No Metro sample could be projected onto both MLS surfaces (h_test %g, h_ref %g too small?).\n",
+                 h_test, h_ref);
+    return EXIT_FAILURE;
+  }
+
+  auto relative = [&] (double d) { return d / diagonal / relative_unit; };
+  std::string line;
+  char buffer[256];
+  auto add = [&] (const char* key, const char* format, auto value) {
+    std::snprintf (buffer, sizeof (buffer), format, value);
+    line += (line.empty () ? "" : " ") + std::string (key) + "=" + buffer;
+  };
+  add ("metro_mean", "%.6g", relative (metro.mean));
+  add ("metro_rms", "%.6g", relative (metro.rms));
+  add ("metro_max", "%.6g", relative (metro.max));
+
+  if (!mesh.triangles.empty ())
+  {
+    tt.tic ();
+    const std::vector<Eigen::Vector3d> points = pcl_ppss::eval::positionsOf (*test);
+    const pcl_ppss::eval::TriangleMeshDistance distance (mesh);
+    const pcl_ppss::eval::DistanceStats accuracy =
+        pcl_ppss::eval::meshAccuracy (points, distance, threads, pcl_ppss::tools::makeProgressPrinter ("accuracy"));
+    const std::size_t coverage_samples = std::max (min_coverage_samples, 4 * points.size ());
+    const pcl_ppss::eval::DistanceStats coverage =
+        pcl_ppss::eval::meshCoverage (points, mesh, coverage_samples, static_cast<std::uint64_t> (options.seed), threads,
+                                      pcl_ppss::tools::makeProgressPrinter ("coverage"));
+    print_info (stderr, "> Accuracy of %zu points and coverage of %zu mesh samples [%g ms]\n", points.size (),
+                coverage_samples, tt.toc ());
+    add ("accuracy_mean", "%.6g", relative (accuracy.mean));
+    add ("accuracy_rms", "%.6g", relative (accuracy.rms));
+    add ("accuracy_max", "%.6g", relative (accuracy.max));
+    add ("coverage_mean", "%.6g", relative (coverage.mean));
+    add ("coverage_max", "%.6g", relative (coverage.max));
+  }
+  add ("test_points", "%zu", test->size ());
+  add ("ref_points", "%zu", ref->size ());
+  add ("non_finite_skipped", "%zu", test_non_finite + ref_non_finite);
+  add ("diagonal", "%.9g", diagonal);
+  add ("h_ref", "%.9g", h_ref);
+  add ("h_test", "%.9g", h_test);
+  add ("metro_samples", "%zu", metro.count + metro.failed);
+  add ("metro_failed", "%zu", metro.failed);
+  std::printf ("%s\n", line.c_str ());
+  std::fflush (stdout);
+  print_info (stderr, "> Done [%g ms]\n", total_time.toc ());
+  return EXIT_SUCCESS;
+}

@@ -1,0 +1,136 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// ppss_smooth: project every point of a cloud onto its own MLS surface (Fleishman et al. 2003, Eq. 3)
+// and write the points with analytic normals and curvature.
+#include "tool_common.h"
+
+#include <pcl_ppss/mls_smoothing.h>
+#include <pcl_ppss/point_spacing.h>
+
+#include <pcl/console/time.h>
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+using namespace pcl::console;
+
+namespace {
+
+void
+printHelp (const char* name)
+{
+  print_info ("Usage: %s IN OUT [options]\n"
+              "  Projects every point of IN (.pcd or .ply) onto the MLS surface of IN and writes a\n"
+              "  pcl::PointNormal cloud (normals and curvature) in the format of OUT's extension.\n"
+              "Options:\n"
+              "  -radius h      Gaussian width h of the weights exp(-d^2/h^2) (default: 2 x the mean point\n"
+              "                 spacing, printed); neighbours within 3h are used\n"
+              "  -order m       degree of the local polynomial, 1..4 (default 2)\n"
+              "  -rounds k      cap on the reference-plane rounds, 0 = linear plane (default 16)\n"
+              "  -curvature c   what the curvature field holds: variation (PCL's surface variation,\n"
+              "                 default), mean or gaussian (analytic, from the polynomial)\n"
+              "  -threads n     worker threads, 0 = all cores (default 0); the output does not depend on it\n"
+              "  -h, --help     this text\n",
+              name);
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  if (argc < 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
+  {
+    printHelp (argv[0]);
+    return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
+  }
+  std::vector<std::string> paths;
+  if (!pcl_ppss::tools::splitArguments (argc, argv, {"-radius", "-order", "-rounds", "-curvature", "-threads"}, {}, paths))
+    return EXIT_FAILURE;
+  if (paths.size () != 2)
+  {
+    print_error ("Expected an input and an output file (.pcd or .ply); see %s -h.\n", argv[0]);
+    return EXIT_FAILURE;
+  }
+  const std::string& in_path = paths[0];
+  const std::string& out_path = paths[1];
+  if (!pcl_ppss::tools::isCloudExtension (out_path))
+  {
+    print_error ("%s: unsupported output type (expected .pcd or .ply).\n", out_path.c_str ());
+    return EXIT_FAILURE;
+  }
+
+  double radius = 0.0;
+  int order = 2, rounds = pcl_ppss::mls::MLSParameters ().max_rounds, threads = 0;
+  std::string curvature = "variation";
+  if (!pcl_ppss::tools::parseDoubleOption (argc, argv, "-radius", radius, 1e-300, 1e300) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-order", order, 1, 4) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-rounds", rounds, 0, 1000) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024))
+    return EXIT_FAILURE;
+  parse_argument (argc, argv, "-curvature", curvature);
+  pcl_ppss::CurvatureField field = pcl_ppss::CurvatureField::SurfaceVariation;
+  if (curvature == "mean")
+    field = pcl_ppss::CurvatureField::MeanCurvature;
+  else if (curvature == "gaussian")
+    field = pcl_ppss::CurvatureField::GaussianCurvature;
+  else if (curvature != "variation")
+  {
+    print_error ("-curvature %s: expected variation, mean or gaussian.\n", curvature.c_str ());
+    return EXIT_FAILURE;
+  }
+
+  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  std::size_t non_finite = 0;
+  pcl::console::TicToc timer;
+  timer.tic ();
+  if (!pcl_ppss::tools::loadCloud (in_path, *cloud, non_finite))
+    return EXIT_FAILURE;
+  print_info ("Loaded %s: %zu points (%zu non-finite skipped) in %.0f ms.\n", in_path.c_str (), cloud->size (),
+              non_finite, timer.toc ());
+
+  if (radius == 0.0)
+  {
+    const double spacing = pcl_ppss::estimatePointSpacing (*cloud);
+    radius = pcl_ppss::default_h_over_spacing * spacing;
+    if (!(radius > 0.0))
+    {
+      print_error ("%s: cannot derive -radius (fewer than 9 distinct points); give -radius.\n", in_path.c_str ());
+      return EXIT_FAILURE;
+    }
+    print_info ("Derived -radius %g (2 x mean point spacing %g).\n", radius, spacing);
+  }
+
+  pcl_ppss::MLSSmoothing<pcl::PointXYZ, pcl::PointNormal> smoothing;
+  smoothing.setInputCloud (cloud);
+  smoothing.setGaussianWidth (radius);
+  smoothing.setPolynomialOrder (order);
+  smoothing.setMaxRounds (rounds);
+  smoothing.setCurvatureField (field);
+  smoothing.setNumberOfThreads (static_cast<unsigned int> (threads));
+  smoothing.setProgressCallback (pcl_ppss::tools::makeProgressPrinter ("ppss_smooth"));
+  pcl::PointCloud<pcl::PointNormal> output;
+  timer.tic ();
+  smoothing.process (output);
+  const double ms = timer.toc ();
+  const auto& counts = smoothing.getStatusCounts ();
+  std::size_t processed = 0;
+  for (const auto c : counts)
+    processed += c;
+  if (output.empty ())
+  {
+    print_error ("%s: no point could be projected (h = %g may be too small for this cloud).\n", in_path.c_str (), radius);
+    return EXIT_FAILURE;
+  }
+  print_info ("Projected %zu of %zu points in %.0f ms (h = %g, order %d):", output.size (), processed, ms, radius, order);
+  for (std::size_t s = 0; s < counts.size (); ++s)
+    if (counts[s] > 0)
+      print_info (" %s %zu,", pcl_ppss::mls::toString (static_cast<pcl_ppss::mls::ProjectionStatus> (s)), counts[s]);
+  print_info ("\n");
+  if (!pcl_ppss::tools::saveCloudAtomically (out_path, output))
+    return EXIT_FAILURE;
+  print_info ("Wrote %s (%zu points).\n", out_path.c_str (), output.size ());
+  return EXIT_SUCCESS;
+}

@@ -1,0 +1,300 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "tool_common.h"
+
+#include <pcl/common/common.h>
+#include <pcl/common/point_tests.h>
+#include <pcl/conversions.h>
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <unistd.h>
+
+namespace pcl_ppss {
+namespace tools {
+
+namespace {
+
+/** \brief True when the first lines of \a path form a PCD header that ends in a DATA line of a known
+ * kind. PCL 1.13's reader dereferences garbage on a file without one (it crashes on plain text). */
+bool
+hasPcdDataLine (const std::string& path)
+{
+  std::ifstream in (path, std::ios::binary);
+  std::string line;
+  for (int lines = 0; lines < 64 && std::getline (in, line); ++lines)
+  {
+    if (line.compare (0, 5, "DATA ") != 0)
+      continue;
+    const std::string kind = line.substr (5, line.find_first_of (" \r\t", 5) - 5);
+    return kind == "ascii" || kind == "binary" || kind == "binary_compressed";
+  }
+  return false;
+}
+
+} // namespace
+
+ScopedQuietConsole::ScopedQuietConsole () : saved_level_ (pcl::console::getVerbosityLevel ())
+{
+  if (saved_level_ < pcl::console::L_DEBUG)
+    pcl::console::setVerbosityLevel (pcl::console::L_ALWAYS);
+}
+
+ScopedQuietConsole::~ScopedQuietConsole ()
+{
+  pcl::console::setVerbosityLevel (static_cast<pcl::console::VERBOSITY_LEVEL> (saved_level_));
+}
+
+std::string
+extensionOf (const std::string& path)
+{
+  const auto slash = path.find_last_of ('/');
+  const auto dot = path.find_last_of ('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash))
+    return "";
+  std::string ext = path.substr (dot);
+  std::transform (ext.begin (), ext.end (), ext.begin (), [] (unsigned char c) { return std::tolower (c); });
+  return ext;
+}
+
+bool
+isCloudExtension (const std::string& path)
+{
+  const std::string ext = extensionOf (path);
+  return ext == ".pcd" || ext == ".ply";
+}
+
+bool
+loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::size_t& non_finite)
+{
+  non_finite = 0;
+  cloud.clear ();
+  if (!isCloudExtension (path))
+  {
+    pcl::console::print_error ("%s: unsupported file type (expected .pcd or .ply).\n", path.c_str ());
+    return false;
+  }
+  std::ifstream probe (path, std::ios::binary);
+  if (!probe)
+  {
+    pcl::console::print_error ("%s: cannot open the file (missing or unreadable).\n", path.c_str ());
+    return false;
+  }
+  probe.close ();
+  if (extensionOf (path) == ".pcd" && !hasPcdDataLine (path))
+  {
+    pcl::console::print_error ("%s: not a readable pcd file (no PCD header).\n", path.c_str ());
+    return false;
+  }
+  // PCL's readers print several diagnostics of their own for one bad file: quiet them, and print
+  // one message here (they are kept at debug verbosity).
+  // Read the raw fields first: converting a file without x, y, z would give silent zeros.
+  pcl::PCLPointCloud2 blob;
+  int status = -1;
+  {
+    const ScopedQuietConsole quiet;
+    try
+    {
+      if (extensionOf (path) == ".pcd")
+        status = pcl::io::loadPCDFile (path, blob);
+      else
+        status = pcl::io::loadPLYFile (path, blob);
+    }
+    catch (const std::exception&)
+    {
+      status = -1;
+    }
+  }
+  if (status < 0)
+  {
+    pcl::console::print_error ("%s: not a readable %s file.\n", path.c_str (), extensionOf (path).c_str () + 1);
+    return false;
+  }
+  if (blob.width * blob.height > 0)
+  {
+    for (const char* name : {"x", "y", "z"})
+      if (std::none_of (blob.fields.begin (), blob.fields.end (), [&] (const pcl::PCLPointField& f) { return f.name == name; }))
+      {
+        pcl::console::print_error ("%s: the points have no %s coordinate.\n", path.c_str (), name);
+        return false;
+      }
+    pcl::fromPCLPointCloud2 (blob, cloud);
+  }
+  const std::size_t before = cloud.size ();
+  cloud.erase (std::remove_if (cloud.begin (), cloud.end (), [] (const pcl::PointXYZ& p) { return !pcl::isFinite (p); }),
+               cloud.end ());
+  non_finite = before - cloud.size ();
+  cloud.width = static_cast<std::uint32_t> (cloud.size ());
+  cloud.height = 1;
+  cloud.is_dense = true;
+  if (cloud.empty ())
+  {
+    if (before == 0)
+      pcl::console::print_error ("%s: the cloud is empty (0 points).\n", path.c_str ());
+    else
+      pcl::console::print_error ("%s: the cloud has no finite points (%zu non-finite).\n", path.c_str (), non_finite);
+    return false;
+  }
+  return true;
+}
+
+template <typename PointT>
+bool
+saveCloudAtomically (const std::string& path, const pcl::PointCloud<PointT>& cloud)
+{
+  const std::string ext = extensionOf (path);
+  if (ext != ".pcd" && ext != ".ply")
+  {
+    pcl::console::print_error ("%s: unsupported output type (expected .pcd or .ply).\n", path.c_str ());
+    return false;
+  }
+  // Same directory, so that rename() is atomic; the extension stays last for PCL's writers.
+  const std::string temporary = path + ".tmp" + std::to_string (::getpid ()) + ext;
+  int status = -1;
+  {
+    const ScopedQuietConsole quiet;
+    // PCL's binary PCD writer throws pcl::IOException (e.g. on an unwritable directory).
+    try
+    {
+      if (ext == ".pcd")
+        status = pcl::io::savePCDFileBinary (temporary, cloud);
+      else
+        status = pcl::io::savePLYFileBinary (temporary, cloud);
+    }
+    catch (const std::exception&)
+    {
+      status = -1;
+    }
+  }
+  if (status < 0 || std::rename (temporary.c_str (), path.c_str ()) != 0)
+  {
+    std::remove (temporary.c_str ());
+    pcl::console::print_error ("%s: cannot write the file.\n", path.c_str ());
+    return false;
+  }
+  return true;
+}
+
+template bool saveCloudAtomically<pcl::PointXYZ> (const std::string&, const pcl::PointCloud<pcl::PointXYZ>&);
+template bool saveCloudAtomically<pcl::PointNormal> (const std::string&, const pcl::PointCloud<pcl::PointNormal>&);
+template bool saveCloudAtomically<pcl::PointXYZRGB> (const std::string&, const pcl::PointCloud<pcl::PointXYZRGB>&);
+template bool saveCloudAtomically<pcl::PointXYZRGBNormal> (const std::string&, const pcl::PointCloud<pcl::PointXYZRGBNormal>&);
+
+bool
+splitArguments (int argc,
+                char** argv,
+                const std::vector<std::string>& value_flags,
+                const std::vector<std::string>& switches,
+                std::vector<std::string>& positional)
+{
+  positional.clear ();
+  const auto contains = [] (const std::vector<std::string>& list, const std::string& arg) {
+    return std::find (list.begin (), list.end (), arg) != list.end ();
+  };
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string arg = argv[i];
+    if (contains (value_flags, arg))
+      ++i; // its value is parsed and checked by parseDoubleOption / parseIntOption
+    else if (arg.size () > 1 && arg[0] == '-' && !contains (switches, arg))
+    {
+      pcl::console::print_error ("Unknown option %s (see %s -h).\n", arg.c_str (), argv[0]);
+      return false;
+    }
+    else if (!contains (switches, arg))
+      positional.push_back (arg);
+  }
+  return true;
+}
+
+bool
+parseDoubleOption (int argc, char** argv, const char* flag, double& value, double min_value, double max_value)
+{
+  const int at = pcl::console::find_argument (argc, argv, flag);
+  if (at < 0)
+    return true;
+  if (at + 1 >= argc)
+  {
+    pcl::console::print_error ("%s needs a value.\n", flag);
+    return false;
+  }
+  char* end = nullptr;
+  const double parsed = std::strtod (argv[at + 1], &end);
+  if (end == argv[at + 1] || *end != '\0' || !std::isfinite (parsed) || parsed < min_value || parsed > max_value)
+  {
+    if (max_value >= std::numeric_limits<double>::max ())
+      pcl::console::print_error ("%s %s: expected a number >= %g.\n", flag, argv[at + 1], min_value);
+    else
+      pcl::console::print_error ("%s %s: expected a number in [%g, %g].\n", flag, argv[at + 1], min_value, max_value);
+    return false;
+  }
+  value = parsed;
+  return true;
+}
+
+bool
+parseIntOption (int argc, char** argv, const char* flag, int& value, int min_value, int max_value)
+{
+  const int at = pcl::console::find_argument (argc, argv, flag);
+  if (at < 0)
+    return true;
+  if (at + 1 >= argc)
+  {
+    pcl::console::print_error ("%s needs a value.\n", flag);
+    return false;
+  }
+  char* end = nullptr;
+  const long parsed = std::strtol (argv[at + 1], &end, 10);
+  if (end == argv[at + 1] || *end != '\0' || parsed < min_value || parsed > max_value)
+  {
+    pcl::console::print_error ("%s %s: expected an integer in [%d, %d].\n", flag, argv[at + 1], min_value, max_value);
+    return false;
+  }
+  value = static_cast<int> (parsed);
+  return true;
+}
+
+ProgressCallback
+makeProgressPrinter (const std::string& label)
+{
+  const auto start = std::chrono::steady_clock::now ();
+  auto last_percent = std::make_shared<int> (-1);
+  const bool terminal = ::isatty (STDERR_FILENO) != 0;
+  return [=] (std::size_t done, std::size_t total) {
+    const int percent = total == 0 ? 100 : static_cast<int> ((100 * done) / total);
+    const double seconds = std::chrono::duration<double> (std::chrono::steady_clock::now () - start).count ();
+    // On a terminal, a live line; in a log, only jobs past a second report, every 10%.
+    if (terminal)
+      std::fprintf (stderr, "\r%s: %3d%%", label.c_str (), percent);
+    else if (seconds > 1.0 && percent / 10 != *last_percent / 10)
+      std::fprintf (stderr, "%s: %d%%\n", label.c_str (), percent);
+    if (terminal && done >= total)
+      std::fprintf (stderr, "\n");
+    *last_percent = percent;
+    return true;
+  };
+}
+
+double
+boundingBoxDiagonal (const pcl::PointCloud<pcl::PointXYZ>& cloud)
+{
+  if (cloud.empty ())
+    return 0.0;
+  pcl::PointXYZ min_p, max_p;
+  pcl::getMinMax3D (cloud, min_p, max_p);
+  return (max_p.getVector3fMap ().cast<double> () - min_p.getVector3fMap ().cast<double> ()).norm ();
+}
+
+} // namespace tools
+} // namespace pcl_ppss

@@ -1,0 +1,75 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * \file tool_common.h
+ * \brief What every command-line tool shares: loading, atomic saving, option parsing, progress.
+ */
+#pragma once
+
+#include <pcl_ppss/mls_surface.h>
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <string>
+#include <vector>
+
+namespace pcl_ppss {
+namespace tools {
+
+/** \brief While alive, silences pcl::console (PCL's readers and writers print several lines of their
+ * own on a bad file), so that a tool's failure is one message of its own. Kept at -verbose/debug
+ * verbosity, where PCL's details help. */
+class ScopedQuietConsole
+{
+public:
+  ScopedQuietConsole ();
+  ~ScopedQuietConsole ();
+  ScopedQuietConsole (const ScopedQuietConsole&) = delete;
+  ScopedQuietConsole& operator= (const ScopedQuietConsole&) = delete;
+
+private:
+  int saved_level_;
+};
+
+/** \brief Lower-case extension of \a path including the dot ("" when there is none). */
+std::string extensionOf (const std::string& path);
+
+/** \brief True for the extensions the tools read and write: .pcd and .ply. */
+bool isCloudExtension (const std::string& path);
+
+/** \brief Load a PCD or PLY file's xyz into \a cloud and drop non-finite points.
+ * Prints one clear error and returns false on a missing, unreadable or empty file.
+ * \param[out] non_finite number of NaN/Inf points dropped */
+bool loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::size_t& non_finite);
+
+/** \brief Write \a cloud (binary PCD or binary PLY, by extension) to a temporary file beside
+ * \a path and rename it into place, so that a failure never leaves a half-written file. */
+template <typename PointT>
+bool saveCloudAtomically (const std::string& path, const pcl::PointCloud<PointT>& cloud);
+
+/** \brief Split the command line into positional arguments (files) and options.
+ * \param[in] value_flags the options that take a value (the value is skipped here, parsed later)
+ * \param[in] switches the options without a value
+ * \param[out] positional the remaining arguments, in order
+ * \return false (after printing an error) on an option that is neither */
+bool splitArguments (int argc,
+                     char** argv,
+                     const std::vector<std::string>& value_flags,
+                     const std::vector<std::string>& switches,
+                     std::vector<std::string>& positional);
+
+/** \brief Option value parsing that tells a missing flag from a malformed one.
+ * \return false (after printing an error) when the flag is present but its value is not a number
+ * within [min_value, max_value]; true otherwise, with \a value unchanged when the flag is absent. */
+bool parseDoubleOption (int argc, char** argv, const char* flag, double& value, double min_value, double max_value);
+bool parseIntOption (int argc, char** argv, const char* flag, int& value, int min_value, int max_value);
+
+/** \brief A progress callback printing "label: NN%" on stderr (only when stderr is a terminal or
+ * the job is long), ending the line at 100%. */
+ProgressCallback makeProgressPrinter (const std::string& label);
+
+/** \brief Diagonal of the axis-aligned bounding box of \a cloud's finite points. */
+double boundingBoxDiagonal (const pcl::PointCloud<pcl::PointXYZ>& cloud);
+
+} // namespace tools
+} // namespace pcl_ppss

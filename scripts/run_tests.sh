@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
+#
+# The whole test suite: install the dependencies, build, run CTest (unit, tool and packaging
+# tests), then build the project and a downstream package in a colcon workspace.
+# Exits non-zero when any step fails.
+#
+# Environment: TEST_TIMEOUT (seconds per CTest test, default 900), CTEST_JOBS (default 2).
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+
+start=$(date +%s)
+bash scripts/install_deps.sh
+bash scripts/build.sh
+
+log="$(mktemp)"
+trap 'rm -f "$log"' EXIT
+
+status=0
+echo "[run_tests] ctest"
+ctest --test-dir build --output-on-failure -j"${CTEST_JOBS:-2}" --timeout "${TEST_TIMEOUT:-900}" \
+  2>&1 | tee "$log" || status=1
+# CTest's summary: "NN% tests passed, F tests failed out of T".
+summary="$(grep -E '^[0-9]+% tests passed, [0-9]+ tests? failed out of [0-9]+' "$log" | tail -n 1 || true)"
+if [[ -n "$summary" ]]; then
+  failed=$(sed -E 's/.* ([0-9]+) tests? failed out of ([0-9]+).*/\1/' <<<"$summary")
+  total=$(sed -E 's/.* ([0-9]+) tests? failed out of ([0-9]+).*/\2/' <<<"$summary")
+else
+  echo "[run_tests] ctest printed no summary" >&2
+  failed=1
+  total=1
+  status=1
+fi
+if [[ "$total" -eq 0 ]]; then
+  echo "[run_tests] ctest ran no test" >&2
+  status=1
+fi
+passed=$(( total - failed ))
+
+echo "[run_tests] colcon workspace check"
+if bash scripts/colcon_check.sh; then
+  passed=$(( passed + 1 ))
+else
+  failed=$(( failed + 1 ))
+  status=1
+fi
+
+if [[ $status -eq 0 ]]; then
+  echo "[run_tests] all passed in $(( $(date +%s) - start )) s"
+else
+  echo "[run_tests] FAILED (see above) after $(( $(date +%s) - start )) s" >&2
+fi
+echo "run_tests: ${passed} passed, ${failed} failed"
+exit $status

@@ -1,0 +1,168 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/mls/gaussian_weight.h>
+#include <pcl_ppss/mls/local_polynomial.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
+
+#include <cmath>
+
+namespace pcl_ppss {
+namespace mls {
+namespace {
+
+// Below this reciprocal condition number the normal equations are solved by QR instead of LDLT.
+constexpr double ldlt_rcond_limit = 1e-10;
+// Relative pivot threshold under which QR declares the design rank-deficient.
+constexpr double qr_rank_threshold = 1e-9;
+
+// Bounded-size matrices: the normal equations never touch the heap.
+using GramMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, LocalPolynomial::max_coefficients,
+                                 LocalPolynomial::max_coefficients>;
+using CoefficientVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, LocalPolynomial::max_coefficients, 1>;
+
+/** \brief The monomials 1, x, y, x^2, xy, y^2, ... of degree <= m at (x, y). */
+int
+monomials (double x, double y, int degree, double* out)
+{
+  int k = 0;
+  double x_power[LocalPolynomial::max_degree + 1];
+  double y_power[LocalPolynomial::max_degree + 1];
+  x_power[0] = y_power[0] = 1.0;
+  for (int i = 1; i <= degree; ++i)
+  {
+    x_power[i] = x_power[i - 1] * x;
+    y_power[i] = y_power[i - 1] * y;
+  }
+  for (int total = 0; total <= degree; ++total)
+    for (int j = 0; j <= total; ++j) // x^(total-j) y^j
+      out[k++] = x_power[total - j] * y_power[j];
+  return k;
+}
+
+/** \brief Frame coordinates (x, y, f) of the neighbours about q, scaled by 1/h, and their weights. */
+void
+localSamples (const ReferencePlane& plane,
+              const Neighbourhood& neighbours,
+              double h,
+              std::vector<Eigen::Vector4d>& samples)
+{
+  const double inv_h = 1.0 / h;
+  samples.resize (neighbours.size ());
+  for (std::size_t i = 0; i < neighbours.size (); ++i)
+  {
+    const Eigen::Vector3d v = (neighbours.positions[i] - plane.q) * inv_h;
+    const Eigen::Vector3d l = plane.frame.toLocal (v);
+    samples[i] = Eigen::Vector4d (l.x (), l.y (), l.z (), gaussianWeight (v.squaredNorm ()));
+  }
+}
+
+/** \brief Weighted least squares of one degree; false when the system is rank-deficient. */
+bool
+solveDegree (const std::vector<Eigen::Vector4d>& samples, int degree, CoefficientVector& coefficients)
+{
+  const int count = MLSParameters::coefficientCount (degree);
+  GramMatrix gram = GramMatrix::Zero (count, count);
+  CoefficientVector rhs = CoefficientVector::Zero (count);
+  double basis[LocalPolynomial::max_coefficients];
+  for (const auto& s : samples)
+  {
+    monomials (s[0], s[1], degree, basis);
+    const Eigen::Map<const CoefficientVector> b (basis, count);
+    gram.selfadjointView<Eigen::Lower> ().rankUpdate (b, s[3]);
+    rhs.noalias () += (s[3] * s[2]) * b;
+  }
+  gram.triangularView<Eigen::StrictlyUpper> () = gram.transpose ();
+  if (!(gram (0, 0) > 0.0))
+    return false;
+  Eigen::LDLT<GramMatrix> ldlt (gram);
+  // LDLT quietly zeroes the unknowns of a zero pivot; a tiny pivot sends the fit to QR instead.
+  const auto pivots = ldlt.vectorD ().cwiseAbs ();
+  if (ldlt.info () == Eigen::Success && ldlt.isPositive () && pivots.minCoeff () > ldlt_rcond_limit * pivots.maxCoeff () &&
+      ldlt.rcond () > ldlt_rcond_limit)
+  {
+    coefficients = ldlt.solve (rhs);
+    return coefficients.allFinite ();
+  }
+  // Ill-conditioned normal equations: QR of the weighted design matrix itself (condition not squared).
+  Eigen::MatrixXd design (samples.size (), count);
+  Eigen::VectorXd target (samples.size ());
+  for (std::size_t i = 0; i < samples.size (); ++i)
+  {
+    const double sw = std::sqrt (samples[i][3]);
+    monomials (samples[i][0], samples[i][1], degree, basis);
+    for (int k = 0; k < count; ++k)
+      design (static_cast<Eigen::Index> (i), k) = sw * basis[k];
+    target[static_cast<Eigen::Index> (i)] = sw * samples[i][2];
+  }
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr (design);
+  qr.setThreshold (qr_rank_threshold);
+  if (qr.rank () < count)
+    return false;
+  coefficients = qr.solve (target);
+  return coefficients.allFinite ();
+}
+
+} // namespace
+
+double
+LocalPolynomial::evaluate (double x, double y) const
+{
+  double basis[max_coefficients];
+  const int count = monomials (x, y, degree, basis);
+  double value = 0.0;
+  for (int k = 0; k < count; ++k)
+    value += coefficients[k] * basis[k];
+  return value;
+}
+
+Eigen::Matrix2d
+LocalPolynomial::hessianAtOrigin () const
+{
+  // g = c0 + c1 x + c2 y + c3 x^2 + c4 xy + c5 y^2 + ...; scaled coordinates, so divide by h.
+  Eigen::Matrix2d hessian = Eigen::Matrix2d::Zero ();
+  if (degree >= 2)
+  {
+    hessian (0, 0) = 2.0 * coefficients[3];
+    hessian (0, 1) = hessian (1, 0) = coefficients[4];
+    hessian (1, 1) = 2.0 * coefficients[5];
+  }
+  return hessian / scale;
+}
+
+PolynomialFit
+fitLocalPolynomial (const ReferencePlane& plane, const Neighbourhood& neighbours, const MLSParameters& params)
+{
+  PolynomialFit fit;
+  fit.polynomial.scale = params.h;
+  if (neighbours.empty () || !(params.h > 0.0))
+    return fit; // NoNeighbours
+  thread_local std::vector<Eigen::Vector4d> samples;
+  localSamples (plane, neighbours, params.h, samples);
+
+  const int requested = std::clamp (params.order, 1, LocalPolynomial::max_degree);
+  int degree = requested;
+  // Too few neighbours for the requested degree: the highest degree they support.
+  while (degree > 0 && static_cast<int> (neighbours.size ()) < MLSParameters::minimumNeighbours (degree))
+    --degree;
+  CoefficientVector coefficients;
+  for (; degree >= 0; --degree)
+  {
+    if (solveDegree (samples, degree, coefficients))
+      break;
+  }
+  if (degree < 0)
+  {
+    // Every weight underflowed: no fit at all (cannot happen for neighbours within the cutoff).
+    fit.status = FitStatus::NoNeighbours;
+    return fit;
+  }
+  fit.polynomial.degree = degree;
+  fit.polynomial.coefficients.setZero ();
+  fit.polynomial.coefficients.head (coefficients.size ()) = coefficients;
+  fit.status = degree == requested ? FitStatus::Ok : FitStatus::ReducedDegree;
+  return fit;
+}
+
+} // namespace mls
+} // namespace pcl_ppss

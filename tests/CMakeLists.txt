@@ -1,0 +1,34 @@
+# SPDX-License-Identifier: BSD-3-Clause
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per layer; data paths arrive as arguments (--data-dir), never in the source.
+function(pcl_ppss_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE pcl_ppss GTest::gtest)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  gtest_discover_tests(${name} EXTRA_ARGS --data-dir=${PCL_PPSS_DATA_DIR} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+pcl_ppss_add_test(test_mls
+  mls/test_gaussian_weight.cpp
+  mls/test_local_frame.cpp
+  mls/test_reference_plane.cpp
+  mls/test_local_polynomial.cpp
+  mls/test_projection_surfaces.cpp
+  mls/test_degenerate.cpp
+  test_main.cpp)
+pcl_ppss_add_test(test_mls_shells
+  test_mls_smoothing.cpp
+  test_main.cpp)
+target_link_libraries(test_mls_shells PRIVATE pcl_io)
+pcl_ppss_add_test(test_eval
+  eval/test_triangle_mesh.cpp
+  eval/test_error_measures.cpp
+  test_main.cpp)
+target_link_libraries(test_eval PRIVATE pcl_io)
+
+if(PCL_PPSS_BUILD_SAMPLES)
+  add_subdirectory(tools)
+endif()
+add_subdirectory(packaging)

@@ -1,0 +1,19 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# A downstream project of an installed pcl_ppss: what a user's CMakeLists.txt needs, and no more.
+cmake_minimum_required(VERSION 3.16)
+# C as well as C++: Debian's PCL 1.13, found through pcl_ppss's config, wants both.
+project(ppss_downstream VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(pcl_ppss 0.1 REQUIRED)
+message(STATUS "pcl_ppss ${pcl_ppss_VERSION} from ${pcl_ppss_DIR}")
+
+add_executable(ppss_downstream main.cpp)
+target_link_libraries(ppss_downstream PRIVATE pcl_ppss::pcl_ppss)
+
+install(TARGETS ppss_downstream RUNTIME DESTINATION bin)

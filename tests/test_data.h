@@ -1,0 +1,27 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * \file test_data.h
+ * \brief The bundled-data directory, handed to every test binary as --data-dir=DIR by CTest.
+ */
+#pragma once
+
+#include <string>
+
+namespace pcl_ppss {
+namespace test {
+
+/** \brief The data directory given on the command line, or "" when none was given. */
+const std::string& dataDir ();
+
+/** \brief dataDir() + "/" + name. */
+std::string dataPath (const std::string& name);
+
+} // namespace test
+} // namespace pcl_ppss
+
+/** \brief Skip the current test when no data directory was passed in. */
+#define PCL_PPSS_REQUIRE_DATA()                                                                         \
+  do {                                                                                                  \
+    if (pcl_ppss::test::dataDir ().empty ())                                                            \
+      GTEST_SKIP () << "no --data-dir given";                                                          \
+  } while (0)

@@ -1,0 +1,133 @@
+#!/bin/bash
+# SPDX-License-Identifier: BSD-3-Clause
+# Command-line behaviour of ppss_error TEST REF [-mesh MESH.ply] [-radius h] [-test_radius h]
+# [-samples n] [-seed s] [-threads n].
+# Usage: ppss_error_cases.sh CASE PPSS_ERROR DATA_DIR
+CASE=$1
+ERROR=$2
+DATA=$3
+source "$(dirname "$0")/tool_test_lib.sh"
+
+make_grid_cloud "$IN/grid.pcd"
+
+# expect_key_line: one line of key=value pairs on stdout, with the keys every run has.
+expect_key_line ()
+{
+  [ "$(grep -c . "$LOG/stdout")" -eq 1 ] || fail "expected one line on stdout"
+  grep -qE '^[a-z_]+=[^ =]+( [a-z_]+=[^ =]+)*$' "$LOG/stdout" || fail "stdout is not a line of key=value pairs"
+  local key
+  for key in metro_mean metro_rms metro_max test_points ref_points non_finite_skipped diagonal h_ref h_test \
+    metro_failed "$@"; do
+    value "$key" "$LOG/stdout" >/dev/null || fail "key $key missing"
+  done
+}
+
+case "$CASE" in
+  help)
+    run "$ERROR" -h
+    expect_help ppss_error
+    run "$ERROR" --help
+    expect_help ppss_error
+    ;;
+  missing_input)
+    run "$ERROR" "$IN/does_not_exist.pcd" "$IN/grid.pcd"
+    expect_clean_failure
+    run "$ERROR" "$IN/grid.pcd" "$IN/does_not_exist.ply"
+    expect_clean_failure
+    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -mesh "$IN/does_not_exist.ply"
+    expect_clean_failure
+    ;;
+  missing_argument)
+    run "$ERROR" "$IN/grid.pcd"
+    expect_clean_failure
+    ;;
+  garbage_input)
+    make_garbage "$IN/garbage.pcd"
+    run "$ERROR" "$IN/garbage.pcd" "$IN/grid.pcd"
+    expect_clean_failure
+    make_garbage "$IN/garbage.ply"
+    run "$ERROR" "$IN/grid.pcd" "$IN/garbage.ply"
+    expect_clean_failure
+    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -mesh "$IN/garbage.ply"
+    expect_clean_failure
+    ;;
+  empty_cloud)
+    make_empty_cloud "$IN/empty.pcd"
+    run "$ERROR" "$IN/empty.pcd" "$IN/grid.pcd"
+    expect_clean_failure
+    run "$ERROR" "$IN/grid.pcd" "$IN/empty.pcd"
+    expect_clean_failure
+    ;;
+  bad_radius_negative)
+    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -radius -1
+    expect_clean_failure
+    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -test_radius -0.5
+    expect_clean_failure
+    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -radius 0
+    expect_clean_failure
+    ;;
+  bad_radius_text)
+    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -radius abc
+    expect_clean_failure
+    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -radius
+    expect_clean_failure
+    ;;
+  bad_samples)
+    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -samples 12x
+    expect_clean_failure
+    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -samples 0
+    expect_clean_failure
+    ;;
+  bad_threads)
+    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -threads x
+    expect_clean_failure
+    ;;
+  bad_extension)
+    cp "$IN/grid.pcd" "$IN/grid.xyz"
+    run "$ERROR" "$IN/grid.xyz" "$IN/grid.pcd"
+    expect_clean_failure
+    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -mesh "$IN/grid.pcd"
+    expect_clean_failure
+    ;;
+  unknown_option)
+    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -bogus 3
+    expect_clean_failure
+    ;;
+  nan_points)
+    make_nan_cloud "$IN/nan.pcd"
+    run "$ERROR" "$IN/nan.pcd" "$IN/grid.pcd" -samples 2000
+    expect_success
+    expect_key_line
+    [ "$(value non_finite_skipped "$LOG/stdout")" -eq 3 ] || fail "expected non_finite_skipped=3"
+    [ "$(value test_points "$LOG/stdout")" -eq 900 ] || fail "expected test_points=900"
+    # Same finite points as the reference: the same surface.
+    less_than "$(value metro_mean "$LOG/stdout")" 1e-6 || fail "metro_mean of identical surfaces is not ~0"
+    [ "$(value metro_failed "$LOG/stdout")" -eq 0 ] || fail "expected metro_failed=0"
+    ;;
+  deterministic)
+    # The same figures for any thread count and on every run.
+    run "$ERROR" "$DATA/bunny_small.pcd" "$DATA/bunny.pcd" -samples 6000 -threads 1
+    expect_success
+    expect_key_line
+    cp "$LOG/stdout" "$WORK/one_thread"
+    run "$ERROR" "$DATA/bunny_small.pcd" "$DATA/bunny.pcd" -samples 6000 -threads 2
+    expect_success
+    cmp -s "$WORK/one_thread" "$LOG/stdout" || fail "1 and 2 threads differ: $(cat "$WORK/one_thread")"
+    ;;
+  bunny_self_mesh)
+    run "$ERROR" "$DATA/bunny.pcd" "$DATA/bunny.pcd" -mesh "$DATA/bunny.ply"
+    expect_success
+    expect_key_line accuracy_mean accuracy_rms accuracy_max coverage_mean coverage_max
+    cat "$LOG/stdout" >&2
+    less_than "$(value metro_mean "$LOG/stdout")" 1e-6 || fail "metro_mean of a cloud against itself is not ~0"
+    # The bunny's vertices are the mesh's, up to the unreferenced strays (about 0.8e-4 RMS).
+    less_than "$(value accuracy_mean "$LOG/stdout")" 1 || fail "accuracy_mean is not small"
+    # Coverage by the vertices themselves: about half their spacing (2 h / diagonal = 196e-4 here).
+    less_than "$(value coverage_mean "$LOG/stdout")" 40 || fail "coverage_mean is not below the spacing"
+    [ "$(value test_points "$LOG/stdout")" -eq 35947 ] || fail "expected test_points=35947"
+    ;;
+  *)
+    fail "unknown case $CASE"
+    ;;
+esac
+echo "PASS: ppss_error $CASE" >&2
