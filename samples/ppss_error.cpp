@@ -74,13 +74,14 @@ printHelp (const char* program)
               "  metro_samples metro_failed\n");
 }
 
+
 /** \brief Parse and validate the whole command line before anything is loaded. One message on error. */
 bool
 parseCommandLine (int argc, char** argv, Options& options)
 {
   std::vector<std::string> positional;
-  if (!pcl_ppss::tools::splitArguments (argc, argv, {"-mesh", "-radius", "-test_radius", "-samples", "-seed", "-threads"},
-                                        {}, positional))
+  const std::vector<std::string> value_flags = {"-mesh", "-radius", "-test_radius", "-samples", "-seed", "-threads"};
+  if (!pcl_ppss::tools::splitArguments (argc, argv, value_flags, {}, positional))
     return false;
   if (positional.size () != 2)
   {
@@ -89,20 +90,11 @@ parseCommandLine (int argc, char** argv, Options& options)
   }
   options.test_path = positional[0];
   options.ref_path = positional[1];
-  const double max_double = std::numeric_limits<double>::max ();
-  if (!pcl_ppss::tools::parseDoubleOption (argc, argv, "-radius", options.radius, 0.0, max_double) ||
-      !pcl_ppss::tools::parseDoubleOption (argc, argv, "-test_radius", options.test_radius, 0.0, max_double) ||
+  if (!pcl_ppss::tools::parseWidthOption (argc, argv, "-radius", options.radius) || !pcl_ppss::tools::parseWidthOption (argc, argv, "-test_radius", options.test_radius) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-samples", options.samples, 1, 1000000000) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-seed", options.seed, 0, std::numeric_limits<int>::max ()) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", options.threads, 0, 1024))
     return false;
-  // Both widths parse as >= 0 (0 means "derive"); a width given on the command line must be > 0.
-  if ((find_argument (argc, argv, "-radius") >= 0 && !(options.radius > 0.0)) ||
-      (find_argument (argc, argv, "-test_radius") >= 0 && !(options.test_radius > 0.0)))
-  {
-    print_error ("-radius and -test_radius: the Gaussian width must be > 0.\n");
-    return false;
-  }
   const int mesh_at = find_argument (argc, argv, "-mesh");
   if (mesh_at >= 0)
   {
@@ -155,7 +147,8 @@ loadMesh (const std::string& path, pcl_ppss::eval::TriangleMesh& mesh)
     const pcl_ppss::tools::ScopedQuietConsole quiet;
     try
     {
-      converted = pcl::io::loadPLYFile (path, polygon_mesh) >= 0 && pcl_ppss::eval::fromPolygonMesh (polygon_mesh, mesh);
+      converted =
+          pcl::io::loadPLYFile (path, polygon_mesh) >= 0 && pcl_ppss::eval::fromPolygonMesh (polygon_mesh, mesh);
     }
     catch (const std::exception&)
     {
@@ -288,8 +281,8 @@ main (int argc, char** argv)
         pcl_ppss::eval::meshAccuracy (points, distance, threads, pcl_ppss::tools::makeProgressPrinter ("accuracy"));
     const std::size_t coverage_samples = std::max (min_coverage_samples, 4 * points.size ());
     const pcl_ppss::eval::DistanceStats coverage =
-        pcl_ppss::eval::meshCoverage (points, mesh, coverage_samples, static_cast<std::uint64_t> (options.seed), threads,
-                                      pcl_ppss::tools::makeProgressPrinter ("coverage"));
+        pcl_ppss::eval::meshCoverage (points, mesh, coverage_samples, static_cast<std::uint64_t> (options.seed),
+                                      threads, pcl_ppss::tools::makeProgressPrinter ("coverage"));
     print_info (stderr, "> Accuracy of %zu points and coverage of %zu mesh samples [%g ms]\n", points.size (),
                 coverage_samples, tt.toc ());
     add ("accuracy_mean", "%.6g", relative (accuracy.mean));

@@ -65,7 +65,7 @@ main (int argc, char** argv)
   double radius = 0.0;
   int order = 2, rounds = pcl_ppss::mls::MLSParameters ().max_rounds, threads = 0;
   std::string curvature = "variation";
-  if (!pcl_ppss::tools::parseDoubleOption (argc, argv, "-radius", radius, 1e-300, 1e300) ||
+  if (!pcl_ppss::tools::parseWidthOption (argc, argv, "-radius", radius) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-order", order, 1, 4) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-rounds", rounds, 0, 1000) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024))

@@ -233,13 +233,31 @@ parseDoubleOption (int argc, char** argv, const char* flag, double& value, doubl
   const double parsed = std::strtod (argv[at + 1], &end);
   if (end == argv[at + 1] || *end != '\0' || !std::isfinite (parsed) || parsed < min_value || parsed > max_value)
   {
-    if (max_value >= std::numeric_limits<double>::max ())
+    const double huge = std::numeric_limits<double>::max ();
+    if (max_value >= huge && min_value <= -huge)
+      pcl::console::print_error ("%s %s: expected a finite number.\n", flag, argv[at + 1]);
+    else if (max_value >= huge)
       pcl::console::print_error ("%s %s: expected a number >= %g.\n", flag, argv[at + 1], min_value);
     else
       pcl::console::print_error ("%s %s: expected a number in [%g, %g].\n", flag, argv[at + 1], min_value, max_value);
     return false;
   }
   value = parsed;
+  return true;
+}
+
+bool
+parseWidthOption (int argc, char** argv, const char* flag, double& h)
+{
+  const double max_double = std::numeric_limits<double>::max ();
+  if (!parseDoubleOption (argc, argv, flag, h, -max_double, max_double))
+    return false;
+  const int at = pcl::console::find_argument (argc, argv, flag);
+  if (at >= 0 && !(h > 0.0))
+  {
+    pcl::console::print_error ("%s %s: the Gaussian width must be > 0.\n", flag, argv[at + 1]);
+    return false;
+  }
   return true;
 }
 

@@ -64,6 +64,10 @@ bool splitArguments (int argc,
 bool parseDoubleOption (int argc, char** argv, const char* flag, double& value, double min_value, double max_value);
 bool parseIntOption (int argc, char** argv, const char* flag, int& value, int min_value, int max_value);
 
+/** \brief A Gaussian width option (-radius): a number, and > 0 when given (absent: \a h stays as it
+ * is, 0 meaning "derive from the data"). */
+bool parseWidthOption (int argc, char** argv, const char* flag, double& h);
+
 /** \brief A progress callback printing "label: NN%" on stderr (only when stderr is a terminal or
  * the job is long), ending the line at 100%. */
 ProgressCallback makeProgressPrinter (const std::string& label);

@@ -52,7 +52,7 @@ public:
   void setSearchMethod (const SearchPtr& search) { search_ = search; initialized_ = false; }
   const SearchPtr& getSearchMethod () const { return search_; }
 
-  void setParameters (const mls::MLSParameters& params) { params_ = params; }
+  void setParameters (const mls::MLSParameters& params) { params_ = params; initialized_ = false; }
   const mls::MLSParameters& getParameters () const { return params_; }
 
   /** \brief Threads for projectAll (0: as many as OpenMP offers). Results do not depend on it. */
@@ -63,6 +63,9 @@ public:
    * \return false (with a PCL_ERROR message) when the cloud is missing or has fewer than 3 finite
    * points, or the parameters are out of range. */
   bool initCompute ();
+
+  /** \brief True once initCompute() has succeeded (and no setter has invalidated it since). */
+  bool isInitialized () const { return initialized_; }
 
   /** \brief Project one point (Eq. 3; Eq. 6 with \a displacement). Requires initCompute().
    * With no displacement the result is settled onto a fixed point of the operator (MLSParameters::

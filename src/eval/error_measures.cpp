@@ -77,15 +77,6 @@ forEachInChunks (std::size_t n, unsigned int threads, std::size_t chunk, const P
   return true;
 }
 
-/** \brief True when initCompute() has visibly succeeded: a search structure over the surface's cloud. */
-bool
-looksInitialized (const MLSSurface<pcl::PointXYZ>& surface)
-{
-  const auto& search = surface.getSearchMethod ();
-  return surface.getParameters ().valid () && surface.getInputCloud () && search &&
-         search->getInputCloud () == surface.getInputCloud ();
-}
-
 } // namespace
 
 DistanceStats
@@ -169,13 +160,13 @@ meshCoverage (const std::vector<Eigen::Vector3d>& points,
   };
   std::vector<double> distances (samples.size (), std::numeric_limits<double>::quiet_NaN ());
   // The nearest point is found in float; its distance is measured in double.
-  const bool finished = forEachInChunks<Scratch> (samples.size (), threads, 1u << 15, progress, [&] (std::size_t i, Scratch& scratch) {
+  const auto nearest = [&] (std::size_t i, Scratch& scratch) {
     const Eigen::Vector3d& s = samples[i];
     const pcl::PointXYZ query (static_cast<float> (s.x ()), static_cast<float> (s.y ()), static_cast<float> (s.z ()));
     if (tree.nearestKSearch (query, 1, scratch.index, scratch.squared) == 1)
       distances[i] = (kept[static_cast<std::size_t> (scratch.index[0])] - s).norm ();
-  });
-  if (!finished)
+  };
+  if (!forEachInChunks<Scratch> (samples.size (), threads, 1u << 15, progress, nearest))
     PCL_WARN ("[pcl_ppss::eval::meshCoverage] Cancelled.\n");
   return summarize (distances);
 }
@@ -189,7 +180,7 @@ metroError (const MLSSurface<pcl::PointXYZ>& test,
             unsigned int threads,
             const ProgressCallback& progress)
 {
-  if (!looksInitialized (test) || !looksInitialized (ref))
+  if (!test.isInitialized () || !ref.isInitialized ())
   {
     PCL_ERROR ("[pcl_ppss::eval::metroError] Both surfaces need a successful initCompute() first.\n");
     return summarize ({}, sample_count);
@@ -220,15 +211,15 @@ metroError (const MLSSurface<pcl::PointXYZ>& test,
   };
   std::vector<double> distances (sample_count, std::numeric_limits<double>::quiet_NaN ());
   const Eigen::Vector3d no_hint = Eigen::Vector3d::Zero ();
-  const bool finished = forEachInChunks<Scratch> (sample_count, threads, 1u << 12, progress, [&] (std::size_t i, Scratch& scratch) {
+  const auto measure = [&] (std::size_t i, Scratch& scratch) {
     const mls::MLSResult on_test = test.project (queries[i], 0.0, no_hint, scratch.neighbours, scratch.search);
     if (!on_test.valid ())
       return;
     const mls::MLSResult on_ref = ref.project (queries[i], 0.0, no_hint, scratch.neighbours, scratch.search);
     if (on_ref.valid ())
       distances[i] = (on_test.point - on_ref.point).norm ();
-  });
-  if (!finished)
+  };
+  if (!forEachInChunks<Scratch> (sample_count, threads, 1u << 12, progress, measure))
     PCL_WARN ("[pcl_ppss::eval::metroError] Cancelled before all %zu samples were projected.\n", sample_count);
   return summarize (distances);
 }

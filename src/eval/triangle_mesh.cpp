@@ -103,7 +103,10 @@ fromPolygonMesh (const pcl::PolygonMesh& polygon_mesh, TriangleMesh& mesh)
 }
 
 Eigen::Vector3d
-closestPointOnTriangle (const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c)
+closestPointOnTriangle (const Eigen::Vector3d& p,
+                        const Eigen::Vector3d& a,
+                        const Eigen::Vector3d& b,
+                        const Eigen::Vector3d& c)
 {
   // The closest point is either the foot of p on the triangle's plane, when that foot lies inside the
   // triangle, or else the closest point of the boundary (the three edges). A triangle whose normal

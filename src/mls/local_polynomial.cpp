@@ -16,9 +16,7 @@ constexpr double ldlt_rcond_limit = 1e-10;
 // Relative pivot threshold under which QR declares the design rank-deficient.
 constexpr double qr_rank_threshold = 1e-9;
 
-// Bounded-size matrices: the normal equations never touch the heap.
-using GramMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, LocalPolynomial::max_coefficients,
-                                 LocalPolynomial::max_coefficients>;
+// Bounded-size coefficients: the common path never touches the heap.
 using CoefficientVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, LocalPolynomial::max_coefficients, 1>;
 
 /** \brief The monomials 1, x, y, x^2, xy, y^2, ... of degree <= m at (x, y). */
@@ -57,36 +55,46 @@ localSamples (const ReferencePlane& plane,
   }
 }
 
-/** \brief Weighted least squares of one degree; false when the system is rank-deficient. */
+/** \brief The normal equations of one degree, with \a Count coefficients known at compile time
+ * (so the accumulation unrolls), solved by LDLT; false when they are ill-conditioned. */
+template <int Count>
 bool
-solveDegree (const std::vector<Eigen::Vector4d>& samples, int degree, CoefficientVector& coefficients)
+solveNormalEquations (const std::vector<Eigen::Vector4d>& samples, int degree, CoefficientVector& coefficients)
 {
-  const int count = MLSParameters::coefficientCount (degree);
-  GramMatrix gram = GramMatrix::Zero (count, count);
-  CoefficientVector rhs = CoefficientVector::Zero (count);
+  using Matrix = Eigen::Matrix<double, Count, Count>;
+  using Vector = Eigen::Matrix<double, Count, 1>;
+  Matrix gram = Matrix::Zero ();
+  Vector rhs = Vector::Zero ();
   double basis[LocalPolynomial::max_coefficients];
   for (const auto& s : samples)
   {
     monomials (s[0], s[1], degree, basis);
-    const Eigen::Map<const CoefficientVector> b (basis, count);
-    gram.selfadjointView<Eigen::Lower> ().rankUpdate (b, s[3]);
+    const Eigen::Map<const Vector> b (basis);
+    gram.template selfadjointView<Eigen::Lower> ().rankUpdate (b, s[3]);
     rhs.noalias () += (s[3] * s[2]) * b;
   }
-  gram.triangularView<Eigen::StrictlyUpper> () = gram.transpose ();
+  gram.template triangularView<Eigen::StrictlyUpper> () = gram.transpose ();
   if (!(gram (0, 0) > 0.0))
     return false;
-  Eigen::LDLT<GramMatrix> ldlt (gram);
+  Eigen::LDLT<Matrix> ldlt (gram);
   // LDLT quietly zeroes the unknowns of a zero pivot; a tiny pivot sends the fit to QR instead.
-  const auto pivots = ldlt.vectorD ().cwiseAbs ();
-  if (ldlt.info () == Eigen::Success && ldlt.isPositive () && pivots.minCoeff () > ldlt_rcond_limit * pivots.maxCoeff () &&
-      ldlt.rcond () > ldlt_rcond_limit)
-  {
-    coefficients = ldlt.solve (rhs);
-    return coefficients.allFinite ();
-  }
-  // Ill-conditioned normal equations: QR of the weighted design matrix itself (condition not squared).
+  const Vector pivots = ldlt.vectorD ().cwiseAbs ();
+  if (ldlt.info () != Eigen::Success || !ldlt.isPositive () || !(pivots.minCoeff () > ldlt_rcond_limit * pivots.maxCoeff ()) ||
+      !(ldlt.rcond () > ldlt_rcond_limit))
+    return false;
+  coefficients = ldlt.solve (rhs);
+  return coefficients.allFinite ();
+}
+
+/** \brief Least squares of the weighted design matrix itself by column-pivoting QR (its condition
+ * is not squared as the normal equations' is); false when it is rank-deficient. */
+bool
+solveByQR (const std::vector<Eigen::Vector4d>& samples, int degree, CoefficientVector& coefficients)
+{
+  const int count = MLSParameters::coefficientCount (degree);
   Eigen::MatrixXd design (samples.size (), count);
   Eigen::VectorXd target (samples.size ());
+  double basis[LocalPolynomial::max_coefficients];
   for (std::size_t i = 0; i < samples.size (); ++i)
   {
     const double sw = std::sqrt (samples[i][3]);
@@ -101,6 +109,32 @@ solveDegree (const std::vector<Eigen::Vector4d>& samples, int degree, Coefficien
     return false;
   coefficients = qr.solve (target);
   return coefficients.allFinite ();
+}
+
+/** \brief Weighted least squares of one degree: LDLT, or QR when that is ill-conditioned. */
+bool
+solveDegree (const std::vector<Eigen::Vector4d>& samples, int degree, CoefficientVector& coefficients)
+{
+  bool solved = false;
+  switch (degree)
+  {
+  case 0:
+    solved = solveNormalEquations<1> (samples, degree, coefficients);
+    break;
+  case 1:
+    solved = solveNormalEquations<3> (samples, degree, coefficients);
+    break;
+  case 2:
+    solved = solveNormalEquations<6> (samples, degree, coefficients);
+    break;
+  case 3:
+    solved = solveNormalEquations<10> (samples, degree, coefficients);
+    break;
+  default:
+    solved = solveNormalEquations<15> (samples, degree, coefficients);
+    break;
+  }
+  return solved || solveByQR (samples, degree, coefficients);
 }
 
 } // namespace

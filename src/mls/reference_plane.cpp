@@ -20,79 +20,105 @@ constexpr int max_halvings = 30;
 constexpr double max_turn = 0.5;  // radians per step
 constexpr double max_shift = 0.5; // h per step
 
-/** \brief The neighbours relative to r, scaled by 1/h (so that h = 1 below). */
-const std::vector<Eigen::Vector3d>&
+/** \brief A neighbour relative to r, scaled by 1/h (so that h = 1 below), and its squared norm. */
+struct Offset
+{
+  Eigen::Vector3d d;
+  double s; ///< |d|^2
+};
+using Offsets = std::vector<Offset>;
+
+const Offsets&
 scaledOffsets (const Eigen::Vector3d& r, const Neighbourhood& neighbours, double h)
 {
   // One buffer per thread, reused across calls: no allocation per projection once warm.
-  thread_local std::vector<Eigen::Vector3d> offsets;
+  thread_local Offsets offsets;
   offsets.resize (neighbours.size ());
   const double inv_h = 1.0 / h;
   for (std::size_t i = 0; i < neighbours.size (); ++i)
-    offsets[i] = (neighbours.positions[i] - r) * inv_h;
+  {
+    offsets[i].d = (neighbours.positions[i] - r) * inv_h;
+    offsets[i].s = offsets[i].d.squaredNorm ();
+  }
   return offsets;
+}
+
+/** \brief |d - t n|^2 = |d|^2 - 2 t <n, d> + t^2 for unit n: the weight's argument along the normal line. */
+inline double
+squaredDistanceToFoot (const Offset& o, double a, double t)
+{
+  return o.s - 2.0 * t * a + t * t;
 }
 
 /** \brief Eq. (1) in scaled units: sum u_i^2 w_i, u_i = <n, d_i> - t, w_i = exp(-|d_i - t n|^2). */
 double
-energyScaled (const std::vector<Eigen::Vector3d>& d, const Eigen::Vector3d& n, double t)
+energyScaled (const Offsets& d, const Eigen::Vector3d& n, double t)
 {
   double e = 0.0;
-  for (const auto& di : d)
+  for (const auto& o : d)
   {
-    const double u = n.dot (di) - t;
-    e += u * u * gaussianWeight ((di - t * n).squaredNorm ());
+    const double a = n.dot (o.d);
+    const double u = a - t;
+    e += u * u * gaussianWeight (squaredDistanceToFoot (o, a, t));
   }
   return e;
 }
 
-/** \brief Eq. (1) with its first and second derivatives in n (Euclidean, before the unit-sphere
- * constraint) and t. Each term is f(a, t) = u^2 w with a = <n, d>, u = a - t, w = exp(-|d - t n|^2),
- * so dw/da = 2 t w and dw/dt = 2 u w; the n-derivatives are f_a d and f_aa d d^T. */
+/** \brief Eq. (1) with its first and second derivatives, in the tangent basis (b1, b2) of n and in t.
+ * Each term is f(a, t) = u^2 w with a = <n, d>, u = a - t, w = exp(-|d - t n|^2), so dw/da = 2 t w
+ * and dw/dt = 2 u w; the Euclidean n-derivatives are f_a d and f_aa d d^T, stored here by their
+ * components (x, y, a) = (<b1, d>, <b2, d>, <n, d>). */
 struct EnergyDerivatives
 {
   double e = 0.0;
-  Eigen::Vector3d grad_n = Eigen::Vector3d::Zero ();
-  double grad_t = 0.0;
-  Eigen::Matrix3d hess_nn = Eigen::Matrix3d::Zero ();
-  Eigen::Vector3d hess_nt = Eigen::Vector3d::Zero ();
-  double hess_tt = 0.0;
+  Eigen::Vector3d grad = Eigen::Vector3d::Zero (); ///< (dE/dv1, dE/dv2, dE/dt), Euclidean in n
+  double radial = 0.0;                             ///< <n, dE/dn>
+  double h11 = 0.0, h12 = 0.0, h22 = 0.0, h1t = 0.0, h2t = 0.0, htt = 0.0;
 };
 
 EnergyDerivatives
-energyDerivatives (const std::vector<Eigen::Vector3d>& d, const Eigen::Vector3d& n, double t)
+energyDerivatives (const Offsets& d, const LocalFrame& frame, double t)
 {
   EnergyDerivatives out;
-  for (const auto& di : d)
+  for (const auto& o : d)
   {
-    const double u = n.dot (di) - t;
+    const double x = frame.e1.dot (o.d);
+    const double y = frame.e2.dot (o.d);
+    const double a = frame.n.dot (o.d);
+    const double u = a - t;
     const double u2 = u * u;
-    const double w = gaussianWeight ((di - t * n).squaredNorm ());
+    const double w = gaussianWeight (squaredDistanceToFoot (o, a, t));
     const double tu = t * u;
     out.e += u * u * w; // the same expression as energyScaled: both energies agree to the bit
     const double f_a = w * (2.0 * u + 2.0 * tu * u);
     const double f_aa = w * (2.0 + 8.0 * tu + 4.0 * tu * tu);
-    out.grad_n += f_a * di;
-    out.hess_nn.noalias () += f_aa * di * di.transpose ();
-    out.grad_t += w * (2.0 * u2 * u - 2.0 * u);
-    out.hess_nt += (w * (-2.0 + 6.0 * u2 - 4.0 * tu + 4.0 * tu * u2)) * di;
-    out.hess_tt += w * (2.0 - 10.0 * u2 + 4.0 * u2 * u2);
+    const double f_at = w * (-2.0 + 6.0 * u2 - 4.0 * tu + 4.0 * tu * u2);
+    out.grad[0] += f_a * x;
+    out.grad[1] += f_a * y;
+    out.grad[2] += w * (2.0 * u2 * u - 2.0 * u);
+    out.radial += f_a * a;
+    out.h11 += f_aa * x * x;
+    out.h12 += f_aa * x * y;
+    out.h22 += f_aa * y * y;
+    out.h1t += f_at * x;
+    out.h2t += f_at * y;
+    out.htt += w * (2.0 - 10.0 * u2 + 4.0 * u2 * u2);
   }
   return out;
 }
 
-/** \brief Weighted covariance of the offsets about their weighted centroid, weights about \a centre.
+/** \brief Weighted covariance of the offsets about their weighted centroid, weights about r.
  * Returns the weight sum (0 when every weight underflowed). */
 double
-weightedCovariance (const std::vector<Eigen::Vector3d>& d, const Eigen::Vector3d& centre, Eigen::Matrix3d& covariance)
+weightedCovariance (const Offsets& d, Eigen::Matrix3d& covariance)
 {
   double weight_sum = 0.0;
   Eigen::Vector3d first = Eigen::Vector3d::Zero ();
   Eigen::Matrix3d second = Eigen::Matrix3d::Zero ();
-  for (const auto& di : d)
+  for (const auto& o : d)
   {
-    const Eigen::Vector3d x = di - centre;
-    const double w = gaussianWeight (x.squaredNorm ());
+    const Eigen::Vector3d& x = o.d;
+    const double w = gaussianWeight (o.s);
     weight_sum += w;
     first += w * x;
     second.noalias () += w * x * x.transpose ();
@@ -110,6 +136,8 @@ weightedCovariance (const std::vector<Eigen::Vector3d>& d, const Eigen::Vector3d
 bool
 smallestEigenvector (const Eigen::Matrix3d& covariance, Eigen::Vector3d& n, double& surface_variation)
 {
+  // The iterative solver: the closed-form one (computeDirect) is faster but its eigenvalues carry
+  // errors of ~1e-9 of the largest, which hides collinear neighbourhoods.
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver (covariance);
   const Eigen::Vector3d lambda = solver.eigenvalues ().cwiseMax (0.0); // ascending
   const double sum = lambda.sum ();
@@ -130,30 +158,25 @@ canonicalSign (const Eigen::Vector3d& n)
 }
 
 /** \brief The Newton step on the unit sphere x R: tangent coordinates (v1, v2) of the normal in the
- * basis (b1, b2) and the offset change dt. Where the Hessian is not positive definite, a bounded
+ * frame's (e1, e2) and the offset change dt. Where the Hessian is not positive definite, a bounded
  * steepest-descent step instead. */
 Eigen::Vector3d
-newtonStep (const EnergyDerivatives& de, const Eigen::Vector3d& n, const Eigen::Vector3d& b1, const Eigen::Vector3d& b2)
+newtonStep (const EnergyDerivatives& de)
 {
-  // Second-order model of E(normalize(n + v1 b1 + v2 b2), t + dt): the Euclidean Hessian in the
+  // Second-order model of E(normalize(n + v1 e1 + v2 e2), t + dt): the Euclidean Hessian in the
   // tangent plane minus <n, grad> for the sphere's curvature.
-  const double radial = n.dot (de.grad_n);
-  const Eigen::Vector3d g (b1.dot (de.grad_n), b2.dot (de.grad_n), de.grad_t);
   Eigen::Matrix3d hessian;
-  hessian (0, 0) = b1.dot (de.hess_nn * b1) - radial;
-  hessian (1, 1) = b2.dot (de.hess_nn * b2) - radial;
-  hessian (0, 1) = hessian (1, 0) = b1.dot (de.hess_nn * b2);
-  hessian (0, 2) = hessian (2, 0) = b1.dot (de.hess_nt);
-  hessian (1, 2) = hessian (2, 1) = b2.dot (de.hess_nt);
-  hessian (2, 2) = de.hess_tt;
+  hessian << de.h11 - de.radial, de.h12, de.h1t, //
+      de.h12, de.h22 - de.radial, de.h2t,        //
+      de.h1t, de.h2t, de.htt;
   Eigen::LLT<Eigen::Matrix3d> llt (hessian);
   Eigen::Vector3d step;
   if (llt.info () == Eigen::Success)
-    step = llt.solve (-g);
+    step = llt.solve (-de.grad);
   else
   {
-    const double norm = g.norm ();
-    step = norm > 0.0 ? Eigen::Vector3d (-0.25 * g / norm) : Eigen::Vector3d::Zero ();
+    const double norm = de.grad.norm ();
+    step = norm > 0.0 ? Eigen::Vector3d (-0.25 * de.grad / norm) : Eigen::Vector3d::Zero ();
   }
   // Bound the step: a local method, kept near the local minimum it starts by.
   const double turn = step.head<2> ().norm ();
@@ -185,24 +208,21 @@ computeReferencePlane (const Eigen::Vector3d& r,
     energy_trace->clear ();
   if (neighbours.size () < 3 || !(params.h > 0.0))
     return plane; // Degenerate
-  const std::vector<Eigen::Vector3d>& d = scaledOffsets (r, neighbours, params.h);
+  const Offsets& d = scaledOffsets (r, neighbours, params.h);
   const bool has_hint = orientation_hint.squaredNorm () > 0.0 && orientation_hint.allFinite ();
   const bool warm = params.max_rounds > 0 && initial_normal.squaredNorm () > 0.0 && initial_normal.allFinite ();
 
-  // Start: t = 0 and n given, or n from the weighted covariance about the weighted centroid.
+  // Start: t = 0, n from the weighted covariance about the weighted centroid (weights about r), or
+  // the given normal. The covariance also tells degenerate neighbourhoods and gives PCL's surface variation.
   Eigen::Matrix3d covariance;
   Eigen::Vector3d n;
   double surface_variation = 0.0;
+  if (!(weightedCovariance (d, covariance) > 0.0) || !smallestEigenvector (covariance, n, surface_variation))
+    return plane;
   if (warm)
     n = initial_normal.normalized ();
-  else
-  {
-    if (!(weightedCovariance (d, Eigen::Vector3d::Zero (), covariance) > 0.0) ||
-        !smallestEigenvector (covariance, n, surface_variation))
-      return plane;
-    if (!has_hint)
-      n = canonicalSign (n);
-  }
+  else if (!has_hint)
+    n = canonicalSign (n);
   if (has_hint && n.dot (orientation_hint) < 0.0)
     n = -n;
 
@@ -212,68 +232,69 @@ computeReferencePlane (const Eigen::Vector3d& r,
     // The linear shortcut: the foot of r on the plane through the weighted centroid.
     double weight_sum = 0.0;
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero ();
-    for (const auto& di : d)
+    for (const auto& o : d)
     {
-      const double w = gaussianWeight (di.squaredNorm ());
+      const double w = gaussianWeight (o.s);
       weight_sum += w;
-      centroid += w * di;
+      centroid += w * o.d;
     }
     t = n.dot (centroid / weight_sum);
+    plane.status = PlaneStatus::Converged;
+    if (energy_trace)
+      energy_trace->push_back (energyScaled (d, n, t));
   }
-
-  // Newton's method on (n, t) jointly, n on the unit sphere, with step halving: each accepted step
-  // lowers Eq. (1), so the energy never increases from one round to the next.
-  EnergyDerivatives at = energyDerivatives (d, n, t);
-  if (energy_trace)
-    energy_trace->push_back (at.e);
-  plane.status = params.max_rounds == 0 ? PlaneStatus::Converged : PlaneStatus::NotConverged;
-  for (int round = 1; round <= params.max_rounds; ++round)
+  else
   {
-    const LocalFrame basis = makeLocalFrame (n);
-    Eigen::Vector3d step = newtonStep (at, n, basis.e1, basis.e2);
-    bool converged = step.head<2> ().norm () < params.normal_tolerance && std::abs (step[2]) < params.t_tolerance;
-    if (!converged)
-    {
-      bool improved = false;
-      for (int halving = 0; halving <= max_halvings && !improved; ++halving, step *= 0.5)
-      {
-        const Eigen::Vector3d n_new = (n + step[0] * basis.e1 + step[1] * basis.e2).normalized ();
-        const double t_new = std::clamp (t + step[2], -1.0, 1.0);
-        EnergyDerivatives candidate = energyDerivatives (d, n_new, t_new);
-        if (candidate.e <= at.e)
-        {
-          improved = true;
-          converged = step.head<2> ().norm () < params.normal_tolerance && std::abs (t_new - t) < params.t_tolerance;
-          n = n_new;
-          t = t_new;
-          at = candidate;
-        }
-      }
-      // No step lowers E any more: a minimum to machine precision.
-      converged = converged || !improved;
-    }
-    plane.rounds = round;
+    // Newton's method on (n, t) jointly, n on the unit sphere, with step halving: each accepted
+    // step lowers Eq. (1), so the energy never increases from one round to the next.
+    LocalFrame basis = makeLocalFrame (n);
+    EnergyDerivatives at = energyDerivatives (d, basis, t);
     if (energy_trace)
       energy_trace->push_back (at.e);
-    if (converged)
+    plane.status = PlaneStatus::NotConverged;
+    for (int round = 1; round <= params.max_rounds; ++round)
     {
-      plane.status = PlaneStatus::Converged;
-      break;
+      Eigen::Vector3d step = newtonStep (at);
+      bool converged = step.head<2> ().norm () < params.normal_tolerance && std::abs (step[2]) < params.t_tolerance;
+      if (!converged)
+      {
+        bool improved = false;
+        for (int halving = 0; halving <= max_halvings && !improved; ++halving, step *= 0.5)
+        {
+          const Eigen::Vector3d n_new = (n + step[0] * basis.e1 + step[1] * basis.e2).normalized ();
+          const double t_new = std::clamp (t + step[2], -1.0, 1.0);
+          const LocalFrame basis_new = makeLocalFrame (n_new);
+          const EnergyDerivatives candidate = energyDerivatives (d, basis_new, t_new);
+          if (candidate.e <= at.e)
+          {
+            improved = true;
+            converged = step.head<2> ().norm () < params.normal_tolerance && std::abs (t_new - t) < params.t_tolerance;
+            n = n_new;
+            t = t_new;
+            basis = basis_new;
+            at = candidate;
+          }
+        }
+        // No step lowers E any more: a minimum to machine precision.
+        converged = converged || !improved;
+      }
+      plane.rounds = round;
+      if (energy_trace)
+        energy_trace->push_back (at.e);
+      if (converged)
+      {
+        plane.status = PlaneStatus::Converged;
+        break;
+      }
     }
-  }
-
-  // PCL's surface variation, of the weighted covariance about q.
-  if (params.max_rounds > 0 && weightedCovariance (d, t * n, covariance) > 0.0)
-  {
-    Eigen::Vector3d unused;
-    if (!smallestEigenvector (covariance, unused, surface_variation))
-      surface_variation = 0.0;
+    plane.energy = at.e;
   }
 
   plane.t = t * params.h;
   plane.q = r + plane.t * n;
   plane.frame = makeLocalFrame (n);
-  plane.energy = at.e;
+  if (params.max_rounds == 0)
+    plane.energy = energyScaled (d, n, t);
   plane.surface_variation = surface_variation;
   return plane;
 }

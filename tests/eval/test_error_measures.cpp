@@ -240,7 +240,8 @@ TEST (EvalErrorMeasures, ResultsDoNotDependOnTheThreadCount)
   const TriangleMesh mesh = unitSquareMesh (16);
   const TriangleMeshDistance distance (mesh);
   const std::vector<Eigen::Vector3d> points = pcl_ppss::eval::positionsOf (*coarse);
-  expectIdentical (pcl_ppss::eval::meshAccuracy (points, distance, 1), pcl_ppss::eval::meshAccuracy (points, distance, 2));
+  expectIdentical (pcl_ppss::eval::meshAccuracy (points, distance, 1),
+                   pcl_ppss::eval::meshAccuracy (points, distance, 2));
   expectIdentical (pcl_ppss::eval::meshCoverage (points, mesh, 30000, 4, 1),
                    pcl_ppss::eval::meshCoverage (points, mesh, 30000, 4, 2));
 }
@@ -256,10 +257,11 @@ TEST (EvalErrorMeasures, MetroFailsCleanlyAndCanBeCancelled)
   EXPECT_EQ (failed.failed, 50u);
 
   int calls = 0;
-  const DistanceStats cancelled = pcl_ppss::eval::metroError (ready, ready, 10000, 0.01, 1, 0, [&] (std::size_t, std::size_t) {
+  const auto cancel_at_once = [&] (std::size_t, std::size_t) {
     ++calls;
     return false;
-  });
+  };
+  const DistanceStats cancelled = pcl_ppss::eval::metroError (ready, ready, 10000, 0.01, 1, 0, cancel_at_once);
   EXPECT_EQ (calls, 1);
   EXPECT_EQ (cancelled.count + cancelled.failed, 10000u);
   EXPECT_GT (cancelled.count, 0u);

@@ -258,8 +258,11 @@ TEST (EvalTriangleMesh, MeshDistanceEqualsBruteForceOnBunny)
   {
     double brute = std::numeric_limits<double>::infinity ();
     for (const auto& t : mesh.triangles)
-      brute = std::min (brute,
-                        (p - closestPointOnTriangle (p, mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]])).norm ());
+    {
+      const Eigen::Vector3d x =
+          closestPointOnTriangle (p, mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]);
+      brute = std::min (brute, (p - x).norm ());
+    }
     Eigen::Vector3d closest;
     const double d = distance.distance (p, &closest);
     EXPECT_NEAR (d, brute, 1e-12 * diagonal) << "query " << p.transpose ();

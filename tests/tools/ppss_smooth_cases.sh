@@ -82,7 +82,7 @@ case "$CASE" in
     fi
     [ -n "$count" ] && [ "$count" -gt 0 ] && [ "$count" -le 397 ] || fail "bad point count '$count'"
     # Readable by the other tool, and close to the input's MLS surface.
-    run "$ERROR" "$OUT/smooth.$ext" "$DATA/bunny_small.pcd"
+    run "$ERROR" "$OUT/smooth.$ext" "$DATA/bunny_small.pcd" -samples 5000
     expect_success
     points=$(value test_points "$LOG/stdout") || fail "no test_points from ppss_error"
     [ "$points" -eq "$count" ] || fail "ppss_error read $points points, the header says $count"

@@ -38,7 +38,7 @@ pcl_ppss::MLSSurface<PointT>::initCompute ()
     return false;
   }
   if (!search_)
-    search_.reset (new pcl::search::KdTree<PointT> (true));
+    search_.reset (new pcl::search::KdTree<PointT> (false)); // unsorted: same order every time, no sort cost
   search_->setInputCloud (input_);
   initialized_ = true;
   return true;

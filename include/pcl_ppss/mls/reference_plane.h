@@ -32,8 +32,9 @@ struct ReferencePlane
   double t = 0.0;                               ///< signed offset of q from r along n
   LocalFrame frame;                             ///< (e1, e2, n) from makeLocalFrame(n)
   double energy = 0.0;                          ///< value of Eq. (1) at (n, t), in units of h^2
-  /** \brief lambda0 / (lambda0 + lambda1 + lambda2) of the weighted covariance about q: PCL's
-   * "surface variation", what PCL's normal estimation and MLS store in the curvature field. */
+  /** \brief lambda0 / (lambda0 + lambda1 + lambda2) of the weighted covariance of the neighbours
+   * (weights about r): PCL's "surface variation", what PCL's normal estimation and MLS store in the
+   * curvature field. */
   double surface_variation = 0.0;
   int rounds = 0;                               ///< alternation rounds done
   PlaneStatus status = PlaneStatus::Degenerate;
