@@ -97,12 +97,13 @@ enum class Method
   PclDefault,     ///< pcl::MovingLeastSquares, radius cutoff * h, PCL's Gaussian exp(-d^2 / radius^2)
   PpssEqual,      ///< pcl_ppss::MLSSmoothing, h, cutoff, order 2, default plane rounds
   PpssLinear,     ///< the same with setMaxRounds (0): the linear reference plane (ablation)
+  PpssSettled,    ///< the same with setMaxSettleSteps (1): idempotent output, a second projection
   CheckSqrGauss,  ///< check, run once: pcl::MovingLeastSquares with setSqrGaussParam (h^2) as well
   CheckHarness    ///< check, run once: the PclEqual loop with PCL's default weights
 };
 
-constexpr std::array<Method, 4> timed_methods = {
-    Method::PclEqual, Method::PclDefault, Method::PpssEqual, Method::PpssLinear};
+constexpr std::array<Method, 5> timed_methods = {
+    Method::PclEqual, Method::PclDefault, Method::PpssEqual, Method::PpssLinear, Method::PpssSettled};
 /** \brief One-shot checks (1 thread, once per dataset), compared with PclDefault's bytes. */
 constexpr std::array<Method, 2> check_methods = {Method::CheckSqrGauss, Method::CheckHarness};
 
@@ -131,6 +132,8 @@ methodName (Method method)
     return "pcl_ppss MLSSmoothing";
   case Method::PpssLinear:
     return "pcl_ppss MLSSmoothing, max rounds 0 (linear plane)";
+  case Method::PpssSettled:
+    return "pcl_ppss MLSSmoothing, settled (idempotent, 2 projections)";
   }
   return "?";
 }
@@ -150,6 +153,8 @@ methodShortName (Method method)
     return "ppss";
   case Method::PpssLinear:
     return "ppss-linear";
+  case Method::PpssSettled:
+    return "ppss-settled";
   case Method::CheckSqrGauss:
     return "check-sqr-gauss";
   case Method::CheckHarness:
@@ -167,7 +172,7 @@ isCheck (Method method)
 bool
 isOurs (Method method)
 {
-  return method == Method::PpssEqual || method == Method::PpssLinear;
+  return method == Method::PpssEqual || method == Method::PpssLinear || method == Method::PpssSettled;
 }
 
 /** \brief Command-line options, each with a working default. */
@@ -470,6 +475,7 @@ runMethod (const Job& job, const Cloud::ConstPtr& cloud, CloudOut& output, Measu
   }
   case Method::PpssEqual:
   case Method::PpssLinear:
+  case Method::PpssSettled:
   {
     pcl_ppss::MLSSmoothing<pcl::PointXYZ, pcl::PointNormal> mls;
     mls.setInputCloud (cloud);
@@ -478,6 +484,8 @@ runMethod (const Job& job, const Cloud::ConstPtr& cloud, CloudOut& output, Measu
     mls.setCutoff (neighbour_cutoff);
     if (job.method == Method::PpssLinear)
       mls.setMaxRounds (0);
+    if (job.method == Method::PpssSettled)
+      mls.setMaxSettleSteps (1);
     mls.setNumberOfThreads (job.threads);
     const auto start = Clock::now ();
     mls.process (output);

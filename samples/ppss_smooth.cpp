@@ -29,6 +29,8 @@ printHelp (const char* name)
               "                 spacing, printed); neighbours within 3h are used\n"
               "  -order m       degree of the local polynomial, 1..4 (default 2)\n"
               "  -rounds k      cap on the reference-plane rounds, 0 = linear plane (default 16)\n"
+              "  -settle k      project each result k more times, onto a fixed point of the operator\n"
+              "                 (default 0: the paper's single step; 1 makes the output idempotent)\n"
               "  -curvature c   what the curvature field holds: variation (PCL's surface variation,\n"
               "                 default), mean or gaussian (analytic, from the polynomial)\n"
               "  -threads n     worker threads, 0 = all cores (default 0); the output does not depend on it\n"
@@ -47,7 +49,7 @@ main (int argc, char** argv)
     return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
   }
   std::vector<std::string> paths;
-  if (!pcl_ppss::tools::splitArguments (argc, argv, {"-radius", "-order", "-rounds", "-curvature", "-threads"}, {}, paths))
+  if (!pcl_ppss::tools::splitArguments (argc, argv, {"-radius", "-order", "-rounds", "-settle", "-curvature", "-threads"}, {}, paths))
     return EXIT_FAILURE;
   if (paths.size () != 2)
   {
@@ -63,11 +65,12 @@ main (int argc, char** argv)
   }
 
   double radius = 0.0;
-  int order = 2, rounds = pcl_ppss::mls::MLSParameters ().max_rounds, threads = 0;
+  int order = 2, rounds = pcl_ppss::mls::MLSParameters ().max_rounds, settle = 0, threads = 0;
   std::string curvature = "variation";
   if (!pcl_ppss::tools::parseWidthOption (argc, argv, "-radius", radius) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-order", order, 1, 4) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-rounds", rounds, 0, 1000) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-settle", settle, 0, 10) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024))
     return EXIT_FAILURE;
   parse_argument (argc, argv, "-curvature", curvature);
@@ -108,6 +111,7 @@ main (int argc, char** argv)
   smoothing.setGaussianWidth (radius);
   smoothing.setPolynomialOrder (order);
   smoothing.setMaxRounds (rounds);
+  smoothing.setMaxSettleSteps (settle);
   smoothing.setCurvatureField (field);
   smoothing.setNumberOfThreads (static_cast<unsigned int> (threads));
   smoothing.setProgressCallback (pcl_ppss::tools::makeProgressPrinter ("ppss_smooth"));

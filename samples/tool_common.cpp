@@ -218,28 +218,46 @@ splitArguments (int argc,
   return true;
 }
 
-bool
-parseDoubleOption (int argc, char** argv, const char* flag, double& value, double min_value, double max_value)
+namespace {
+
+/** \brief The text after \a flag: null with \a ok true when the flag is absent, null with \a ok false
+ * (after an error message) when it has no value. */
+const char*
+optionValue (int argc, char** argv, const char* flag, bool& ok)
 {
+  ok = true;
   const int at = pcl::console::find_argument (argc, argv, flag);
   if (at < 0)
-    return true;
+    return nullptr;
   if (at + 1 >= argc)
   {
     pcl::console::print_error ("%s needs a value.\n", flag);
-    return false;
+    ok = false;
+    return nullptr;
   }
+  return argv[at + 1];
+}
+
+} // namespace
+
+bool
+parseDoubleOption (int argc, char** argv, const char* flag, double& value, double min_value, double max_value)
+{
+  bool ok = true;
+  const char* text = optionValue (argc, argv, flag, ok);
+  if (!text)
+    return ok;
   char* end = nullptr;
-  const double parsed = std::strtod (argv[at + 1], &end);
-  if (end == argv[at + 1] || *end != '\0' || !std::isfinite (parsed) || parsed < min_value || parsed > max_value)
+  const double parsed = std::strtod (text, &end);
+  if (end == text || *end != '\0' || !std::isfinite (parsed) || parsed < min_value || parsed > max_value)
   {
     const double huge = std::numeric_limits<double>::max ();
     if (max_value >= huge && min_value <= -huge)
-      pcl::console::print_error ("%s %s: expected a finite number.\n", flag, argv[at + 1]);
+      pcl::console::print_error ("%s %s: expected a finite number.\n", flag, text);
     else if (max_value >= huge)
-      pcl::console::print_error ("%s %s: expected a number >= %g.\n", flag, argv[at + 1], min_value);
+      pcl::console::print_error ("%s %s: expected a number >= %g.\n", flag, text, min_value);
     else
-      pcl::console::print_error ("%s %s: expected a number in [%g, %g].\n", flag, argv[at + 1], min_value, max_value);
+      pcl::console::print_error ("%s %s: expected a number in [%g, %g].\n", flag, text, min_value, max_value);
     return false;
   }
   value = parsed;
@@ -264,19 +282,15 @@ parseWidthOption (int argc, char** argv, const char* flag, double& h)
 bool
 parseIntOption (int argc, char** argv, const char* flag, int& value, int min_value, int max_value)
 {
-  const int at = pcl::console::find_argument (argc, argv, flag);
-  if (at < 0)
-    return true;
-  if (at + 1 >= argc)
-  {
-    pcl::console::print_error ("%s needs a value.\n", flag);
-    return false;
-  }
+  bool ok = true;
+  const char* text = optionValue (argc, argv, flag, ok);
+  if (!text)
+    return ok;
   char* end = nullptr;
-  const long parsed = std::strtol (argv[at + 1], &end, 10);
-  if (end == argv[at + 1] || *end != '\0' || parsed < min_value || parsed > max_value)
+  const long parsed = std::strtol (text, &end, 10);
+  if (end == text || *end != '\0' || parsed < min_value || parsed > max_value)
   {
-    pcl::console::print_error ("%s %s: expected an integer in [%d, %d].\n", flag, argv[at + 1], min_value, max_value);
+    pcl::console::print_error ("%s %s: expected an integer in [%d, %d].\n", flag, text, min_value, max_value);
     return false;
   }
   value = static_cast<int> (parsed);

@@ -61,6 +61,11 @@ public:
   void setMaxRounds (int rounds) { max_rounds_ = rounds; }
   int getMaxRounds () const { return max_rounds_; }
 
+  /** \brief Settling steps (default 0, the paper's single step): 1 projects each result once more so
+   * that the output points are fixed points of the operator (see mls::MLSParameters::max_settle_steps). */
+  void setMaxSettleSteps (int steps) { max_settle_steps_ = steps; }
+  int getMaxSettleSteps () const { return max_settle_steps_; }
+
   void setCurvatureField (CurvatureField field) { curvature_field_ = field; }
   CurvatureField getCurvatureField () const { return curvature_field_; }
 
@@ -95,6 +100,7 @@ protected:
   int order_ = 2;
   double cutoff_ = 3.0;
   int max_rounds_ = mls::MLSParameters ().max_rounds;
+  int max_settle_steps_ = mls::MLSParameters ().max_settle_steps;
   CurvatureField curvature_field_ = CurvatureField::SurfaceVariation;
   unsigned int threads_ = 0;
   SearchPtr search_;

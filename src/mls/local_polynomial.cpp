@@ -70,10 +70,10 @@ solveNormalEquations (const std::vector<Eigen::Vector4d>& samples, int degree, C
   {
     monomials (s[0], s[1], degree, basis);
     const Eigen::Map<const Vector> b (basis);
-    gram.template selfadjointView<Eigen::Lower> ().rankUpdate (b, s[3]);
-    rhs.noalias () += (s[3] * s[2]) * b;
+    const Vector wb = s[3] * b;
+    gram.noalias () += wb * b.transpose (); // fixed size, unrolled; LDLT reads the lower triangle
+    rhs.noalias () += s[2] * wb;
   }
-  gram.template triangularView<Eigen::StrictlyUpper> () = gram.transpose ();
   if (!(gram (0, 0) > 0.0))
     return false;
   Eigen::LDLT<Matrix> ldlt (gram);

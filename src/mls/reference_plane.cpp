@@ -110,7 +110,7 @@ energyDerivatives (const Offsets& d, const LocalFrame& frame, double t)
 /** \brief Weighted covariance of the offsets about their weighted centroid, weights about r.
  * Returns the weight sum (0 when every weight underflowed). */
 double
-weightedCovariance (const Offsets& d, Eigen::Matrix3d& covariance)
+weightedCovariance (const Offsets& d, Eigen::Matrix3d& covariance, Eigen::Vector3d& centroid)
 {
   double weight_sum = 0.0;
   Eigen::Vector3d first = Eigen::Vector3d::Zero ();
@@ -124,10 +124,11 @@ weightedCovariance (const Offsets& d, Eigen::Matrix3d& covariance)
     second.noalias () += w * x * x.transpose ();
   }
   covariance.setZero ();
+  centroid.setZero ();
   if (!(weight_sum > 0.0))
     return 0.0;
-  const Eigen::Vector3d mean = first / weight_sum;
-  covariance = second / weight_sum - mean * mean.transpose ();
+  centroid = first / weight_sum;
+  covariance = second / weight_sum - centroid * centroid.transpose ();
   return weight_sum;
 }
 
@@ -212,12 +213,12 @@ computeReferencePlane (const Eigen::Vector3d& r,
   const bool has_hint = orientation_hint.squaredNorm () > 0.0 && orientation_hint.allFinite ();
   const bool warm = params.max_rounds > 0 && initial_normal.squaredNorm () > 0.0 && initial_normal.allFinite ();
 
-  // Start: t = 0, n from the weighted covariance about the weighted centroid (weights about r), or
-  // the given normal. The covariance also tells degenerate neighbourhoods and gives PCL's surface variation.
+  // Start: n from the weighted covariance about the weighted centroid (weights about r), or the
+  // given normal. The covariance also tells degenerate neighbourhoods and gives PCL's surface variation.
   Eigen::Matrix3d covariance;
-  Eigen::Vector3d n;
+  Eigen::Vector3d centroid, n;
   double surface_variation = 0.0;
-  if (!(weightedCovariance (d, covariance) > 0.0) || !smallestEigenvector (covariance, n, surface_variation))
+  if (!(weightedCovariance (d, covariance, centroid) > 0.0) || !smallestEigenvector (covariance, n, surface_variation))
     return plane;
   if (warm)
     n = initial_normal.normalized ();
@@ -226,19 +227,11 @@ computeReferencePlane (const Eigen::Vector3d& r,
   if (has_hint && n.dot (orientation_hint) < 0.0)
     n = -n;
 
-  double t = 0.0;
+  // t starts at the foot of r on the plane through the weighted centroid: the linear plane, which
+  // is also the whole answer when params.max_rounds is 0.
+  double t = std::clamp (n.dot (centroid), -1.0, 1.0);
   if (params.max_rounds == 0)
   {
-    // The linear shortcut: the foot of r on the plane through the weighted centroid.
-    double weight_sum = 0.0;
-    Eigen::Vector3d centroid = Eigen::Vector3d::Zero ();
-    for (const auto& o : d)
-    {
-      const double w = gaussianWeight (o.s);
-      weight_sum += w;
-      centroid += w * o.d;
-    }
-    t = n.dot (centroid / weight_sum);
     plane.status = PlaneStatus::Converged;
     if (energy_trace)
       energy_trace->push_back (energyScaled (d, n, t));

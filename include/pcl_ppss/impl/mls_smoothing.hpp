@@ -89,6 +89,7 @@ pcl_ppss::MLSSmoothing<PointInT, PointOutT>::performProcessing (PointCloudOut& o
   params.order = order_;
   params.cutoff = cutoff_;
   params.max_rounds = max_rounds_;
+  params.max_settle_steps = max_settle_steps_;
   surface.setParameters (params);
   surface.setInputCloud (input_);
   surface.setNumberOfThreads (threads_);

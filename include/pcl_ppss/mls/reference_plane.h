@@ -59,8 +59,9 @@ planeEnergy (const Eigen::Vector3d& r,
              double h);
 
 /** \brief The local minimum of Eq. (1) near \a r.
- *  - start: t = 0, n = smallest eigenvector of the weighted covariance about the weighted centroid
- *    (weights about r), or \a initial_normal;
+ *  - start: n = smallest eigenvector of the weighted covariance about the weighted centroid
+ *    (weights about r), or \a initial_normal; t = <n, centroid - r>, the foot of r on the plane through
+ *    the weighted centroid (the linear plane: one Newton step fewer than t = 0 on the bunny);
  *  - rounds: one Newton step on (n, t) jointly, n kept on the unit sphere (retraction
  *    n <- normalize(n + v)), a bounded steepest-descent step where the Hessian is indefinite, each
  *    step halved until it does not raise E, |t| <= h. So no round ever increases Eq. (1).
