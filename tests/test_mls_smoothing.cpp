@@ -131,7 +131,15 @@ TEST (MLSSmoothing, SmoothedBunnyLiesOnTheMesh)
   const double diagonal = eval::boundingBoxDiagonal (mesh);
 
   const double h = 2.0 * estimatePointSpacing (*bunny);
-  const auto out = smooth<pcl::PointNormal> (bunny, h, 0);
+  MLSSmoothing<pcl::PointXYZ, pcl::PointNormal> smoothing;
+  smoothing.setInputCloud (bunny);
+  smoothing.setGaussianWidth (h);
+  pcl::PointCloud<pcl::PointNormal> out;
+  smoothing.process (out);
+  // Every plane search ends at a minimum, also where the Hessian of Eq. (1) is indefinite (thin,
+  // strongly curved parts: a plain gradient fallback left 22 points at the round cap here).
+  EXPECT_EQ (smoothing.getStatusCounts ()[static_cast<std::size_t> (mls::ProjectionStatus::NotConverged)], 0u);
+  EXPECT_EQ (out.size (), bunny->size ());
   std::vector<Eigen::Vector3d> points;
   for (const auto& p : out)
     points.emplace_back (p.x, p.y, p.z);

@@ -176,8 +176,18 @@ newtonStep (const EnergyDerivatives& de)
     step = llt.solve (-de.grad);
   else
   {
-    const double norm = de.grad.norm ();
-    step = norm > 0.0 ? Eigen::Vector3d (-0.25 * de.grad / norm) : Eigen::Vector3d::Zero ();
+    // Indefinite: shift the spectrum just past positive (a Levenberg-Marquardt step), which keeps
+    // the curvature the model has instead of a bare gradient step.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver (hessian);
+    const Eigen::Vector3d lambda = solver.eigenvalues ();
+    const double shift = -lambda[0] + 1e-3 * std::max (1.0, lambda.cwiseAbs ().maxCoeff ());
+    const Eigen::Vector3d inverse = (lambda.array () + shift).inverse ().matrix ();
+    step = -(solver.eigenvectors () * (inverse.asDiagonal () * (solver.eigenvectors ().transpose () * de.grad)));
+    if (!step.allFinite ())
+    {
+      const double norm = de.grad.norm ();
+      step = norm > 0.0 ? Eigen::Vector3d (-0.25 * de.grad / norm) : Eigen::Vector3d::Zero ();
+    }
   }
   // Bound the step: a local method, kept near the local minimum it starts by.
   const double turn = step.head<2> ().norm ();

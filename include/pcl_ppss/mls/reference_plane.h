@@ -63,8 +63,9 @@ planeEnergy (const Eigen::Vector3d& r,
  *    (weights about r), or \a initial_normal; t = <n, centroid - r>, the foot of r on the plane through
  *    the weighted centroid (the linear plane: one Newton step fewer than t = 0 on the bunny);
  *  - rounds: one Newton step on (n, t) jointly, n kept on the unit sphere (retraction
- *    n <- normalize(n + v)), a bounded steepest-descent step where the Hessian is indefinite, each
- *    step halved until it does not raise E, |t| <= h. So no round ever increases Eq. (1).
+ *    n <- normalize(n + v)), with the Hessian's spectrum shifted just past positive where it is
+ *    indefinite (Levenberg-Marquardt), each step bounded and halved until it does not raise E,
+ *    |t| <= h. So no round ever increases Eq. (1).
  *  - stop when a step turns n by less than normal_tolerance and moves t by less than
  *    t_tolerance * h, or when no step lowers E (a minimum to machine precision).
  * Why not alternate an eigenvector n step with q fixed and a t step: with q fixed the foot of r
