@@ -41,6 +41,8 @@ public:
   using SearchPtr = typename Search::Ptr;
   /** \brief Receives the result of query i; called concurrently for distinct i. */
   using ResultSink = std::function<void (std::size_t i, const mls::MLSResult& result)>;
+  /** \brief The orientation hint of query i (a direction the normal should agree with, or zero). */
+  using HintFunction = std::function<Eigen::Vector3d (std::size_t i)>;
 
   MLSSurface () = default;
 
@@ -88,12 +90,12 @@ public:
    * particular order, each index once). Results are bit-identical for any thread count.
    * \param[in] queries the points to project (non-finite ones give status Degenerate)
    * \param[in] sink receives (i, result)
-   * \param[in] hints per-query orientation hints, or null
+   * \param[in] hint_of the orientation hint of query i (called concurrently), or empty for none
    * \param[in] progress called between chunks from the calling thread, or empty
    * \return false if not initialized or cancelled by \a progress */
   bool projectAll (const std::vector<Eigen::Vector3d>& queries,
                    const ResultSink& sink,
-                   const std::vector<Eigen::Vector3d>* hints = nullptr,
+                   const HintFunction& hint_of = {},
                    const ProgressCallback& progress = {}) const;
 
 protected:

@@ -101,10 +101,8 @@ pcl_ppss::MLSSmoothing<PointInT, PointOutT>::performProcessing (PointCloudOut& o
   // The queries: finite points of indices_, in order.
   const Eigen::Vector3d viewpoint = input_->sensor_origin_.template head<3> ().template cast<double> ();
   std::vector<Eigen::Vector3d> queries;
-  std::vector<Eigen::Vector3d> hints;
   pcl::Indices query_indices;
   queries.reserve (indices_->size ());
-  hints.reserve (indices_->size ());
   query_indices.reserve (indices_->size ());
   for (const auto index : *indices_)
   {
@@ -114,13 +112,15 @@ pcl_ppss::MLSSmoothing<PointInT, PointOutT>::performProcessing (PointCloudOut& o
       ++skipped_non_finite_;
       continue;
     }
-    const Eigen::Vector3d x (p.x, p.y, p.z);
-    queries.push_back (x);
-    hints.push_back (detail::normalHintOf (p, x, viewpoint));
+    queries.emplace_back (p.x, p.y, p.z);
     query_indices.push_back (index);
   }
+  const auto hint_of = [&] (std::size_t i) {
+    return detail::normalHintOf ((*input_)[query_indices[i]], queries[i], viewpoint);
+  };
 
-  std::vector<PointOutT> projected (queries.size ());
+  // Each result goes straight to its slot of the output, which is then compacted in order.
+  output.resize (queries.size ());
   std::vector<mls::ProjectionStatus> statuses (queries.size ());
   const CurvatureField field = curvature_field_;
   const auto sink = [&] (std::size_t i, const mls::MLSResult& result) {
@@ -132,26 +132,29 @@ pcl_ppss::MLSSmoothing<PointInT, PointOutT>::performProcessing (PointCloudOut& o
       curvature = result.geometry.meanCurvature ();
     else if (field == CurvatureField::GaussianCurvature)
       curvature = result.geometry.gaussianCurvature ();
-    PointOutT out;
+    PointOutT& out = output[i];
     pcl::copyPoint ((*input_)[query_indices[i]], out);
     detail::writeSurfacePoint (result, curvature, out);
-    projected[i] = out;
   };
-  if (!surface.projectAll (queries, sink, &hints, progress_))
+  if (!surface.projectAll (queries, sink, hint_of, progress_))
   {
     PCL_ERROR ("[pcl_ppss::MLSSmoothing::performProcessing] Cancelled.\n");
+    output.clear ();
     return;
   }
 
-  output.reserve (queries.size ());
+  std::size_t kept = 0;
   for (std::size_t i = 0; i < queries.size (); ++i)
   {
     ++status_counts_[static_cast<std::size_t> (statuses[i])];
     if (!mls::isValid (statuses[i]))
       continue;
-    output.push_back (projected[i]);
+    if (kept != i)
+      output[kept] = output[i];
     corresponding_indices_.push_back (query_indices[i]);
+    ++kept;
   }
+  output.resize (kept);
   output.width = static_cast<std::uint32_t> (output.size ());
   output.height = 1;
   output.is_dense = true;

@@ -93,17 +93,12 @@ template <typename PointT>
 bool
 pcl_ppss::MLSSurface<PointT>::projectAll (const std::vector<Eigen::Vector3d>& queries,
                                            const ResultSink& sink,
-                                           const std::vector<Eigen::Vector3d>* hints,
+                                           const HintFunction& hint_of,
                                            const ProgressCallback& progress) const
 {
   if (!initialized_)
   {
     PCL_ERROR ("[pcl_ppss::MLSSurface::projectAll] initCompute() has not succeeded.\n");
-    return false;
-  }
-  if (hints && hints->size () != queries.size ())
-  {
-    PCL_ERROR ("[pcl_ppss::MLSSurface::projectAll] %zu hints for %zu queries.\n", hints->size (), queries.size ());
     return false;
   }
   const std::size_t total = queries.size ();
@@ -123,7 +118,7 @@ pcl_ppss::MLSSurface<PointT>::projectAll (const std::vector<Eigen::Vector3d>& qu
 #pragma omp for schedule(dynamic, 64)
       for (std::ptrdiff_t i = static_cast<std::ptrdiff_t> (begin); i < end; ++i)
       {
-        const Eigen::Vector3d hint = hints ? (*hints)[i] : Eigen::Vector3d::Zero ();
+        const Eigen::Vector3d hint = hint_of ? hint_of (static_cast<std::size_t> (i)) : Eigen::Vector3d::Zero ();
         sink (static_cast<std::size_t> (i), project (queries[i], 0.0, hint, neighbours, scratch));
       }
     }
