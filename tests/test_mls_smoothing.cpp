@@ -243,3 +243,29 @@ TEST (MLSSmoothing, BadInputGivesAnEmptyOutputAndNoCrash)
   smoothing.process (out);
   EXPECT_TRUE (out.empty ());
 }
+
+TEST (MLSSmoothing, InputNormalsDecideTheOrientation)
+{
+  // The sensor origin is above the plane, the input's normals point down: the input's normals win,
+  // point by point, and a point without a finite normal falls back to the sensor origin.
+  const auto samples = test::samplePlane (0.05, 0.5, 0.0, 8);
+  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointNormal>> ();
+  for (const auto& x : samples.positions)
+  {
+    pcl::PointNormal p;
+    p.getVector3fMap () = x.cast<float> ();
+    p.getNormalVector3fMap () = Eigen::Vector3f (0.1f, 0.0f, -1.0f);
+    cloud->push_back (p);
+  }
+  (*cloud)[0].normal_x = std::numeric_limits<float>::quiet_NaN ();
+  cloud->sensor_origin_ = Eigen::Vector4f (0, 0, 10, 0);
+  MLSSmoothing<pcl::PointNormal, pcl::PointNormal> smoothing;
+  smoothing.setInputCloud (cloud);
+  smoothing.setGaussianWidth (0.1);
+  pcl::PointCloud<pcl::PointNormal> out;
+  smoothing.process (out);
+  ASSERT_EQ (out.size (), cloud->size ());
+  EXPECT_GT (out[0].normal_z, 0.999f);
+  for (std::size_t i = 1; i < out.size (); ++i)
+    EXPECT_LT (out[i].normal_z, -0.999f) << i;
+}
