@@ -55,6 +55,9 @@ TEST (ReferencePlane, EnergyOfEquationOneNeverIncreasesAcrossRounds)
     for (std::size_t i = 1; i < trace.size (); ++i)
       ASSERT_LE (trace[i], trace[i - 1]) << "round " << i << " of query " << k;
     EXPECT_EQ (trace.back (), plane.energy);
+    // the public Eq. (1) evaluates the same energy at the plane found
+    EXPECT_NEAR (mls::planeEnergy (r, test::within (all, r, 3 * h), plane.normal (), plane.t, h), plane.energy,
+                 1e-9 * (1.0 + plane.energy));
     multi_round += plane.rounds > 1;
   }
   EXPECT_GT (multi_round, 0); // the alternation was exercised, not a single step
