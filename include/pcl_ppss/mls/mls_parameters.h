@@ -32,8 +32,8 @@ struct MLSParameters
   double normal_tolerance = 1e-7;
 
   /** \brief Settling steps of MLSSurface::project. One step of Eq. (3) from a point r lands within about
-   * 1e-3 |MLS(r) - r| of the surface (3e-4 measured on a noisy sphere) (the plane of MLS(r) is not exactly the plane of r), so the
-   * surface's fixed points are reached by projecting the result once more. A step is taken while the
+   * 1e-3 |MLS(r) - r| of the surface, 3e-4 measured on a noisy sphere (the plane of MLS(r) is not
+   * exactly the plane of r), so the surface's fixed points are reached by projecting the result once more. A step is taken while the
    * last one moved the point by more than settle_tolerance * h, at most max_settle_steps times.
    * The default 0 is the single step of the paper (and what the refiner and the codec use); 1 makes
    * MLSSurface::project idempotent to ~1e-11 h at 1.6-1.8 times the cost (bench/mls_bench). */
