@@ -35,6 +35,14 @@ PACKAGES=(
   python3-colcon-library-path
   python3-colcon-test-result
   python3-colcon-bash
+  # ppss_view -screenshot on a machine without a display: a virtual X server (xvfb-run needs xauth)
+  # and Mesa's software OpenGL for VTK; the tool tests decode the PNGs with Debian's python3 and
+  # check their size with file
+  xvfb
+  xauth
+  libgl1-mesa-dri
+  python3
+  file
 )
 
 if [[ "${1:-}" == "--list" ]]; then

@@ -1,0 +1,449 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "view_common.h"
+
+#include "tool_common.h"
+
+#include <pcl/common/io.h>
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace pcl_ppss {
+namespace tools {
+
+namespace {
+
+/** \brief The first element of field \a field of point \a index, converted to double from any PCL type. */
+double
+readValue (const pcl::PCLPointCloud2& cloud, const pcl::PCLPointField& field, std::size_t index)
+{
+  const std::uint8_t* at = cloud.data.data () + index * cloud.point_step + field.offset;
+  const auto as = [at] (auto zero) {
+    decltype (zero) v;
+    std::memcpy (&v, at, sizeof (v));
+    return static_cast<double> (v);
+  };
+  switch (field.datatype)
+  {
+    case pcl::PCLPointField::INT8: return as (std::int8_t ());
+    case pcl::PCLPointField::UINT8: return as (std::uint8_t ());
+    case pcl::PCLPointField::INT16: return as (std::int16_t ());
+    case pcl::PCLPointField::UINT16: return as (std::uint16_t ());
+    case pcl::PCLPointField::INT32: return as (std::int32_t ());
+    case pcl::PCLPointField::UINT32: return as (std::uint32_t ());
+    case pcl::PCLPointField::INT64: return as (std::int64_t ());
+    case pcl::PCLPointField::UINT64: return as (std::uint64_t ());
+    case pcl::PCLPointField::FLOAT32: return as (float ());
+    case pcl::PCLPointField::FLOAT64: return as (double ());
+    case pcl::PCLPointField::BOOL: return as (std::uint8_t ());
+    default: return std::numeric_limits<double>::quiet_NaN ();
+  }
+}
+
+const pcl::PCLPointField*
+findField (const pcl::PCLPointCloud2& cloud, const std::string& name)
+{
+  const int index = pcl::getFieldIndex (cloud, name);
+  return index < 0 ? nullptr : &cloud.fields[static_cast<std::size_t> (index)];
+}
+
+/** \brief The colour field of \a cloud: rgb, else rgba, else null. */
+const pcl::PCLPointField*
+findColorField (const pcl::PCLPointCloud2& cloud)
+{
+  const pcl::PCLPointField* field = findField (cloud, "rgb");
+  return field ? field : findField (cloud, "rgba");
+}
+
+std::uint32_t
+packRgb (double r, double g, double b)
+{
+  const auto channel = [] (double c) {
+    return static_cast<std::uint32_t> (std::lround (std::clamp (c, 0.0, 1.0) * 255.0));
+  };
+  return (channel (r) << 16) | (channel (g) << 8) | channel (b);
+}
+
+} // namespace
+
+bool
+parseColorMode (const std::string& text, ColorMode& mode)
+{
+  static const std::pair<const char*, ColorMode> names[] = {
+      {"level", ColorMode::Level}, {"displacement", ColorMode::Displacement}, {"curvature", ColorMode::Curvature},
+      {"normal", ColorMode::Normal}, {"rgb", ColorMode::Rgb}, {"height", ColorMode::Height}};
+  for (const auto& entry : names)
+    if (text == entry.first)
+    {
+      mode = entry.second;
+      return true;
+    }
+  return false;
+}
+
+const char*
+toString (ColorMode mode)
+{
+  switch (mode)
+  {
+    case ColorMode::Level: return "level";
+    case ColorMode::Displacement: return "displacement";
+    case ColorMode::Curvature: return "curvature";
+    case ColorMode::Normal: return "normal";
+    case ColorMode::Rgb: return "rgb";
+    case ColorMode::Height: return "height";
+    default: return "auto";
+  }
+}
+
+bool
+isScalarMode (ColorMode mode)
+{
+  return mode == ColorMode::Level || mode == ColorMode::Displacement || mode == ColorMode::Curvature ||
+         mode == ColorMode::Height;
+}
+
+pcl::PCLPointCloud2::Ptr
+loadForView (const std::string& path, const ViewLoadOptions& options)
+{
+  (void) options; // used by the .ppss branch (the level to decode to)
+  const std::string ext = extensionOf (path);
+  if (ext == ".ppss")
+  {
+    // Extension point: decode the progressive stream to options.level into a PCLPointCloud2 here.
+    pcl::console::print_error ("%s: .ppss streams are not supported yet (convert the level to .pcd first).\n",
+                               path.c_str ());
+    return nullptr;
+  }
+  if (ext != ".pcd" && ext != ".ply")
+  {
+    pcl::console::print_error ("%s: unsupported file type (expected .pcd or .ply).\n", path.c_str ());
+    return nullptr;
+  }
+  if (!std::ifstream (path, std::ios::binary))
+  {
+    pcl::console::print_error ("%s: cannot open the file (missing or unreadable).\n", path.c_str ());
+    return nullptr;
+  }
+  if (ext == ".pcd" && !hasPcdDataLine (path))
+  {
+    pcl::console::print_error ("%s: not a readable pcd file (no PCD header).\n", path.c_str ());
+    return nullptr;
+  }
+  auto cloud = pcl::make_shared<pcl::PCLPointCloud2> ();
+  int status = -1;
+  {
+    const ScopedQuietConsole quiet; // one message of our own instead of PCL's several
+    try
+    {
+      status = ext == ".pcd" ? pcl::io::loadPCDFile (path, *cloud) : pcl::io::loadPLYFile (path, *cloud);
+    }
+    catch (const std::exception&)
+    {
+      status = -1;
+    }
+  }
+  if (status < 0)
+  {
+    pcl::console::print_error ("%s: not a readable %s file.\n", path.c_str (), ext.c_str () + 1);
+    return nullptr;
+  }
+  for (const char* name : {"x", "y", "z"})
+    if (!hasField (*cloud, name))
+    {
+      pcl::console::print_error ("%s: the points have no %s coordinate (fields: %s).\n", path.c_str (), name,
+                                 fieldList (*cloud).c_str ());
+      return nullptr;
+    }
+  if (static_cast<std::size_t> (cloud->width) * cloud->height == 0)
+  {
+    pcl::console::print_error ("%s: the cloud is empty (0 points).\n", path.c_str ());
+    return nullptr;
+  }
+  return cloud;
+}
+
+bool
+hasField (const pcl::PCLPointCloud2& cloud, const std::string& name)
+{
+  return findField (cloud, name) != nullptr;
+}
+
+std::string
+fieldList (const pcl::PCLPointCloud2& cloud)
+{
+  std::string list;
+  for (const auto& field : cloud.fields)
+    if (!field.name.empty () && field.name != "_") // "_" is PCL's padding
+      list += (list.empty () ? "" : " ") + field.name;
+  return list.empty () ? "none" : list;
+}
+
+bool
+supportsMode (const pcl::PCLPointCloud2& cloud, ColorMode mode)
+{
+  switch (mode)
+  {
+    case ColorMode::Level: return hasField (cloud, "level");
+    case ColorMode::Displacement: return hasField (cloud, "displacement");
+    case ColorMode::Curvature: return hasField (cloud, "curvature");
+    case ColorMode::Normal:
+      return hasField (cloud, "normal_x") && hasField (cloud, "normal_y") && hasField (cloud, "normal_z");
+    case ColorMode::Rgb: return findColorField (cloud) != nullptr;
+    default: return true;
+  }
+}
+
+ColorMode
+resolveAutomaticMode (const std::vector<pcl::PCLPointCloud2::ConstPtr>& clouds)
+{
+  for (const ColorMode mode : {ColorMode::Level, ColorMode::Rgb})
+    if (std::all_of (clouds.begin (), clouds.end (), [mode] (const auto& c) { return supportsMode (*c, mode); }))
+      return mode;
+  return ColorMode::Height;
+}
+
+std::size_t
+makeViewCloud (const pcl::PCLPointCloud2& input, ColorMode mode, pcl::PCLPointCloud2& view)
+{
+  const bool scalar = isScalarMode (mode);
+  view = pcl::PCLPointCloud2 ();
+  view.header = input.header;
+  for (const char* name : {"x", "y", "z", scalar ? view_value_field : "rgb"})
+  {
+    pcl::PCLPointField field;
+    field.name = name;
+    field.offset = static_cast<std::uint32_t> (4 * view.fields.size ());
+    field.datatype = pcl::PCLPointField::FLOAT32;
+    field.count = 1;
+    view.fields.push_back (field);
+  }
+  view.point_step = 16;
+  view.height = 1;
+  view.is_dense = true;
+  view.is_bigendian = false;
+
+  const pcl::PCLPointField* xyz[3] = {findField (input, "x"), findField (input, "y"), findField (input, "z")};
+  const pcl::PCLPointField* value = nullptr;
+  const pcl::PCLPointField* normal[3] = {nullptr, nullptr, nullptr};
+  const pcl::PCLPointField* color = mode == ColorMode::Rgb ? findColorField (input) : nullptr;
+  if (mode == ColorMode::Level || mode == ColorMode::Displacement || mode == ColorMode::Curvature)
+    value = findField (input, toString (mode));
+  else if (mode == ColorMode::Height)
+    value = xyz[2];
+  else if (mode == ColorMode::Normal)
+    for (int k = 0; k < 3; ++k)
+      normal[k] = findField (input, std::string ("normal_") + "xyz"[k]);
+
+  const std::size_t count = static_cast<std::size_t> (input.width) * input.height;
+  view.data.resize (count * view.point_step);
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < count; ++i)
+  {
+    float out[4];
+    for (int k = 0; k < 3; ++k)
+      out[k] = static_cast<float> (readValue (input, *xyz[k], i));
+    if (!std::isfinite (out[0]) || !std::isfinite (out[1]) || !std::isfinite (out[2]))
+      continue;
+    if (value)
+    {
+      const double v = readValue (input, *value, i);
+      out[3] = static_cast<float> (mode == ColorMode::Displacement ? std::abs (v) : v);
+    }
+    else
+    {
+      std::uint32_t rgb = packRgb (0.5, 0.5, 0.5);
+      if (color && color->datatype != pcl::PCLPointField::FLOAT64 && pcl::getFieldSize (color->datatype) == 4)
+        std::memcpy (&rgb, input.data.data () + i * input.point_step + color->offset, 4);
+      else if (normal[0])
+      {
+        const Eigen::Vector3d n (readValue (input, *normal[0], i), readValue (input, *normal[1], i),
+                                 readValue (input, *normal[2], i));
+        const double length = n.norm ();
+        if (std::isfinite (length) && length > 0.0)
+        {
+          // Normal map: each unit component in [-1, 1] to a channel in [0, 1].
+          const Eigen::Vector3d c = 0.5 * (n / length + Eigen::Vector3d::Ones ());
+          rgb = packRgb (c.x (), c.y (), c.z ());
+        }
+      }
+      rgb &= 0x00ffffffu;
+      std::memcpy (&out[3], &rgb, 4);
+    }
+    std::memcpy (view.data.data () + kept * view.point_step, out, sizeof (out));
+    ++kept;
+  }
+  view.data.resize (kept * view.point_step);
+  view.width = static_cast<std::uint32_t> (kept);
+  view.row_step = view.width * view.point_step;
+  return count - kept;
+}
+
+void
+extendValueRange (const pcl::PCLPointCloud2& view, double& lo, double& hi)
+{
+  const pcl::PCLPointField* field = findField (view, view_value_field);
+  if (!field)
+    return;
+  for (std::size_t i = 0; i < view.width; ++i)
+  {
+    const double v = readValue (view, *field, i);
+    if (std::isfinite (v))
+    {
+      lo = std::min (lo, v);
+      hi = std::max (hi, v);
+    }
+  }
+}
+
+void
+extendBounds (const pcl::PCLPointCloud2& view, Eigen::Vector3d& lo, Eigen::Vector3d& hi)
+{
+  for (std::size_t i = 0; i < view.width; ++i)
+  {
+    float p[3];
+    std::memcpy (p, view.data.data () + i * view.point_step, sizeof (p));
+    const Eigen::Vector3d q (p[0], p[1], p[2]);
+    lo = lo.cwiseMin (q);
+    hi = hi.cwiseMax (q);
+  }
+}
+
+namespace {
+
+/** \brief Split \a text at \a separator into numbers; false on anything that is not a finite number. */
+bool
+splitNumbers (const std::string& text, char separator, std::vector<double>& numbers)
+{
+  numbers.clear ();
+  std::stringstream in (text);
+  std::string item;
+  while (std::getline (in, item, separator))
+  {
+    char* end = nullptr;
+    const double v = std::strtod (item.c_str (), &end);
+    if (item.empty () || *end != '\0' || !std::isfinite (v))
+      return false;
+    numbers.push_back (v);
+  }
+  return !numbers.empty () && text.back () != separator;
+}
+
+} // namespace
+
+bool
+parseCamera (const std::string& text, ViewCamera& camera)
+{
+  std::vector<double> numbers;
+  if (text.find ('/') == std::string::npos)
+  {
+    if (!splitNumbers (text, ',', numbers) || numbers.size () < 2 || numbers.size () > 3 ||
+        (numbers.size () == 3 && !(numbers[2] > 0.0)))
+    {
+      pcl::console::print_error ("-camera %s: expected az,el[,zoom] in degrees (zoom > 0) or PCL's "
+                                 "near,far/fx,fy,fz/px,py,pz/ux,uy,uz[/fovy].\n", text.c_str ());
+      return false;
+    }
+    camera.orbit = true;
+    camera.azimuth = numbers[0];
+    camera.elevation = numbers[1];
+    camera.zoom = numbers.size () == 3 ? numbers[2] : 1.0;
+    return true;
+  }
+  std::vector<std::string> parts;
+  std::stringstream in (text);
+  for (std::string part; std::getline (in, part, '/');)
+    parts.push_back (part);
+  const std::size_t sizes[] = {2, 3, 3, 3, 1};
+  bool ok = parts.size () >= 4;
+  std::vector<std::vector<double>> values;
+  for (std::size_t p = 0; ok && p < std::min<std::size_t> (parts.size (), 5); ++p)
+  {
+    ok = splitNumbers (parts[p], ',', numbers) && numbers.size () == sizes[p];
+    values.push_back (numbers);
+  }
+  if (ok)
+  {
+    camera.orbit = false;
+    camera.clip[0] = values[0][0];
+    camera.clip[1] = values[0][1];
+    camera.focal = Eigen::Vector3d (values[1][0], values[1][1], values[1][2]);
+    camera.position = Eigen::Vector3d (values[2][0], values[2][1], values[2][2]);
+    camera.view_up = Eigen::Vector3d (values[3][0], values[3][1], values[3][2]);
+    if (values.size () > 4)
+      camera.fovy_degrees = values[4][0] * 180.0 / M_PI;
+    ok = camera.clip[0] > 0.0 && camera.clip[1] > camera.clip[0] && (camera.position - camera.focal).norm () > 0.0 &&
+         camera.view_up.norm () > 0.0 && camera.fovy_degrees > 0.0 && camera.fovy_degrees < 180.0;
+  }
+  if (!ok)
+    pcl::console::print_error ("-camera %s: expected PCL's camera string near,far/fx,fy,fz/px,py,pz/ux,uy,uz[/fovy] "
+                               "(0 < near < far, fovy in radians) or az,el[,zoom].\n", text.c_str ());
+  return ok;
+}
+
+void
+placeOrbitCamera (const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double aspect, ViewCamera& camera)
+{
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  double radius = 0.5 * (hi - lo).norm ();
+  if (!(radius > 0.0))
+    radius = 1.0;
+  // Fit the bounding sphere into the narrower of the two view angles, with a small margin.
+  const double half_vertical = 0.5 * camera.fovy_degrees * M_PI / 180.0;
+  const double half_horizontal = std::atan (std::tan (half_vertical) * std::max (aspect, 1e-3));
+  const double distance = 1.05 * radius / std::sin (std::min (half_vertical, half_horizontal)) / camera.zoom;
+  const double az = camera.azimuth * M_PI / 180.0, el = camera.elevation * M_PI / 180.0;
+  // Direction from the centre to the eye; view-up is its derivative in elevation (never parallel).
+  const Eigen::Vector3d eye (std::cos (el) * std::sin (az), std::sin (el), std::cos (el) * std::cos (az));
+  camera.focal = centre;
+  camera.position = centre + distance * eye;
+  camera.view_up = Eigen::Vector3d (-std::sin (el) * std::sin (az), std::cos (el), -std::sin (el) * std::cos (az));
+  camera.clip[0] = std::max (distance - 2.0 * radius, 1e-3 * distance);
+  camera.clip[1] = distance + 2.0 * radius;
+}
+
+bool
+parseStringOption (int argc, char** argv, const char* flag, std::string& value)
+{
+  const int at = pcl::console::find_argument (argc, argv, flag);
+  if (at < 0)
+    return true;
+  if (at + 1 >= argc)
+  {
+    pcl::console::print_error ("%s needs a value.\n", flag);
+    return false;
+  }
+  value = argv[at + 1];
+  return true;
+}
+
+bool
+parseSize (const std::string& text, int& width, int& height)
+{
+  const auto x = text.find_first_of ("xX");
+  if (x == std::string::npos)
+    return false;
+  const std::string w = text.substr (0, x), h = text.substr (x + 1);
+  char* end_w = nullptr;
+  char* end_h = nullptr;
+  const long wv = std::strtol (w.c_str (), &end_w, 10), hv = std::strtol (h.c_str (), &end_h, 10);
+  if (w.empty () || h.empty () || *end_w != '\0' || *end_h != '\0' || wv < 16 || hv < 16 || wv > 16384 || hv > 16384)
+    return false;
+  width = static_cast<int> (wv);
+  height = static_cast<int> (hv);
+  return true;
+}
+
+} // namespace tools
+} // namespace pcl_ppss
