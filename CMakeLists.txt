@@ -40,6 +40,13 @@ add_library(pcl_ppss
   src/mls_surface.cpp
   src/mls_smoothing.cpp
   src/point_spacing.cpp
+  src/refine/convex_hull.cpp
+  src/refine/grid_hash.cpp
+  src/refine/candidates.cpp
+  src/refine/level_schedule.cpp
+  src/refine/hierarchy_builder.cpp
+  src/ppss_refiner.cpp
+  src/ppss_base_sampler.cpp
   src/eval/triangle_mesh.cpp
   src/eval/error_measures.cpp
 )

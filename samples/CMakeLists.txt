@@ -3,8 +3,23 @@ add_library(pcl_ppss_tool_common STATIC tool_common.cpp)
 target_link_libraries(pcl_ppss_tool_common PUBLIC pcl_ppss pcl_io)
 target_include_directories(pcl_ppss_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-foreach(tool ppss_smooth ppss_error)
+foreach(tool ppss_smooth ppss_error ppss_base ppss_refine)
   add_executable(${tool} ${tool}.cpp)
   target_link_libraries(${tool} PRIVATE pcl_ppss_tool_common)
   install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
+
+# ppss_view: the viewer, on PCL's visualization module (VTK). Optional: the other tools build without it.
+find_package(PCL 1.13 QUIET COMPONENTS visualization)
+if(PCL_VISUALIZATION_FOUND)
+  add_executable(ppss_view ppss_view.cpp view_common.cpp)
+  target_link_libraries(ppss_view PRIVATE pcl_ppss_tool_common pcl_visualization)
+  # VTK 9's object factories (OpenGL2 render window, FreeType text) for the VTK classes used directly.
+  if(COMMAND vtk_module_autoinit)
+    vtk_module_autoinit(TARGETS ppss_view
+      MODULES VTK::RenderingOpenGL2 VTK::RenderingFreeType VTK::InteractionStyle VTK::RenderingContextOpenGL2)
+  endif()
+  install(TARGETS ppss_view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+else()
+  message(STATUS "pcl_visualization not found: ppss_view is not built")
+endif()

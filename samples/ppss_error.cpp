@@ -186,19 +186,6 @@ gaussianWidth (const pcl::PointCloud<pcl::PointXYZ>& cloud, double given, const 
   return true;
 }
 
-/** \brief The MLS surface of \a cloud with Gaussian width \a h (initCompute prints its own error). */
-bool
-makeSurface (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, double h, unsigned int threads,
-             pcl_ppss::MLSSurface<pcl::PointXYZ>& surface)
-{
-  pcl_ppss::mls::MLSParameters params;
-  params.h = h;
-  surface.setParameters (params);
-  surface.setNumberOfThreads (threads);
-  surface.setInputCloud (cloud);
-  return surface.initCompute ();
-}
-
 } // namespace
 
 int
@@ -237,22 +224,14 @@ main (int argc, char** argv)
   if (!gaussianWidth (*ref, options.radius, "REF", "-radius", h_ref) ||
       !gaussianWidth (*test, options.test_radius, "TEST", "-test_radius", h_test))
     return EXIT_FAILURE;
-  pcl_ppss::MLSSurface<pcl::PointXYZ> test_surface;
-  pcl_ppss::MLSSurface<pcl::PointXYZ> ref_surface;
-  if (!makeSurface (test, h_test, threads, test_surface) || !makeSurface (ref, h_ref, threads, ref_surface))
-    return EXIT_FAILURE;
-
-  // Samples within half the smaller width of a TEST point: near S_test, and within the range where
-  // both projection operators are trustworthy (the reference plane keeps |t| <= h).
-  const double offset = 0.5 * std::min (h_test, h_ref);
+  // Samples within half the smaller width of a TEST point (see metroErrorOfClouds).
   pcl::console::TicToc tt;
   tt.tic ();
   print_info (stderr, "> Metro: %d samples within %g of TEST, projected onto both MLS surfaces\n", options.samples,
-              offset);
-  const pcl_ppss::eval::DistanceStats metro =
-      pcl_ppss::eval::metroError (test_surface, ref_surface, static_cast<std::size_t> (options.samples), offset,
-                                  static_cast<std::uint64_t> (options.seed), threads,
-                                  pcl_ppss::tools::makeProgressPrinter ("metro"));
+              0.5 * std::min (h_test, h_ref));
+  const pcl_ppss::eval::DistanceStats metro = pcl_ppss::eval::metroErrorOfClouds (
+      test, ref, h_test, h_ref, static_cast<std::size_t> (options.samples), static_cast<std::uint64_t> (options.seed),
+      threads, pcl_ppss::tools::makeProgressPrinter ("metro"));
   print_info (stderr, "> Metro [%g ms : %zu measured, %zu failed]\n", tt.toc (), metro.count, metro.failed);
   if (metro.count == 0)
   {

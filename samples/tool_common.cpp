@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <fstream>
 #include <limits>
@@ -24,10 +25,6 @@
 namespace pcl_ppss {
 namespace tools {
 
-namespace {
-
-/** \brief True when the first lines of \a path form a PCD header that ends in a DATA line of a known
- * kind. PCL 1.13's reader dereferences garbage on a file without one (it crashes on plain text). */
 bool
 hasPcdDataLine (const std::string& path)
 {
@@ -43,7 +40,6 @@ hasPcdDataLine (const std::string& path)
   return false;
 }
 
-} // namespace
 
 ScopedQuietConsole::ScopedQuietConsole () : saved_level_ (pcl::console::getVerbosityLevel ())
 {
@@ -149,9 +145,12 @@ loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::
   return true;
 }
 
-template <typename PointT>
+namespace {
+
+/** \brief Run \a write on a temporary file beside \a path, then rename it into place. */
+template <typename Writer>
 bool
-saveCloudAtomically (const std::string& path, const pcl::PointCloud<PointT>& cloud)
+writeAtomically (const std::string& path, Writer&& write)
 {
   const std::string ext = extensionOf (path);
   if (ext != ".pcd" && ext != ".ply")
@@ -167,10 +166,7 @@ saveCloudAtomically (const std::string& path, const pcl::PointCloud<PointT>& clo
     // PCL's binary PCD writer throws pcl::IOException (e.g. on an unwritable directory).
     try
     {
-      if (ext == ".pcd")
-        status = pcl::io::savePCDFileBinary (temporary, cloud);
-      else
-        status = pcl::io::savePLYFileBinary (temporary, cloud);
+      status = write (temporary, ext == ".pcd");
     }
     catch (const std::exception&)
     {
@@ -183,6 +179,52 @@ saveCloudAtomically (const std::string& path, const pcl::PointCloud<PointT>& clo
     pcl::console::print_error ("%s: cannot write the file.\n", path.c_str ());
     return false;
   }
+  return true;
+}
+
+} // namespace
+
+template <typename PointT>
+bool
+saveCloudAtomically (const std::string& path, const pcl::PointCloud<PointT>& cloud)
+{
+  return writeAtomically (path, [&] (const std::string& file, bool pcd) {
+    return pcd ? pcl::io::savePCDFileBinary (file, cloud) : pcl::io::savePLYFileBinary (file, cloud);
+  });
+}
+
+bool
+saveCloudAtomically (const std::string& path, const pcl::PCLPointCloud2& cloud)
+{
+  return writeAtomically (path, [&] (const std::string& file, bool pcd) {
+    return pcd ? pcl::io::savePCDFile (file, cloud, Eigen::Vector4f::Zero (), Eigen::Quaternionf::Identity (), true)
+               : pcl::io::savePLYFile (file, cloud, Eigen::Vector4f::Zero (), Eigen::Quaternionf::Identity (), true);
+  });
+}
+
+bool
+appendFloatField (pcl::PCLPointCloud2& cloud, const std::string& name, const std::vector<float>& values)
+{
+  const std::size_t points = static_cast<std::size_t> (cloud.width) * cloud.height;
+  if (values.size () != points)
+    return false;
+  const std::uint32_t old_step = cloud.point_step;
+  const std::uint32_t new_step = old_step + static_cast<std::uint32_t> (sizeof (float));
+  std::vector<std::uint8_t> data (points * new_step);
+  for (std::size_t i = 0; i < points; ++i)
+  {
+    std::copy_n (cloud.data.data () + i * old_step, old_step, data.data () + i * new_step);
+    std::memcpy (data.data () + i * new_step + old_step, &values[i], sizeof (float));
+  }
+  pcl::PCLPointField field;
+  field.name = name;
+  field.offset = old_step;
+  field.datatype = pcl::PCLPointField::FLOAT32;
+  field.count = 1;
+  cloud.fields.push_back (field);
+  cloud.point_step = new_step;
+  cloud.row_step = new_step * cloud.width;
+  cloud.data.swap (data);
   return true;
 }
 

@@ -7,6 +7,7 @@
 
 #include <pcl_ppss/mls_surface.h>
 
+#include <pcl/PCLPointCloud2.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
@@ -37,6 +38,11 @@ std::string extensionOf (const std::string& path);
 /** \brief True for the extensions the tools read and write: .pcd and .ply. */
 bool isCloudExtension (const std::string& path);
 
+/** \brief True when the first lines of \a path form a PCD header that ends in a DATA line of a known
+ * kind. PCL 1.13's reader dereferences garbage on a file without one (it crashes on plain text), so
+ * every PCD is checked with this before PCL reads it. */
+bool hasPcdDataLine (const std::string& path);
+
 /** \brief Load a PCD or PLY file's xyz into \a cloud and drop non-finite points.
  * Prints one clear error and returns false on a missing, unreadable or empty file.
  * \param[out] non_finite number of NaN/Inf points dropped */
@@ -46,6 +52,12 @@ bool loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, 
  * \a path and rename it into place, so that a failure never leaves a half-written file. */
 template <typename PointT>
 bool saveCloudAtomically (const std::string& path, const pcl::PointCloud<PointT>& cloud);
+/** \brief The same for a cloud with arbitrary fields (e.g. after appendFloatField). */
+bool saveCloudAtomically (const std::string& path, const pcl::PCLPointCloud2& cloud);
+
+/** \brief Add a FLOAT32 field \a name with one value per point to \a cloud (e.g. "level" or
+ * "displacement", which ppss_view colours by). \return false when the sizes differ. */
+bool appendFloatField (pcl::PCLPointCloud2& cloud, const std::string& name, const std::vector<float>& values);
 
 /** \brief Split the command line into positional arguments (files) and options.
  * \param[in] value_flags the options that take a value (the value is skipped here, parsed later)

@@ -27,6 +27,10 @@ pcl_ppss_add_test(test_eval
   eval/test_error_measures.cpp
   test_main.cpp)
 target_link_libraries(test_eval PRIVATE pcl_io)
+pcl_ppss_add_test(test_hierarchy_sampler
+  test_ppss_base_sampler.cpp
+  test_main.cpp)
+target_link_libraries(test_hierarchy_sampler PRIVATE pcl_io)
 
 if(PCL_PPSS_BUILD_SAMPLES)
   add_subdirectory(tools)

@@ -6,6 +6,7 @@
  */
 #pragma once
 
+#include <pcl_ppss/mls/curvature_field.h>
 #include <pcl_ppss/mls_surface.h>
 
 #include <pcl/surface/processing.h>
@@ -13,14 +14,6 @@
 #include <array>
 
 namespace pcl_ppss {
-
-/** \brief What the PCL \c curvature field of the output carries. */
-enum class CurvatureField
-{
-  SurfaceVariation, ///< lambda0 / (lambda0 + lambda1 + lambda2) about q, as PCL's own estimators
-  MeanCurvature,    ///< (k1 + k2) / 2 from the polynomial, signed against the output normal
-  GaussianCurvature ///< k1 k2 from the polynomial
-};
 
 /** \brief MLS smoothing with the PPSS projection operator (Fleishman et al. 2003, Sec. 3).
  *

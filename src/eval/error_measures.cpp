@@ -235,5 +235,35 @@ positionsOf (const pcl::PointCloud<pcl::PointXYZ>& cloud)
   return positions;
 }
 
+DistanceStats
+metroErrorOfClouds (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& test,
+                    const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& ref,
+                    double h_test,
+                    double h_ref,
+                    std::size_t sample_count,
+                    std::uint64_t seed,
+                    unsigned int threads,
+                    const ProgressCallback& progress)
+{
+  MLSSurface<pcl::PointXYZ> surfaces[2];
+  const pcl::PointCloud<pcl::PointXYZ>::ConstPtr clouds[2] = {test, ref};
+  const double widths[2] = {h_test, h_ref};
+  for (int k = 0; k < 2; ++k)
+  {
+    mls::MLSParameters params;
+    params.h = widths[k];
+    surfaces[k].setParameters (params);
+    surfaces[k].setNumberOfThreads (threads);
+    surfaces[k].setInputCloud (clouds[k]);
+    if (!surfaces[k].initCompute ())
+    {
+      DistanceStats none;
+      none.failed = sample_count;
+      return none;
+    }
+  }
+  return metroError (surfaces[0], surfaces[1], sample_count, 0.5 * std::min (h_test, h_ref), seed, threads, progress);
+}
+
 } // namespace eval
 } // namespace pcl_ppss

@@ -73,6 +73,20 @@ metroError (const MLSSurface<pcl::PointXYZ>& test,
             unsigned int threads = 0,
             const ProgressCallback& progress = {});
 
+/** \brief The measure ppss_error reports as metro_*: the MLS surfaces of \a test and \a ref with widths
+ * \a h_test and \a h_ref (operator defaults otherwise), metroError with samples within half the smaller
+ * width of a test point (near S_test, and where both operators are trustworthy: planes keep |t| <= h).
+ * When a surface cannot be set up (PCL_ERROR says why) every sample counts as failed. */
+PCL_PPSS_EXPORT DistanceStats
+metroErrorOfClouds (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& test,
+                    const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& ref,
+                    double h_test,
+                    double h_ref,
+                    std::size_t sample_count,
+                    std::uint64_t seed,
+                    unsigned int threads = 0,
+                    const ProgressCallback& progress = {});
+
 /** \brief Positions of a cloud's finite points, in double. */
 PCL_PPSS_EXPORT std::vector<Eigen::Vector3d>
 positionsOf (const pcl::PointCloud<pcl::PointXYZ>& cloud);

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <pcl_ppss/impl/mls_surface.hpp>
+#include <pcl_ppss/impl/point_fields.hpp>
 #include <pcl_ppss/impl/point_spacing.hpp>
 #include <pcl_ppss/mls_smoothing.h>
 
@@ -11,42 +12,6 @@
 #include <pcl/type_traits.h>
 
 #include <limits>
-
-namespace pcl_ppss {
-namespace detail {
-
-template <typename PointT>
-Eigen::Vector3d
-normalHintOf (const PointT& p, const Eigen::Vector3d& position, const Eigen::Vector3d& viewpoint)
-{
-  if constexpr (pcl::traits::has_normal_v<PointT>)
-  {
-    const Eigen::Vector3d n (p.normal_x, p.normal_y, p.normal_z);
-    if (n.allFinite () && n.squaredNorm () > 0.0)
-      return n;
-  }
-  return viewpoint - position;
-}
-
-template <typename PointOutT>
-void
-writeSurfacePoint (const mls::MLSResult& result, double curvature, PointOutT& out)
-{
-  out.x = static_cast<float> (result.point.x ());
-  out.y = static_cast<float> (result.point.y ());
-  out.z = static_cast<float> (result.point.z ());
-  if constexpr (pcl::traits::has_normal_v<PointOutT>)
-  {
-    out.normal_x = static_cast<float> (result.geometry.normal.x ());
-    out.normal_y = static_cast<float> (result.geometry.normal.y ());
-    out.normal_z = static_cast<float> (result.geometry.normal.z ());
-  }
-  if constexpr (pcl::traits::has_curvature_v<PointOutT>)
-    out.curvature = static_cast<float> (curvature);
-}
-
-} // namespace detail
-} // namespace pcl_ppss
 
 template <typename PointInT, typename PointOutT>
 void
@@ -127,11 +92,7 @@ pcl_ppss::MLSSmoothing<PointInT, PointOutT>::performProcessing (PointCloudOut& o
     statuses[i] = result.status;
     if (!result.valid ())
       return;
-    double curvature = result.plane.surface_variation;
-    if (field == CurvatureField::MeanCurvature)
-      curvature = result.geometry.meanCurvature ();
-    else if (field == CurvatureField::GaussianCurvature)
-      curvature = result.geometry.gaussianCurvature ();
+    const double curvature = mls::curvatureOf (result, field);
     PointOutT& out = output[i];
     pcl::copyPoint ((*input_)[query_indices[i]], out);
     detail::writeSurfacePoint (result, curvature, out);

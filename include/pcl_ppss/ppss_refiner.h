@@ -1,0 +1,154 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * \file ppss_refiner.h
+ * \brief The progressive refinement of a point set surface (Fleishman et al. 2003, Sec. 4.1): a PCL
+ * surface-processing stage that turns a base set into levels of inserted, displaced points.
+ */
+#pragma once
+
+#include <pcl_ppss/mls/curvature_field.h>
+#include <pcl_ppss/mls_surface.h>
+#include <pcl_ppss/refine/hierarchy.h>
+#include <pcl_ppss/refine/level_schedule.h>
+
+#include <pcl/surface/processing.h>
+
+#include <string>
+#include <vector>
+
+namespace pcl_ppss {
+
+/** \brief Refines a point set P_0 level by level (Sec. 4.1); with a reference cloud R each inserted
+ * point carries one scalar displacement towards R's MLS surface (Eq. 4, 6), without one the class is
+ * an MLS upsampler (Delta = 0, the paper's Fig. 3 and 8).
+ *
+ * Input: the base set (setInputCloud / setIndices; typically PPSSBaseSampler's output, but any point
+ * set works). Output: P_L in PointOutT, ordered by level (base set first, in input order), with the
+ * fields of the input point copied (inserted points inherit those of the point that produced them),
+ * and normal and curvature of the final surface S_{P_L} where PointOutT has them. getHierarchy()
+ * holds the per-level offsets, the displacement and parent of every point, and per-level statistics.
+ *
+ * Schedule: setNumberOfLevels(L), setGaussianWidth(h_0), setSamplingInterval(rho_0) with both halved at
+ * every level (the paper's default), or setSchedule() for any other; h_0 defaults to twice the base set's
+ * point spacing and rho_0 to h_0 / 4, so that each level has about four times the points of the one before.
+ *
+ * The result is bit-identical for any number of threads. setDisplacementHook() sees every displacement
+ * before its point is placed (the codec quantizes there).
+ */
+template <typename PointInT, typename PointOutT>
+class PPSSRefiner : public pcl::CloudSurfaceProcessing<PointInT, PointOutT>
+{
+public:
+  using Ptr = pcl::shared_ptr<PPSSRefiner<PointInT, PointOutT>>;
+  using ConstPtr = pcl::shared_ptr<const PPSSRefiner<PointInT, PointOutT>>;
+  using PointCloudIn = pcl::PointCloud<PointInT>;
+  using PointCloudInConstPtr = typename PointCloudIn::ConstPtr;
+  using PointCloudOut = pcl::PointCloud<PointOutT>;
+
+  PPSSRefiner () = default;
+
+  /** \brief The reference cloud R the levels approach; null (the default) makes an upsampler. */
+  void setReferenceCloud (const PointCloudInConstPtr& reference) { reference_ = reference; }
+  const PointCloudInConstPtr& getReferenceCloud () const { return reference_; }
+
+  /** \brief Refinement steps L (default 3): the output is P_L. */
+  void setNumberOfLevels (int levels) { levels_ = levels; }
+  int getNumberOfLevels () const { return levels_; }
+  /** \brief h_0, the Gaussian width of S_{P_0}; 0 (default) derives it: twice the base set's spacing. */
+  void setGaussianWidth (double h0) { h0_ = h0; }
+  double getGaussianWidth () const { return h0_; }
+  /** \brief rho_0, the sampling interval of the first step; 0 (default) derives it: h_0 / 4. */
+  void setSamplingInterval (double rho0) { rho0_ = rho0; }
+  double getSamplingInterval () const { return rho0_; }
+  /** \brief An explicit (rho_i, h_i) per step, overriding the three setters above; empty: halving. */
+  void setSchedule (const std::vector<refine::LevelParameters>& schedule) { schedule_ = schedule; }
+  const std::vector<refine::LevelParameters>& getSchedule () const { return schedule_; }
+  /** \brief The schedule the last process() used. */
+  const std::vector<refine::LevelParameters>& getUsedSchedule () const { return used_schedule_; }
+
+  /** \brief Width of the fits g_R to the reference: the h of S_R, R's own MLS surface, at every level
+   * (Sec. 4: the levels approach one surface S_R). 0 (default) derives it as for MLSSmoothing: twice R's
+   * point spacing. getUsedReferenceGaussianWidth() tells the value used. */
+  void setReferenceGaussianWidth (double h) { reference_h_ = h; }
+  double getReferenceGaussianWidth () const { return reference_h_; }
+  double getUsedReferenceGaussianWidth () const { return used_reference_h_; }
+
+  /** \brief Degree of the local polynomials, 1..4 (default 2). */
+  void setPolynomialOrder (int order) { order_ = order; }
+  int getPolynomialOrder () const { return order_; }
+  /** \brief Neighbours within cutoff * h are used (default 3). */
+  void setCutoff (double cutoff) { cutoff_ = cutoff; }
+  double getCutoff () const { return cutoff_; }
+  /** \brief Cap on the reference-plane rounds (default 16). */
+  void setMaxRounds (int rounds) { max_rounds_ = rounds; }
+  int getMaxRounds () const { return max_rounds_; }
+
+  /** \brief Project every output point once more onto S_{P_L} for its normal and curvature
+   * (default true); off, normals are the reference planes' and curvature is 0. */
+  void setComputeFinalGeometry (bool compute) { final_geometry_ = compute; }
+  bool getComputeFinalGeometry () const { return final_geometry_; }
+  /** \brief Width of S_{P_L}; 0 (default): 2 rho_{L-1}, twice the spacing of the last level's points. */
+  void setFinalGaussianWidth (double h) { final_h_ = h; }
+  double getFinalGaussianWidth () const { return final_h_; }
+  void setCurvatureField (CurvatureField field) { curvature_field_ = field; }
+  CurvatureField getCurvatureField () const { return curvature_field_; }
+
+  /** \brief Threads (0: OpenMP's default). The output does not depend on it. */
+  void setNumberOfThreads (unsigned int threads) { threads_ = threads; }
+  unsigned int getNumberOfThreads () const { return threads_; }
+  /** \brief Progress (done, total), from the calling thread; returning false cancels. */
+  void setProgressCallback (const ProgressCallback& progress) { progress_ = progress; }
+  /** \brief Sees every displacement, in acceptance order, and returns the one to place (see
+   * refine::DisplacementHook). */
+  void setDisplacementHook (const refine::DisplacementHook& hook) { hook_ = hook; }
+
+  /** \brief Like the base class's process(), but checks the input before touching it. */
+  void process (PointCloudOut& output) override;
+
+  /** \brief Levels, displacements, parents and statistics of the last process(). */
+  const refine::Hierarchy& getHierarchy () const { return hierarchy_; }
+  /** \brief Input index of each base point (the first getHierarchy().level_offsets[1] output points). */
+  const pcl::Indices& getBaseIndices () const { return base_indices_; }
+  /** \brief Non-finite points skipped in the input and in the reference. */
+  std::size_t getSkippedNonFiniteCount () const { return skipped_non_finite_; }
+  std::size_t getSkippedReferenceNonFiniteCount () const { return skipped_reference_non_finite_; }
+  /** \brief Why the last process() produced nothing (empty after a success). */
+  const std::string& getErrorMessage () const { return error_; }
+
+protected:
+  void performProcessing (PointCloudOut& output) override;
+  bool makeSchedule (std::size_t base_size, double base_spacing);
+  std::string getClassName () const { return "PPSSRefiner"; }
+
+  using pcl::CloudSurfaceProcessing<PointInT, PointOutT>::input_;
+  using pcl::CloudSurfaceProcessing<PointInT, PointOutT>::indices_;
+
+  PointCloudInConstPtr reference_;
+  int levels_ = 3;
+  double h0_ = 0.0;
+  double rho0_ = 0.0;
+  std::vector<refine::LevelParameters> schedule_;
+  std::vector<refine::LevelParameters> used_schedule_;
+  double reference_h_ = 0.0;
+  double used_reference_h_ = 0.0;
+  int order_ = 2;
+  double cutoff_ = 3.0;
+  int max_rounds_ = mls::MLSParameters ().max_rounds;
+  bool final_geometry_ = true;
+  double final_h_ = 0.0;
+  CurvatureField curvature_field_ = CurvatureField::SurfaceVariation;
+  unsigned int threads_ = 0;
+  ProgressCallback progress_;
+  refine::DisplacementHook hook_;
+  refine::Hierarchy hierarchy_;
+  pcl::Indices base_indices_;
+  std::size_t skipped_non_finite_ = 0;
+  std::size_t skipped_reference_non_finite_ = 0;
+  std::string error_;
+};
+
+} // namespace pcl_ppss
+
+#ifdef PCL_NO_PRECOMPILE
+#include <pcl_ppss/impl/ppss_refiner.hpp>
+#endif

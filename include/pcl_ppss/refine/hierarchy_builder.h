@@ -1,0 +1,86 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * \file hierarchy_builder.h
+ * \brief The refinement operator of Sec. 4.1 applied level after level: P_0 -> P_1 -> ... -> P_L,
+ * each inserted point displaced towards the reference's MLS surface by one scalar (Eq. 4, 6).
+ */
+#pragma once
+
+#include <pcl_ppss/mls/curvature_field.h>
+#include <pcl_ppss/mls/mls_parameters.h>
+#include <pcl_ppss/mls_surface.h>
+#include <pcl_ppss/pcl_ppss_export.h>
+#include <pcl_ppss/refine/hierarchy.h>
+#include <pcl_ppss/refine/level_schedule.h>
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace pcl_ppss {
+namespace refine {
+
+/** \brief Everything that shapes a hierarchy. */
+struct BuildOptions
+{
+  /** \brief Degree, cutoff, plane rounds and tolerances of every projection; \c h is ignored (each
+   * level has its own, and so does the reference). */
+  mls::MLSParameters mls;
+  /** \brief One entry per refinement step. */
+  std::vector<LevelParameters> schedule;
+  /** \brief Gaussian width of the fits g_R to the reference: the h of S_R (PPSSRefiner derives it from
+   * R's spacing). 0 uses each level's h_i, which smooths R as much as P_i and leaves the coarse levels'
+   * points on a smoothed R for good (measured on the bunny: 26 vs 2.6 units of mean distance to the mesh). */
+  double reference_h = 0.0;
+  /** \brief Width of S_{P_L} for the output normals and curvatures (one more projection of every
+   * point, positions unchanged); 0 skips it (normals are then the reference planes'). */
+  double final_h = 0.0;
+  CurvatureField curvature_field = CurvatureField::SurfaceVariation;
+  unsigned int threads = 0; ///< 0: OpenMP's default; results never depend on it
+  DisplacementHook displacement_hook; ///< empty: place each point with Delta itself
+  ProgressCallback progress;          ///< (done, total) in thousandths of the whole build
+};
+
+/** \brief Build the hierarchy from \a base, displacing towards \a reference when given.
+ *
+ * One step, for P = P_i with (rho, h) = schedule[i]:
+ *  1. (parallel) each point p of P is projected onto S_P; its plane is sampled on the grid
+ *     (a rho, b rho) within radius h and lifted by g_P(p) (generateCandidates); a candidate survives when no point of
+ *     P is closer than rho and it lies inside the convex hull of the plane projections of the points of P
+ *     within h of it (insideConvexHull) — both decided from p's neighbourhood, which contains them;
+ *  2. (sequential, in point then grid order) a survivor is accepted when no accepted candidate is
+ *     closer than rho (PointGridHash);
+ *  3. (parallel) each accepted a_j is projected onto S_P, giving H_P(a_j) and g_P; on that frame
+ *     g_R is fitted to the reference points within cutoff * reference_h, and
+ *     Delta = g_R(0,0) - g_P(0,0) (Eq. 4). When reference_h < h_i the fit is centred where a first fit
+ *     at h_i puts R (S_P can lie farther from R than reference_h reaches; R's neighbours of q would then
+ *     all be on one side). Delta is NaN ("no surface of R here") when |Delta| > h_i or the displaced
+ *     point has no point of R within reference_h: over R's holes, or where S_P followed the wrong sheet
+ *     of a part thinner than h_i;
+ *  4. (sequential, acceptance order) the hook turns Delta into the displacement placed; NaN leaves the
+ *     point out;
+ *  5. the point q + g_P(0,0) n + displacement n (Eq. 6) is stored (in float, as every PCL cloud).
+ * Every step reads only P_i and the reference, so the result is bit-identical for any thread count.
+ *
+ * \param[in] base P_0 (finite points only)
+ * \param[in] base_orientation a direction each base normal should agree with (zero: none); same size as base
+ * \param[in] reference R, or null for a pure MLS upsampler (Delta = 0)
+ * \param[in] options the schedule and parameters
+ * \param[out] out the hierarchy
+ * \param[out] error why it failed, when it returns false
+ * \return false on invalid options or input, or when cancelled
+ */
+PCL_PPSS_EXPORT bool
+buildHierarchy (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base,
+                const std::vector<Eigen::Vector3f>& base_orientation,
+                const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference,
+                const BuildOptions& options,
+                Hierarchy& out,
+                std::string& error);
+
+} // namespace refine
+} // namespace pcl_ppss

@@ -1,0 +1,226 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// ppss_refine: refine a base point set level by level (Fleishman et al. 2003, Sec. 4.1), each
+// inserted point displaced towards a reference cloud's MLS surface, or a plain MLS upsampling.
+#include "tool_common.h"
+
+#include <pcl_ppss/ppss_refiner.h>
+
+#include <pcl/common/io.h>
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+#include <pcl/console/time.h>
+#include <pcl/conversions.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+using namespace pcl::console;
+
+namespace {
+
+void
+printHelp (const char* name)
+{
+  print_info ("Usage: %s IN OUT [options]\n"
+              "  Refines the point set IN (.pcd or .ply; typically ppss_base's output) level by level and\n"
+              "  writes P_L to OUT with normals, curvature and two extra fields: level (0 = IN's points)\n"
+              "  and displacement (the scalar each inserted point was lifted by, Eq. 4).\n"
+              "Options:\n"
+              "  -reference REF   the cloud whose MLS surface the levels approach (usually the cloud IN\n"
+              "                   was sampled from); without it the levels are a plain MLS upsampling\n"
+              "  -levels L        refinement steps (default 3); each has about 4x the points of the last\n"
+              "  -rho r           rho_0, the sampling interval of the first step (default h_0 / 4)\n"
+              "  -radius h        h_0, the Gaussian width of IN's MLS surface (default 2 x IN's point\n"
+              "                   spacing); rho and h are halved at every level\n"
+              "  -reference_radius h  width of the fits to REF: the h of REF's MLS surface (default\n"
+              "                   2 x REF's point spacing, as ppss_smooth)\n"
+              "  -order m         degree of the local polynomials, 1..4 (default 2)\n"
+              "  -threads n       worker threads, 0 = all cores (default 0); the output does not depend on it\n"
+              "  -save_levels P   also write every level P_k to P_level<k>.pcd (same fields)\n"
+              "  -displacement_colors F.ply  also write OUT's points coloured by displacement magnitude\n"
+              "                   (the paper's Fig. 4: blue = 0, red = the 99th percentile or more)\n"
+              "  -h, --help       this text\n",
+              name);
+}
+
+/** P_k (the first \a count points of \a cloud) with the level and displacement fields. */
+pcl::PCLPointCloud2
+levelCloud (const pcl::PointCloud<pcl::PointNormal>& cloud, const pcl_ppss::refine::Hierarchy& hierarchy, std::size_t count)
+{
+  pcl::PointCloud<pcl::PointNormal> prefix;
+  prefix.assign (cloud.begin (), cloud.begin () + static_cast<std::ptrdiff_t> (count), static_cast<pcl::index_t> (count));
+  pcl::PCLPointCloud2 out;
+  pcl::toPCLPointCloud2 (prefix, out);
+  std::vector<float> level (count), displacement (count);
+  for (std::size_t i = 0; i < count; ++i)
+  {
+    level[i] = static_cast<float> (hierarchy.levelOf (i));
+    displacement[i] = static_cast<float> (hierarchy.displacements[i]);
+  }
+  pcl_ppss::tools::appendFloatField (out, "level", level);
+  pcl_ppss::tools::appendFloatField (out, "displacement", displacement);
+  return out;
+}
+
+/** Blue (0) - cyan - green - yellow - red (1). */
+void
+magnitudeColour (double t, std::uint8_t& r, std::uint8_t& g, std::uint8_t& b)
+{
+  t = std::clamp (t, 0.0, 1.0);
+  const double stops[5][3] = {{0, 0, 255}, {0, 255, 255}, {0, 255, 0}, {255, 255, 0}, {255, 0, 0}};
+  const double x = t * 4.0;
+  const int i = std::min (3, static_cast<int> (x));
+  const double f = x - i;
+  r = static_cast<std::uint8_t> (std::lround (stops[i][0] + f * (stops[i + 1][0] - stops[i][0])));
+  g = static_cast<std::uint8_t> (std::lround (stops[i][1] + f * (stops[i + 1][1] - stops[i][1])));
+  b = static_cast<std::uint8_t> (std::lround (stops[i][2] + f * (stops[i + 1][2] - stops[i][2])));
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  if (argc < 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
+  {
+    printHelp (argv[0]);
+    return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
+  }
+  std::vector<std::string> paths;
+  if (!pcl_ppss::tools::splitArguments (argc, argv,
+                                        {"-reference", "-levels", "-rho", "-radius", "-reference_radius", "-order",
+                                         "-threads", "-save_levels", "-displacement_colors"},
+                                        {}, paths))
+    return EXIT_FAILURE;
+  if (paths.size () != 2)
+  {
+    print_error ("Expected an input and an output file (.pcd or .ply); see %s -h.\n", argv[0]);
+    return EXIT_FAILURE;
+  }
+  const std::string& in_path = paths[0];
+  const std::string& out_path = paths[1];
+  if (!pcl_ppss::tools::isCloudExtension (out_path))
+  {
+    print_error ("%s: unsupported output type (expected .pcd or .ply).\n", out_path.c_str ());
+    return EXIT_FAILURE;
+  }
+  std::string reference_path, levels_prefix, colours_path;
+  parse_argument (argc, argv, "-reference", reference_path);
+  parse_argument (argc, argv, "-save_levels", levels_prefix);
+  parse_argument (argc, argv, "-displacement_colors", colours_path);
+  if (!colours_path.empty () && pcl_ppss::tools::extensionOf (colours_path) != ".ply")
+  {
+    print_error ("-displacement_colors %s: expected a .ply file.\n", colours_path.c_str ());
+    return EXIT_FAILURE;
+  }
+  int levels = 3, order = 2, threads = 0;
+  double rho = 0.0, radius = 0.0, reference_radius = 0.0;
+  if (!pcl_ppss::tools::parseIntOption (argc, argv, "-levels", levels, 0, 12) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-order", order, 1, 4) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024) ||
+      !pcl_ppss::tools::parseWidthOption (argc, argv, "-rho", rho) ||
+      !pcl_ppss::tools::parseWidthOption (argc, argv, "-radius", radius) ||
+      !pcl_ppss::tools::parseWidthOption (argc, argv, "-reference_radius", reference_radius))
+    return EXIT_FAILURE;
+
+  TicToc timer;
+  timer.tic ();
+  auto base = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  std::size_t non_finite = 0;
+  if (!pcl_ppss::tools::loadCloud (in_path, *base, non_finite))
+    return EXIT_FAILURE;
+  print_info ("Loaded %s: %zu points (%zu non-finite skipped).\n", in_path.c_str (), base->size (), non_finite);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr reference;
+  if (!reference_path.empty ())
+  {
+    reference = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+    if (!pcl_ppss::tools::loadCloud (reference_path, *reference, non_finite))
+      return EXIT_FAILURE;
+    print_info ("Loaded reference %s: %zu points (%zu non-finite skipped).\n", reference_path.c_str (),
+                reference->size (), non_finite);
+  }
+
+  pcl_ppss::PPSSRefiner<pcl::PointXYZ, pcl::PointNormal> refiner;
+  refiner.setInputCloud (base);
+  refiner.setReferenceCloud (reference);
+  refiner.setNumberOfLevels (levels);
+  refiner.setSamplingInterval (rho);
+  refiner.setGaussianWidth (radius);
+  refiner.setReferenceGaussianWidth (reference_radius);
+  refiner.setPolynomialOrder (order);
+  refiner.setNumberOfThreads (static_cast<unsigned int> (threads));
+  refiner.setProgressCallback (pcl_ppss::tools::makeProgressPrinter ("ppss_refine"));
+  pcl::PointCloud<pcl::PointNormal> output;
+  timer.tic ();
+  {
+    const pcl_ppss::tools::ScopedQuietConsole quiet; // the error is printed below, once
+    refiner.process (output);
+  }
+  const double ms = timer.toc ();
+  if (output.empty ())
+  {
+    print_error ("%s: %s.\n", in_path.c_str (), refiner.getErrorMessage ().c_str ());
+    return EXIT_FAILURE;
+  }
+  const auto& hierarchy = refiner.getHierarchy ();
+  print_info ("Refined %zu -> %zu points in %.0f ms%s:\n", base->size (), output.size (), ms,
+              reference ? "" : " (no reference: MLS upsampling)");
+  print_info ("  level  rho        h          points   inserted  mean|delta|  max|delta|  seconds\n");
+  print_info ("  0      -          %-10.4g %-8zu -\n", refiner.getUsedSchedule ().empty () ? 0.0 : refiner.getUsedSchedule ()[0].h,
+              hierarchy.prefixSize (0));
+  for (std::size_t i = 0; i < hierarchy.statistics.size (); ++i)
+  {
+    const auto& s = hierarchy.statistics[i];
+    print_info ("  %-6zu %-10.4g %-10.4g %-8zu %-9zu %-12.4g %-11.4g %.2f\n", i + 1, s.parameters.rho, s.parameters.h,
+                hierarchy.prefixSize (static_cast<int> (i) + 1), s.inserted, s.mean_abs_displacement,
+                s.max_abs_displacement, s.seconds);
+  }
+
+  print_info ("  level  candidates  too-close  outside-hull  runaway  accepted  no-projection  no-surface-in-REF\n");
+  for (std::size_t i = 0; i < hierarchy.statistics.size (); ++i)
+  {
+    const auto& s = hierarchy.statistics[i];
+    print_info ("  %-6zu %-11zu %-10zu %-13zu %-8zu %-9zu %-14zu %zu\n", i + 1, s.candidates, s.rejected_distance,
+                s.rejected_hull, s.rejected_lift, s.accepted, s.projection_failures, s.rejected_reference);
+  }
+  if (!pcl_ppss::tools::saveCloudAtomically (out_path, levelCloud (output, hierarchy, output.size ())))
+    return EXIT_FAILURE;
+  print_info ("Wrote %s (%zu points).\n", out_path.c_str (), output.size ());
+  if (!levels_prefix.empty ())
+    for (int k = 0; k < hierarchy.levelCount (); ++k)
+    {
+      const std::string path = levels_prefix + "_level" + std::to_string (k) + ".pcd";
+      if (!pcl_ppss::tools::saveCloudAtomically (path, levelCloud (output, hierarchy, hierarchy.prefixSize (k))))
+        return EXIT_FAILURE;
+      print_info ("Wrote %s (%zu points).\n", path.c_str (), hierarchy.prefixSize (k));
+    }
+  if (!colours_path.empty ())
+  {
+    std::vector<double> magnitudes;
+    for (const double d : hierarchy.displacements)
+      magnitudes.push_back (std::abs (d));
+    std::vector<double> sorted = magnitudes;
+    const std::size_t p99 = sorted.empty () ? 0 : (sorted.size () - 1) * 99 / 100;
+    if (!sorted.empty ())
+      std::nth_element (sorted.begin (), sorted.begin () + static_cast<std::ptrdiff_t> (p99), sorted.end ());
+    const double scale = sorted.empty () || !(sorted[p99] > 0.0) ? 1.0 : sorted[p99];
+    pcl::PointCloud<pcl::PointXYZRGB> coloured;
+    coloured.resize (output.size ());
+    for (std::size_t i = 0; i < output.size (); ++i)
+    {
+      auto& c = coloured[i];
+      c.x = output[i].x;
+      c.y = output[i].y;
+      c.z = output[i].z;
+      magnitudeColour (magnitudes[i] / scale, c.r, c.g, c.b);
+    }
+    if (!pcl_ppss::tools::saveCloudAtomically (colours_path, coloured))
+      return EXIT_FAILURE;
+    print_info ("Wrote %s (colour scale: blue = 0 .. red = %g, the 99th percentile of |delta|).\n",
+                colours_path.c_str (), scale);
+  }
+  return EXIT_SUCCESS;
+}

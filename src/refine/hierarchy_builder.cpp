@@ -1,0 +1,488 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/mls/gather_neighbourhood.h>
+#include <pcl_ppss/mls/mls_projection.h>
+#include <pcl_ppss/refine/candidates.h>
+#include <pcl_ppss/refine/convex_hull.h>
+#include <pcl_ppss/refine/grid_hash.h>
+#include <pcl_ppss/refine/hierarchy_builder.h>
+
+#include <pcl/common/point_tests.h>
+#include <pcl/search/kdtree.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace pcl_ppss {
+namespace refine {
+
+int
+Hierarchy::levelOf (std::size_t i) const
+{
+  const auto it = std::upper_bound (level_offsets.begin (), level_offsets.end (), i);
+  return static_cast<int> (it - level_offsets.begin ()) - 1;
+}
+
+void
+Hierarchy::clear ()
+{
+  points.clear ();
+  level_offsets.clear ();
+  displacements.clear ();
+  parents.clear ();
+  normals.clear ();
+  curvatures.clear ();
+  statistics.clear ();
+  final_projection_failures = 0;
+}
+
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using Tree = pcl::search::KdTree<pcl::PointXYZ>;
+
+/** A candidate that passed everything decided from P alone (criteria 1 against P, and 2). */
+struct Survivor
+{
+  Eigen::Vector3d position;
+  std::size_t parent;
+};
+
+/** Step 3's result for one accepted candidate. */
+struct Pending
+{
+  Eigen::Vector3d on_surface = Eigen::Vector3d::Zero ();
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ ();
+  double mean_curvature = 0.0;
+  double delta = 0.0;
+  bool valid = false;
+};
+
+/** Per-thread buffers: nothing is allocated per point once they are warm. */
+struct Scratch
+{
+  mls::Neighbourhood neighbours;
+  mls::Neighbourhood reference_neighbours;
+  mls::SearchScratch search;
+  std::vector<Candidate> candidates;
+  std::vector<Eigen::Vector2d> plane_coordinates;
+  std::vector<Eigen::Vector2d> hull_points;
+};
+
+struct StepCounters
+{
+  std::size_t source_failures = 0, candidates = 0, rejected_distance = 0, rejected_hull = 0, rejected_lift = 0;
+  void add (const StepCounters& o)
+  {
+    source_failures += o.source_failures;
+    candidates += o.candidates;
+    rejected_distance += o.rejected_distance;
+    rejected_hull += o.rejected_hull;
+    rejected_lift += o.rejected_lift;
+  }
+};
+
+Eigen::Vector3d
+positionOf (const pcl::PointXYZ& p)
+{
+  return {p.x, p.y, p.z};
+}
+
+/** Reports progress in thousandths of the whole build; false when the caller cancels. */
+class Progress
+{
+public:
+  Progress (const ProgressCallback& callback, std::size_t stages) : callback_ (callback), total_ (1000 * stages) {}
+  bool report (std::size_t stage, double fraction) const
+  {
+    if (!callback_)
+      return true;
+    const auto done = static_cast<std::size_t> (1000.0 * (static_cast<double> (stage) + std::min (1.0, fraction)));
+    return callback_ (std::min (done, total_), total_);
+  }
+
+private:
+  const ProgressCallback& callback_;
+  std::size_t total_;
+};
+
+/** Run body(i, scratch) for i in [0, n) in parallel, in chunks; a chunk is handled by one thread
+ * and its outputs are indexed by i or by chunk, so the schedule never changes a result.
+ * Calls report(fraction) between groups of chunks from the calling thread. */
+template <typename Body, typename Report>
+bool
+parallelFor (std::size_t n, int threads, Body&& body, Report&& report)
+{
+  constexpr std::size_t group = std::size_t (1) << 15;
+  for (std::size_t begin = 0; begin < n; begin += group)
+  {
+    const auto end = static_cast<std::ptrdiff_t> (std::min (n, begin + group));
+#pragma omp parallel num_threads(threads)
+    {
+      Scratch scratch;
+#pragma omp for schedule(dynamic, 64)
+      for (std::ptrdiff_t i = static_cast<std::ptrdiff_t> (begin); i < end; ++i)
+        body (static_cast<std::size_t> (i), scratch);
+    }
+    if (!report (static_cast<double> (end) / static_cast<double> (n)))
+      return false;
+  }
+  return true;
+}
+
+} // namespace
+
+bool
+buildHierarchy (const Cloud::ConstPtr& base,
+                const std::vector<Eigen::Vector3f>& base_orientation,
+                const Cloud::ConstPtr& reference,
+                const BuildOptions& options,
+                Hierarchy& out,
+                std::string& error)
+{
+  out.clear ();
+  error.clear ();
+  mls::MLSParameters check = options.mls;
+  check.h = 1.0;
+  if (!check.valid ())
+  {
+    error = "invalid MLS parameters (order 1..4, cutoff > 0, rounds >= 0)";
+    return false;
+  }
+  if (const std::string bad = checkSchedule (options.schedule); !bad.empty ())
+  {
+    error = "invalid schedule: " + bad;
+    return false;
+  }
+  if (!(options.reference_h >= 0.0 && std::isfinite (options.reference_h)) ||
+      !(options.final_h >= 0.0 && std::isfinite (options.final_h)))
+  {
+    error = "reference and final widths must be finite and >= 0";
+    return false;
+  }
+  if (!base || base->size () < 3)
+  {
+    error = "the base set needs at least 3 points";
+    return false;
+  }
+  if (base_orientation.size () != base->size ())
+  {
+    error = "one orientation per base point is needed";
+    return false;
+  }
+  for (const auto& p : *base)
+    if (!pcl::isFinite (p))
+    {
+      error = "the base set has a non-finite point";
+      return false;
+    }
+  const bool has_reference = reference && !reference->empty ();
+  const double cutoff = options.mls.cutoff;
+#ifdef _OPENMP
+  const int threads = options.threads == 0 ? omp_get_max_threads () : static_cast<int> (options.threads);
+#else
+  const int threads = 1;
+#endif
+  const std::size_t steps = options.schedule.size ();
+  const Progress progress (options.progress, steps + (options.final_h > 0.0 ? 1 : 0));
+
+  // The growing point set, in level order.
+  auto points = pcl::make_shared<Cloud> (*base);
+  std::vector<Eigen::Vector3f> orientation = base_orientation;
+  out.level_offsets = {0, base->size ()};
+  out.displacements.assign (base->size (), 0.0);
+  out.parents.assign (base->size (), -1);
+
+  Tree reference_tree (false);
+  if (has_reference)
+    reference_tree.setInputCloud (reference);
+
+  for (std::size_t step = 0; step < steps; ++step)
+  {
+    const auto start = std::chrono::steady_clock::now ();
+    const LevelParameters level = options.schedule[step];
+    const double rho = level.rho;
+    const double h = level.h;
+    const double reference_h = options.reference_h > 0.0 ? options.reference_h : h;
+    mls::MLSParameters params = options.mls;
+    params.h = h;
+    params.max_settle_steps = 0;
+    mls::MLSParameters reference_params = params;
+    reference_params.h = reference_h;
+    const std::size_t source_count = points->size ();
+    Tree tree (false);
+    tree.setInputCloud (points);
+
+    // 1. Candidates of every point, filtered by what P alone decides.
+    const double rho2 = rho * rho;
+    const double h2 = h * h;
+    const double max_lift = (cutoff - 1.0) * h - rho; // beyond it p's neighbourhood may miss P's points near a_j
+    std::vector<std::vector<Survivor>> survivors_of (source_count);
+    std::vector<StepCounters> counters_of (source_count);
+    const auto candidates_of_point = [&] (std::size_t k, Scratch& s) {
+      StepCounters& counters = counters_of[k];
+      const Eigen::Vector3d p = positionOf ((*points)[k]);
+      mls::gatherNeighbourhood (tree, p, params.searchRadius (), s.neighbours, s.search);
+      const mls::MLSResult projection =
+          mls::projectPoint (p, s.neighbours, params, 0.0, orientation[k].cast<double> ());
+      if (!projection.valid ())
+      {
+        ++counters.source_failures;
+        return;
+      }
+      orientation[k] = projection.plane.normal ().cast<float> ();
+      const mls::LocalFrame& frame = projection.plane.frame;
+      s.plane_coordinates.resize (s.neighbours.size ());
+      for (std::size_t m = 0; m < s.neighbours.size (); ++m)
+      {
+        const Eigen::Vector3d d = s.neighbours.positions[m] - projection.plane.q;
+        s.plane_coordinates[m] = {d.dot (frame.e1), d.dot (frame.e2)};
+      }
+      generateCandidates (projection, rho, h, s.candidates);
+      counters.candidates += s.candidates.size ();
+      for (const Candidate& c : s.candidates)
+      {
+        if (!((c.position - p).norm () <= max_lift))
+        {
+          ++counters.rejected_lift;
+          continue;
+        }
+        bool too_close = false;
+        s.hull_points.clear ();
+        for (std::size_t m = 0; m < s.neighbours.size (); ++m)
+        {
+          const double d2 = (s.neighbours.positions[m] - c.position).squaredNorm ();
+          if (d2 < rho2)
+          {
+            too_close = true;
+            break;
+          }
+          if (d2 < h2)
+            s.hull_points.push_back (s.plane_coordinates[m]);
+        }
+        if (too_close)
+        {
+          ++counters.rejected_distance;
+          continue;
+        }
+        if (!insideConvexHull (c.uv, s.hull_points))
+        {
+          ++counters.rejected_hull;
+          continue;
+        }
+        survivors_of[k].push_back ({c.position, k});
+      }
+    };
+    const auto report1 = [&] (double f) { return progress.report (step, 0.45 * f); };
+    if (!parallelFor (source_count, threads, candidates_of_point, report1))
+    {
+      error = "cancelled";
+      return false;
+    }
+    StepCounters counters;
+    for (const auto& c : counters_of)
+      counters.add (c);
+    counters_of = {};
+    if (step == 0 && counters.source_failures == source_count)
+    {
+      error = "no point of the base set has a valid MLS projection (the points are collinear, coincident, "
+              "or too sparse for h = " + std::to_string (h) + ")";
+      return false;
+    }
+
+    // 2. Sequential acceptance against the already accepted candidates (criterion 1).
+    std::vector<Survivor> accepted;
+    {
+      PointGridHash grid (rho);
+      for (auto& list : survivors_of)
+      {
+        for (const Survivor& s : list)
+        {
+          if (grid.anyCloserThan (s.position, rho))
+          {
+            ++counters.rejected_distance;
+            continue;
+          }
+          grid.insert (s.position);
+          accepted.push_back (s);
+        }
+        list = {};
+      }
+    }
+    survivors_of = {};
+
+    // 3. Project every accepted candidate onto S_P; fit g_R on the same frame (Eq. 4).
+    std::vector<Pending> pending (accepted.size ());
+    const double no_surface = std::numeric_limits<double>::quiet_NaN ();
+    const auto project_candidate = [&] (std::size_t j, Scratch& s) {
+      const Eigen::Vector3d& a = accepted[j].position;
+      mls::gatherNeighbourhood (tree, a, params.searchRadius (), s.neighbours, s.search);
+      const mls::MLSResult on_p =
+          mls::projectPoint (a, s.neighbours, params, 0.0, orientation[accepted[j].parent].cast<double> ());
+      Pending& r = pending[j];
+      if (!on_p.valid ())
+        return;
+      r.valid = true;
+      r.on_surface = on_p.point;
+      r.normal = on_p.plane.normal ();
+      r.mean_curvature = on_p.geometry.meanCurvature ();
+      if (!has_reference)
+        return;
+      // g_R on the frame of H_P(a_j). With reference_h < h, S_P may lie farther from R than S_R's
+      // width reaches (R's neighbours of q would all be on one side, and g_R(0,0) an extrapolation):
+      // a first fit at the level's width finds the height z of R above q, and the fit at reference_h
+      // is centred there, on the same frame moved by z along n.
+      mls::ReferencePlane frame = on_p.plane;
+      double offset = 0.0;
+      if (reference_h < h)
+      {
+        mls::gatherNeighbourhood (reference_tree, frame.q, params.searchRadius (), s.reference_neighbours, s.search);
+        const mls::PolynomialFit coarse = mls::fitLocalPolynomial (frame, s.reference_neighbours, params);
+        if (coarse.status == mls::FitStatus::NoNeighbours)
+        {
+          r.delta = no_surface;
+          return;
+        }
+        offset = coarse.polynomial.heightAtOrigin ();
+        frame.q += offset * frame.frame.n;
+      }
+      mls::gatherNeighbourhood (reference_tree, frame.q, reference_params.searchRadius (), s.reference_neighbours, s.search);
+      const mls::PolynomialFit g_r = mls::fitLocalPolynomial (frame, s.reference_neighbours, reference_params);
+      if (g_r.status == mls::FitStatus::NoNeighbours)
+      {
+        r.delta = no_surface;
+        return;
+      }
+      // Eq. (4): Delta = g_R(0,0) - g_P(0,0), both measured from q along n.
+      const double delta = (offset + g_r.polynomial.heightAtOrigin ()) - on_p.polynomial.heightAtOrigin ();
+      // R has a surface here only if the displaced point is near R's points: over a hole of R, or
+      // where S_P took a different sheet of a thin part than R has, g_R(0,0) is an extrapolation.
+      const Eigen::Vector3d placed = r.on_surface + delta * r.normal;
+      double nearest2 = std::numeric_limits<double>::infinity ();
+      for (const auto& x : s.reference_neighbours.positions)
+        nearest2 = std::min (nearest2, (x - placed).squaredNorm ());
+      if (!(std::abs (delta) <= h) || !(nearest2 <= reference_h * reference_h))
+      {
+        r.delta = no_surface;
+        return;
+      }
+      r.delta = delta;
+    };
+    const auto report3 = [&] (double f) { return progress.report (step, 0.45 + 0.5 * f); };
+    if (!parallelFor (accepted.size (), threads, project_candidate, report3))
+    {
+      error = "cancelled";
+      return false;
+    }
+
+    // 4 + 5. The hook decides each displacement, in acceptance order; the point is placed (Eq. 6).
+    LevelStatistics stats;
+    stats.parameters = level;
+    stats.reference_h = has_reference ? reference_h : 0.0;
+    stats.source_points = source_count;
+    stats.source_projection_failures = counters.source_failures;
+    stats.candidates = counters.candidates;
+    stats.rejected_distance = counters.rejected_distance;
+    stats.rejected_hull = counters.rejected_hull;
+    stats.rejected_lift = counters.rejected_lift;
+    stats.accepted = accepted.size ();
+    std::size_t valid_count = 0;
+    for (const Pending& r : pending)
+      valid_count += r.valid ? 1 : 0;
+    InsertionContext context;
+    context.level = static_cast<int> (step);
+    context.count = valid_count;
+    double sum_abs = 0.0;
+    points->reserve (source_count + valid_count);
+    for (std::size_t j = 0; j < accepted.size (); ++j)
+    {
+      const Pending& r = pending[j];
+      if (!r.valid)
+      {
+        ++stats.projection_failures;
+        continue;
+      }
+      double displacement = r.delta;
+      if (options.displacement_hook)
+      {
+        context.parent = accepted[j].parent;
+        context.candidate = accepted[j].position;
+        context.on_surface = r.on_surface;
+        context.normal = r.normal;
+        context.mean_curvature = r.mean_curvature;
+        displacement = options.displacement_hook (context, r.delta);
+        ++context.index;
+        if (std::isinf (displacement))
+        {
+          error = "the displacement hook returned an infinite value (level " + std::to_string (step) + ")";
+          return false;
+        }
+      }
+      if (std::isnan (displacement))
+      {
+        ++stats.rejected_reference;
+        continue;
+      }
+      const Eigen::Vector3d placed = r.on_surface + displacement * r.normal; // Eq. (6)
+      points->push_back (pcl::PointXYZ (static_cast<float> (placed.x ()), static_cast<float> (placed.y ()),
+                                        static_cast<float> (placed.z ())));
+      orientation.push_back (r.normal.cast<float> ());
+      out.displacements.push_back (displacement);
+      out.parents.push_back (static_cast<pcl::index_t> (accepted[j].parent));
+      sum_abs += std::abs (displacement);
+      stats.max_abs_displacement = std::max (stats.max_abs_displacement, std::abs (displacement));
+    }
+    stats.inserted = points->size () - source_count;
+    stats.mean_abs_displacement = stats.inserted > 0 ? sum_abs / static_cast<double> (stats.inserted) : 0.0;
+    stats.seconds = std::chrono::duration<double> (std::chrono::steady_clock::now () - start).count ();
+    out.statistics.push_back (stats);
+    out.level_offsets.push_back (points->size ());
+    if (!progress.report (step, 1.0))
+    {
+      error = "cancelled";
+      return false;
+    }
+  }
+
+  // The output geometry: every point projected onto S_{P_L} for its normal and curvature.
+  out.normals = orientation;
+  if (options.final_h > 0.0)
+  {
+    mls::MLSParameters params = options.mls;
+    params.h = options.final_h;
+    params.max_settle_steps = 0;
+    Tree tree (false);
+    tree.setInputCloud (points);
+    out.curvatures.assign (points->size (), 0.0f);
+    std::vector<char> failed (points->size (), 0);
+    const auto geometry_of_point = [&] (std::size_t k, Scratch& s) {
+      const Eigen::Vector3d p = positionOf ((*points)[k]);
+      mls::gatherNeighbourhood (tree, p, params.searchRadius (), s.neighbours, s.search);
+      const mls::MLSResult r = mls::projectPoint (p, s.neighbours, params, 0.0, orientation[k].cast<double> ());
+      if (!r.valid ())
+      {
+        failed[k] = 1;
+        return;
+      }
+      out.normals[k] = r.geometry.normal.cast<float> ();
+      out.curvatures[k] = static_cast<float> (mls::curvatureOf (r, options.curvature_field));
+    };
+    const auto report = [&] (double f) { return progress.report (steps, f); };
+    if (!parallelFor (points->size (), threads, geometry_of_point, report))
+    {
+      error = "cancelled";
+      return false;
+    }
+    out.final_projection_failures = static_cast<std::size_t> (std::count (failed.begin (), failed.end (), 1));
+  }
+  out.points = std::move (*points);
+  return true;
+}
+
+} // namespace refine
+} // namespace pcl_ppss
