@@ -32,6 +32,14 @@ pcl_ppss_add_test(test_hierarchy_sampler
   test_main.cpp)
 target_link_libraries(test_hierarchy_sampler PRIVATE pcl_io)
 
+pcl_ppss_add_test(test_refine_parts
+  refine/test_refine_parts.cpp
+  test_main.cpp)
+pcl_ppss_add_test(test_hierarchy_refiner
+  refine/test_ppss_refiner.cpp
+  test_main.cpp)
+target_link_libraries(test_hierarchy_refiner PRIVATE pcl_io)
+
 if(PCL_PPSS_BUILD_SAMPLES)
   add_subdirectory(tools)
 endif()

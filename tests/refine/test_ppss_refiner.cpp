@@ -1,0 +1,423 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// PPSSRefiner: level growth and spacing on a sphere, boundaries and holes on a disc, the upsampler
+// staying on S_{P_0}, errors decreasing level by level on real scans, determinism, the hook, bad input.
+#include "test_data.h"
+
+#include <pcl_ppss/eval/error_measures.h>
+#include <pcl_ppss/mls_surface.h>
+#include <pcl_ppss/point_spacing.h>
+#include <pcl_ppss/ppss_base_sampler.h>
+#include <pcl_ppss/ppss_refiner.h>
+
+#include <pcl/io/pcd_io.h>
+#include <pcl/search/kdtree.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+
+using namespace pcl_ppss;
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+namespace {
+
+/** n nearly uniform points on the sphere of radius r (Fibonacci lattice). */
+Cloud::Ptr
+fibonacciSphere (std::size_t n, double r)
+{
+  auto cloud = pcl::make_shared<Cloud> ();
+  const double golden = M_PI * (3.0 - std::sqrt (5.0));
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const double z = 1.0 - 2.0 * (static_cast<double> (i) + 0.5) / static_cast<double> (n);
+    const double radius = std::sqrt (1.0 - z * z);
+    const double phi = golden * static_cast<double> (i);
+    cloud->push_back (pcl::PointXYZ (static_cast<float> (r * radius * std::cos (phi)),
+                                     static_cast<float> (r * radius * std::sin (phi)), static_cast<float> (r * z)));
+  }
+  return cloud;
+}
+
+/** A jittered grid of spacing s on the disc of radius 1 without the square |x|, |y| < hole. */
+Cloud::Ptr
+discWithSquareHole (double s, double hole, std::uint64_t seed)
+{
+  std::mt19937_64 rng (seed);
+  std::uniform_real_distribution<double> jitter (-0.2 * s, 0.2 * s);
+  auto cloud = pcl::make_shared<Cloud> ();
+  for (double y = -1.0; y <= 1.0; y += s)
+    for (double x = -1.0; x <= 1.0; x += s)
+    {
+      const double px = x + jitter (rng), py = y + jitter (rng);
+      if (px * px + py * py > 1.0 || (std::abs (px) < hole && std::abs (py) < hole))
+        continue;
+      cloud->push_back (pcl::PointXYZ (static_cast<float> (px), static_cast<float> (py), 0.0f));
+    }
+  return cloud;
+}
+
+Cloud::Ptr
+loadModel (const std::string& name)
+{
+  auto cloud = pcl::make_shared<Cloud> ();
+  EXPECT_EQ (pcl::io::loadPCDFile (test::dataPath (name), *cloud), 0);
+  return cloud;
+}
+
+Cloud::Ptr
+prefix (const refine::Hierarchy& hierarchy, int level)
+{
+  auto cloud = pcl::make_shared<Cloud> ();
+  cloud->assign (hierarchy.points.begin (), hierarchy.points.begin () + static_cast<std::ptrdiff_t> (hierarchy.prefixSize (level)),
+                 static_cast<pcl::index_t> (hierarchy.prefixSize (level)));
+  return cloud;
+}
+
+double
+minimumDistanceTo (const Cloud& cloud, std::size_t begin, std::size_t end, std::size_t others_end)
+{
+  // Smallest distance from a point in [begin, end) to any other point of [0, others_end).
+  auto all = pcl::make_shared<Cloud> ();
+  all->assign (cloud.begin (), cloud.begin () + static_cast<std::ptrdiff_t> (others_end), static_cast<pcl::index_t> (others_end));
+  pcl::search::KdTree<pcl::PointXYZ> tree;
+  tree.setInputCloud (all);
+  pcl::Indices k (2);
+  std::vector<float> d2 (2);
+  double best = std::numeric_limits<double>::infinity ();
+  for (std::size_t i = begin; i < end; ++i)
+    if (tree.nearestKSearch (cloud[i], 2, k, d2) == 2)
+      best = std::min (best, std::sqrt (static_cast<double> (d2[1])));
+  return best;
+}
+
+/** Base set of R by the sampler, then the refiner with R as reference (the bench's configuration). */
+refine::Hierarchy
+refineModel (const Cloud::Ptr& reference, int levels, unsigned int threads, pcl::PointCloud<pcl::PointNormal>* out = nullptr)
+{
+  const double spacing = estimatePointSpacing (*reference);
+  PPSSBaseSampler<pcl::PointXYZ> sampler;
+  sampler.setInputCloud (reference);
+  sampler.setSearchRadius (3.25 * spacing);
+  sampler.setNumberOfThreads (threads);
+  auto base = pcl::make_shared<Cloud> ();
+  sampler.filter (*base);
+  PPSSRefiner<pcl::PointXYZ, pcl::PointNormal> refiner;
+  refiner.setInputCloud (base);
+  refiner.setReferenceCloud (reference);
+  refiner.setNumberOfLevels (levels);
+  refiner.setSamplingInterval (4.0 * 0.8 * spacing);
+  refiner.setNumberOfThreads (threads);
+  pcl::PointCloud<pcl::PointNormal> output;
+  refiner.process (output);
+  EXPECT_FALSE (output.empty ()) << refiner.getErrorMessage ();
+  if (out)
+    *out = output;
+  return refiner.getHierarchy ();
+}
+
+} // namespace
+
+TEST (PPSSRefiner, SphereLevelsQuadrupleWithRhoHalvedAndRespectRho)
+{
+  auto base = fibonacciSphere (500, 1.0);
+  PPSSRefiner<pcl::PointXYZ, pcl::PointNormal> refiner;
+  refiner.setInputCloud (base);
+  refiner.setNumberOfLevels (3);
+  pcl::PointCloud<pcl::PointNormal> output;
+  refiner.process (output);
+  ASSERT_FALSE (output.empty ()) << refiner.getErrorMessage ();
+  const auto& hierarchy = refiner.getHierarchy ();
+  const auto& schedule = refiner.getUsedSchedule ();
+  ASSERT_EQ (hierarchy.levelCount (), 4);
+  ASSERT_EQ (schedule.size (), 3u);
+  for (int k = 1; k <= 3; ++k)
+  {
+    EXPECT_DOUBLE_EQ (schedule[k - 1].rho, schedule[0].rho / std::pow (2.0, k - 1));
+    const double growth = static_cast<double> (hierarchy.prefixSize (k)) / static_cast<double> (hierarchy.prefixSize (k - 1));
+    std::printf ("level %d: %zu points, growth %.2f\n", k, hierarchy.prefixSize (k), growth);
+    // With rho halved the count about quadruples (Sec. 4.1); the first step's growth depends on how
+    // densely P_0 is packed relative to rho_0 (a near-hexagonal lattice here leaves less room).
+    EXPECT_GT (growth, k == 1 ? 2.0 : 3.5) << "level " << k;
+    EXPECT_LT (growth, 5.0) << "level " << k;
+    // Inserted points were accepted at least rho apart (before their projection moved them a little).
+    const double rho = schedule[k - 1].rho;
+    const double closest = minimumDistanceTo (hierarchy.points, hierarchy.level_offsets[k], hierarchy.level_offsets[k + 1],
+                                              hierarchy.prefixSize (k));
+    std::printf ("  closest %.4f rho\n", closest / rho);
+    EXPECT_GT (closest, 0.95 * rho) << "level " << k;
+  }
+  // Every point on the unit sphere, normals radial. (h_0 / R = 0.33 here: a quadratic's bias is the
+  // larger part of the error; candidates before their projection are off by up to h^4 / 8R^3 = 1.5e-3.)
+  double sum = 0.0, worst = 0.0;
+  for (const auto& p : output)
+  {
+    const Eigen::Vector3d x (p.x, p.y, p.z);
+    sum += std::abs (x.norm () - 1.0);
+    worst = std::max (worst, std::abs (x.norm () - 1.0));
+    ASSERT_GT (std::abs (Eigen::Vector3d (p.normal_x, p.normal_y, p.normal_z).dot (x.normalized ())), 0.999);
+  }
+  // The operator's own bias at this width: the base points (exactly on the sphere) projected onto S_{P_0}.
+  MLSSurface<pcl::PointXYZ> surface;
+  mls::MLSParameters params;
+  params.h = schedule[0].h;
+  surface.setParameters (params);
+  surface.setInputCloud (base);
+  ASSERT_TRUE (surface.initCompute ());
+  double bias = 0.0;
+  for (const auto& p : *base)
+    bias += std::abs (surface.project (Eigen::Vector3d (p.x, p.y, p.z)).point.norm () - 1.0);
+  bias /= static_cast<double> (base->size ());
+  std::printf ("radial error: mean %.2e, max %.2e; S_P0's own bias at its points %.2e\n", sum / output.size (), worst, bias);
+  EXPECT_LT (sum / output.size (), 1.2 * bias) << "inserted points are no farther off than S_P0 itself";
+  EXPECT_LT (worst, 2.0 * bias + 1e-3);
+}
+
+TEST (PPSSRefiner, DiscWithSquareHoleNeitherFillsTheHoleNorGrowsPastTheRim)
+{
+  const double hole = 0.3;
+  auto base = discWithSquareHole (0.05, hole, 5);
+  PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ> refiner;
+  refiner.setInputCloud (base);
+  refiner.setNumberOfLevels (2);
+  pcl::PointCloud<pcl::PointXYZ> output;
+  refiner.process (output);
+  ASSERT_FALSE (output.empty ()) << refiner.getErrorMessage ();
+  const auto& hierarchy = refiner.getHierarchy ();
+  const double rho0 = refiner.getUsedSchedule ()[0].rho;
+  const double h0 = refiner.getUsedSchedule ()[0].h;
+  EXPECT_GT (output.size (), 3 * base->size ());
+  double outer = 0.0, deepest = 0.0, deepest_edge = 0.0;
+  for (std::size_t i = hierarchy.prefixSize (0); i < output.size (); ++i)
+  {
+    const auto& p = output[i];
+    outer = std::max (outer, std::hypot (p.x, p.y) - 1.0);
+    const double depth = hole - std::max (std::abs (p.x), std::abs (p.y)); // > 0 inside the hole
+    deepest = std::max (deepest, depth);
+    if (std::min (std::abs (p.x), std::abs (p.y)) < hole - h0) // away from the hole's corners
+      deepest_edge = std::max (deepest_edge, depth);
+  }
+  std::printf ("outer %.4f, deepest %.4f, deepest at an edge %.4f (rho0 %.4f h0 %.4f)\n", outer, deepest, deepest_edge, rho0, h0);
+  EXPECT_LT (outer, rho0) << "grew past the outer rim";
+  EXPECT_LT (deepest_edge, rho0) << "entered the hole across an edge";
+  EXPECT_LT (deepest, h0) << "the corners of the hole may round off by less than h0, never fill";
+}
+
+TEST (PPSSRefiner, UpsamplerKeepsPointsOnTheBaseSetsMLSSurface)
+{
+  PCL_PPSS_REQUIRE_DATA ();
+  auto reference = loadModel ("bunny.pcd");
+  PPSSBaseSampler<pcl::PointXYZ> sampler;
+  sampler.setInputCloud (reference);
+  auto base = pcl::make_shared<Cloud> ();
+  sampler.filter (*base);
+  PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ> refiner;
+  refiner.setInputCloud (base);
+  refiner.setNumberOfLevels (2);
+  pcl::PointCloud<pcl::PointXYZ> output;
+  refiner.process (output);
+  ASSERT_FALSE (output.empty ()) << refiner.getErrorMessage ();
+  const auto& hierarchy = refiner.getHierarchy ();
+  for (const double d : hierarchy.displacements)
+    ASSERT_EQ (d, 0.0);
+  // Project the inserted points onto S_{P_0} once more: they hardly move.
+  MLSSurface<pcl::PointXYZ> surface;
+  mls::MLSParameters params;
+  params.h = refiner.getUsedSchedule ()[0].h;
+  params.max_settle_steps = 1;
+  surface.setParameters (params);
+  surface.setInputCloud (base);
+  ASSERT_TRUE (surface.initCompute ());
+  // Level 1 was placed on S_{P_0} by one projection step (a fixed point to ~1e-3 of the step); level 2
+  // on S_{P_1}, which interpolates the same surface with half the width: close, not identical.
+  const double median_bound[2] = {1e-3, 2e-2};
+  const double p95_bound[2] = {5e-2, 1e-1};
+  for (int k = 1; k <= 2; ++k)
+  {
+    std::vector<double> moves;
+    for (std::size_t i = hierarchy.level_offsets[k]; i < hierarchy.level_offsets[k + 1]; ++i)
+    {
+      const Eigen::Vector3d x (output[i].x, output[i].y, output[i].z);
+      const auto r = surface.project (x);
+      if (r.valid ())
+        moves.push_back ((r.point - x).norm () / params.h);
+    }
+    ASSERT_GT (moves.size (), (hierarchy.level_offsets[k + 1] - hierarchy.level_offsets[k]) * 9 / 10);
+    std::sort (moves.begin (), moves.end ());
+    const double median = moves[moves.size () / 2], p95 = moves[moves.size () * 95 / 100];
+    std::printf ("level %d, move onto S_P0 / h0: median %.2e, 95%% %.2e, max %.2e\n", k, median, p95, moves.back ());
+    EXPECT_LT (median, median_bound[k - 1]);
+    EXPECT_LT (p95, p95_bound[k - 1]);
+  }
+}
+
+TEST (PPSSRefiner, MetroErrorDecreasesLevelByLevelOnBunnyAndFandisk)
+{
+  PCL_PPSS_REQUIRE_DATA ();
+  for (const std::string name : {"bunny.pcd", "fandisk.pcd"})
+  {
+    auto reference = loadModel (name);
+    const auto hierarchy = refineModel (reference, 3, 0);
+    const double h_ref = default_h_over_spacing * estimatePointSpacing (*reference);
+    double previous = std::numeric_limits<double>::infinity ();
+    for (int k = 0; k < hierarchy.levelCount (); ++k)
+    {
+      const auto level = prefix (hierarchy, k);
+      const double h_test = default_h_over_spacing * estimatePointSpacing (*level);
+      const auto metro = eval::metroErrorOfClouds (level, reference, h_test, h_ref, 4000, 1);
+      std::printf ("%s level %d: %zu points, metro mean %.3e\n", name.c_str (), k, level->size (), metro.mean);
+      EXPECT_LT (metro.mean, previous) << name << " level " << k;
+      EXPECT_LT (metro.failed, 40u);
+      previous = metro.mean;
+    }
+  }
+}
+
+TEST (PPSSRefiner, OutputIsBitIdenticalForOneAndTwoThreads)
+{
+  PCL_PPSS_REQUIRE_DATA ();
+  auto reference = loadModel ("bunny.pcd");
+  pcl::PointCloud<pcl::PointNormal> one, two;
+  const auto h1 = refineModel (reference, 2, 1, &one);
+  const auto h2 = refineModel (reference, 2, 2, &two);
+  ASSERT_EQ (one.size (), two.size ());
+  EXPECT_EQ (std::memcmp (one.data (), two.data (), one.size () * sizeof (pcl::PointNormal)), 0);
+  EXPECT_EQ (h1.displacements, h2.displacements);
+  EXPECT_EQ (h1.level_offsets, h2.level_offsets);
+}
+
+TEST (PPSSRefiner, HookSeesEveryCandidateInOrderAndDecidesThePlacement)
+{
+  PCL_PPSS_REQUIRE_DATA ();
+  auto reference = loadModel ("bunny.pcd");
+  PPSSBaseSampler<pcl::PointXYZ> sampler;
+  sampler.setInputCloud (reference);
+  auto base = pcl::make_shared<Cloud> ();
+  sampler.filter (*base);
+
+  const auto run = [&] (const Cloud::Ptr& ref, const refine::DisplacementHook& hook) {
+    PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ> refiner;
+    refiner.setInputCloud (base);
+    refiner.setReferenceCloud (ref);
+    refiner.setNumberOfLevels (2);
+    refiner.setDisplacementHook (hook);
+    pcl::PointCloud<pcl::PointXYZ> out;
+    refiner.process (out);
+    EXPECT_FALSE (out.empty ()) << refiner.getErrorMessage ();
+    return refiner.getHierarchy ();
+  };
+  // Returning 0 everywhere (also where R has no surface) is the reference-free upsampling.
+  int expected_level = 0;
+  std::size_t expected_index = 0;
+  bool in_order = true;
+  const auto zero = run (reference, [&] (const refine::InsertionContext& c, double) {
+    if (c.level != expected_level)
+    {
+      expected_level = c.level;
+      expected_index = 0;
+    }
+    in_order = in_order && c.index == expected_index++ && c.index < c.count;
+    return 0.0;
+  });
+  EXPECT_TRUE (in_order);
+  EXPECT_EQ (expected_level, 1);
+  const auto upsampled = run (nullptr, {});
+  ASSERT_EQ (zero.points.size (), upsampled.points.size ());
+  EXPECT_EQ (std::memcmp (zero.points.data (), upsampled.points.data (), zero.points.size () * sizeof (pcl::PointXYZ)), 0);
+
+  // A quantizing hook: every placed displacement is a multiple of the step, NaN still leaves points out.
+  const double step = 1e-4;
+  const auto quantized = run (reference, [&] (const refine::InsertionContext&, double delta) {
+    return std::isnan (delta) ? delta : step * std::round (delta / step);
+  });
+  std::size_t non_zero = 0;
+  for (const double d : quantized.displacements)
+  {
+    EXPECT_NEAR (d / step, std::round (d / step), 1e-9);
+    non_zero += d != 0.0 ? 1 : 0;
+  }
+  EXPECT_GT (non_zero, quantized.points.size () / 10);
+}
+
+TEST (PPSSRefiner, InsertedPointsInheritTheirParentsFields)
+{
+  auto base = pcl::make_shared<pcl::PointCloud<pcl::PointXYZRGB>> ();
+  for (const auto& p : *fibonacciSphere (300, 1.0))
+  {
+    pcl::PointXYZRGB q;
+    q.x = p.x, q.y = p.y, q.z = p.z;
+    q.r = p.z > 0 ? 255 : 0;
+    q.g = 17;
+    q.b = p.z > 0 ? 0 : 255;
+    base->push_back (q);
+  }
+  PPSSRefiner<pcl::PointXYZRGB, pcl::PointXYZRGBNormal> refiner;
+  refiner.setInputCloud (base);
+  refiner.setNumberOfLevels (1);
+  pcl::PointCloud<pcl::PointXYZRGBNormal> output;
+  refiner.process (output);
+  ASSERT_GT (output.size (), base->size () + base->size () / 2);
+  const auto& hierarchy = refiner.getHierarchy ();
+  for (std::size_t i = 0; i < output.size (); ++i)
+  {
+    const auto& parent = i < base->size () ? (*base)[i] : (*base)[static_cast<std::size_t> (hierarchy.parents[i])];
+    ASSERT_EQ (output[i].rgba, parent.rgba) << i;
+  }
+}
+
+TEST (PPSSRefiner, BadInputGivesAClearErrorAndNoOutput)
+{
+  PPSSRefiner<pcl::PointXYZ, pcl::PointNormal> refiner;
+  pcl::PointCloud<pcl::PointNormal> output;
+  output.resize (3);
+  refiner.process (output); // no input at all
+  EXPECT_TRUE (output.empty ());
+  EXPECT_FALSE (refiner.getErrorMessage ().empty ());
+
+  const auto expectFailure = [&] (const Cloud::Ptr& cloud, const std::string& why) {
+    refiner.setInputCloud (cloud);
+    output.resize (3);
+    refiner.process (output);
+    EXPECT_TRUE (output.empty ()) << why;
+    EXPECT_FALSE (refiner.getErrorMessage ().empty ()) << why;
+    std::printf ("%s: %s\n", why.c_str (), refiner.getErrorMessage ().c_str ());
+  };
+  expectFailure (pcl::make_shared<Cloud> (), "empty");
+  auto two = pcl::make_shared<Cloud> ();
+  two->push_back ({0, 0, 0});
+  two->push_back ({1, 0, 0});
+  expectFailure (two, "two points");
+  auto nan_cloud = pcl::make_shared<Cloud> ();
+  for (int i = 0; i < 20; ++i)
+    nan_cloud->push_back (pcl::PointXYZ (std::nanf (""), 0.0f, 0.0f));
+  expectFailure (nan_cloud, "all NaN");
+  auto line = pcl::make_shared<Cloud> ();
+  for (int i = 0; i < 100; ++i)
+    line->push_back (pcl::PointXYZ (0.01f * static_cast<float> (i), 0.0f, 0.0f));
+  expectFailure (line, "collinear");
+
+  auto sphere = fibonacciSphere (200, 1.0);
+  refiner.setNumberOfLevels (-1);
+  expectFailure (sphere, "negative levels");
+  refiner.setNumberOfLevels (1);
+  refiner.setSchedule ({{0.5, 0.2}});
+  expectFailure (sphere, "rho above h");
+  refiner.setSchedule ({});
+  auto nan_reference = pcl::make_shared<Cloud> ();
+  nan_reference->push_back (pcl::PointXYZ (std::nanf (""), 0.0f, 0.0f));
+  refiner.setReferenceCloud (nan_reference);
+  expectFailure (sphere, "reference without finite points");
+
+  // NaN points among good ones are skipped and counted; the rest is refined.
+  refiner.setReferenceCloud (nullptr);
+  auto mixed = fibonacciSphere (300, 1.0);
+  mixed->push_back (pcl::PointXYZ (std::nanf (""), 1.0f, 1.0f));
+  refiner.setInputCloud (mixed);
+  refiner.process (output);
+  EXPECT_GT (output.size (), mixed->size ());
+  EXPECT_EQ (refiner.getSkippedNonFiniteCount (), 1u);
+  for (const auto& p : output)
+    ASSERT_TRUE (std::isfinite (p.x) && std::isfinite (p.normal_x) && std::isfinite (p.curvature));
+}

@@ -1,0 +1,219 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The pure parts of the refinement operator: the convex-hull criterion, the grid hash of the
+// acceptance pass, candidate generation and the level schedule.
+#include "mls/analytic_surfaces.h"
+
+#include <pcl_ppss/mls/mls_projection.h>
+#include <pcl_ppss/refine/candidates.h>
+#include <pcl_ppss/refine/convex_hull.h>
+#include <pcl_ppss/refine/grid_hash.h>
+#include <pcl_ppss/refine/level_schedule.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+using namespace pcl_ppss;
+
+namespace {
+
+double
+cross (const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b)
+{
+  return (a - o).x () * (b - o).y () - (a - o).y () * (b - o).x ();
+}
+
+/** Independent reference: Andrew's monotone chain, then "strictly left of every edge". */
+bool
+insideByMonotoneChain (const Eigen::Vector2d& p, std::vector<Eigen::Vector2d> pts)
+{
+  std::sort (pts.begin (), pts.end (), [] (const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x () < b.x () || (a.x () == b.x () && a.y () < b.y ());
+  });
+  pts.erase (std::unique (pts.begin (), pts.end ()), pts.end ());
+  if (pts.size () < 3)
+    return false;
+  std::vector<Eigen::Vector2d> hull (2 * pts.size ());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < pts.size (); ++i)
+  {
+    while (k >= 2 && cross (hull[k - 2], hull[k - 1], pts[i]) <= 0)
+      --k;
+    hull[k++] = pts[i];
+  }
+  for (std::size_t i = pts.size () - 1, t = k + 1; i-- > 0;)
+  {
+    while (k >= t && cross (hull[k - 2], hull[k - 1], pts[i]) <= 0)
+      --k;
+    hull[k++] = pts[i];
+  }
+  hull.resize (k - 1);
+  if (hull.size () < 3)
+    return false;
+  for (std::size_t i = 0; i < hull.size (); ++i)
+    if (!(cross (hull[i], hull[(i + 1) % hull.size ()], p) > 0))
+      return false;
+  return true;
+}
+
+} // namespace
+
+TEST (ConvexHull, SquareInsideOutsideAndBoundary)
+{
+  const std::vector<Eigen::Vector2d> square = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  EXPECT_TRUE (refine::insideConvexHull ({0.5, 0.5}, square));
+  EXPECT_TRUE (refine::insideConvexHull ({0.01, 0.99}, square));
+  EXPECT_FALSE (refine::insideConvexHull ({1.5, 0.5}, square));
+  EXPECT_FALSE (refine::insideConvexHull ({-0.01, 0.5}, square));
+  EXPECT_FALSE (refine::insideConvexHull ({0.5, 0.0}, square)) << "on an edge is not strictly inside";
+  EXPECT_FALSE (refine::insideConvexHull ({1.0, 1.0}, square)) << "a vertex is not strictly inside";
+}
+
+TEST (ConvexHull, DegenerateSetsAreNeverInside)
+{
+  EXPECT_FALSE (refine::insideConvexHull ({0, 0}, {}));
+  EXPECT_FALSE (refine::insideConvexHull ({0, 0}, {{-1, 0}, {1, 0}}));
+  EXPECT_FALSE (refine::insideConvexHull ({0, 0}, {{-1, 0}, {1, 0}, {2, 0}, {-3, 0}})) << "collinear";
+  EXPECT_FALSE (refine::insideConvexHull ({0, 0}, {{0, 0}, {0, 0}, {0, 0}})) << "coincident with the query";
+}
+
+TEST (ConvexHull, AgreesWithMonotoneChainOnRandomSets)
+{
+  std::mt19937_64 rng (7);
+  std::uniform_real_distribution<double> u (-1.0, 1.0);
+  int inside = 0, outside = 0;
+  for (int trial = 0; trial < 3000; ++trial)
+  {
+    std::vector<Eigen::Vector2d> pts (3 + trial % 20);
+    for (auto& p : pts)
+      p = {u (rng), u (rng)};
+    const Eigen::Vector2d q (u (rng) * 1.2, u (rng) * 1.2);
+    const bool expected = insideByMonotoneChain (q, pts);
+    ASSERT_EQ (refine::insideConvexHull (q, pts), expected) << "trial " << trial;
+    (expected ? inside : outside)++;
+  }
+  EXPECT_GT (inside, 300);
+  EXPECT_GT (outside, 300);
+}
+
+TEST (ConvexHull, InvariantUnderRigidMotion)
+{
+  std::mt19937_64 rng (11);
+  std::uniform_real_distribution<double> u (-1.0, 1.0);
+  Eigen::Matrix2d rotation;
+  const double a = 0.7;
+  rotation << std::cos (a), -std::sin (a), std::sin (a), std::cos (a);
+  const Eigen::Vector2d shift (3.0, -2.0);
+  for (int trial = 0; trial < 500; ++trial)
+  {
+    std::vector<Eigen::Vector2d> pts (8), moved (8);
+    for (std::size_t i = 0; i < pts.size (); ++i)
+    {
+      pts[i] = {u (rng), u (rng)};
+      moved[i] = rotation * pts[i] + shift;
+    }
+    const Eigen::Vector2d q (u (rng), u (rng));
+    // Far from the boundary the answer cannot depend on rounding.
+    EXPECT_EQ (refine::insideConvexHull (q, pts), refine::insideConvexHull (rotation * q + shift, moved));
+  }
+}
+
+TEST (PointGridHash, AgreesWithBruteForce)
+{
+  std::mt19937_64 rng (3);
+  std::uniform_real_distribution<double> u (-2.0, 2.0);
+  const double cell = 0.3;
+  refine::PointGridHash grid (cell);
+  std::vector<Eigen::Vector3d> stored;
+  for (int i = 0; i < 400; ++i)
+  {
+    stored.emplace_back (u (rng), u (rng), u (rng));
+    grid.insert (stored.back ());
+  }
+  EXPECT_EQ (grid.size (), stored.size ());
+  int hits = 0;
+  for (int i = 0; i < 4000; ++i)
+  {
+    const Eigen::Vector3d x (u (rng), u (rng), u (rng));
+    const double radius = (i % 2 == 0) ? cell : 0.5 * cell;
+    bool expected = false;
+    for (const auto& p : stored)
+      expected = expected || (p - x).squaredNorm () < radius * radius;
+    ASSERT_EQ (grid.anyCloserThan (x, radius), expected) << i;
+    hits += expected ? 1 : 0;
+  }
+  EXPECT_GT (hits, 100);
+  EXPECT_LT (hits, 3900);
+}
+
+TEST (PointGridHash, StrictDistanceAndEmpty)
+{
+  refine::PointGridHash grid (1.0);
+  EXPECT_FALSE (grid.anyCloserThan ({0, 0, 0}, 1.0));
+  grid.insert ({0.5, 0, 0});
+  EXPECT_FALSE (grid.anyCloserThan ({1.5, 0, 0}, 1.0)) << "exactly rho away is not closer than rho";
+  EXPECT_TRUE (grid.anyCloserThan ({1.49, 0, 0}, 1.0));
+  EXPECT_TRUE (grid.anyCloserThan ({-0.49, 0, 0}, 1.0)) << "across a cell boundary at the origin";
+}
+
+TEST (Candidates, GridOnAPlaneHasSpacingRhoWithinTheDisc)
+{
+  const auto samples = test::samplePlane (0.05, 1.0, 0.0, 1);
+  mls::MLSParameters params;
+  params.h = 0.1;
+  const mls::MLSResult projection = mls::projectPoint ({0.01, -0.02, 0.03}, samples, params);
+  ASSERT_TRUE (projection.valid ());
+  std::vector<refine::Candidate> candidates;
+  const double rho = 0.025, extent = 0.1;
+  refine::generateCandidates (projection, rho, extent, candidates);
+  // Lattice points of a disc of radius 4 (in units of rho): 49.
+  EXPECT_EQ (candidates.size (), 49u);
+  for (const auto& c : candidates)
+  {
+    EXPECT_LE (c.uv.norm (), extent + 1e-12);
+    EXPECT_NEAR (std::remainder (c.uv.x (), rho), 0.0, 1e-12);
+    EXPECT_NEAR (std::remainder (c.uv.y (), rho), 0.0, 1e-12);
+    EXPECT_NEAR (c.position.z (), 0.0, 1e-9) << "lifted onto the plane z = 0";
+    EXPECT_NEAR ((c.position - projection.plane.q).norm (), c.uv.norm (), 1e-9);
+  }
+}
+
+TEST (Candidates, LiftedOntoTheSphere)
+{
+  const double radius = 1.0;
+  const auto samples = test::sampleSphereCap (radius, 0.02, 0.5, 0.0, 2);
+  mls::MLSParameters params;
+  params.h = 0.05;
+  const mls::MLSResult projection = mls::projectPoint ({0.0, 0.0, 1.01}, samples, params);
+  ASSERT_TRUE (projection.valid ());
+  std::vector<refine::Candidate> candidates;
+  refine::generateCandidates (projection, 0.0125, 0.05, candidates);
+  ASSERT_FALSE (candidates.empty ());
+  double worst = 0.0;
+  for (const auto& c : candidates)
+    worst = std::max (worst, std::abs (c.position.norm () - radius));
+  // A quadratic over a disc of radius h = 0.05 on a unit sphere: the quartic term is ~h^4 / 8.
+  EXPECT_LT (worst, 1e-5);
+}
+
+TEST (Candidates, NothingFromAnInvalidProjection)
+{
+  mls::MLSResult invalid;
+  std::vector<refine::Candidate> candidates (3);
+  refine::generateCandidates (invalid, 0.1, 1.0, candidates);
+  EXPECT_TRUE (candidates.empty ());
+}
+
+TEST (LevelSchedule, HalvingAndChecks)
+{
+  const auto schedule = refine::halvingSchedule (3, 0.4, 1.6);
+  ASSERT_EQ (schedule.size (), 3u);
+  EXPECT_DOUBLE_EQ (schedule[2].rho, 0.1);
+  EXPECT_DOUBLE_EQ (schedule[2].h, 0.4);
+  EXPECT_TRUE (refine::checkSchedule (schedule).empty ());
+  EXPECT_FALSE (refine::checkSchedule ({{1.0, 1.0}}).empty ()) << "rho must be below h";
+  EXPECT_FALSE (refine::checkSchedule ({{0.1, 1.0}, {-0.1, 1.0}}).empty ());
+  EXPECT_FALSE (refine::checkSchedule ({{std::nan (""), 1.0}}).empty ());
+}
