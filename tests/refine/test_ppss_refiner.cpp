@@ -344,7 +344,8 @@ TEST (PPSSRefiner, HookSeesEveryCandidateInOrderAndDecidesThePlacement)
 TEST (PPSSRefiner, InsertedPointsInheritTheirParentsFields)
 {
   auto base = pcl::make_shared<pcl::PointCloud<pcl::PointXYZRGB>> ();
-  for (const auto& p : *fibonacciSphere (300, 1.0))
+  const auto sphere = fibonacciSphere (300, 1.0); // kept alive: the loop below reads it
+  for (const auto& p : *sphere)
   {
     pcl::PointXYZRGB q;
     q.x = p.x, q.y = p.y, q.z = p.z;
