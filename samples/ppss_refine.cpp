@@ -107,6 +107,16 @@ main (int argc, char** argv)
     print_error ("%s: unsupported output type (expected .pcd or .ply).\n", out_path.c_str ());
     return EXIT_FAILURE;
   }
+  // parse_argument leaves the string empty when the value is missing: the option would be ignored.
+  for (const char* flag : {"-reference", "-save_levels", "-displacement_colors"})
+  {
+    const int at = find_argument (argc, argv, flag);
+    if (at >= 0 && (at + 1 >= argc || argv[at + 1][0] == '\0'))
+    {
+      print_error ("%s needs a value.\n", flag);
+      return EXIT_FAILURE;
+    }
+  }
   std::string reference_path, levels_prefix, colours_path;
   parse_argument (argc, argv, "-reference", reference_path);
   parse_argument (argc, argv, "-save_levels", levels_prefix);

@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
 #
-# The main job: install the dependencies, build, smooth the bunny with the PPSS projection operator
-# and measure the result against the bunny's mesh. Results go to out/.
+# The main job: install the dependencies, build, then on the bunny
+#  1. smooth it with the PPSS projection operator and measure the result against the bunny's mesh;
+#  2. build its progressive point set surface: a base set (ppss_base, ~6% of the points), refined in
+#     three levels towards the scan (ppss_refine), and measure every level (ppss_error).
+# Results go to out/.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -12,8 +15,22 @@ bash scripts/install_deps.sh
 bash scripts/build.sh
 
 mkdir -p out
-echo "[run_main] ppss_smooth data/bunny.pcd out/bunny_smooth.pcd"
-build/samples/ppss_smooth data/bunny.pcd out/bunny_smooth.pcd
-echo "[run_main] ppss_error out/bunny_smooth.pcd data/bunny.pcd -mesh data/bunny.ply"
-build/samples/ppss_error out/bunny_smooth.pcd data/bunny.pcd -mesh data/bunny.ply
-echo "[run_main] done: out/bunny_smooth.pcd"
+run () {
+  echo "[run_main] $*"
+  "$@"
+}
+run build/samples/ppss_smooth data/bunny.pcd out/bunny_smooth.pcd
+run build/samples/ppss_error out/bunny_smooth.pcd data/bunny.pcd -mesh data/bunny.ply
+
+# The bench's configuration (bench/README.md): base-set h = 3.25 x the scan's spacing (1.227e-3 for
+# the bunny), rho_0 = 4 x 0.8 x that spacing, so that the last of three levels has about the scan's
+# point count.
+run build/samples/ppss_base data/bunny.pcd out/bunny_base.pcd -radius 0.0039878
+run build/samples/ppss_refine out/bunny_base.pcd out/bunny_ppss.pcd -reference data/bunny.pcd -levels 3 \
+  -rho 0.0039264 -save_levels out/bunny_ppss -displacement_colors out/bunny_displacements.ply
+for level in 0 1 2 3; do
+  echo "[run_main] level ${level}:"
+  build/samples/ppss_error "out/bunny_ppss_level${level}.pcd" data/bunny.pcd -mesh data/bunny.ply
+done
+echo "[run_main] done: out/bunny_smooth.pcd, out/bunny_ppss.pcd (levels: out/bunny_ppss_level*.pcd," \
+     "displacement colours: out/bunny_displacements.ply)"

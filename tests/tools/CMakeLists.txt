@@ -42,3 +42,12 @@ foreach(case help missing_input garbage_input empty_cloud bad_radius bad_epsilon
             $<TARGET_FILE:ppss_base> ${PCL_PPSS_DATA_DIR})
   set_tests_properties(tools.ppss_base.${case} PROPERTIES TIMEOUT 300 LABELS tools)
 endforeach()
+
+foreach(case help missing_input missing_value garbage_input empty_cloud bad_levels_negative bad_levels_text
+             bad_rho_negative bad_rho_text bad_output_extension bad_colors_extension too_few_points collinear
+             nan_points bunny_upsample bunny_reference deterministic displacement_colors)
+  add_test(NAME tools.ppss_refine.${case}
+    COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/ppss_refine_cases.sh ${case}
+            $<TARGET_FILE:ppss_refine> $<TARGET_FILE:ppss_base> ${PCL_PPSS_DATA_DIR})
+  set_tests_properties(tools.ppss_refine.${case} PROPERTIES TIMEOUT 300 LABELS tools)
+endforeach()
