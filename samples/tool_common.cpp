@@ -193,12 +193,39 @@ saveCloudAtomically (const std::string& path, const pcl::PointCloud<PointT>& clo
   });
 }
 
+namespace {
+
+/** \brief PCL 1.13's binary PCD writer for PCLPointCloud2 leaves zero bytes after the last record (it
+ * maps a page more than it fills); cut the file to its header plus \a data_size bytes. */
+bool
+trimBinaryPcd (const std::string& file, std::size_t data_size)
+{
+  std::ifstream in (file, std::ios::binary);
+  std::string line;
+  std::size_t header = 0;
+  for (int lines = 0; lines < 64 && std::getline (in, line); ++lines)
+  {
+    header += line.size () + 1;
+    if (line.compare (0, 5, "DATA ") == 0)
+    {
+      in.close ();
+      return ::truncate (file.c_str (), static_cast<off_t> (header + data_size)) == 0;
+    }
+  }
+  return false;
+}
+
+} // namespace
+
 bool
 saveCloudAtomically (const std::string& path, const pcl::PCLPointCloud2& cloud)
 {
   return writeAtomically (path, [&] (const std::string& file, bool pcd) {
-    return pcd ? pcl::io::savePCDFile (file, cloud, Eigen::Vector4f::Zero (), Eigen::Quaternionf::Identity (), true)
-               : pcl::io::savePLYFile (file, cloud, Eigen::Vector4f::Zero (), Eigen::Quaternionf::Identity (), true);
+    if (!pcd)
+      return pcl::io::savePLYFile (file, cloud, Eigen::Vector4f::Zero (), Eigen::Quaternionf::Identity (), true);
+    const int status = pcl::io::savePCDFile (file, cloud, Eigen::Vector4f::Zero (), Eigen::Quaternionf::Identity (), true);
+    const std::size_t data_size = static_cast<std::size_t> (cloud.width) * cloud.height * cloud.point_step;
+    return status < 0 || !trimBinaryPcd (file, data_size) ? -1 : status;
   });
 }
 
