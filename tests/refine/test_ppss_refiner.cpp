@@ -422,3 +422,38 @@ TEST (PPSSRefiner, BadInputGivesAClearErrorAndNoOutput)
   for (const auto& p : output)
     ASSERT_TRUE (std::isfinite (p.x) && std::isfinite (p.normal_x) && std::isfinite (p.curvature));
 }
+
+TEST (PPSSRefiner, IndicesSelectTheBaseSetAndProgressCanCancel)
+{
+  auto sphere = fibonacciSphere (600, 1.0);
+  auto indices = pcl::make_shared<pcl::Indices> ();
+  for (std::size_t i = 0; i < sphere->size (); ++i)
+    if ((*sphere)[i].z > 0.0f) // the upper hemisphere only
+      indices->push_back (static_cast<pcl::index_t> (i));
+  PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ> refiner;
+  refiner.setInputCloud (sphere);
+  refiner.setIndices (indices);
+  refiner.setNumberOfLevels (2);
+  std::size_t calls = 0, last_done = 0, last_total = 0;
+  refiner.setProgressCallback ([&] (std::size_t done, std::size_t total) {
+    EXPECT_GE (done, last_done);
+    last_done = done, last_total = total;
+    ++calls;
+    return true;
+  });
+  pcl::PointCloud<pcl::PointXYZ> output;
+  refiner.process (output);
+  ASSERT_FALSE (output.empty ()) << refiner.getErrorMessage ();
+  EXPECT_EQ (refiner.getBaseIndices (), *indices);
+  EXPECT_EQ (refiner.getHierarchy ().prefixSize (0), indices->size ());
+  EXPECT_GT (calls, 2u);
+  EXPECT_EQ (last_done, last_total) << "the last report is 100%";
+  // The upper hemisphere's rim is a boundary: nothing grows far below it.
+  for (const auto& p : output)
+    ASSERT_GT (p.z, -refiner.getUsedSchedule ()[0].rho);
+
+  refiner.setProgressCallback ([] (std::size_t, std::size_t) { return false; });
+  refiner.process (output);
+  EXPECT_TRUE (output.empty ());
+  EXPECT_EQ (refiner.getErrorMessage (), "cancelled");
+}
