@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // A program that uses an installed pcl_ppss as a user would: find_package(pcl_ppss), link
 // pcl_ppss::pcl_ppss, include the public headers. It projects points of noise-free samples of a
-// plane and a sphere onto their MLS surfaces and checks the results against the analytic surfaces.
+// plane and a sphere onto their MLS surfaces, builds a progressive hierarchy of the sphere (base set,
+// two levels displaced towards the sample), and checks the results against the analytic surfaces.
 // Exit status 0 when every check passes.
 #include <pcl_ppss/mls/mls_projection.h>
 #include <pcl_ppss/mls_smoothing.h>
+#include <pcl_ppss/ppss_base_sampler.h>
+#include <pcl_ppss/ppss_refiner.h>
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -146,6 +149,36 @@ checkSmoothing (const pcl::PointCloud<pcl::PointXYZ>& sphere, double radius, dou
   check (!output.empty () && worst_normal < 1e-3, "max 1 - |n . radial|", worst_normal, 1e-3);
 }
 
+/** PPSSBaseSampler then PPSSRefiner with the sphere sample as reference, as a PCL pipeline. */
+void
+checkHierarchy (const pcl::PointCloud<pcl::PointXYZ>& sphere, double radius)
+{
+  std::printf ("PPSSBaseSampler + PPSSRefiner<PointXYZ, PointNormal> on the sphere\n");
+  const auto reference = sphere.makeShared ();
+  pcl_ppss::PPSSBaseSampler<pcl::PointXYZ> sampler;
+  sampler.setInputCloud (reference);
+  auto base = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  sampler.filter (*base);
+  const double fraction = static_cast<double> (base->size ()) / static_cast<double> (sphere.size ());
+  check (fraction > 0.02 && fraction < 0.08, "base set fraction of the sample", fraction, 0.08);
+  pcl_ppss::PPSSRefiner<pcl::PointXYZ, pcl::PointNormal> refiner;
+  refiner.setInputCloud (base);
+  refiner.setReferenceCloud (reference);
+  refiner.setNumberOfLevels (2);
+  pcl::PointCloud<pcl::PointNormal> output;
+  refiner.process (output);
+  const auto& hierarchy = refiner.getHierarchy ();
+  const double growth = hierarchy.levelCount () == 3 ? static_cast<double> (hierarchy.prefixSize (2)) /
+                                                           static_cast<double> (hierarchy.prefixSize (1))
+                                                     : 0.0;
+  check (growth > 3.0, "growth of the last level (rho halved)", growth, 3.0);
+  double worst_distance = 0.0;
+  for (const auto& p : output)
+    worst_distance = std::max (worst_distance, std::abs (Eigen::Vector3d (p.x, p.y, p.z).norm () - radius));
+  check (!output.empty () && worst_distance < 5e-4 * radius, "max | |p| - R | over all levels", worst_distance,
+         5e-4 * radius);
+}
+
 } // namespace
 
 int
@@ -158,6 +191,7 @@ main ()
   checkPlaneProjection ();
   checkSphereProjection (sphere, radius, h);
   checkSmoothing (sphere, radius, h);
+  checkHierarchy (sphere, radius);
   if (failures != 0)
   {
     std::printf ("ppss_downstream: %d check(s) FAILED\n", failures);
