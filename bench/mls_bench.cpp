@@ -22,6 +22,7 @@
 #include <pcl_ppss/mls_smoothing.h>
 #include <pcl_ppss/point_spacing.h>
 
+#include "bench_common.h"
 #include "synthetic_surface.h"
 
 #include <pcl/PolygonMesh.h>
@@ -71,6 +72,8 @@
 #endif
 
 namespace {
+
+using namespace pcl_ppss_bench;
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 using CloudOut = pcl::PointCloud<pcl::PointNormal>;
@@ -226,20 +229,6 @@ void
 setMessage (Measurement& m, const std::string& text)
 {
   std::snprintf (m.message, sizeof (m.message), "%s", text.c_str ());
-}
-
-std::string
-format (const char* fmt, ...) __attribute__ ((format (printf, 1, 2)));
-
-std::string
-format (const char* fmt, ...)
-{
-  char buffer[512];
-  va_list args;
-  va_start (args, fmt);
-  std::vsnprintf (buffer, sizeof (buffer), fmt, args);
-  va_end (args);
-  return buffer;
 }
 
 // ------------------------------------------------------------------------------------------ data
@@ -636,55 +625,6 @@ runInChild (const Options& options, const Job& job)
   return m;
 }
 
-std::string
-readFirstValue (const char* path, const char* key)
-{
-  std::ifstream file (path);
-  std::string line;
-  while (std::getline (file, line))
-    if (line.compare (0, std::strlen (key), key) == 0)
-    {
-      const auto colon = line.find (':');
-      if (colon == std::string::npos)
-        continue;
-      auto value = line.substr (colon + 1);
-      value.erase (0, value.find_first_not_of (" \t"));
-      return value;
-    }
-  return "unknown";
-}
-
-/** \brief The three load averages of /proc/loadavg. */
-std::string
-readLoadAverage ()
-{
-  std::ifstream file ("/proc/loadavg");
-  std::string one, five, fifteen;
-  if (!(file >> one >> five >> fifteen))
-    return "unknown";
-  return one + ", " + five + ", " + fifteen;
-}
-
-int
-affinityCpuCount ()
-{
-  cpu_set_t set;
-  CPU_ZERO (&set);
-  if (sched_getaffinity (0, sizeof (set), &set) != 0)
-    return -1;
-  return CPU_COUNT (&set);
-}
-
-double
-median (std::vector<double> values)
-{
-  if (values.empty ())
-    return std::nan ("");
-  std::sort (values.begin (), values.end ());
-  const std::size_t n = values.size ();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
 /** \brief 3 significant digits with a k / M suffix. */
 std::string
 formatRate (double rate)
@@ -861,19 +801,6 @@ parseOptions (int argc, char** argv, Options& options)
     }
   }
   return true;
-}
-
-std::string
-commandLine (int argc, char** argv)
-{
-  std::string line;
-  for (int i = 0; i < argc; ++i)
-  {
-    if (i > 0)
-      line += ' ';
-    line += argv[i];
-  }
-  return line;
 }
 
 /** \brief "yes" when every run of both thread counts gave the same bytes. */
