@@ -61,6 +61,8 @@ public:
   /** \brief h_0, the Gaussian width of S_{P_0}; 0 (default) derives it: twice the base set's spacing. */
   void setGaussianWidth (double h0) { h0_ = h0; }
   double getGaussianWidth () const { return h0_; }
+  /** \brief The h_0 the last process() used (derived or given). */
+  double getUsedGaussianWidth () const { return used_h0_; }
   /** \brief rho_0, the sampling interval of the first step; 0 (default) derives it: h_0 / 4. */
   void setSamplingInterval (double rho0) { rho0_ = rho0; }
   double getSamplingInterval () const { return rho0_; }
@@ -130,6 +132,7 @@ protected:
   PointCloudInConstPtr reference_;
   int levels_ = 3;
   double h0_ = 0.0;
+  double used_h0_ = 0.0;
   double rho0_ = 0.0;
   std::vector<refine::LevelParameters> schedule_;
   std::vector<refine::LevelParameters> used_schedule_;

@@ -20,6 +20,7 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::process (PointCloudOut& output)
   hierarchy_.clear ();
   base_indices_.clear ();
   used_schedule_.clear ();
+  used_h0_ = 0.0;
   skipped_non_finite_ = 0;
   skipped_reference_non_finite_ = 0;
   used_reference_h_ = 0.0;
@@ -47,6 +48,7 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::makeSchedule (std::size_t base_size,
   if (!schedule_.empty ())
   {
     used_schedule_ = schedule_;
+    used_h0_ = schedule_.front ().h;
     return true;
   }
   if (levels_ < 0)
@@ -65,6 +67,7 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::makeSchedule (std::size_t base_size,
       return false;
     }
   }
+  used_h0_ = h0;
   const double rho0 = rho0_ == 0.0 ? 0.25 * h0 : rho0_;
   used_schedule_ = refine::halvingSchedule (levels_, rho0, h0);
   return true;
@@ -139,8 +142,7 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::performProcessing (PointCloudOut& ou
   {
     options.final_h = final_h_;
     if (options.final_h == 0.0)
-      options.final_h = used_schedule_.empty () ? (h0_ > 0.0 ? h0_ : default_h_over_spacing * estimatePointSpacing (*base))
-                                                : default_h_over_spacing * used_schedule_.back ().rho;
+      options.final_h = used_schedule_.empty () ? used_h0_ : default_h_over_spacing * used_schedule_.back ().rho;
   }
   options.curvature_field = curvature_field_;
   options.threads = threads_;
