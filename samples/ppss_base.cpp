@@ -3,7 +3,6 @@
 // Sec. 4.2): a subset of the input, no two points within h, the input covered to h.
 #include "tool_common.h"
 
-#include <pcl_ppss/point_spacing.h>
 #include <pcl_ppss/ppss_base_sampler.h>
 
 #include <pcl/console/parse.h>
@@ -82,21 +81,10 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
   }
-  std::vector<std::string> paths;
-  if (!pcl_ppss::tools::splitArguments (argc, argv, {"-radius", "-epsilon", "-seed", "-threads"}, {"-no_coverage"}, paths))
+  std::string in_path, out_path;
+  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, {"-radius", "-epsilon", "-seed", "-threads"}, {"-no_coverage"},
+                                             in_path, out_path))
     return EXIT_FAILURE;
-  if (paths.size () != 2)
-  {
-    print_error ("Expected an input and an output file (.pcd or .ply); see %s -h.\n", argv[0]);
-    return EXIT_FAILURE;
-  }
-  const std::string& in_path = paths[0];
-  const std::string& out_path = paths[1];
-  if (!pcl_ppss::tools::isCloudExtension (out_path))
-  {
-    print_error ("%s: unsupported output type (expected .pcd or .ply).\n", out_path.c_str ());
-    return EXIT_FAILURE;
-  }
 
   double radius = 0.0, epsilon = 0.01;
   int threads = 0;
@@ -116,18 +104,8 @@ main (int argc, char** argv)
   print_info ("Loaded %s: %zu points (%zu non-finite skipped) in %.0f ms.\n", in_path.c_str (), cloud->size (),
               non_finite, timer.toc ());
 
-  if (radius == 0.0)
-  {
-    const double spacing = pcl_ppss::estimatePointSpacing (*cloud);
-    radius = pcl_ppss::default_base_h_over_spacing * spacing;
-    if (!(radius > 0.0))
-    {
-      print_error ("%s: cannot derive -radius (fewer than 9 distinct points); give -radius.\n", in_path.c_str ());
-      return EXIT_FAILURE;
-    }
-    print_info ("Derived -radius %g (%g x mean point spacing %g).\n", radius, pcl_ppss::default_base_h_over_spacing,
-                spacing);
-  }
+  if (radius == 0.0 && !pcl_ppss::tools::deriveRadius (*cloud, pcl_ppss::default_base_h_over_spacing, in_path, radius))
+    return EXIT_FAILURE;
 
   pcl_ppss::PPSSBaseSampler<pcl::PointXYZ> sampler;
   sampler.setInputCloud (cloud);

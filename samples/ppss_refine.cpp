@@ -89,24 +89,12 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
   }
-  std::vector<std::string> paths;
-  if (!pcl_ppss::tools::splitArguments (argc, argv,
-                                        {"-reference", "-levels", "-rho", "-radius", "-reference_radius", "-order",
-                                         "-threads", "-save_levels", "-displacement_colors"},
-                                        {}, paths))
+  std::string in_path, out_path;
+  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv,
+                                             {"-reference", "-levels", "-rho", "-radius", "-reference_radius", "-order",
+                                              "-threads", "-save_levels", "-displacement_colors"},
+                                             {}, in_path, out_path))
     return EXIT_FAILURE;
-  if (paths.size () != 2)
-  {
-    print_error ("Expected an input and an output file (.pcd or .ply); see %s -h.\n", argv[0]);
-    return EXIT_FAILURE;
-  }
-  const std::string& in_path = paths[0];
-  const std::string& out_path = paths[1];
-  if (!pcl_ppss::tools::isCloudExtension (out_path))
-  {
-    print_error ("%s: unsupported output type (expected .pcd or .ply).\n", out_path.c_str ());
-    return EXIT_FAILURE;
-  }
   // parse_argument leaves the string empty when the value is missing: the option would be ignored.
   for (const char* flag : {"-reference", "-save_levels", "-displacement_colors"})
   {
@@ -179,7 +167,7 @@ main (int argc, char** argv)
   print_info ("Refined %zu -> %zu points in %.0f ms%s:\n", base->size (), output.size (), ms,
               reference ? "" : " (no reference: MLS upsampling)");
   print_info ("  level  rho        h          points   inserted  mean|delta|  max|delta|  seconds\n");
-  print_info ("  0      -          %-10.4g %-8zu -\n", refiner.getUsedSchedule ().empty () ? 0.0 : refiner.getUsedSchedule ()[0].h,
+  print_info ("  0      -          %-10.4g %-8zu -\n", refiner.getUsedGaussianWidth (),
               hierarchy.prefixSize (0));
   for (std::size_t i = 0; i < hierarchy.statistics.size (); ++i)
   {

@@ -48,21 +48,10 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
   }
-  std::vector<std::string> paths;
-  if (!pcl_ppss::tools::splitArguments (argc, argv, {"-radius", "-order", "-rounds", "-settle", "-curvature", "-threads"}, {}, paths))
+  std::string in_path, out_path;
+  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, {"-radius", "-order", "-rounds", "-settle", "-curvature", "-threads"},
+                                             {}, in_path, out_path))
     return EXIT_FAILURE;
-  if (paths.size () != 2)
-  {
-    print_error ("Expected an input and an output file (.pcd or .ply); see %s -h.\n", argv[0]);
-    return EXIT_FAILURE;
-  }
-  const std::string& in_path = paths[0];
-  const std::string& out_path = paths[1];
-  if (!pcl_ppss::tools::isCloudExtension (out_path))
-  {
-    print_error ("%s: unsupported output type (expected .pcd or .ply).\n", out_path.c_str ());
-    return EXIT_FAILURE;
-  }
 
   double radius = 0.0;
   int order = 2, rounds = pcl_ppss::mls::MLSParameters ().max_rounds, settle = 0, threads = 0;
@@ -94,17 +83,8 @@ main (int argc, char** argv)
   print_info ("Loaded %s: %zu points (%zu non-finite skipped) in %.0f ms.\n", in_path.c_str (), cloud->size (),
               non_finite, timer.toc ());
 
-  if (radius == 0.0)
-  {
-    const double spacing = pcl_ppss::estimatePointSpacing (*cloud);
-    radius = pcl_ppss::default_h_over_spacing * spacing;
-    if (!(radius > 0.0))
-    {
-      print_error ("%s: cannot derive -radius (fewer than 9 distinct points); give -radius.\n", in_path.c_str ());
-      return EXIT_FAILURE;
-    }
-    print_info ("Derived -radius %g (2 x mean point spacing %g).\n", radius, spacing);
-  }
+  if (radius == 0.0 && !pcl_ppss::tools::deriveRadius (*cloud, pcl_ppss::default_h_over_spacing, in_path, radius))
+    return EXIT_FAILURE;
 
   pcl_ppss::MLSSmoothing<pcl::PointXYZ, pcl::PointNormal> smoothing;
   smoothing.setInputCloud (cloud);

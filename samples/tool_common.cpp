@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "tool_common.h"
 
+#include <pcl_ppss/point_spacing.h>
+
 #include <pcl/common/common.h>
 #include <pcl/common/point_tests.h>
 #include <pcl/conversions.h>
@@ -385,6 +387,47 @@ makeProgressPrinter (const std::string& label)
     *last_percent = percent;
     return true;
   };
+}
+
+bool
+inputAndOutputPaths (int argc,
+                     char** argv,
+                     const std::vector<std::string>& value_flags,
+                     const std::vector<std::string>& switches,
+                     std::string& in_path,
+                     std::string& out_path)
+{
+  std::vector<std::string> paths;
+  if (!splitArguments (argc, argv, value_flags, switches, paths))
+    return false;
+  if (paths.size () != 2)
+  {
+    pcl::console::print_error ("Expected an input and an output file (.pcd or .ply); see %s -h.\n", argv[0]);
+    return false;
+  }
+  if (!isCloudExtension (paths[1]))
+  {
+    pcl::console::print_error ("%s: unsupported output type (expected .pcd or .ply).\n", paths[1].c_str ());
+    return false;
+  }
+  in_path = paths[0];
+  out_path = paths[1];
+  return true;
+}
+
+bool
+deriveRadius (const pcl::PointCloud<pcl::PointXYZ>& cloud, double factor, const std::string& path, double& radius)
+{
+  const double spacing = estimatePointSpacing (cloud);
+  radius = factor * spacing;
+  if (!(radius > 0.0))
+  {
+    pcl::console::print_error ("%s: cannot derive -radius (fewer than 9 distinct points); give -radius.\n",
+                               path.c_str ());
+    return false;
+  }
+  pcl::console::print_info ("Derived -radius %g (%g x mean point spacing %g).\n", radius, factor, spacing);
+  return true;
 }
 
 double

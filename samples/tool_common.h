@@ -70,6 +70,16 @@ bool splitArguments (int argc,
                      const std::vector<std::string>& switches,
                      std::vector<std::string>& positional);
 
+/** \brief The IN OUT pair of a tool's command line: splitArguments, then exactly two positional
+ * arguments of which OUT has a cloud extension (.pcd or .ply). Prints one error and returns false
+ * otherwise. */
+bool inputAndOutputPaths (int argc,
+                          char** argv,
+                          const std::vector<std::string>& value_flags,
+                          const std::vector<std::string>& switches,
+                          std::string& in_path,
+                          std::string& out_path);
+
 /** \brief Option value parsing that tells a missing flag from a malformed one.
  * \return false (after printing an error) when the flag is present but its value is not a number
  * within [min_value, max_value]; true otherwise, with \a value unchanged when the flag is absent. */
@@ -79,6 +89,10 @@ bool parseIntOption (int argc, char** argv, const char* flag, int& value, int mi
 /** \brief A Gaussian width option (-radius): a number, and > 0 when given (absent: \a h stays as it
  * is, 0 meaning "derive from the data"). */
 bool parseWidthOption (int argc, char** argv, const char* flag, double& h);
+
+/** \brief A -radius left at 0 ("derive it"): \a factor x estimatePointSpacing (cloud), printed.
+ * \return false (after printing an error naming \a path) when the cloud has no usable spacing. */
+bool deriveRadius (const pcl::PointCloud<pcl::PointXYZ>& cloud, double factor, const std::string& path, double& radius);
 
 /** \brief A progress callback printing "label: NN%" on stderr (only when stderr is a terminal or
  * the job is long), ending the line at 100%. */
