@@ -93,17 +93,25 @@ minimumDistanceTo (const Cloud& cloud, std::size_t begin, std::size_t end, std::
   return best;
 }
 
+/** The base set of \a reference by PPSSBaseSampler (radius 0: its default). */
+Cloud::Ptr
+sampleBase (const Cloud::Ptr& reference, double radius = 0.0, unsigned int threads = 0)
+{
+  PPSSBaseSampler<pcl::PointXYZ> sampler;
+  sampler.setInputCloud (reference);
+  sampler.setSearchRadius (radius);
+  sampler.setNumberOfThreads (threads);
+  auto base = pcl::make_shared<Cloud> ();
+  sampler.filter (*base);
+  return base;
+}
+
 /** Base set of R by the sampler, then the refiner with R as reference (the bench's configuration). */
 refine::Hierarchy
 refineModel (const Cloud::Ptr& reference, int levels, unsigned int threads, pcl::PointCloud<pcl::PointNormal>* out = nullptr)
 {
   const double spacing = estimatePointSpacing (*reference);
-  PPSSBaseSampler<pcl::PointXYZ> sampler;
-  sampler.setInputCloud (reference);
-  sampler.setSearchRadius (3.25 * spacing);
-  sampler.setNumberOfThreads (threads);
-  auto base = pcl::make_shared<Cloud> ();
-  sampler.filter (*base);
+  const auto base = sampleBase (reference, 3.25 * spacing, threads);
   PPSSRefiner<pcl::PointXYZ, pcl::PointNormal> refiner;
   refiner.setInputCloud (base);
   refiner.setReferenceCloud (reference);
@@ -209,10 +217,7 @@ TEST (PPSSRefiner, UpsamplerKeepsPointsOnTheBaseSetsMLSSurface)
 {
   PCL_PPSS_REQUIRE_DATA ();
   auto reference = loadModel ("bunny.pcd");
-  PPSSBaseSampler<pcl::PointXYZ> sampler;
-  sampler.setInputCloud (reference);
-  auto base = pcl::make_shared<Cloud> ();
-  sampler.filter (*base);
+  const auto base = sampleBase (reference);
   PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ> refiner;
   refiner.setInputCloud (base);
   refiner.setNumberOfLevels (2);
@@ -292,10 +297,7 @@ TEST (PPSSRefiner, HookSeesEveryCandidateInOrderAndDecidesThePlacement)
 {
   PCL_PPSS_REQUIRE_DATA ();
   auto reference = loadModel ("bunny.pcd");
-  PPSSBaseSampler<pcl::PointXYZ> sampler;
-  sampler.setInputCloud (reference);
-  auto base = pcl::make_shared<Cloud> ();
-  sampler.filter (*base);
+  const auto base = sampleBase (reference);
 
   const auto run = [&] (const Cloud::Ptr& ref, const refine::DisplacementHook& hook) {
     PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ> refiner;
