@@ -18,6 +18,14 @@
 #include <string>
 #include <vector>
 
+// Set by bench/CMakeLists.txt; the defaults keep a bare compile working.
+#ifndef PCL_PPSS_BENCH_DATA_DIR
+#define PCL_PPSS_BENCH_DATA_DIR "data"
+#endif
+#ifndef PCL_PPSS_BENCH_BUILD_TYPE
+#define PCL_PPSS_BENCH_BUILD_TYPE "unknown"
+#endif
+
 namespace pcl_ppss_bench {
 
 /** \brief printf into a std::string (up to 1023 characters). */

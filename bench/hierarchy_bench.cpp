@@ -48,13 +48,6 @@
 #include <string>
 #include <vector>
 
-#ifndef PCL_PPSS_BENCH_DATA_DIR
-#define PCL_PPSS_BENCH_DATA_DIR "data"
-#endif
-#ifndef PCL_PPSS_BENCH_BUILD_TYPE
-#define PCL_PPSS_BENCH_BUILD_TYPE "unknown"
-#endif
-
 namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;

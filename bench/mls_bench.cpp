@@ -64,13 +64,6 @@
 #include <tuple>
 #include <vector>
 
-#ifndef PCL_PPSS_BENCH_DATA_DIR
-#define PCL_PPSS_BENCH_DATA_DIR "data"
-#endif
-#ifndef PCL_PPSS_BENCH_BUILD_TYPE
-#define PCL_PPSS_BENCH_BUILD_TYPE "unknown"
-#endif
-
 namespace {
 
 using namespace pcl_ppss_bench;
