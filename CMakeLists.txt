@@ -49,6 +49,11 @@ add_library(pcl_ppss
   src/ppss_base_sampler.cpp
   src/eval/triangle_mesh.cpp
   src/eval/error_measures.cpp
+  src/codec/range_coder.cpp
+  src/codec/base_set_coder.cpp
+  src/codec/displacement_coder.cpp
+  src/codec/stream_format.cpp
+  src/codec/stream_codec.cpp
 )
 add_library(pcl_ppss::pcl_ppss ALIAS pcl_ppss)
 generate_export_header(pcl_ppss

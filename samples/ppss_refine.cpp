@@ -46,25 +46,6 @@ printHelp (const char* name)
               name);
 }
 
-/** P_k (the first \a count points of \a cloud) with the level and displacement fields. */
-pcl::PCLPointCloud2
-levelCloud (const pcl::PointCloud<pcl::PointNormal>& cloud, const pcl_ppss::refine::Hierarchy& hierarchy, std::size_t count)
-{
-  pcl::PointCloud<pcl::PointNormal> prefix;
-  prefix.assign (cloud.begin (), cloud.begin () + static_cast<std::ptrdiff_t> (count), static_cast<pcl::index_t> (count));
-  pcl::PCLPointCloud2 out;
-  pcl::toPCLPointCloud2 (prefix, out);
-  std::vector<float> level (count), displacement (count);
-  for (std::size_t i = 0; i < count; ++i)
-  {
-    level[i] = static_cast<float> (hierarchy.levelOf (i));
-    displacement[i] = static_cast<float> (hierarchy.displacements[i]);
-  }
-  pcl_ppss::tools::appendFloatField (out, "level", level);
-  pcl_ppss::tools::appendFloatField (out, "displacement", displacement);
-  return out;
-}
-
 /** Blue (0) - cyan - green - yellow - red (1). */
 void
 magnitudeColour (double t, std::uint8_t& r, std::uint8_t& g, std::uint8_t& b)
@@ -184,14 +165,14 @@ main (int argc, char** argv)
     print_info ("  %-6zu %-11zu %-10zu %-13zu %-8zu %-9zu %-14zu %zu\n", i + 1, s.candidates, s.rejected_distance,
                 s.rejected_hull, s.rejected_lift, s.accepted, s.projection_failures, s.rejected_reference);
   }
-  if (!pcl_ppss::tools::saveCloudAtomically (out_path, levelCloud (output, hierarchy, output.size ())))
+  if (!pcl_ppss::tools::saveCloudAtomically (out_path, pcl_ppss::tools::levelCloud (output, hierarchy, output.size ())))
     return EXIT_FAILURE;
   print_info ("Wrote %s (%zu points).\n", out_path.c_str (), output.size ());
   if (!levels_prefix.empty ())
     for (int k = 0; k < hierarchy.levelCount (); ++k)
     {
       const std::string path = levels_prefix + "_level" + std::to_string (k) + ".pcd";
-      if (!pcl_ppss::tools::saveCloudAtomically (path, levelCloud (output, hierarchy, hierarchy.prefixSize (k))))
+      if (!pcl_ppss::tools::saveCloudAtomically (path, pcl_ppss::tools::levelCloud (output, hierarchy, hierarchy.prefixSize (k))))
         return EXIT_FAILURE;
       print_info ("Wrote %s (%zu points).\n", path.c_str (), hierarchy.prefixSize (k));
     }

@@ -20,6 +20,7 @@
 #include <cstring>
 #include <exception>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <unistd.h>
@@ -232,6 +233,66 @@ saveCloudAtomically (const std::string& path, const pcl::PCLPointCloud2& cloud)
 }
 
 bool
+saveBytesAtomically (const std::string& path, const std::vector<std::uint8_t>& bytes)
+{
+  const std::string temporary = path + ".tmp" + std::to_string (::getpid ());
+  bool ok = false;
+  {
+    std::ofstream out (temporary, std::ios::binary | std::ios::trunc);
+    if (out)
+    {
+      out.write (reinterpret_cast<const char*> (bytes.data ()), static_cast<std::streamsize> (bytes.size ()));
+      out.close ();
+      ok = static_cast<bool> (out);
+    }
+  }
+  if (!ok || std::rename (temporary.c_str (), path.c_str ()) != 0)
+  {
+    std::remove (temporary.c_str ());
+    pcl::console::print_error ("%s: cannot write the file.\n", path.c_str ());
+    return false;
+  }
+  return true;
+}
+
+bool
+readFileBytes (const std::string& path, std::vector<std::uint8_t>& bytes)
+{
+  bytes.clear ();
+  std::ifstream in (path, std::ios::binary);
+  if (!in)
+  {
+    pcl::console::print_error ("%s: cannot open the file.\n", path.c_str ());
+    return false;
+  }
+  bytes.assign (std::istreambuf_iterator<char> (in), std::istreambuf_iterator<char> ());
+  if (in.bad ())
+  {
+    pcl::console::print_error ("%s: cannot read the file.\n", path.c_str ());
+    return false;
+  }
+  return true;
+}
+
+pcl::PCLPointCloud2
+levelCloud (const pcl::PointCloud<pcl::PointNormal>& cloud, const refine::Hierarchy& hierarchy, std::size_t count)
+{
+  pcl::PointCloud<pcl::PointNormal> prefix;
+  prefix.assign (cloud.begin (), cloud.begin () + static_cast<std::ptrdiff_t> (count), static_cast<pcl::index_t> (count));
+  pcl::PCLPointCloud2 out;
+  pcl::toPCLPointCloud2 (prefix, out);
+  std::vector<float> level (count), displacement (count);
+  for (std::size_t i = 0; i < count; ++i)
+  {
+    level[i] = static_cast<float> (hierarchy.levelOf (i));
+    displacement[i] = static_cast<float> (hierarchy.displacements[i]);
+  }
+  appendFloatField (out, "level", level);
+  appendFloatField (out, "displacement", displacement);
+  return out;
+}
+
+bool
 appendFloatField (pcl::PCLPointCloud2& cloud, const std::string& name, const std::vector<float>& values)
 {
   const std::size_t points = static_cast<std::size_t> (cloud.width) * cloud.height;
@@ -395,17 +456,27 @@ inputAndOutputPaths (int argc,
                      const std::vector<std::string>& value_flags,
                      const std::vector<std::string>& switches,
                      std::string& in_path,
-                     std::string& out_path)
+                     std::string& out_path,
+                     const std::string& output_extension)
 {
   std::vector<std::string> paths;
   if (!splitArguments (argc, argv, value_flags, switches, paths))
     return false;
+  const std::string expected = output_extension.empty () ? ".pcd or .ply" : output_extension;
   if (paths.size () != 2)
   {
-    pcl::console::print_error ("Expected an input and an output file (.pcd or .ply); see %s -h.\n", argv[0]);
+    pcl::console::print_error ("Expected an input and an output file (%s); see %s -h.\n", expected.c_str (), argv[0]);
     return false;
   }
-  if (!isCloudExtension (paths[1]))
+  if (!output_extension.empty ())
+  {
+    if (extensionOf (paths[1]) != output_extension)
+    {
+      pcl::console::print_error ("%s: unsupported output type (expected %s).\n", paths[1].c_str (), expected.c_str ());
+      return false;
+    }
+  }
+  else if (!isCloudExtension (paths[1]))
   {
     pcl::console::print_error ("%s: unsupported output type (expected .pcd or .ply).\n", paths[1].c_str ());
     return false;

@@ -6,11 +6,13 @@
 #pragma once
 
 #include <pcl_ppss/mls_surface.h>
+#include <pcl_ppss/refine/hierarchy.h>
 
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -55,6 +57,18 @@ bool saveCloudAtomically (const std::string& path, const pcl::PointCloud<PointT>
 /** \brief The same for a cloud with arbitrary fields (e.g. after appendFloatField). */
 bool saveCloudAtomically (const std::string& path, const pcl::PCLPointCloud2& cloud);
 
+/** \brief Writes \a bytes to \a path through a temporary file in the same directory and a rename,
+ * so that \a path is never left half written; prints the error and returns false on failure. */
+bool saveBytesAtomically (const std::string& path, const std::vector<std::uint8_t>& bytes);
+
+/** \brief The whole file \a path; prints the error and returns false when it cannot be read. */
+bool readFileBytes (const std::string& path, std::vector<std::uint8_t>& bytes);
+
+/** \brief P_k (the first \a count points of \a cloud, which holds a hierarchy's points in order) with
+ * two float fields more: level (0 = base set) and displacement (Eq. 4; 0 for the base set). */
+pcl::PCLPointCloud2 levelCloud (const pcl::PointCloud<pcl::PointNormal>& cloud, const refine::Hierarchy& hierarchy,
+                                std::size_t count);
+
 /** \brief Add a FLOAT32 field \a name with one value per point to \a cloud (e.g. "level" or
  * "displacement", which ppss_view colours by). \return false when the sizes differ. */
 bool appendFloatField (pcl::PCLPointCloud2& cloud, const std::string& name, const std::vector<float>& values);
@@ -71,14 +85,15 @@ bool splitArguments (int argc,
                      std::vector<std::string>& positional);
 
 /** \brief The IN OUT pair of a tool's command line: splitArguments, then exactly two positional
- * arguments of which OUT has a cloud extension (.pcd or .ply). Prints one error and returns false
- * otherwise. */
+ * arguments of which OUT has a cloud extension (.pcd or .ply), or \a output_extension when given.
+ * Prints one error and returns false otherwise. */
 bool inputAndOutputPaths (int argc,
                           char** argv,
                           const std::vector<std::string>& value_flags,
                           const std::vector<std::string>& switches,
                           std::string& in_path,
-                          std::string& out_path);
+                          std::string& out_path,
+                          const std::string& output_extension = "");
 
 /** \brief Option value parsing that tells a missing flag from a malformed one.
  * \return false (after printing an error) when the flag is present but its value is not a number

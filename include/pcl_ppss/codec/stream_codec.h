@@ -1,0 +1,126 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * \file stream_codec.h
+ * \brief Encoding a point set into a .ppss stream and decoding it (Sec. 5, DESIGN.md 5), over plain
+ * PointXYZ clouds: the non-template core behind PPSSCodec.
+ *
+ * Encoding: the base set (PPSSBaseSampler) is quantized on a grid and coded; the levels are then built
+ * by PPSSRefiner from the *decoded* base set, and every displacement is quantized inside the refiner's
+ * displacement hook, so that the encoder places each point exactly where the decoder will (closed loop).
+ * Decoding runs the same refiner without a reference, its hook returning the decoded values.
+ */
+#pragma once
+
+#include <pcl_ppss/codec/displacement_coder.h>
+#include <pcl_ppss/codec/stream_format.h>
+#include <pcl_ppss/mls/curvature_field.h>
+#include <pcl_ppss/mls_surface.h>
+#include <pcl_ppss/pcl_ppss_export.h>
+#include <pcl_ppss/refine/hierarchy.h>
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace pcl_ppss {
+namespace codec {
+
+/** \brief Base-set h of the encoder's sampler when unset: this times R's spacing (the bench's setting). */
+constexpr double default_base_radius_over_spacing = 3.4;
+/** \brief rho_0 when unset: this times R's spacing (three levels then end near R's density). */
+constexpr double default_rho0_over_spacing = 3.2;
+
+/** \brief Everything the encoder can be told; zeros derive a value (see each field). */
+struct EncoderOptions
+{
+  double error_bound = 1e-4;     ///< e: every displacement within e D of the unquantized one (D: box diagonal)
+  double base_error_bound = 0.0; ///< every base point within this x D of its input point; 0: error_bound
+  int levels = 3;                ///< refinement steps L
+  double base_radius = 0.0;      ///< h of the base sampler (Sec. 4.2); 0: 3.4 x spacing(R)
+  double max_normal_deviation = 0.01; ///< epsilon of the base sampler
+  std::uint64_t seed = 0x5eed;   ///< the base sampler's seed
+  double sampling_interval = 0.0; ///< rho_0; 0: 3.2 x spacing(R)
+  double gaussian_width = 0.0;   ///< h_0; 0: 2 x spacing of the decoded base set
+  double reference_width = 0.0;  ///< h of S_R; 0: 2 x spacing(R)
+  int polynomial_order = 2;
+  double cutoff = 3.0;
+  int max_rounds = 16;
+  ContextMode context_mode = ContextMode::Neighbourhood;
+  unsigned int threads = 0;      ///< 0: OpenMP's default; the stream never depends on it
+  ProgressCallback progress;     ///< thousandths of the whole encoding; false cancels
+};
+
+/** \brief Everything the decoder can be told. */
+struct DecoderOptions
+{
+  int max_level = -1;            ///< decode levels 0..max_level (-1: all the stream holds)
+  unsigned int threads = 0;
+  /** \brief Refuse streams that announce more points in total (a guard for untrusted input). */
+  std::size_t max_points = std::size_t{1} << 26;
+  bool final_geometry = true;    ///< normals and curvature of the decoded surface (one more projection)
+  CurvatureField curvature_field = CurvatureField::SurfaceVariation;
+  ProgressCallback progress;
+};
+
+/** \brief One level of a stream. */
+struct LevelCodeStatistics
+{
+  double rho = 0.0, h = 0.0;
+  std::size_t symbols = 0;  ///< coded symbols: insertions and left-out candidates
+  std::size_t points = 0;   ///< inserted points
+  std::size_t bytes = 0;    ///< the whole chunk (tag, length, CRC, counts, coded bytes)
+  double bits_per_displacement = 0.0; ///< 8 x bytes / points
+};
+
+/** \brief Sizes and rates of a stream, filled by encoding and by decoding. */
+struct CodecStatistics
+{
+  std::size_t input_points = 0;  ///< |R|
+  std::size_t output_points = 0; ///< points of the levels coded (encoder) or decoded (decoder)
+  std::size_t base_points = 0;
+  std::size_t header_bytes = 0;
+  std::size_t base_bytes = 0;    ///< the base chunk
+  std::size_t total_bytes = 0;   ///< of the whole stream (encoder) or of what was decoded (decoder)
+  std::vector<LevelCodeStatistics> levels; ///< coded (encoder) or decoded (decoder) levels
+  int levels_in_stream = 0;      ///< levels the header announces
+  bool truncated = false;        ///< the stream ended before the levels asked for
+  double diagonal = 0.0;
+  double error_bound = 0.0;          ///< e
+  double displacement_step = 0.0;    ///< 2 e D
+  double guaranteed_error = 0.0;     ///< e D: bound on every displacement's quantization error
+  double grid_step = 0.0;            ///< base-set grid step
+  double base_guaranteed_error = 0.0; ///< sqrt(3)/2 x grid step: bound on every base point's error
+  double bits_per_input_point = 0.0;
+  double bits_per_output_point = 0.0;
+  double mean_bits_per_displacement = 0.0; ///< all level chunks' bits / inserted points
+  double seconds = 0.0;
+};
+
+/** \brief Encodes the finite cloud \a reference; \a reconstruction is what a decoder will output
+ * (bit for bit). False (\a error set) on bad input or options, or when cancelled. */
+PCL_PPSS_EXPORT bool
+encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
+                std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction, CodecStatistics& statistics,
+                std::string& error);
+
+/** \brief Decodes a stream, or a prefix of one: the base set and the complete levels it holds
+ * (statistics.levels says how many; statistics.truncated is set when it held fewer than asked for).
+ * False (\a error set) on a stream that is not ppss, of another version, corrupt (CRC or content), or
+ * cut inside its header or base set; never reads outside \a data. */
+PCL_PPSS_EXPORT bool
+decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions& options,
+                refine::Hierarchy& result, CodecStatistics& statistics, std::string& error);
+
+/** \brief The header and the per-level sizes of a stream without decoding it (what ppss_info prints);
+ * a cut stream lists its complete levels (statistics.truncated set). False on what decodePointSet
+ * rejects before decoding (header, base chunk, a level chunk's CRC). */
+PCL_PPSS_EXPORT bool
+describeStream (const std::uint8_t* data, std::size_t size, StreamHeader& header, CodecStatistics& statistics,
+                std::string& error);
+
+} // namespace codec
+} // namespace pcl_ppss

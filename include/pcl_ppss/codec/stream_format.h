@@ -1,0 +1,115 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * \file stream_format.h
+ * \brief The .ppss stream (docs/FORMAT.md): a versioned header, the base-set chunk and one chunk per
+ * level, each chunk with its byte length and CRC-32. Reading validates every field before anything
+ * is allocated from it.
+ */
+#pragma once
+
+#include <pcl_ppss/codec/base_set_coder.h>
+#include <pcl_ppss/codec/displacement_coder.h>
+#include <pcl_ppss/pcl_ppss_export.h>
+#include <pcl_ppss/refine/level_schedule.h>
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace pcl_ppss {
+namespace codec {
+
+constexpr std::uint8_t stream_magic[4] = {'P', 'P', 'S', 'S'};
+constexpr std::uint16_t stream_version = 1;
+constexpr unsigned int max_stream_levels = 16;
+/** \brief The largest h_i / rho_i a stream may ask for (bounds the candidates per point). */
+constexpr double max_h_over_rho = 16.0;
+/** \brief The largest base set a stream may announce. */
+constexpr std::uint32_t max_stream_base_points = 1u << 24;
+
+/** \brief Everything the decoder needs before the chunks (docs/FORMAT.md, "Header"). */
+struct StreamHeader
+{
+  std::uint16_t version = stream_version;
+  std::uint16_t flags = 0;                 ///< reserved, 0
+  std::uint64_t input_points = 0;          ///< |R| (finite points), for statistics
+  Eigen::Vector3d box_min = Eigen::Vector3d::Zero ();
+  Eigen::Vector3d box_max = Eigen::Vector3d::Zero ();
+  double error_bound = 0.0;                ///< e, relative to the diagonal D of the box
+  double displacement_step = 0.0;          ///< quantizer step (2 e D)
+  double grid_step = 0.0;                  ///< base-set grid step
+  std::uint8_t grid_depth = 0;             ///< bits per axis of the base-set grid
+  std::uint8_t polynomial_order = 2;       ///< m of every fit
+  std::uint8_t max_rounds = 16;            ///< reference-plane rounds of every projection
+  ContextMode context_mode = ContextMode::Neighbourhood;
+  double cutoff = 3.0;                     ///< neighbourhood radius of every fit, in units of its h
+  double final_h = 0.0;                    ///< width of the final normals/curvature pass (0: default)
+  std::uint32_t base_points = 0;           ///< |P_0|
+  std::vector<refine::LevelParameters> schedule;  ///< (rho_i, h_i) of every level
+
+  double diagonal () const { return (box_max - box_min).norm (); }
+  QuantizationGrid grid () const
+  {
+    QuantizationGrid g;
+    g.origin = box_min;
+    g.step = grid_step;
+    g.depth = grid_depth;
+    return g;
+  }
+};
+
+/** \brief Appends the header (with its own CRC-32). */
+PCL_PPSS_EXPORT void
+writeHeader (const StreamHeader& header, std::vector<std::uint8_t>& out);
+
+/** \brief A level chunk's payload: how many symbols it codes (insertions and left-out candidates),
+ * how many points it inserts, then the range coder's bytes. */
+struct LevelPayload
+{
+  std::uint32_t symbols = 0;
+  std::uint32_t points = 0;
+  const std::uint8_t* coded = nullptr;
+  std::size_t coded_size = 0;
+};
+
+/** \brief Bytes of a level payload before the range coder's: the two counts. */
+constexpr std::size_t level_payload_prefix = 8;
+
+/** \brief Splits a level chunk's payload; false when it is shorter than its two counts or they disagree
+ * (more points than symbols). */
+PCL_PPSS_EXPORT bool
+parseLevelPayload (const std::uint8_t* payload, std::size_t size, LevelPayload& level, std::string& error);
+
+/** \brief Appends a chunk: tag, byte length, CRC-32 of the payload, payload. */
+PCL_PPSS_EXPORT void
+writeChunk (std::uint8_t tag, const std::vector<std::uint8_t>& payload, std::vector<std::uint8_t>& out);
+
+constexpr std::uint8_t base_chunk_tag = 'B';
+constexpr std::uint8_t level_chunk_tag = 'L';
+/** \brief Bytes of a chunk before its payload: tag (1), length (4), CRC-32 (4). */
+constexpr std::size_t chunk_overhead = 9;
+
+/** \brief Outcome of reading one part of a stream. */
+enum class ReadStatus
+{
+  Ok,
+  Truncated, ///< the data end inside it
+  Invalid    ///< wrong magic, version, CRC or a field out of range (error says which)
+};
+
+/** \brief Reads and validates the header; \a header_bytes is its size on success. */
+PCL_PPSS_EXPORT ReadStatus
+readHeader (const std::uint8_t* data, std::size_t size, StreamHeader& header, std::size_t& header_bytes,
+            std::string& error);
+
+/** \brief Reads the chunk at the reader's position: checks the tag, the length against what is left
+ * and the CRC; \a payload points into the data. */
+PCL_PPSS_EXPORT ReadStatus
+readChunk (const std::uint8_t* data, std::size_t size, std::size_t& position, std::uint8_t expected_tag,
+           const std::uint8_t*& payload, std::size_t& payload_size, std::string& error);
+
+} // namespace codec
+} // namespace pcl_ppss

@@ -1,0 +1,98 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <pcl_ppss/ppss_codec.h>
+
+#include <pcl/common/point_tests.h>
+#include <pcl/console/print.h>
+#include <pcl/type_traits.h>
+
+#include <istream>
+#include <iterator>
+#include <ostream>
+#include <vector>
+
+template <typename PointT>
+bool
+pcl_ppss::PPSSCodec<PointT>::encode (const PointCloud& cloud, std::ostream& out)
+{
+  error_.clear ();
+  hierarchy_.clear ();
+  skipped_non_finite_ = 0;
+  auto points = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  points->reserve (cloud.size ());
+  for (const auto& p : cloud)
+  {
+    if (pcl::isFinite (p))
+      points->push_back (pcl::PointXYZ (p.x, p.y, p.z));
+    else
+      ++skipped_non_finite_;
+  }
+  std::vector<std::uint8_t> stream;
+  if (!codec::encodePointSet (points, encoder_, stream, hierarchy_, statistics_, error_))
+  {
+    PCL_ERROR ("[pcl_ppss::PPSSCodec::encode] %s.\n", error_.c_str ());
+    return false;
+  }
+  out.write (reinterpret_cast<const char*> (stream.data ()), static_cast<std::streamsize> (stream.size ()));
+  if (!out)
+  {
+    error_ = "writing the stream failed";
+    PCL_ERROR ("[pcl_ppss::PPSSCodec::encode] %s.\n", error_.c_str ());
+    return false;
+  }
+  return true;
+}
+
+template <typename PointT>
+template <typename PointOutT>
+bool
+pcl_ppss::PPSSCodec<PointT>::decode (std::istream& in, pcl::PointCloud<PointOutT>& out, int max_level)
+{
+  error_.clear ();
+  hierarchy_.clear ();
+  out.clear ();
+  const std::vector<std::uint8_t> stream ((std::istreambuf_iterator<char> (in)), std::istreambuf_iterator<char> ());
+  if (in.bad ())
+  {
+    error_ = "reading the stream failed";
+    PCL_ERROR ("[pcl_ppss::PPSSCodec::decode] %s.\n", error_.c_str ());
+    return false;
+  }
+  codec::DecoderOptions options = decoder_;
+  options.max_level = max_level;
+  if (!codec::decodePointSet (stream.data (), stream.size (), options, hierarchy_, statistics_, error_))
+  {
+    PCL_ERROR ("[pcl_ppss::PPSSCodec::decode] %s.\n", error_.c_str ());
+    hierarchy_.clear ();
+    return false;
+  }
+  hierarchyToCloud (hierarchy_, out);
+  return true;
+}
+
+template <typename PointOutT>
+void
+pcl_ppss::hierarchyToCloud (const refine::Hierarchy& hierarchy, pcl::PointCloud<PointOutT>& out)
+{
+  out.resize (hierarchy.points.size ());
+  for (std::size_t k = 0; k < hierarchy.points.size (); ++k)
+  {
+    PointOutT& p = out[k];
+    p = PointOutT ();
+    p.x = hierarchy.points[k].x;
+    p.y = hierarchy.points[k].y;
+    p.z = hierarchy.points[k].z;
+    if constexpr (pcl::traits::has_normal_v<PointOutT>)
+    {
+      p.normal_x = hierarchy.normals[k].x ();
+      p.normal_y = hierarchy.normals[k].y ();
+      p.normal_z = hierarchy.normals[k].z ();
+    }
+    if constexpr (pcl::traits::has_curvature_v<PointOutT>)
+      p.curvature = hierarchy.curvatures.empty () ? 0.0f : hierarchy.curvatures[k];
+  }
+  out.width = static_cast<std::uint32_t> (out.size ());
+  out.height = 1;
+  out.is_dense = true;
+}

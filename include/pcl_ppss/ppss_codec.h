@@ -1,0 +1,128 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * \file ppss_codec.h
+ * \brief The compressed progressive point set surface (Fleishman et al. 2003, Sec. 5): encode a
+ * cloud into a .ppss stream, decode a stream (or any prefix of it) to a chosen level.
+ */
+#pragma once
+
+#include <pcl_ppss/codec/stream_codec.h>
+#include <pcl_ppss/refine/hierarchy.h>
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+
+namespace pcl_ppss {
+
+/** \brief Encodes a point cloud R as a base set plus one quantized displacement per inserted point,
+ * and decodes such streams (docs/FORMAT.md).
+ *
+ * Encoding samples the base set from R (PPSSBaseSampler), quantizes it on a grid (every base point
+ * within base error bound x D of its input point, D the bounding-box diagonal) and codes it as an
+ * octree; PPSSRefiner then builds the levels from the *decoded* base set towards R, each displacement
+ * quantized with step 2 e D (within e D of the unquantized one) and range coded with contexts the
+ * decoder can rebuild. The decoder runs the same refiner, so its output equals the encoder's
+ * reconstruction (getHierarchy() after encode()) bit for bit, for any thread count on either side.
+ *
+ * decode() to max_level k returns P_k; a stream cut anywhere after its base set decodes the complete
+ * levels it holds (getStatistics().levels.size() says how many). Corrupt, foreign, wrong-version or
+ * header-truncated input is rejected with getErrorMessage() set.
+ *
+ * Only xyz are coded: the decoded points carry xyz, and normal and curvature of the decoded surface
+ * where PointOutT has them.
+ */
+template <typename PointT>
+class PPSSCodec
+{
+public:
+  using PointCloud = pcl::PointCloud<PointT>;
+
+  /** \brief e: each displacement's quantization error is at most e D (default 1e-4). */
+  void setErrorBound (double e) { encoder_.error_bound = e; }
+  double getErrorBound () const { return encoder_.error_bound; }
+  /** \brief Each base point within this x D of its input point; 0 (default): the error bound. */
+  void setBaseErrorBound (double e) { encoder_.base_error_bound = e; }
+  double getBaseErrorBound () const { return encoder_.base_error_bound; }
+  /** \brief Refinement steps L (default 3). */
+  void setNumberOfLevels (int levels) { encoder_.levels = levels; }
+  int getNumberOfLevels () const { return encoder_.levels; }
+  /** \brief h of the base sampler; 0 (default): codec::default_base_radius_over_spacing x spacing(R). */
+  void setBaseSearchRadius (double h) { encoder_.base_radius = h; }
+  double getBaseSearchRadius () const { return encoder_.base_radius; }
+  /** \brief rho_0; 0 (default): codec::default_rho0_over_spacing x spacing(R). */
+  void setSamplingInterval (double rho0) { encoder_.sampling_interval = rho0; }
+  double getSamplingInterval () const { return encoder_.sampling_interval; }
+  /** \brief h_0; 0 (default): twice the decoded base set's spacing. */
+  void setGaussianWidth (double h0) { encoder_.gaussian_width = h0; }
+  double getGaussianWidth () const { return encoder_.gaussian_width; }
+  /** \brief Width of S_R; 0 (default): twice R's spacing. */
+  void setReferenceGaussianWidth (double h) { encoder_.reference_width = h; }
+  double getReferenceGaussianWidth () const { return encoder_.reference_width; }
+  /** \brief Degree m of every local polynomial (default 2). */
+  void setPolynomialOrder (int order) { encoder_.polynomial_order = order; }
+  int getPolynomialOrder () const { return encoder_.polynomial_order; }
+  void setCutoff (double cutoff) { encoder_.cutoff = cutoff; }
+  double getCutoff () const { return encoder_.cutoff; }
+  /** \brief The base sampler's seed (default 0x5eed). */
+  void setSeed (std::uint64_t seed) { encoder_.seed = seed; }
+  std::uint64_t getSeed () const { return encoder_.seed; }
+  /** \brief The entropy coder's contexts (default codec::ContextMode::Neighbourhood). */
+  void setContextMode (codec::ContextMode mode) { encoder_.context_mode = mode; }
+  codec::ContextMode getContextMode () const { return encoder_.context_mode; }
+  /** \brief Threads of encoding and decoding (0: OpenMP's default); the results never depend on it. */
+  void setNumberOfThreads (unsigned int threads)
+  {
+    encoder_.threads = threads;
+    decoder_.threads = threads;
+  }
+  unsigned int getNumberOfThreads () const { return encoder_.threads; }
+  /** \brief (done, total) during encode() and decode(); returning false cancels. */
+  void setProgressCallback (const ProgressCallback& progress)
+  {
+    encoder_.progress = progress;
+    decoder_.progress = progress;
+  }
+  /** \brief decode() refuses streams announcing more points (default 2^26): a guard for untrusted input. */
+  void setMaxDecodedPoints (std::size_t points) { decoder_.max_points = points; }
+  std::size_t getMaxDecodedPoints () const { return decoder_.max_points; }
+  /** \brief Normals and curvature of the decoded surface (one more projection per point; default on). */
+  void setComputeNormals (bool compute) { decoder_.final_geometry = compute; }
+  void setCurvatureField (CurvatureField field) { decoder_.curvature_field = field; }
+
+  /** \brief Encodes the finite points of \a cloud into \a out; false (getErrorMessage()) on failure,
+   * and then nothing is written. */
+  bool encode (const PointCloud& cloud, std::ostream& out);
+
+  /** \brief Decodes levels 0..max_level (-1: all) of the stream in \a in into \a out. */
+  template <typename PointOutT>
+  bool decode (std::istream& in, pcl::PointCloud<PointOutT>& out, int max_level = -1);
+
+  /** \brief Sizes and rates of the last encode() or decode(). */
+  const codec::CodecStatistics& getStatistics () const { return statistics_; }
+  /** \brief The levels of the last encode() (what a decoder reproduces) or decode(). */
+  const refine::Hierarchy& getHierarchy () const { return hierarchy_; }
+  const std::string& getErrorMessage () const { return error_; }
+  /** \brief Non-finite points of the last encode()'s input, left out. */
+  std::size_t getSkippedNonFiniteCount () const { return skipped_non_finite_; }
+
+private:
+  codec::EncoderOptions encoder_;
+  codec::DecoderOptions decoder_;
+  codec::CodecStatistics statistics_;
+  refine::Hierarchy hierarchy_;
+  std::string error_;
+  std::size_t skipped_non_finite_ = 0;
+};
+
+/** \brief The points of a hierarchy (xyz, and normal and curvature where PointOutT has them). */
+template <typename PointOutT>
+void
+hierarchyToCloud (const refine::Hierarchy& hierarchy, pcl::PointCloud<PointOutT>& out);
+
+} // namespace pcl_ppss
+
+#include <pcl_ppss/impl/ppss_codec.hpp>

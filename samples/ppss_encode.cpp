@@ -1,0 +1,151 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// ppss_encode: compress a point cloud into a progressive point set surface stream (.ppss):
+// a coded base set plus one quantized, entropy-coded displacement per inserted point (Sec. 5).
+// The report goes to stderr; stdout gets one line of key=value pairs (for scripts).
+#include "tool_common.h"
+
+#include <pcl_ppss/ppss_codec.h>
+
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+
+using namespace pcl::console;
+
+namespace {
+
+void
+printHelp (const char* name)
+{
+  print_info ("Usage: %s IN OUT.ppss [options]\n"
+              "  Encodes the point cloud IN (.pcd or .ply) as a progressive point set surface: a base set\n"
+              "  (a subset of IN, quantized) and levels of inserted points, each coded as one scalar\n"
+              "  displacement. Decode with ppss_decode, inspect with ppss_info.\n"
+              "Options:\n"
+              "  -error e        error bound, a fraction of the bounding-box diagonal D: every displacement\n"
+              "                  is within e D of its exact value (default 1e-4)\n"
+              "  -base_error e   every base point within e D of its input point (default: -error)\n"
+              "  -levels L       refinement levels, 0..16 (default 3)\n"
+              "  -radius h       h of the base-set sampler (default %.1f x IN's point spacing)\n"
+              "  -rho r          rho_0, the first level's sampling interval (default %.1f x IN's spacing)\n"
+              "  -order m        degree of the local polynomials, 1..4 (default 2)\n"
+              "  -contexts c     entropy-coder contexts: neighbourhood (default) or level (one model per\n"
+              "                  level, as in the paper)\n"
+              "  -threads n      worker threads, 0 = all cores (default 0); the stream does not depend on it\n"
+              "  -h, --help      this text\n"
+              "stdout: input_points output_points bytes header_bytes base_points base_bytes levels\n"
+              "  level_points level_bytes bits_per_displacement (lists, one entry per level)\n"
+              "  mean_bits_per_displacement bits_per_input_point bits_per_output_point error_bound\n"
+              "  error_bound_abs base_error_abs encode_seconds\n",
+              name, pcl_ppss::codec::default_base_radius_over_spacing, pcl_ppss::codec::default_rho0_over_spacing);
+}
+
+template <typename F>
+std::string
+joined (const pcl_ppss::codec::CodecStatistics& s, F value)
+{
+  std::string out;
+  for (const auto& level : s.levels)
+    out += (out.empty () ? "" : ",") + value (level);
+  return out.empty () ? "-" : out;
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  if (argc < 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
+  {
+    printHelp (argv[0]);
+    return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
+  }
+  std::string in_path, out_path;
+  if (!pcl_ppss::tools::inputAndOutputPaths (
+          argc, argv, {"-error", "-base_error", "-levels", "-radius", "-rho", "-order", "-contexts", "-threads"}, {},
+          in_path, out_path, ".ppss"))
+    return EXIT_FAILURE;
+  double error = 1e-4, base_error = 0.0, radius = 0.0, rho = 0.0;
+  int levels = 3, order = 2, threads = 0;
+  if (!pcl_ppss::tools::parseDoubleOption (argc, argv, "-error", error, 1e-9, 0.5) ||
+      !pcl_ppss::tools::parseDoubleOption (argc, argv, "-base_error", base_error, 0.0, 0.5) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-levels", levels, 0, 16) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-order", order, 1, 4) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024) ||
+      !pcl_ppss::tools::parseWidthOption (argc, argv, "-radius", radius) ||
+      !pcl_ppss::tools::parseWidthOption (argc, argv, "-rho", rho))
+    return EXIT_FAILURE;
+  std::string contexts = "neighbourhood";
+  if (find_argument (argc, argv, "-contexts") >= 0)
+  {
+    parse_argument (argc, argv, "-contexts", contexts);
+    if (contexts != "neighbourhood" && contexts != "level")
+    {
+      print_error ("-contexts: expected neighbourhood or level (got '%s').\n", contexts.c_str ());
+      return EXIT_FAILURE;
+    }
+  }
+
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  std::size_t non_finite = 0;
+  if (!pcl_ppss::tools::loadCloud (in_path, cloud, non_finite))
+    return EXIT_FAILURE;
+  print_info (stderr, "Loaded %s: %zu points (%zu non-finite skipped).\n", in_path.c_str (), cloud.size (), non_finite);
+
+  pcl_ppss::PPSSCodec<pcl::PointXYZ> codec;
+  codec.setErrorBound (error);
+  codec.setBaseErrorBound (base_error);
+  codec.setNumberOfLevels (levels);
+  codec.setBaseSearchRadius (radius);
+  codec.setSamplingInterval (rho);
+  codec.setPolynomialOrder (order);
+  codec.setContextMode (contexts == "level" ? pcl_ppss::codec::ContextMode::PerLevel
+                                            : pcl_ppss::codec::ContextMode::Neighbourhood);
+  codec.setNumberOfThreads (static_cast<unsigned int> (threads));
+  codec.setProgressCallback (pcl_ppss::tools::makeProgressPrinter ("ppss_encode"));
+  std::ostringstream stream;
+  bool ok;
+  {
+    const pcl_ppss::tools::ScopedQuietConsole quiet; // the error is printed below, once
+    ok = codec.encode (cloud, stream);
+  }
+  if (!ok)
+  {
+    print_error ("%s: %s.\n", in_path.c_str (), codec.getErrorMessage ().c_str ());
+    return EXIT_FAILURE;
+  }
+  const std::string bytes = stream.str ();
+  if (!pcl_ppss::tools::saveBytesAtomically (out_path, std::vector<std::uint8_t> (bytes.begin (), bytes.end ())))
+    return EXIT_FAILURE;
+
+  const auto& s = codec.getStatistics ();
+  print_info (stderr, "Wrote %s: %zu bytes, %.3f bits per input point, %zu points decoded (%zu in the base set), %.2f s.\n",
+              out_path.c_str (), s.total_bytes, s.bits_per_input_point, s.output_points, s.base_points, s.seconds);
+  print_info (stderr, "  error bound %g x D = %g (step %g); base grid step %g\n", s.error_bound, s.guaranteed_error,
+              s.displacement_step, s.grid_step);
+  print_info (stderr, "  level  points    bytes     bits/displacement\n");
+  print_info (stderr, "  0      %-9zu %-9zu %.2f per base point\n", s.base_points, s.base_bytes,
+              8.0 * static_cast<double> (s.base_bytes) / static_cast<double> (s.base_points));
+  for (std::size_t i = 0; i < s.levels.size (); ++i)
+    print_info (stderr, "  %-6zu %-9zu %-9zu %.3f\n", i + 1, s.levels[i].points, s.levels[i].bytes,
+                s.levels[i].bits_per_displacement);
+  std::printf ("input_points=%zu output_points=%zu bytes=%zu header_bytes=%zu base_points=%zu base_bytes=%zu levels=%zu "
+               "level_points=%s level_bytes=%s bits_per_displacement=%s mean_bits_per_displacement=%.4f "
+               "bits_per_input_point=%.4f bits_per_output_point=%.4f error_bound=%g error_bound_abs=%.9g "
+               "base_error_abs=%.9g encode_seconds=%.3f\n",
+               s.input_points, s.output_points, s.total_bytes, s.header_bytes, s.base_points, s.base_bytes,
+               s.levels.size (), joined (s, [] (const auto& l) { return std::to_string (l.points); }).c_str (),
+               joined (s, [] (const auto& l) { return std::to_string (l.bytes); }).c_str (),
+               joined (s, [] (const auto& l) {
+                 char buffer[32];
+                 std::snprintf (buffer, sizeof buffer, "%.4f", l.bits_per_displacement);
+                 return std::string (buffer);
+               }).c_str (),
+               s.mean_bits_per_displacement, s.bits_per_input_point, s.bits_per_output_point, s.error_bound,
+               s.guaranteed_error, s.base_guaranteed_error, s.seconds);
+  return EXIT_SUCCESS;
+}

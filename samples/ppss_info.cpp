@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// ppss_info: what a .ppss stream holds (header and a per-level table), without decoding it.
+#include "tool_common.h"
+
+#include <pcl_ppss/codec/stream_codec.h>
+
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+using namespace pcl::console;
+
+int
+main (int argc, char** argv)
+{
+  if (argc != 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
+  {
+    print_info ("Usage: %s IN.ppss\n"
+                "  Prints the header of the stream IN.ppss and a table of its levels: points, bytes, bits\n"
+                "  per displacement, sampling interval rho and width h. Checks every chunk's CRC-32; does\n"
+                "  not decode.\n",
+                argv[0]);
+    return argc == 2 ? EXIT_SUCCESS : EXIT_FAILURE;
+  }
+  const std::string path = argv[1];
+  std::vector<std::uint8_t> bytes;
+  if (!pcl_ppss::tools::readFileBytes (path, bytes))
+    return EXIT_FAILURE;
+  pcl_ppss::codec::StreamHeader header;
+  pcl_ppss::codec::CodecStatistics s;
+  std::string error;
+  if (!pcl_ppss::codec::describeStream (bytes.data (), bytes.size (), header, s, error))
+  {
+    print_error ("%s: %s.\n", path.c_str (), error.c_str ());
+    return EXIT_FAILURE;
+  }
+  const double d = header.diagonal ();
+  std::printf ("%s: ppss stream, format version %u, %zu bytes\n", path.c_str (), header.version, bytes.size ());
+  std::printf ("  input points       %llu\n", static_cast<unsigned long long> (header.input_points));
+  std::printf ("  bounding box       [%g %g %g] .. [%g %g %g], diagonal D = %g\n", header.box_min.x (),
+               header.box_min.y (), header.box_min.z (), header.box_max.x (), header.box_max.y (), header.box_max.z (),
+               d);
+  std::printf ("  error bound        %g x D: displacement step %g (error <= %g)\n", header.error_bound,
+               header.displacement_step, 0.5 * header.displacement_step);
+  std::printf ("  base set grid      step %g, %u bits per axis (error <= %g)\n", header.grid_step, header.grid_depth,
+               s.base_guaranteed_error);
+  std::printf ("  fits               degree %u, cutoff %g h, %u plane rounds; contexts: %s\n", header.polynomial_order,
+               header.cutoff, header.max_rounds,
+               header.context_mode == pcl_ppss::codec::ContextMode::PerLevel ? "one model per level" : "neighbourhood");
+  std::printf ("  header             %zu bytes\n", s.header_bytes);
+  std::printf ("\n  level  points     bytes      bits/displacement  step        rho         h\n");
+  std::printf ("  0      %-10zu %-10zu %-18s -           -           -\n", s.base_points, s.base_bytes,
+               (std::to_string (8.0 * static_cast<double> (s.base_bytes) / static_cast<double> (std::max<std::size_t> (s.base_points, 1))).substr (0, 6) + " /base pt").c_str ());
+  for (std::size_t i = 0; i < s.levels.size (); ++i)
+  {
+    const auto& l = s.levels[i];
+    std::printf ("  %-6zu %-10zu %-10zu %-18.3f %-11.4g %-11.4g %.4g\n", i + 1, l.points, l.bytes,
+                 l.bits_per_displacement, header.displacement_step, l.rho, l.h);
+  }
+  std::printf ("\n  total: %zu points in %zu bytes: %.3f bits per input point, %.3f per point, %.3f per displacement\n",
+               s.output_points, s.total_bytes, s.bits_per_input_point, s.bits_per_output_point,
+               s.mean_bits_per_displacement);
+  if (s.truncated)
+    std::printf ("  the stream is cut short: %zu of its %d levels are complete\n", s.levels.size (), s.levels_in_stream);
+  return EXIT_SUCCESS;
+}

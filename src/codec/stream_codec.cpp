@@ -1,0 +1,557 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/codec/base_set_coder.h>
+#include <pcl_ppss/codec/byte_io.h>
+#include <pcl_ppss/codec/range_coder.h>
+#include <pcl_ppss/codec/stream_codec.h>
+#include <pcl_ppss/codec/stream_format.h>
+#include <pcl_ppss/point_spacing.h>
+#include <pcl_ppss/ppss_base_sampler.h>
+#include <pcl_ppss/ppss_refiner.h>
+#include <pcl_ppss/refine/level_schedule.h>
+
+#include <pcl/common/common.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+
+namespace pcl_ppss {
+namespace codec {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double
+secondsSince (Clock::time_point start)
+{
+  return std::chrono::duration<double> (Clock::now () - start).count ();
+}
+
+/** \brief The decoder-side history the contexts are made from, kept identically by both sides:
+ * every point's quantized displacement (0 for the base set) and the last two of the current level. */
+class ContextHistory
+{
+public:
+  ContextHistory (ContextMode mode, const std::vector<refine::LevelParameters>& schedule, std::size_t base_points)
+    : mode_ (mode), schedule_ (schedule), quantized_ (base_points, 0)
+  {}
+
+  /** \brief The context of the symbol for \a insertion; starts a new level when it changes. */
+  DisplacementContext next (const refine::InsertionContext& insertion)
+  {
+    if (insertion.level != level_)
+    {
+      level_ = insertion.level;
+      previous_ = before_previous_ = 0;
+    }
+    const std::int64_t parent = insertion.parent < quantized_.size () ? quantized_[insertion.parent] : 0;
+    const double h = schedule_[static_cast<std::size_t> (level_)].h;
+    return makeDisplacementContext (mode_, previous_, before_previous_, parent, insertion.mean_curvature * h);
+  }
+
+  /** \brief Records the symbol just coded (a placed point gets the next index of the cloud). */
+  void record (const CodedDisplacement& symbol)
+  {
+    before_previous_ = previous_;
+    previous_ = symbol.skip ? 0 : symbol.k;
+    if (!symbol.skip)
+      quantized_.push_back (symbol.k);
+  }
+
+private:
+  ContextMode mode_;
+  std::vector<refine::LevelParameters> schedule_;
+  std::vector<std::int64_t> quantized_;
+  int level_ = -1;
+  std::int64_t previous_ = 0, before_previous_ = 0;
+};
+
+/** \brief Fills the rates of \a statistics from its byte and point counts. */
+void
+finishRates (CodecStatistics& statistics)
+{
+  std::size_t level_bytes = 0, inserted = 0;
+  for (auto& level : statistics.levels)
+  {
+    level.bits_per_displacement = level.points > 0 ? 8.0 * static_cast<double> (level.bytes) / static_cast<double> (level.points) : 0.0;
+    level_bytes += level.bytes;
+    inserted += level.points;
+  }
+  statistics.output_points = statistics.base_points + inserted;
+  statistics.mean_bits_per_displacement =
+      inserted > 0 ? 8.0 * static_cast<double> (level_bytes) / static_cast<double> (inserted) : 0.0;
+  statistics.bits_per_input_point = statistics.input_points > 0 ? 8.0 * static_cast<double> (statistics.total_bytes) /
+                                                                      static_cast<double> (statistics.input_points)
+                                                                : 0.0;
+  statistics.bits_per_output_point =
+      statistics.output_points > 0
+          ? 8.0 * static_cast<double> (statistics.total_bytes) / static_cast<double> (statistics.output_points)
+          : 0.0;
+  statistics.guaranteed_error = 0.5 * statistics.displacement_step;
+  statistics.base_guaranteed_error = 0.5 * std::sqrt (3.0) * statistics.grid_step;
+}
+
+/** \brief The refiner both sides run: same schedule, fits and final pass; only the hook and the
+ * reference differ. */
+void
+configureRefiner (PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ>& refiner, const StreamHeader& header,
+                  std::size_t levels, unsigned int threads)
+{
+  // An empty schedule means "halving from h_0" to the refiner: the level count and h_0 say it is none.
+  refiner.setSchedule (std::vector<refine::LevelParameters> (header.schedule.begin (),
+                                                             header.schedule.begin () + static_cast<long> (levels)));
+  refiner.setNumberOfLevels (static_cast<int> (levels));
+  if (!header.schedule.empty ())
+  {
+    refiner.setGaussianWidth (header.schedule.front ().h);
+    refiner.setSamplingInterval (header.schedule.front ().rho);
+  }
+  refiner.setPolynomialOrder (header.polynomial_order);
+  refiner.setCutoff (header.cutoff);
+  refiner.setMaxRounds (header.max_rounds);
+  refiner.setFinalGaussianWidth (header.final_h);
+  refiner.setNumberOfThreads (threads);
+}
+
+/** \brief The decoded base set: the cells' grid points, in Morton order. */
+pcl::PointCloud<pcl::PointXYZ>::Ptr
+cellsToCloud (const std::vector<std::uint64_t>& codes, const QuantizationGrid& grid)
+{
+  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  cloud->reserve (codes.size ());
+  for (const auto code : codes)
+  {
+    const Eigen::Vector3f p = grid.position (mortonCell (code, grid.depth));
+    cloud->push_back (pcl::PointXYZ (p.x (), p.y (), p.z ()));
+  }
+  return cloud;
+}
+
+/** \brief Maps a sub-task's progress into [begin, end] thousandths of the whole. */
+ProgressCallback
+subProgress (const ProgressCallback& progress, std::size_t begin, std::size_t end)
+{
+  if (!progress)
+    return {};
+  return [progress, begin, end] (std::size_t done, std::size_t total) {
+    const std::size_t part = total > 0 ? begin + (end - begin) * done / total : begin;
+    return progress (part, 1000);
+  };
+}
+
+} // namespace
+
+bool
+encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
+                std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction, CodecStatistics& statistics,
+                std::string& error)
+{
+  const auto start = Clock::now ();
+  stream.clear ();
+  reconstruction.clear ();
+  statistics = CodecStatistics ();
+  if (!reference || reference->size () < 16)
+  {
+    error = "the cloud to encode needs at least 16 finite points (got " +
+            std::to_string (reference ? reference->size () : 0) + ")";
+    return false;
+  }
+  for (const auto& p : *reference)
+    if (!std::isfinite (p.x) || !std::isfinite (p.y) || !std::isfinite (p.z))
+    {
+      error = "the cloud to encode has non-finite points (remove them first)";
+      return false;
+    }
+  if (!(options.error_bound > 0.0 && options.error_bound < 1.0) ||
+      !(options.base_error_bound >= 0.0 && options.base_error_bound < 1.0))
+  {
+    error = "the error bound must be in (0, 1) (a fraction of the bounding-box diagonal); got " +
+            std::to_string (options.error_bound);
+    return false;
+  }
+  if (options.levels < 0 || options.levels > static_cast<int> (max_stream_levels))
+  {
+    error = "the number of levels must be in 0.." + std::to_string (max_stream_levels);
+    return false;
+  }
+
+  StreamHeader header;
+  header.input_points = reference->size ();
+  pcl::PointXYZ lo, hi;
+  pcl::getMinMax3D (*reference, lo, hi);
+  header.box_min = lo.getVector3fMap ().cast<double> ();
+  header.box_max = hi.getVector3fMap ().cast<double> ();
+  const double diagonal = header.diagonal ();
+  if (!(diagonal > 0.0))
+  {
+    error = "the cloud to encode has no extent (all points equal)";
+    return false;
+  }
+  header.error_bound = options.error_bound;
+  header.displacement_step = 2.0 * options.error_bound * diagonal;
+  const double base_bound = options.base_error_bound > 0.0 ? options.base_error_bound : options.error_bound;
+  header.grid_step = 2.0 * base_bound * diagonal / std::sqrt (3.0);
+  header.polynomial_order = static_cast<std::uint8_t> (options.polynomial_order);
+  header.max_rounds = static_cast<std::uint8_t> (std::min (std::max (options.max_rounds, 0), 255));
+  header.context_mode = options.context_mode;
+  header.cutoff = options.cutoff;
+  header.final_h = 0.0;
+
+  // The base set: sampled from R, quantized, and from here on only its decoded form is used.
+  const double spacing = estimatePointSpacing (*reference);
+  if (!(spacing > 0.0))
+  {
+    error = "cannot estimate the point spacing of the cloud to encode";
+    return false;
+  }
+  PPSSBaseSampler<pcl::PointXYZ> sampler;
+  sampler.setInputCloud (reference);
+  sampler.setSearchRadius (options.base_radius > 0.0 ? options.base_radius : default_base_radius_over_spacing * spacing);
+  sampler.setMaxNormalDeviation (options.max_normal_deviation);
+  sampler.setSeed (options.seed);
+  sampler.setCutoff (options.cutoff);
+  sampler.setNumberOfThreads (options.threads);
+  sampler.setProgressCallback (subProgress (options.progress, 0, 150));
+  pcl::Indices base_indices;
+  sampler.filter (base_indices);
+  if (base_indices.size () < 3)
+  {
+    error = "the base sampler kept " + std::to_string (base_indices.size ()) + " points (at least 3 are needed)";
+    return false;
+  }
+  QuantizationGrid grid;
+  if (!makeQuantizationGrid (header.box_min, header.box_max, header.grid_step, grid, error))
+    return false;
+  header.grid_depth = static_cast<std::uint8_t> (grid.depth);
+  std::vector<Eigen::Vector3d> base_positions;
+  base_positions.reserve (base_indices.size ());
+  for (const auto index : base_indices)
+    base_positions.push_back ((*reference)[index].getVector3fMap ().cast<double> ());
+  const std::vector<std::uint64_t> cells = quantizeToCells (base_positions, grid);
+  const auto base = cellsToCloud (cells, grid);
+  header.base_points = static_cast<std::uint32_t> (base->size ());
+  if (base->size () < 3)
+  {
+    error = "the quantized base set has fewer than 3 distinct points; use a smaller error bound";
+    return false;
+  }
+
+  // The schedule, fixed here and written to the header.
+  const double h0 = options.gaussian_width > 0.0 ? options.gaussian_width
+                                                  : default_h_over_spacing * estimatePointSpacing (*base);
+  const double rho0 =
+      options.sampling_interval > 0.0 ? options.sampling_interval : default_rho0_over_spacing * spacing;
+  header.schedule = refine::halvingSchedule (options.levels, rho0, h0);
+  {
+    std::vector<std::uint8_t> probe;
+    writeHeader (header, probe);
+    StreamHeader check;
+    std::size_t bytes = 0;
+    if (readHeader (probe.data (), probe.size (), check, bytes, error) != ReadStatus::Ok)
+    {
+      error = "the encoder's parameters cannot be coded: " + error;
+      return false;
+    }
+  }
+
+  // The levels: the refiner from the decoded base set towards R, every displacement quantized in the hook.
+  const DisplacementQuantizer quantizer{header.displacement_step};
+  ContextHistory history (header.context_mode, header.schedule, base->size ());
+  std::vector<std::vector<std::uint8_t>> coded (header.schedule.size ());
+  std::vector<std::unique_ptr<RangeEncoder>> encoders;
+  std::vector<DisplacementModels> models (header.schedule.size ());
+  std::vector<std::uint32_t> symbols (header.schedule.size (), 0), points (header.schedule.size (), 0);
+  for (auto& bytes : coded)
+    encoders.push_back (std::make_unique<RangeEncoder> (bytes));
+  const refine::DisplacementHook hook = [&] (const refine::InsertionContext& insertion, double delta) {
+    const auto level = static_cast<std::size_t> (insertion.level);
+    const DisplacementContext context = history.next (insertion);
+    CodedDisplacement symbol;
+    symbol.skip = std::isnan (delta);
+    if (!symbol.skip)
+      symbol.k = quantizer.index (delta);
+    models[level].encode (*encoders[level], context, symbol);
+    history.record (symbol);
+    ++symbols[level];
+    if (symbol.skip)
+      return std::numeric_limits<double>::quiet_NaN ();
+    ++points[level];
+    return quantizer.value (symbol.k);
+  };
+  PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ> refiner;
+  configureRefiner (refiner, header, header.schedule.size (), options.threads);
+  refiner.setInputCloud (base);
+  refiner.setReferenceCloud (reference);
+  refiner.setReferenceGaussianWidth (options.reference_width > 0.0 ? options.reference_width
+                                                                   : default_h_over_spacing * spacing);
+  refiner.setDisplacementHook (hook);
+  refiner.setProgressCallback (subProgress (options.progress, 150, 1000));
+  pcl::PointCloud<pcl::PointXYZ> refined;
+  refiner.process (refined);
+  if (!refiner.getErrorMessage ().empty ())
+  {
+    error = "refinement failed: " + refiner.getErrorMessage ();
+    return false;
+  }
+  reconstruction = refiner.getHierarchy ();
+
+  // The stream.
+  writeHeader (header, stream);
+  statistics.header_bytes = stream.size ();
+  writeChunk (base_chunk_tag, encodeCells (cells, grid.depth), stream);
+  statistics.base_bytes = stream.size () - statistics.header_bytes;
+  for (std::size_t level = 0; level < header.schedule.size (); ++level)
+  {
+    encoders[level]->finish ();
+    std::vector<std::uint8_t> payload;
+    payload.reserve (level_payload_prefix + coded[level].size ());
+    ByteWriter counts (payload);
+    counts.u32 (symbols[level]);
+    counts.u32 (points[level]);
+    counts.bytes (coded[level].data (), coded[level].size ());
+    const std::size_t before = stream.size ();
+    writeChunk (level_chunk_tag, payload, stream);
+    LevelCodeStatistics level_statistics;
+    level_statistics.rho = header.schedule[level].rho;
+    level_statistics.h = header.schedule[level].h;
+    level_statistics.symbols = symbols[level];
+    level_statistics.points = points[level];
+    level_statistics.bytes = stream.size () - before;
+    statistics.levels.push_back (level_statistics);
+  }
+  statistics.input_points = reference->size ();
+  statistics.base_points = base->size ();
+  statistics.total_bytes = stream.size ();
+  statistics.levels_in_stream = static_cast<int> (header.schedule.size ());
+  statistics.diagonal = diagonal;
+  statistics.error_bound = header.error_bound;
+  statistics.displacement_step = header.displacement_step;
+  statistics.grid_step = header.grid_step;
+  finishRates (statistics);
+  statistics.seconds = secondsSince (start);
+  return true;
+}
+
+bool
+decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions& options,
+                refine::Hierarchy& result, CodecStatistics& statistics, std::string& error)
+{
+  const auto start = Clock::now ();
+  result.clear ();
+  statistics = CodecStatistics ();
+  if (data == nullptr && size > 0)
+  {
+    error = "no data";
+    return false;
+  }
+  StreamHeader header;
+  std::size_t position = 0;
+  switch (readHeader (data, size, header, position, error))
+  {
+  case ReadStatus::Ok:
+    break;
+  case ReadStatus::Truncated:
+    error = "truncated stream: " + error;
+    return false;
+  case ReadStatus::Invalid:
+    return false;
+  }
+  statistics.header_bytes = position;
+  statistics.levels_in_stream = static_cast<int> (header.schedule.size ());
+
+  const std::uint8_t* payload = nullptr;
+  std::size_t payload_size = 0;
+  const std::size_t base_start = position;
+  const ReadStatus base_status = readChunk (data, size, position, base_chunk_tag, payload, payload_size, error);
+  if (base_status != ReadStatus::Ok)
+  {
+    error = (base_status == ReadStatus::Truncated ? "truncated stream: " : "base set: ") + error;
+    return false;
+  }
+  statistics.base_bytes = position - base_start;
+  std::vector<std::uint64_t> cells;
+  if (!decodeCells (payload, payload_size, header.grid_depth, header.base_points, cells, error))
+    return false;
+  const QuantizationGrid grid = header.grid ();
+  const auto base = cellsToCloud (cells, grid);
+
+  // The complete level chunks asked for.
+  const std::size_t wanted = options.max_level < 0 ? header.schedule.size ()
+                                                   : std::min<std::size_t> (static_cast<std::size_t> (options.max_level),
+                                                                            header.schedule.size ());
+  std::vector<LevelPayload> levels;
+  std::size_t announced_points = base->size ();
+  for (std::size_t level = 0; level < wanted; ++level)
+  {
+    const std::size_t chunk_start = position;
+    std::string chunk_error;
+    const ReadStatus status = readChunk (data, size, position, level_chunk_tag, payload, payload_size, chunk_error);
+    if (status == ReadStatus::Truncated)
+    {
+      statistics.truncated = true;
+      break;
+    }
+    if (status == ReadStatus::Invalid)
+    {
+      error = "level " + std::to_string (level + 1) + ": " + chunk_error;
+      return false;
+    }
+    LevelPayload parsed;
+    if (!parseLevelPayload (payload, payload_size, parsed, chunk_error))
+    {
+      error = "level " + std::to_string (level + 1) + ": " + chunk_error;
+      return false;
+    }
+    announced_points += parsed.points;
+    if (announced_points > options.max_points)
+    {
+      error = "the stream announces more than " + std::to_string (options.max_points) +
+              " points (the decoder's limit, DecoderOptions::max_points)";
+      return false;
+    }
+    levels.push_back (parsed);
+    LevelCodeStatistics level_statistics;
+    level_statistics.rho = header.schedule[level].rho;
+    level_statistics.h = header.schedule[level].h;
+    level_statistics.symbols = parsed.symbols;
+    level_statistics.points = parsed.points;
+    level_statistics.bytes = position - chunk_start;
+    statistics.levels.push_back (level_statistics);
+  }
+
+  // The refiner again, without a reference: the hook returns the decoded displacements.
+  const DisplacementQuantizer quantizer{header.displacement_step};
+  ContextHistory history (header.context_mode, header.schedule, base->size ());
+  std::vector<std::unique_ptr<RangeDecoder>> decoders;
+  std::vector<DisplacementModels> models (levels.size ());
+  std::vector<std::uint32_t> symbols (levels.size (), 0), points (levels.size (), 0);
+  for (const auto& level : levels)
+    decoders.push_back (std::make_unique<RangeDecoder> (level.coded, level.coded_size));
+  std::string hook_error;
+  const refine::DisplacementHook hook = [&] (const refine::InsertionContext& insertion, double) {
+    const auto level = static_cast<std::size_t> (insertion.level);
+    if (level >= levels.size () || symbols[level] >= levels[level].symbols)
+    {
+      hook_error = "level " + std::to_string (level + 1) + " codes fewer displacements than the surface asks for";
+      return std::numeric_limits<double>::infinity (); // stops the refiner
+    }
+    const DisplacementContext context = history.next (insertion);
+    CodedDisplacement symbol;
+    if (!models[level].decode (*decoders[level], context, symbol) || decoders[level]->overrun () > 0 ||
+        (!symbol.skip && points[level] >= levels[level].points))
+    {
+      hook_error = "level " + std::to_string (level + 1) + " is corrupt (its coded displacements do not decode)";
+      return std::numeric_limits<double>::infinity ();
+    }
+    history.record (symbol);
+    ++symbols[level];
+    if (symbol.skip)
+      return std::numeric_limits<double>::quiet_NaN ();
+    ++points[level];
+    return quantizer.value (symbol.k);
+  };
+  PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ> refiner;
+  configureRefiner (refiner, header, levels.size (), options.threads);
+  refiner.setComputeFinalGeometry (options.final_geometry);
+  refiner.setCurvatureField (options.curvature_field);
+  refiner.setInputCloud (base);
+  refiner.setDisplacementHook (hook);
+  refiner.setProgressCallback (options.progress);
+  pcl::PointCloud<pcl::PointXYZ> refined;
+  refiner.process (refined);
+  if (!hook_error.empty ())
+  {
+    error = hook_error;
+    return false;
+  }
+  if (!refiner.getErrorMessage ().empty ())
+  {
+    error = "refinement failed: " + refiner.getErrorMessage ();
+    return false;
+  }
+  for (std::size_t level = 0; level < levels.size (); ++level)
+    if (symbols[level] != levels[level].symbols || points[level] != levels[level].points)
+    {
+      error = "level " + std::to_string (level + 1) + " is corrupt: it announces " +
+              std::to_string (levels[level].symbols) + " displacements, the surface asked for " +
+              std::to_string (symbols[level]);
+      return false;
+    }
+  result = refiner.getHierarchy ();
+
+  statistics.input_points = header.input_points;
+  statistics.base_points = base->size ();
+  statistics.total_bytes = position;
+  statistics.diagonal = header.diagonal ();
+  statistics.error_bound = header.error_bound;
+  statistics.displacement_step = header.displacement_step;
+  statistics.grid_step = header.grid_step;
+  finishRates (statistics);
+  statistics.seconds = secondsSince (start);
+  return true;
+}
+
+bool
+describeStream (const std::uint8_t* data, std::size_t size, StreamHeader& header, CodecStatistics& statistics,
+                std::string& error)
+{
+  statistics = CodecStatistics ();
+  std::size_t position = 0;
+  const ReadStatus status = readHeader (data, size, header, position, error);
+  if (status != ReadStatus::Ok)
+  {
+    if (status == ReadStatus::Truncated)
+      error = "truncated stream: " + error;
+    return false;
+  }
+  statistics.header_bytes = position;
+  statistics.levels_in_stream = static_cast<int> (header.schedule.size ());
+  statistics.input_points = header.input_points;
+  statistics.base_points = header.base_points;
+  const std::uint8_t* payload = nullptr;
+  std::size_t payload_size = 0;
+  const ReadStatus base_status = readChunk (data, size, position, base_chunk_tag, payload, payload_size, error);
+  if (base_status != ReadStatus::Ok)
+  {
+    error = (base_status == ReadStatus::Truncated ? "truncated stream: " : "base set: ") + error;
+    return false;
+  }
+  statistics.base_bytes = position - statistics.header_bytes;
+  for (std::size_t level = 0; level < header.schedule.size (); ++level)
+  {
+    const std::size_t chunk_start = position;
+    std::string chunk_error;
+    const ReadStatus chunk_status =
+        readChunk (data, size, position, level_chunk_tag, payload, payload_size, chunk_error);
+    LevelPayload parsed;
+    if (chunk_status == ReadStatus::Truncated)
+    {
+      statistics.truncated = true;
+      break;
+    }
+    if (chunk_status == ReadStatus::Invalid || !parseLevelPayload (payload, payload_size, parsed, chunk_error))
+    {
+      error = "level " + std::to_string (level + 1) + ": " + chunk_error;
+      return false;
+    }
+    LevelCodeStatistics level_statistics;
+    level_statistics.rho = header.schedule[level].rho;
+    level_statistics.h = header.schedule[level].h;
+    level_statistics.symbols = parsed.symbols;
+    level_statistics.points = parsed.points;
+    level_statistics.bytes = position - chunk_start;
+    statistics.levels.push_back (level_statistics);
+  }
+  statistics.total_bytes = position;
+  statistics.diagonal = header.diagonal ();
+  statistics.error_bound = header.error_bound;
+  statistics.displacement_step = header.displacement_step;
+  statistics.grid_step = header.grid_step;
+  finishRates (statistics);
+  return true;
+}
+
+} // namespace codec
+} // namespace pcl_ppss

@@ -1,0 +1,254 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/codec/byte_io.h>
+#include <pcl_ppss/codec/stream_format.h>
+
+#include <cmath>
+#include <cstring>
+
+namespace pcl_ppss {
+namespace codec {
+
+namespace {
+
+constexpr std::size_t max_header_bytes = 4096;
+
+bool
+finitePositive (double v)
+{
+  return std::isfinite (v) && v > 0.0;
+}
+
+/** \brief Field ranges a header must satisfy (docs/FORMAT.md, "Validation"); empty when it does. */
+std::string
+checkHeaderFields (const StreamHeader& h)
+{
+  if (!h.box_min.allFinite () || !h.box_max.allFinite () || (h.box_max - h.box_min).minCoeff () < 0.0)
+    return "the bounding box is not finite or not ordered";
+  const double diagonal = h.diagonal ();
+  if (!finitePositive (diagonal))
+    return "the bounding box is empty";
+  if (!finitePositive (h.error_bound) || h.error_bound >= 1.0)
+    return "the error bound is not in (0, 1)";
+  if (!finitePositive (h.displacement_step) || h.displacement_step > diagonal)
+    return "the displacement step is not in (0, D]";
+  if (!finitePositive (h.grid_step) || h.grid_step > diagonal)
+    return "the base-set grid step is not in (0, D]";
+  if (h.grid_depth < 1 || h.grid_depth > max_grid_depth)
+    return "the base-set grid depth is outside 1.." + std::to_string (max_grid_depth);
+  if (h.polynomial_order < 1 || h.polynomial_order > 4)
+    return "the polynomial order is outside 1..4";
+  if (h.max_rounds > 64)
+    return "more than 64 reference-plane rounds";
+  if (h.context_mode != ContextMode::PerLevel && h.context_mode != ContextMode::Neighbourhood)
+    return "unknown context mode";
+  if (!(h.cutoff >= 1.0 && h.cutoff <= 8.0))
+    return "the cutoff is outside [1, 8]";
+  if (!std::isfinite (h.final_h) || h.final_h < 0.0 || h.final_h > diagonal)
+    return "the final width is outside [0, D]";
+  if (h.base_points < 3 || h.base_points > max_stream_base_points)
+    return "the base set announces " + std::to_string (h.base_points) + " points (3.." +
+           std::to_string (max_stream_base_points) + " allowed)";
+  const std::string schedule_error = refine::checkSchedule (h.schedule);
+  if (!schedule_error.empty ())
+    return "schedule: " + schedule_error;
+  for (const auto& level : h.schedule)
+    if (level.h > 2.0 * diagonal || level.h / level.rho > max_h_over_rho || level.rho < diagonal * 0x1p-24)
+      return "a level's (rho, h) is out of range (h <= 2 D, h / rho <= 16, rho >= D / 2^24)";
+  return {};
+}
+
+} // namespace
+
+void
+writeHeader (const StreamHeader& header, std::vector<std::uint8_t>& out)
+{
+  const std::size_t start = out.size ();
+  ByteWriter w (out);
+  w.bytes (stream_magic, 4);
+  w.u16 (header.version);
+  w.u16 (header.flags);
+  const std::size_t size_field = out.size ();
+  w.u32 (0); // header size, filled below
+  w.u64 (header.input_points);
+  for (int k = 0; k < 3; ++k)
+    w.f64 (header.box_min[k]);
+  for (int k = 0; k < 3; ++k)
+    w.f64 (header.box_max[k]);
+  w.f64 (header.error_bound);
+  w.f64 (header.displacement_step);
+  w.f64 (header.grid_step);
+  w.u8 (header.grid_depth);
+  w.u8 (header.polynomial_order);
+  w.u8 (header.max_rounds);
+  w.u8 (static_cast<std::uint8_t> (header.context_mode));
+  w.f64 (header.cutoff);
+  w.f64 (header.final_h);
+  w.u32 (header.base_points);
+  w.u8 (static_cast<std::uint8_t> (header.schedule.size ()));
+  for (const auto& level : header.schedule)
+  {
+    w.f64 (level.rho);
+    w.f64 (level.h);
+  }
+  const auto size = static_cast<std::uint32_t> (out.size () - start + 4);
+  for (int k = 0; k < 4; ++k)
+    out[size_field + k] = static_cast<std::uint8_t> (size >> (8 * k));
+  w.u32 (crc32 (out.data () + start, out.size () - start));
+}
+
+void
+writeChunk (std::uint8_t tag, const std::vector<std::uint8_t>& payload, std::vector<std::uint8_t>& out)
+{
+  ByteWriter w (out);
+  w.u8 (tag);
+  w.u32 (static_cast<std::uint32_t> (payload.size ()));
+  w.u32 (crc32 (payload.data (), payload.size ()));
+  w.bytes (payload.data (), payload.size ());
+}
+
+ReadStatus
+readHeader (const std::uint8_t* data, std::size_t size, StreamHeader& header, std::size_t& header_bytes,
+            std::string& error)
+{
+  header = StreamHeader ();
+  header_bytes = 0;
+  if (std::memcmp (data, stream_magic, size < 4 ? size : 4) != 0)
+  {
+    error = "not a ppss stream (no 'PPSS' signature)";
+    return ReadStatus::Invalid;
+  }
+  ByteReader r (data, size);
+  std::uint32_t declared_size = 0;
+  const std::uint8_t* magic = nullptr;
+  if (!r.span (4, magic) || !r.u16 (header.version) || !r.u16 (header.flags) || !r.u32 (declared_size))
+  {
+    error = "the stream ends inside its header";
+    return ReadStatus::Truncated;
+  }
+  if (header.version != stream_version)
+  {
+    error = "ppss format version " + std::to_string (header.version) + "; this decoder reads version " +
+            std::to_string (stream_version);
+    return ReadStatus::Invalid;
+  }
+  if (declared_size < r.position () + 4 || declared_size > max_header_bytes)
+  {
+    error = "the header size field is invalid (" + std::to_string (declared_size) + " bytes)";
+    return ReadStatus::Invalid;
+  }
+  if (declared_size > size)
+  {
+    error = "the stream ends inside its header";
+    return ReadStatus::Truncated;
+  }
+  std::uint32_t stored_crc = 0;
+  ByteReader crc_reader (data + declared_size - 4, 4);
+  crc_reader.u32 (stored_crc);
+  if (crc32 (data, declared_size - 4) != stored_crc)
+  {
+    error = "the header is corrupt (CRC-32 mismatch)";
+    return ReadStatus::Invalid;
+  }
+  ByteReader fields (data + r.position (), declared_size - 4 - r.position ());
+  std::uint8_t context_mode = 0, levels = 0;
+  bool ok = fields.u64 (header.input_points);
+  for (int k = 0; k < 3; ++k)
+    ok = ok && fields.f64 (header.box_min[k]);
+  for (int k = 0; k < 3; ++k)
+    ok = ok && fields.f64 (header.box_max[k]);
+  ok = ok && fields.f64 (header.error_bound) && fields.f64 (header.displacement_step) &&
+       fields.f64 (header.grid_step) && fields.u8 (header.grid_depth) && fields.u8 (header.polynomial_order) &&
+       fields.u8 (header.max_rounds) && fields.u8 (context_mode) && fields.f64 (header.cutoff) &&
+       fields.f64 (header.final_h) && fields.u32 (header.base_points) && fields.u8 (levels);
+  if (ok && levels > max_stream_levels)
+  {
+    error = "the header announces " + std::to_string (levels) + " levels (at most " +
+            std::to_string (max_stream_levels) + ")";
+    return ReadStatus::Invalid;
+  }
+  for (unsigned int k = 0; ok && k < levels; ++k)
+  {
+    refine::LevelParameters level;
+    ok = fields.f64 (level.rho) && fields.f64 (level.h);
+    header.schedule.push_back (level);
+  }
+  if (!ok || fields.remaining () != 0)
+  {
+    error = "the header's fields do not fill its declared size";
+    return ReadStatus::Invalid;
+  }
+  header.context_mode = static_cast<ContextMode> (context_mode);
+  const std::string field_error = checkHeaderFields (header);
+  if (!field_error.empty ())
+  {
+    error = "invalid header: " + field_error;
+    return ReadStatus::Invalid;
+  }
+  header_bytes = declared_size;
+  return ReadStatus::Ok;
+}
+
+ReadStatus
+readChunk (const std::uint8_t* data, std::size_t size, std::size_t& position, std::uint8_t expected_tag,
+           const std::uint8_t*& payload, std::size_t& payload_size, std::string& error)
+{
+  payload = nullptr;
+  payload_size = 0;
+  if (position > size)
+  {
+    error = "chunk position past the end";
+    return ReadStatus::Invalid;
+  }
+  ByteReader r (data + position, size - position);
+  std::uint8_t tag = 0;
+  std::uint32_t length = 0, stored_crc = 0;
+  if (!r.u8 (tag))
+  {
+    error = "the stream ends before the chunk";
+    return ReadStatus::Truncated;
+  }
+  if (tag != expected_tag)
+  {
+    error = std::string ("expected a '") + static_cast<char> (expected_tag) + "' chunk, found tag " +
+            std::to_string (tag);
+    return ReadStatus::Invalid;
+  }
+  if (!r.u32 (length) || !r.u32 (stored_crc) || !r.span (length, payload))
+  {
+    error = "the stream ends inside the chunk";
+    payload = nullptr;
+    return ReadStatus::Truncated;
+  }
+  if (crc32 (payload, length) != stored_crc)
+  {
+    error = "the chunk is corrupt (CRC-32 mismatch)";
+    payload = nullptr;
+    return ReadStatus::Invalid;
+  }
+  payload_size = length;
+  position += r.position ();
+  return ReadStatus::Ok;
+}
+
+bool
+parseLevelPayload (const std::uint8_t* payload, std::size_t size, LevelPayload& level, std::string& error)
+{
+  level = LevelPayload ();
+  ByteReader r (payload, size);
+  if (!r.u32 (level.symbols) || !r.u32 (level.points))
+  {
+    error = "a level chunk is shorter than its counts";
+    return false;
+  }
+  if (level.points > level.symbols)
+  {
+    error = "a level chunk announces more points than symbols";
+    return false;
+  }
+  level.coded = payload + r.position ();
+  level.coded_size = r.remaining ();
+  return true;
+}
+
+} // namespace codec
+} // namespace pcl_ppss
