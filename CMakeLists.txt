@@ -52,6 +52,7 @@ add_library(pcl_ppss
   src/codec/range_coder.cpp
   src/codec/base_set_coder.cpp
   src/codec/displacement_coder.cpp
+  src/codec/displacement_predictor.cpp
   src/codec/stream_format.cpp
   src/codec/stream_codec.cpp
 )

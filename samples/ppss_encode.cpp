@@ -40,7 +40,7 @@ printHelp (const char* name)
               "stdout: input_points output_points bytes header_bytes base_points base_bytes levels\n"
               "  level_points level_bytes bits_per_displacement (lists, one entry per level)\n"
               "  mean_bits_per_displacement bits_per_input_point bits_per_output_point error_bound\n"
-              "  error_bound_abs base_error_abs encode_seconds\n",
+              "  error_bound_abs base_error_abs displacement_step encode_seconds\n",
               name, pcl_ppss::codec::default_base_radius_over_spacing, pcl_ppss::codec::default_rho0_over_spacing);
 }
 
@@ -80,8 +80,13 @@ main (int argc, char** argv)
       !pcl_ppss::tools::parseWidthOption (argc, argv, "-rho", rho))
     return EXIT_FAILURE;
   std::string contexts = "neighbourhood";
-  if (find_argument (argc, argv, "-contexts") >= 0)
+  if (const int at = find_argument (argc, argv, "-contexts"); at >= 0)
   {
+    if (at + 1 >= argc || argv[at + 1][0] == '\0')
+    {
+      print_error ("-contexts needs a value.\n");
+      return EXIT_FAILURE;
+    }
     parse_argument (argc, argv, "-contexts", contexts);
     if (contexts != "neighbourhood" && contexts != "level")
     {
@@ -136,7 +141,7 @@ main (int argc, char** argv)
   std::printf ("input_points=%zu output_points=%zu bytes=%zu header_bytes=%zu base_points=%zu base_bytes=%zu levels=%zu "
                "level_points=%s level_bytes=%s bits_per_displacement=%s mean_bits_per_displacement=%.4f "
                "bits_per_input_point=%.4f bits_per_output_point=%.4f error_bound=%g error_bound_abs=%.9g "
-               "base_error_abs=%.9g encode_seconds=%.3f\n",
+               "base_error_abs=%.9g displacement_step=%.9g encode_seconds=%.3f\n",
                s.input_points, s.output_points, s.total_bytes, s.header_bytes, s.base_points, s.base_bytes,
                s.levels.size (), joined (s, [] (const auto& l) { return std::to_string (l.points); }).c_str (),
                joined (s, [] (const auto& l) { return std::to_string (l.bytes); }).c_str (),
@@ -146,6 +151,6 @@ main (int argc, char** argv)
                  return std::string (buffer);
                }).c_str (),
                s.mean_bits_per_displacement, s.bits_per_input_point, s.bits_per_output_point, s.error_bound,
-               s.guaranteed_error, s.base_guaranteed_error, s.seconds);
+               s.guaranteed_error, s.base_guaranteed_error, s.displacement_step, s.seconds);
   return EXIT_SUCCESS;
 }

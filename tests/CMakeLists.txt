@@ -40,6 +40,14 @@ pcl_ppss_add_test(test_hierarchy_refiner
   test_main.cpp)
 target_link_libraries(test_hierarchy_refiner PRIVATE pcl_io)
 
+pcl_ppss_add_test(test_codec_parts
+  codec/test_codec_parts.cpp
+  test_main.cpp)
+pcl_ppss_add_test(test_ppss_codec
+  codec/test_ppss_codec.cpp
+  test_main.cpp)
+target_link_libraries(test_ppss_codec PRIVATE pcl_io)
+
 if(PCL_PPSS_BUILD_SAMPLES)
   add_subdirectory(tools)
 endif()

@@ -40,15 +40,14 @@ DisplacementQuantizer::index (double delta) const
 
 DisplacementContext
 makeDisplacementContext (ContextMode mode, std::int64_t previous, std::int64_t before_previous,
-                         std::int64_t parent, double mean_curvature_times_h)
+                         double mean_curvature_times_h)
 {
   DisplacementContext context;
   if (mode == ContextMode::PerLevel)
     return context;
   // The expected magnitude: the last two of the level (acceptance order follows the parents, so they
-  // are near) and the parent's own, weighted 1:1:2.
-  const std::uint64_t expected =
-      (magnitudeOf (previous) + magnitudeOf (before_previous) + 2 * magnitudeOf (parent) + 2) / 4;
+  // are near).
+  const std::uint64_t expected = (magnitudeOf (previous) + magnitudeOf (before_previous) + 1) / 2;
   context.activity = std::min (bitLength (expected), DisplacementModels::activity_classes - 1);
   const double bend = std::isfinite (mean_curvature_times_h) ? mean_curvature_times_h : 0.0;
   const double magnitude = std::abs (bend);
@@ -64,7 +63,7 @@ DisplacementModels::encode (RangeEncoder& encoder, const DisplacementContext& co
   encoder.encode (skip_[context.activity == 0 ? 0 : 1], symbol.skip);
   if (symbol.skip)
     return;
-  const std::uint64_t magnitude = std::min<std::uint64_t> (magnitudeOf (symbol.k), max_quantized_magnitude);
+  const std::uint64_t magnitude = std::min<std::uint64_t> (magnitudeOf (symbol.k), max_coded_magnitude);
   encoder.encode (zero_[context.activity * curvature_classes + context.curvature], magnitude == 0);
   if (magnitude == 0)
   {
@@ -113,7 +112,7 @@ DisplacementModels::decode (RangeDecoder& decoder, const DisplacementContext& co
   while (length < magnitude_classes && decoder.decode (magnitude_class_[context.activity * magnitude_classes + length]))
     ++length;
   if (length >= magnitude_classes)
-    return false; // 31 bits: beyond max_quantized_magnitude, never written
+    return false; // 31 bits: beyond max_coded_magnitude, never written
   std::uint64_t magnitude = 1;
   if (length >= 2)
   {

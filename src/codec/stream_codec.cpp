@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pcl_ppss/codec/base_set_coder.h>
 #include <pcl_ppss/codec/byte_io.h>
+#include <pcl_ppss/codec/displacement_predictor.h>
 #include <pcl_ppss/codec/range_coder.h>
 #include <pcl_ppss/codec/stream_codec.h>
 #include <pcl_ppss/codec/stream_format.h>
@@ -28,45 +29,6 @@ secondsSince (Clock::time_point start)
 {
   return std::chrono::duration<double> (Clock::now () - start).count ();
 }
-
-/** \brief The decoder-side history the contexts are made from, kept identically by both sides:
- * every point's quantized displacement (0 for the base set) and the last two of the current level. */
-class ContextHistory
-{
-public:
-  ContextHistory (ContextMode mode, const std::vector<refine::LevelParameters>& schedule, std::size_t base_points)
-    : mode_ (mode), schedule_ (schedule), quantized_ (base_points, 0)
-  {}
-
-  /** \brief The context of the symbol for \a insertion; starts a new level when it changes. */
-  DisplacementContext next (const refine::InsertionContext& insertion)
-  {
-    if (insertion.level != level_)
-    {
-      level_ = insertion.level;
-      previous_ = before_previous_ = 0;
-    }
-    const std::int64_t parent = insertion.parent < quantized_.size () ? quantized_[insertion.parent] : 0;
-    const double h = schedule_[static_cast<std::size_t> (level_)].h;
-    return makeDisplacementContext (mode_, previous_, before_previous_, parent, insertion.mean_curvature * h);
-  }
-
-  /** \brief Records the symbol just coded (a placed point gets the next index of the cloud). */
-  void record (const CodedDisplacement& symbol)
-  {
-    before_previous_ = previous_;
-    previous_ = symbol.skip ? 0 : symbol.k;
-    if (!symbol.skip)
-      quantized_.push_back (symbol.k);
-  }
-
-private:
-  ContextMode mode_;
-  std::vector<refine::LevelParameters> schedule_;
-  std::vector<std::int64_t> quantized_;
-  int level_ = -1;
-  std::int64_t previous_ = 0, before_previous_ = 0;
-};
 
 /** \brief Fills the rates of \a statistics from its byte and point counts. */
 void
@@ -258,7 +220,7 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
 
   // The levels: the refiner from the decoded base set towards R, every displacement quantized in the hook.
   const DisplacementQuantizer quantizer{header.displacement_step};
-  ContextHistory history (header.context_mode, header.schedule, base->size ());
+  DisplacementPredictor predictor (header.context_mode, header.schedule);
   std::vector<std::vector<std::uint8_t>> coded (header.schedule.size ());
   std::vector<std::unique_ptr<RangeEncoder>> encoders;
   std::vector<DisplacementModels> models (header.schedule.size ());
@@ -267,13 +229,16 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
     encoders.push_back (std::make_unique<RangeEncoder> (bytes));
   const refine::DisplacementHook hook = [&] (const refine::InsertionContext& insertion, double delta) {
     const auto level = static_cast<std::size_t> (insertion.level);
-    const DisplacementContext context = history.next (insertion);
-    CodedDisplacement symbol;
-    symbol.skip = std::isnan (delta);
+    const DisplacementPrediction prediction = predictor.predict (insertion);
+    CodedDisplacement symbol, residual;
+    symbol.skip = residual.skip = std::isnan (delta);
     if (!symbol.skip)
+    {
       symbol.k = quantizer.index (delta);
-    models[level].encode (*encoders[level], context, symbol);
-    history.record (symbol);
+      residual.k = symbol.k - prediction.value;
+    }
+    models[level].encode (*encoders[level], prediction.context, residual);
+    predictor.record (insertion, symbol, prediction);
     ++symbols[level];
     if (symbol.skip)
       return std::numeric_limits<double>::quiet_NaN ();
@@ -423,7 +388,7 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
 
   // The refiner again, without a reference: the hook returns the decoded displacements.
   const DisplacementQuantizer quantizer{header.displacement_step};
-  ContextHistory history (header.context_mode, header.schedule, base->size ());
+  DisplacementPredictor predictor (header.context_mode, header.schedule);
   std::vector<std::unique_ptr<RangeDecoder>> decoders;
   std::vector<DisplacementModels> models (levels.size ());
   std::vector<std::uint32_t> symbols (levels.size (), 0), points (levels.size (), 0);
@@ -437,15 +402,18 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
       hook_error = "level " + std::to_string (level + 1) + " codes fewer displacements than the surface asks for";
       return std::numeric_limits<double>::infinity (); // stops the refiner
     }
-    const DisplacementContext context = history.next (insertion);
+    const DisplacementPrediction prediction = predictor.predict (insertion);
     CodedDisplacement symbol;
-    if (!models[level].decode (*decoders[level], context, symbol) || decoders[level]->overrun () > 0 ||
-        (!symbol.skip && points[level] >= levels[level].points))
+    const bool decoded = models[level].decode (*decoders[level], prediction.context, symbol);
+    if (decoded && !symbol.skip)
+      symbol.k += prediction.value;
+    if (!decoded || decoders[level]->overrun () > 0 || (!symbol.skip && points[level] >= levels[level].points) ||
+        (!symbol.skip && (symbol.k > max_quantized_magnitude || symbol.k < -max_quantized_magnitude)))
     {
       hook_error = "level " + std::to_string (level + 1) + " is corrupt (its coded displacements do not decode)";
       return std::numeric_limits<double>::infinity ();
     }
-    history.record (symbol);
+    predictor.record (insertion, symbol, prediction);
     ++symbols[level];
     if (symbol.skip)
       return std::numeric_limits<double>::quiet_NaN ();

@@ -26,10 +26,13 @@ struct DisplacementQuantizer
   double value (std::int64_t k) const { return static_cast<double> (k) * step; }
 };
 
-/** \brief Largest |k| the format codes (magnitudes up to 2^30 - 1). */
-constexpr std::int64_t max_quantized_magnitude = (std::int64_t{1} << 30) - 1;
+/** \brief Largest |k| of a quantized displacement (the quantizer clamps to it). */
+constexpr std::int64_t max_quantized_magnitude = (std::int64_t{1} << 28) - 1;
+/** \brief Largest magnitude the symbol coder codes (a residual k - prediction: up to 2 x the above). */
+constexpr std::int64_t max_coded_magnitude = (std::int64_t{1} << 30) - 1;
 
-/** \brief One coded symbol: a quantized displacement, or "this point is left out". */
+/** \brief One coded symbol: a quantized displacement (or its residual after prediction), or "this
+ * point is left out". */
 struct CodedDisplacement
 {
   bool skip = false;
@@ -40,7 +43,7 @@ struct CodedDisplacement
 /** \brief Which models a symbol uses. */
 struct DisplacementContext
 {
-  unsigned int activity = 0;  ///< bit length of the expected magnitude (0..activity_classes - 1)
+  unsigned int activity = 0;  ///< class of the expected magnitude (0..activity_classes - 1)
   unsigned int curvature = 0; ///< |kappa h| class (0..curvature_classes - 1)
   unsigned int bend = 1;      ///< sign class of kappa: 0 negative, 1 flat, 2 positive
 };
@@ -48,14 +51,15 @@ struct DisplacementContext
 /** \brief How the contexts are formed; ContextMode::PerLevel is the paper's one model per level. */
 enum class ContextMode : std::uint8_t
 {
-  PerLevel = 0,   ///< every symbol of a level with the same models
-  Neighbourhood = 1 ///< activity from decoded magnitudes, and curvature (the default)
+  PerLevel = 0,     ///< every symbol of a level with the same models, no prediction (the paper)
+  Neighbourhood = 1 ///< predicted from coded neighbours, contexts from their residuals and the curvature (default)
 };
 
-/** \brief The context of the next symbol from the level's history and the local geometry. */
+/** \brief The context of the next symbol from the last two symbols of the level and the local mean
+ * curvature (DisplacementPredictor replaces the activity by its neighbours' when it has some). */
 PCL_PPSS_EXPORT DisplacementContext
 makeDisplacementContext (ContextMode mode, std::int64_t previous, std::int64_t before_previous,
-                         std::int64_t parent, double mean_curvature_times_h);
+                         double mean_curvature_times_h);
 
 /** \brief The adaptive models of one level; encoder and decoder each hold one and start it fresh. */
 class PCL_PPSS_EXPORT DisplacementModels
@@ -63,7 +67,7 @@ class PCL_PPSS_EXPORT DisplacementModels
 public:
   static constexpr unsigned int activity_classes = 24;
   static constexpr unsigned int curvature_classes = 5;
-  static constexpr unsigned int magnitude_classes = 31; ///< bit lengths 1..31 of |k|
+  static constexpr unsigned int magnitude_classes = 31; ///< bit lengths 1..30 of |k| (31: invalid)
 
   void encode (RangeEncoder& encoder, const DisplacementContext& context, const CodedDisplacement& symbol);
   /** \brief Fails (returns false) only on a magnitude class outside the format. */

@@ -1,0 +1,137 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/codec/displacement_predictor.h>
+#include <pcl_ppss/mls/gaussian_weight.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace pcl_ppss {
+namespace codec {
+
+namespace {
+
+/** \brief Classes of a non-negative scale in half-octaves of 4 x scale: 0, 1, 2, 3 | 4-5, 6-7 | ... */
+unsigned int
+scaleClass (double scale)
+{
+  const double clamped = std::min (std::max (scale, 0.0), 1e9);
+  auto v = static_cast<std::uint64_t> (4.0 * clamped);
+  if (v < 4)
+    return static_cast<unsigned int> (v);
+  unsigned int length = 0;
+  for (std::uint64_t w = v; w != 0; w >>= 1)
+    ++length;
+  const unsigned int half = static_cast<unsigned int> ((v >> (length - 2)) & 1u);
+  return 2 * length - 2 + half; // length 3 (v = 4..7) -> 4, 5; length 4 -> 6, 7; ...
+}
+
+std::uint64_t
+magnitudeOf (std::int64_t k)
+{
+  return static_cast<std::uint64_t> (k < 0 ? -k : k);
+}
+
+} // namespace
+
+DisplacementPredictor::DisplacementPredictor (ContextMode mode, const std::vector<refine::LevelParameters>& schedule)
+  : mode_ (mode), schedule_ (schedule)
+{}
+
+DisplacementPredictor::CellKey
+DisplacementPredictor::key (std::int64_t x, std::int64_t y, std::int64_t z)
+{
+  // 21 bits per axis, wrapping: distinct cells may share a key, the distance test sorts them out.
+  const auto m = [] (std::int64_t v) { return static_cast<std::uint64_t> (v) & 0x1FFFFFu; };
+  return m (x) | (m (y) << 21) | (m (z) << 42);
+}
+
+DisplacementPredictor::CellKey
+DisplacementPredictor::cellOf (const Eigen::Vector3d& p) const
+{
+  return key (static_cast<std::int64_t> (std::floor (p.x () / cell_)), static_cast<std::int64_t> (std::floor (p.y () / cell_)),
+              static_cast<std::int64_t> (std::floor (p.z () / cell_)));
+}
+
+DisplacementPrediction
+DisplacementPredictor::predict (const refine::InsertionContext& insertion)
+{
+  if (insertion.level != level_)
+  {
+    level_ = insertion.level;
+    const double rho = schedule_[static_cast<std::size_t> (level_)].rho;
+    cell_ = prediction_radius_over_rho * rho;
+    rho2_ = rho * rho;
+    cells_.clear ();
+    positions_.clear ();
+    values_.clear ();
+    residuals_.clear ();
+    previous_ = before_previous_ = 0;
+  }
+  DisplacementPrediction prediction;
+  const double h = schedule_[static_cast<std::size_t> (level_)].h;
+  if (mode_ == ContextMode::PerLevel)
+  {
+    prediction.context = makeDisplacementContext (mode_, 0, 0, 0.0);
+    return prediction;
+  }
+  // The coded neighbours within the prediction radius, in coding order (so the sums are the same on
+  // both sides), weighted by exp(-d^2 / rho^2).
+  const Eigen::Vector3d& p = insertion.on_surface;
+  const auto cx = static_cast<std::int64_t> (std::floor (p.x () / cell_));
+  const auto cy = static_cast<std::int64_t> (std::floor (p.y () / cell_));
+  const auto cz = static_cast<std::int64_t> (std::floor (p.z () / cell_));
+  const double radius2 = cell_ * cell_;
+  std::vector<std::uint32_t> near;
+  for (std::int64_t dz = -1; dz <= 1; ++dz)
+    for (std::int64_t dy = -1; dy <= 1; ++dy)
+      for (std::int64_t dx = -1; dx <= 1; ++dx)
+      {
+        const auto found = cells_.find (key (cx + dx, cy + dy, cz + dz));
+        if (found == cells_.end ())
+          continue;
+        for (const auto j : found->second)
+          if ((positions_[j] - p).squaredNorm () <= radius2)
+            near.push_back (j);
+      }
+  std::sort (near.begin (), near.end ());
+  double weight_sum = 0.0, value_sum = 0.0, residual_sum = 0.0;
+  for (const auto j : near)
+  {
+    const double w = mls::expNonPositive (-(positions_[j] - p).squaredNorm () / rho2_);
+    weight_sum += w;
+    value_sum += w * static_cast<double> (values_[j]);
+    residual_sum += w * static_cast<double> (magnitudeOf (residuals_[j]));
+  }
+  DisplacementContext context = makeDisplacementContext (mode_, previous_, before_previous_, insertion.mean_curvature * h);
+  if (weight_sum > 1e-12)
+  {
+    prediction.value = static_cast<std::int64_t> (std::round (value_sum / weight_sum));
+    const double limit = static_cast<double> (max_quantized_magnitude);
+    prediction.value = std::min (std::max (prediction.value, -static_cast<std::int64_t> (limit)),
+                                 static_cast<std::int64_t> (limit));
+    // Scale classes 1..; class 0 is "no neighbour yet" (the level's start, or isolated points).
+    context.activity = std::min (1 + scaleClass (residual_sum / weight_sum), DisplacementModels::activity_classes - 1);
+  }
+  else
+    context.activity = 0;
+  prediction.context = context;
+  return prediction;
+}
+
+void
+DisplacementPredictor::record (const refine::InsertionContext& insertion, const CodedDisplacement& symbol,
+                               const DisplacementPrediction& prediction)
+{
+  before_previous_ = previous_;
+  previous_ = symbol.skip ? 0 : symbol.k - prediction.value;
+  if (symbol.skip || mode_ == ContextMode::PerLevel)
+    return;
+  const auto index = static_cast<std::uint32_t> (positions_.size ());
+  positions_.push_back (insertion.on_surface);
+  values_.push_back (symbol.k);
+  residuals_.push_back (symbol.k - prediction.value);
+  cells_[cellOf (insertion.on_surface)].push_back (index);
+}
+
+} // namespace codec
+} // namespace pcl_ppss
