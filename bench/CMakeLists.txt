@@ -14,3 +14,10 @@ target_link_libraries(hierarchy_bench PRIVATE pcl_ppss pcl_io)
 target_compile_definitions(hierarchy_bench PRIVATE
   "PCL_PPSS_BENCH_DATA_DIR=\"${PCL_PPSS_DATA_DIR}\""
   "PCL_PPSS_BENCH_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
+
+# PCL's octree point cloud codec, one round trip (bench/codec_bench.py's baseline).
+# OctreePointCloudCompression is compiled into pcl_io; its octree base classes are pcl_octree's.
+add_executable(pcl_octree_codec pcl_octree_codec.cpp)
+target_include_directories(pcl_octree_codec SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(pcl_octree_codec PRIVATE ${PCL_DEFINITIONS})
+target_link_libraries(pcl_octree_codec PRIVATE pcl_io pcl_octree pcl_common)
