@@ -50,8 +50,9 @@ void
 printHelp (const char* name)
 {
   print_info ("Usage: %s IN [IN2 ...] [options]\n"
-              "  Shows each IN (.pcd or .ply, any fields) in its own viewport, side by side, with one\n"
-              "  camera for all and one colour scale (drawn as a legend) for scalar colourings.\n"
+              "  Shows each IN (.pcd or .ply, any fields, or a .ppss stream: STREAM.ppss decodes all its\n"
+              "  levels, STREAM.ppss@k levels 0..k) in its own viewport, side by side, with one camera for\n"
+              "  all and one colour scale (drawn as a legend) for scalar colourings.\n"
               "Options:\n"
               "  -color MODE       level | displacement | curvature | normal | rgb | height\n"
               "                    level: the hierarchy level of each point (0 = base set);\n"

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "view_common.h"
 
+#include <pcl_ppss/ppss_codec.h>
+
 #include "tool_common.h"
 
 #include <pcl/common/io.h>
@@ -117,14 +119,44 @@ isScalarMode (ColorMode mode)
 pcl::PCLPointCloud2::Ptr
 loadForView (const std::string& path, const ViewLoadOptions& options)
 {
-  (void) options; // used by the .ppss branch (the level to decode to)
-  const std::string ext = extensionOf (path);
+  // STREAM.ppss@k: level k of a stream (several levels of one stream side by side, as Fig. 7).
+  std::string file = path;
+  int level = options.level;
+  const auto at = path.rfind ('@');
+  if (at != std::string::npos && extensionOf (path.substr (0, at)) == ".ppss")
+  {
+    file = path.substr (0, at);
+    const std::string digits = path.substr (at + 1);
+    if (digits.empty () || digits.size () > 2 || digits.find_first_not_of ("0123456789") != std::string::npos)
+    {
+      pcl::console::print_error ("%s: expected STREAM.ppss@LEVEL with a level 0..16.\n", path.c_str ());
+      return nullptr;
+    }
+    level = std::stoi (digits);
+  }
+  const std::string ext = extensionOf (file);
   if (ext == ".ppss")
   {
-    // Extension point: decode the progressive stream to options.level into a PCLPointCloud2 here.
-    pcl::console::print_error ("%s: .ppss streams are not supported yet (convert the level to .pcd first).\n",
-                               path.c_str ());
-    return nullptr;
+    std::vector<std::uint8_t> bytes;
+    if (!readFileBytes (file, bytes))
+      return nullptr;
+    PPSSCodec<pcl::PointXYZ> codec;
+    std::istringstream stream (std::string (bytes.begin (), bytes.end ()));
+    pcl::PointCloud<pcl::PointNormal> decoded;
+    bool ok;
+    {
+      const ScopedQuietConsole quiet;
+      ok = codec.decode (stream, decoded, level);
+    }
+    if (!ok)
+    {
+      pcl::console::print_error ("%s: %s.\n", file.c_str (), codec.getErrorMessage ().c_str ());
+      return nullptr;
+    }
+    if (codec.getStatistics ().truncated)
+      pcl::console::print_warn ("%s is cut short: showing its %zu complete levels.\n", file.c_str (),
+                                codec.getStatistics ().levels.size ());
+    return pcl::make_shared<pcl::PCLPointCloud2> (levelCloud (decoded, codec.getHierarchy (), decoded.size ()));
   }
   if (ext != ".pcd" && ext != ".ply")
   {

@@ -47,15 +47,16 @@ bool isScalarMode (ColorMode mode);
 /** \brief Options of loadForView. */
 struct ViewLoadOptions
 {
-  /** \brief For progressive streams (.ppss, not supported yet): decode up to this level, -1 = all.
-   * Plain point clouds (.pcd, .ply) ignore it. */
+  /** \brief For progressive streams (.ppss): decode up to this level, -1 = all (a path
+   * STREAM.ppss@k overrides it). Plain point clouds (.pcd, .ply) ignore it. */
   int level = -1;
 };
 
 /** \brief Load \a path for viewing, keeping every per-point field of the file.
  *
  * The one entry point for all input kinds: .pcd and .ply are read with PCL's readers; a .ppss stream
- * will be decoded here to \a options.level (today it is reported as not supported yet).
+ * is decoded (PPSSCodec) to \a options.level, or to k for a path STREAM.ppss@k, with the fields
+ * level and displacement.
  * Prints one clear error and returns null on a missing, unreadable or empty file, or one without
  * x, y, z. */
 pcl::PCLPointCloud2::Ptr loadForView (const std::string& path, const ViewLoadOptions& options = {});

@@ -23,14 +23,15 @@ endforeach()
 # display: the script runs them under xvfb-run when DISPLAY is unset; they share one lock so that
 # parallel ctest runs do not race for Xvfb server numbers.
 if(TARGET ppss_view)
-  foreach(case help missing_input garbage_input ppss_not_supported unknown_color missing_field bad_options
+  foreach(case help missing_input garbage_input ppss_corrupt ppss_levels unknown_color missing_field bad_options
                no_display bunny_screenshot two_inputs level_colors big_cloud interactive_starts)
     add_test(NAME tools.ppss_view.${case}
       COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/ppss_view_cases.sh ${case}
-              $<TARGET_FILE:ppss_view> ${PCL_PPSS_DATA_DIR})
+              $<TARGET_FILE:ppss_view> ${PCL_PPSS_DATA_DIR} $<TARGET_FILE:ppss_encode>)
     set_tests_properties(tools.ppss_view.${case} PROPERTIES TIMEOUT 300 LABELS tools)
   endforeach()
   set_tests_properties(tools.ppss_view.bunny_screenshot tools.ppss_view.two_inputs tools.ppss_view.level_colors
+                       tools.ppss_view.ppss_levels
                        tools.ppss_view.big_cloud tools.ppss_view.interactive_starts
                        PROPERTIES RESOURCE_LOCK pcl_ppss_xvfb)
 endif()

@@ -182,11 +182,30 @@ case "$CASE" in
     run "$VIEW" "$IN/garbage.pcd" -screenshot "$OUT/shot.png"
     expect_clean_failure
     ;;
-  ppss_not_supported)
+  ppss_corrupt)
+    # A stream cut inside its header, and a bad level suffix: clean failures naming the problem.
     printf 'PPSS\001' >"$IN/model.ppss"
     run "$VIEW" "$IN/model.ppss" -screenshot "$OUT/shot.png"
     expect_clean_failure
-    grep -q "not supported yet" "$LOG/stderr" || fail "no 'not supported yet' message"
+    grep -q "truncated" "$LOG/stderr" || fail "no 'truncated' message"
+    run "$VIEW" "$IN/model.ppss@x" -screenshot "$OUT/shot.png"
+    expect_clean_failure
+    grep -q "STREAM.ppss@LEVEL" "$LOG/stderr" || fail "the bad level suffix is not explained"
+    ;;
+  ppss_levels)
+    # Levels 0 and 3 of one stream side by side, coloured by level: the right viewport (all levels)
+    # shows more colours than the left (the base set only, one colour).
+    ENCODE=$4
+    [ -x "$ENCODE" ] || fail "ppss_encode not given"
+    run "$ENCODE" "$DATA/fandisk.pcd" "$IN/fandisk.ppss" -error 1e-3 -levels 3
+    expect_success
+    run_display "$VIEW" "$IN/fandisk.ppss@0" "$IN/fandisk.ppss" -color level -screenshot "$OUT/levels.png" \
+      -size 800x400 -point_size 2
+    expect_success
+    grep -q "range \[0, 3\]" "$LOG/stdout" || fail "the level range is not [0, 3]"
+    expect_picture "$OUT/levels.png" 800 400
+    less_than 300 "$(value left "$OUT/stats")" || fail "no cloud in the left viewport"
+    less_than "$(value left "$OUT/stats")" "$(value right "$OUT/stats")" || fail "level 0 is not sparser than all levels"
     ;;
   unknown_color)
     run "$VIEW" "$DATA/bunny.pcd" -color purple -screenshot "$OUT/shot.png"
