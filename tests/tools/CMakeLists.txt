@@ -61,3 +61,9 @@ foreach(case help missing_input garbage_input bad_output_extension bad_options m
             $<TARGET_FILE:ppss_encode> $<TARGET_FILE:ppss_decode> $<TARGET_FILE:ppss_info> ${PCL_PPSS_DATA_DIR})
   set_tests_properties(tools.ppss_codec.${case} PROPERTIES TIMEOUT 300 LABELS tools)
 endforeach()
+
+# The PCL pipeline example, built and run on the bunny (tests/tools/pipeline_example_case.sh).
+add_test(NAME tools.pipeline_example.bunny
+  COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/pipeline_example_case.sh $<TARGET_FILE:pipeline_example>
+          ${PCL_PPSS_DATA_DIR})
+set_tests_properties(tools.pipeline_example.bunny PROPERTIES TIMEOUT 300 LABELS tools)
