@@ -103,6 +103,82 @@ subProgress (const ProgressCallback& progress, std::size_t begin, std::size_t en
   };
 }
 
+
+/** \brief The header's share of the statistics (sizes and rates come later). */
+void
+describeHeader (const StreamHeader& header, CodecStatistics& statistics)
+{
+  statistics.input_points = header.input_points;
+  statistics.base_points = header.base_points;
+  statistics.levels_in_stream = static_cast<int> (header.schedule.size ());
+  statistics.diagonal = header.diagonal ();
+  statistics.error_bound = header.error_bound;
+  statistics.displacement_step = header.displacement_step;
+  statistics.grid_step = header.grid_step;
+}
+
+/** \brief The parts of a stream before decoding: header, base chunk and up to \a wanted complete
+ * level chunks, every CRC checked, with their sizes in \a statistics (truncated set when a level
+ * chunk is cut). False (\a error set) where decodePointSet must refuse the stream. */
+bool
+readStreamParts (const std::uint8_t* data, std::size_t size, std::size_t wanted, StreamHeader& header,
+                 const std::uint8_t*& base_payload, std::size_t& base_size, std::vector<LevelPayload>& levels,
+                 CodecStatistics& statistics, std::string& error)
+{
+  levels.clear ();
+  if (data == nullptr && size > 0)
+  {
+    error = "no data";
+    return false;
+  }
+  std::size_t position = 0;
+  const ReadStatus header_status = readHeader (data, size, header, position, error);
+  if (header_status != ReadStatus::Ok)
+  {
+    if (header_status == ReadStatus::Truncated)
+      error = "truncated stream: " + error;
+    return false;
+  }
+  describeHeader (header, statistics);
+  statistics.header_bytes = position;
+  const ReadStatus base_status = readChunk (data, size, position, base_chunk_tag, base_payload, base_size, error);
+  if (base_status != ReadStatus::Ok)
+  {
+    error = (base_status == ReadStatus::Truncated ? "truncated stream: " : "base set: ") + error;
+    return false;
+  }
+  statistics.base_bytes = position - statistics.header_bytes;
+  for (std::size_t level = 0; level < std::min (wanted, header.schedule.size ()); ++level)
+  {
+    const std::size_t chunk_start = position;
+    const std::uint8_t* payload = nullptr;
+    std::size_t payload_size = 0;
+    std::string chunk_error;
+    const ReadStatus status = readChunk (data, size, position, level_chunk_tag, payload, payload_size, chunk_error);
+    if (status == ReadStatus::Truncated)
+    {
+      statistics.truncated = true;
+      break;
+    }
+    LevelPayload parsed;
+    if (status == ReadStatus::Invalid || !parseLevelPayload (payload, payload_size, parsed, chunk_error))
+    {
+      error = "level " + std::to_string (level + 1) + ": " + chunk_error;
+      return false;
+    }
+    levels.push_back (parsed);
+    LevelCodeStatistics level_statistics;
+    level_statistics.rho = header.schedule[level].rho;
+    level_statistics.h = header.schedule[level].h;
+    level_statistics.symbols = parsed.symbols;
+    level_statistics.points = parsed.points;
+    level_statistics.bytes = position - chunk_start;
+    statistics.levels.push_back (level_statistics);
+  }
+  statistics.total_bytes = position;
+  return true;
+}
+
 } // namespace
 
 bool
@@ -286,14 +362,8 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
     level_statistics.bytes = stream.size () - before;
     statistics.levels.push_back (level_statistics);
   }
-  statistics.input_points = reference->size ();
-  statistics.base_points = base->size ();
+  describeHeader (header, statistics);
   statistics.total_bytes = stream.size ();
-  statistics.levels_in_stream = static_cast<int> (header.schedule.size ());
-  statistics.diagonal = diagonal;
-  statistics.error_bound = header.error_bound;
-  statistics.displacement_step = header.displacement_step;
-  statistics.grid_step = header.grid_step;
   finishRates (statistics);
   statistics.seconds = secondsSince (start);
   return true;
@@ -306,85 +376,26 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
   const auto start = Clock::now ();
   result.clear ();
   statistics = CodecStatistics ();
-  if (data == nullptr && size > 0)
-  {
-    error = "no data";
-    return false;
-  }
+  const std::size_t wanted = options.max_level < 0 ? max_stream_levels : static_cast<std::size_t> (options.max_level);
   StreamHeader header;
-  std::size_t position = 0;
-  switch (readHeader (data, size, header, position, error))
-  {
-  case ReadStatus::Ok:
-    break;
-  case ReadStatus::Truncated:
-    error = "truncated stream: " + error;
-    return false;
-  case ReadStatus::Invalid:
-    return false;
-  }
-  statistics.header_bytes = position;
-  statistics.levels_in_stream = static_cast<int> (header.schedule.size ());
-
-  const std::uint8_t* payload = nullptr;
-  std::size_t payload_size = 0;
-  const std::size_t base_start = position;
-  const ReadStatus base_status = readChunk (data, size, position, base_chunk_tag, payload, payload_size, error);
-  if (base_status != ReadStatus::Ok)
-  {
-    error = (base_status == ReadStatus::Truncated ? "truncated stream: " : "base set: ") + error;
-    return false;
-  }
-  statistics.base_bytes = position - base_start;
-  std::vector<std::uint64_t> cells;
-  if (!decodeCells (payload, payload_size, header.grid_depth, header.base_points, cells, error))
-    return false;
-  const QuantizationGrid grid = header.grid ();
-  const auto base = cellsToCloud (cells, grid);
-
-  // The complete level chunks asked for.
-  const std::size_t wanted = options.max_level < 0 ? header.schedule.size ()
-                                                   : std::min<std::size_t> (static_cast<std::size_t> (options.max_level),
-                                                                            header.schedule.size ());
+  const std::uint8_t* base_payload = nullptr;
+  std::size_t base_size = 0;
   std::vector<LevelPayload> levels;
-  std::size_t announced_points = base->size ();
-  for (std::size_t level = 0; level < wanted; ++level)
+  if (!readStreamParts (data, size, wanted, header, base_payload, base_size, levels, statistics, error))
+    return false;
+  std::size_t announced_points = header.base_points;
+  for (const auto& level : levels)
+    announced_points += level.points;
+  if (announced_points > options.max_points)
   {
-    const std::size_t chunk_start = position;
-    std::string chunk_error;
-    const ReadStatus status = readChunk (data, size, position, level_chunk_tag, payload, payload_size, chunk_error);
-    if (status == ReadStatus::Truncated)
-    {
-      statistics.truncated = true;
-      break;
-    }
-    if (status == ReadStatus::Invalid)
-    {
-      error = "level " + std::to_string (level + 1) + ": " + chunk_error;
-      return false;
-    }
-    LevelPayload parsed;
-    if (!parseLevelPayload (payload, payload_size, parsed, chunk_error))
-    {
-      error = "level " + std::to_string (level + 1) + ": " + chunk_error;
-      return false;
-    }
-    announced_points += parsed.points;
-    if (announced_points > options.max_points)
-    {
-      error = "the stream announces more than " + std::to_string (options.max_points) +
-              " points (the decoder's limit, DecoderOptions::max_points)";
-      return false;
-    }
-    levels.push_back (parsed);
-    LevelCodeStatistics level_statistics;
-    level_statistics.rho = header.schedule[level].rho;
-    level_statistics.h = header.schedule[level].h;
-    level_statistics.symbols = parsed.symbols;
-    level_statistics.points = parsed.points;
-    level_statistics.bytes = position - chunk_start;
-    statistics.levels.push_back (level_statistics);
+    error = "the stream announces " + std::to_string (announced_points) + " points, more than " +
+            std::to_string (options.max_points) + " (the decoder's limit, DecoderOptions::max_points)";
+    return false;
   }
+  std::vector<std::uint64_t> cells;
+  if (!decodeCells (base_payload, base_size, header.grid_depth, header.base_points, cells, error))
+    return false;
+  const auto base = cellsToCloud (cells, header.grid ());
 
   // The refiner again, without a reference: the hook returns the decoded displacements.
   const DisplacementQuantizer quantizer{header.displacement_step};
@@ -448,14 +459,6 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
       return false;
     }
   result = refiner.getHierarchy ();
-
-  statistics.input_points = header.input_points;
-  statistics.base_points = base->size ();
-  statistics.total_bytes = position;
-  statistics.diagonal = header.diagonal ();
-  statistics.error_bound = header.error_bound;
-  statistics.displacement_step = header.displacement_step;
-  statistics.grid_step = header.grid_step;
   finishRates (statistics);
   statistics.seconds = secondsSince (start);
   return true;
@@ -466,57 +469,11 @@ describeStream (const std::uint8_t* data, std::size_t size, StreamHeader& header
                 std::string& error)
 {
   statistics = CodecStatistics ();
-  std::size_t position = 0;
-  const ReadStatus status = readHeader (data, size, header, position, error);
-  if (status != ReadStatus::Ok)
-  {
-    if (status == ReadStatus::Truncated)
-      error = "truncated stream: " + error;
+  const std::uint8_t* base_payload = nullptr;
+  std::size_t base_size = 0;
+  std::vector<LevelPayload> levels;
+  if (!readStreamParts (data, size, max_stream_levels, header, base_payload, base_size, levels, statistics, error))
     return false;
-  }
-  statistics.header_bytes = position;
-  statistics.levels_in_stream = static_cast<int> (header.schedule.size ());
-  statistics.input_points = header.input_points;
-  statistics.base_points = header.base_points;
-  const std::uint8_t* payload = nullptr;
-  std::size_t payload_size = 0;
-  const ReadStatus base_status = readChunk (data, size, position, base_chunk_tag, payload, payload_size, error);
-  if (base_status != ReadStatus::Ok)
-  {
-    error = (base_status == ReadStatus::Truncated ? "truncated stream: " : "base set: ") + error;
-    return false;
-  }
-  statistics.base_bytes = position - statistics.header_bytes;
-  for (std::size_t level = 0; level < header.schedule.size (); ++level)
-  {
-    const std::size_t chunk_start = position;
-    std::string chunk_error;
-    const ReadStatus chunk_status =
-        readChunk (data, size, position, level_chunk_tag, payload, payload_size, chunk_error);
-    LevelPayload parsed;
-    if (chunk_status == ReadStatus::Truncated)
-    {
-      statistics.truncated = true;
-      break;
-    }
-    if (chunk_status == ReadStatus::Invalid || !parseLevelPayload (payload, payload_size, parsed, chunk_error))
-    {
-      error = "level " + std::to_string (level + 1) + ": " + chunk_error;
-      return false;
-    }
-    LevelCodeStatistics level_statistics;
-    level_statistics.rho = header.schedule[level].rho;
-    level_statistics.h = header.schedule[level].h;
-    level_statistics.symbols = parsed.symbols;
-    level_statistics.points = parsed.points;
-    level_statistics.bytes = position - chunk_start;
-    statistics.levels.push_back (level_statistics);
-  }
-  statistics.total_bytes = position;
-  statistics.diagonal = header.diagonal ();
-  statistics.error_bound = header.error_bound;
-  statistics.displacement_step = header.displacement_step;
-  statistics.grid_step = header.grid_step;
   finishRates (statistics);
   return true;
 }
