@@ -3,7 +3,6 @@
 #include <pcl_ppss/codec/stream_format.h>
 
 #include <cmath>
-#include <cstring>
 
 namespace pcl_ppss {
 namespace codec {
@@ -112,7 +111,11 @@ readHeader (const std::uint8_t* data, std::size_t size, StreamHeader& header, st
 {
   header = StreamHeader ();
   header_bytes = 0;
-  if (std::memcmp (data, stream_magic, size < 4 ? size : 4) != 0)
+  // Byte by byte: data may be null when size is 0 (memcmp's pointers must be valid even then).
+  bool signature = true;
+  for (std::size_t k = 0; k < 4 && k < size; ++k)
+    signature = signature && data[k] == stream_magic[k];
+  if (!signature)
   {
     error = "not a ppss stream (no 'PPSS' signature)";
     return ReadStatus::Invalid;
