@@ -22,6 +22,16 @@ PACKAGES=(
   libflann-dev
   # PCL's command-line tools (pcl_mls_smoothing, for comparisons)
   pcl-tools
+  # libFuzzer for the decoder's fuzz target (fuzz/, scripts/fuzz_decoder.sh): clang, and the
+  # compiler-rt runtimes (libFuzzer, AddressSanitizer, UBSan); no OpenMP runtime (the fuzz build
+  # compiles the library without OpenMP)
+  clang
+  libclang-rt-dev
+  # the codec benchmark (bench/run_codec_bench.sh): Draco's encoder and decoder, and Debian's python3
+  # with numpy and matplotlib for its report and rate-distortion plot
+  draco
+  python3-numpy
+  python3-matplotlib
   # tests and benchmarks
   libgtest-dev
   libgmock-dev

@@ -2,7 +2,8 @@
 # SPDX-License-Identifier: BSD-3-Clause
 #
 # The whole test suite: install the dependencies, build, run CTest (unit, tool and packaging
-# tests), then build the project and a downstream package in a colcon workspace.
+# tests), fuzz the decoder for 60 s, then build the project and a downstream package in a colcon
+# workspace.
 # Exits non-zero when any step fails.
 #
 # Environment: TEST_TIMEOUT (seconds per CTest test, default 900), CTEST_JOBS (default 2).
@@ -38,6 +39,15 @@ if [[ "$total" -eq 0 ]]; then
   status=1
 fi
 passed=$(( total - failed ))
+
+# The decoder's fuzz target, for a bounded time (scripts/fuzz_decoder.sh; longer runs: see fuzz/README.md).
+echo "[run_tests] decoder fuzzing (60 s)"
+if bash scripts/fuzz_decoder.sh 60; then
+  passed=$(( passed + 1 ))
+else
+  failed=$(( failed + 1 ))
+  status=1
+fi
 
 echo "[run_tests] colcon workspace check"
 if bash scripts/colcon_check.sh; then
