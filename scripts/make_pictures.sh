@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
+#
+# The README's pictures, from the bunny: its PPSS stream decoded level by level (the paper's Fig. 7)
+# and the displacement magnitudes of the last level (Fig. 4), rendered off-screen by ppss_view
+# (under xvfb-run when there is no display). Writes docs/images/*.png; the stream goes to out/.
+#
+#   bash scripts/make_pictures.sh      (after scripts/build.sh)
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+BUILD="${BUILD_DIR:-build}"
+mkdir -p out docs/images
+
+view () {
+  if [[ -n "${DISPLAY:-}" ]]; then
+    "$BUILD/samples/ppss_view" "$@"
+  else
+    xvfb-run -a -s "-screen 0 1920x1080x24" "$BUILD/samples/ppss_view" "$@"
+  fi
+}
+
+"$BUILD/samples/ppss_encode" data/bunny.pcd out/bunny.ppss -error 1e-4 >/dev/null
+"$BUILD/samples/ppss_info" out/bunny.ppss
+view out/bunny.ppss@0 out/bunny.ppss@1 out/bunny.ppss@2 out/bunny.ppss -color level \
+  -screenshot docs/images/bunny_levels.png -size 1600x420 -camera 0,10,1.2 -point_size 2
+view out/bunny.ppss -color displacement -screenshot docs/images/bunny_displacement.png -size 800x640 \
+  -camera 0,10,1.2 -point_size 2
+echo "[make_pictures] wrote docs/images/bunny_levels.png, docs/images/bunny_displacement.png"
