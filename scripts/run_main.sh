@@ -5,7 +5,10 @@
 #  1. smooth it with the PPSS projection operator and measure the result against the bunny's mesh;
 #  2. build its progressive point set surface: a base set (ppss_base, ~6% of the points), refined in
 #     three levels towards the scan (ppss_refine), and measure every level (ppss_error).
-# Results go to out/.
+#  3. compress it into a .ppss stream (ppss_encode, error bound 1e-4 of the diagonal), print the
+#     stream's table (ppss_info), decode it (ppss_decode) and measure the decoded surface;
+#  4. render the README's pictures of the stream's levels and displacements (scripts/make_pictures.sh).
+# Results go to out/ (pictures to docs/images/).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -32,5 +35,10 @@ for level in 0 1 2 3; do
   echo "[run_main] level ${level}:"
   build/samples/ppss_error "out/bunny_ppss_level${level}.pcd" data/bunny.pcd -mesh data/bunny.ply
 done
+# make_pictures.sh encodes the stream (ppss_encode -error 1e-4) and prints its table (ppss_info).
+run bash scripts/make_pictures.sh
+run build/samples/ppss_decode out/bunny.ppss out/bunny_decoded.pcd
+run build/samples/ppss_error out/bunny_decoded.pcd data/bunny.pcd -mesh data/bunny.ply
 echo "[run_main] done: out/bunny_smooth.pcd, out/bunny_ppss.pcd (levels: out/bunny_ppss_level*.pcd," \
-     "displacement colours: out/bunny_displacements.ply)"
+     "displacement colours: out/bunny_displacements.ply), out/bunny.ppss, out/bunny_decoded.pcd," \
+     "docs/images/bunny_levels.png, docs/images/bunny_displacement.png"
