@@ -17,7 +17,10 @@ target_compile_definitions(hierarchy_bench PRIVATE
 
 # PCL's octree point cloud codec, one round trip (bench/codec_bench.py's baseline).
 # OctreePointCloudCompression is compiled into pcl_io; its octree base classes are pcl_octree's.
-add_executable(pcl_octree_codec pcl_octree_codec.cpp)
-target_include_directories(pcl_octree_codec SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(pcl_octree_codec PRIVATE ${PCL_DEFINITIONS})
-target_link_libraries(pcl_octree_codec PRIVATE pcl_io pcl_octree pcl_common)
+# It shares the tools' option parsing and PCD check (samples/tool_common), so it needs the samples.
+if(TARGET pcl_ppss_tool_common)
+  add_executable(pcl_octree_codec pcl_octree_codec.cpp)
+  target_include_directories(pcl_octree_codec SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_compile_definitions(pcl_octree_codec PRIVATE ${PCL_DEFINITIONS})
+  target_link_libraries(pcl_octree_codec PRIVATE pcl_ppss_tool_common pcl_io pcl_octree pcl_common)
+endif()

@@ -13,6 +13,8 @@
  * then each point's offset from the voxel's lower corner in units of p, one byte per axis).
  * PCL truncates the offsets towards zero and clamps them to 127, hence p < r <= 128 p is required.
  */
+#include "tool_common.h"
+
 #include <pcl/compression/octree_pointcloud_compression.h>
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
@@ -57,47 +59,6 @@ printHelp (const char* name)
               name, default_ratio, max_resolution_ratio);
 }
 
-bool
-hasPcdDataLine (const std::string& path)
-{
-  std::ifstream in (path, std::ios::binary);
-  std::string line;
-  for (int lines = 0; lines < 64 && std::getline (in, line); ++lines)
-  {
-    if (line.compare (0, 5, "DATA ") != 0)
-      continue;
-    const std::string kind = line.substr (5, line.find_first_of (" \r\t", 5) - 5);
-    return kind == "ascii" || kind == "binary" || kind == "binary_compressed";
-  }
-  return false;
-}
-
-/** \brief A positive finite number after \a flag; absent leaves \a value as is. */
-bool
-parsePositive (int argc, char** argv, const char* flag, double& value, bool& given)
-{
-  given = false;
-  const int at = find_argument (argc, argv, flag);
-  if (at < 0)
-    return true;
-  if (at + 1 >= argc)
-  {
-    print_error ("%s needs a value.\n", flag);
-    return false;
-  }
-  const char* text = argv[at + 1];
-  char* end = nullptr;
-  const double parsed = std::strtod (text, &end);
-  if (end == text || *end != '\0' || !std::isfinite (parsed) || parsed <= 0.0)
-  {
-    print_error ("%s %s: expected a positive number.\n", flag, text);
-    return false;
-  }
-  value = parsed;
-  given = true;
-  return true;
-}
-
 double
 secondsSince (std::chrono::steady_clock::time_point start)
 {
@@ -115,23 +76,9 @@ main (int argc, char** argv)
     return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
   }
 
-  // Positional arguments: everything that is neither a known option nor its value.
   std::vector<std::string> positional;
-  for (int i = 1; i < argc; ++i)
-  {
-    const std::string arg = argv[i];
-    if (arg == "-resolution" || arg == "-point_resolution")
-    {
-      ++i;
-      continue;
-    }
-    if (arg.size () > 1 && arg[0] == '-' && !std::isdigit (static_cast<unsigned char> (arg[1])) && arg[1] != '.')
-    {
-      print_error ("Unknown option %s (see -h).\n", arg.c_str ());
-      return EXIT_FAILURE;
-    }
-    positional.push_back (arg);
-  }
+  if (!pcl_ppss::tools::splitArguments (argc, argv, {"-resolution", "-point_resolution"}, {}, positional))
+    return EXIT_FAILURE;
   if (positional.size () != 2)
   {
     print_error ("Expected IN.pcd OUT.pcd, got %zu file arguments (see -h).\n", positional.size ());
@@ -139,17 +86,17 @@ main (int argc, char** argv)
   }
   const std::string in_path = positional[0];
   const std::string out_path = positional[1];
-  if (out_path.size () < 4 || out_path.compare (out_path.size () - 4, 4, ".pcd") != 0)
+  if (pcl_ppss::tools::extensionOf (out_path) != ".pcd")
   {
     print_error ("%s: OUT must be a .pcd file.\n", out_path.c_str ());
     return EXIT_FAILURE;
   }
 
   double resolution = 0.0, point_resolution = 0.0;
-  bool have_resolution = false, have_point_resolution = false;
-  if (!parsePositive (argc, argv, "-resolution", resolution, have_resolution) ||
-      !parsePositive (argc, argv, "-point_resolution", point_resolution, have_point_resolution))
+  if (!pcl_ppss::tools::parseDoubleOption (argc, argv, "-resolution", resolution, 1e-12, 1e12) ||
+      !pcl_ppss::tools::parseDoubleOption (argc, argv, "-point_resolution", point_resolution, 1e-12, 1e12))
     return EXIT_FAILURE;
+  const bool have_resolution = resolution > 0.0, have_point_resolution = point_resolution > 0.0;
   if (!have_resolution)
   {
     print_error ("-resolution r is required (see -h).\n");
@@ -172,7 +119,7 @@ main (int argc, char** argv)
   }
 
   // PCL 1.13's PCD reader crashes on a file without a header: check it first.
-  if (!hasPcdDataLine (in_path))
+  if (!pcl_ppss::tools::hasPcdDataLine (in_path))
   {
     print_error ("%s: not a readable pcd file (missing, or no PCD header).\n", in_path.c_str ());
     return EXIT_FAILURE;
