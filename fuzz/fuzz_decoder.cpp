@@ -55,8 +55,6 @@ checkFailed (const char* condition, int line)
 /** \brief FUZZ_DECODER_VERBOSE set (to anything): each target prints its outcome to stderr (for
  * reproducing a report, and for checking that the seeds decode). */
 bool verbose = false;
-/** \brief FUZZ_DECODER_NULL_DATA set: targets 0 and 4 pass an empty stream as a null pointer. */
-bool null_data = false;
 
 /** \brief max_points of target 0 (the stream as it is: mutations rarely get past the CRCs). */
 constexpr std::size_t fuzz_max_points = 20000;
@@ -116,10 +114,8 @@ withValidCrcs (const std::uint8_t* data, std::size_t size)
 void
 fuzzWholeDecoder (const std::uint8_t* data, std::size_t size, unsigned int variant, std::size_t max_points)
 {
-  // No data at all as (nullptr, 0), which the interface accepts, only when asked for: it is an open
-  // finding (readHeader passes the null pointer to memcmp; fuzz/README.md, "Findings") that would
-  // stop every run at once.
-  if (size == 0 && null_data)
+  // No data at all as (nullptr, 0), which the interface accepts (fuzz/README.md, "Findings").
+  if (size == 0)
     data = nullptr;
   DecoderOptions options;
   options.max_points = max_points;
@@ -357,7 +353,6 @@ extern "C" int
 LLVMFuzzerInitialize (int*, char***)
 {
   verbose = std::getenv ("FUZZ_DECODER_VERBOSE") != nullptr;
-  null_data = std::getenv ("FUZZ_DECODER_NULL_DATA") != nullptr;
   // The library's PCL_ERROR/PCL_WARN on corrupt input would flood the fuzzer's output.
   pcl::console::setVerbosityLevel (verbose ? pcl::console::L_DEBUG : pcl::console::L_ALWAYS);
   return 0;
