@@ -39,16 +39,11 @@ DisplacementQuantizer::index (double delta) const
 }
 
 DisplacementContext
-makeDisplacementContext (ContextMode mode, std::int64_t previous, std::int64_t before_previous,
-                         double mean_curvature_times_h)
+makeDisplacementContext (ContextMode mode, double mean_curvature_times_h)
 {
   DisplacementContext context;
   if (mode == ContextMode::PerLevel)
     return context;
-  // The expected magnitude: the last two of the level (acceptance order follows the parents, so they
-  // are near).
-  const std::uint64_t expected = (magnitudeOf (previous) + magnitudeOf (before_previous) + 1) / 2;
-  context.activity = std::min (bitLength (expected), DisplacementModels::activity_classes - 1);
   const double bend = std::isfinite (mean_curvature_times_h) ? mean_curvature_times_h : 0.0;
   const double magnitude = std::abs (bend);
   context.curvature = magnitude < 0.02 ? 0 : magnitude < 0.05 ? 1 : magnitude < 0.1 ? 2 : magnitude < 0.2 ? 3 : 4;

@@ -45,11 +45,11 @@ DisplacementPredictor::key (std::int64_t x, std::int64_t y, std::int64_t z)
   return m (x) | (m (y) << 21) | (m (z) << 42);
 }
 
-DisplacementPredictor::CellKey
+DisplacementPredictor::Cell
 DisplacementPredictor::cellOf (const Eigen::Vector3d& p) const
 {
-  return key (static_cast<std::int64_t> (std::floor (p.x () / cell_)), static_cast<std::int64_t> (std::floor (p.y () / cell_)),
-              static_cast<std::int64_t> (std::floor (p.z () / cell_)));
+  return {static_cast<std::int64_t> (std::floor (p.x () / cell_)), static_cast<std::int64_t> (std::floor (p.y () / cell_)),
+          static_cast<std::int64_t> (std::floor (p.z () / cell_))};
 }
 
 DisplacementPrediction
@@ -65,28 +65,26 @@ DisplacementPredictor::predict (const refine::InsertionContext& insertion)
     positions_.clear ();
     values_.clear ();
     residuals_.clear ();
-    previous_ = before_previous_ = 0;
   }
   DisplacementPrediction prediction;
   const double h = schedule_[static_cast<std::size_t> (level_)].h;
   if (mode_ == ContextMode::PerLevel)
   {
-    prediction.context = makeDisplacementContext (mode_, 0, 0, 0.0);
+    prediction.context = makeDisplacementContext (mode_, 0.0);
     return prediction;
   }
   // The coded neighbours within the prediction radius, in coding order (so the sums are the same on
   // both sides), weighted by exp(-d^2 / rho^2).
   const Eigen::Vector3d& p = insertion.on_surface;
-  const auto cx = static_cast<std::int64_t> (std::floor (p.x () / cell_));
-  const auto cy = static_cast<std::int64_t> (std::floor (p.y () / cell_));
-  const auto cz = static_cast<std::int64_t> (std::floor (p.z () / cell_));
+  const Cell c = cellOf (p);
   const double radius2 = cell_ * cell_;
-  std::vector<std::uint32_t> near;
+  std::vector<std::uint32_t>& near = near_;
+  near.clear ();
   for (std::int64_t dz = -1; dz <= 1; ++dz)
     for (std::int64_t dy = -1; dy <= 1; ++dy)
       for (std::int64_t dx = -1; dx <= 1; ++dx)
       {
-        const auto found = cells_.find (key (cx + dx, cy + dy, cz + dz));
+        const auto found = cells_.find (key (c[0] + dx, c[1] + dy, c[2] + dz));
         if (found == cells_.end ())
           continue;
         for (const auto j : found->second)
@@ -102,7 +100,7 @@ DisplacementPredictor::predict (const refine::InsertionContext& insertion)
     value_sum += w * static_cast<double> (values_[j]);
     residual_sum += w * static_cast<double> (magnitudeOf (residuals_[j]));
   }
-  DisplacementContext context = makeDisplacementContext (mode_, previous_, before_previous_, insertion.mean_curvature * h);
+  DisplacementContext context = makeDisplacementContext (mode_, insertion.mean_curvature * h);
   if (weight_sum > 1e-12)
   {
     prediction.value = static_cast<std::int64_t> (std::round (value_sum / weight_sum));
@@ -122,15 +120,14 @@ void
 DisplacementPredictor::record (const refine::InsertionContext& insertion, const CodedDisplacement& symbol,
                                const DisplacementPrediction& prediction)
 {
-  before_previous_ = previous_;
-  previous_ = symbol.skip ? 0 : symbol.k - prediction.value;
   if (symbol.skip || mode_ == ContextMode::PerLevel)
     return;
   const auto index = static_cast<std::uint32_t> (positions_.size ());
   positions_.push_back (insertion.on_surface);
   values_.push_back (symbol.k);
   residuals_.push_back (symbol.k - prediction.value);
-  cells_[cellOf (insertion.on_surface)].push_back (index);
+  const Cell c = cellOf (insertion.on_surface);
+  cells_[key (c[0], c[1], c[2])].push_back (index);
 }
 
 } // namespace codec

@@ -294,13 +294,8 @@ codedSize (ContextMode mode, const std::vector<CodedDisplacement>& symbols, cons
   bytes.clear ();
   RangeEncoder encoder (bytes);
   DisplacementModels models;
-  std::int64_t previous = 0, before = 0;
   for (std::size_t i = 0; i < symbols.size (); ++i)
-  {
-    models.encode (encoder, makeDisplacementContext (mode, previous, before, curvatures[i]), symbols[i]);
-    before = previous;
-    previous = symbols[i].skip ? 0 : symbols[i].k;
-  }
+    models.encode (encoder, makeDisplacementContext (mode, curvatures[i]), symbols[i]);
   encoder.finish ();
   return bytes.size ();
 }
@@ -315,14 +310,11 @@ TEST (DisplacementCoder, RoundTripInBothContextModes)
     codedSize (mode, symbols, curvatures, bytes);
     RangeDecoder decoder (bytes.data (), bytes.size ());
     DisplacementModels models;
-    std::int64_t previous = 0, before = 0;
     for (std::size_t i = 0; i < symbols.size (); ++i)
     {
       CodedDisplacement s;
-      ASSERT_TRUE (models.decode (decoder, makeDisplacementContext (mode, previous, before, curvatures[i]), s));
+      ASSERT_TRUE (models.decode (decoder, makeDisplacementContext (mode, curvatures[i]), s));
       ASSERT_EQ (s, symbols[i]) << "symbol " << i;
-      before = previous;
-      previous = s.skip ? 0 : s.k;
     }
     EXPECT_EQ (decoder.overrun (), 0u);
   }

@@ -3,8 +3,8 @@
  * \file displacement_coder.h
  * \brief The quantized displacements of one level (Sec. 5): a mid-tread uniform quantizer and an
  * adaptive, context-modelled binarization for the range coder. The contexts use only what the decoder
- * has decoded before the symbol: the two previous magnitudes of the level, the parent's magnitude, and
- * the local mean curvature of S_{P_i} (times h_i).
+ * has before the symbol: the local mean curvature of S_{P_i} (times h_i) here, and the coded
+ * neighbours' residuals (DisplacementPredictor).
  */
 #pragma once
 
@@ -55,11 +55,10 @@ enum class ContextMode : std::uint8_t
   Neighbourhood = 1 ///< predicted from coded neighbours, contexts from their residuals and the curvature (default)
 };
 
-/** \brief The context of the next symbol from the last two symbols of the level and the local mean
- * curvature (DisplacementPredictor replaces the activity by its neighbours' when it has some). */
+/** \brief The curvature classes of the next symbol's context (activity 0; DisplacementPredictor sets
+ * it from the neighbours); all zero in ContextMode::PerLevel. */
 PCL_PPSS_EXPORT DisplacementContext
-makeDisplacementContext (ContextMode mode, std::int64_t previous, std::int64_t before_previous,
-                         double mean_curvature_times_h);
+makeDisplacementContext (ContextMode mode, double mean_curvature_times_h);
 
 /** \brief The adaptive models of one level; encoder and decoder each hold one and start it fresh. */
 class PCL_PPSS_EXPORT DisplacementModels

@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstdint>
 #include <unordered_map>
 #include <vector>
@@ -49,7 +50,8 @@ public:
 
 private:
   using CellKey = std::uint64_t;
-  CellKey cellOf (const Eigen::Vector3d& p) const;
+  using Cell = std::array<std::int64_t, 3>;
+  Cell cellOf (const Eigen::Vector3d& p) const;
   static CellKey key (std::int64_t x, std::int64_t y, std::int64_t z);
 
   ContextMode mode_;
@@ -61,7 +63,7 @@ private:
   std::vector<Eigen::Vector3d> positions_;
   std::vector<std::int64_t> values_;
   std::vector<std::int64_t> residuals_;
-  std::int64_t previous_ = 0, before_previous_ = 0;
+  std::vector<std::uint32_t> near_; ///< the neighbours of the current query (kept to reuse its memory)
 };
 
 } // namespace codec
