@@ -282,16 +282,10 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   const double rho0 =
       options.sampling_interval > 0.0 ? options.sampling_interval : default_rho0_over_spacing * spacing;
   header.schedule = refine::halvingSchedule (options.levels, rho0, h0);
+  if (const std::string invalid = checkHeaderFields (header); !invalid.empty ())
   {
-    std::vector<std::uint8_t> probe;
-    writeHeader (header, probe);
-    StreamHeader check;
-    std::size_t bytes = 0;
-    if (readHeader (probe.data (), probe.size (), check, bytes, error) != ReadStatus::Ok)
-    {
-      error = "the encoder's parameters cannot be coded: " + error;
-      return false;
-    }
+    error = "the encoder's parameters cannot be coded: invalid header: " + invalid;
+    return false;
   }
 
   // The levels: the refiner from the decoded base set towards R, every displacement quantized in the hook.

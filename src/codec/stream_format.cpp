@@ -17,7 +17,8 @@ finitePositive (double v)
   return std::isfinite (v) && v > 0.0;
 }
 
-/** \brief Field ranges a header must satisfy (docs/FORMAT.md, "Validation"); empty when it does. */
+} // namespace
+
 std::string
 checkHeaderFields (const StreamHeader& h)
 {
@@ -55,8 +56,6 @@ checkHeaderFields (const StreamHeader& h)
       return "a level's (rho, h) is out of range (h <= 2 D, h / rho <= 16, rho >= D / 2^24)";
   return {};
 }
-
-} // namespace
 
 void
 writeHeader (const StreamHeader& header, std::vector<std::uint8_t>& out)

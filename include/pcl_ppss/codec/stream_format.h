@@ -61,6 +61,11 @@ struct StreamHeader
   }
 };
 
+/** \brief Field ranges a header must satisfy (docs/FORMAT.md, "Validation"): empty when it does, else
+ * what is wrong. readHeader applies it; the encoder checks its parameters with it before coding. */
+PCL_PPSS_EXPORT std::string
+checkHeaderFields (const StreamHeader& header);
+
 /** \brief Appends the header (with its own CRC-32). */
 PCL_PPSS_EXPORT void
 writeHeader (const StreamHeader& header, std::vector<std::uint8_t>& out);
