@@ -214,7 +214,18 @@ contextFor (ContextMode mode, bool direct, std::uint8_t byte, std::size_t index,
   const std::int64_t previous = n >= 1 ? history[(byte & 1u) ? (byte ^ index) % n : n - 1] : 0;
   const std::int64_t before_previous = n >= 2 ? history[n - 2] : 0;
   const double curvature_times_h = static_cast<std::int8_t> (byte) / 400.0; // |.| up to 0.32: every class
-  return makeDisplacementContext (mode, previous, before_previous, curvature_times_h);
+  DisplacementContext context = makeDisplacementContext (mode, curvature_times_h);
+  if (mode != ContextMode::PerLevel)
+  {
+    // An activity from the history, as DisplacementPredictor derives one from the neighbours.
+    std::uint64_t magnitude = static_cast<std::uint64_t> (previous < 0 ? -previous : previous) +
+                              static_cast<std::uint64_t> (before_previous < 0 ? -before_previous : before_previous);
+    unsigned int length = 0;
+    for (; magnitude != 0; magnitude >>= 1)
+      ++length;
+    context.activity = std::min (length, DisplacementModels::activity_classes - 1);
+  }
+  return context;
 }
 
 /** \brief Target 2: the range decoder and the displacement models. data[0]: bit 0 context mode, bit 1
