@@ -45,10 +45,15 @@ add_library(pcl_ppss
   src/refine/candidates.cpp
   src/refine/level_schedule.cpp
   src/refine/hierarchy_builder.cpp
+  src/refine/surface_geometry.cpp
+  src/refine/target_spacing.cpp
+  src/refine/band_filter.cpp
+  src/refine/adaptive_refinement.cpp
   src/ppss_refiner.cpp
   src/ppss_base_sampler.cpp
   src/eval/triangle_mesh.cpp
   src/eval/error_measures.cpp
+  src/eval/spacing_field.cpp
   src/codec/range_coder.cpp
   src/codec/base_set_coder.cpp
   src/codec/displacement_coder.cpp

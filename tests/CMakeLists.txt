@@ -39,6 +39,11 @@ pcl_ppss_add_test(test_hierarchy_refiner
   refine/test_ppss_refiner.cpp
   test_main.cpp)
 target_link_libraries(test_hierarchy_refiner PRIVATE pcl_io)
+pcl_ppss_add_test(test_refine_stages
+  refine/test_band_filter.cpp
+  refine/test_adaptive_refinement.cpp
+  test_main.cpp)
+target_link_libraries(test_refine_stages PRIVATE pcl_io)
 
 pcl_ppss_add_test(test_codec_parts
   codec/test_codec_parts.cpp

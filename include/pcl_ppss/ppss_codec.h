@@ -92,6 +92,18 @@ public:
   /** \brief Normals and curvature of the decoded surface (one more projection per point; default on). */
   void setComputeNormals (bool compute) { decoder_.final_geometry = compute; }
   void setCurvatureField (CurvatureField field) { decoder_.curvature_field = field; }
+  /** \brief Multiresolution filtering of what decode() returns: gain g_i on the displacements of level
+   * i + 1 (refine::filterHierarchy; missing entries 1): 0 smooths a band away, > 1 enhances it. */
+  void setLevelGains (const std::vector<double>& gains) { decoder_.level_gains = gains; }
+  const std::vector<double>& getLevelGains () const { return decoder_.level_gains; }
+  /** \brief decode() adds \a levels reference-free levels after the decoded ones, only where \a target
+   * asks (refine::refineAdaptively, e.g. refine::viewDistanceSpacing for a view); 0 levels: none. The
+   * coded levels are always decoded whole: the stream cannot be followed otherwise. */
+  void setAdaptiveRefinement (int levels, const refine::TargetSpacing& target)
+  {
+    decoder_.adaptive_levels = levels;
+    decoder_.target_spacing = target;
+  }
 
   /** \brief Encodes the finite points of \a cloud into \a out; false (getErrorMessage()) on failure,
    * and then nothing is written. */

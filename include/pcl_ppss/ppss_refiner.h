@@ -8,8 +8,10 @@
 
 #include <pcl_ppss/mls/curvature_field.h>
 #include <pcl_ppss/mls_surface.h>
+#include <pcl_ppss/point_spacing.h>
 #include <pcl_ppss/refine/hierarchy.h>
 #include <pcl_ppss/refine/level_schedule.h>
+#include <pcl_ppss/refine/target_spacing.h>
 
 #include <pcl/surface/processing.h>
 
@@ -96,6 +98,13 @@ public:
   /** \brief Width of S_{P_L}; 0 (default): 2 rho_{L-1}, twice the spacing of the last level's points. */
   void setFinalGaussianWidth (double h) { final_h_ = h; }
   double getFinalGaussianWidth () const { return final_h_; }
+  /** \brief The width of S_{P_L} the last process() used or would have used (given or derived). */
+  double getUsedFinalGaussianWidth () const
+  {
+    if (final_h_ > 0.0)
+      return final_h_;
+    return used_schedule_.empty () ? used_h0_ : default_h_over_spacing * used_schedule_.back ().rho;
+  }
   void setCurvatureField (CurvatureField field) { curvature_field_ = field; }
   CurvatureField getCurvatureField () const { return curvature_field_; }
 
@@ -107,6 +116,17 @@ public:
   /** \brief Sees every displacement, in acceptance order, and returns the one to place (see
    * refine::DisplacementHook). */
   void setDisplacementHook (const refine::DisplacementHook& hook) { hook_ = hook; }
+
+  /** \brief Multiresolution filtering: gain g_i on the displacements of level i + 1 (missing entries: 1),
+   * applied to the finished hierarchy (refine::filterHierarchy): 0 removes a band, > 1 enhances it.
+   * Unit gains give the plain result bit for bit; all-zero gains the reference-free upsampling of the
+   * base set. getHierarchy() is then the filtered one. */
+  void setLevelGains (const std::vector<double>& gains) { gains_ = gains; }
+  const std::vector<double>& getLevelGains () const { return gains_; }
+  /** \brief Adaptive refinement: every step keeps only the candidates where \a target asks for a finer
+   * spacing than the level has (refine::TargetSpacing, e.g. refine::viewDistanceSpacing); empty
+   * (default): uniform levels. */
+  void setTargetSpacing (const refine::TargetSpacing& target) { target_spacing_ = target; }
 
   /** \brief Like the base class's process(), but checks the input before touching it. */
   void process (PointCloudOut& output) override;
@@ -147,6 +167,8 @@ protected:
   unsigned int threads_ = 0;
   ProgressCallback progress_;
   refine::DisplacementHook hook_;
+  std::vector<double> gains_;
+  refine::TargetSpacing target_spacing_;
   refine::Hierarchy hierarchy_;
   pcl::Indices base_indices_;
   std::size_t skipped_non_finite_ = 0;

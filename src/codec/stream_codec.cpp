@@ -8,6 +8,7 @@
 #include <pcl_ppss/point_spacing.h>
 #include <pcl_ppss/ppss_base_sampler.h>
 #include <pcl_ppss/ppss_refiner.h>
+#include <pcl_ppss/refine/adaptive_refinement.h>
 #include <pcl_ppss/refine/level_schedule.h>
 
 #include <pcl/common/common.h>
@@ -427,11 +428,13 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
   };
   PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ> refiner;
   configureRefiner (refiner, header, levels.size (), options.threads);
-  refiner.setComputeFinalGeometry (options.final_geometry);
+  const bool adaptive = options.adaptive_levels > 0;
+  refiner.setComputeFinalGeometry (options.final_geometry && !adaptive); // the adaptive levels' pass covers all
   refiner.setCurvatureField (options.curvature_field);
   refiner.setInputCloud (base);
   refiner.setDisplacementHook (hook);
-  refiner.setProgressCallback (options.progress);
+  refiner.setLevelGains (options.level_gains);
+  refiner.setProgressCallback (adaptive ? subProgress (options.progress, 0, 500) : options.progress);
   pcl::PointCloud<pcl::PointXYZ> refined;
   refiner.process (refined);
   if (!hook_error.empty ())
@@ -452,7 +455,23 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
               std::to_string (symbols[level]);
       return false;
     }
-  result = refiner.getHierarchy ();
+  if (adaptive)
+  {
+    refine::AdaptiveOptions more;
+    more.levels = options.adaptive_levels;
+    more.target_spacing = options.target_spacing;
+    more.mls.order = header.polynomial_order;
+    more.mls.cutoff = header.cutoff;
+    more.mls.max_rounds = header.max_rounds;
+    more.final_h = options.final_geometry ? refiner.getUsedFinalGaussianWidth () : 0.0;
+    more.curvature_field = options.curvature_field;
+    more.threads = options.threads;
+    more.progress = subProgress (options.progress, 500, 1000);
+    if (!refine::refineAdaptively (refiner.getHierarchy (), more, result, error))
+      return false;
+  }
+  else
+    result = refiner.getHierarchy ();
   finishRates (statistics);
   statistics.seconds = secondsSince (start);
   return true;

@@ -6,6 +6,9 @@
 #include <pcl_ppss/refine/grid_hash.h>
 #include <pcl_ppss/refine/hierarchy_builder.h>
 
+#include "parallel_for.h"
+#include "surface_geometry.h"
+
 #include <pcl/common/point_tests.h>
 #include <pcl/search/kdtree.h>
 
@@ -13,10 +16,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace pcl_ppss {
 namespace refine {
@@ -36,9 +35,29 @@ Hierarchy::clear ()
   displacements.clear ();
   parents.clear ();
   normals.clear ();
+  insertion_normals.clear ();
   curvatures.clear ();
   statistics.clear ();
   final_projection_failures = 0;
+}
+
+void
+appendContinuation (Hierarchy& out, Hierarchy&& continuation)
+{
+  const auto kept = static_cast<std::ptrdiff_t> (out.points.size ());
+  out.level_offsets.pop_back (); // == continuation.level_offsets[1]
+  out.level_offsets.insert (out.level_offsets.end (), continuation.level_offsets.begin () + 1,
+                            continuation.level_offsets.end ());
+  out.statistics.insert (out.statistics.end (), continuation.statistics.begin (), continuation.statistics.end ());
+  out.displacements.insert (out.displacements.end (), continuation.displacements.begin () + kept,
+                            continuation.displacements.end ());
+  out.parents.insert (out.parents.end (), continuation.parents.begin () + kept, continuation.parents.end ());
+  out.insertion_normals.insert (out.insertion_normals.end (), continuation.insertion_normals.begin () + kept,
+                                continuation.insertion_normals.end ());
+  out.points = std::move (continuation.points);
+  out.normals = std::move (continuation.normals);
+  out.curvatures = std::move (continuation.curvatures);
+  out.final_projection_failures = continuation.final_projection_failures;
 }
 
 namespace {
@@ -76,7 +95,8 @@ struct Scratch
 
 struct StepCounters
 {
-  std::size_t source_failures = 0, candidates = 0, rejected_distance = 0, rejected_hull = 0, rejected_lift = 0;
+  std::size_t source_failures = 0, candidates = 0, rejected_distance = 0, rejected_hull = 0, rejected_lift = 0,
+              rejected_density = 0;
   void add (const StepCounters& o)
   {
     source_failures += o.source_failures;
@@ -84,6 +104,7 @@ struct StepCounters
     rejected_distance += o.rejected_distance;
     rejected_hull += o.rejected_hull;
     rejected_lift += o.rejected_lift;
+    rejected_density += o.rejected_density;
   }
 };
 
@@ -110,30 +131,6 @@ private:
   const ProgressCallback& callback_;
   std::size_t total_;
 };
-
-/** Run body(i, scratch) for i in [0, n) in parallel, in chunks; a chunk is handled by one thread
- * and its outputs are indexed by i or by chunk, so the schedule never changes a result.
- * Calls report(fraction) between groups of chunks from the calling thread. */
-template <typename Body, typename Report>
-bool
-parallelFor (std::size_t n, int threads, Body&& body, Report&& report)
-{
-  constexpr std::size_t group = std::size_t (1) << 15;
-  for (std::size_t begin = 0; begin < n; begin += group)
-  {
-    const auto end = static_cast<std::ptrdiff_t> (std::min (n, begin + group));
-#pragma omp parallel num_threads(threads)
-    {
-      Scratch scratch;
-#pragma omp for schedule(dynamic, 64)
-      for (std::ptrdiff_t i = static_cast<std::ptrdiff_t> (begin); i < end; ++i)
-        body (static_cast<std::size_t> (i), scratch);
-    }
-    if (!report (static_cast<double> (end) / static_cast<double> (n)))
-      return false;
-  }
-  return true;
-}
 
 } // namespace
 
@@ -183,11 +180,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
     }
   const bool has_reference = reference && !reference->empty ();
   const double cutoff = options.mls.cutoff;
-#ifdef _OPENMP
-  const int threads = options.threads == 0 ? omp_get_max_threads () : static_cast<int> (options.threads);
-#else
-  const int threads = 1;
-#endif
+  const int threads = detail::threadCount (options.threads);
   const std::size_t steps = options.schedule.size ();
   const Progress progress (options.progress, steps + (options.final_h > 0.0 ? 1 : 0));
 
@@ -197,6 +190,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
   out.level_offsets = {0, base->size ()};
   out.displacements.assign (base->size (), 0.0);
   out.parents.assign (base->size (), -1);
+  out.insertion_normals = base_orientation;
 
   Tree reference_tree (false);
   if (has_reference)
@@ -245,12 +239,25 @@ buildHierarchy (const Cloud::ConstPtr& base,
       }
       generateCandidates (projection, rho, h, s.candidates);
       counters.candidates += s.candidates.size ();
+      SpacingQuery query;
+      query.normal = projection.plane.normal ();
+      query.mean_curvature = projection.geometry.meanCurvature ();
+      query.level = static_cast<int> (step);
       for (const Candidate& c : s.candidates)
       {
         if (!((c.position - p).norm () <= max_lift))
         {
           ++counters.rejected_lift;
           continue;
+        }
+        if (options.target_spacing)
+        {
+          query.position = c.position;
+          if (!refinesAt (options.target_spacing (query), rho, candidateDither (c.position, rho)))
+          {
+            ++counters.rejected_density;
+            continue;
+          }
         }
         bool too_close = false;
         s.hull_points.clear ();
@@ -279,7 +286,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
       }
     };
     const auto report1 = [&] (double f) { return progress.report (step, 0.45 * f); };
-    if (!parallelFor (source_count, threads, candidates_of_point, report1))
+    if (!detail::parallelFor<Scratch> (source_count, threads, candidates_of_point, report1))
     {
       error = "cancelled";
       return false;
@@ -374,7 +381,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
       r.delta = delta;
     };
     const auto report3 = [&] (double f) { return progress.report (step, 0.45 + 0.5 * f); };
-    if (!parallelFor (accepted.size (), threads, project_candidate, report3))
+    if (!detail::parallelFor<Scratch> (accepted.size (), threads, project_candidate, report3))
     {
       error = "cancelled";
       return false;
@@ -390,6 +397,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
     stats.rejected_distance = counters.rejected_distance;
     stats.rejected_hull = counters.rejected_hull;
     stats.rejected_lift = counters.rejected_lift;
+    stats.rejected_density = counters.rejected_density;
     stats.accepted = accepted.size ();
     std::size_t valid_count = 0;
     for (const Pending& r : pending)
@@ -432,6 +440,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
       points->push_back (pcl::PointXYZ (static_cast<float> (placed.x ()), static_cast<float> (placed.y ()),
                                         static_cast<float> (placed.z ())));
       orientation.push_back (r.normal.cast<float> ());
+      out.insertion_normals.push_back (r.normal.cast<float> ());
       out.displacements.push_back (displacement);
       out.parents.push_back (static_cast<pcl::index_t> (accepted[j].parent));
       sum_abs += std::abs (displacement);
@@ -456,29 +465,13 @@ buildHierarchy (const Cloud::ConstPtr& base,
     mls::MLSParameters params = options.mls;
     params.h = options.final_h;
     params.max_settle_steps = 0;
-    Tree tree (false);
-    tree.setInputCloud (points);
-    out.curvatures.assign (points->size (), 0.0f);
-    std::vector<char> failed (points->size (), 0);
-    const auto geometry_of_point = [&] (std::size_t k, Scratch& s) {
-      const Eigen::Vector3d p = positionOf ((*points)[k]);
-      mls::gatherNeighbourhood (tree, p, params.searchRadius (), s.neighbours, s.search);
-      const mls::MLSResult r = mls::projectPoint (p, s.neighbours, params, 0.0, orientation[k].cast<double> ());
-      if (!r.valid ())
-      {
-        failed[k] = 1;
-        return;
-      }
-      out.normals[k] = r.geometry.normal.cast<float> ();
-      out.curvatures[k] = static_cast<float> (mls::curvatureOf (r, options.curvature_field));
-    };
     const auto report = [&] (double f) { return progress.report (steps, f); };
-    if (!parallelFor (points->size (), threads, geometry_of_point, report))
+    if (!detail::computeSurfaceGeometry (points, orientation, params, options.curvature_field, threads, report,
+                                         out.normals, out.curvatures, out.final_projection_failures))
     {
       error = "cancelled";
       return false;
     }
-    out.final_projection_failures = static_cast<std::size_t> (std::count (failed.begin (), failed.end (), 1));
   }
   out.points = std::move (*points);
   return true;

@@ -17,6 +17,7 @@
 #include <pcl_ppss/mls_surface.h>
 #include <pcl_ppss/pcl_ppss_export.h>
 #include <pcl_ppss/refine/hierarchy.h>
+#include <pcl_ppss/refine/target_spacing.h>
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -63,6 +64,13 @@ struct DecoderOptions
   std::size_t max_points = std::size_t{1} << 26;
   bool final_geometry = true;    ///< normals and curvature of the decoded surface (one more projection)
   CurvatureField curvature_field = CurvatureField::SurfaceVariation;
+  /** \brief Multiresolution filtering of the decoded levels (refine::filterHierarchy): gain g_i on the
+   * displacements of level i + 1; empty or all 1: none. The stream is decoded unfiltered first. */
+  std::vector<double> level_gains;
+  /** \brief Reference-free levels after the decoded ones, only where \c target_spacing asks
+   * (refine::refineAdaptively); 0: none. */
+  int adaptive_levels = 0;
+  refine::TargetSpacing target_spacing;
   ProgressCallback progress;
 };
 

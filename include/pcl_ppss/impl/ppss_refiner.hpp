@@ -5,12 +5,15 @@
 #include <pcl_ppss/impl/point_spacing.hpp>
 #include <pcl_ppss/point_spacing.h>
 #include <pcl_ppss/ppss_refiner.h>
+#include <pcl_ppss/refine/band_filter.h>
 #include <pcl_ppss/refine/hierarchy_builder.h>
 
 #include <pcl/common/copy_point.h>
 #include <pcl/common/point_tests.h>
 #include <pcl/console/print.h>
 #include <pcl/type_traits.h>
+
+#include <cmath>
 
 template <typename PointInT, typename PointOutT>
 void
@@ -132,6 +135,14 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::performProcessing (PointCloudOut& ou
     return;
   }
 
+  for (const double gain : gains_)
+    if (!std::isfinite (gain))
+    {
+      error_ = "every level gain must be finite";
+      PCL_ERROR ("[pcl_ppss::PPSSRefiner::performProcessing] %s.\n", error_.c_str ());
+      return;
+    }
+
   refine::BuildOptions options;
   options.mls.order = order_;
   options.mls.cutoff = cutoff_;
@@ -139,20 +150,44 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::performProcessing (PointCloudOut& ou
   options.schedule = used_schedule_;
   options.reference_h = used_reference_h_;
   if (final_geometry_)
-  {
-    options.final_h = final_h_;
-    if (options.final_h == 0.0)
-      options.final_h = used_schedule_.empty () ? used_h0_ : default_h_over_spacing * used_schedule_.back ().rho;
-  }
+    options.final_h = getUsedFinalGaussianWidth ();
   options.curvature_field = curvature_field_;
   options.threads = threads_;
   options.displacement_hook = hook_;
   options.progress = progress_;
+  options.target_spacing = target_spacing_;
+  const bool filtering = !refine::isIdentityGains (gains_);
+  refine::BandFilterOptions filter;
+  if (filtering)
+  {
+    filter.gains = gains_;
+    filter.mls = options.mls;
+    filter.final_h = options.final_h;
+    filter.curvature_field = curvature_field_;
+    filter.threads = threads_;
+    options.final_h = 0.0; // the filter's own final pass gives the output geometry
+    if (progress_)
+    { // building: the first two thirds, filtering: the rest
+      options.progress = [this] (std::size_t done, std::size_t total) { return progress_ (2 * done, 3 * total); };
+      filter.progress = [this] (std::size_t done, std::size_t total) { return progress_ (2 * total + done, 3 * total); };
+    }
+  }
   if (!refine::buildHierarchy (base, orientation, reference, options, hierarchy_, error_))
   {
     PCL_ERROR ("[pcl_ppss::PPSSRefiner::performProcessing] %s.\n", error_.c_str ());
     hierarchy_.clear ();
     return;
+  }
+  if (filtering)
+  {
+    refine::Hierarchy filtered;
+    if (!refine::filterHierarchy (hierarchy_, filter, filtered, error_))
+    {
+      PCL_ERROR ("[pcl_ppss::PPSSRefiner::performProcessing] %s.\n", error_.c_str ());
+      hierarchy_.clear ();
+      return;
+    }
+    hierarchy_ = std::move (filtered);
   }
 
   // The output: base points keep their input fields, inserted points inherit their parent's.

@@ -6,6 +6,7 @@
  */
 #pragma once
 
+#include <pcl_ppss/pcl_ppss_export.h>
 #include <pcl_ppss/refine/level_schedule.h>
 
 #include <pcl/point_cloud.h>
@@ -56,6 +57,7 @@ struct LevelStatistics
   std::size_t rejected_distance = 0;     ///< criterion 1: a point of P_i or an accepted one closer than rho
   std::size_t rejected_hull = 0;         ///< criterion 2: outside the convex hull of the h-neighbourhood
   std::size_t rejected_lift = 0;         ///< lifted farther than (cutoff - 1) h from its point (runaway g)
+  std::size_t rejected_density = 0;      ///< where the target spacing asks for no refinement (adaptive)
   std::size_t accepted = 0;              ///< passed both criteria
   std::size_t projection_failures = 0;   ///< accepted, but H_P(a_j) failed: not inserted
   std::size_t rejected_reference = 0;    ///< not inserted: no surface of R there (see DisplacementHook)
@@ -79,6 +81,10 @@ struct Hierarchy
   /** \brief Unit normal of each point: the final surface's when computed (see BuildOptions::final_h),
    * otherwise the reference-plane normal found when the point was inserted or first refined from. */
   std::vector<Eigen::Vector3f> normals;
+  /** \brief The direction each point was displaced along: n of H_{P_i}(a_j) (Eq. 6); for the base set,
+   * the orientation hints it was refined with (zero where there was none). Multiresolution filtering
+   * moves points along these. */
+  std::vector<Eigen::Vector3f> insertion_normals;
   /** \brief Curvature of the final surface at each point (empty when it was not computed). */
   std::vector<float> curvatures;
   std::vector<LevelStatistics> statistics; ///< one entry per refinement step
@@ -92,6 +98,12 @@ struct Hierarchy
   int levelOf (std::size_t i) const;
   void clear ();
 };
+
+/** \brief Appends the levels of \a continuation, a hierarchy built with all of \a out's points as its
+ * base set, to \a out: their points, displacements, parents (which index the same points) and
+ * statistics; normals and curvatures become \a continuation's (its final surface covers every point). */
+PCL_PPSS_EXPORT void
+appendContinuation (Hierarchy& out, Hierarchy&& continuation);
 
 } // namespace refine
 } // namespace pcl_ppss

@@ -12,6 +12,7 @@
 #include <pcl_ppss/pcl_ppss_export.h>
 #include <pcl_ppss/refine/hierarchy.h>
 #include <pcl_ppss/refine/level_schedule.h>
+#include <pcl_ppss/refine/target_spacing.h>
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -42,6 +43,9 @@ struct BuildOptions
   CurvatureField curvature_field = CurvatureField::SurfaceVariation;
   unsigned int threads = 0; ///< 0: OpenMP's default; results never depend on it
   DisplacementHook displacement_hook; ///< empty: place each point with Delta itself
+  /** \brief Adaptive refinement: a step of interval rho keeps only the candidates where the target
+   * spacing asks for it (refinesAt, see TargetSpacing); empty (the default): every candidate. */
+  TargetSpacing target_spacing;
   ProgressCallback progress;          ///< (done, total) in thousandths of the whole build
 };
 
@@ -52,6 +56,7 @@ struct BuildOptions
  *     (a rho, b rho) within radius h and lifted by g_P(p) (generateCandidates); a candidate survives when no point of
  *     P is closer than rho and it lies inside the convex hull of the plane projections of the points of P
  *     within h of it (insideConvexHull) — both decided from p's neighbourhood, which contains them;
+ *     with a target spacing, a candidate also needs refinesAt(target_spacing(a), rho, candidateDither(a, rho));
  *  2. (sequential, in point then grid order) a survivor is accepted when no accepted candidate is
  *     closer than rho (PointGridHash);
  *  3. (parallel) each accepted a_j is projected onto S_P, giving H_P(a_j) and g_P; on that frame

@@ -1,0 +1,64 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "surface_geometry.h"
+
+#include "parallel_for.h"
+
+#include <pcl_ppss/mls/gather_neighbourhood.h>
+#include <pcl_ppss/mls/mls_projection.h>
+
+#include <pcl/search/kdtree.h>
+
+#include <algorithm>
+
+namespace pcl_ppss {
+namespace refine {
+namespace detail {
+
+namespace {
+
+struct GeometryScratch
+{
+  mls::Neighbourhood neighbours;
+  mls::SearchScratch search;
+};
+
+} // namespace
+
+bool
+computeSurfaceGeometry (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
+                        const std::vector<Eigen::Vector3f>& orientation,
+                        const mls::MLSParameters& params,
+                        CurvatureField field,
+                        int threads,
+                        const std::function<bool (double)>& report,
+                        std::vector<Eigen::Vector3f>& normals,
+                        std::vector<float>& curvatures,
+                        std::size_t& failures)
+{
+  normals = orientation;
+  curvatures.assign (points->size (), 0.0f);
+  pcl::search::KdTree<pcl::PointXYZ> tree (false);
+  tree.setInputCloud (points);
+  std::vector<char> failed (points->size (), 0);
+  const auto geometry_of_point = [&] (std::size_t k, GeometryScratch& s) {
+    const pcl::PointXYZ& point = (*points)[k];
+    const Eigen::Vector3d p (point.x, point.y, point.z);
+    mls::gatherNeighbourhood (tree, p, params.searchRadius (), s.neighbours, s.search);
+    const mls::MLSResult r = mls::projectPoint (p, s.neighbours, params, 0.0, orientation[k].cast<double> ());
+    if (!r.valid ())
+    {
+      failed[k] = 1;
+      return;
+    }
+    normals[k] = r.geometry.normal.cast<float> ();
+    curvatures[k] = static_cast<float> (mls::curvatureOf (r, field));
+  };
+  const bool done = parallelFor<GeometryScratch> (points->size (), threads, geometry_of_point,
+                                                  [&] (double f) { return !report || report (f); });
+  failures = static_cast<std::size_t> (std::count (failed.begin (), failed.end (), 1));
+  return done;
+}
+
+} // namespace detail
+} // namespace refine
+} // namespace pcl_ppss

@@ -1,0 +1,40 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * \file surface_geometry.h
+ * \brief (internal) The final pass of every refinement stage: each point projected once onto the
+ * MLS surface of all points for its normal and curvature (positions unchanged).
+ */
+#pragma once
+
+#include <pcl_ppss/mls/curvature_field.h>
+#include <pcl_ppss/mls/mls_parameters.h>
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Core>
+
+#include <functional>
+#include <vector>
+
+namespace pcl_ppss {
+namespace refine {
+namespace detail {
+
+/** \brief Normals and curvatures of S_{points} (width params.h) at every point; a point whose
+ * projection fails keeps its \a orientation as normal and gets curvature 0 (counted in \a failures).
+ * \return false when \a report (fraction done) returns false */
+bool
+computeSurfaceGeometry (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
+                        const std::vector<Eigen::Vector3f>& orientation,
+                        const mls::MLSParameters& params,
+                        CurvatureField field,
+                        int threads,
+                        const std::function<bool (double)>& report,
+                        std::vector<Eigen::Vector3f>& normals,
+                        std::vector<float>& curvatures,
+                        std::size_t& failures);
+
+} // namespace detail
+} // namespace refine
+} // namespace pcl_ppss
