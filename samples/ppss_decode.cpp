@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // ppss_decode: decode a .ppss stream (ppss_encode's output), or any prefix of one, to a point cloud.
 // The report goes to stderr; stdout gets one line of key=value pairs (for scripts).
+#include "stage_options.h"
 #include "tool_common.h"
 
 #include <pcl_ppss/ppss_codec.h>
@@ -26,10 +27,16 @@ printHelp (const char* name)
               "  complete levels it holds (the report says how many).\n"
               "Options:\n"
               "  -level k      decode levels 0..k only (default: all)\n"
+              "  -gains g0,g1,...  multiresolution filtering: scale the displacements of level i + 1 by g_i\n"
+              "                (0 smooths that band away, 2 doubles it; missing entries 1)\n"
+              "  -adaptive L   L more levels after the decoded ones, by MLS upsampling, only where the\n"
+              "                target spacing below asks (default 2 when one is given, else 0; without\n"
+              "                a target: everywhere)\n"
+              "%s"
               "  -threads n    worker threads, 0 = all cores (default 0); the output does not depend on it\n"
               "  -h, --help    this text\n"
-              "stdout: levels_decoded levels_in_stream truncated points bytes_read decode_seconds\n",
-              name);
+              "stdout: levels_decoded levels_in_stream truncated adaptive_levels points bytes_read decode_seconds\n",
+              name, pcl_ppss::tools::targetSpacingHelp ());
 }
 
 } // namespace
@@ -43,12 +50,22 @@ main (int argc, char** argv)
     return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
   }
   std::string in_path, out_path;
-  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, {"-level", "-threads"}, {}, in_path, out_path))
+  std::vector<std::string> flags = {"-level", "-threads", "-gains", "-adaptive"};
+  flags.insert (flags.end (), pcl_ppss::tools::targetSpacingFlags ().begin (), pcl_ppss::tools::targetSpacingFlags ().end ());
+  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, flags, {}, in_path, out_path))
     return EXIT_FAILURE;
-  int level = -1, threads = 0;
+  int level = -1, threads = 0, adaptive = -1;
+  std::vector<double> gains;
+  pcl_ppss::refine::TargetSpacing target;
+  std::string target_text;
   if (!pcl_ppss::tools::parseIntOption (argc, argv, "-level", level, 0, 16) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024))
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-adaptive", adaptive, 0, 8) ||
+      !pcl_ppss::tools::parseGainsOption (argc, argv, gains) ||
+      !pcl_ppss::tools::parseTargetSpacingOptions (argc, argv, target, target_text))
     return EXIT_FAILURE;
+  if (adaptive < 0)
+    adaptive = target ? 2 : 0;
   std::vector<std::uint8_t> bytes;
   if (!pcl_ppss::tools::readFileBytes (in_path, bytes))
     return EXIT_FAILURE;
@@ -56,6 +73,10 @@ main (int argc, char** argv)
   pcl_ppss::PPSSCodec<pcl::PointXYZ> codec;
   codec.setNumberOfThreads (static_cast<unsigned int> (threads));
   codec.setProgressCallback (pcl_ppss::tools::makeProgressPrinter ("ppss_decode"));
+  codec.setLevelGains (gains);
+  codec.setAdaptiveRefinement (adaptive, target);
+  if (!target_text.empty ())
+    print_info (stderr, "Adaptive refinement: %d levels, target spacing: %s.\n", adaptive, target_text.c_str ());
   std::istringstream stream (std::string (bytes.begin (), bytes.end ()));
   pcl::PointCloud<pcl::PointNormal> cloud;
   bool ok;
@@ -75,10 +96,19 @@ main (int argc, char** argv)
                 s.levels.size (), s.levels_in_stream);
   if (!pcl_ppss::tools::saveCloudAtomically (out_path, pcl_ppss::tools::levelCloud (cloud, hierarchy, cloud.size ())))
     return EXIT_FAILURE;
-  print_info (stderr, "Decoded %s: levels 0..%zu of %d, %zu points (%zu in the base set), %.2f s; wrote %s.\n",
-              in_path.c_str (), s.levels.size (), s.levels_in_stream, cloud.size (), s.base_points, s.seconds,
-              out_path.c_str ());
-  std::printf ("levels_decoded=%zu levels_in_stream=%d truncated=%d points=%zu bytes_read=%zu decode_seconds=%.3f\n",
-               s.levels.size (), s.levels_in_stream, s.truncated ? 1 : 0, cloud.size (), s.total_bytes, s.seconds);
+  const std::size_t coded_levels = s.levels.size ();
+  for (std::size_t i = coded_levels; i < hierarchy.statistics.size (); ++i)
+  {
+    const auto& step = hierarchy.statistics[i];
+    print_info (stderr, "  adaptive level %zu: rho %.4g, %zu points inserted, %zu candidates not wanted there\n", i + 1,
+                step.parameters.rho, step.inserted, step.rejected_density);
+  }
+  print_info (stderr, "Decoded %s: levels 0..%zu of %d%s, %zu points (%zu in the base set), %.2f s; wrote %s.\n",
+              in_path.c_str (), coded_levels, s.levels_in_stream,
+              adaptive > 0 ? (" + " + std::to_string (adaptive) + " adaptive").c_str () : "", cloud.size (), s.base_points,
+              s.seconds, out_path.c_str ());
+  std::printf ("levels_decoded=%zu levels_in_stream=%d truncated=%d adaptive_levels=%d points=%zu bytes_read=%zu "
+               "decode_seconds=%.3f\n",
+               coded_levels, s.levels_in_stream, s.truncated ? 1 : 0, adaptive, cloud.size (), s.total_bytes, s.seconds);
   return EXIT_SUCCESS;
 }

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // ppss_refine: refine a base point set level by level (Fleishman et al. 2003, Sec. 4.1), each
 // inserted point displaced towards a reference cloud's MLS surface, or a plain MLS upsampling.
+#include "stage_options.h"
 #include "tool_common.h"
 
 #include <pcl_ppss/ppss_refiner.h>
@@ -38,12 +39,16 @@ printHelp (const char* name)
               "  -reference_radius h  width of the fits to REF: the h of REF's MLS surface (default\n"
               "                   2 x REF's point spacing, as ppss_smooth)\n"
               "  -order m         degree of the local polynomials, 1..4 (default 2)\n"
+              "  -gains g0,g1,... multiresolution filtering: scale the displacements of level i + 1 by g_i\n"
+              "                   (0 smooths that band away, 2 doubles it; missing entries 1)\n"
+              "  adaptive refinement (every level inserts points only where the target spacing asks):\n"
+              "%s"
               "  -threads n       worker threads, 0 = all cores (default 0); the output does not depend on it\n"
               "  -save_levels P   also write every level P_k to P_level<k>.pcd (same fields)\n"
               "  -displacement_colors F.ply  also write OUT's points coloured by displacement magnitude\n"
               "                   (the paper's Fig. 4: blue = 0, red = the 99th percentile or more)\n"
               "  -h, --help       this text\n",
-              name);
+              name, pcl_ppss::tools::targetSpacingHelp ());
 }
 
 /** Blue (0) - cyan - green - yellow - red (1). */
@@ -71,10 +76,10 @@ main (int argc, char** argv)
     return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
   }
   std::string in_path, out_path;
-  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv,
-                                             {"-reference", "-levels", "-rho", "-radius", "-reference_radius", "-order",
-                                              "-threads", "-save_levels", "-displacement_colors"},
-                                             {}, in_path, out_path))
+  std::vector<std::string> flags = {"-reference", "-levels", "-rho", "-radius", "-reference_radius", "-order",
+                                    "-threads", "-save_levels", "-displacement_colors", "-gains"};
+  flags.insert (flags.end (), pcl_ppss::tools::targetSpacingFlags ().begin (), pcl_ppss::tools::targetSpacingFlags ().end ());
+  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, flags, {}, in_path, out_path))
     return EXIT_FAILURE;
   // parse_argument leaves the string empty when the value is missing: the option would be ignored.
   for (const char* flag : {"-reference", "-save_levels", "-displacement_colors"})
@@ -104,6 +109,12 @@ main (int argc, char** argv)
       !pcl_ppss::tools::parseWidthOption (argc, argv, "-radius", radius) ||
       !pcl_ppss::tools::parseWidthOption (argc, argv, "-reference_radius", reference_radius))
     return EXIT_FAILURE;
+  std::vector<double> gains;
+  pcl_ppss::refine::TargetSpacing target;
+  std::string target_text;
+  if (!pcl_ppss::tools::parseGainsOption (argc, argv, gains) ||
+      !pcl_ppss::tools::parseTargetSpacingOptions (argc, argv, target, target_text))
+    return EXIT_FAILURE;
 
   TicToc timer;
   timer.tic ();
@@ -131,6 +142,10 @@ main (int argc, char** argv)
   refiner.setReferenceGaussianWidth (reference_radius);
   refiner.setPolynomialOrder (order);
   refiner.setNumberOfThreads (static_cast<unsigned int> (threads));
+  refiner.setLevelGains (gains);
+  refiner.setTargetSpacing (target);
+  if (!target_text.empty ())
+    print_info ("Adaptive refinement, target spacing: %s.\n", target_text.c_str ());
   refiner.setProgressCallback (pcl_ppss::tools::makeProgressPrinter ("ppss_refine"));
   pcl::PointCloud<pcl::PointNormal> output;
   timer.tic ();
@@ -158,12 +173,14 @@ main (int argc, char** argv)
                 s.max_abs_displacement, s.seconds);
   }
 
-  print_info ("  level  candidates  too-close  outside-hull  runaway  accepted  no-projection  no-surface-in-REF\n");
+  print_info ("  level  candidates  too-close  outside-hull  runaway  not-wanted  accepted  no-projection  "
+              "no-surface-in-REF\n");
   for (std::size_t i = 0; i < hierarchy.statistics.size (); ++i)
   {
     const auto& s = hierarchy.statistics[i];
-    print_info ("  %-6zu %-11zu %-10zu %-13zu %-8zu %-9zu %-14zu %zu\n", i + 1, s.candidates, s.rejected_distance,
-                s.rejected_hull, s.rejected_lift, s.accepted, s.projection_failures, s.rejected_reference);
+    print_info ("  %-6zu %-11zu %-10zu %-13zu %-8zu %-11zu %-9zu %-14zu %zu\n", i + 1, s.candidates, s.rejected_distance,
+                s.rejected_hull, s.rejected_lift, s.rejected_density, s.accepted, s.projection_failures,
+                s.rejected_reference);
   }
   if (!pcl_ppss::tools::saveCloudAtomically (out_path, pcl_ppss::tools::levelCloud (output, hierarchy, output.size ())))
     return EXIT_FAILURE;

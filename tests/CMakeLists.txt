@@ -50,6 +50,7 @@ pcl_ppss_add_test(test_codec_parts
   test_main.cpp)
 pcl_ppss_add_test(test_ppss_codec
   codec/test_ppss_codec.cpp
+  codec/test_codec_stages.cpp
   test_main.cpp)
 target_link_libraries(test_ppss_codec PRIVATE pcl_io)
 

@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * \file stage_options.h
+ * \brief The command-line options of the refinement stages shared by ppss_refine, ppss_decode and
+ * ppss_filter: per-level gains (multiresolution filtering) and target spacings (adaptive refinement).
+ */
+#pragma once
+
+#include <pcl_ppss/refine/target_spacing.h>
+
+#include <string>
+#include <vector>
+
+namespace pcl_ppss {
+namespace tools {
+
+/** \brief The options parseTargetSpacingOptions reads (all take a value). */
+const std::vector<std::string>& targetSpacingFlags ();
+
+/** \brief Usage text of the target-spacing options, for a tool's help. */
+const char* targetSpacingHelp ();
+
+/** \brief -gains g0,g1,...: comma-separated finite numbers, one per level (absent: \a gains unchanged).
+ * \return false (after printing an error) on a malformed list */
+bool parseGainsOption (int argc, char** argv, std::vector<double>& gains);
+
+/** \brief The target spacing of
+ *   -view_point x,y,z [-view_angle a]        viewDistanceSpacing (a in radians, default 0.002)
+ *   -roi x0,y0,z0,x1,y1,z1 -roi_spacing s [-roi_grade g]   boxSpacing (grade default 0.1)
+ *   -curvature_spacing s [-curvature_scale c]  curvatureSpacing (scale default 10 s)
+ * Several: the finest at each place. \a target stays empty when none is given; \a description says
+ * what was chosen. \return false (after printing an error) on a malformed or inconsistent option */
+bool parseTargetSpacingOptions (int argc, char** argv, refine::TargetSpacing& target, std::string& description);
+
+} // namespace tools
+} // namespace pcl_ppss
