@@ -62,6 +62,14 @@ foreach(case help missing_input garbage_input bad_output_extension bad_options m
   set_tests_properties(tools.ppss_codec.${case} PROPERTIES TIMEOUT 300 LABELS tools)
 endforeach()
 
+foreach(case help bad_options stream_gains cloud_input decode_adaptive refine_adaptive)
+  add_test(NAME tools.stages.${case}
+    COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/ppss_filter_cases.sh ${case}
+            $<TARGET_FILE:ppss_filter> $<TARGET_FILE:ppss_encode> $<TARGET_FILE:ppss_decode>
+            $<TARGET_FILE:ppss_refine> ${PCL_PPSS_DATA_DIR})
+  set_tests_properties(tools.stages.${case} PROPERTIES TIMEOUT 300 LABELS tools)
+endforeach()
+
 # The PCL pipeline example, built and run on the bunny (tests/tools/pipeline_example_case.sh).
 add_test(NAME tools.pipeline_example.bunny
   COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/pipeline_example_case.sh $<TARGET_FILE:pipeline_example>
