@@ -24,3 +24,9 @@ if(TARGET pcl_ppss_tool_common)
   target_compile_definitions(pcl_octree_codec PRIVATE ${PCL_DEFINITIONS})
   target_link_libraries(pcl_octree_codec PRIVATE pcl_ppss_tool_common pcl_io pcl_octree pcl_common)
 endif()
+
+add_executable(adaptive_bench adaptive_bench.cpp)
+target_link_libraries(adaptive_bench PRIVATE pcl_ppss pcl_io)
+target_compile_definitions(adaptive_bench PRIVATE
+  "PCL_PPSS_BENCH_DATA_DIR=\"${PCL_PPSS_DATA_DIR}\""
+  "PCL_PPSS_BENCH_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")

@@ -62,10 +62,21 @@ measureSpacingField (const pcl::PointCloud<pcl::PointXYZ>& cloud, double cell_si
     if (tree.nearestKSearch (p, k + 1, indices, d2) < k + 1)
       continue;
     const Eigen::Vector3d x (p.x, p.y, p.z);
+    // A point on the cloud's border sees its neighbours on one side only: r_k is then too large
+    // (by about sqrt(2) on a straight border), so border points do not measure spacing. Their
+    // neighbours' centroid is off the point by about 0.42 r_k (a half disc), an interior point's by
+    // little: over 0.25 r_k counts as border.
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero ();
+    for (int i = 1; i <= k; ++i)
+      centroid += (*points)[indices[i]].getVector3fMap ().cast<double> ();
+    centroid /= k;
+    const double r = std::sqrt (static_cast<double> (d2[k]));
+    if ((centroid - x).norm () > 0.25 * r)
+      continue;
     const Eigen::Vector3i key ((x / cell_size).array ().floor ().cast<int> ());
     Accumulator& a = grid[key];
     a.sum += x;
-    a.nearest.push_back (std::sqrt (M_PI * static_cast<double> (d2[k]) / k));
+    a.nearest.push_back (std::sqrt (M_PI / k) * r);
   }
   std::map<Eigen::Vector3i, std::size_t, KeyLess> cell_of;
   for (const auto& [key, a] : grid)

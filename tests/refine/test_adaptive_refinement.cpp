@@ -98,7 +98,7 @@ TEST (AdaptiveRefinement, AnUngradedBoxMakesASeamTheMeasureSees)
 {
   const Eigen::Vector3d lo (-0.3, -0.3, -1.0), hi (0.3, 0.3, 1.0);
   const refine::Hierarchy hard = refinePlane (refine::boxSpacing (lo, hi, 0.004, 0.0));
-  const refine::Hierarchy graded = refinePlane (refine::boxSpacing (lo, hi, 0.004, 0.025));
+  const refine::Hierarchy graded = refinePlane (refine::boxSpacing (lo, hi, 0.004, 0.0125));
   const double hard_ratio = eval::measureSpacingField (hard.points, 0.1).max_neighbour_ratio;
   const double graded_ratio = eval::measureSpacingField (graded.points, 0.1).max_neighbour_ratio;
   std::cout << "box seam: ungraded " << hard_ratio << ", graded " << graded_ratio << std::endl;

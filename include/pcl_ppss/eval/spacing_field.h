@@ -27,9 +27,11 @@ struct SpacingCell
 {
   Eigen::Vector3i key = Eigen::Vector3i::Zero ();       ///< integer cell coordinates
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero ();  ///< of the cell's points
-  std::size_t points = 0;
-  /** \brief Median over the cell's points of sqrt(pi r^2 / k), r the distance to the k-th nearest
-   * neighbour (any cell), k = spacing_neighbours: the side of the square each point covers. */
+  std::size_t points = 0; ///< interior points (those that measured the spacing)
+  /** \brief Median over the cell's interior points of sqrt(pi r^2 / k), r the distance to the k-th
+   * nearest neighbour (any cell), k = spacing_neighbours: the side of the square each point covers.
+   * Points on the cloud's border (their k neighbours' centroid farther than r / 4 from them) are left
+   * out: their r is too large. */
   double spacing = 0.0;
 };
 
@@ -45,7 +47,7 @@ struct SpacingField
 };
 
 /** \brief Measures \a cloud's spacing on a grid of cells of \a cell_size (finite points only; cells
- * with fewer than \a min_points points are left out). Deterministic. */
+ * with fewer than \a min_points interior points are left out). Deterministic. */
 PCL_PPSS_EXPORT SpacingField
 measureSpacingField (const pcl::PointCloud<pcl::PointXYZ>& cloud, double cell_size, std::size_t min_points = 8);
 
