@@ -72,6 +72,8 @@ printHelp (const char* name)
               "                    PCL's camera string (as printed by PCL's viewers on 'c'; fovy in\n"
               "                    radians; a window size/position after it is ignored, see -size)\n"
               "  -point_size n     point size in pixels, 1..64 (default 2)\n"
+              "  -range lo,hi      the colour scale of a scalar colouring (default: the data's\n"
+              "                    range over all inputs); values outside take the end colours\n"
               "  -h, --help        this text\n"
               "Interactive keys are PCL's (h in the window lists them; u shows the colour scale).\n",
               name);
@@ -193,7 +195,7 @@ main (int argc, char** argv)
     return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
   }
   std::vector<std::string> paths;
-  if (!pcl_ppss::tools::splitArguments (argc, argv, {"-color", "-screenshot", "-size", "-camera", "-point_size"}, {},
+  if (!pcl_ppss::tools::splitArguments (argc, argv, {"-color", "-screenshot", "-size", "-camera", "-point_size", "-range"}, {},
                                         paths))
     return EXIT_FAILURE;
   if (paths.empty ())
@@ -203,7 +205,7 @@ main (int argc, char** argv)
   }
 
   // Options, all checked before anything is loaded or drawn.
-  std::string color_text, screenshot, size_text = "1024x768", camera_text = "0,0";
+  std::string color_text, screenshot, size_text = "1024x768", camera_text = "0,0", range_text;
   double point_size = 2.0;
   int width = 0, height = 0;
   ColorMode mode = ColorMode::Automatic;
@@ -212,6 +214,7 @@ main (int argc, char** argv)
       !pcl_ppss::tools::parseStringOption (argc, argv, "-screenshot", screenshot) ||
       !pcl_ppss::tools::parseStringOption (argc, argv, "-size", size_text) ||
       !pcl_ppss::tools::parseStringOption (argc, argv, "-camera", camera_text) ||
+      !pcl_ppss::tools::parseStringOption (argc, argv, "-range", range_text) ||
       !pcl_ppss::tools::parseDoubleOption (argc, argv, "-point_size", point_size, 1.0, 64.0))
     return EXIT_FAILURE;
   if (!color_text.empty () && !pcl_ppss::tools::parseColorMode (color_text, mode))
@@ -226,6 +229,22 @@ main (int argc, char** argv)
   }
   if (!pcl_ppss::tools::parseCamera (camera_text, camera))
     return EXIT_FAILURE;
+  double range_lo = 0.0, range_hi = 0.0;
+  if (!range_text.empty ())
+  {
+    char rest = 0;
+    if (std::sscanf (range_text.c_str (), "%lf,%lf%c", &range_lo, &range_hi, &rest) != 2 || !std::isfinite (range_lo) ||
+        !std::isfinite (range_hi) || !(range_lo < range_hi))
+    {
+      print_error ("-range %s: expected lo,hi with lo < hi (e.g. -100,100).\n", range_text.c_str ());
+      return EXIT_FAILURE;
+    }
+    if (mode != ColorMode::Automatic && !pcl_ppss::tools::isScalarMode (mode))
+    {
+      print_error ("-range needs a scalar -color (level, displacement, curvature or height).\n");
+      return EXIT_FAILURE;
+    }
+  }
   if (!screenshot.empty () && pcl_ppss::tools::extensionOf (screenshot) != ".png")
   {
     print_error ("-screenshot %s: the picture must be a .png file.\n", screenshot.c_str ());
@@ -251,6 +270,11 @@ main (int argc, char** argv)
   }
   if (mode == ColorMode::Automatic)
     mode = pcl_ppss::tools::resolveAutomaticMode (inputs);
+  if (!range_text.empty () && !pcl_ppss::tools::isScalarMode (mode))
+  {
+    print_error ("-range needs a scalar colouring; the inputs are coloured by %s.\n", toString (mode));
+    return EXIT_FAILURE;
+  }
   for (std::size_t i = 0; i < inputs.size (); ++i)
     if (!pcl_ppss::tools::supportsMode (*inputs[i], mode))
     {
@@ -311,6 +335,11 @@ main (int argc, char** argv)
     {
       lo -= mode == ColorMode::Displacement ? 0.0 : 0.5;
       hi = lo + 1.0;
+    }
+    if (!range_text.empty ())
+    {
+      lo = range_lo;
+      hi = range_hi;
     }
     print_info ("Colouring by %s, common range [%g, %g].\n", legendTitle (mode), lo, hi);
   }

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
 #
-# The README's pictures, from the bunny: its PPSS stream decoded level by level (the paper's Fig. 7)
-# and the displacement magnitudes of the last level (Fig. 4), rendered off-screen by ppss_view
-# (under xvfb-run when there is no display). Writes docs/images/*.png; the stream goes to out/.
+# The README's pictures, from the bunny: its PPSS stream decoded level by level (the paper's Fig. 7),
+# the displacement magnitudes of the last level (Fig. 4), the stream filtered by level gains (fine
+# bands removed / kept / doubled, coloured by mean curvature) and decoded with two view-dependent
+# levels for an eye in front of its face (coloured by level), rendered off-screen by ppss_view (under
+# xvfb-run when there is no display). Writes docs/images/*.png; the stream and clouds go to out/.
 #
 #   bash scripts/make_pictures.sh      (after scripts/build.sh)
 set -euo pipefail
@@ -27,4 +29,14 @@ view out/bunny.ppss@0 out/bunny.ppss@1 out/bunny.ppss@2 out/bunny.ppss -color le
   -screenshot docs/images/bunny_levels.png -size 1600x420 -camera 0,10,1.2 -point_size 2
 view out/bunny.ppss -color displacement -screenshot docs/images/bunny_displacement.png -size 800x640 \
   -camera 0,10,1.2 -point_size 2
-echo "[make_pictures] wrote docs/images/bunny_levels.png, docs/images/bunny_displacement.png"
+"$BUILD/samples/ppss_filter" out/bunny.ppss out/bunny_smoothed.pcd -gains 1,0,0 >/dev/null
+"$BUILD/samples/ppss_filter" out/bunny.ppss out/bunny_plain.pcd -gains 1,1,1 >/dev/null
+"$BUILD/samples/ppss_filter" out/bunny.ppss out/bunny_enhanced.pcd -gains 1,2,2 >/dev/null
+view out/bunny_smoothed.pcd out/bunny_plain.pcd out/bunny_enhanced.pcd -color curvature -range -150,150 \
+  -screenshot docs/images/bunny_filtered.png -size 1500x520 -camera 0,10,1.2 -point_size 2
+"$BUILD/samples/ppss_decode" out/bunny.ppss out/bunny_view.pcd -view_point -0.13,0.14,0.06 -view_angle 0.005 \
+  >/dev/null
+view out/bunny_view.pcd -color level -screenshot docs/images/bunny_adaptive.png -size 900x640 \
+  -camera 0,10,1.2 -point_size 1
+echo "[make_pictures] wrote docs/images/bunny_levels.png, bunny_displacement.png, bunny_filtered.png," \
+  "bunny_adaptive.png"

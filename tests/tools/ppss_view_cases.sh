@@ -225,7 +225,8 @@ case "$CASE" in
     ;;
   bad_options)
     for args in "-size 100" "-size 0x100" "-size 10x10x10" "-point_size 0" "-camera 10" "-camera a,b" \
-                "-camera 1,2/3" "-screenshot $OUT/shot.jpg" "-color"; do
+                "-camera 1,2/3" "-screenshot $OUT/shot.jpg" "-color" "-range 1" "-range 2,1" "-range 0,nan" \
+                "-color normal -range 0,1"; do
       # shellcheck disable=SC2086
       run "$VIEW" "$DATA/bunny_small.pcd" $args
       expect_clean_failure
