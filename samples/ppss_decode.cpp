@@ -100,8 +100,8 @@ main (int argc, char** argv)
   for (std::size_t i = coded_levels; i < hierarchy.statistics.size (); ++i)
   {
     const auto& step = hierarchy.statistics[i];
-    print_info (stderr, "  adaptive level %zu: rho %.4g, %zu points inserted, %zu candidates not wanted there\n", i + 1,
-                step.parameters.rho, step.inserted, step.rejected_density);
+    print_info (stderr, "  adaptive level %zu: rho %.4g, %zu points inserted, %zu candidates not wanted there, %.2f s\n",
+                i + 1, step.parameters.rho, step.inserted, step.rejected_density, step.seconds);
   }
   print_info (stderr, "Decoded %s: levels 0..%zu of %d%s, %zu points (%zu in the base set), %.2f s; wrote %s.\n",
               in_path.c_str (), coded_levels, s.levels_in_stream,

@@ -2,8 +2,19 @@
 #include <pcl_ppss/refine/adaptive_refinement.h>
 #include <pcl_ppss/refine/hierarchy_builder.h>
 
+#include "parallel_for.h"
+#include "surface_geometry.h"
+
 namespace pcl_ppss {
 namespace refine {
+
+namespace {
+
+/** Width of the final surface for the points of a step of interval rho: twice their spacing, as
+ * PPSSRefiner's default final width (2 rho_{L-1}). */
+constexpr double default_final_width_over_rho = 2.0;
+
+} // namespace
 
 bool
 refineAdaptively (const Hierarchy& in, const AdaptiveOptions& options, Hierarchy& out, std::string& error)
@@ -44,7 +55,7 @@ refineAdaptively (const Hierarchy& in, const AdaptiveOptions& options, Hierarchy
     return false;
   }
   build.mls = options.mls;
-  build.final_h = options.final_h;
+  build.final_h = 0.0; // below: each level's own width
   build.curvature_field = options.curvature_field;
   build.threads = options.threads;
   build.progress = options.progress;
@@ -58,6 +69,29 @@ refineAdaptively (const Hierarchy& in, const AdaptiveOptions& options, Hierarchy
   }
   out = in;
   appendContinuation (out, std::move (continuation));
+  if (options.final_h > 0.0)
+  {
+    // The final surface's width follows the density: final_h for the given levels (their spacing
+    // where nothing was added), 2 rho for the points of each adaptive step (where they are, the
+    // density is at least theirs). One width for all would put 16 times the neighbours in the
+    // neighbourhoods of a region two levels finer (measured: 67% of a view-dependent decode).
+    std::vector<double> widths (static_cast<std::size_t> (in.levelCount ()), options.final_h);
+    for (const LevelParameters& step : build.schedule)
+      widths.push_back (default_final_width_over_rho * step.rho);
+    mls::MLSParameters params = options.mls;
+    params.max_settle_steps = 0;
+    const auto points = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> (out.points);
+    const std::vector<Eigen::Vector3f> orientation = out.normals;
+    const auto report = [] (double) { return true; };
+    if (!detail::computeSurfaceGeometry (points, orientation, params, widths, out.level_offsets, options.curvature_field,
+                                         detail::threadCount (options.threads), report, out.normals, out.curvatures,
+                                         out.final_projection_failures))
+    {
+      error = "cancelled";
+      out.clear ();
+      return false;
+    }
+  }
   return true;
 }
 

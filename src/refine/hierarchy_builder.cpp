@@ -466,7 +466,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
     params.h = options.final_h;
     params.max_settle_steps = 0;
     const auto report = [&] (double f) { return progress.report (steps, f); };
-    if (!detail::computeSurfaceGeometry (points, orientation, params, options.curvature_field, threads, report,
+    if (!detail::computeSurfaceGeometry (points, orientation, params, {}, {}, options.curvature_field, threads, report,
                                          out.normals, out.curvatures, out.final_projection_failures))
     {
       error = "cancelled";

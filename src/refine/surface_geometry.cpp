@@ -28,6 +28,8 @@ bool
 computeSurfaceGeometry (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
                         const std::vector<Eigen::Vector3f>& orientation,
                         const mls::MLSParameters& params,
+                        const std::vector<double>& widths,
+                        const std::vector<std::size_t>& offsets,
                         CurvatureField field,
                         int threads,
                         const std::function<bool (double)>& report,
@@ -43,8 +45,11 @@ computeSurfaceGeometry (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
   const auto geometry_of_point = [&] (std::size_t k, GeometryScratch& s) {
     const pcl::PointXYZ& point = (*points)[k];
     const Eigen::Vector3d p (point.x, point.y, point.z);
-    mls::gatherNeighbourhood (tree, p, params.searchRadius (), s.neighbours, s.search);
-    const mls::MLSResult r = mls::projectPoint (p, s.neighbours, params, 0.0, orientation[k].cast<double> ());
+    mls::MLSParameters width = params;
+    if (!widths.empty ())
+      width.h = widths[static_cast<std::size_t> (std::upper_bound (offsets.begin (), offsets.end (), k) - offsets.begin ()) - 1];
+    mls::gatherNeighbourhood (tree, p, width.searchRadius (), s.neighbours, s.search);
+    const mls::MLSResult r = mls::projectPoint (p, s.neighbours, width, 0.0, orientation[k].cast<double> ());
     if (!r.valid ())
     {
       failed[k] = 1;

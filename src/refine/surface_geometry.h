@@ -21,13 +21,17 @@ namespace pcl_ppss {
 namespace refine {
 namespace detail {
 
-/** \brief Normals and curvatures of S_{points} (width params.h) at every point; a point whose
- * projection fails keeps its \a orientation as normal and gets curvature 0 (counted in \a failures).
+/** \brief Normals and curvatures of S_{points} at every point, of width params.h, or with \a widths
+ * non-empty, widths[k] for the points [offsets[k], offsets[k + 1]) (offsets: one more entry than
+ * widths, covering all points); a point whose projection fails keeps its \a orientation as normal
+ * and gets curvature 0 (counted in \a failures).
  * \return false when \a report (fraction done) returns false */
 bool
 computeSurfaceGeometry (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
                         const std::vector<Eigen::Vector3f>& orientation,
                         const mls::MLSParameters& params,
+                        const std::vector<double>& widths,
+                        const std::vector<std::size_t>& offsets,
                         CurvatureField field,
                         int threads,
                         const std::function<bool (double)>& report,
