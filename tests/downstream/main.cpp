@@ -2,7 +2,8 @@
 // A program that uses an installed pcl_ppss as a user would: find_package(pcl_ppss), link
 // pcl_ppss::pcl_ppss, include the public headers. It projects points of noise-free samples of a
 // plane and a sphere onto their MLS surfaces, builds a progressive hierarchy of the sphere (base set,
-// two levels displaced towards the sample), and checks the results against the analytic surfaces.
+// two levels displaced towards the sample; filtered by level gains; refined in a box only), and
+// checks the results against the analytic surfaces.
 // Exit status 0 when every check passes.
 #include <pcl_ppss/mls/mls_projection.h>
 #include <pcl_ppss/mls_smoothing.h>
@@ -179,6 +180,40 @@ checkHierarchy (const pcl::PointCloud<pcl::PointXYZ>& sphere, double radius)
          5e-4 * radius);
 }
 
+/** The stages on the same sphere: zero gains (the plain upsampling stays on the sphere as well) and
+ * a region of interest (the upper cap only refined). */
+void
+checkStages (const pcl::PointCloud<pcl::PointXYZ>& sphere, double radius)
+{
+  std::printf ("PPSSRefiner level gains and target spacing on the sphere\n");
+  const auto reference = sphere.makeShared ();
+  pcl_ppss::PPSSBaseSampler<pcl::PointXYZ> sampler;
+  sampler.setInputCloud (reference);
+  auto base = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  sampler.filter (*base);
+  pcl_ppss::PPSSRefiner<pcl::PointXYZ, pcl::PointNormal> refiner;
+  refiner.setInputCloud (base);
+  refiner.setReferenceCloud (reference);
+  refiner.setNumberOfLevels (2);
+  refiner.setLevelGains ({0.0, 0.0});
+  pcl::PointCloud<pcl::PointNormal> smooth;
+  refiner.process (smooth);
+  double worst = 0.0;
+  for (const auto& p : smooth)
+    worst = std::max (worst, std::abs (Eigen::Vector3d (p.x, p.y, p.z).norm () - radius));
+  // Zero gains leave the base set's MLS surface: width h_0 = 2 base spacings, about 0.6 R here, so
+  // the sphere shrinks by several percent (the plain result stays within 5e-4 R, above).
+  check (!smooth.empty () && worst < 0.1 * radius, "gains 0, 0: max | |p| - R |", worst, 0.1 * radius);
+  refiner.setLevelGains ({});
+  refiner.setTargetSpacing (pcl_ppss::refine::boxSpacing ({-2.0, -2.0, 0.5}, {2.0, 2.0, 2.0}, 0.0, 0.0));
+  pcl::PointCloud<pcl::PointNormal> cap;
+  refiner.process (cap);
+  std::size_t below = 0;
+  for (std::size_t i = base->size (); i < cap.size (); ++i)
+    below += cap[i].z < 0.4f ? 1 : 0;
+  check (cap.size () > base->size () && below == 0, "points inserted outside the box", static_cast<double> (below), 0.5);
+}
+
 } // namespace
 
 int
@@ -192,6 +227,7 @@ main ()
   checkSphereProjection (sphere, radius, h);
   checkSmoothing (sphere, radius, h);
   checkHierarchy (sphere, radius);
+  checkStages (sphere, radius);
   if (failures != 0)
   {
     std::printf ("ppss_downstream: %d check(s) FAILED\n", failures);
