@@ -111,12 +111,11 @@ nearSpacing (const pcl_ppss::eval::SpacingField& field, const Eigen::Vector3d& e
 int
 main (int argc, char** argv)
 {
-  for (int i = 1; i < argc; ++i)
-    if (std::strcmp (argv[i], "-h") == 0 || std::strcmp (argv[i], "--help") == 0)
-    {
-      printHelp (argv[0]);
-      return EXIT_SUCCESS;
-    }
+  if (helpRequested (argc, argv))
+  {
+    printHelp (argv[0]);
+    return EXIT_SUCCESS;
+  }
   Options o;
   if (!parseOptions (argc, argv, o))
     return EXIT_FAILURE;
@@ -178,12 +177,7 @@ main (int argc, char** argv)
   const std::string load_at_end = readLoadAverage ();
 
   std::printf ("\n## Adaptive refinement benchmark (issue 5)\n\n");
-  std::printf ("- command: `%s`\n", commandLine (argc, argv).c_str ());
-  std::printf ("- machine: CPU %s, nproc %d (%ld online), memory %s\n",
-               readFirstValue ("/proc/cpuinfo", "model name").c_str (), affinityCpuCount (),
-               sysconf (_SC_NPROCESSORS_ONLN), readFirstValue ("/proc/meminfo", "MemTotal").c_str ());
-  std::printf ("- load average (1, 5, 15 min) at the start: %s, at the end: %s\n", load_at_start.c_str (),
-               load_at_end.c_str ());
+  printRunContext (argc, argv, load_at_start, load_at_end);
   std::printf ("- build: %s, compiler %s, PCL %s; %d threads, %d repeats (medians)\n", PCL_PPSS_BENCH_BUILD_TYPE,
                __VERSION__, PCL_VERSION_PRETTY, o.threads, o.repeats);
   std::printf ("- stream: bunny.pcd (%zu points) by PPSSCodec's defaults (e = 1e-4, 3 levels): %zu bytes, %zu "

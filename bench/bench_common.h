@@ -7,6 +7,7 @@
 #pragma once
 
 #include <sched.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -105,6 +106,28 @@ commandLine (int argc, char** argv)
   for (int i = 0; i < argc; ++i)
     line += (i ? " " : "") + std::string (argv[i]);
   return line;
+}
+
+/** \brief True when -h or --help is among the arguments. */
+inline bool
+helpRequested (int argc, char** argv)
+{
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp (argv[i], "-h") == 0 || std::strcmp (argv[i], "--help") == 0)
+      return true;
+  return false;
+}
+
+/** \brief The report's command, machine and load lines. */
+inline void
+printRunContext (int argc, char** argv, const std::string& load_at_start, const std::string& load_at_end)
+{
+  std::printf ("- command: `%s`\n", commandLine (argc, argv).c_str ());
+  std::printf ("- machine: CPU %s, nproc %d (%ld online), memory %s\n",
+               readFirstValue ("/proc/cpuinfo", "model name").c_str (), affinityCpuCount (),
+               sysconf (_SC_NPROCESSORS_ONLN), readFirstValue ("/proc/meminfo", "MemTotal").c_str ());
+  std::printf ("- load average (1, 5, 15 min) at the start: %s, at the end: %s\n", load_at_start.c_str (),
+               load_at_end.c_str ());
 }
 
 } // namespace pcl_ppss_bench

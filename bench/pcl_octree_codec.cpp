@@ -70,11 +70,8 @@ secondsSince (std::chrono::steady_clock::time_point start)
 int
 main (int argc, char** argv)
 {
-  if (argc < 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
-  {
-    printHelp (argv[0]);
-    return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
-  }
+  if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
+    return exit_code;
 
   std::vector<std::string> positional;
   if (!pcl_ppss::tools::splitArguments (argc, argv, {"-resolution", "-point_resolution"}, {}, positional))

@@ -44,11 +44,8 @@ printHelp (const char* name)
 int
 main (int argc, char** argv)
 {
-  if (argc < 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
-  {
-    printHelp (argv[0]);
-    return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
-  }
+  if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
+    return exit_code;
   std::string in_path, out_path;
   std::vector<std::string> flags = {"-level", "-threads", "-gains", "-adaptive"};
   flags.insert (flags.end (), pcl_ppss::tools::targetSpacingFlags ().begin (), pcl_ppss::tools::targetSpacingFlags ().end ());

@@ -59,11 +59,8 @@ joined (const pcl_ppss::codec::CodecStatistics& s, F value)
 int
 main (int argc, char** argv)
 {
-  if (argc < 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
-  {
-    printHelp (argv[0]);
-    return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
-  }
+  if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
+    return exit_code;
   std::string in_path, out_path;
   if (!pcl_ppss::tools::inputAndOutputPaths (
           argc, argv, {"-error", "-base_error", "-levels", "-radius", "-rho", "-order", "-contexts", "-threads"}, {},

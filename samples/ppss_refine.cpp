@@ -70,11 +70,8 @@ magnitudeColour (double t, std::uint8_t& r, std::uint8_t& g, std::uint8_t& b)
 int
 main (int argc, char** argv)
 {
-  if (argc < 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
-  {
-    printHelp (argv[0]);
-    return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
-  }
+  if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
+    return exit_code;
   std::string in_path, out_path;
   std::vector<std::string> flags = {"-reference", "-levels", "-rho", "-radius", "-reference_radius", "-order",
                                     "-threads", "-save_levels", "-displacement_colors", "-gains"};

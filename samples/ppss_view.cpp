@@ -189,11 +189,8 @@ baseName (const std::string& path)
 int
 main (int argc, char** argv)
 {
-  if (argc < 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
-  {
-    printHelp (argv[0]);
-    return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
-  }
+  if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
+    return exit_code;
   std::vector<std::string> paths;
   if (!pcl_ppss::tools::splitArguments (argc, argv, {"-color", "-screenshot", "-size", "-camera", "-point_size", "-range"}, {},
                                         paths))

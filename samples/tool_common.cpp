@@ -324,6 +324,16 @@ template bool saveCloudAtomically<pcl::PointXYZRGB> (const std::string&, const p
 template bool saveCloudAtomically<pcl::PointXYZRGBNormal> (const std::string&, const pcl::PointCloud<pcl::PointXYZRGBNormal>&);
 
 bool
+helpRequested (int argc, char** argv, void (*print_help) (const char* name), int& exit_code)
+{
+  if (argc >= 2 && !pcl::console::find_switch (argc, argv, "-h") && !pcl::console::find_switch (argc, argv, "--help"))
+    return false;
+  print_help (argv[0]);
+  exit_code = argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
+  return true;
+}
+
+bool
 splitArguments (int argc,
                 char** argv,
                 const std::vector<std::string>& value_flags,

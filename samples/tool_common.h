@@ -73,6 +73,11 @@ pcl::PCLPointCloud2 levelCloud (const pcl::PointCloud<pcl::PointNormal>& cloud, 
  * "displacement", which ppss_view colours by). \return false when the sizes differ. */
 bool appendFloatField (pcl::PCLPointCloud2& cloud, const std::string& name, const std::vector<float>& values);
 
+/** \brief Every tool's -h / --help / no-argument convention: with no argument, or with -h or --help
+ * anywhere, prints \a print_help (argv[0]) and returns true with \a exit_code EXIT_FAILURE (no
+ * argument) or EXIT_SUCCESS; false otherwise (go on). */
+bool helpRequested (int argc, char** argv, void (*print_help) (const char* name), int& exit_code);
+
 /** \brief Split the command line into positional arguments (files) and options.
  * \param[in] value_flags the options that take a value (the value is skipped here, parsed later)
  * \param[in] switches the options without a value

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pcl_ppss/eval/error_measures.h>
 
+#include "../thread_count.h"
+
 #include <pcl/common/point_tests.h>
 #include <pcl/console/print.h>
 #include <pcl/kdtree/kdtree_flann.h>
@@ -18,17 +20,6 @@ namespace pcl_ppss {
 namespace eval {
 
 namespace {
-
-int
-threadCount (unsigned int threads)
-{
-#ifdef _OPENMP
-  return threads == 0 ? omp_get_max_threads () : static_cast<int> (threads);
-#else
-  (void) threads;
-  return 1;
-#endif
-}
 
 /** \brief A double in [0, 1) from the top 53 bits of one raw draw (portable across standard libraries). */
 double
@@ -57,7 +48,7 @@ template <typename State, typename Body>
 bool
 forEachInChunks (std::size_t n, unsigned int threads, std::size_t chunk, const ProgressCallback& progress, Body body)
 {
-  const int thread_count = threadCount (threads);
+  const int thread_count = pcl_ppss::detail::threadCount (threads);
   for (std::size_t done = 0; done < n;)
   {
     const auto begin = static_cast<std::ptrdiff_t> (done);

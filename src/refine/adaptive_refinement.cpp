@@ -58,7 +58,12 @@ refineAdaptively (const Hierarchy& in, const AdaptiveOptions& options, Hierarchy
   build.final_h = 0.0; // below: each level's own width
   build.curvature_field = options.curvature_field;
   build.threads = options.threads;
-  build.progress = options.progress;
+  // Progress: the steps the first 70%, the final surface the rest (about their share of the time).
+  const bool final_pass = options.final_h > 0.0;
+  if (options.progress)
+    build.progress = [&options, final_pass] (std::size_t done, std::size_t total) {
+      return options.progress (final_pass ? 7 * done : 10 * done, 10 * total);
+    };
   build.target_spacing = options.target_spacing;
   const auto base = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> (in.points);
   Hierarchy continuation;
@@ -78,17 +83,13 @@ refineAdaptively (const Hierarchy& in, const AdaptiveOptions& options, Hierarchy
     std::vector<double> widths (static_cast<std::size_t> (in.levelCount ()), options.final_h);
     for (const LevelParameters& step : build.schedule)
       widths.push_back (default_final_width_over_rho * step.rho);
-    mls::MLSParameters params = options.mls;
-    params.max_settle_steps = 0;
-    const auto points = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> (out.points);
-    const std::vector<Eigen::Vector3f> orientation = out.normals;
-    const auto report = [] (double) { return true; };
-    if (!detail::computeSurfaceGeometry (points, orientation, params, widths, out.level_offsets, options.curvature_field,
-                                         detail::threadCount (options.threads), report, out.normals, out.curvatures,
-                                         out.final_projection_failures))
+    const auto report = [&options] (double f) {
+      return !options.progress || options.progress (static_cast<std::size_t> (700.0 + 300.0 * f), 1000);
+    };
+    if (!detail::computeHierarchyGeometry (out, options.mls, widths, options.curvature_field,
+                                           detail::threadCount (options.threads), report))
     {
       error = "cancelled";
-      out.clear ();
       return false;
     }
   }

@@ -188,14 +188,9 @@ filterHierarchy (const Hierarchy& in, const BandFilterOptions& options, Hierarch
   {
     mls::MLSParameters params = options.mls;
     params.h = options.final_h;
-    params.max_settle_steps = 0;
-    const auto points = pcl::make_shared<Cloud> (out.points);
-    const std::vector<Eigen::Vector3f> orientation = out.normals;
-    if (!detail::computeSurfaceGeometry (points, orientation, params, {}, {}, options.curvature_field, threads, last_report,
-                                         out.normals, out.curvatures, out.final_projection_failures))
+    if (!detail::computeHierarchyGeometry (out, params, {}, options.curvature_field, threads, last_report))
     {
       error = "cancelled";
-      out.clear ();
       return false;
     }
   }

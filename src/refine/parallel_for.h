@@ -6,28 +6,16 @@
  */
 #pragma once
 
+#include "../thread_count.h"
+
 #include <algorithm>
 #include <cstddef>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace pcl_ppss {
 namespace refine {
 namespace detail {
 
-/** \brief The thread count to use: \a requested, or OpenMP's default for 0 (1 without OpenMP). */
-inline int
-threadCount (unsigned int requested)
-{
-#ifdef _OPENMP
-  return requested == 0 ? omp_get_max_threads () : static_cast<int> (requested);
-#else
-  (void) requested;
-  return 1;
-#endif
-}
+using pcl_ppss::detail::threadCount;
 
 /** \brief Run body(i, scratch) for i in [0, n) in parallel, in chunks, each thread with its own
  * Scratch; body must write only outputs indexed by i. Calls report(fraction) from the calling thread

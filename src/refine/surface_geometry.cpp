@@ -64,6 +64,21 @@ computeSurfaceGeometry (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
   return done;
 }
 
+bool
+computeHierarchyGeometry (Hierarchy& hierarchy, const mls::MLSParameters& params, const std::vector<double>& widths,
+                          CurvatureField field, int threads, const std::function<bool (double)>& report)
+{
+  mls::MLSParameters settled = params;
+  settled.max_settle_steps = 0;
+  const auto points = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> (hierarchy.points);
+  const std::vector<Eigen::Vector3f> orientation = hierarchy.normals;
+  if (computeSurfaceGeometry (points, orientation, settled, widths, hierarchy.level_offsets, field, threads, report,
+                              hierarchy.normals, hierarchy.curvatures, hierarchy.final_projection_failures))
+    return true;
+  hierarchy.clear ();
+  return false;
+}
+
 } // namespace detail
 } // namespace refine
 } // namespace pcl_ppss

@@ -8,6 +8,7 @@
 
 #include <pcl_ppss/mls/curvature_field.h>
 #include <pcl_ppss/mls/mls_parameters.h>
+#include <pcl_ppss/refine/hierarchy.h>
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -38,6 +39,13 @@ computeSurfaceGeometry (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
                         std::vector<Eigen::Vector3f>& normals,
                         std::vector<float>& curvatures,
                         std::size_t& failures);
+
+/** \brief computeSurfaceGeometry over \a hierarchy's points, oriented by its normals, with one width per
+ * level (\a widths empty: params.h for all); sets its normals, curvatures and final_projection_failures.
+ * \return false (the hierarchy cleared) when \a report returns false */
+bool
+computeHierarchyGeometry (Hierarchy& hierarchy, const mls::MLSParameters& params, const std::vector<double>& widths,
+                          CurvatureField field, int threads, const std::function<bool (double)>& report);
 
 } // namespace detail
 } // namespace refine
