@@ -68,8 +68,8 @@ targetSpacingFlags ()
 const char*
 targetSpacingHelp ()
 {
-  return "  -view_point x,y,z  refine where the eye at x,y,z sees points closer than -view_angle a\n"
-         "                   (radians, default 0.002): dense near the eye, coarse far from it\n"
+  return "  -view_point x,y,z [-view_angle a]  view-dependent: points about a radians apart as seen\n"
+         "                   from x,y,z (default 0.002): dense near the eye, coarse far from it\n"
          "  -roi x0,y0,z0,x1,y1,z1 -roi_spacing s [-roi_grade g]  spacing s in the box, growing by g\n"
          "                   per unit of distance outside it (default 0.1; 0: nothing outside)\n"
          "  -curvature_spacing s [-curvature_scale c]  spacing s / (1 + c |H|) (default c = 10 s)\n"

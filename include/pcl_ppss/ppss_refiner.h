@@ -120,7 +120,8 @@ public:
   /** \brief Multiresolution filtering: gain g_i on the displacements of level i + 1 (missing entries: 1),
    * applied to the finished hierarchy (refine::filterHierarchy): 0 removes a band, > 1 enhances it.
    * Unit gains give the plain result bit for bit; all-zero gains the reference-free upsampling of the
-   * base set. getHierarchy() is then the filtered one. */
+   * base set (without a displacement hook the reference is then not read at all). getHierarchy() is
+   * then the filtered one. */
   void setLevelGains (const std::vector<double>& gains) { gains_ = gains; }
   const std::vector<double>& getLevelGains () const { return gains_; }
   /** \brief Adaptive refinement: every step keeps only the candidates where \a target asks for a finer

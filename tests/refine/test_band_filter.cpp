@@ -111,6 +111,20 @@ TEST (BandFilter, ZeroGainsGiveTheReferenceFreeUpsamplingOfTheBaseSet)
   EXPECT_TRUE (sameBits (zero, upsampled));
   EXPECT_FALSE (sameBits (zero, plain)); // the displacements did matter
   EXPECT_EQ (a.getHierarchy ().level_offsets, b.getHierarchy ().level_offsets);
+  // The refiner skips the reference for all-zero gains; the filter itself, on the plain hierarchy,
+  // rebuilds the same upsampling.
+  refine::BandFilterOptions options;
+  options.gains = {0.0, 0.0, 0.0};
+  options.final_h = c.getUsedFinalGaussianWidth ();
+  options.curvature_field = CurvatureField::MeanCurvature;
+  refine::Hierarchy filtered;
+  std::string error;
+  ASSERT_TRUE (refine::filterHierarchy (c.getHierarchy (), options, filtered, error)) << error;
+  const refine::Hierarchy& up = b.getHierarchy ();
+  ASSERT_EQ (filtered.points.size (), up.points.size ());
+  EXPECT_EQ (std::memcmp (filtered.points.data (), up.points.data (), up.points.size () * sizeof (pcl::PointXYZ)), 0);
+  EXPECT_EQ (std::memcmp (filtered.normals.data (), up.normals.data (), up.normals.size () * sizeof (Eigen::Vector3f)), 0);
+  EXPECT_EQ (filtered.curvatures, up.curvatures);
 }
 
 TEST (BandFilter, ZeroGainOnTheFinestLevelsKeepsTheCoarseOnesAndSmooths)

@@ -13,6 +13,7 @@
 #include <pcl/console/print.h>
 #include <pcl/type_traits.h>
 
+#include <algorithm>
 #include <cmath>
 
 template <typename PointInT, typename PointOutT>
@@ -156,7 +157,17 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::performProcessing (PointCloudOut& ou
   options.displacement_hook = hook_;
   options.progress = progress_;
   options.target_spacing = target_spacing_;
-  const bool filtering = !refine::isIdentityGains (gains_);
+  // Gains 0 on every level keep nothing of the displacements: the result is the reference-free
+  // upsampling (bit for bit), so the reference is not even read.
+  const bool all_zero = !hook_ && !used_schedule_.empty () && gains_.size () >= used_schedule_.size () &&
+                        std::all_of (gains_.begin (), gains_.begin () + static_cast<std::ptrdiff_t> (used_schedule_.size ()),
+                                     [] (double g) { return g == 0.0; });
+  if (all_zero)
+  {
+    reference.reset ();
+    options.reference_h = 0.0;
+  }
+  const bool filtering = !all_zero && !refine::isIdentityGains (gains_);
   refine::BandFilterOptions filter;
   if (filtering)
   {
