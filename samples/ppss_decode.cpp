@@ -9,6 +9,7 @@
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -33,6 +34,8 @@ printHelp (const char* name)
               "                target spacing below asks (default 2 when one is given, else 0; without\n"
               "                a target: everywhere)\n"
               "%s"
+              "  -max_points N at most N points in all: the last adaptive level that does not fit keeps\n"
+              "                the points the target wants most (never drops a coded point)\n"
               "  -threads n    worker threads, 0 = all cores (default 0); the output does not depend on it\n"
               "  -h, --help    this text\n"
               "stdout: levels_decoded levels_in_stream truncated adaptive_levels points bytes_read decode_seconds\n",
@@ -47,17 +50,19 @@ main (int argc, char** argv)
   if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
     return exit_code;
   std::string in_path, out_path;
-  std::vector<std::string> flags = {"-level", "-threads", "-gains", "-adaptive"};
+  std::vector<std::string> flags = {"-level", "-threads", "-gains", "-adaptive", "-max_points"};
   flags.insert (flags.end (), pcl_ppss::tools::targetSpacingFlags ().begin (), pcl_ppss::tools::targetSpacingFlags ().end ());
   if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, flags, {}, in_path, out_path))
     return EXIT_FAILURE;
   int level = -1, threads = 0, adaptive = -1;
+  double max_points = 0.0;
   std::vector<double> gains;
   pcl_ppss::refine::TargetSpacing target;
   std::string target_text;
   if (!pcl_ppss::tools::parseIntOption (argc, argv, "-level", level, 0, 16) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-adaptive", adaptive, 0, 8) ||
+      !pcl_ppss::tools::parseDoubleOption (argc, argv, "-max_points", max_points, 1.0, 1e12) ||
       !pcl_ppss::tools::parseGainsOption (argc, argv, gains) ||
       !pcl_ppss::tools::parseTargetSpacingOptions (argc, argv, target, target_text))
     return EXIT_FAILURE;
@@ -71,7 +76,17 @@ main (int argc, char** argv)
   codec.setNumberOfThreads (static_cast<unsigned int> (threads));
   codec.setProgressCallback (pcl_ppss::tools::makeProgressPrinter ("ppss_decode"));
   codec.setLevelGains (gains);
-  codec.setAdaptiveRefinement (adaptive, target);
+  if (max_points > 0.0 && std::floor (max_points) != max_points)
+  {
+    print_error ("-max_points %g: expected a whole number.\n", max_points);
+    return EXIT_FAILURE;
+  }
+  if (max_points > 0.0 && adaptive == 0)
+  {
+    print_error ("-max_points bounds the adaptive levels: give -adaptive L or a target spacing.\n");
+    return EXIT_FAILURE;
+  }
+  codec.setAdaptiveRefinement (adaptive, target, static_cast<std::size_t> (max_points));
   if (!target_text.empty ())
     print_info (stderr, "Adaptive refinement: %d levels, target spacing: %s.\n", adaptive, target_text.c_str ());
   std::istringstream stream (std::string (bytes.begin (), bytes.end ()));
@@ -97,8 +112,10 @@ main (int argc, char** argv)
   for (std::size_t i = coded_levels; i < hierarchy.statistics.size (); ++i)
   {
     const auto& step = hierarchy.statistics[i];
-    print_info (stderr, "  adaptive level %zu: rho %.4g, %zu points inserted, %zu candidates not wanted there, %.2f s\n",
-                i + 1, step.parameters.rho, step.inserted, step.rejected_density, step.seconds);
+    print_info (stderr,
+                "  adaptive level %zu: rho %.4g, %zu points inserted, %zu candidates not wanted there, %zu beyond "
+                "the point budget, %.2f s\n",
+                i + 1, step.parameters.rho, step.inserted, step.rejected_density, step.rejected_budget, step.seconds);
   }
   print_info (stderr, "Decoded %s: levels 0..%zu of %d%s, %zu points (%zu in the base set), %.2f s; wrote %s.\n",
               in_path.c_str (), coded_levels, s.levels_in_stream,

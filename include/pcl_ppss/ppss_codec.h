@@ -97,12 +97,15 @@ public:
   void setLevelGains (const std::vector<double>& gains) { decoder_.level_gains = gains; }
   const std::vector<double>& getLevelGains () const { return decoder_.level_gains; }
   /** \brief decode() adds \a levels reference-free levels after the decoded ones, only where \a target
-   * asks (refine::refineAdaptively, e.g. refine::viewDistanceSpacing for a view); 0 levels: none. The
-   * coded levels are always decoded whole: the stream cannot be followed otherwise. */
-  void setAdaptiveRefinement (int levels, const refine::TargetSpacing& target)
+   * asks (refine::refineAdaptively, e.g. refine::viewDistanceSpacing for a view), and, with
+   * \a max_points > 0, no more points in all than that (the last level that does not fit keeps the
+   * points the target wants most); 0 levels: none. The coded levels are always decoded whole: the
+   * stream cannot be followed otherwise. */
+  void setAdaptiveRefinement (int levels, const refine::TargetSpacing& target, std::size_t max_points = 0)
   {
     decoder_.adaptive_levels = levels;
     decoder_.target_spacing = target;
+    decoder_.adaptive_max_points = max_points;
   }
 
   /** \brief Encodes the finite points of \a cloud into \a out; false (getErrorMessage()) on failure,

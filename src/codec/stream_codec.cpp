@@ -460,6 +460,7 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
     refine::AdaptiveOptions more;
     more.levels = options.adaptive_levels;
     more.target_spacing = options.target_spacing;
+    more.max_points = options.adaptive_max_points;
     more.mls.order = header.polynomial_order;
     more.mls.cutoff = header.cutoff;
     more.mls.max_rounds = header.max_rounds;

@@ -65,6 +65,7 @@ refineAdaptively (const Hierarchy& in, const AdaptiveOptions& options, Hierarchy
       return options.progress (final_pass ? 7 * done : 10 * done, 10 * total);
     };
   build.target_spacing = options.target_spacing;
+  build.max_points = options.max_points;
   const auto base = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> (in.points);
   Hierarchy continuation;
   if (!buildHierarchy (base, in.normals, nullptr, build, continuation, error))

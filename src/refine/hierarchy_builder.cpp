@@ -70,6 +70,7 @@ struct Survivor
 {
   Eigen::Vector3d position;
   std::size_t parent;
+  double priority; ///< target x 2^-u (1 x 2^-u without a target): smaller is wanted more (point budget)
 };
 
 /** Step 3's result for one accepted candidate. */
@@ -151,6 +152,12 @@ buildHierarchy (const Cloud::ConstPtr& base,
     error = "invalid MLS parameters (order 1..4, cutoff > 0, rounds >= 0)";
     return false;
   }
+  if (options.max_points > 0 && options.displacement_hook)
+  {
+    error = "a point budget cannot be combined with a displacement hook (a decoder could not tell the dropped "
+            "points)";
+    return false;
+  }
   if (const std::string bad = checkSchedule (options.schedule); !bad.empty ())
   {
     error = "invalid schedule: " + bad;
@@ -209,6 +216,21 @@ buildHierarchy (const Cloud::ConstPtr& base,
     mls::MLSParameters reference_params = params;
     reference_params.h = reference_h;
     const std::size_t source_count = points->size ();
+    if (options.max_points > 0 && source_count >= options.max_points)
+    {
+      // The budget is spent: this step adds nothing (and looks at no candidate).
+      LevelStatistics stats;
+      stats.parameters = level;
+      stats.source_points = source_count;
+      out.statistics.push_back (stats);
+      out.level_offsets.push_back (source_count);
+      if (!progress.report (step, 1.0))
+      {
+        error = "cancelled";
+        return false;
+      }
+      continue;
+    }
     Tree tree (false);
     tree.setInputCloud (points);
 
@@ -245,6 +267,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
       query.level = static_cast<int> (step);
       for (const Candidate& c : s.candidates)
       {
+        double target = 1.0;
         if (!((c.position - p).norm () <= max_lift))
         {
           ++counters.rejected_lift;
@@ -253,7 +276,8 @@ buildHierarchy (const Cloud::ConstPtr& base,
         if (options.target_spacing)
         {
           query.position = c.position;
-          if (!refinesAt (options.target_spacing (query), rho, candidateDither (c.position, rho)))
+          target = options.target_spacing (query);
+          if (!refinesAt (target, rho, candidateDither (c.position, rho)))
           {
             ++counters.rejected_density;
             continue;
@@ -282,7 +306,9 @@ buildHierarchy (const Cloud::ConstPtr& base,
           ++counters.rejected_hull;
           continue;
         }
-        survivors_of[k].push_back ({c.position, k});
+        const double priority =
+            options.max_points > 0 ? target * std::exp2 (-candidateDither (c.position, rho)) : 0.0;
+        survivors_of[k].push_back ({c.position, k, priority});
       }
     };
     const auto report1 = [&] (double f) { return progress.report (step, 0.45 * f); };
@@ -322,6 +348,31 @@ buildHierarchy (const Cloud::ConstPtr& base,
       }
     }
     survivors_of = {};
+    // The point budget: the accepted candidates wanted most (smallest priority; ties in acceptance
+    // order), as many as fit. The priority ranks like refinesAt, so the cut is a dithered band too.
+    std::size_t rejected_budget = 0;
+    if (options.max_points > 0)
+    {
+      const std::size_t room = options.max_points > source_count ? options.max_points - source_count : 0;
+      if (accepted.size () > room)
+      {
+        std::vector<std::size_t> order (accepted.size ());
+        for (std::size_t j = 0; j < order.size (); ++j)
+          order[j] = j;
+        const auto wanted_first = [&] (std::size_t a, std::size_t b) {
+          return accepted[a].priority < accepted[b].priority || (accepted[a].priority == accepted[b].priority && a < b);
+        };
+        std::nth_element (order.begin (), order.begin () + static_cast<std::ptrdiff_t> (room), order.end (), wanted_first);
+        order.resize (room);
+        std::sort (order.begin (), order.end ());
+        std::vector<Survivor> kept;
+        kept.reserve (room);
+        for (const std::size_t j : order)
+          kept.push_back (accepted[j]);
+        rejected_budget = accepted.size () - room;
+        accepted = std::move (kept);
+      }
+    }
 
     // 3. Project every accepted candidate onto S_P; fit g_R on the same frame (Eq. 4).
     std::vector<Pending> pending (accepted.size ());
@@ -398,6 +449,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
     stats.rejected_hull = counters.rejected_hull;
     stats.rejected_lift = counters.rejected_lift;
     stats.rejected_density = counters.rejected_density;
+    stats.rejected_budget = rejected_budget;
     stats.accepted = accepted.size ();
     std::size_t valid_count = 0;
     for (const Pending& r : pending)

@@ -6,6 +6,7 @@
 #include <pcl_ppss/eval/spacing_field.h>
 #include <pcl_ppss/ppss_refiner.h>
 #include <pcl_ppss/refine/adaptive_refinement.h>
+#include <pcl_ppss/refine/hierarchy_builder.h>
 #include <pcl_ppss/refine/target_spacing.h>
 
 #include <gtest/gtest.h>
@@ -46,11 +47,12 @@ planeHierarchy ()
 }
 
 refine::Hierarchy
-refinePlane (const refine::TargetSpacing& target, int levels = 2, unsigned int threads = 0)
+refinePlane (const refine::TargetSpacing& target, int levels = 2, unsigned int threads = 0, std::size_t max_points = 0)
 {
   refine::AdaptiveOptions options;
   options.levels = levels;
   options.target_spacing = target;
+  options.max_points = max_points;
   options.final_h = 0.02;
   options.threads = threads;
   refine::Hierarchy out;
@@ -124,6 +126,57 @@ TEST (AdaptiveRefinement, EmptyOrZeroTargetsAreUniformAndAnInfiniteOneAddsNothin
   ASSERT_EQ (none.statistics.size (), planeHierarchy ().statistics.size () + 2);
   EXPECT_GT (none.statistics.back ().rejected_density, 0u);
   EXPECT_EQ (none.statistics.back ().inserted, 0u);
+}
+
+TEST (AdaptiveRefinement, APointBudgetKeepsThePointsTheTargetWantsMost)
+{
+  const Eigen::Vector3d eye (-1.0, -1.0, 0.3);
+  const auto target = refine::viewDistanceSpacing (eye, 0.012);
+  const refine::Hierarchy free = refinePlane (target);
+  const std::size_t given = planeHierarchy ().points.size ();
+  // A budget the refinement stays under changes nothing.
+  EXPECT_TRUE (samePoints (free, refinePlane (target, 2, 0, 10 * free.points.size ())));
+  // A third of what the first adaptive level would add: never more. Levels fill coarse to fine, so
+  // the first adaptive level takes the budget, and of its candidates it keeps those nearest the eye.
+  const int first = planeHierarchy ().levelCount (); // the first adaptive level
+  const std::size_t budget = given + (free.level_offsets[first + 1] - free.level_offsets[first]) / 3;
+  const refine::Hierarchy cut = refinePlane (target, 2, 0, budget);
+  EXPECT_LE (cut.points.size (), budget);
+  EXPECT_GE (cut.points.size (), budget - budget / 100);
+  const auto mean_distance = [&] (const refine::Hierarchy& h, int level) {
+    double sum = 0.0;
+    const std::size_t begin = h.level_offsets[static_cast<std::size_t> (level)];
+    const std::size_t end = h.level_offsets[static_cast<std::size_t> (level) + 1];
+    for (std::size_t i = begin; i < end; ++i)
+      sum += (Eigen::Vector3d (h.points[i].x, h.points[i].y, h.points[i].z) - eye).norm ();
+    return sum / static_cast<double> (std::max<std::size_t> (1, end - begin));
+  };
+  std::cout << "first adaptive level: " << (free.level_offsets[first + 1] - free.level_offsets[first]) << " points at mean "
+            << mean_distance (free, first) << " from the eye without a budget, "
+            << (cut.level_offsets[first + 1] - cut.level_offsets[first]) << " at " << mean_distance (cut, first)
+            << " with a third of it" << std::endl;
+  EXPECT_LT (mean_distance (cut, first), 0.75 * mean_distance (free, first));
+  EXPECT_EQ (cut.level_offsets[first + 2], cut.level_offsets[first + 1]); // nothing left for the next one
+  std::size_t dropped = 0;
+  for (const auto& step : cut.statistics)
+    dropped += step.rejected_budget;
+  EXPECT_GT (dropped, 0u);
+  // The cut is dithered like a finer target: still no seam.
+  EXPECT_LE (eval::measureSpacingField (cut.points, 0.1).max_neighbour_ratio, 2.0);
+  // Without a target a budget thins uniformly.
+  const refine::Hierarchy thin = refinePlane ({}, 1, 0, 2 * given);
+  EXPECT_LE (thin.points.size (), 2 * given);
+  EXPECT_LT (eval::nearFarDensityRatio (eval::measureSpacingField (thin.points, 0.1), eye), 1.5);
+  // Not with a displacement hook (a decoder could not tell which points were dropped).
+  refine::BuildOptions options;
+  options.schedule = {{0.01, 0.04}};
+  options.max_points = 1;
+  options.displacement_hook = [] (const refine::InsertionContext&, double delta) { return delta; };
+  refine::Hierarchy out;
+  std::string error;
+  auto cloud = pcl::make_shared<Cloud> (planeHierarchy ().points);
+  EXPECT_FALSE (refine::buildHierarchy (cloud, planeHierarchy ().normals, nullptr, options, out, error));
+  EXPECT_NE (error.find ("budget"), std::string::npos) << error;
 }
 
 TEST (AdaptiveRefinement, BuiltInTargetsAndBadOptions)

@@ -1,8 +1,8 @@
 #!/bin/bash
 # SPDX-License-Identifier: BSD-3-Clause
 # Command-line behaviour of the refinement stages: ppss_filter IN OUT -gains g0,g1,... (IN a .ppss
-# stream or a cloud), ppss_decode's -gains, -adaptive and target-spacing options (-view_point,
-# -view_angle, -roi, -roi_spacing, -roi_grade, -curvature_spacing, -curvature_scale), and
+# stream or a cloud), ppss_decode's -gains, -adaptive, -max_points and target-spacing options
+# (-view_point, -view_angle, -roi, -roi_spacing, -roi_grade, -curvature_spacing, -curvature_scale), and
 # ppss_refine's -gains and target-spacing options. PCD outputs are read with Debian's python3
 # (tests/tools/pcd_tool.py).
 # Usage: ppss_filter_cases.sh CASE PPSS_FILTER PPSS_ENCODE PPSS_DECODE PPSS_REFINE DATA_DIR
@@ -99,6 +99,10 @@ case "$CASE" in
     expect_clean_failure
     run "$DECODE" "$IN/small.ppss" "$OUT/d.pcd" -view_point 0,0,0 -adaptive 9
     expect_clean_failure
+    run "$DECODE" "$IN/small.ppss" "$OUT/d.pcd" -max_points 1000 # nothing adaptive to bound
+    expect_clean_failure
+    run "$DECODE" "$IN/small.ppss" "$OUT/d.pcd" -adaptive 1 -max_points 1000.5
+    expect_clean_failure
     run "$REFINE" "$DATA/bunny_small.pcd" "$OUT/r.pcd" -gains 1,q
     expect_clean_failure
     ;;
@@ -151,6 +155,13 @@ case "$CASE" in
     # 0.01 x distance < 2 rho.
     py near "$OUT/view.pcd" -0.03 0.2 0.08 0.2 "$plain_points"
     [ "$(info far)" = 0 ] || fail "$(info far) added points far from the eye"
+    # A point budget: never more points, the coded ones all kept.
+    budget=$(( plain_points + 40 ))
+    ok "$DECODE" "$IN/small.ppss" "$OUT/budget.pcd" -view_point -0.03,0.2,0.08 -view_angle 0.01 -max_points "$budget"
+    [ "$(key points "$LOG/stdout")" -le "$budget" ] || fail "-max_points $budget gave $(key points "$LOG/stdout") points"
+    less_than "$plain_points" "$(key points "$LOG/stdout")" || fail "-max_points left no room for an added point"
+    py xyz_prefix "$OUT/budget.pcd" "$OUT/plain.pcd"
+    [ "$(info prefix)" = 1 ] || fail "-max_points changed the coded levels"
     ok "$DECODE" "$IN/small.ppss" "$OUT/box.pcd" -roi -0.05,0.1,-0.05,0,0.15,0.05 -roi_spacing 0.0001 -roi_grade 0 -adaptive 1
     # The target is asked at the candidate; the point is then projected onto the surface, which
     # moves it by less than the step's rho (0.0034 here).

@@ -71,6 +71,8 @@ struct DecoderOptions
    * (refine::refineAdaptively); 0: none. */
   int adaptive_levels = 0;
   refine::TargetSpacing target_spacing;
+  /** \brief A point budget for the adaptive levels (refine::AdaptiveOptions::max_points); 0: none. */
+  std::size_t adaptive_max_points = 0;
   ProgressCallback progress;
 };
 

@@ -25,6 +25,9 @@ struct AdaptiveOptions
 {
   int levels = 0;               ///< extra steps after the hierarchy's last level (0: none)
   TargetSpacing target_spacing; ///< where to refine; empty: everywhere (uniform upsampling)
+  /** \brief At most this many points in all (BuildOptions::max_points: the last level that does not fit
+   * keeps the points the target wants most); 0: no limit. Never drops a point of the input hierarchy. */
+  std::size_t max_points = 0;
   /** \brief (rho, h) of the extra steps; empty: the hierarchy's last step halved again at each step. */
   std::vector<LevelParameters> schedule;
   mls::MLSParameters mls;       ///< degree, cutoff, plane rounds (h: each step's own)

@@ -46,6 +46,11 @@ struct BuildOptions
   /** \brief Adaptive refinement: a step of interval rho keeps only the candidates where the target
    * spacing asks for it (refinesAt, see TargetSpacing); empty (the default): every candidate. */
   TargetSpacing target_spacing;
+  /** \brief A point budget: no step takes the set beyond this many points; a step that would keeps
+   * the accepted candidates wanted most (the smallest target x 2^-u, see refinesAt: a cut like a
+   * finer target's; without a target, a uniform thinning), the steps after it add nothing. 0 (the
+   * default): none. Not with a codec's hook: a decoder would not know which points were dropped. */
+  std::size_t max_points = 0;
   ProgressCallback progress;          ///< (done, total) in thousandths of the whole build
 };
 
@@ -59,6 +64,7 @@ struct BuildOptions
  *     with a target spacing, a candidate also needs refinesAt(target_spacing(a), rho, candidateDither(a, rho));
  *  2. (sequential, in point then grid order) a survivor is accepted when no accepted candidate is
  *     closer than rho (PointGridHash);
+ *     with a point budget, only the accepted candidates wanted most that fit are kept;
  *  3. (parallel) each accepted a_j is projected onto S_P, giving H_P(a_j) and g_P; on that frame
  *     g_R is fitted to the reference points within cutoff * reference_h, and
  *     Delta = g_R(0,0) - g_P(0,0) (Eq. 4). When reference_h < h_i the fit is centred where a first fit
