@@ -92,20 +92,6 @@ struct Run
   bool prefix_identical = false;
 };
 
-/** Median spacing of the fraction of cells nearest to the eye. */
-double
-nearSpacing (const pcl_ppss::eval::SpacingField& field, const Eigen::Vector3d& eye)
-{
-  std::vector<std::pair<double, double>> cells;
-  for (const auto& c : field.cells)
-    cells.emplace_back ((c.centroid - eye).norm (), c.spacing);
-  std::sort (cells.begin (), cells.end ());
-  std::vector<double> near;
-  for (std::size_t i = 0; i < std::max<std::size_t> (1, cells.size () / 10) && i < cells.size (); ++i)
-    near.push_back (cells[i].second);
-  return median (near);
-}
-
 } // namespace
 
 int
@@ -172,7 +158,7 @@ main (int argc, char** argv)
           std::memcmp (h.points.data (), coded.points.data (), coded.points.size () * sizeof (pcl::PointXYZ)) == 0;
       runs[k].field = pcl_ppss::eval::measureSpacingField (h.points, cell);
       runs[k].near_far = pcl_ppss::eval::nearFarDensityRatio (runs[k].field, o.eye);
-      runs[k].near_spacing = nearSpacing (runs[k].field, o.eye);
+      runs[k].near_spacing = pcl_ppss::eval::nearFarSpacing (runs[k].field, o.eye).near;
     }
   const std::string load_at_end = readLoadAverage ();
 

@@ -108,11 +108,11 @@ measureSpacingField (const pcl::PointCloud<pcl::PointXYZ>& cloud, double cell_si
   return field;
 }
 
-double
-nearFarDensityRatio (const SpacingField& field, const Eigen::Vector3d& eye, double fraction)
+NearFarSpacing
+nearFarSpacing (const SpacingField& field, const Eigen::Vector3d& eye, double fraction)
 {
   if (field.cells.empty ())
-    return 0.0;
+    return {};
   std::vector<std::pair<double, double>> by_distance; // (distance to eye, spacing)
   for (const SpacingCell& cell : field.cells)
     by_distance.emplace_back ((cell.centroid - eye).norm (), cell.spacing);
@@ -124,8 +124,14 @@ nearFarDensityRatio (const SpacingField& field, const Eigen::Vector3d& eye, doub
     near.push_back (by_distance[i].second);
     far.push_back (by_distance[by_distance.size () - 1 - i].second);
   }
-  const double s_near = median (near), s_far = median (far);
-  return s_near > 0.0 ? (s_far / s_near) * (s_far / s_near) : 0.0;
+  return {median (near), median (far)};
+}
+
+double
+nearFarDensityRatio (const SpacingField& field, const Eigen::Vector3d& eye, double fraction)
+{
+  const NearFarSpacing s = nearFarSpacing (field, eye, fraction);
+  return s.near > 0.0 ? (s.far / s.near) * (s.far / s.near) : 0.0;
 }
 
 } // namespace eval

@@ -47,14 +47,13 @@ checkHierarchy (const Hierarchy& h)
   return {};
 }
 
-template <typename T>
-void
-keepPrefix (std::vector<T>& v, std::size_t n)
-{
-  v.resize (std::min (v.size (), n));
-}
-
 } // namespace
+
+bool
+areFiniteGains (const std::vector<double>& gains)
+{
+  return std::all_of (gains.begin (), gains.end (), [] (double g) { return std::isfinite (g); });
+}
 
 bool
 isIdentityGains (const std::vector<double>& gains)
@@ -67,12 +66,11 @@ filterHierarchy (const Hierarchy& in, const BandFilterOptions& options, Hierarch
 {
   error.clear ();
   out.clear ();
-  for (const double g : options.gains)
-    if (!std::isfinite (g))
-    {
-      error = "every gain must be finite";
-      return false;
-    }
+  if (!areFiniteGains (options.gains))
+  {
+    error = "every gain must be finite";
+    return false;
+  }
   if (const std::string bad = checkHierarchy (in); !bad.empty ())
   {
     error = bad;
@@ -106,10 +104,10 @@ filterHierarchy (const Hierarchy& in, const BandFilterOptions& options, Hierarch
   const std::size_t kept = in.level_offsets[zero_from + 1];
   out = in;
   out.points.resize (kept);
-  keepPrefix (out.displacements, kept);
-  keepPrefix (out.parents, kept);
-  keepPrefix (out.insertion_normals, kept);
-  keepPrefix (out.normals, kept);
+  out.displacements.resize (kept); // checkHierarchy: every per-point array has all points
+  out.parents.resize (kept);
+  out.insertion_normals.resize (kept);
+  out.normals.resize (kept);
   out.curvatures.clear ();
   out.level_offsets.resize (zero_from + 2);
   out.statistics.resize (zero_from);

@@ -70,7 +70,7 @@ struct Survivor
 {
   Eigen::Vector3d position;
   std::size_t parent;
-  double priority; ///< target x 2^-u (1 x 2^-u without a target): smaller is wanted more (point budget)
+  double priority; ///< target x 2^-u (1 x 2^-u without a target): smaller is wanted more (point budget only)
 };
 
 /** Step 3's result for one accepted candidate. */
@@ -267,17 +267,19 @@ buildHierarchy (const Cloud::ConstPtr& base,
       query.level = static_cast<int> (step);
       for (const Candidate& c : s.candidates)
       {
-        double target = 1.0;
         if (!((c.position - p).norm () <= max_lift))
         {
           ++counters.rejected_lift;
           continue;
         }
+        double target = 1.0, dither = 0.0;
+        if (options.target_spacing || options.max_points > 0)
+          dither = candidateDither (c.position, rho);
         if (options.target_spacing)
         {
           query.position = c.position;
           target = options.target_spacing (query);
-          if (!refinesAt (target, rho, candidateDither (c.position, rho)))
+          if (!refinesAt (target, rho, dither))
           {
             ++counters.rejected_density;
             continue;
@@ -306,9 +308,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
           ++counters.rejected_hull;
           continue;
         }
-        const double priority =
-            options.max_points > 0 ? target * std::exp2 (-candidateDither (c.position, rho)) : 0.0;
-        survivors_of[k].push_back ({c.position, k, priority});
+        survivors_of[k].push_back ({c.position, k, target * std::exp2 (-dither)});
       }
     };
     const auto report1 = [&] (double f) { return progress.report (step, 0.45 * f); };

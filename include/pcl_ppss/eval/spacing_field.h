@@ -51,8 +51,17 @@ struct SpacingField
 PCL_PPSS_EXPORT SpacingField
 measureSpacingField (const pcl::PointCloud<pcl::PointXYZ>& cloud, double cell_size, std::size_t min_points = 8);
 
-/** \brief Density ratio near \a eye against far from it: (s_far / s_near)^2, s_near the median spacing
- * of the \a fraction of cells nearest to \a eye, s_far that of the \a fraction farthest from it. */
+/** \brief Median spacings of the \a fraction of cells nearest to \a eye and of the \a fraction farthest
+ * from it (both 0 without cells). */
+struct NearFarSpacing
+{
+  double near = 0.0;
+  double far = 0.0;
+};
+PCL_PPSS_EXPORT NearFarSpacing
+nearFarSpacing (const SpacingField& field, const Eigen::Vector3d& eye, double fraction = 0.1);
+
+/** \brief Density ratio near \a eye against far from it: (s_far / s_near)^2 of nearFarSpacing. */
 PCL_PPSS_EXPORT double
 nearFarDensityRatio (const SpacingField& field, const Eigen::Vector3d& eye, double fraction = 0.1);
 

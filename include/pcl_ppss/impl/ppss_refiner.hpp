@@ -14,7 +14,6 @@
 #include <pcl/type_traits.h>
 
 #include <algorithm>
-#include <cmath>
 
 template <typename PointInT, typename PointOutT>
 void
@@ -136,13 +135,12 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::performProcessing (PointCloudOut& ou
     return;
   }
 
-  for (const double gain : gains_)
-    if (!std::isfinite (gain))
-    {
-      error_ = "every level gain must be finite";
-      PCL_ERROR ("[pcl_ppss::PPSSRefiner::performProcessing] %s.\n", error_.c_str ());
-      return;
-    }
+  if (!refine::areFiniteGains (gains_)) // before the build: filterHierarchy would refuse them after it
+  {
+    error_ = "every level gain must be finite";
+    PCL_ERROR ("[pcl_ppss::PPSSRefiner::performProcessing] %s.\n", error_.c_str ());
+    return;
+  }
 
   refine::BuildOptions options;
   options.mls.order = order_;

@@ -47,6 +47,10 @@ struct BandFilterOptions
 PCL_PPSS_EXPORT bool
 filterHierarchy (const Hierarchy& in, const BandFilterOptions& options, Hierarchy& out, std::string& error);
 
+/** \brief True when every gain is finite (what filterHierarchy accepts). */
+PCL_PPSS_EXPORT bool
+areFiniteGains (const std::vector<double>& gains);
+
 /** \brief True when \a gains leaves a hierarchy unchanged (every entry 1, or none). */
 PCL_PPSS_EXPORT bool
 isIdentityGains (const std::vector<double>& gains);
