@@ -20,9 +20,14 @@ option(PCL_PPSS_BUILD_SAMPLES "Build the command-line tools under samples/" ON)
 option(PCL_PPSS_BUILD_BENCH "Build the benchmarks under bench/" ON)
 set(PCL_PPSS_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data" CACHE PATH "Bundled models used by tests and benchmarks")
 
-# Components the library needs (kept in one list: the package config repeats it for users).
-set(PCL_PPSS_PCL_COMPONENTS common search kdtree filters surface)
-find_package(PCL 1.13 REQUIRED COMPONENTS ${PCL_PPSS_PCL_COMPONENTS} io features)
+# Components the library links (kept in one list: the package config repeats it for users). No
+# surface: the public headers use only pcl/surface/processing.h (the CloudSurfaceProcessing template,
+# header-only, in the include directory of common) and the library no symbol of libpcl_surface, while
+# Debian's PCLConfig finds VTK for surface, which fails in a project without the C language (issue 16).
+# Keep out every component that finds VTK (surface, io, 2d, features, visualization).
+set(PCL_PPSS_PCL_COMPONENTS common search kdtree filters)
+# surface, io and features: the tools, tests and benches only.
+find_package(PCL 1.13 REQUIRED COMPONENTS ${PCL_PPSS_PCL_COMPONENTS} surface io features)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
@@ -37,6 +42,7 @@ add_library(pcl_ppss
   src/mls/local_polynomial.cpp
   src/mls/differential_geometry.cpp
   src/mls/mls_projection.cpp
+  src/mls/cell_grid.cpp
   src/mls_surface.cpp
   src/mls_smoothing.cpp
   src/point_spacing.cpp

@@ -35,6 +35,8 @@ printHelp (const char* name)
               "  -order m        degree of the local polynomials, 1..4 (default 2)\n"
               "  -contexts c     entropy-coder contexts: neighbourhood (default) or level (one model per\n"
               "                  level, as in the paper)\n"
+              "  -kernel k       weight of every fit: compact (default; format 2) or gaussian (the paper's;\n"
+              "                  format 1, what earlier versions wrote)\n"
               "  -threads n      worker threads, 0 = all cores (default 0); the stream does not depend on it\n"
               "  -h, --help      this text\n"
               "stdout: input_points output_points bytes header_bytes base_points base_bytes levels\n"
@@ -63,7 +65,7 @@ main (int argc, char** argv)
     return exit_code;
   std::string in_path, out_path;
   if (!pcl_ppss::tools::inputAndOutputPaths (
-          argc, argv, {"-error", "-base_error", "-levels", "-radius", "-rho", "-order", "-contexts", "-threads"}, {},
+          argc, argv, {"-error", "-base_error", "-levels", "-radius", "-rho", "-order", "-contexts", "-kernel", "-threads"}, {},
           in_path, out_path, ".ppss"))
     return EXIT_FAILURE;
   double error = 1e-4, base_error = 0.0, radius = 0.0, rho = 0.0;
@@ -77,20 +79,10 @@ main (int argc, char** argv)
       !pcl_ppss::tools::parseWidthOption (argc, argv, "-rho", rho))
     return EXIT_FAILURE;
   std::string contexts = "neighbourhood";
-  if (const int at = find_argument (argc, argv, "-contexts"); at >= 0)
-  {
-    if (at + 1 >= argc || argv[at + 1][0] == '\0')
-    {
-      print_error ("-contexts needs a value.\n");
-      return EXIT_FAILURE;
-    }
-    parse_argument (argc, argv, "-contexts", contexts);
-    if (contexts != "neighbourhood" && contexts != "level")
-    {
-      print_error ("-contexts: expected neighbourhood or level (got '%s').\n", contexts.c_str ());
-      return EXIT_FAILURE;
-    }
-  }
+  pcl_ppss::mls::WeightKernel kernel = pcl_ppss::mls::WeightKernel::Compact;
+  if (!pcl_ppss::tools::parseChoiceOption (argc, argv, "-contexts", {"neighbourhood", "level"}, contexts) ||
+      !pcl_ppss::tools::parseKernelOption (argc, argv, kernel))
+    return EXIT_FAILURE;
 
   pcl::PointCloud<pcl::PointXYZ> cloud;
   std::size_t non_finite = 0;
@@ -105,6 +97,7 @@ main (int argc, char** argv)
   codec.setBaseSearchRadius (radius);
   codec.setSamplingInterval (rho);
   codec.setPolynomialOrder (order);
+  codec.setWeightKernel (kernel);
   codec.setContextMode (contexts == "level" ? pcl_ppss::codec::ContextMode::PerLevel
                                             : pcl_ppss::codec::ContextMode::Neighbourhood);
   codec.setNumberOfThreads (static_cast<unsigned int> (threads));

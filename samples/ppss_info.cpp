@@ -47,8 +47,11 @@ main (int argc, char** argv)
                header.displacement_step, 0.5 * header.displacement_step);
   std::printf ("  base set grid      step %g, %u bits per axis (error <= %g)\n", header.grid_step, header.grid_depth,
                s.base_guaranteed_error);
-  std::printf ("  fits               degree %u, cutoff %g h, %u plane rounds; contexts: %s\n", header.polynomial_order,
-               header.cutoff, header.max_rounds,
+  const std::string support = header.kernel () == pcl_ppss::mls::WeightKernel::Compact
+                                  ? "support sqrt(6) h"
+                                  : "cutoff " + std::to_string (header.cutoff) + " h";
+  std::printf ("  fits               degree %u, %s kernel, %s, %u plane rounds; contexts: %s\n", header.polynomial_order,
+               pcl_ppss::mls::toString (header.kernel ()), support.c_str (), header.max_rounds,
                header.context_mode == pcl_ppss::codec::ContextMode::PerLevel ? "one model per level" : "neighbourhood");
   std::printf ("  header             %zu bytes\n", s.header_bytes);
   std::printf ("\n  level  points     bytes      bits/displacement  step        rho         h\n");

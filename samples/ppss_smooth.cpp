@@ -28,6 +28,7 @@ printHelp (const char* name)
               "  -radius h      Gaussian width h of the weights exp(-d^2/h^2) (default: 2 x the mean point\n"
               "                 spacing, printed); neighbours within 3h are used\n"
               "  -order m       degree of the local polynomial, 1..4 (default 2)\n"
+              "  -kernel k      weight: compact (default: (1 - d^2/6h^2)^4, no exp) or gaussian (the paper's)\n"
               "  -rounds k      cap on the reference-plane rounds, 0 = linear plane (default 16)\n"
               "  -settle k      project each result k more times, onto a fixed point of the operator\n"
               "                 (default 0: the paper's single step; 1 makes the output idempotent)\n"
@@ -46,18 +47,20 @@ main (int argc, char** argv)
   if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
     return exit_code;
   std::string in_path, out_path;
-  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, {"-radius", "-order", "-rounds", "-settle", "-curvature", "-threads"},
+  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, {"-radius", "-order", "-rounds", "-settle", "-curvature", "-kernel", "-threads"},
                                              {}, in_path, out_path))
     return EXIT_FAILURE;
 
   double radius = 0.0;
   int order = 2, rounds = pcl_ppss::mls::MLSParameters ().max_rounds, settle = 0, threads = 0;
   std::string curvature = "variation";
+  pcl_ppss::mls::WeightKernel kernel = pcl_ppss::mls::WeightKernel::Compact;
   if (!pcl_ppss::tools::parseWidthOption (argc, argv, "-radius", radius) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-order", order, 1, 4) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-rounds", rounds, 0, 1000) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-settle", settle, 0, 10) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024))
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024) ||
+      !pcl_ppss::tools::parseKernelOption (argc, argv, kernel))
     return EXIT_FAILURE;
   parse_argument (argc, argv, "-curvature", curvature);
   pcl_ppss::CurvatureField field = pcl_ppss::CurvatureField::SurfaceVariation;
@@ -87,6 +90,7 @@ main (int argc, char** argv)
   smoothing.setInputCloud (cloud);
   smoothing.setGaussianWidth (radius);
   smoothing.setPolynomialOrder (order);
+  smoothing.setWeightKernel (kernel);
   smoothing.setMaxRounds (rounds);
   smoothing.setMaxSettleSteps (settle);
   smoothing.setCurvatureField (field);

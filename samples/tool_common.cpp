@@ -422,6 +422,35 @@ parseWidthOption (int argc, char** argv, const char* flag, double& h)
 }
 
 bool
+parseChoiceOption (int argc, char** argv, const char* flag, const std::vector<std::string>& choices, std::string& value)
+{
+  bool ok = true;
+  const char* text = optionValue (argc, argv, flag, ok);
+  if (!text)
+    return ok;
+  if (std::find (choices.begin (), choices.end (), std::string (text)) == choices.end ())
+  {
+    std::string list;
+    for (const auto& c : choices)
+      list += (list.empty () ? "" : " or ") + c;
+    pcl::console::print_error ("%s: expected %s (got '%s').\n", flag, list.c_str (), text);
+    return false;
+  }
+  value = text;
+  return true;
+}
+
+bool
+parseKernelOption (int argc, char** argv, mls::WeightKernel& kernel)
+{
+  std::string name = mls::toString (kernel);
+  if (!parseChoiceOption (argc, argv, "-kernel", {"compact", "gaussian"}, name))
+    return false;
+  kernel = name == "gaussian" ? mls::WeightKernel::Gaussian : mls::WeightKernel::Compact;
+  return true;
+}
+
+bool
 parseIntOption (int argc, char** argv, const char* flag, int& value, int min_value, int max_value)
 {
   bool ok = true;

@@ -105,6 +105,12 @@ bool inputAndOutputPaths (int argc,
  * within [min_value, max_value]; true otherwise, with \a value unchanged when the flag is absent. */
 bool parseDoubleOption (int argc, char** argv, const char* flag, double& value, double min_value, double max_value);
 bool parseIntOption (int argc, char** argv, const char* flag, int& value, int min_value, int max_value);
+/** \brief \a value becomes the text after \a flag when it is one of \a choices (unchanged when the flag
+ * is absent); false, with a message naming the choices, when it has no value or another one. */
+bool parseChoiceOption (int argc, char** argv, const char* flag, const std::vector<std::string>& choices,
+                        std::string& value);
+/** \brief -kernel compact|gaussian into \a kernel (unchanged when absent). */
+bool parseKernelOption (int argc, char** argv, mls::WeightKernel& kernel);
 
 /** \brief A Gaussian width option (-radius): a number, and > 0 when given (absent: \a h stays as it
  * is, 0 meaning "derive from the data"). */

@@ -12,6 +12,8 @@ endfunction()
 
 pcl_ppss_add_test(test_mls
   mls/test_gaussian_weight.cpp
+  mls/test_weight_kernel.cpp
+  mls/test_cell_grid.cpp
   mls/test_local_frame.cpp
   mls/test_reference_plane.cpp
   mls/test_local_polynomial.cpp
@@ -51,6 +53,7 @@ pcl_ppss_add_test(test_codec_parts
 pcl_ppss_add_test(test_ppss_codec
   codec/test_ppss_codec.cpp
   codec/test_codec_stages.cpp
+  codec/test_stream_versions.cpp
   test_main.cpp)
 target_link_libraries(test_ppss_codec PRIVATE pcl_io)
 

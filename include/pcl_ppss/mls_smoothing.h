@@ -46,7 +46,11 @@ public:
   void setPolynomialOrder (int order) { order_ = order; }
   int getPolynomialOrder () const { return order_; }
 
-  /** \brief Neighbours within cutoff * h are used (default 3). */
+  /** \brief The weight theta (default compact: mls::WeightKernel). The Gaussian is the paper's and
+   * format 1's; the compact kernel needs no exp and gathers 2/3 of the neighbours. */
+  void setWeightKernel (mls::WeightKernel kernel) { kernel_ = kernel; }
+  mls::WeightKernel getWeightKernel () const { return kernel_; }
+  /** \brief Gaussian kernel: neighbours within cutoff * h are used (default 3). */
   void setCutoff (double cutoff) { cutoff_ = cutoff; }
   double getCutoff () const { return cutoff_; }
 
@@ -92,6 +96,7 @@ protected:
   double used_h_ = 0.0;
   int order_ = 2;
   double cutoff_ = 3.0;
+  mls::WeightKernel kernel_ = mls::WeightKernel::Compact;
   int max_rounds_ = mls::MLSParameters ().max_rounds;
   int max_settle_steps_ = mls::MLSParameters ().max_settle_steps;
   CurvatureField curvature_field_ = CurvatureField::SurfaceVariation;

@@ -5,6 +5,7 @@
  */
 #pragma once
 
+#include <pcl_ppss/mls/cell_grid.h>
 #include <pcl_ppss/mls/gather_neighbourhood.h>
 #include <pcl_ppss/mls/mls_parameters.h>
 #include <pcl_ppss/mls/mls_projection.h>
@@ -50,7 +51,9 @@ public:
   void setInputCloud (const PointCloudConstPtr& cloud) { input_ = cloud; initialized_ = false; }
   const PointCloudConstPtr& getInputCloud () const { return input_; }
 
-  /** \brief Use this search structure instead of a new kd-tree (its cloud is set at initCompute()). */
+  /** \brief Use this search structure instead of the default one (its cloud is set at initCompute()).
+   * The default is a cell grid for the compact kernel (mls::CellGrid, built once at initCompute())
+   * and a kd-tree for the Gaussian. */
   void setSearchMethod (const SearchPtr& search) { search_ = search; initialized_ = false; }
   const SearchPtr& getSearchMethod () const { return search_; }
 
@@ -99,8 +102,12 @@ public:
                    const ProgressCallback& progress = {}) const;
 
 protected:
+  /** \brief x's neighbourhood within the search radius, from the grid or the search method. */
+  void gather (const Eigen::Vector3d& x, mls::Neighbourhood& neighbours, mls::SearchScratch& scratch) const;
+
   PointCloudConstPtr input_;
   SearchPtr search_;
+  std::shared_ptr<const mls::CellGrid> grid_; ///< the default search of the compact kernel
   mls::MLSParameters params_;
   unsigned int threads_ = 0;
   bool initialized_ = false;

@@ -139,7 +139,11 @@ public:
   void setCoveragePass (bool coverage_pass) { coverage_pass_ = coverage_pass; }
   bool getCoveragePass () const { return coverage_pass_; }
 
-  /** \brief Neighbours of a plane are the points within cutoff * h (default 3, > 1: Q_i lies
+  /** \brief The weight theta (default compact: mls::WeightKernel). The Gaussian is the paper's and
+   * format 1's; the compact kernel needs no exp and gathers 2/3 of the neighbours. */
+  void setWeightKernel (mls::WeightKernel kernel) { kernel_ = kernel; }
+  mls::WeightKernel getWeightKernel () const { return kernel_; }
+  /** \brief Gaussian kernel: neighbours of a plane are the points within cutoff * h (default 3, > 1: Q_i lies
    * between h and cutoff * h). */
   void setCutoff (double cutoff) { cutoff_ = cutoff; }
   double getCutoff () const { return cutoff_; }
@@ -179,6 +183,7 @@ protected:
   std::uint64_t seed_ = 0x5eed;
   bool coverage_pass_ = true;
   double cutoff_ = 3.0;
+  mls::WeightKernel kernel_ = mls::WeightKernel::Compact;
   unsigned int threads_ = 0;
   ProgressCallback progress_;
   pcl::Indices selection_order_;

@@ -65,6 +65,9 @@ public:
   /** \brief Degree m of every local polynomial (default 2). */
   void setPolynomialOrder (int order) { encoder_.polynomial_order = order; }
   int getPolynomialOrder () const { return encoder_.polynomial_order; }
+  /** \brief The weight of every fit (default compact, written as format 2; Gaussian: format 1). */
+  void setWeightKernel (mls::WeightKernel kernel) { encoder_.kernel = kernel; }
+  mls::WeightKernel getWeightKernel () const { return encoder_.kernel; }
   void setCutoff (double cutoff) { encoder_.cutoff = cutoff; }
   double getCutoff () const { return encoder_.cutoff; }
   /** \brief The base sampler's seed (default 0x5eed). */

@@ -84,7 +84,11 @@ public:
   /** \brief Degree of the local polynomials, 1..4 (default 2). */
   void setPolynomialOrder (int order) { order_ = order; }
   int getPolynomialOrder () const { return order_; }
-  /** \brief Neighbours within cutoff * h are used (default 3). */
+  /** \brief The weight theta (default compact: mls::WeightKernel). The Gaussian is the paper's and
+   * format 1's; the compact kernel needs no exp and gathers 2/3 of the neighbours. */
+  void setWeightKernel (mls::WeightKernel kernel) { kernel_ = kernel; }
+  mls::WeightKernel getWeightKernel () const { return kernel_; }
+  /** \brief Gaussian kernel: neighbours within cutoff * h are used (default 3). */
   void setCutoff (double cutoff) { cutoff_ = cutoff; }
   double getCutoff () const { return cutoff_; }
   /** \brief Cap on the reference-plane rounds (default 16). */
@@ -161,6 +165,7 @@ protected:
   double used_reference_h_ = 0.0;
   int order_ = 2;
   double cutoff_ = 3.0;
+  mls::WeightKernel kernel_ = mls::WeightKernel::Compact;
   int max_rounds_ = mls::MLSParameters ().max_rounds;
   bool final_geometry_ = true;
   double final_h_ = 0.0;

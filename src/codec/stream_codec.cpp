@@ -73,6 +73,7 @@ configureRefiner (PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ>& refiner, const Stre
   }
   refiner.setPolynomialOrder (header.polynomial_order);
   refiner.setCutoff (header.cutoff);
+  refiner.setWeightKernel (header.kernel ());
   refiner.setMaxRounds (header.max_rounds);
   refiner.setFinalGaussianWidth (header.final_h);
   refiner.setNumberOfThreads (threads);
@@ -236,6 +237,7 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   header.max_rounds = static_cast<std::uint8_t> (std::min (std::max (options.max_rounds, 0), 255));
   header.context_mode = options.context_mode;
   header.cutoff = options.cutoff;
+  header.version = options.kernel == mls::WeightKernel::Compact ? stream_version : oldest_stream_version;
   header.final_h = 0.0;
 
   // The base set: sampled from R, quantized, and from here on only its decoded form is used.
@@ -251,6 +253,7 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   sampler.setMaxNormalDeviation (options.max_normal_deviation);
   sampler.setSeed (options.seed);
   sampler.setCutoff (options.cutoff);
+  sampler.setWeightKernel (options.kernel);
   sampler.setNumberOfThreads (options.threads);
   sampler.setProgressCallback (subProgress (options.progress, 0, 150));
   pcl::Indices base_indices;
@@ -463,6 +466,7 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
     more.max_points = options.adaptive_max_points;
     more.mls.order = header.polynomial_order;
     more.mls.cutoff = header.cutoff;
+    more.mls.kernel = header.kernel ();
     more.mls.max_rounds = header.max_rounds;
     more.final_h = options.final_geometry ? refiner.getUsedFinalGaussianWidth () : 0.0;
     more.curvature_field = options.curvature_field;

@@ -127,10 +127,10 @@ readHeader (const std::uint8_t* data, std::size_t size, StreamHeader& header, st
     error = "the stream ends inside its header";
     return ReadStatus::Truncated;
   }
-  if (header.version != stream_version)
+  if (header.version < oldest_stream_version || header.version > stream_version)
   {
-    error = "ppss format version " + std::to_string (header.version) + "; this decoder reads version " +
-            std::to_string (stream_version);
+    error = "ppss format version " + std::to_string (header.version) + "; this decoder reads versions " +
+            std::to_string (oldest_stream_version) + " to " + std::to_string (stream_version);
     return ReadStatus::Invalid;
   }
   if (declared_size < r.position () + 4 || declared_size > max_header_bytes)

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include <pcl_ppss/mls/gaussian_weight.h>
+#include <pcl_ppss/mls/weight_kernel.h>
 #include <pcl_ppss/mls/local_polynomial.h>
 
 #include <Eigen/Cholesky>
@@ -43,6 +43,7 @@ void
 localSamples (const ReferencePlane& plane,
               const Neighbourhood& neighbours,
               double h,
+              WeightKernel kernel,
               std::vector<Eigen::Vector4d>& samples)
 {
   const double inv_h = 1.0 / h;
@@ -51,7 +52,7 @@ localSamples (const ReferencePlane& plane,
   {
     const Eigen::Vector3d v = (neighbours.positions[i] - plane.q) * inv_h;
     const Eigen::Vector3d l = plane.frame.toLocal (v);
-    samples[i] = Eigen::Vector4d (l.x (), l.y (), l.z (), gaussianWeight (v.squaredNorm ()));
+    samples[i] = Eigen::Vector4d (l.x (), l.y (), l.z (), kernelWeight (kernel, v.squaredNorm ()));
   }
 }
 
@@ -172,7 +173,7 @@ fitLocalPolynomial (const ReferencePlane& plane, const Neighbourhood& neighbours
   if (neighbours.empty () || !(params.h > 0.0))
     return fit; // NoNeighbours
   thread_local std::vector<Eigen::Vector4d> samples;
-  localSamples (plane, neighbours, params.h, samples);
+  localSamples (plane, neighbours, params.h, params.kernel, samples);
 
   const int requested = std::clamp (params.order, 1, LocalPolynomial::max_degree);
   int degree = requested;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include <pcl_ppss/mls/gaussian_weight.h>
+#include <pcl_ppss/mls/weight_kernel.h>
 #include <pcl_ppss/mls/reference_plane.h>
 
 #include <Eigen/Cholesky>
@@ -52,14 +52,14 @@ squaredDistanceToFoot (const Offset& o, double a, double t)
 
 /** \brief Eq. (1) in scaled units: sum u_i^2 w_i, u_i = <n, d_i> - t, w_i = exp(-|d_i - t n|^2). */
 double
-energyScaled (const Offsets& d, const Eigen::Vector3d& n, double t)
+energyScaled (const Offsets& d, const Eigen::Vector3d& n, double t, WeightKernel kernel)
 {
   double e = 0.0;
   for (const auto& o : d)
   {
     const double a = n.dot (o.d);
     const double u = a - t;
-    e += u * u * gaussianWeight (squaredDistanceToFoot (o, a, t));
+    e += u * u * kernelWeight (kernel, squaredDistanceToFoot (o, a, t));
   }
   return e;
 }
@@ -77,7 +77,7 @@ struct EnergyDerivatives
 };
 
 EnergyDerivatives
-energyDerivatives (const Offsets& d, const LocalFrame& frame, double t)
+gaussianEnergyDerivatives (const Offsets& d, const LocalFrame& frame, double t)
 {
   EnergyDerivatives out;
   for (const auto& o : d)
@@ -107,10 +107,58 @@ energyDerivatives (const Offsets& d, const LocalFrame& frame, double t)
   return out;
 }
 
+/** \brief energyDerivatives for any theta(s), s = |d - t n|^2: with ds/da = -2t and ds/dt = -2u,
+ * w_a = -2t w', w_t = -2u w', w_aa = 4t^2 w'', w_at = 4tu w'' - 2w', w_tt = 4u^2 w'' + 2w', and
+ * f = u^2 w gives f_a = 2u w + u^2 w_a, f_aa = 2w + 4u w_a + u^2 w_aa,
+ * f_at = -2w + 2u (w_t - w_a) + u^2 w_at, f_t = -2u w + u^2 w_t, f_tt = 2w - 4u w_t + u^2 w_tt.
+ * For the compact kernel; the Gaussian keeps its own closed form (format-1 streams, bit for bit). */
+EnergyDerivatives
+compactEnergyDerivatives (const Offsets& d, const LocalFrame& frame, double t)
+{
+  EnergyDerivatives out;
+  for (const auto& o : d)
+  {
+    const double a = frame.n.dot (o.d);
+    const KernelValue k = compactWeightDerivatives (squaredDistanceToFoot (o, a, t));
+    if (k.w == 0.0 && k.dw == 0.0)
+      continue; // outside the support: no term
+    const double x = frame.e1.dot (o.d);
+    const double y = frame.e2.dot (o.d);
+    const double u = a - t;
+    const double u2 = u * u;
+    const double w_a = -2.0 * t * k.dw;
+    const double w_t = -2.0 * u * k.dw;
+    const double w_aa = 4.0 * t * t * k.ddw;
+    const double w_at = 4.0 * t * u * k.ddw - 2.0 * k.dw;
+    const double w_tt = 4.0 * u2 * k.ddw + 2.0 * k.dw;
+    out.e += u2 * k.w;
+    const double f_a = 2.0 * u * k.w + u2 * w_a;
+    const double f_aa = 2.0 * k.w + 4.0 * u * w_a + u2 * w_aa;
+    const double f_at = -2.0 * k.w + 2.0 * u * (w_t - w_a) + u2 * w_at;
+    out.grad[0] += f_a * x;
+    out.grad[1] += f_a * y;
+    out.grad[2] += -2.0 * u * k.w + u2 * w_t;
+    out.radial += f_a * a;
+    out.h11 += f_aa * x * x;
+    out.h12 += f_aa * x * y;
+    out.h22 += f_aa * y * y;
+    out.h1t += f_at * x;
+    out.h2t += f_at * y;
+    out.htt += 2.0 * k.w - 4.0 * u * w_t + u2 * w_tt;
+  }
+  return out;
+}
+
+EnergyDerivatives
+energyDerivatives (const Offsets& d, const LocalFrame& frame, double t, WeightKernel kernel)
+{
+  return kernel == WeightKernel::Compact ? compactEnergyDerivatives (d, frame, t) : gaussianEnergyDerivatives (d, frame, t);
+}
+
 /** \brief Weighted covariance of the offsets about their weighted centroid, weights about r.
  * Returns the weight sum (0 when every weight underflowed). */
 double
-weightedCovariance (const Offsets& d, Eigen::Matrix3d& covariance, Eigen::Vector3d& centroid)
+weightedCovariance (const Offsets& d, WeightKernel kernel, Eigen::Matrix3d& covariance, Eigen::Vector3d& centroid)
 {
   double weight_sum = 0.0;
   Eigen::Vector3d first = Eigen::Vector3d::Zero ();
@@ -118,7 +166,7 @@ weightedCovariance (const Offsets& d, Eigen::Matrix3d& covariance, Eigen::Vector
   for (const auto& o : d)
   {
     const Eigen::Vector3d& x = o.d;
-    const double w = gaussianWeight (o.s);
+    const double w = kernelWeight (kernel, o.s);
     weight_sum += w;
     first += w * x;
     second.noalias () += w * x * x.transpose ();
@@ -200,9 +248,10 @@ newtonStep (const EnergyDerivatives& de)
 } // namespace
 
 double
-planeEnergy (const Eigen::Vector3d& r, const Neighbourhood& neighbours, const Eigen::Vector3d& n, double t, double h)
+planeEnergy (const Eigen::Vector3d& r, const Neighbourhood& neighbours, const Eigen::Vector3d& n, double t, double h,
+             WeightKernel kernel)
 {
-  return energyScaled (scaledOffsets (r, neighbours, h), n, t / h);
+  return energyScaled (scaledOffsets (r, neighbours, h), n, t / h, kernel);
 }
 
 ReferencePlane
@@ -228,7 +277,7 @@ computeReferencePlane (const Eigen::Vector3d& r,
   Eigen::Matrix3d covariance;
   Eigen::Vector3d centroid, n;
   double surface_variation = 0.0;
-  if (!(weightedCovariance (d, covariance, centroid) > 0.0) || !smallestEigenvector (covariance, n, surface_variation))
+  if (!(weightedCovariance (d, params.kernel, covariance, centroid) > 0.0) || !smallestEigenvector (covariance, n, surface_variation))
     return plane;
   if (warm)
     n = initial_normal.normalized ();
@@ -244,14 +293,14 @@ computeReferencePlane (const Eigen::Vector3d& r,
   {
     plane.status = PlaneStatus::Converged;
     if (energy_trace)
-      energy_trace->push_back (energyScaled (d, n, t));
+      energy_trace->push_back (energyScaled (d, n, t, params.kernel));
   }
   else
   {
     // Newton's method on (n, t) jointly, n on the unit sphere, with step halving: each accepted
     // step lowers Eq. (1), so the energy never increases from one round to the next.
     LocalFrame basis = makeLocalFrame (n);
-    EnergyDerivatives at = energyDerivatives (d, basis, t);
+    EnergyDerivatives at = energyDerivatives (d, basis, t, params.kernel);
     if (energy_trace)
       energy_trace->push_back (at.e);
     plane.status = PlaneStatus::NotConverged;
@@ -267,7 +316,7 @@ computeReferencePlane (const Eigen::Vector3d& r,
           const Eigen::Vector3d n_new = (n + step[0] * basis.e1 + step[1] * basis.e2).normalized ();
           const double t_new = std::clamp (t + step[2], -1.0, 1.0);
           const LocalFrame basis_new = makeLocalFrame (n_new);
-          const EnergyDerivatives candidate = energyDerivatives (d, basis_new, t_new);
+          const EnergyDerivatives candidate = energyDerivatives (d, basis_new, t_new, params.kernel);
           if (candidate.e <= at.e)
           {
             improved = true;
@@ -297,7 +346,7 @@ computeReferencePlane (const Eigen::Vector3d& r,
   plane.q = r + plane.t * n;
   plane.frame = makeLocalFrame (n);
   if (params.max_rounds == 0)
-    plane.energy = energyScaled (d, n, t);
+    plane.energy = energyScaled (d, n, t, params.kernel);
   plane.surface_variation = surface_variation;
   return plane;
 }

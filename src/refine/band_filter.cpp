@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include <pcl_ppss/mls/gather_neighbourhood.h>
+#include <pcl_ppss/mls/neighbour_index.h>
 #include <pcl_ppss/mls/mls_projection.h>
 #include <pcl_ppss/refine/band_filter.h>
 #include <pcl_ppss/refine/hierarchy_builder.h>
@@ -120,11 +120,10 @@ filterHierarchy (const Hierarchy& in, const BandFilterOptions& options, Hierarch
     auto level_source = pcl::make_shared<Cloud> ();
     level_source->assign (out.points.begin (), out.points.begin () + static_cast<std::ptrdiff_t> (begin),
                           static_cast<pcl::index_t> (begin));
-    pcl::search::KdTree<pcl::PointXYZ> tree (false);
-    tree.setInputCloud (level_source);
     mls::MLSParameters params = options.mls;
     params.h = in.statistics[step].parameters.h;
     params.max_settle_steps = 0;
+    const mls::NeighbourIndex<pcl::PointXYZ> tree (level_source, params.kernel, params.searchRadius ());
     const auto filter_point = [&] (std::size_t i, FilterScratch& s) {
       const std::size_t j = begin + i;
       const pcl::PointXYZ& x = in.points[j];
@@ -133,7 +132,7 @@ filterHierarchy (const Hierarchy& in, const BandFilterOptions& options, Hierarch
       const double displacement = in.displacements[j];
       // The point's foot on S_{P_i}, carried along by its parent's move, onto S_{P'_i} (Eq. 3, 6).
       const Eigen::Vector3d start = position - displacement * n + moves[static_cast<std::size_t> (in.parents[j])];
-      mls::gatherNeighbourhood (tree, start, params.searchRadius (), s.neighbours, s.search);
+      tree.gather (start, params.searchRadius (), s.neighbours, s.search);
       const mls::MLSResult r = mls::projectPoint (start, s.neighbours, params, gain * displacement, n);
       Eigen::Vector3d placed = start + gain * displacement * n;
       if (r.valid ())

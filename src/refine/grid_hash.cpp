@@ -6,21 +6,26 @@
 namespace pcl_ppss {
 namespace refine {
 
-PointGridHash::PointGridHash (double cell_size)
-  : cell_size_ (cell_size), inverse_cell_size_ (1.0 / cell_size)
-{}
+namespace {
 
-std::size_t
-PointGridHash::CellHash::operator() (const Cell& c) const
+/** \brief A 64-bit mix of a cell's coordinates (only speed depends on it). */
+inline std::uint64_t
+mixCell (std::int64_t x, std::int64_t y, std::int64_t z)
 {
-  // Three large odd multipliers (a multiplicative hash); only speed depends on this.
-  const auto ux = static_cast<std::uint64_t> (c.x);
-  const auto uy = static_cast<std::uint64_t> (c.y);
-  const auto uz = static_cast<std::uint64_t> (c.z);
-  std::uint64_t h = ux * 0x9E3779B97F4A7C15ull ^ uy * 0xC2B2AE3D27D4EB4Full ^ uz * 0x165667B19E3779F9ull;
+  std::uint64_t h = static_cast<std::uint64_t> (x) * 0x9E3779B97F4A7C15ull ^
+                    static_cast<std::uint64_t> (y) * 0xC2B2AE3D27D4EB4Full ^
+                    static_cast<std::uint64_t> (z) * 0x165667B19E3779F9ull;
   h ^= h >> 29;
-  return static_cast<std::size_t> (h);
+  h *= 0xbf58476d1ce4e5b9ull;
+  h ^= h >> 32;
+  return h;
 }
+
+} // namespace
+
+PointGridHash::PointGridHash (double cell_size)
+  : cell_size_ (cell_size), inverse_cell_size_ (1.0 / cell_size), slots_ (64), mask_ (63)
+{}
 
 PointGridHash::Cell
 PointGridHash::cellOf (const Eigen::Vector3d& p) const
@@ -30,29 +35,59 @@ PointGridHash::cellOf (const Eigen::Vector3d& p) const
           static_cast<std::int64_t> (std::floor (p.z () * inverse_cell_size_))};
 }
 
+std::size_t
+PointGridHash::slotOf (const Cell& c) const
+{
+  for (std::size_t slot = mixCell (c.x, c.y, c.z) & mask_;; slot = (slot + 1) & mask_)
+    if (slots_[slot].head < 0 || slots_[slot].cell == c)
+      return slot;
+}
+
+void
+PointGridHash::grow ()
+{
+  std::vector<Slot> old (slots_.size () * 2);
+  old.swap (slots_);
+  mask_ = slots_.size () - 1;
+  for (const Slot& s : old)
+    if (s.head >= 0)
+      slots_[slotOf (s.cell)] = s;
+}
+
 void
 PointGridHash::insert (const Eigen::Vector3d& p)
 {
-  cells_[cellOf (p)].push_back (p);
+  if (2 * (cells_ + 1) > slots_.size ())
+    grow ();
+  const Cell c = cellOf (p);
+  Slot& slot = slots_[slotOf (c)];
+  if (slot.head < 0)
+  {
+    slot.cell = c;
+    ++cells_;
+  }
+  points_.push_back (p);
+  next_.push_back (slot.head);
+  slot.head = static_cast<std::int64_t> (points_.size () - 1);
   ++size_;
 }
 
 bool
 PointGridHash::anyCloserThan (const Eigen::Vector3d& x, double radius) const
 {
-  if (cells_.empty ())
+  if (size_ == 0)
     return false;
   const double radius2 = radius * radius;
   const Cell c = cellOf (x);
-  for (std::int64_t dz = -1; dz <= 1; ++dz)
-    for (std::int64_t dy = -1; dy <= 1; ++dy)
-      for (std::int64_t dx = -1; dx <= 1; ++dx)
+  // The query's own cell first: where a conflict is likeliest.
+  static constexpr std::int64_t order[3] = {0, -1, 1};
+  for (const std::int64_t dz : order)
+    for (const std::int64_t dy : order)
+      for (const std::int64_t dx : order)
       {
-        const auto it = cells_.find ({c.x + dx, c.y + dy, c.z + dz});
-        if (it == cells_.end ())
-          continue;
-        for (const auto& q : it->second)
-          if ((q - x).squaredNorm () < radius2)
+        const Slot& slot = slots_[slotOf ({c.x + dx, c.y + dy, c.z + dz})];
+        for (std::int64_t i = slot.head; i >= 0; i = next_[static_cast<std::size_t> (i)])
+          if ((points_[static_cast<std::size_t> (i)] - x).squaredNorm () < radius2)
             return true;
       }
   return false;

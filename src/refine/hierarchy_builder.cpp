@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include <pcl_ppss/mls/gather_neighbourhood.h>
+#include <pcl_ppss/mls/neighbour_index.h>
 #include <pcl_ppss/mls/mls_projection.h>
 #include <pcl_ppss/refine/candidates.h>
 #include <pcl_ppss/refine/convex_hull.h>
@@ -10,12 +10,12 @@
 #include "surface_geometry.h"
 
 #include <pcl/common/point_tests.h>
-#include <pcl/search/kdtree.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 namespace pcl_ppss {
 namespace refine {
@@ -63,7 +63,7 @@ appendContinuation (Hierarchy& out, Hierarchy&& continuation)
 namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
-using Tree = pcl::search::KdTree<pcl::PointXYZ>;
+using Index = mls::NeighbourIndex<pcl::PointXYZ>;
 
 /** A candidate that passed everything decided from P alone (criteria 1 against P, and 2). */
 struct Survivor
@@ -199,9 +199,13 @@ buildHierarchy (const Cloud::ConstPtr& base,
   out.parents.assign (base->size (), -1);
   out.insertion_normals = base_orientation;
 
-  Tree reference_tree (false);
+  std::unique_ptr<Index> reference_index;
   if (has_reference)
-    reference_tree.setInputCloud (reference);
+  {
+    mls::MLSParameters reference_params = options.mls;
+    reference_params.h = options.reference_h > 0.0 ? options.reference_h : options.schedule.front ().h;
+    reference_index = std::make_unique<Index> (reference, options.mls.kernel, reference_params.searchRadius ());
+  }
 
   for (std::size_t step = 0; step < steps; ++step)
   {
@@ -231,8 +235,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
       }
       continue;
     }
-    Tree tree (false);
-    tree.setInputCloud (points);
+    const Index tree (points, params.kernel, params.searchRadius ());
 
     // 1. Candidates of every point, filtered by what P alone decides.
     const double rho2 = rho * rho;
@@ -243,7 +246,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
     const auto candidates_of_point = [&] (std::size_t k, Scratch& s) {
       StepCounters& counters = counters_of[k];
       const Eigen::Vector3d p = positionOf ((*points)[k]);
-      mls::gatherNeighbourhood (tree, p, params.searchRadius (), s.neighbours, s.search);
+      tree.gather (p, params.searchRadius (), s.neighbours, s.search);
       const mls::MLSResult projection =
           mls::projectPoint (p, s.neighbours, params, 0.0, orientation[k].cast<double> ());
       if (!projection.valid ())
@@ -308,6 +311,8 @@ buildHierarchy (const Cloud::ConstPtr& base,
           ++counters.rejected_hull;
           continue;
         }
+        if (survivors_of[k].capacity () == 0)
+          survivors_of[k].reserve (s.candidates.size ()); // one allocation per point
         survivors_of[k].push_back ({c.position, k, target * std::exp2 (-dither)});
       }
     };
@@ -379,7 +384,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
     const double no_surface = std::numeric_limits<double>::quiet_NaN ();
     const auto project_candidate = [&] (std::size_t j, Scratch& s) {
       const Eigen::Vector3d& a = accepted[j].position;
-      mls::gatherNeighbourhood (tree, a, params.searchRadius (), s.neighbours, s.search);
+      tree.gather (a, params.searchRadius (), s.neighbours, s.search);
       const mls::MLSResult on_p =
           mls::projectPoint (a, s.neighbours, params, 0.0, orientation[accepted[j].parent].cast<double> ());
       Pending& r = pending[j];
@@ -399,7 +404,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
       double offset = 0.0;
       if (reference_h < h)
       {
-        mls::gatherNeighbourhood (reference_tree, frame.q, params.searchRadius (), s.reference_neighbours, s.search);
+        reference_index->gather (frame.q, params.searchRadius (), s.reference_neighbours, s.search);
         const mls::PolynomialFit coarse = mls::fitLocalPolynomial (frame, s.reference_neighbours, params);
         if (coarse.status == mls::FitStatus::NoNeighbours)
         {
@@ -409,7 +414,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
         offset = coarse.polynomial.heightAtOrigin ();
         frame.q += offset * frame.frame.n;
       }
-      mls::gatherNeighbourhood (reference_tree, frame.q, reference_params.searchRadius (), s.reference_neighbours, s.search);
+      reference_index->gather (frame.q, reference_params.searchRadius (), s.reference_neighbours, s.search);
       const mls::PolynomialFit g_r = mls::fitLocalPolynomial (frame, s.reference_neighbours, reference_params);
       if (g_r.status == mls::FitStatus::NoNeighbours)
       {

@@ -3,10 +3,9 @@
 
 #include "parallel_for.h"
 
-#include <pcl_ppss/mls/gather_neighbourhood.h>
+#include <pcl_ppss/mls/neighbour_index.h>
 #include <pcl_ppss/mls/mls_projection.h>
 
-#include <pcl/search/kdtree.h>
 
 #include <algorithm>
 
@@ -39,8 +38,12 @@ computeSurfaceGeometry (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
 {
   normals = orientation;
   curvatures.assign (points->size (), 0.0f);
-  pcl::search::KdTree<pcl::PointXYZ> tree (false);
-  tree.setInputCloud (points);
+  // The grid's cells fit the narrowest width (the finest level's, which has the most points).
+  mls::MLSParameters narrowest = params;
+  for (const double w : widths)
+    narrowest.h = std::min (narrowest.h, w);
+  const double typical_radius = narrowest.searchRadius ();
+  const mls::NeighbourIndex<pcl::PointXYZ> tree (points, params.kernel, typical_radius);
   std::vector<char> failed (points->size (), 0);
   const auto geometry_of_point = [&] (std::size_t k, GeometryScratch& s) {
     const pcl::PointXYZ& point = (*points)[k];
@@ -48,7 +51,7 @@ computeSurfaceGeometry (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
     mls::MLSParameters width = params;
     if (!widths.empty ())
       width.h = widths[static_cast<std::size_t> (std::upper_bound (offsets.begin (), offsets.end (), k) - offsets.begin ()) - 1];
-    mls::gatherNeighbourhood (tree, p, width.searchRadius (), s.neighbours, s.search);
+    tree.gather (p, width.searchRadius (), s.neighbours, s.search);
     const mls::MLSResult r = mls::projectPoint (p, s.neighbours, width, 0.0, orientation[k].cast<double> ());
     if (!r.valid ())
     {

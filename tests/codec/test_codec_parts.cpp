@@ -448,9 +448,12 @@ TEST (StreamFormat, HeaderRoundTripAndValidation)
     EXPECT_NE (readHeader (flipped.data (), flipped.size (), read, size, error), ReadStatus::Ok) << at;
   }
   auto version = bytes;
-  version[4] = 2;
+  version[4] = 3; // one past the newest version
   EXPECT_EQ (readHeader (version.data (), version.size (), read, size, error), ReadStatus::Invalid);
-  EXPECT_NE (error.find ("version 2"), std::string::npos) << error;
+  EXPECT_NE (error.find ("version 3"), std::string::npos) << error;
+  version[4] = 0; // before the oldest
+  EXPECT_EQ (readHeader (version.data (), version.size (), read, size, error), ReadStatus::Invalid);
+  EXPECT_NE (error.find ("version 0"), std::string::npos) << error;
   const std::uint8_t foreign[] = "# .PCD v0.7 - Point Cloud Data file format";
   EXPECT_EQ (readHeader (foreign, sizeof foreign, read, size, error), ReadStatus::Invalid);
   EXPECT_NE (error.find ("not a ppss stream"), std::string::npos);

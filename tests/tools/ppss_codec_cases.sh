@@ -354,7 +354,7 @@ case "$CASE" in
     run "$INFO" "$OUT/f.ppss"
     expect_success
     cp "$LOG/stdout" "$WORK/info.txt"
-    grep -q -E "ppss stream, format version 1, $size bytes" "$WORK/info.txt" || fail "ppss_info's first line"
+    grep -q -E "ppss stream, format version 2, $size bytes" "$WORK/info.txt" || fail "ppss_info's first line"
     grep -q -E "^  total: $total points in $size bytes" "$WORK/info.txt" ||
       fail "ppss_info's total line disagrees with the file ($size bytes) or ppss_encode ($total points)"
     grep -q -E "^  input points +6475$" "$WORK/info.txt" || fail "ppss_info's input points"
@@ -539,11 +539,11 @@ case "$CASE" in
     run "$DECODE" "$IN/magic.ppss" "$OUT/out.pcd"
     expect_failure 'not a ppss stream'
     # The format version, bytes 4-5.
-    py set_u16 "$IN/f.ppss" "$IN/v2.ppss" 4 2
-    run "$DECODE" "$IN/v2.ppss" "$OUT/out.pcd"
-    expect_failure 'version 2'
-    run "$INFO" "$IN/v2.ppss"
-    expect_failure 'version 2'
+    py set_u16 "$IN/f.ppss" "$IN/v3.ppss" 4 3
+    run "$DECODE" "$IN/v3.ppss" "$OUT/out.pcd"
+    expect_failure 'version 3'
+    run "$INFO" "$IN/v3.ppss"
+    expect_failure 'version 3'
     # A chunk tag.
     py xor_byte "$IN/f.ppss" "$IN/tag.ppss" "$level2_start" 0x01
     run "$DECODE" "$IN/tag.ppss" "$OUT/out.pcd"

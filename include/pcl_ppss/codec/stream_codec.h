@@ -48,7 +48,9 @@ struct EncoderOptions
   double gaussian_width = 0.0;   ///< h_0; 0: 2 x spacing of the decoded base set
   double reference_width = 0.0;  ///< h of S_R; 0: 2 x spacing(R)
   int polynomial_order = 2;
-  double cutoff = 3.0;
+  /** \brief The weight of every fit: compact (format 2, the default) or Gaussian (format 1). */
+  mls::WeightKernel kernel = mls::WeightKernel::Compact;
+  double cutoff = 3.0;           ///< Gaussian kernel only: neighbours within cutoff x h
   int max_rounds = 16;
   ContextMode context_mode = ContextMode::Neighbourhood;
   unsigned int threads = 0;      ///< 0: OpenMP's default; the stream never depends on it

@@ -9,6 +9,7 @@
 
 #include <pcl_ppss/codec/base_set_coder.h>
 #include <pcl_ppss/codec/displacement_coder.h>
+#include <pcl_ppss/mls/weight_kernel.h>
 #include <pcl_ppss/pcl_ppss_export.h>
 #include <pcl_ppss/refine/level_schedule.h>
 
@@ -23,7 +24,12 @@ namespace pcl_ppss {
 namespace codec {
 
 constexpr std::uint8_t stream_magic[4] = {'P', 'P', 'S', 'S'};
-constexpr std::uint16_t stream_version = 1;
+/** \brief The version this encoder writes by default: 2, fits weighted by the compact kernel and
+ * neighbourhoods from a cell grid (mls::WeightKernel::Compact). */
+constexpr std::uint16_t stream_version = 2;
+/** \brief The oldest version this decoder reads: 1, fits weighted by the Gaussian cut at the header's
+ * cutoff, neighbourhoods in PCL's kd-tree order. A version selects the surface the displacements refer to. */
+constexpr std::uint16_t oldest_stream_version = 1;
 constexpr unsigned int max_stream_levels = 16;
 /** \brief The largest h_i / rho_i a stream may ask for (bounds the candidates per point). */
 constexpr double max_h_over_rho = 16.0;
@@ -51,6 +57,8 @@ struct StreamHeader
   std::vector<refine::LevelParameters> schedule;  ///< (rho_i, h_i) of every level
 
   double diagonal () const { return (box_max - box_min).norm (); }
+  /** \brief The weight of every fit, by the version (1: Gaussian, 2: compact). */
+  mls::WeightKernel kernel () const { return version >= 2 ? mls::WeightKernel::Compact : mls::WeightKernel::Gaussian; }
   QuantizationGrid grid () const
   {
     QuantizationGrid g;

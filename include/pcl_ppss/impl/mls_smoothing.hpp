@@ -53,6 +53,7 @@ pcl_ppss::MLSSmoothing<PointInT, PointOutT>::performProcessing (PointCloudOut& o
   params.h = used_h_;
   params.order = order_;
   params.cutoff = cutoff_;
+  params.kernel = kernel_;
   params.max_rounds = max_rounds_;
   params.max_settle_steps = max_settle_steps_;
   surface.setParameters (params);

@@ -37,11 +37,34 @@ pcl_ppss::MLSSurface<PointT>::initCompute ()
                static_cast<std::size_t> (finite));
     return false;
   }
+  grid_.reset ();
+  if (!search_ && params_.kernel == mls::WeightKernel::Compact)
+  {
+    std::vector<Eigen::Vector3f> positions;
+    positions.reserve (static_cast<std::size_t> (finite));
+    for (const auto& p : *input_)
+      if (pcl::isFinite (p))
+        positions.emplace_back (p.x, p.y, p.z);
+    grid_ = std::make_shared<const mls::CellGrid> (positions, params_.searchRadius ());
+    initialized_ = true;
+    return true;
+  }
   if (!search_)
     search_.reset (new pcl::search::KdTree<PointT> (false)); // unsorted: same order every time, no sort cost
   search_->setInputCloud (input_);
   initialized_ = true;
   return true;
+}
+
+template <typename PointT>
+void
+pcl_ppss::MLSSurface<PointT>::gather (const Eigen::Vector3d& x, mls::Neighbourhood& neighbours,
+                                      mls::SearchScratch& scratch) const
+{
+  if (grid_)
+    grid_->gather (x, params_.searchRadius (), neighbours);
+  else
+    mls::gatherNeighbourhood (*search_, x, params_.searchRadius (), neighbours, scratch);
 }
 
 template <typename PointT>
@@ -59,7 +82,7 @@ pcl_ppss::MLSSurface<PointT>::project (const Eigen::Vector3d& x,
     result.point = x;
     return result;
   }
-  mls::gatherNeighbourhood (*search_, x, params_.searchRadius (), neighbours, scratch);
+  gather (x, neighbours, scratch);
   mls::MLSResult result = mls::projectPoint (x, neighbours, params_, displacement, orientation_hint);
   if (displacement != 0.0)
     return result; // Eq. (6) is one step by definition
@@ -70,7 +93,7 @@ pcl_ppss::MLSSurface<PointT>::project (const Eigen::Vector3d& x,
        ++step)
   {
     from = result.point;
-    mls::gatherNeighbourhood (*search_, from, params_.searchRadius (), neighbours, scratch);
+    gather (from, neighbours, scratch);
     const Eigen::Vector3d& n = result.plane.normal ();
     mls::MLSResult settled = mls::projectPoint (from, neighbours, params_, 0.0, n, n);
     if (!settled.valid ())

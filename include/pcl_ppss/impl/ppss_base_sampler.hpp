@@ -165,6 +165,7 @@ pcl_ppss::PPSSBaseSampler<PointT>::selectBase ()
   mls::MLSParameters params;
   params.h = h;
   params.cutoff = cutoff_;
+  params.kernel = kernel_;
 
   pcl::search::KdTree<PointT> tree (false); // unsorted: the same order every time, no sort cost
   tree.setInputCloud (input_, reference);

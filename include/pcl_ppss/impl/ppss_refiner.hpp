@@ -145,6 +145,7 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::performProcessing (PointCloudOut& ou
   refine::BuildOptions options;
   options.mls.order = order_;
   options.mls.cutoff = cutoff_;
+  options.mls.kernel = kernel_;
   options.mls.max_rounds = max_rounds_;
   options.schedule = used_schedule_;
   options.reference_h = used_reference_h_;

@@ -5,6 +5,8 @@
  */
 #pragma once
 
+#include <pcl_ppss/mls/weight_kernel.h>
+
 #include <cmath>
 
 namespace pcl_ppss {
@@ -19,7 +21,10 @@ struct MLSParameters
 {
   /** \brief Gaussian width h of the weights theta(d) = exp(-d^2 / h^2) (Eq. 1, 2). */
   double h = 0.0;
-  /** \brief Neighbours are the points within cutoff * h (theta(3h) = 1.2e-4). */
+  /** \brief The weight theta (weight_kernel.h). The compact kernel has its own support, sqrt(6) h,
+   * and ignores \c cutoff. */
+  WeightKernel kernel = WeightKernel::Compact;
+  /** \brief Gaussian kernel only: neighbours are the points within cutoff * h (theta(3h) = 1.2e-4). */
   double cutoff = 3.0;
   /** \brief Degree m of the local polynomial g of Eq. (2), 1..4. */
   int order = 2;
@@ -40,8 +45,9 @@ struct MLSParameters
   int max_settle_steps = 0;
   double settle_tolerance = 1e-3;
 
-  /** \brief Search radius that gathers a neighbourhood: cutoff * h. */
-  double searchRadius () const { return cutoff * h; }
+  /** \brief Search radius that gathers a neighbourhood: the kernel's support, sqrt(6) h, or cutoff * h
+   * for the Gaussian. */
+  double searchRadius () const { return (kernel == WeightKernel::Compact ? compact_support : cutoff) * h; }
 
   /** \brief Number of coefficients of a bivariate polynomial of degree \a m: (m+1)(m+2)/2. */
   static constexpr int coefficientCount (int m) { return (m + 1) * (m + 2) / 2; }

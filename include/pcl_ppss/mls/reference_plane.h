@@ -50,13 +50,15 @@ struct ReferencePlane
  * \param[in] n unit normal
  * \param[in] t offset of the plane's origin along n
  * \param[in] h Gaussian width
+ * \param[in] kernel the weight theta (the Gaussian above, or the compact one: weight_kernel.h)
  */
 PCL_PPSS_EXPORT double
 planeEnergy (const Eigen::Vector3d& r,
              const Neighbourhood& neighbours,
              const Eigen::Vector3d& n,
              double t,
-             double h);
+             double h,
+             WeightKernel kernel = WeightKernel::Compact);
 
 /** \brief The local minimum of Eq. (1) near \a r.
  *  - start: n = smallest eigenvector of the weighted covariance about the weighted centroid

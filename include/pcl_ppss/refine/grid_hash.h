@@ -11,7 +11,6 @@
 #include <Eigen/Core>
 
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 namespace pcl_ppss {
@@ -40,19 +39,27 @@ public:
 private:
   struct Cell
   {
-    std::int64_t x, y, z;
+    std::int64_t x = 0, y = 0, z = 0;
     bool operator== (const Cell& o) const { return x == o.x && y == o.y && z == o.z; }
   };
-  struct CellHash
+  /** \brief An open-addressing slot: a cell and the newest of its points (-1: empty slot). */
+  struct Slot
   {
-    std::size_t operator() (const Cell& c) const;
+    Cell cell;
+    std::int64_t head = -1;
   };
   Cell cellOf (const Eigen::Vector3d& p) const;
+  std::size_t slotOf (const Cell& c) const; ///< c's slot, or the empty one where it would go
+  void grow ();
 
   double cell_size_;
   double inverse_cell_size_;
   std::size_t size_ = 0;
-  std::unordered_map<Cell, std::vector<Eigen::Vector3d>, CellHash> cells_;
+  std::size_t cells_ = 0;
+  std::vector<Slot> slots_;               ///< power-of-two size, at most half full
+  std::size_t mask_;
+  std::vector<Eigen::Vector3d> points_;   ///< in insertion order
+  std::vector<std::int64_t> next_;        ///< the cell's previous point, -1 at its first
 };
 
 } // namespace refine

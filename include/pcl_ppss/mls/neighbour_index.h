@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * \file neighbour_index.h
+ * \brief The neighbour search of one point set for its projections: a CellGrid for the compact
+ * kernel, PCL's kd-tree for the Gaussian (whose format-1 streams were coded in the kd-tree's order).
+ */
+#pragma once
+
+#include <pcl_ppss/mls/cell_grid.h>
+#include <pcl_ppss/mls/gather_neighbourhood.h>
+#include <pcl_ppss/mls/mls_parameters.h>
+
+#include <pcl/point_cloud.h>
+#include <pcl/search/kdtree.h>
+
+#include <memory>
+#include <vector>
+
+namespace pcl_ppss {
+namespace mls {
+
+/** \brief Built once per point set, queried by every projection on it (const, thread-safe). */
+template <typename PointT>
+class NeighbourIndex
+{
+public:
+  /** \brief Indexes \a cloud (finite points) for queries of radius about \a typical_radius.
+   * \param[in] cloud the points
+   * \param[in] kernel selects the structure (see the file comment)
+   * \param[in] typical_radius the grid's cell size (the usual query radius) */
+  NeighbourIndex (const typename pcl::PointCloud<PointT>::ConstPtr& cloud, WeightKernel kernel, double typical_radius)
+  {
+    if (kernel == WeightKernel::Compact)
+    {
+      std::vector<Eigen::Vector3f> positions;
+      positions.reserve (cloud->size ());
+      for (const auto& p : *cloud)
+        positions.emplace_back (p.x, p.y, p.z);
+      grid_ = std::make_unique<CellGrid> (positions, typical_radius);
+    }
+    else
+    {
+      tree_ = std::make_unique<pcl::search::KdTree<PointT>> (false); // unsorted: one order, no sort cost
+      tree_->setInputCloud (cloud);
+    }
+  }
+
+  /** \brief The points within \a radius of \a x into \a out (cleared first). */
+  std::size_t gather (const Eigen::Vector3d& x, double radius, Neighbourhood& out, SearchScratch& scratch) const
+  {
+    if (grid_)
+      return grid_->gather (x, radius, out);
+    return gatherNeighbourhood (*tree_, x, radius, out, scratch);
+  }
+
+private:
+  std::unique_ptr<CellGrid> grid_;
+  std::unique_ptr<pcl::search::KdTree<PointT>> tree_;
+};
+
+} // namespace mls
+} // namespace pcl_ppss

@@ -1,0 +1,146 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/mls/cell_grid.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+namespace pcl_ppss {
+namespace mls {
+namespace {
+
+/** \brief Cell coordinate of a coordinate: floor((c - origin) / size), clamped to 21 bits. */
+inline std::int64_t
+cellCoordinate (double c, double origin, double inverse_cell)
+{
+  const double v = std::floor ((c - origin) * inverse_cell);
+  return static_cast<std::int64_t> (std::clamp (v, 0.0, double ((1 << 21) - 1)));
+}
+
+/** \brief A 64-bit mix of a cell key (splitmix64's finalizer), for the hash table. */
+inline std::uint64_t
+mixKey (std::uint64_t x)
+{
+  x ^= x >> 30;
+  x *= 0xbf58476d1ce4e5b9ULL;
+  x ^= x >> 27;
+  x *= 0x94d049bb133111ebULL;
+  x ^= x >> 31;
+  return x;
+}
+
+} // namespace
+
+std::uint64_t
+CellGrid::keyOf (std::int64_t i, std::int64_t j, std::int64_t k) const
+{
+  return (static_cast<std::uint64_t> (k) << 42) | (static_cast<std::uint64_t> (j) << 21) | static_cast<std::uint64_t> (i);
+}
+
+CellGrid::CellGrid (const std::vector<Eigen::Vector3f>& points, double cell_size)
+{
+  if (points.empty () || !(cell_size > 0.0) || !std::isfinite (cell_size))
+    return;
+  cell_size_ = cell_size;
+  inverse_cell_ = 1.0 / cell_size;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant (std::numeric_limits<double>::infinity ());
+  for (const auto& p : points)
+    lo = lo.cwiseMin (p.cast<double> ());
+  origin_ = lo - Eigen::Vector3d::Constant (cell_size); // one empty layer: queries below stay >= 0
+  std::vector<std::uint64_t> keys (points.size ());
+  for (std::size_t n = 0; n < points.size (); ++n)
+  {
+    const Eigen::Vector3d p = points[n].cast<double> ();
+    keys[n] = keyOf (cellCoordinate (p.x (), origin_.x (), inverse_cell_), cellCoordinate (p.y (), origin_.y (), inverse_cell_),
+                     cellCoordinate (p.z (), origin_.z (), inverse_cell_));
+  }
+  indices_.resize (points.size ());
+  std::iota (indices_.begin (), indices_.end (), 0u);
+  std::stable_sort (indices_.begin (), indices_.end (), [&] (std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
+  positions_.resize (points.size ());
+  for (std::size_t n = 0; n < points.size (); ++n)
+    positions_[n] = points[indices_[n]];
+
+  std::size_t cells = 0;
+  for (std::size_t n = 0; n < indices_.size (); ++n)
+    cells += (n == 0 || keys[indices_[n]] != keys[indices_[n - 1]]) ? 1 : 0;
+  std::size_t capacity = 16;
+  while (capacity < 2 * cells)
+    capacity *= 2;
+  table_.assign (capacity, Slot ());
+  mask_ = capacity - 1;
+  for (std::size_t begin = 0; begin < indices_.size ();)
+  {
+    const std::uint64_t key = keys[indices_[begin]];
+    std::size_t end = begin + 1;
+    while (end < indices_.size () && keys[indices_[end]] == key)
+      ++end;
+    std::uint64_t slot = mixKey (key) & mask_;
+    while (table_[slot].begin != table_[slot].end)
+      slot = (slot + 1) & mask_;
+    table_[slot] = {key, static_cast<std::uint32_t> (begin), static_cast<std::uint32_t> (end)};
+    begin = end;
+  }
+}
+
+const CellGrid::Slot*
+CellGrid::find (std::uint64_t key) const
+{
+  for (std::uint64_t slot = mixKey (key) & mask_;; slot = (slot + 1) & mask_)
+  {
+    const Slot& s = table_[slot];
+    if (s.begin == s.end)
+      return nullptr;
+    if (s.key == key)
+      return &s;
+  }
+}
+
+template <typename Visit>
+void
+CellGrid::visit (const Eigen::Vector3d& x, double radius, Visit&& visit_point) const
+{
+  if (positions_.empty () || !x.allFinite () || !(radius >= 0.0))
+    return;
+  const double r2 = radius * radius;
+  std::int64_t lo[3], hi[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    lo[a] = cellCoordinate (x[a] - radius, origin_[a], inverse_cell_);
+    hi[a] = cellCoordinate (x[a] + radius, origin_[a], inverse_cell_);
+  }
+  for (std::int64_t k = lo[2]; k <= hi[2]; ++k)
+    for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
+      for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
+      {
+        const Slot* cell = find (keyOf (i, j, k));
+        if (!cell)
+          continue;
+        for (std::uint32_t n = cell->begin; n < cell->end; ++n)
+        {
+          // The distance in double from float positions: the same test on every machine.
+          const Eigen::Vector3d d = positions_[n].cast<double> () - x;
+          if (d.squaredNorm () <= r2)
+            visit_point (n);
+        }
+      }
+}
+
+std::size_t
+CellGrid::gather (const Eigen::Vector3d& x, double radius, Neighbourhood& out) const
+{
+  out.clear ();
+  visit (x, radius, [&] (std::uint32_t n) { out.positions.emplace_back (positions_[n].cast<double> ()); });
+  return out.positions.size ();
+}
+
+void
+CellGrid::gatherIndices (const Eigen::Vector3d& x, double radius, std::vector<std::uint32_t>& out) const
+{
+  out.clear ();
+  visit (x, radius, [&] (std::uint32_t n) { out.push_back (indices_[n]); });
+}
+
+} // namespace mls
+} // namespace pcl_ppss

@@ -1,0 +1,95 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "analytic_surfaces.h"
+
+#include <pcl_ppss/mls/cell_grid.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+using namespace pcl_ppss;
+
+namespace {
+
+std::vector<Eigen::Vector3f>
+randomPoints (std::size_t n, std::uint64_t seed)
+{
+  std::mt19937_64 rng (seed);
+  std::vector<Eigen::Vector3f> points;
+  for (std::size_t i = 0; i < n; ++i)
+    points.emplace_back (static_cast<float> (test::symmetricUnit (rng)), static_cast<float> (test::symmetricUnit (rng)),
+                         static_cast<float> (0.1 * test::symmetricUnit (rng)));
+  return points;
+}
+
+std::vector<std::uint32_t>
+bruteForce (const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3d& x, double radius)
+{
+  std::vector<std::uint32_t> out;
+  for (std::uint32_t i = 0; i < points.size (); ++i)
+    if ((points[i].cast<double> () - x).squaredNorm () <= radius * radius)
+      out.push_back (i);
+  return out;
+}
+
+} // namespace
+
+TEST (CellGrid, FindsExactlyThePointsWithinTheRadiusForAnyRadius)
+{
+  const auto points = randomPoints (3000, 1);
+  const mls::CellGrid grid (points, 0.1);
+  std::mt19937_64 rng (2);
+  std::vector<std::uint32_t> found;
+  for (int q = 0; q < 300; ++q)
+  {
+    const Eigen::Vector3d x (1.2 * test::symmetricUnit (rng), 1.2 * test::symmetricUnit (rng), 0.2 * test::symmetricUnit (rng));
+    const double radius = q % 3 == 0 ? 0.05 : (q % 3 == 1 ? 0.1 : 0.35); // below, at and above the cell size
+    grid.gatherIndices (x, radius, found);
+    std::vector<std::uint32_t> sorted = found;
+    std::sort (sorted.begin (), sorted.end ());
+    EXPECT_EQ (sorted, bruteForce (points, x, radius)) << "query " << q;
+    mls::Neighbourhood nb;
+    EXPECT_EQ (grid.gather (x, radius, nb), found.size ());
+    for (std::size_t i = 0; i < found.size (); ++i)
+      EXPECT_EQ (nb.positions[i], points[found[i]].cast<double> ());
+  }
+}
+
+TEST (CellGrid, OrderIsInputOrderWithinACellAndRepeatable)
+{
+  // Points in one cell come back in input order; a grid built again answers identically.
+  std::vector<Eigen::Vector3f> points = {{0.01f, 0.01f, 0.01f}, {0.02f, 0.0f, 0.0f}, {0.0f, 0.03f, 0.0f}};
+  const mls::CellGrid grid (points, 1.0);
+  std::vector<std::uint32_t> found;
+  grid.gatherIndices (Eigen::Vector3d (0.01, 0.01, 0.0), 0.5, found);
+  EXPECT_EQ (found, (std::vector<std::uint32_t>{0, 1, 2}));
+  const auto many = randomPoints (2000, 4);
+  const mls::CellGrid a (many, 0.07), b (many, 0.07);
+  std::vector<std::uint32_t> fa, fb;
+  for (int q = 0; q < 50; ++q)
+  {
+    const Eigen::Vector3d x = many[static_cast<std::size_t> (q * 37)].cast<double> ();
+    a.gatherIndices (x, 0.1, fa);
+    b.gatherIndices (x, 0.1, fb);
+    EXPECT_EQ (fa, fb);
+  }
+}
+
+TEST (CellGrid, BoundaryPointsAndDegenerateInputs)
+{
+  // A point exactly at the radius is in (<=), as in the brute force; empty grids and bad queries find nothing.
+  const std::vector<Eigen::Vector3f> points = {{0.0f, 0.0f, 0.0f}, {0.5f, 0.0f, 0.0f}};
+  const mls::CellGrid grid (points, 0.25);
+  std::vector<std::uint32_t> found;
+  grid.gatherIndices (Eigen::Vector3d::Zero (), 0.5, found);
+  EXPECT_EQ (found.size (), 2u);
+  grid.gatherIndices (Eigen::Vector3d (std::nan (""), 0.0, 0.0), 1.0, found);
+  EXPECT_TRUE (found.empty ());
+  grid.gatherIndices (Eigen::Vector3d (100.0, 100.0, 100.0), 1.0, found);
+  EXPECT_TRUE (found.empty ());
+  const mls::CellGrid empty (std::vector<Eigen::Vector3f> {}, 0.1);
+  empty.gatherIndices (Eigen::Vector3d::Zero (), 1.0, found);
+  EXPECT_TRUE (found.empty ());
+  EXPECT_EQ (empty.size (), 0u);
+}
