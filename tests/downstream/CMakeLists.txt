@@ -1,8 +1,8 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # A downstream project of an installed pcl_ppss: what a user's CMakeLists.txt needs, and no more.
 cmake_minimum_required(VERSION 3.16)
-# C as well as C++: Debian's PCL 1.13, found through pcl_ppss's config, wants both.
-project(ppss_downstream VERSION 0.1.0 LANGUAGES C CXX)
+# C++ only, as a user's project may be: finding pcl_ppss (and PCL through it) must not need C (issue 16).
+project(ppss_downstream VERSION 0.1.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -79,6 +79,11 @@ found_dir="$(sed -n 's/^pcl_ppss_DIR:PATH=//p' "$DOWNSTREAM_BUILD/CMakeCache.txt
 [[ "$(cd "$found_dir" && pwd)" == "$(cd "$cmake_dir" && pwd)" ]] \
   || fail "the downstream project found pcl_ppss in '$found_dir', not in the prefix"
 
+# tests/downstream enables CXX only; finding pcl_ppss (PCL, VTK) must not have enabled C for it.
+if compgen -G "$DOWNSTREAM_BUILD/CMakeFiles/*/CMakeCCompiler.cmake" >/dev/null; then
+  fail "configuring the downstream project enabled the C language (through find_package(pcl_ppss)?)"
+fi
+
 echo "[packaging] build the downstream project"
 "$CMAKE" --build "$DOWNSTREAM_BUILD" --config "$CONFIG" --parallel 2 >"$WORK/build.log" 2>&1 \
   || { cat "$WORK/build.log"; fail "build of the downstream project"; }
