@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: BSD-3-Clause
-# Benchmarks: programs run on purpose (bench/run_mls_bench.sh, bench/run_hierarchy_bench.sh), not tests.
+# Benchmarks: programs run on purpose (bench/run_*.sh), not tests.
 # Not installed.
 
 add_executable(mls_bench mls_bench.cpp)
@@ -30,3 +30,10 @@ target_link_libraries(adaptive_bench PRIVATE pcl_ppss pcl_io)
 target_compile_definitions(adaptive_bench PRIVATE
   "PCL_PPSS_BENCH_DATA_DIR=\"${PCL_PPSS_DATA_DIR}\""
   "PCL_PPSS_BENCH_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
+
+# The data helper of bench/speed_bench.py: the synthetic height field as a binary PCD, finite-only
+# copies of clouds with NaNs, the mean nearest-neighbour spacing. PCL only (no pcl_ppss).
+add_executable(make_height_field make_height_field.cpp)
+target_include_directories(make_height_field SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(make_height_field PRIVATE ${PCL_DEFINITIONS})
+target_link_libraries(make_height_field PRIVATE pcl_io pcl_kdtree pcl_common)

@@ -112,6 +112,76 @@ solveByQR (const std::vector<Eigen::Vector4d>& samples, int degree, CoefficientV
   return coefficients.allFinite ();
 }
 
+/** \brief LDLT of normal equations whose lower triangle is filled; false when ill-conditioned. */
+template <int Count>
+bool
+solveLower (Eigen::Matrix<double, Count, Count>& gram, const Eigen::Matrix<double, Count, 1>& rhs,
+            CoefficientVector& coefficients)
+{
+  if (!(gram (0, 0) > 0.0))
+    return false;
+  Eigen::LDLT<Eigen::Matrix<double, Count, Count>> ldlt (gram);
+  const Eigen::Matrix<double, Count, 1> pivots = ldlt.vectorD ().cwiseAbs ();
+  if (ldlt.info () != Eigen::Success || !ldlt.isPositive () || !(pivots.minCoeff () > ldlt_rcond_limit * pivots.maxCoeff ()) ||
+      !(ldlt.rcond () > ldlt_rcond_limit))
+    return false;
+  coefficients = ldlt.solve (rhs);
+  return coefficients.allFinite ();
+}
+
+/** \brief The quadratic fit (the default degree) for the compact kernel: the normal equations'
+ * lower triangle summed over two lanes of neighbours, each lane every other neighbour (the order of
+ * every sum is fixed by the neighbourhood). False when they are ill-conditioned (the general path
+ * then decides, by QR or a lower degree). */
+bool
+compactQuadraticFit (const ReferencePlane& plane, const Neighbourhood& neighbours, double h,
+                     CoefficientVector& coefficients)
+{
+  using Lanes = Eigen::Array2d;
+  constexpr int count = 6; // 1, x, y, x^2, xy, y^2
+  Lanes gram[count][count], rhs[count];
+  for (int i = 0; i < count; ++i)
+  {
+    rhs[i] = Lanes::Zero ();
+    for (int j = 0; j <= i; ++j)
+      gram[i][j] = Lanes::Zero ();
+  }
+  const double inv_h = 1.0 / h;
+  const LocalFrame& f = plane.frame;
+  const std::size_t n = neighbours.size ();
+  for (std::size_t k = 0; k < n; k += 2)
+  {
+    const Eigen::Vector3d v0 = (neighbours.positions[k] - plane.q) * inv_h;
+    const Eigen::Vector3d v1 = k + 1 < n ? Eigen::Vector3d ((neighbours.positions[k + 1] - plane.q) * inv_h)
+                                         : Eigen::Vector3d::Constant (2.0 * compact_support); // weight 0
+    const Lanes vx (v0.x (), v1.x ()), vy (v0.y (), v1.y ()), vz (v0.z (), v1.z ());
+    const Lanes x = f.e1.x () * vx + f.e1.y () * vy + f.e1.z () * vz;
+    const Lanes y = f.e2.x () * vx + f.e2.y () * vy + f.e2.z () * vz;
+    const Lanes z = f.n.x () * vx + f.n.y () * vy + f.n.z () * vz;
+    const Lanes s = vx * vx + vy * vy + vz * vz;
+    const Lanes c = (1.0 - s * (1.0 / compact_support2)).max (0.0);
+    const Lanes c2 = c * c;
+    const Lanes w = c2 * c2;
+    const Lanes b[count] = {Lanes::Ones (), x, y, x * x, x * y, y * y};
+    for (int i = 0; i < count; ++i)
+    {
+      const Lanes wb = w * b[i];
+      rhs[i] += z * wb;
+      for (int j = 0; j <= i; ++j)
+        gram[i][j] += wb * b[j];
+    }
+  }
+  Eigen::Matrix<double, count, count> g;
+  Eigen::Matrix<double, count, 1> r;
+  for (int i = 0; i < count; ++i)
+  {
+    r[i] = rhs[i][0] + rhs[i][1];
+    for (int j = 0; j <= i; ++j)
+      g (i, j) = g (j, i) = gram[i][j][0] + gram[i][j][1];
+  }
+  return solveLower<count> (g, r, coefficients);
+}
+
 /** \brief Weighted least squares of one degree: LDLT, or QR when that is ill-conditioned. */
 bool
 solveDegree (const std::vector<Eigen::Vector4d>& samples, int degree, CoefficientVector& coefficients)
@@ -136,6 +206,17 @@ solveDegree (const std::vector<Eigen::Vector4d>& samples, int degree, Coefficien
     break;
   }
   return solved || solveByQR (samples, degree, coefficients);
+}
+
+/** \brief The fit of \a degree with its coefficients, Ok or ReducedDegree against \a requested. */
+PolynomialFit&
+finishFit (PolynomialFit& fit, const CoefficientVector& coefficients, int degree, int requested)
+{
+  fit.polynomial.degree = degree;
+  fit.polynomial.coefficients.setZero ();
+  fit.polynomial.coefficients.head (coefficients.size ()) = coefficients;
+  fit.status = degree == requested ? FitStatus::Ok : FitStatus::ReducedDegree;
+  return fit;
 }
 
 } // namespace
@@ -173,7 +254,6 @@ fitLocalPolynomial (const ReferencePlane& plane, const Neighbourhood& neighbours
   if (neighbours.empty () || !(params.h > 0.0))
     return fit; // NoNeighbours
   thread_local std::vector<Eigen::Vector4d> samples;
-  localSamples (plane, neighbours, params.h, params.kernel, samples);
 
   const int requested = std::clamp (params.order, 1, LocalPolynomial::max_degree);
   int degree = requested;
@@ -181,6 +261,9 @@ fitLocalPolynomial (const ReferencePlane& plane, const Neighbourhood& neighbours
   while (degree > 0 && static_cast<int> (neighbours.size ()) < MLSParameters::minimumNeighbours (degree))
     --degree;
   CoefficientVector coefficients;
+  if (degree == 2 && params.kernel == WeightKernel::Compact && compactQuadraticFit (plane, neighbours, params.h, coefficients))
+    return finishFit (fit, coefficients, degree, requested);
+  localSamples (plane, neighbours, params.h, params.kernel, samples);
   for (; degree >= 0; --degree)
   {
     if (solveDegree (samples, degree, coefficients))
@@ -192,11 +275,7 @@ fitLocalPolynomial (const ReferencePlane& plane, const Neighbourhood& neighbours
     fit.status = FitStatus::NoNeighbours;
     return fit;
   }
-  fit.polynomial.degree = degree;
-  fit.polynomial.coefficients.setZero ();
-  fit.polynomial.coefficients.head (coefficients.size ()) = coefficients;
-  fit.status = degree == requested ? FitStatus::Ok : FitStatus::ReducedDegree;
-  return fit;
+  return finishFit (fit, coefficients, degree, requested);
 }
 
 } // namespace mls

@@ -52,14 +52,14 @@ squaredDistanceToFoot (const Offset& o, double a, double t)
 
 /** \brief Eq. (1) in scaled units: sum u_i^2 w_i, u_i = <n, d_i> - t, w_i = exp(-|d_i - t n|^2). */
 double
-energyScaled (const Offsets& d, const Eigen::Vector3d& n, double t, WeightKernel kernel)
+energyScaled (const Offsets& d, const Eigen::Vector3d& n, double t)
 {
   double e = 0.0;
   for (const auto& o : d)
   {
     const double a = n.dot (o.d);
     const double u = a - t;
-    e += u * u * kernelWeight (kernel, squaredDistanceToFoot (o, a, t));
+    e += u * u * gaussianWeight (squaredDistanceToFoot (o, a, t));
   }
   return e;
 }
@@ -77,7 +77,7 @@ struct EnergyDerivatives
 };
 
 EnergyDerivatives
-gaussianEnergyDerivatives (const Offsets& d, const LocalFrame& frame, double t)
+energyDerivatives (const Offsets& d, const LocalFrame& frame, double t)
 {
   EnergyDerivatives out;
   for (const auto& o : d)
@@ -107,58 +107,176 @@ gaussianEnergyDerivatives (const Offsets& d, const LocalFrame& frame, double t)
   return out;
 }
 
+/** \brief The compact kernel's neighbours relative to r, scaled by 1/h, as columns (x, y, z, |d|^2),
+ * padded to an even count with terms of weight 0, for sums over two lanes. */
+struct OffsetColumns
+{
+  std::vector<double> x, y, z, s;
+  std::size_t size () const { return s.size (); }
+};
+
+const OffsetColumns&
+scaledColumns (const Eigen::Vector3d& r, const Neighbourhood& neighbours, double h)
+{
+  thread_local OffsetColumns c;
+  const std::size_t n = neighbours.size (), padded = n + (n & 1);
+  c.x.resize (padded);
+  c.y.resize (padded);
+  c.z.resize (padded);
+  c.s.resize (padded);
+  const double inv_h = 1.0 / h;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const Eigen::Vector3d d = (neighbours.positions[i] - r) * inv_h;
+    c.x[i] = d.x ();
+    c.y[i] = d.y ();
+    c.z[i] = d.z ();
+    c.s[i] = d.x () * d.x () + d.y () * d.y () + d.z () * d.z ();
+  }
+  if (padded > n)
+  {
+    c.x[n] = c.y[n] = c.z[n] = 0.0;
+    c.s[n] = 2.0 * compact_support2; // outside the support (also at any foot: |t| <= 1): weight 0
+  }
+  return c;
+}
+
+/** \brief Two neighbours at once: each lane sums every other neighbour, the lanes add at the end, so the
+ * order of every sum is fixed by the neighbourhood alone. */
+using Lanes = Eigen::Array2d;
+
+inline Lanes
+lanesAt (const std::vector<double>& v, std::size_t i)
+{
+  return Eigen::Map<const Lanes> (v.data () + i);
+}
+
+/** \brief theta = x^4, x = max(1 - s/6, 0), and its s-derivatives, for two s at once: zero outside. */
+inline void
+compactLanes (const Lanes& s, Lanes& w, Lanes& dw, Lanes& ddw)
+{
+  constexpr double inv = 1.0 / compact_support2;
+  const Lanes x = (1.0 - s * inv).max (0.0);
+  const Lanes x2 = x * x;
+  w = x2 * x2;
+  dw = (-4.0 * inv) * x2 * x;
+  ddw = (12.0 * inv * inv) * x2;
+}
+
+/** \brief Frame coordinates (<b1, d>, <b2, d>, <n, d>) of two neighbours. */
+inline void
+frameLanes (const OffsetColumns& c, std::size_t i, const LocalFrame& f, Lanes& x, Lanes& y, Lanes& a)
+{
+  const Lanes dx = lanesAt (c.x, i), dy = lanesAt (c.y, i), dz = lanesAt (c.z, i);
+  x = f.e1.x () * dx + f.e1.y () * dy + f.e1.z () * dz;
+  y = f.e2.x () * dx + f.e2.y () * dy + f.e2.z () * dz;
+  a = f.n.x () * dx + f.n.y () * dy + f.n.z () * dz;
+}
+
+/** \brief Eq. (1) in scaled units for the compact kernel. */
+double
+energyScaled (const OffsetColumns& c, const Eigen::Vector3d& n, double t)
+{
+  Lanes e = Lanes::Zero ();
+  for (std::size_t i = 0; i < c.size (); i += 2)
+  {
+    const Lanes a = n.x () * lanesAt (c.x, i) + n.y () * lanesAt (c.y, i) + n.z () * lanesAt (c.z, i);
+    const Lanes u = a - t;
+    Lanes w, dw, ddw;
+    compactLanes (lanesAt (c.s, i) - 2.0 * t * a + t * t, w, dw, ddw);
+    e += u * u * w;
+  }
+  return e[0] + e[1];
+}
+
 /** \brief energyDerivatives for any theta(s), s = |d - t n|^2: with ds/da = -2t and ds/dt = -2u,
  * w_a = -2t w', w_t = -2u w', w_aa = 4t^2 w'', w_at = 4tu w'' - 2w', w_tt = 4u^2 w'' + 2w', and
  * f = u^2 w gives f_a = 2u w + u^2 w_a, f_aa = 2w + 4u w_a + u^2 w_aa,
  * f_at = -2w + 2u (w_t - w_a) + u^2 w_at, f_t = -2u w + u^2 w_t, f_tt = 2w - 4u w_t + u^2 w_tt.
- * For the compact kernel; the Gaussian keeps its own closed form (format-1 streams, bit for bit). */
+ * Here for the compact kernel, two neighbours at a time (the energy's sum is energyScaled's, to the
+ * bit); the Gaussian keeps its own closed form (format-1 streams, bit for bit). */
 EnergyDerivatives
-compactEnergyDerivatives (const Offsets& d, const LocalFrame& frame, double t)
+energyDerivatives (const OffsetColumns& c, const LocalFrame& frame, double t)
 {
-  EnergyDerivatives out;
-  for (const auto& o : d)
+  Lanes e = Lanes::Zero (), g1 = e, g2 = e, gt = e, radial = e, h11 = e, h12 = e, h22 = e, h1t = e, h2t = e, htt = e;
+  for (std::size_t i = 0; i < c.size (); i += 2)
   {
-    const double a = frame.n.dot (o.d);
-    const KernelValue k = compactWeightDerivatives (squaredDistanceToFoot (o, a, t));
-    if (k.w == 0.0 && k.dw == 0.0)
-      continue; // outside the support: no term
-    const double x = frame.e1.dot (o.d);
-    const double y = frame.e2.dot (o.d);
-    const double u = a - t;
-    const double u2 = u * u;
-    const double w_a = -2.0 * t * k.dw;
-    const double w_t = -2.0 * u * k.dw;
-    const double w_aa = 4.0 * t * t * k.ddw;
-    const double w_at = 4.0 * t * u * k.ddw - 2.0 * k.dw;
-    const double w_tt = 4.0 * u2 * k.ddw + 2.0 * k.dw;
-    out.e += u2 * k.w;
-    const double f_a = 2.0 * u * k.w + u2 * w_a;
-    const double f_aa = 2.0 * k.w + 4.0 * u * w_a + u2 * w_aa;
-    const double f_at = -2.0 * k.w + 2.0 * u * (w_t - w_a) + u2 * w_at;
-    out.grad[0] += f_a * x;
-    out.grad[1] += f_a * y;
-    out.grad[2] += -2.0 * u * k.w + u2 * w_t;
-    out.radial += f_a * a;
-    out.h11 += f_aa * x * x;
-    out.h12 += f_aa * x * y;
-    out.h22 += f_aa * y * y;
-    out.h1t += f_at * x;
-    out.h2t += f_at * y;
-    out.htt += 2.0 * k.w - 4.0 * u * w_t + u2 * w_tt;
+    Lanes x, y, a, w, dw, ddw;
+    frameLanes (c, i, frame, x, y, a);
+    compactLanes (lanesAt (c.s, i) - 2.0 * t * a + t * t, w, dw, ddw);
+    const Lanes u = a - t;
+    const Lanes u2 = u * u;
+    const Lanes w_a = (-2.0 * t) * dw;
+    const Lanes w_t = -2.0 * u * dw;
+    const Lanes w_aa = (4.0 * t * t) * ddw;
+    const Lanes w_at = (4.0 * t) * u * ddw - 2.0 * dw;
+    const Lanes w_tt = 4.0 * u2 * ddw + 2.0 * dw;
+    e += u * u * w;
+    const Lanes f_a = 2.0 * u * w + u2 * w_a;
+    const Lanes f_aa = 2.0 * w + 4.0 * u * w_a + u2 * w_aa;
+    const Lanes f_at = -2.0 * w + 2.0 * u * (w_t - w_a) + u2 * w_at;
+    g1 += f_a * x;
+    g2 += f_a * y;
+    gt += -2.0 * u * w + u2 * w_t;
+    radial += f_a * a;
+    h11 += f_aa * x * x;
+    h12 += f_aa * x * y;
+    h22 += f_aa * y * y;
+    h1t += f_at * x;
+    h2t += f_at * y;
+    htt += 2.0 * w - 4.0 * u * w_t + u2 * w_tt;
   }
+  EnergyDerivatives out;
+  out.e = e[0] + e[1];
+  out.grad = {g1[0] + g1[1], g2[0] + g2[1], gt[0] + gt[1]};
+  out.radial = radial[0] + radial[1];
+  out.h11 = h11[0] + h11[1];
+  out.h12 = h12[0] + h12[1];
+  out.h22 = h22[0] + h22[1];
+  out.h1t = h1t[0] + h1t[1];
+  out.h2t = h2t[0] + h2t[1];
+  out.htt = htt[0] + htt[1];
   return out;
 }
 
-EnergyDerivatives
-energyDerivatives (const Offsets& d, const LocalFrame& frame, double t, WeightKernel kernel)
+/** \brief weightedCovariance for the compact kernel, two neighbours at a time. */
+double
+weightedCovariance (const OffsetColumns& c, Eigen::Matrix3d& covariance, Eigen::Vector3d& centroid)
 {
-  return kernel == WeightKernel::Compact ? compactEnergyDerivatives (d, frame, t) : gaussianEnergyDerivatives (d, frame, t);
+  Lanes sw = Lanes::Zero (), sx = sw, sy = sw, sz = sw, xx = sw, xy = sw, xz = sw, yy = sw, yz = sw, zz = sw;
+  for (std::size_t i = 0; i < c.size (); i += 2)
+  {
+    Lanes w, dw, ddw;
+    compactLanes (lanesAt (c.s, i), w, dw, ddw);
+    const Lanes x = lanesAt (c.x, i), y = lanesAt (c.y, i), z = lanesAt (c.z, i);
+    const Lanes wx = w * x, wy = w * y, wz = w * z;
+    sw += w;
+    sx += wx;
+    sy += wy;
+    sz += wz;
+    xx += wx * x;
+    xy += wx * y;
+    xz += wx * z;
+    yy += wy * y;
+    yz += wy * z;
+    zz += wz * z;
+  }
+  covariance.setZero ();
+  centroid.setZero ();
+  const double weight_sum = sw[0] + sw[1];
+  if (!(weight_sum > 0.0))
+    return 0.0;
+  const auto sum = [] (const Lanes& l) { return l[0] + l[1]; };
+  centroid = Eigen::Vector3d (sum (sx), sum (sy), sum (sz)) / weight_sum;
+  covariance << sum (xx), sum (xy), sum (xz), sum (xy), sum (yy), sum (yz), sum (xz), sum (yz), sum (zz);
+  covariance = covariance / weight_sum - centroid * centroid.transpose ();
+  return weight_sum;
 }
 
 /** \brief Weighted covariance of the offsets about their weighted centroid, weights about r.
  * Returns the weight sum (0 when every weight underflowed). */
 double
-weightedCovariance (const Offsets& d, WeightKernel kernel, Eigen::Matrix3d& covariance, Eigen::Vector3d& centroid)
+weightedCovariance (const Offsets& d, Eigen::Matrix3d& covariance, Eigen::Vector3d& centroid)
 {
   double weight_sum = 0.0;
   Eigen::Vector3d first = Eigen::Vector3d::Zero ();
@@ -166,7 +284,7 @@ weightedCovariance (const Offsets& d, WeightKernel kernel, Eigen::Matrix3d& cova
   for (const auto& o : d)
   {
     const Eigen::Vector3d& x = o.d;
-    const double w = kernelWeight (kernel, o.s);
+    const double w = gaussianWeight (o.s);
     weight_sum += w;
     first += w * x;
     second.noalias () += w * x * x.transpose ();
@@ -245,13 +363,119 @@ newtonStep (const EnergyDerivatives& de)
   return step;
 }
 
+/** \brief The starting plane: n from the weighted covariance about the weighted centroid (weights
+ * about r), or the given normal, oriented; t the foot of r on the plane through the centroid. The
+ * covariance also tells degenerate neighbourhoods and gives PCL's surface variation. */
+template <typename Columns>
+bool
+startPlane (const Columns& d, const MLSParameters& params, const Eigen::Vector3d& orientation_hint,
+            const Eigen::Vector3d& initial_normal, Eigen::Vector3d& n, double& t, double& surface_variation)
+{
+  const bool has_hint = orientation_hint.squaredNorm () > 0.0 && orientation_hint.allFinite ();
+  const bool warm = params.max_rounds > 0 && initial_normal.squaredNorm () > 0.0 && initial_normal.allFinite ();
+  Eigen::Matrix3d covariance;
+  Eigen::Vector3d centroid;
+  if (!(weightedCovariance (d, covariance, centroid) > 0.0) || !smallestEigenvector (covariance, n, surface_variation))
+    return false;
+  if (warm)
+    n = initial_normal.normalized ();
+  else if (!has_hint)
+    n = canonicalSign (n);
+  if (has_hint && n.dot (orientation_hint) < 0.0)
+    n = -n;
+  t = std::clamp (n.dot (centroid), -1.0, 1.0);
+  return true;
+}
+
+/** \brief Newton's method on (n, t) jointly, n on the unit sphere, with step halving: each accepted
+ * step lowers Eq. (1), so the energy never increases from one round to the next. */
+template <typename Columns>
+void
+newtonRounds (const Columns& d, const MLSParameters& params, Eigen::Vector3d& n, double& t, ReferencePlane& plane,
+              std::vector<double>* energy_trace)
+{
+  LocalFrame basis = makeLocalFrame (n);
+  EnergyDerivatives at = energyDerivatives (d, basis, t);
+  if (energy_trace)
+    energy_trace->push_back (at.e);
+  plane.status = PlaneStatus::NotConverged;
+  for (int round = 1; round <= params.max_rounds; ++round)
+  {
+    Eigen::Vector3d step = newtonStep (at);
+    bool converged = step.head<2> ().norm () < params.normal_tolerance && std::abs (step[2]) < params.t_tolerance;
+    if (!converged)
+    {
+      bool improved = false;
+      for (int halving = 0; halving <= max_halvings && !improved; ++halving, step *= 0.5)
+      {
+        const Eigen::Vector3d n_new = (n + step[0] * basis.e1 + step[1] * basis.e2).normalized ();
+        const double t_new = std::clamp (t + step[2], -1.0, 1.0);
+        const LocalFrame basis_new = makeLocalFrame (n_new);
+        const EnergyDerivatives candidate = energyDerivatives (d, basis_new, t_new);
+        if (candidate.e <= at.e)
+        {
+          improved = true;
+          converged = step.head<2> ().norm () < params.normal_tolerance && std::abs (t_new - t) < params.t_tolerance;
+          n = n_new;
+          t = t_new;
+          basis = basis_new;
+          at = candidate;
+        }
+      }
+      // No step lowers E any more: a minimum to machine precision.
+      converged = converged || !improved;
+    }
+    plane.rounds = round;
+    if (energy_trace)
+      energy_trace->push_back (at.e);
+    if (converged)
+    {
+      plane.status = PlaneStatus::Converged;
+      break;
+    }
+  }
+  plane.energy = at.e;
+}
+
+/** \brief computeReferencePlane over offsets of either layout (the kernel's). */
+template <typename Columns>
+ReferencePlane
+referencePlaneOf (const Columns& d, const Eigen::Vector3d& r, const MLSParameters& params,
+                  const Eigen::Vector3d& orientation_hint, std::vector<double>* energy_trace,
+                  const Eigen::Vector3d& initial_normal)
+{
+  ReferencePlane plane;
+  plane.q = r;
+  Eigen::Vector3d n;
+  double t = 0.0, surface_variation = 0.0;
+  if (!startPlane (d, params, orientation_hint, initial_normal, n, t, surface_variation))
+    return plane; // Degenerate
+  if (params.max_rounds == 0)
+  {
+    // The linear plane is the whole answer.
+    plane.status = PlaneStatus::Converged;
+    plane.energy = energyScaled (d, n, t);
+    if (energy_trace)
+      energy_trace->push_back (plane.energy);
+  }
+  else
+    newtonRounds (d, params, n, t, plane, energy_trace);
+  plane.t = t * params.h;
+  plane.q = r + plane.t * n;
+  plane.frame = makeLocalFrame (n);
+  plane.surface_variation = surface_variation;
+  return plane;
+}
+
 } // namespace
 
 double
 planeEnergy (const Eigen::Vector3d& r, const Neighbourhood& neighbours, const Eigen::Vector3d& n, double t, double h,
              WeightKernel kernel)
 {
-  return energyScaled (scaledOffsets (r, neighbours, h), n, t / h, kernel);
+  if (kernel == WeightKernel::Compact)
+    return energyScaled (scaledColumns (r, neighbours, h), n, t / h);
+  return energyScaled (scaledOffsets (r, neighbours, h), n, t / h);
 }
 
 ReferencePlane
@@ -262,93 +486,19 @@ computeReferencePlane (const Eigen::Vector3d& r,
                        std::vector<double>* energy_trace,
                        const Eigen::Vector3d& initial_normal)
 {
-  ReferencePlane plane;
-  plane.q = r;
   if (energy_trace)
     energy_trace->clear ();
   if (neighbours.size () < 3 || !(params.h > 0.0))
+  {
+    ReferencePlane plane;
+    plane.q = r;
     return plane; // Degenerate
-  const Offsets& d = scaledOffsets (r, neighbours, params.h);
-  const bool has_hint = orientation_hint.squaredNorm () > 0.0 && orientation_hint.allFinite ();
-  const bool warm = params.max_rounds > 0 && initial_normal.squaredNorm () > 0.0 && initial_normal.allFinite ();
-
-  // Start: n from the weighted covariance about the weighted centroid (weights about r), or the
-  // given normal. The covariance also tells degenerate neighbourhoods and gives PCL's surface variation.
-  Eigen::Matrix3d covariance;
-  Eigen::Vector3d centroid, n;
-  double surface_variation = 0.0;
-  if (!(weightedCovariance (d, params.kernel, covariance, centroid) > 0.0) || !smallestEigenvector (covariance, n, surface_variation))
-    return plane;
-  if (warm)
-    n = initial_normal.normalized ();
-  else if (!has_hint)
-    n = canonicalSign (n);
-  if (has_hint && n.dot (orientation_hint) < 0.0)
-    n = -n;
-
-  // t starts at the foot of r on the plane through the weighted centroid: the linear plane, which
-  // is also the whole answer when params.max_rounds is 0.
-  double t = std::clamp (n.dot (centroid), -1.0, 1.0);
-  if (params.max_rounds == 0)
-  {
-    plane.status = PlaneStatus::Converged;
-    if (energy_trace)
-      energy_trace->push_back (energyScaled (d, n, t, params.kernel));
   }
-  else
-  {
-    // Newton's method on (n, t) jointly, n on the unit sphere, with step halving: each accepted
-    // step lowers Eq. (1), so the energy never increases from one round to the next.
-    LocalFrame basis = makeLocalFrame (n);
-    EnergyDerivatives at = energyDerivatives (d, basis, t, params.kernel);
-    if (energy_trace)
-      energy_trace->push_back (at.e);
-    plane.status = PlaneStatus::NotConverged;
-    for (int round = 1; round <= params.max_rounds; ++round)
-    {
-      Eigen::Vector3d step = newtonStep (at);
-      bool converged = step.head<2> ().norm () < params.normal_tolerance && std::abs (step[2]) < params.t_tolerance;
-      if (!converged)
-      {
-        bool improved = false;
-        for (int halving = 0; halving <= max_halvings && !improved; ++halving, step *= 0.5)
-        {
-          const Eigen::Vector3d n_new = (n + step[0] * basis.e1 + step[1] * basis.e2).normalized ();
-          const double t_new = std::clamp (t + step[2], -1.0, 1.0);
-          const LocalFrame basis_new = makeLocalFrame (n_new);
-          const EnergyDerivatives candidate = energyDerivatives (d, basis_new, t_new, params.kernel);
-          if (candidate.e <= at.e)
-          {
-            improved = true;
-            converged = step.head<2> ().norm () < params.normal_tolerance && std::abs (t_new - t) < params.t_tolerance;
-            n = n_new;
-            t = t_new;
-            basis = basis_new;
-            at = candidate;
-          }
-        }
-        // No step lowers E any more: a minimum to machine precision.
-        converged = converged || !improved;
-      }
-      plane.rounds = round;
-      if (energy_trace)
-        energy_trace->push_back (at.e);
-      if (converged)
-      {
-        plane.status = PlaneStatus::Converged;
-        break;
-      }
-    }
-    plane.energy = at.e;
-  }
-
-  plane.t = t * params.h;
-  plane.q = r + plane.t * n;
-  plane.frame = makeLocalFrame (n);
-  if (params.max_rounds == 0)
-    plane.energy = energyScaled (d, n, t, params.kernel);
-  plane.surface_variation = surface_variation;
-  return plane;
+  if (params.kernel == WeightKernel::Compact)
+    return referencePlaneOf (scaledColumns (r, neighbours, params.h), r, params, orientation_hint, energy_trace,
+                             initial_normal);
+  return referencePlaneOf (scaledOffsets (r, neighbours, params.h), r, params, orientation_hint, energy_trace,
+                           initial_normal);
 }
 
 } // namespace mls
