@@ -219,6 +219,13 @@ buildHierarchy (const Cloud::ConstPtr& base,
     params.max_settle_steps = 0;
     mls::MLSParameters reference_params = params;
     reference_params.h = reference_h;
+    // The coarse fit to R (when reference_h < h) only centres the fine one: R's points that can
+    // matter lie within reference_params.searchRadius () of the normal line and within h of q along it
+    // (|Delta| <= h), so within h + that radius of q. The compact kernel gathers no farther (2.4x fewer
+    // points of R at level 0 of the bunny); the Gaussian keeps format 1's encoder, the full cutoff.
+    const double coarse_radius = params.kernel == mls::WeightKernel::Compact
+                                     ? std::min (params.searchRadius (), h + reference_params.searchRadius ())
+                                     : params.searchRadius ();
     const std::size_t source_count = points->size ();
     if (options.max_points > 0 && source_count >= options.max_points)
     {
@@ -404,7 +411,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
       double offset = 0.0;
       if (reference_h < h)
       {
-        reference_index->gather (frame.q, params.searchRadius (), s.reference_neighbours, s.search);
+        reference_index->gather (frame.q, coarse_radius, s.reference_neighbours, s.search);
         const mls::PolynomialFit coarse = mls::fitLocalPolynomial (frame, s.reference_neighbours, params);
         if (coarse.status == mls::FitStatus::NoNeighbours)
         {
