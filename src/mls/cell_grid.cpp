@@ -62,6 +62,22 @@ CellGrid::CellGrid (const std::vector<Eigen::Vector3f>& points, double cell_size
   for (std::size_t n = 0; n < points.size (); ++n)
     positions_[n] = points[indices_[n]];
 
+  // Dense rows when the box holds few enough cells: a query then reads one range per (y, z) row.
+  Eigen::Vector3d hi = Eigen::Vector3d::Constant (-std::numeric_limits<double>::infinity ());
+  for (const auto& p : points)
+    hi = hi.cwiseMax (p.cast<double> ());
+  for (int a = 0; a < 3; ++a)
+    extent_[a] = cellCoordinate (hi[a], origin_[a], inverse_cell_) + 2; // and one empty layer above
+  const double dense_cells = double (extent_[0]) * double (extent_[1]) * double (extent_[2]);
+  if (dense_cells <= 16.0 * double (points.size ()) + 4096.0)
+  {
+    starts_.assign (static_cast<std::size_t> (dense_cells) + 1, 0);
+    for (const auto index : indices_)
+      ++starts_[denseIndex (keys[index]) + 1];
+    for (std::size_t c = 1; c < starts_.size (); ++c)
+      starts_[c] += starts_[c - 1];
+    return;
+  }
   std::size_t cells = 0;
   for (std::size_t n = 0; n < indices_.size (); ++n)
     cells += (n == 0 || keys[indices_[n]] != keys[indices_[n - 1]]) ? 1 : 0;
@@ -82,6 +98,14 @@ CellGrid::CellGrid (const std::vector<Eigen::Vector3f>& points, double cell_size
     table_[slot] = {key, static_cast<std::uint32_t> (begin), static_cast<std::uint32_t> (end)};
     begin = end;
   }
+}
+
+std::size_t
+CellGrid::denseIndex (std::uint64_t key) const
+{
+  const auto i = static_cast<std::int64_t> (key & 0x1fffff), j = static_cast<std::int64_t> ((key >> 21) & 0x1fffff),
+             k = static_cast<std::int64_t> (key >> 42);
+  return static_cast<std::size_t> ((k * extent_[1] + j) * extent_[0] + i);
 }
 
 const CellGrid::Slot*
@@ -110,6 +134,26 @@ CellGrid::visit (const Eigen::Vector3d& x, double radius, Visit&& visit_point) c
     lo[a] = cellCoordinate (x[a] - radius, origin_[a], inverse_cell_);
     hi[a] = cellCoordinate (x[a] + radius, origin_[a], inverse_cell_);
   }
+  const auto test = [&] (std::uint32_t n) {
+    // The distance in double from float positions: the same test on every machine.
+    const Eigen::Vector3d d = positions_[n].cast<double> () - x;
+    if (d.squaredNorm () <= r2)
+      visit_point (n);
+  };
+  if (!starts_.empty ())
+  {
+    for (int a = 0; a < 3; ++a)
+      hi[a] = std::min (hi[a], extent_[a] - 1);
+    for (std::int64_t k = lo[2]; k <= hi[2]; ++k)
+      for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
+      {
+        const std::size_t row = static_cast<std::size_t> ((k * extent_[1] + j) * extent_[0]);
+        const std::uint32_t end = starts_[row + static_cast<std::size_t> (hi[0]) + 1];
+        for (std::uint32_t n = starts_[row + static_cast<std::size_t> (lo[0])]; n < end; ++n)
+          test (n);
+      }
+    return;
+  }
   for (std::int64_t k = lo[2]; k <= hi[2]; ++k)
     for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
       for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
@@ -118,12 +162,7 @@ CellGrid::visit (const Eigen::Vector3d& x, double radius, Visit&& visit_point) c
         if (!cell)
           continue;
         for (std::uint32_t n = cell->begin; n < cell->end; ++n)
-        {
-          // The distance in double from float positions: the same test on every machine.
-          const Eigen::Vector3d d = positions_[n].cast<double> () - x;
-          if (d.squaredNorm () <= r2)
-            visit_point (n);
-        }
+          test (n);
       }
 }
 

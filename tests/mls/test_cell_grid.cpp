@@ -93,3 +93,36 @@ TEST (CellGrid, BoundaryPointsAndDegenerateInputs)
   EXPECT_TRUE (found.empty ());
   EXPECT_EQ (empty.size (), 0u);
 }
+
+TEST (CellGrid, SparseBoxesUseTheHashAndAnswerTheSame)
+{
+  // Two clusters 500 units apart: far more cells than 16 per point, so the grid hashes its occupied
+  // cells instead of storing the box densely; the answers (and their order) are those of a dense grid.
+  auto points = randomPoints (1500, 6);
+  const std::size_t half = points.size () / 2;
+  for (std::size_t i = half; i < points.size (); ++i)
+    points[i] += Eigen::Vector3f (500.0f, 0.0f, 0.0f);
+  const mls::CellGrid grid (points, 0.1);
+  std::mt19937_64 rng (8);
+  std::vector<std::uint32_t> found;
+  for (int q = 0; q < 200; ++q)
+  {
+    const Eigen::Vector3d x = points[static_cast<std::size_t> (q * 7)].cast<double> () +
+                              0.05 * Eigen::Vector3d (test::symmetricUnit (rng), test::symmetricUnit (rng), 0.0);
+    grid.gatherIndices (x, 0.12, found);
+    std::vector<std::uint32_t> sorted = found;
+    std::sort (sorted.begin (), sorted.end ());
+    EXPECT_EQ (sorted, bruteForce (points, x, 0.12)) << "query " << q;
+  }
+  // The same cluster alone (dense) gives the same order for the same queries.
+  const std::vector<Eigen::Vector3f> first (points.begin (), points.begin () + static_cast<std::ptrdiff_t> (half));
+  const mls::CellGrid dense (first, 0.1);
+  std::vector<std::uint32_t> from_dense;
+  for (int q = 0; q < 50; ++q)
+  {
+    const Eigen::Vector3d x = first[static_cast<std::size_t> (q * 11)].cast<double> ();
+    grid.gatherIndices (x, 0.1, found);
+    dense.gatherIndices (x, 0.1, from_dense);
+    EXPECT_EQ (found, from_dense) << "query " << q;
+  }
+}

@@ -20,7 +20,8 @@ namespace mls {
 /** \brief Points bucketed by cubic cells of one size, cells found by an open-addressing hash.
  *
  * A query visits the cells that overlap the ball's bounding box, z then y then x, and in each cell
- * the points in their input order: the neighbour order is a function of the point set, the cell
+ * the points in their input order (a box of at most 16 cells per point is stored densely, each row
+ * of cells one range; a larger one in an open-addressing hash of its occupied cells): the neighbour order is a function of the point set, the cell
  * size and the query alone (never of threads), so the projections that sum over it are repeatable
  * bit for bit. Queries are const and thread-safe.
  */
@@ -49,6 +50,7 @@ private:
   };
   std::uint64_t keyOf (std::int64_t i, std::int64_t j, std::int64_t k) const;
   const Slot* find (std::uint64_t key) const;
+  std::size_t denseIndex (std::uint64_t key) const; ///< the cell's index in starts_
   template <typename Visit>
   void visit (const Eigen::Vector3d& x, double radius, Visit&& visit_point) const;
 
@@ -57,6 +59,10 @@ private:
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero ();
   std::vector<Eigen::Vector3f> positions_; ///< sorted by cell, input order within a cell
   std::vector<std::uint32_t> indices_;     ///< input index of each sorted position
+  std::int64_t extent_[3] = {0, 0, 0};    ///< cells per axis of the box (dense layout)
+  /** \brief Dense layout (boxes of at most 16 cells per point): the first sorted position of every
+   * cell, x fastest, and one past the end; empty: the hash table below is used. */
+  std::vector<std::uint32_t> starts_;
   std::vector<Slot> table_;                ///< power-of-two size, at most half full
   std::uint64_t mask_ = 0;
 };
