@@ -46,6 +46,7 @@ KERNELS = ("compact", "gaussian")
 # The targets of issue 11.
 DECODE_PPS = 250000.0       # output points per second, each cloud
 ENCODE_PPS = 120000.0       # input points per second, each cloud
+COMPACT_SUPPORT = 6.0 ** 0.5  # the compact kernel's support in units of h (mls::compact_support)
 SMOOTH_RATIO = 1.0          # ppss_smooth time / PCL's time, at equal or better accuracy
 BIG_SECONDS, BIG_MB = 10.0, 400.0   # the 1M cloud: encode and decode each
 RATE_RATIO = 1.03           # compact bits / gaussian bits at equal error
@@ -220,9 +221,11 @@ def smooth_outputs(model, tmp):
 
 def smooth_jobs(model, tools, args, tmp):
     outputs = smooth_outputs(model, tmp)
-    smooth = lambda step, threads: job(step, [tools["ppss_smooth"], model["pcd"], outputs[step], "-threads",
-                                              str(threads)], regex_ms(SMOOTH_MS))
     radius = args.pcl_radius_factor * model["nn_spacing"]
+    # The same support as PCL's fit: the compact kernel reaches sqrt(6) h, PCL's neighbours lie within r.
+    h = radius / COMPACT_SUPPORT
+    smooth = lambda step, threads: job(step, [tools["ppss_smooth"], model["pcd"], outputs[step], "-radius", "%.9g" % h,
+                                              "-threads", str(threads)], regex_ms(SMOOTH_MS))
     return [smooth("ppss_smooth_1t", 1), smooth("ppss_smooth", args.threads),
             job("pcl_mls", [tools["pcl_mls_smoothing"], model["pcd"], outputs["pcl_mls"], "-radius", "%.9g" % radius,
                             "-polynomial_order", "2"], regex_ms(PCL_MLS_MS))]
@@ -519,7 +522,8 @@ def smooth_table(models, samples, errors, args):
                                       ("pcl_mls", "pcl_mls_smoothing", "1 (the tool's)")):
             s = summary(samples, m["name"], step)
             err = errors.get((m["name"], "pcl_mls" if step == "pcl_mls" else "ppss_smooth")) or {}
-            setting = ("its defaults (kernel, h = 2 x mean spacing)" if step != "pcl_mls" else
+            setting = ("compact kernel, h = r / sqrt(6) = %.4g (PCL's support r)"
+                       % (args.pcl_radius_factor * m["nn_spacing"] / COMPACT_SUPPORT) if step != "pcl_mls" else
                        "radius %.4g = %g x %.4g, order 2" % (args.pcl_radius_factor * m["nn_spacing"],
                                                              args.pcl_radius_factor, m["nn_spacing"]))
             rows.append([m["name"], method, threads, setting, time_cell(s), fmt(s["cpu_percent"]) if s else "n/a",
@@ -614,8 +618,9 @@ def speed_section(ctx):
 def smooth_section(ctx):
     args, models = ctx["args"], ctx["models"]
     lines = ["", "## Smoothing: ppss_smooth against PCL's MLS", "",
-             "`ppss_smooth IN OUT.pcd -threads n` and `pcl_mls_smoothing IN OUT.pcd -radius r -polynomial_order 2` "
-             "(r = %g x the mean nearest-neighbour distance; the tool weighs by exp(-d^2/r^2)). Accuracy: mean "
+             "`ppss_smooth IN OUT.pcd -radius r/sqrt(6) -threads n` and `pcl_mls_smoothing IN OUT.pcd -radius r "
+             "-polynomial_order 2` (r = %g x the mean nearest-neighbour distance; both fits see the points within r, "
+             "PCL's weighed by exp(-d^2/r^2), ppss_smooth's by its compact kernel). Accuracy: mean "
              "distance of the output's points to the mesh." % args.pcl_radius_factor, ""]
     lines += smooth_table(models, ctx["samples"], ctx["errors"], args)
     differ = [m["name"] for m in models if ctx["errors"].get((m["name"], "threads_identical")) is False]
