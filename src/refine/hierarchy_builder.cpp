@@ -186,7 +186,6 @@ buildHierarchy (const Cloud::ConstPtr& base,
       return false;
     }
   const bool has_reference = reference && !reference->empty ();
-  const double cutoff = options.mls.cutoff;
   const int threads = detail::threadCount (options.threads);
   const std::size_t steps = options.schedule.size ();
   const Progress progress (options.progress, steps + (options.final_h > 0.0 ? 1 : 0));
@@ -247,11 +246,16 @@ buildHierarchy (const Cloud::ConstPtr& base,
     // 1. Candidates of every point, filtered by what P alone decides.
     const double rho2 = rho * rho;
     const double h2 = h * h;
-    const double max_lift = (cutoff - 1.0) * h - rho; // beyond it p's neighbourhood may miss P's points near a_j
-    std::vector<std::vector<Survivor>> survivors_of (source_count);
-    std::vector<StepCounters> counters_of (source_count);
+    // Beyond it p's neighbourhood (the search radius) may miss P's points within h of a_j.
+    const double max_lift = params.searchRadius () - h - rho;
+    // Steps 1 and 2 run group by group of points, in point order: the survivors of one group at a time
+    // are held (the acceptance order, and so the result, is that of one pass over all points).
+    constexpr std::size_t group = std::size_t (1) << 14;
+    std::vector<std::vector<Survivor>> survivors_of;
+    std::vector<StepCounters> counters_of;
+    std::size_t group_begin = 0;
     const auto candidates_of_point = [&] (std::size_t k, Scratch& s) {
-      StepCounters& counters = counters_of[k];
+      StepCounters& counters = counters_of[k - group_begin];
       const Eigen::Vector3d p = positionOf ((*points)[k]);
       tree.gather (p, params.searchRadius (), s.neighbours, s.search);
       const mls::MLSResult projection =
@@ -318,46 +322,47 @@ buildHierarchy (const Cloud::ConstPtr& base,
           ++counters.rejected_hull;
           continue;
         }
-        if (survivors_of[k].capacity () == 0)
-          survivors_of[k].reserve (s.candidates.size ()); // one allocation per point
-        survivors_of[k].push_back ({c.position, k, target * std::exp2 (-dither)});
+        survivors_of[k - group_begin].push_back ({c.position, k, target * std::exp2 (-dither)});
       }
     };
-    const auto report1 = [&] (double f) { return progress.report (step, 0.45 * f); };
-    if (!detail::parallelFor<Scratch> (source_count, threads, candidates_of_point, report1))
-    {
-      error = "cancelled";
-      return false;
-    }
     StepCounters counters;
-    for (const auto& c : counters_of)
-      counters.add (c);
-    counters_of = {};
+    std::vector<Survivor> accepted;
+    PointGridHash grid (rho);
+    for (; group_begin < source_count; group_begin += group)
+    {
+      const std::size_t count = std::min (group, source_count - group_begin);
+      survivors_of.assign (count, {});
+      counters_of.assign (count, {});
+      const auto report1 = [&] (double f) {
+        return progress.report (step, 0.45 * (static_cast<double> (group_begin) + f * static_cast<double> (count)) /
+                                          static_cast<double> (source_count));
+      };
+      const auto candidates_in_group = [&] (std::size_t i, Scratch& s) { candidates_of_point (group_begin + i, s); };
+      if (!detail::parallelFor<Scratch> (count, threads, candidates_in_group, report1))
+      {
+        error = "cancelled";
+        return false;
+      }
+      for (const auto& c : counters_of)
+        counters.add (c);
+      // 2. Sequential acceptance against the already accepted candidates (criterion 1).
+      for (const auto& list : survivors_of)
+        for (const Survivor& survivor : list)
+        {
+          if (grid.anyCloserThan (survivor.position, rho))
+          {
+            ++counters.rejected_distance;
+            continue;
+          }
+          grid.insert (survivor.position);
+          accepted.push_back (survivor);
+        }
+    }
     if (step == 0 && counters.source_failures == source_count)
     {
       error = "no point of the base set has a valid MLS projection (the points are collinear, coincident, "
               "or too sparse for h = " + std::to_string (h) + ")";
       return false;
-    }
-
-    // 2. Sequential acceptance against the already accepted candidates (criterion 1).
-    std::vector<Survivor> accepted;
-    {
-      PointGridHash grid (rho);
-      for (auto& list : survivors_of)
-      {
-        for (const Survivor& s : list)
-        {
-          if (grid.anyCloserThan (s.position, rho))
-          {
-            ++counters.rejected_distance;
-            continue;
-          }
-          grid.insert (s.position);
-          accepted.push_back (s);
-        }
-        list = {};
-      }
     }
     survivors_of = {};
     // The point budget: the accepted candidates wanted most (smallest priority; ties in acceptance
