@@ -133,6 +133,75 @@ private:
   std::size_t total_;
 };
 
+/** How the displacements towards R are measured at one level. */
+struct ReferenceFit
+{
+  mls::MLSParameters level;     ///< the level's fits (h_i)
+  mls::MLSParameters reference; ///< the fits to R (reference_h)
+  double coarse_radius = 0.0;   ///< R's neighbours of the centring fit
+};
+
+/** g_R on \a frame, centred \a offset along its normal; NaN height when R has no point there. */
+double
+referenceHeight (const mls::ReferencePlane& frame, double offset, const Index& reference, const ReferenceFit& fit,
+                 Scratch& s)
+{
+  mls::ReferencePlane centred = frame;
+  if (offset != 0.0)
+    centred.q += offset * frame.frame.n;
+  reference.gather (centred.q, fit.reference.searchRadius (), s.reference_neighbours, s.search);
+  const mls::PolynomialFit g_r = mls::fitLocalPolynomial (centred, s.reference_neighbours, fit.reference);
+  if (g_r.status == mls::FitStatus::NoNeighbours)
+    return std::numeric_limits<double>::quiet_NaN ();
+  return offset + g_r.polynomial.heightAtOrigin ();
+}
+
+/** Eq. (4): Delta = g_R(0,0) - g_P(0,0), both measured from q along n on the frame of H_P(a_j); NaN
+ * ("no surface of R here") when |Delta| > h_i or the displaced point has no point of R within
+ * reference_h: over R's holes, or where S_P followed the wrong sheet of a part thinner than h_i.
+ * With reference_h < h_i, S_P may lie farther from R than S_R's width reaches (R's neighbours of q
+ * would all be on one side, and g_R(0,0) an extrapolation): a first fit at the level's width finds the
+ * height z of R above q, and the fit at reference_h is centred there, on the same frame moved by z.
+ * The compact kernel first tries the fit at q itself, and keeps it where R lies well inside its
+ * window (|g_R(0,0)| <= reference_h / 4): most candidates, once S_P is close to R. */
+double
+displacementToReference (const mls::MLSResult& on_p, const Index& reference, const ReferenceFit& fit, Scratch& s)
+{
+  const double no_surface = std::numeric_limits<double>::quiet_NaN ();
+  const double h = fit.level.h, reference_h = fit.reference.h;
+  double height = no_surface;
+  if (reference_h < h && fit.level.kernel == mls::WeightKernel::Compact)
+  {
+    const double direct = referenceHeight (on_p.plane, 0.0, reference, fit, s);
+    if (std::abs (direct) <= 0.25 * reference_h)
+      height = direct;
+  }
+  if (std::isnan (height))
+  {
+    double offset = 0.0;
+    if (reference_h < h)
+    {
+      reference.gather (on_p.plane.q, fit.coarse_radius, s.reference_neighbours, s.search);
+      const mls::PolynomialFit coarse = mls::fitLocalPolynomial (on_p.plane, s.reference_neighbours, fit.level);
+      if (coarse.status == mls::FitStatus::NoNeighbours)
+        return no_surface;
+      offset = coarse.polynomial.heightAtOrigin ();
+    }
+    height = referenceHeight (on_p.plane, offset, reference, fit, s);
+    if (std::isnan (height))
+      return no_surface;
+  }
+  const double delta = height - on_p.polynomial.heightAtOrigin ();
+  // R has a surface here only if the displaced point is near R's points.
+  const Eigen::Vector3d placed = on_p.point + delta * on_p.plane.normal ();
+  double nearest2 = std::numeric_limits<double>::infinity ();
+  for (const auto& x : s.reference_neighbours.positions)
+    nearest2 = std::min (nearest2, (x - placed).squaredNorm ());
+  if (!(std::abs (delta) <= h) || !(nearest2 <= reference_h * reference_h))
+    return no_surface;
+  return delta;
+}
+
 } // namespace
 
 bool
@@ -222,9 +291,12 @@ buildHierarchy (const Cloud::ConstPtr& base,
     // matter lie within reference_params.searchRadius () of the normal line and within h of q along it
     // (|Delta| <= h), so within h + that radius of q. The compact kernel gathers no farther (2.4x fewer
     // points of R at level 0 of the bunny); the Gaussian keeps format 1's encoder, the full cutoff.
-    const double coarse_radius = params.kernel == mls::WeightKernel::Compact
-                                     ? std::min (params.searchRadius (), h + reference_params.searchRadius ())
-                                     : params.searchRadius ();
+    ReferenceFit fit_to_reference;
+    fit_to_reference.level = params;
+    fit_to_reference.reference = reference_params;
+    fit_to_reference.coarse_radius = params.kernel == mls::WeightKernel::Compact
+                                         ? std::min (params.searchRadius (), h + reference_params.searchRadius ())
+                                         : params.searchRadius ();
     const std::size_t source_count = points->size ();
     if (options.max_points > 0 && source_count >= options.max_points)
     {
@@ -393,7 +465,6 @@ buildHierarchy (const Cloud::ConstPtr& base,
 
     // 3. Project every accepted candidate onto S_P; fit g_R on the same frame (Eq. 4).
     std::vector<Pending> pending (accepted.size ());
-    const double no_surface = std::numeric_limits<double>::quiet_NaN ();
     const auto project_candidate = [&] (std::size_t j, Scratch& s) {
       const Eigen::Vector3d& a = accepted[j].position;
       tree.gather (a, params.searchRadius (), s.neighbours, s.search);
@@ -408,45 +479,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
       r.mean_curvature = on_p.geometry.meanCurvature ();
       if (!has_reference)
         return;
-      // g_R on the frame of H_P(a_j). With reference_h < h, S_P may lie farther from R than S_R's
-      // width reaches (R's neighbours of q would all be on one side, and g_R(0,0) an extrapolation):
-      // a first fit at the level's width finds the height z of R above q, and the fit at reference_h
-      // is centred there, on the same frame moved by z along n.
-      mls::ReferencePlane frame = on_p.plane;
-      double offset = 0.0;
-      if (reference_h < h)
-      {
-        reference_index->gather (frame.q, coarse_radius, s.reference_neighbours, s.search);
-        const mls::PolynomialFit coarse = mls::fitLocalPolynomial (frame, s.reference_neighbours, params);
-        if (coarse.status == mls::FitStatus::NoNeighbours)
-        {
-          r.delta = no_surface;
-          return;
-        }
-        offset = coarse.polynomial.heightAtOrigin ();
-        frame.q += offset * frame.frame.n;
-      }
-      reference_index->gather (frame.q, reference_params.searchRadius (), s.reference_neighbours, s.search);
-      const mls::PolynomialFit g_r = mls::fitLocalPolynomial (frame, s.reference_neighbours, reference_params);
-      if (g_r.status == mls::FitStatus::NoNeighbours)
-      {
-        r.delta = no_surface;
-        return;
-      }
-      // Eq. (4): Delta = g_R(0,0) - g_P(0,0), both measured from q along n.
-      const double delta = (offset + g_r.polynomial.heightAtOrigin ()) - on_p.polynomial.heightAtOrigin ();
-      // R has a surface here only if the displaced point is near R's points: over a hole of R, or
-      // where S_P took a different sheet of a thin part than R has, g_R(0,0) is an extrapolation.
-      const Eigen::Vector3d placed = r.on_surface + delta * r.normal;
-      double nearest2 = std::numeric_limits<double>::infinity ();
-      for (const auto& x : s.reference_neighbours.positions)
-        nearest2 = std::min (nearest2, (x - placed).squaredNorm ());
-      if (!(std::abs (delta) <= h) || !(nearest2 <= reference_h * reference_h))
-      {
-        r.delta = no_surface;
-        return;
-      }
-      r.delta = delta;
+      r.delta = displacementToReference (on_p, *reference_index, fit_to_reference, s);
     };
     const auto report3 = [&] (double f) { return progress.report (step, 0.45 + 0.5 * f); };
     if (!detail::parallelFor<Scratch> (accepted.size (), threads, project_candidate, report3))
