@@ -23,8 +23,10 @@ mixCell (std::int64_t x, std::int64_t y, std::int64_t z)
 
 } // namespace
 
+// Cells of twice the largest radius asked: a ball of that radius then meets at most two cells per
+// axis (the query's and the one on the side of its nearer half), 8 lookups instead of 27.
 PointGridHash::PointGridHash (double cell_size)
-  : cell_size_ (cell_size), inverse_cell_size_ (1.0 / cell_size), slots_ (64), mask_ (63)
+  : cell_size_ (cell_size), inverse_cell_size_ (0.5 / cell_size), slots_ (64), mask_ (63)
 {}
 
 PointGridHash::Cell
@@ -79,17 +81,21 @@ PointGridHash::anyCloserThan (const Eigen::Vector3d& x, double radius) const
     return false;
   const double radius2 = radius * radius;
   const Cell c = cellOf (x);
-  // The query's own cell first: where a conflict is likeliest.
-  static constexpr std::int64_t order[3] = {0, -1, 1};
-  for (const std::int64_t dz : order)
-    for (const std::int64_t dy : order)
-      for (const std::int64_t dx : order)
-      {
-        const Slot& slot = slots_[slotOf ({c.x + dx, c.y + dy, c.z + dz})];
-        for (std::int64_t i = slot.head; i >= 0; i = next_[static_cast<std::size_t> (i)])
-          if ((points_[static_cast<std::size_t> (i)] - x).squaredNorm () < radius2)
-            return true;
-      }
+  // Per axis, the query's cell and its neighbour on the side of the half the query is in (radius <=
+  // cell_size_, half of an internal cell, so the ball reaches no farther).
+  const Eigen::Vector3d scaled = x * inverse_cell_size_;
+  const std::int64_t side[3] = {scaled.x () - static_cast<double> (c.x) < 0.5 ? -1 : 1,
+                                scaled.y () - static_cast<double> (c.y) < 0.5 ? -1 : 1,
+                                scaled.z () - static_cast<double> (c.z) < 0.5 ? -1 : 1};
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    const Cell cell{c.x + ((corner & 1) ? side[0] : 0), c.y + ((corner & 2) ? side[1] : 0),
+                    c.z + ((corner & 4) ? side[2] : 0)};
+    const Slot& slot = slots_[slotOf (cell)];
+    for (std::int64_t i = slot.head; i >= 0; i = next_[static_cast<std::size_t> (i)])
+      if ((points_[static_cast<std::size_t> (i)] - x).squaredNorm () < radius2)
+        return true;
+  }
   return false;
 }
 
