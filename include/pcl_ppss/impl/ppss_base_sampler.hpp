@@ -2,6 +2,7 @@
 #pragma once
 
 #include <pcl_ppss/impl/point_spacing.hpp>
+#include <pcl_ppss/mls/cell_grid.h>
 #include <pcl_ppss/mls/gather_neighbourhood.h>
 #include <pcl_ppss/mls/reference_plane.h>
 #include <pcl_ppss/ppss_base_sampler.h>
@@ -12,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -36,6 +38,71 @@ struct BaseTestScratch
   mls::Neighbourhood q_neighbours; ///< Q_i: N_i without the closed h-ball (Eq. 5)
 };
 
+/** \brief The sampler's neighbour search over R (a subset of the input): a cell grid for the compact
+ * kernel, PCL's kd-tree for the Gaussian (format 1's encoder). Queries are const and thread-safe. */
+template <typename PointT>
+class SamplerSearch
+{
+public:
+  SamplerSearch (const typename pcl::PointCloud<PointT>::ConstPtr& cloud, const pcl::IndicesConstPtr& subset,
+                 const mls::MLSParameters& params)
+    : cloud_ (cloud), subset_ (subset)
+  {
+    if (params.kernel == mls::WeightKernel::Compact)
+    {
+      std::vector<Eigen::Vector3f> positions;
+      positions.reserve (subset->size ());
+      for (const auto index : *subset)
+        positions.emplace_back ((*cloud)[index].x, (*cloud)[index].y, (*cloud)[index].z);
+      grid_ = std::make_unique<mls::CellGrid> (positions, params.searchRadius ());
+      return;
+    }
+    tree_ = std::make_unique<pcl::search::KdTree<PointT>> (false); // unsorted: one order, no sort cost
+    tree_->setInputCloud (cloud, subset);
+  }
+
+  /** \brief The positions of R within \a radius of \a x. */
+  void gather (const Eigen::Vector3d& x, double radius, mls::Neighbourhood& out, mls::SearchScratch& scratch) const
+  {
+    if (grid_)
+      grid_->gather (x, radius, out);
+    else
+      mls::gatherNeighbourhood (*tree_, x, radius, out, scratch);
+  }
+
+  /** \brief visit(input index) for every point of R with |p - x| <= radius (in double from the float
+   * coordinates; the kd-tree's float search is inflated slightly so that it cannot miss a boundary point). */
+  template <typename Visit>
+  void forEachWithin (const Eigen::Vector3d& x, double radius, mls::SearchScratch& scratch, Visit&& visit) const
+  {
+    if (grid_)
+    {
+      thread_local std::vector<std::uint32_t> found;
+      grid_->gatherIndices (x, radius, found);
+      for (const auto k : found)
+        visit ((*subset_)[k]);
+      return;
+    }
+    PointT query;
+    query.x = static_cast<float> (x.x ());
+    query.y = static_cast<float> (x.y ());
+    query.z = static_cast<float> (x.z ());
+    tree_->radiusSearch (query, radius * (1.0 + 1e-4), scratch.indices, scratch.squared_distances);
+    for (const auto index : scratch.indices)
+    {
+      const PointT& p = (*cloud_)[index];
+      if ((Eigen::Vector3d (p.x, p.y, p.z) - x).squaredNorm () <= radius * radius)
+        visit (index);
+    }
+  }
+
+private:
+  typename pcl::PointCloud<PointT>::ConstPtr cloud_;
+  pcl::IndicesConstPtr subset_;
+  std::unique_ptr<mls::CellGrid> grid_;
+  std::unique_ptr<pcl::search::KdTree<PointT>> tree_;
+};
+
 /** \brief Fewest points of Q_i for a plane test: what a linear fit accepts. */
 constexpr std::size_t minimum_q_points = static_cast<std::size_t> (mls::MLSParameters::minimumNeighbours (1));
 
@@ -49,13 +116,13 @@ constexpr std::size_t minimum_q_points = static_cast<std::size_t> (mls::MLSParam
  */
 template <typename PointT>
 BaseTest
-testBasePoint (const pcl::search::Search<PointT>& search,
+testBasePoint (const SamplerSearch<PointT>& search,
                const Eigen::Vector3d& r,
                const mls::MLSParameters& params,
                double epsilon,
                BaseTestScratch& scratch)
 {
-  mls::gatherNeighbourhood (search, r, params.searchRadius (), scratch.r_neighbours, scratch.search);
+  search.gather (r, params.searchRadius (), scratch.r_neighbours, scratch.search);
   const double h2 = params.h * params.h;
   scratch.q_neighbours.clear ();
   for (const auto& p : scratch.r_neighbours.positions)
@@ -71,29 +138,17 @@ testBasePoint (const pcl::search::Search<PointT>& search,
   return deviation <= epsilon ? BaseTest::Accepted : BaseTest::Deviates;
 }
 
-/** \brief Mark every point of the kd-tree's R within \a h of \a r (|r_k - r| <= h, in double from the
- * float coordinates) in \a forbidden. The search radius is slightly inflated so that the kd-tree's
- * float comparison cannot miss a point on the boundary; the exact test then decides. */
+/** \brief Mark every point of R within \a h of \a r (|r_k - r| <= h, in double from the float
+ * coordinates) in \a forbidden. */
 template <typename PointT>
 void
-forbidBall (const pcl::search::Search<PointT>& search,
+forbidBall (const SamplerSearch<PointT>& search,
             const Eigen::Vector3d& r,
             double h,
             std::vector<std::uint8_t>& forbidden,
             mls::SearchScratch& scratch)
 {
-  PointT query;
-  query.x = static_cast<float> (r.x ());
-  query.y = static_cast<float> (r.y ());
-  query.z = static_cast<float> (r.z ());
-  search.radiusSearch (query, h * (1.0 + 1e-4), scratch.indices, scratch.squared_distances);
-  const auto& cloud = *search.getInputCloud ();
-  for (const auto index : scratch.indices)
-  {
-    const PointT& p = cloud[index];
-    if ((Eigen::Vector3d (p.x, p.y, p.z) - r).squaredNorm () <= h * h)
-      forbidden[static_cast<std::size_t> (index)] = 1;
-  }
+  search.forEachWithin (r, h, scratch, [&] (pcl::index_t index) { forbidden[static_cast<std::size_t> (index)] = 1; });
 }
 
 } // namespace detail
@@ -167,8 +222,7 @@ pcl_ppss::PPSSBaseSampler<PointT>::selectBase ()
   params.cutoff = cutoff_;
   params.kernel = kernel_;
 
-  pcl::search::KdTree<PointT> tree (false); // unsorted: the same order every time, no sort cost
-  tree.setInputCloud (input_, reference);
+  const detail::SamplerSearch<PointT> tree (input_, reference, params);
   const auto position_of = [this] (pcl::index_t index) {
     const PointT& p = (*input_)[index];
     return Eigen::Vector3d (p.x, p.y, p.z);
