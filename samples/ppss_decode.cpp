@@ -36,6 +36,9 @@ printHelp (const char* name)
               "%s"
               "  -max_points N at most N points in all: the last adaptive level that does not fit keeps\n"
               "                the points the target wants most (never drops a coded point)\n"
+              "  -plane_normals  skip the final pass (one more projection of every point onto the\n"
+              "                decoded surface, about a third of the decoding): normals are then each\n"
+              "                point's insertion plane's, curvature 0; positions are the same\n"
               "  -threads n    worker threads, 0 = all cores (default 0); the output does not depend on it\n"
               "  -h, --help    this text\n"
               "stdout: levels_decoded levels_in_stream truncated adaptive_levels points bytes_read decode_seconds\n",
@@ -52,7 +55,7 @@ main (int argc, char** argv)
   std::string in_path, out_path;
   std::vector<std::string> flags = {"-level", "-threads", "-gains", "-adaptive", "-max_points"};
   flags.insert (flags.end (), pcl_ppss::tools::targetSpacingFlags ().begin (), pcl_ppss::tools::targetSpacingFlags ().end ());
-  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, flags, {}, in_path, out_path))
+  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, flags, {"-plane_normals"}, in_path, out_path))
     return EXIT_FAILURE;
   int level = -1, threads = 0, adaptive = -1;
   double max_points = 0.0;
@@ -76,6 +79,7 @@ main (int argc, char** argv)
   codec.setNumberOfThreads (static_cast<unsigned int> (threads));
   codec.setProgressCallback (pcl_ppss::tools::makeProgressPrinter ("ppss_decode"));
   codec.setLevelGains (gains);
+  codec.setComputeNormals (find_switch (argc, argv, "-plane_normals") == 0);
   if (max_points > 0.0 && std::floor (max_points) != max_points)
   {
     print_error ("-max_points %g: expected a whole number.\n", max_points);

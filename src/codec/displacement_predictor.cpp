@@ -59,9 +59,12 @@ DisplacementPredictor::predict (const refine::InsertionContext& insertion)
   {
     level_ = insertion.level;
     const double rho = schedule_[static_cast<std::size_t> (level_)].rho;
-    cell_ = prediction_radius_over_rho * rho;
+    radius_ = prediction_radius_over_rho * rho;
+    cell_ = 2.0 * radius_;
     rho2_ = rho * rho;
-    cells_.clear ();
+    slots_.assign (1024, Slot ());
+    used_slots_ = 0;
+    next_.clear ();
     positions_.clear ();
     values_.clear ();
     residuals_.clear ();
@@ -77,20 +80,23 @@ DisplacementPredictor::predict (const refine::InsertionContext& insertion)
   // both sides), weighted by exp(-d^2 / rho^2).
   const Eigen::Vector3d& p = insertion.on_surface;
   const Cell c = cellOf (p);
-  const double radius2 = cell_ * cell_;
+  const double radius2 = radius_ * radius_;
   std::vector<std::uint32_t>& near = near_;
   near.clear ();
-  for (std::int64_t dz = -1; dz <= 1; ++dz)
-    for (std::int64_t dy = -1; dy <= 1; ++dy)
-      for (std::int64_t dx = -1; dx <= 1; ++dx)
-      {
-        const auto found = cells_.find (key (c[0] + dx, c[1] + dy, c[2] + dz));
-        if (found == cells_.end ())
-          continue;
-        for (const auto j : found->second)
-          if ((positions_[j] - p).squaredNorm () <= radius2)
-            near.push_back (j);
-      }
+  // Per axis the query's cell and its neighbour on the side of the half the query is in: cells are
+  // twice the radius, so the ball reaches no farther. (Which cells hold a point never matters: the
+  // neighbours are sorted below.)
+  std::int64_t side[3];
+  for (int a = 0; a < 3; ++a)
+    side[a] = p[a] / cell_ - static_cast<double> (c[a]) < 0.5 ? -1 : 1;
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    const Slot& slot = slots_[slotOf (key (c[0] + ((corner & 1) ? side[0] : 0), c[1] + ((corner & 2) ? side[1] : 0),
+                                           c[2] + ((corner & 4) ? side[2] : 0)))];
+    for (std::int64_t j = slot.head; j >= 0; j = next_[static_cast<std::size_t> (j)])
+      if ((positions_[static_cast<std::size_t> (j)] - p).squaredNorm () <= radius2)
+        near.push_back (static_cast<std::uint32_t> (j));
+  }
   std::sort (near.begin (), near.end ());
   double weight_sum = 0.0, value_sum = 0.0, residual_sum = 0.0;
   for (const auto j : near)
@@ -127,7 +133,36 @@ DisplacementPredictor::record (const refine::InsertionContext& insertion, const 
   values_.push_back (symbol.k);
   residuals_.push_back (symbol.k - prediction.value);
   const Cell c = cellOf (insertion.on_surface);
-  cells_[key (c[0], c[1], c[2])].push_back (index);
+  if (2 * (used_slots_ + 1) > slots_.size ())
+    growTable ();
+  Slot& slot = slots_[slotOf (key (c[0], c[1], c[2]))];
+  if (slot.head < 0)
+  {
+    slot.key = key (c[0], c[1], c[2]);
+    ++used_slots_;
+  }
+  next_.push_back (slot.head);
+  slot.head = index;
+}
+
+std::size_t
+DisplacementPredictor::slotOf (CellKey key) const
+{
+  std::uint64_t h = key * 0x9E3779B97F4A7C15ull;
+  h ^= h >> 31;
+  for (std::size_t slot = static_cast<std::size_t> (h) & (slots_.size () - 1);; slot = (slot + 1) & (slots_.size () - 1))
+    if (slots_[slot].head < 0 || slots_[slot].key == key)
+      return slot;
+}
+
+void
+DisplacementPredictor::growTable ()
+{
+  std::vector<Slot> old (slots_.size () * 2);
+  old.swap (slots_);
+  for (const Slot& s : old)
+    if (s.head >= 0)
+      slots_[slotOf (s.key)] = s;
 }
 
 } // namespace codec

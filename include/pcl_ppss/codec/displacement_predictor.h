@@ -19,7 +19,6 @@
 
 #include <array>
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 namespace pcl_ppss {
@@ -54,12 +53,24 @@ private:
   Cell cellOf (const Eigen::Vector3d& p) const;
   static CellKey key (std::int64_t x, std::int64_t y, std::int64_t z);
 
+  /** \brief An open-addressing slot: a cell key and its newest recorded point (-1: empty slot). */
+  struct Slot
+  {
+    CellKey key = 0;
+    std::int64_t head = -1;
+  };
+  std::size_t slotOf (CellKey key) const; ///< the key's slot, or the empty one where it would go
+  void growTable ();
+
   ContextMode mode_;
   std::vector<refine::LevelParameters> schedule_;
   int level_ = -1;
-  double cell_ = 1.0;   ///< grid cell: the prediction radius
+  double radius_ = 1.0; ///< the prediction radius
+  double cell_ = 2.0;   ///< grid cell: twice the radius (a query meets 2 cells per axis)
   double rho2_ = 1.0;   ///< rho_i^2, the weights' scale
-  std::unordered_map<CellKey, std::vector<std::uint32_t>> cells_;
+  std::vector<Slot> slots_; ///< power-of-two size, at most half full
+  std::size_t used_slots_ = 0;
+  std::vector<std::int64_t> next_; ///< per recorded point: the previous one of its cell, -1 at the first
   std::vector<Eigen::Vector3d> positions_;
   std::vector<std::int64_t> values_;
   std::vector<std::int64_t> residuals_;
