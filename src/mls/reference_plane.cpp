@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 namespace pcl_ppss {
 namespace mls {
@@ -315,6 +316,27 @@ smallestEigenvector (const Eigen::Matrix3d& covariance, Eigen::Vector3d& n, doub
   return true;
 }
 
+/** \brief smallestEigenvector by the closed-form solver (several times faster), for the compact
+ * kernel: where the spectrum is near degenerate (the two smaller eigenvalues within 1e-6 of the
+ * largest of each other or of zero, where the closed form's errors of ~1e-9 of the largest matter) or
+ * the result is not finite, the iterative solver decides, as above. */
+bool
+smallestEigenvectorDirect (const Eigen::Matrix3d& covariance, Eigen::Vector3d& n, double& surface_variation)
+{
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+  solver.computeDirect (covariance);
+  const Eigen::Vector3d lambda = solver.eigenvalues ().cwiseMax (0.0); // ascending
+  const double sum = lambda.sum ();
+  const double margin = 1e-6 * lambda[2];
+  const Eigen::Vector3d v = solver.eigenvectors ().col (0);
+  if (!std::isfinite (sum) || !(lambda[1] > margin) || !(lambda[1] - lambda[0] > margin) || !v.allFinite () ||
+      !(v.squaredNorm () > 0.5))
+    return smallestEigenvector (covariance, n, surface_variation);
+  n = v.normalized ();
+  surface_variation = lambda[0] / sum;
+  return true;
+}
+
 /** \brief Fixed sign for a normal without a hint: its largest-magnitude component is positive. */
 Eigen::Vector3d
 canonicalSign (const Eigen::Vector3d& n)
@@ -375,7 +397,13 @@ startPlane (const Columns& d, const MLSParameters& params, const Eigen::Vector3d
   const bool warm = params.max_rounds > 0 && initial_normal.squaredNorm () > 0.0 && initial_normal.allFinite ();
   Eigen::Matrix3d covariance;
   Eigen::Vector3d centroid;
-  if (!(weightedCovariance (d, covariance, centroid) > 0.0) || !smallestEigenvector (covariance, n, surface_variation))
+  if (!(weightedCovariance (d, covariance, centroid) > 0.0))
+    return false;
+  // The compact kernel's (format 2) planes start from the closed-form eigenvector; the Gaussian's
+  // (format 1) from the iterative solver, bit for bit as that format was coded.
+  const bool direct = std::is_same_v<Columns, OffsetColumns>;
+  if (!(direct ? smallestEigenvectorDirect (covariance, n, surface_variation)
+               : smallestEigenvector (covariance, n, surface_variation)))
     return false;
   if (warm)
     n = initial_normal.normalized ();
