@@ -138,6 +138,8 @@ public:
 
   /** \brief Levels, displacements, parents and statistics of the last process(). */
   const refine::Hierarchy& getHierarchy () const { return hierarchy_; }
+  /** \brief Moves the hierarchy of the last process() out, without a copy (getHierarchy() is then empty). */
+  refine::Hierarchy takeHierarchy () { return std::move (hierarchy_); }
   /** \brief Input index of each base point (the first getHierarchy().level_offsets[1] output points). */
   const pcl::Indices& getBaseIndices () const { return base_indices_; }
   /** \brief Non-finite points skipped in the input and in the reference. */

@@ -334,7 +334,7 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
     error = "refinement failed: " + refiner.getErrorMessage ();
     return false;
   }
-  reconstruction = refiner.getHierarchy ();
+  reconstruction = refiner.takeHierarchy ();
 
   // The stream.
   writeHeader (header, stream);
@@ -476,7 +476,7 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
       return false;
   }
   else
-    result = refiner.getHierarchy ();
+    result = refiner.takeHierarchy ();
   finishRates (statistics);
   statistics.seconds = secondsSince (start);
   return true;

@@ -56,6 +56,24 @@ localSamples (const ReferencePlane& plane,
   }
 }
 
+/** \brief LDLT of normal equations whose lower triangle is filled; false when ill-conditioned. */
+template <int Count>
+bool
+solveLower (Eigen::Matrix<double, Count, Count>& gram, const Eigen::Matrix<double, Count, 1>& rhs,
+            CoefficientVector& coefficients)
+{
+  if (!(gram (0, 0) > 0.0))
+    return false;
+  Eigen::LDLT<Eigen::Matrix<double, Count, Count>> ldlt (gram);
+  // LDLT quietly zeroes the unknowns of a zero pivot; a tiny pivot sends the fit to QR instead.
+  const Eigen::Matrix<double, Count, 1> pivots = ldlt.vectorD ().cwiseAbs ();
+  if (ldlt.info () != Eigen::Success || !ldlt.isPositive () || !(pivots.minCoeff () > ldlt_rcond_limit * pivots.maxCoeff ()) ||
+      !(ldlt.rcond () > ldlt_rcond_limit))
+    return false;
+  coefficients = ldlt.solve (rhs);
+  return coefficients.allFinite ();
+}
+
 /** \brief The normal equations of one degree, with \a Count coefficients known at compile time
  * (so the accumulation unrolls), solved by LDLT; false when they are ill-conditioned. */
 template <int Count>
@@ -75,16 +93,7 @@ solveNormalEquations (const std::vector<Eigen::Vector4d>& samples, int degree, C
     gram.noalias () += wb * b.transpose (); // fixed size, unrolled; LDLT reads the lower triangle
     rhs.noalias () += s[2] * wb;
   }
-  if (!(gram (0, 0) > 0.0))
-    return false;
-  Eigen::LDLT<Matrix> ldlt (gram);
-  // LDLT quietly zeroes the unknowns of a zero pivot; a tiny pivot sends the fit to QR instead.
-  const Vector pivots = ldlt.vectorD ().cwiseAbs ();
-  if (ldlt.info () != Eigen::Success || !ldlt.isPositive () || !(pivots.minCoeff () > ldlt_rcond_limit * pivots.maxCoeff ()) ||
-      !(ldlt.rcond () > ldlt_rcond_limit))
-    return false;
-  coefficients = ldlt.solve (rhs);
-  return coefficients.allFinite ();
+  return solveLower<Count> (gram, rhs, coefficients);
 }
 
 /** \brief Least squares of the weighted design matrix itself by column-pivoting QR (its condition
@@ -109,23 +118,6 @@ solveByQR (const std::vector<Eigen::Vector4d>& samples, int degree, CoefficientV
   if (qr.rank () < count)
     return false;
   coefficients = qr.solve (target);
-  return coefficients.allFinite ();
-}
-
-/** \brief LDLT of normal equations whose lower triangle is filled; false when ill-conditioned. */
-template <int Count>
-bool
-solveLower (Eigen::Matrix<double, Count, Count>& gram, const Eigen::Matrix<double, Count, 1>& rhs,
-            CoefficientVector& coefficients)
-{
-  if (!(gram (0, 0) > 0.0))
-    return false;
-  Eigen::LDLT<Eigen::Matrix<double, Count, Count>> ldlt (gram);
-  const Eigen::Matrix<double, Count, 1> pivots = ldlt.vectorD ().cwiseAbs ();
-  if (ldlt.info () != Eigen::Success || !ldlt.isPositive () || !(pivots.minCoeff () > ldlt_rcond_limit * pivots.maxCoeff ()) ||
-      !(ldlt.rcond () > ldlt_rcond_limit))
-    return false;
-  coefficients = ldlt.solve (rhs);
   return coefficients.allFinite ();
 }
 

@@ -463,14 +463,17 @@ buildHierarchy (const Cloud::ConstPtr& base,
       }
     }
 
-    // 3. Project every accepted candidate onto S_P; fit g_R on the same frame (Eq. 4).
-    std::vector<Pending> pending (accepted.size ());
+    // 3. Project every accepted candidate onto S_P; fit g_R on the same frame (Eq. 4). Group by
+    // group of candidates (in acceptance order) with steps 4 and 5, so that only one group's
+    // projections are held; the projections read P_i only, never the points placed so far.
+    std::vector<Pending> pending;
+    std::size_t pending_begin = 0;
     const auto project_candidate = [&] (std::size_t j, Scratch& s) {
       const Eigen::Vector3d& a = accepted[j].position;
       tree.gather (a, params.searchRadius (), s.neighbours, s.search);
       const mls::MLSResult on_p =
           mls::projectPoint (a, s.neighbours, params, 0.0, orientation[accepted[j].parent].cast<double> ());
-      Pending& r = pending[j];
+      Pending& r = pending[j - pending_begin];
       if (!on_p.valid ())
         return;
       r.valid = true;
@@ -481,12 +484,6 @@ buildHierarchy (const Cloud::ConstPtr& base,
         return;
       r.delta = displacementToReference (on_p, *reference_index, fit_to_reference, s);
     };
-    const auto report3 = [&] (double f) { return progress.report (step, 0.45 + 0.5 * f); };
-    if (!detail::parallelFor<Scratch> (accepted.size (), threads, project_candidate, report3))
-    {
-      error = "cancelled";
-      return false;
-    }
 
     // 4 + 5. The hook decides each displacement, in acceptance order; the point is placed (Eq. 6).
     LevelStatistics stats;
@@ -501,52 +498,65 @@ buildHierarchy (const Cloud::ConstPtr& base,
     stats.rejected_density = counters.rejected_density;
     stats.rejected_budget = rejected_budget;
     stats.accepted = accepted.size ();
-    std::size_t valid_count = 0;
-    for (const Pending& r : pending)
-      valid_count += r.valid ? 1 : 0;
     InsertionContext context;
     context.level = static_cast<int> (step);
-    context.count = valid_count;
+    context.count = accepted.size ();
     double sum_abs = 0.0;
-    points->reserve (source_count + valid_count);
-    for (std::size_t j = 0; j < accepted.size (); ++j)
+    points->reserve (source_count + accepted.size ());
+    for (; pending_begin < accepted.size (); pending_begin += group)
     {
-      const Pending& r = pending[j];
-      if (!r.valid)
+      const std::size_t count = std::min (group, accepted.size () - pending_begin);
+      pending.assign (count, Pending ());
+      const auto report3 = [&] (double f) {
+        return progress.report (step, 0.45 + 0.5 * (static_cast<double> (pending_begin) + f * static_cast<double> (count)) /
+                                                 static_cast<double> (accepted.size ()));
+      };
+      const auto project_in_group = [&] (std::size_t i, Scratch& s) { project_candidate (pending_begin + i, s); };
+      if (!detail::parallelFor<Scratch> (count, threads, project_in_group, report3))
       {
-        ++stats.projection_failures;
-        continue;
+        error = "cancelled";
+        return false;
       }
-      double displacement = r.delta;
-      if (options.displacement_hook)
+      for (std::size_t i = 0; i < count; ++i)
       {
-        context.parent = accepted[j].parent;
-        context.candidate = accepted[j].position;
-        context.on_surface = r.on_surface;
-        context.normal = r.normal;
-        context.mean_curvature = r.mean_curvature;
-        displacement = options.displacement_hook (context, r.delta);
-        ++context.index;
-        if (std::isinf (displacement))
+        const std::size_t j = pending_begin + i;
+        const Pending& r = pending[i];
+        if (!r.valid)
         {
-          error = "the displacement hook returned an infinite value (level " + std::to_string (step) + ")";
-          return false;
+          ++stats.projection_failures;
+          continue;
         }
+        double displacement = r.delta;
+        if (options.displacement_hook)
+        {
+          context.parent = accepted[j].parent;
+          context.candidate = accepted[j].position;
+          context.on_surface = r.on_surface;
+          context.normal = r.normal;
+          context.mean_curvature = r.mean_curvature;
+          displacement = options.displacement_hook (context, r.delta);
+          ++context.index;
+          if (std::isinf (displacement))
+          {
+            error = "the displacement hook returned an infinite value (level " + std::to_string (step) + ")";
+            return false;
+          }
+        }
+        if (std::isnan (displacement))
+        {
+          ++stats.rejected_reference;
+          continue;
+        }
+        const Eigen::Vector3d placed = r.on_surface + displacement * r.normal; // Eq. (6)
+        points->push_back (pcl::PointXYZ (static_cast<float> (placed.x ()), static_cast<float> (placed.y ()),
+                                          static_cast<float> (placed.z ())));
+        orientation.push_back (r.normal.cast<float> ());
+        out.insertion_normals.push_back (r.normal.cast<float> ());
+        out.displacements.push_back (displacement);
+        out.parents.push_back (static_cast<pcl::index_t> (accepted[j].parent));
+        sum_abs += std::abs (displacement);
+        stats.max_abs_displacement = std::max (stats.max_abs_displacement, std::abs (displacement));
       }
-      if (std::isnan (displacement))
-      {
-        ++stats.rejected_reference;
-        continue;
-      }
-      const Eigen::Vector3d placed = r.on_surface + displacement * r.normal; // Eq. (6)
-      points->push_back (pcl::PointXYZ (static_cast<float> (placed.x ()), static_cast<float> (placed.y ()),
-                                        static_cast<float> (placed.z ())));
-      orientation.push_back (r.normal.cast<float> ());
-      out.insertion_normals.push_back (r.normal.cast<float> ());
-      out.displacements.push_back (displacement);
-      out.parents.push_back (static_cast<pcl::index_t> (accepted[j].parent));
-      sum_abs += std::abs (displacement);
-      stats.max_abs_displacement = std::max (stats.max_abs_displacement, std::abs (displacement));
     }
     stats.inserted = points->size () - source_count;
     stats.mean_abs_displacement = stats.inserted > 0 ? sum_abs / static_cast<double> (stats.inserted) : 0.0;

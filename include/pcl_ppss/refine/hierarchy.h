@@ -28,7 +28,7 @@ struct InsertionContext
 {
   int level = 0;               ///< i: the point joins P_{i+1}
   std::size_t index = 0;       ///< position among this level's insertions (acceptance order)
-  std::size_t count = 0;       ///< number of insertions of this level
+  std::size_t count = 0;       ///< candidates accepted at this level: a bound on its insertions and on index
   std::size_t parent = 0;      ///< the point of P_i whose plane produced the candidate
   Eigen::Vector3d candidate = Eigen::Vector3d::Zero ();  ///< a_j, lifted onto g_P(parent)
   Eigen::Vector3d on_surface = Eigen::Vector3d::Zero (); ///< projection of a_j onto S_{P_i} (Eq. 3)
