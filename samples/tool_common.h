@@ -72,6 +72,10 @@ pcl::PCLPointCloud2 levelCloud (const pcl::PointCloud<pcl::PointNormal>& cloud, 
 /** \brief Add a FLOAT32 field \a name with one value per point to \a cloud (e.g. "level" or
  * "displacement", which ppss_view colours by). \return false when the sizes differ. */
 bool appendFloatField (pcl::PCLPointCloud2& cloud, const std::string& name, const std::vector<float>& values);
+/** \brief Several float fields at once (one copy of the data); false when a column's size is not
+ * the cloud's point count or the lists' sizes differ. */
+bool appendFloatFields (pcl::PCLPointCloud2& cloud, const std::vector<std::string>& names,
+                        const std::vector<const std::vector<float>*>& columns);
 
 /** \brief Every tool's -h / --help / no-argument convention: with no argument, or with -h or --help
  * anywhere, prints \a print_help (argv[0]) and returns true with \a exit_code EXIT_FAILURE (no
