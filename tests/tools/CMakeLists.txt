@@ -54,8 +54,8 @@ foreach(case help missing_input missing_value garbage_input empty_cloud bad_leve
 endforeach()
 
 foreach(case help missing_input garbage_input bad_output_extension bad_options missing_value missing_value_contexts
-             unknown_option roundtrip deterministic level_prefix truncated corrupt error_bound atomic_output nan_points
-             contexts_level)
+             unknown_option roundtrip deterministic level_prefix plane_normals truncated corrupt error_bound atomic_output
+             nan_points contexts_level)
   add_test(NAME tools.ppss_codec.${case}
     COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/ppss_codec_cases.sh ${case}
             $<TARGET_FILE:ppss_encode> $<TARGET_FILE:ppss_decode> $<TARGET_FILE:ppss_info> ${PCL_PPSS_DATA_DIR})

@@ -46,6 +46,11 @@ def pcd(path, step='0'):
         if step > 0:
             off = max((abs(d / step - round(d / step)) for d in shifts), default=0.0)
             out.append(('displacement_quantized', int(off < 1e-3)))
+    if 'curvature' in names:
+        out.append(('curvature_nonzero', sum(1 for c in column(names, records, 'curvature') if c != 0)))
+    if all(n in names for n in ('normal_x', 'normal_y', 'normal_z')):
+        normals = zip(*(column(names, records, n) for n in ('normal_x', 'normal_y', 'normal_z')))
+        out.append(('normals_unit', int(all(abs(math.sqrt(x * x + y * y + z * z) - 1) < 1e-4 for x, y, z in normals))))
     out.append(('finite', int(all(math.isfinite(v) for r in records for v in r))))
     emit(out)
 
@@ -434,6 +439,23 @@ case "$CASE" in
     [ "$(key levels_decoded "$OUT/l16.pcd.out")" = 3 ] || fail "-level 16: levels_decoded is not 3"
     [ "$(key truncated "$OUT/l16.pcd.out")" = 0 ] || fail "-level 16 is not a truncated stream"
     cmp "$OUT/all.pcd" "$OUT/l16.pcd" >&2 || fail "-level 16 and the default differ"
+    ;;
+  plane_normals)
+    # -plane_normals skips the final pass: the same points, the insertion planes' unit normals, no curvature.
+    encode "$DATA/fandisk.pcd" "$OUT/f.ppss"
+    decode "$OUT/f.ppss" "$OUT/full.pcd"
+    decode "$OUT/f.ppss" "$OUT/plane.pcd" -plane_normals
+    n=$(key points "$OUT/full.pcd.out")
+    [ "$(key points "$OUT/plane.pcd.out")" = "$n" ] || fail "-plane_normals decodes another point count"
+    py xyz_prefix "$OUT/full.pcd" "$OUT/plane.pcd"
+    [ "$(info prefix)" = 1 ] || fail "-plane_normals moved the points"
+    py pcd "$OUT/full.pcd"
+    [ "$(info curvature_nonzero)" -gt 0 ] || fail "the full decode has no curvature"
+    [ "$(info normals_unit)" = 1 ] || fail "the full decode's normals are not unit vectors"
+    py pcd "$OUT/plane.pcd"
+    [ "$(info curvature_nonzero)" = 0 ] || fail "-plane_normals wrote a curvature"
+    [ "$(info normals_unit)" = 1 ] || fail "-plane_normals' normals are not unit vectors"
+    cmp -s "$OUT/full.pcd" "$OUT/plane.pcd" && fail "-plane_normals wrote the full decode's normals"
     ;;
   truncated)
     # bunny_small: a small stream (its first level holds only a couple of points) that decodes fast.
