@@ -15,7 +15,9 @@ inline std::int64_t
 cellCoordinate (double c, double origin, double inverse_cell)
 {
   const double v = std::floor ((c - origin) * inverse_cell);
-  return static_cast<std::int64_t> (std::clamp (v, 0.0, double ((1 << 21) - 1)));
+  if (!(v >= 0.0)) // below the origin, or NaN
+    return 0;
+  return static_cast<std::int64_t> (std::min (v, double ((1 << 21) - 1)));
 }
 
 /** \brief A 64-bit mix of a cell key (splitmix64's finalizer), for the hash table. */
@@ -46,7 +48,10 @@ CellGrid::CellGrid (const std::vector<Eigen::Vector3f>& points, double cell_size
   inverse_cell_ = 1.0 / cell_size;
   Eigen::Vector3d lo = Eigen::Vector3d::Constant (std::numeric_limits<double>::infinity ());
   for (const auto& p : points)
-    lo = lo.cwiseMin (p.cast<double> ());
+    if (p.allFinite ())
+      lo = lo.cwiseMin (p.cast<double> ());
+  if (!lo.allFinite ())
+    lo.setZero (); // no finite point: every point in cell 0 (a query's exact test never matches NaN)
   origin_ = lo - Eigen::Vector3d::Constant (cell_size); // one empty layer: queries below stay >= 0
   std::vector<std::uint64_t> keys (points.size ());
   for (std::size_t n = 0; n < points.size (); ++n)
@@ -63,11 +68,16 @@ CellGrid::CellGrid (const std::vector<Eigen::Vector3f>& points, double cell_size
     positions_[n] = points[indices_[n]];
 
   // Dense rows when the box holds few enough cells: a query then reads one range per (y, z) row.
-  Eigen::Vector3d hi = Eigen::Vector3d::Constant (-std::numeric_limits<double>::infinity ());
-  for (const auto& p : points)
-    hi = hi.cwiseMax (p.cast<double> ());
+  // The largest cell coordinates the keys hold (an infinite point's are the clamp's), and one empty layer above.
+  std::int64_t top[3] = {0, 0, 0};
+  for (const auto key : keys)
+  {
+    top[0] = std::max (top[0], static_cast<std::int64_t> (key & 0x1fffff));
+    top[1] = std::max (top[1], static_cast<std::int64_t> ((key >> 21) & 0x1fffff));
+    top[2] = std::max (top[2], static_cast<std::int64_t> (key >> 42));
+  }
   for (int a = 0; a < 3; ++a)
-    extent_[a] = cellCoordinate (hi[a], origin_[a], inverse_cell_) + 2; // and one empty layer above
+    extent_[a] = top[a] + 2;
   const double dense_cells = double (extent_[0]) * double (extent_[1]) * double (extent_[2]);
   if (dense_cells <= 16.0 * double (points.size ()) + 4096.0)
   {

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <random>
 
 using namespace pcl_ppss;
@@ -125,4 +127,29 @@ TEST (CellGrid, SparseBoxesUseTheHashAndAnswerTheSame)
     dense.gatherIndices (x, 0.1, from_dense);
     EXPECT_EQ (found, from_dense) << "query " << q;
   }
+}
+
+TEST (CellGrid, NonFinitePointsAreNeverFoundAndDoNotDisturbTheOthers)
+{
+  auto points = randomPoints (500, 10);
+  const auto clean = points;
+  points.insert (points.begin () + 100, Eigen::Vector3f (std::nanf (""), 0.0f, 0.0f));
+  points.push_back (Eigen::Vector3f (std::numeric_limits<float>::infinity (), 0.0f, 0.0f));
+  const mls::CellGrid grid (points, 0.1), reference (clean, 0.1);
+  std::vector<std::uint32_t> found, expected;
+  for (int q = 0; q < 40; ++q)
+  {
+    const Eigen::Vector3d x = clean[static_cast<std::size_t> (q * 11)].cast<double> ();
+    grid.gatherIndices (x, 0.15, found);
+    reference.gatherIndices (x, 0.15, expected);
+    for (auto& i : expected)
+      i += i >= 100 ? 1 : 0; // the NaN point sits at index 100 of the grid's input
+    std::sort (found.begin (), found.end ());
+    std::sort (expected.begin (), expected.end ());
+    EXPECT_EQ (found, expected) << "query " << q;
+  }
+  const std::vector<Eigen::Vector3f> only_nan = {Eigen::Vector3f (std::nanf (""), 0.0f, 0.0f)};
+  const mls::CellGrid nan_grid (only_nan, 0.1);
+  nan_grid.gatherIndices (Eigen::Vector3d::Zero (), 1.0, found);
+  EXPECT_TRUE (found.empty ());
 }

@@ -29,7 +29,8 @@ class PCL_PPSS_EXPORT CellGrid
 {
 public:
   CellGrid () = default;
-  /** \brief Buckets \a points (finite) into cells of edge \a cell_size (> 0). */
+  /** \brief Buckets \a points into cells of edge \a cell_size (> 0). Non-finite points are kept
+   * but never found (no distance to them is within a radius). */
   CellGrid (const std::vector<Eigen::Vector3f>& points, double cell_size);
 
   /** \brief Appends to \a out (cleared first) the points within \a radius of \a x, in grid order.
