@@ -151,9 +151,7 @@ compactQuadraticFit (const ReferencePlane& plane, const Neighbourhood& neighbour
     const Lanes y = f.e2.x () * vx + f.e2.y () * vy + f.e2.z () * vz;
     const Lanes z = f.n.x () * vx + f.n.y () * vy + f.n.z () * vz;
     const Lanes s = vx * vx + vy * vy + vz * vz;
-    const Lanes c = (1.0 - s * (1.0 / compact_support2)).max (0.0);
-    const Lanes c2 = c * c;
-    const Lanes w = c2 * c2;
+    const Lanes w = compactWeightOf<Lanes> (s);
     const Lanes b[count] = {Lanes::Ones (), x, y, x * x, x * y, y * y};
     for (int i = 0; i < count; ++i)
     {

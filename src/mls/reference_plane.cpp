@@ -152,18 +152,6 @@ lanesAt (const std::vector<double>& v, std::size_t i)
   return Eigen::Map<const Lanes> (v.data () + i);
 }
 
-/** \brief theta = x^4, x = max(1 - s/6, 0), and its s-derivatives, for two s at once: zero outside. */
-inline void
-compactLanes (const Lanes& s, Lanes& w, Lanes& dw, Lanes& ddw)
-{
-  constexpr double inv = 1.0 / compact_support2;
-  const Lanes x = (1.0 - s * inv).max (0.0);
-  const Lanes x2 = x * x;
-  w = x2 * x2;
-  dw = (-4.0 * inv) * x2 * x;
-  ddw = (12.0 * inv * inv) * x2;
-}
-
 /** \brief Frame coordinates (<b1, d>, <b2, d>, <n, d>) of two neighbours. */
 inline void
 frameLanes (const OffsetColumns& c, std::size_t i, const LocalFrame& f, Lanes& x, Lanes& y, Lanes& a)
@@ -184,7 +172,7 @@ energyScaled (const OffsetColumns& c, const Eigen::Vector3d& n, double t)
     const Lanes a = n.x () * lanesAt (c.x, i) + n.y () * lanesAt (c.y, i) + n.z () * lanesAt (c.z, i);
     const Lanes u = a - t;
     Lanes w, dw, ddw;
-    compactLanes (lanesAt (c.s, i) - 2.0 * t * a + t * t, w, dw, ddw);
+    compactWeightDerivatives<Lanes> (lanesAt (c.s, i) - 2.0 * t * a + t * t, w, dw, ddw);
     e += u * u * w;
   }
   return e[0] + e[1];
@@ -204,7 +192,7 @@ energyDerivatives (const OffsetColumns& c, const LocalFrame& frame, double t)
   {
     Lanes x, y, a, w, dw, ddw;
     frameLanes (c, i, frame, x, y, a);
-    compactLanes (lanesAt (c.s, i) - 2.0 * t * a + t * t, w, dw, ddw);
+    compactWeightDerivatives<Lanes> (lanesAt (c.s, i) - 2.0 * t * a + t * t, w, dw, ddw);
     const Lanes u = a - t;
     const Lanes u2 = u * u;
     const Lanes w_a = (-2.0 * t) * dw;
@@ -248,7 +236,7 @@ weightedCovariance (const OffsetColumns& c, Eigen::Matrix3d& covariance, Eigen::
   for (std::size_t i = 0; i < c.size (); i += 2)
   {
     Lanes w, dw, ddw;
-    compactLanes (lanesAt (c.s, i), w, dw, ddw);
+    compactWeightDerivatives<Lanes> (lanesAt (c.s, i), w, dw, ddw);
     const Lanes x = lanesAt (c.x, i), y = lanesAt (c.y, i), z = lanesAt (c.z, i);
     const Lanes wx = w * x, wy = w * y, wz = w * z;
     sw += w;

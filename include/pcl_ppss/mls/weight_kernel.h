@@ -8,6 +8,8 @@
 
 #include <pcl_ppss/mls/gaussian_weight.h>
 
+#include <Eigen/Core>
+
 namespace pcl_ppss {
 namespace mls {
 
@@ -48,19 +50,50 @@ compactWeight (double s)
   return x2 * x2;
 }
 
-/** \brief The compact theta with its derivatives in s (zero outside the support). */
+/** \brief max(v, 0) for a double or, elementwise, for an Eigen array. */
+inline double
+nonNegative (double v)
+{
+  return v > 0.0 ? v : 0.0;
+}
+template <typename Derived>
+auto
+nonNegative (const Eigen::ArrayBase<Derived>& v)
+{
+  return v.max (0.0);
+}
+
+/** \brief The compact theta = x^4, x = max(1 - s/6, 0), and its s-derivatives, for one s (double) or
+ * several at once (an Eigen array, as the operator's two-lane sums use): zero outside the support.
+ * The one definition of the kernel's arithmetic in the operator. */
+template <typename S>
+inline void
+compactWeightDerivatives (const S& s, S& w, S& dw, S& ddw)
+{
+  constexpr double inv = 1.0 / compact_support2;
+  const S x = nonNegative (1.0 - s * inv);
+  const S x2 = x * x;
+  w = x2 * x2;
+  dw = (-4.0 * inv) * x2 * x;
+  ddw = (12.0 * inv * inv) * x2;
+}
+
+/** \brief compactWeightDerivatives' theta alone (the polynomial fit needs no derivative). */
+template <typename S>
+inline S
+compactWeightOf (const S& s)
+{
+  const S x = nonNegative (1.0 - s * (1.0 / compact_support2));
+  const S x2 = x * x;
+  return x2 * x2;
+}
+
+/** \brief The compact theta with its derivatives in s, as a value (zero outside the support). */
 inline KernelValue
 compactWeightDerivatives (double s)
 {
   KernelValue k;
-  if (!(s < compact_support2))
-    return k;
-  constexpr double inv = 1.0 / compact_support2;
-  const double x = 1.0 - s * inv;
-  const double x2 = x * x;
-  k.w = x2 * x2;
-  k.dw = -4.0 * inv * x2 * x;
-  k.ddw = 12.0 * inv * inv * x2;
+  compactWeightDerivatives (s, k.w, k.dw, k.ddw);
   return k;
 }
 
