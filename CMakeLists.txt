@@ -53,6 +53,7 @@ add_library(pcl_ppss
   src/refine/hierarchy_builder.cpp
   src/refine/surface_geometry.cpp
   src/refine/target_spacing.cpp
+  src/refine/spacing_map.cpp
   src/refine/band_filter.cpp
   src/refine/adaptive_refinement.cpp
   src/ppss_refiner.cpp
@@ -62,6 +63,7 @@ add_library(pcl_ppss
   src/eval/spacing_field.cpp
   src/codec/range_coder.cpp
   src/codec/base_set_coder.cpp
+  src/codec/spacing_coder.cpp
   src/codec/displacement_coder.cpp
   src/codec/displacement_predictor.cpp
   src/codec/stream_format.cpp

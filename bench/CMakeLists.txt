@@ -37,3 +37,10 @@ add_executable(make_height_field make_height_field.cpp)
 target_include_directories(make_height_field SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(make_height_field PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(make_height_field PRIVATE pcl_io pcl_kdtree pcl_common)
+
+# The density measure of bench/density_bench.py: a decoded cloud's spacing against its input's, cell
+# by cell (eval::measureSpacingField). It loads clouds as the tools do (samples/tool_common).
+if(TARGET pcl_ppss_tool_common)
+  add_executable(spacing_compare spacing_compare.cpp)
+  target_link_libraries(spacing_compare PRIVATE pcl_ppss_tool_common)
+endif()

@@ -29,20 +29,25 @@ printHelp (const char* name)
               "  -error e        error bound, a fraction of the bounding-box diagonal D: every displacement\n"
               "                  is within e D of its exact value (default 1e-4)\n"
               "  -base_error e   every base point within e D of its input point (default: -error)\n"
-              "  -levels L       refinement levels, 0..16 (default 3)\n"
+              "  -levels L       refinement levels, 0..16 (default: derived; 3 with -schedule uniform)\n"
+              "  -schedule s     local (default): each region stops refining at IN's own local density\n"
+              "                  (format 3); uniform: every level everywhere (format 2)\n"
+              "  -reference_width w  h of IN's MLS surface, the one the levels are displaced towards\n"
+              "                  (default: derived from -error and IN's spacing, see docs/DESIGN.md)\n"
               "  -radius h       h of the base-set sampler (default %.1f x IN's point spacing)\n"
               "  -rho r          rho_0, the first level's sampling interval (default %.1f x IN's spacing)\n"
               "  -order m        degree of the local polynomials, 1..4 (default 2)\n"
               "  -contexts c     entropy-coder contexts: neighbourhood (default) or level (one model per\n"
               "                  level, as in the paper)\n"
-              "  -kernel k       weight of every fit: compact (default; format 2) or gaussian (the paper's;\n"
-              "                  format 1, what earlier versions wrote)\n"
+              "  -kernel k       weight of every fit: compact (default; format 3 or 2) or gaussian (the\n"
+              "                  paper's; format 1, what release 0.1 wrote; uniform schedule only)\n"
               "  -threads n      worker threads, 0 = all cores (default 0); the stream does not depend on it\n"
               "  -h, --help      this text\n"
               "stdout: input_points output_points bytes header_bytes base_points base_bytes levels\n"
               "  level_points level_bytes bits_per_displacement (lists, one entry per level)\n"
               "  mean_bits_per_displacement bits_per_input_point bits_per_output_point error_bound\n"
-              "  error_bound_abs base_error_abs displacement_step encode_seconds\n",
+              "  error_bound_abs base_error_abs displacement_step schedule spacing_bytes reference_width\n"
+              "  rho0 h0 encode_seconds\n",
               name, pcl_ppss::codec::default_base_radius_over_spacing, pcl_ppss::codec::default_rho0_over_spacing);
 }
 
@@ -65,24 +70,34 @@ main (int argc, char** argv)
     return exit_code;
   std::string in_path, out_path;
   if (!pcl_ppss::tools::inputAndOutputPaths (
-          argc, argv, {"-error", "-base_error", "-levels", "-radius", "-rho", "-order", "-contexts", "-kernel", "-threads"}, {},
+          argc, argv, {"-error", "-base_error", "-levels", "-radius", "-rho", "-reference_width", "-order", "-contexts", "-kernel", "-schedule", "-threads"}, {},
           in_path, out_path, ".ppss"))
     return EXIT_FAILURE;
-  double error = 1e-4, base_error = 0.0, radius = 0.0, rho = 0.0;
-  int levels = 3, order = 2, threads = 0;
+  double error = 1e-4, base_error = 0.0, radius = 0.0, rho = 0.0, reference_width = 0.0;
+  int levels = -1, order = 2, threads = 0;
   if (!pcl_ppss::tools::parseDoubleOption (argc, argv, "-error", error, 1e-9, 0.5) ||
       !pcl_ppss::tools::parseDoubleOption (argc, argv, "-base_error", base_error, 0.0, 0.5) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-levels", levels, 0, 16) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-order", order, 1, 4) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024) ||
       !pcl_ppss::tools::parseWidthOption (argc, argv, "-radius", radius) ||
-      !pcl_ppss::tools::parseWidthOption (argc, argv, "-rho", rho))
+      !pcl_ppss::tools::parseWidthOption (argc, argv, "-rho", rho) ||
+      !pcl_ppss::tools::parseWidthOption (argc, argv, "-reference_width", reference_width))
     return EXIT_FAILURE;
   std::string contexts = "neighbourhood";
   pcl_ppss::mls::WeightKernel kernel = pcl_ppss::mls::WeightKernel::Compact;
   if (!pcl_ppss::tools::parseChoiceOption (argc, argv, "-contexts", {"neighbourhood", "level"}, contexts) ||
       !pcl_ppss::tools::parseKernelOption (argc, argv, kernel))
     return EXIT_FAILURE;
+  // The Gaussian kernel writes format 1, which has only the uniform schedule.
+  std::string schedule = kernel == pcl_ppss::mls::WeightKernel::Compact ? "local" : "uniform";
+  if (!pcl_ppss::tools::parseChoiceOption (argc, argv, "-schedule", {"local", "uniform"}, schedule))
+    return EXIT_FAILURE;
+  if (schedule == "local" && kernel != pcl_ppss::mls::WeightKernel::Compact)
+  {
+    print_error ("-schedule local needs -kernel compact (format 1, the Gaussian's, has only the uniform schedule).\n");
+    return EXIT_FAILURE;
+  }
 
   pcl::PointCloud<pcl::PointXYZ> cloud;
   std::size_t non_finite = 0;
@@ -96,8 +111,11 @@ main (int argc, char** argv)
   codec.setNumberOfLevels (levels);
   codec.setBaseSearchRadius (radius);
   codec.setSamplingInterval (rho);
+  codec.setReferenceGaussianWidth (reference_width);
   codec.setPolynomialOrder (order);
   codec.setWeightKernel (kernel);
+  codec.setLevelSchedule (schedule == "local" ? pcl_ppss::codec::LevelSchedule::Local
+                                              : pcl_ppss::codec::LevelSchedule::Uniform);
   codec.setContextMode (contexts == "level" ? pcl_ppss::codec::ContextMode::PerLevel
                                             : pcl_ppss::codec::ContextMode::Neighbourhood);
   codec.setNumberOfThreads (static_cast<unsigned int> (threads));
@@ -131,7 +149,8 @@ main (int argc, char** argv)
   std::printf ("input_points=%zu output_points=%zu bytes=%zu header_bytes=%zu base_points=%zu base_bytes=%zu levels=%zu "
                "level_points=%s level_bytes=%s bits_per_displacement=%s mean_bits_per_displacement=%.4f "
                "bits_per_input_point=%.4f bits_per_output_point=%.4f error_bound=%g error_bound_abs=%.9g "
-               "base_error_abs=%.9g displacement_step=%.9g encode_seconds=%.3f\n",
+               "base_error_abs=%.9g displacement_step=%.9g schedule=%s spacing_bytes=%zu reference_width=%.9g "
+               "rho0=%.9g h0=%.9g encode_seconds=%.3f\n",
                s.input_points, s.output_points, s.total_bytes, s.header_bytes, s.base_points, s.base_bytes,
                s.levels.size (), joined (s, [] (const auto& l) { return std::to_string (l.points); }).c_str (),
                joined (s, [] (const auto& l) { return std::to_string (l.bytes); }).c_str (),
@@ -141,6 +160,8 @@ main (int argc, char** argv)
                  return std::string (buffer);
                }).c_str (),
                s.mean_bits_per_displacement, s.bits_per_input_point, s.bits_per_output_point, s.error_bound,
-               s.guaranteed_error, s.base_guaranteed_error, s.displacement_step, s.seconds);
+               s.guaranteed_error, s.base_guaranteed_error, s.displacement_step, s.local_schedule ? "local" : "uniform",
+               s.spacing_bytes, s.reference_width, s.levels.empty () ? 0.0 : s.levels.front ().rho,
+               s.levels.empty () ? 0.0 : s.levels.front ().h, s.seconds);
   return EXIT_SUCCESS;
 }

@@ -47,7 +47,8 @@ public:
   /** \brief Each base point within this x D of its input point; 0 (default): the error bound. */
   void setBaseErrorBound (double e) { encoder_.base_error_bound = e; }
   double getBaseErrorBound () const { return encoder_.base_error_bound; }
-  /** \brief Refinement steps L (default 3). */
+  /** \brief Refinement steps L; -1 (default): derived (3 with the uniform schedule; with the local
+   * one, as many as R's densest region needs). */
   void setNumberOfLevels (int levels) { encoder_.levels = levels; }
   int getNumberOfLevels () const { return encoder_.levels; }
   /** \brief h of the base sampler; 0 (default): codec::default_base_radius_over_spacing x spacing(R). */
@@ -59,13 +60,18 @@ public:
   /** \brief h_0; 0 (default): twice the decoded base set's spacing. */
   void setGaussianWidth (double h0) { encoder_.gaussian_width = h0; }
   double getGaussianWidth () const { return encoder_.gaussian_width; }
-  /** \brief Width of S_R; 0 (default): twice R's spacing. */
+  /** \brief Width of S_R; 0 (default): codec::referenceWidthFor the error bound (1-2 x R's spacing). */
   void setReferenceGaussianWidth (double h) { encoder_.reference_width = h; }
   double getReferenceGaussianWidth () const { return encoder_.reference_width; }
   /** \brief Degree m of every local polynomial (default 2). */
   void setPolynomialOrder (int order) { encoder_.polynomial_order = order; }
   int getPolynomialOrder () const { return encoder_.polynomial_order; }
-  /** \brief The weight of every fit (default compact, written as format 2; Gaussian: format 1). */
+  /** \brief Local (default: each region stops at R's own density; format 3) or uniform (format 2, or
+   * format 1 with the Gaussian kernel, which needs it). */
+  void setLevelSchedule (codec::LevelSchedule schedule) { encoder_.schedule = schedule; }
+  codec::LevelSchedule getLevelSchedule () const { return encoder_.schedule; }
+  /** \brief The weight of every fit (default compact, format 3 or 2; Gaussian: format 1, with the
+   * uniform schedule only). */
   void setWeightKernel (mls::WeightKernel kernel) { encoder_.kernel = kernel; }
   mls::WeightKernel getWeightKernel () const { return encoder_.kernel; }
   void setCutoff (double cutoff) { encoder_.cutoff = cutoff; }

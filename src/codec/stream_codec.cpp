@@ -3,6 +3,7 @@
 #include <pcl_ppss/codec/byte_io.h>
 #include <pcl_ppss/codec/displacement_predictor.h>
 #include <pcl_ppss/codec/range_coder.h>
+#include <pcl_ppss/codec/spacing_coder.h>
 #include <pcl_ppss/codec/stream_codec.h>
 #include <pcl_ppss/codec/stream_format.h>
 #include <pcl_ppss/point_spacing.h>
@@ -10,6 +11,7 @@
 #include <pcl_ppss/ppss_refiner.h>
 #include <pcl_ppss/refine/adaptive_refinement.h>
 #include <pcl_ppss/refine/level_schedule.h>
+#include <pcl_ppss/refine/spacing_map.h>
 
 #include <pcl/common/common.h>
 
@@ -24,6 +26,10 @@ namespace codec {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+/** \brief refine::BuildOptions::settled_ratio of the local schedule: the spacing map changes by at
+ * most a few quarter octaves over a base spacing, far less than 2x over a level's h. */
+constexpr double settled_ratio = 4.0;
 
 double
 secondsSince (Clock::time_point start)
@@ -117,15 +123,82 @@ describeHeader (const StreamHeader& header, CodecStatistics& statistics)
   statistics.error_bound = header.error_bound;
   statistics.displacement_step = header.displacement_step;
   statistics.grid_step = header.grid_step;
+  statistics.local_schedule = header.localSchedule ();
 }
+
+/** \brief The local schedule of a format-3 stream, as the decoder will read it: at each decoded base
+ * point, the sampling interval at which R's local density is reached there (R's local spacing x
+ * rho_over_level_spacing). */
+SpacingCodes
+localScheduleCodes (const pcl::PointCloud<pcl::PointXYZ>& reference, const pcl::PointCloud<pcl::PointXYZ>& base,
+                    double spacing)
+{
+  std::vector<Eigen::Vector3f> positions;
+  positions.reserve (reference.size ());
+  for (const auto& p : reference)
+    positions.emplace_back (p.x, p.y, p.z);
+  const mls::CellGrid grid (positions, 2.0 * spacing);
+  std::vector<Eigen::Vector3d> sites;
+  sites.reserve (base.size ());
+  for (const auto& p : base)
+    sites.push_back (p.getVector3fMap ().cast<double> ());
+  std::vector<double> interval = refine::localSpacings (grid, sites, refine::local_spacing_neighbours, 2.0 * spacing);
+  for (double& value : interval)
+    value *= rho_over_level_spacing;
+  return quantizeSpacings (interval);
+}
+
+/** \brief The map both sides interpolate from the decoded base set and its codes: nodes about one
+ * base spacing apart, on a lattice anchored at the box's corner (so it moves with the cloud). */
+refine::SpacingMap
+spacingMapOf (const pcl::PointCloud<pcl::PointXYZ>& base, const SpacingCodes& codes, const StreamHeader& header)
+{
+  std::vector<Eigen::Vector3d> sites;
+  sites.reserve (base.size ());
+  for (const auto& p : base)
+    sites.push_back (p.getVector3fMap ().cast<double> ());
+  double step = estimatePointSpacing (base);
+  if (!(step > 0.0))
+    step = header.diagonal () / 64.0;
+  return refine::SpacingMap (sites, spacingValues (codes), step, header.box_min);
+}
+
+/** \brief Steps of the local schedule: until the smallest coded interval (a step of interval rho can
+ * refine where the target is below 2 rho). */
+int
+localLevelCount (double rho0, const SpacingCodes& codes)
+{
+  const double smallest = codes.unit; // step 0 is the smallest value
+  const double needed = std::ceil (std::log2 (2.0 * rho0 / smallest));
+  return static_cast<int> (std::clamp (needed, 1.0, static_cast<double> (max_stream_levels)));
+}
+
+/** \brief The refiner's schedule-dependent settings on both sides: the map as the target, the
+ * dither anchored at the box, settled points not projected. */
+void
+setLocalSchedule (PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ>& refiner, const refine::SpacingMap& map,
+                  const StreamHeader& header)
+{
+  refiner.setTargetSpacing (map.target ());
+  refiner.setDitherOrigin (header.box_min);
+  refiner.setSettledRatio (settled_ratio);
+  refiner.setThinAfterPacking (true);
+}
+
+/** \brief A chunk's payload inside the stream's bytes. */
+struct ChunkView
+{
+  const std::uint8_t* data = nullptr;
+  std::size_t size = 0;
+};
 
 /** \brief The parts of a stream before decoding: header, base chunk and up to \a wanted complete
  * level chunks, every CRC checked, with their sizes in \a statistics (truncated set when a level
  * chunk is cut). False (\a error set) where decodePointSet must refuse the stream. */
 bool
 readStreamParts (const std::uint8_t* data, std::size_t size, std::size_t wanted, StreamHeader& header,
-                 const std::uint8_t*& base_payload, std::size_t& base_size, std::vector<LevelPayload>& levels,
-                 CodecStatistics& statistics, std::string& error)
+                 const std::uint8_t*& base_payload, std::size_t& base_size, ChunkView& spacing,
+                 std::vector<LevelPayload>& levels, CodecStatistics& statistics, std::string& error)
 {
   levels.clear ();
   if (data == nullptr && size > 0)
@@ -150,6 +223,18 @@ readStreamParts (const std::uint8_t* data, std::size_t size, std::size_t wanted,
     return false;
   }
   statistics.base_bytes = position - statistics.header_bytes;
+  spacing = ChunkView ();
+  if (header.localSchedule ())
+  {
+    const std::size_t chunk_start = position;
+    const ReadStatus status = readChunk (data, size, position, spacing_chunk_tag, spacing.data, spacing.size, error);
+    if (status != ReadStatus::Ok)
+    {
+      error = (status == ReadStatus::Truncated ? "truncated stream: " : "spacing chunk: ") + error;
+      return false;
+    }
+    statistics.spacing_bytes = position - chunk_start;
+  }
   for (std::size_t level = 0; level < std::min (wanted, header.schedule.size ()); ++level)
   {
     const std::size_t chunk_start = position;
@@ -183,6 +268,16 @@ readStreamParts (const std::uint8_t* data, std::size_t size, std::size_t wanted,
 
 } // namespace
 
+double
+referenceWidthFor (double error_abs, double spacing)
+{
+  const double narrow = narrowest_reference_width_over_spacing, wide = default_h_over_spacing;
+  const double fine = 0.02, coarse = 0.2; // e D / s where the ladder ends
+  const double r = error_abs / spacing;
+  const double t = std::clamp (std::log10 (r / fine) / std::log10 (coarse / fine), 0.0, 1.0);
+  return (narrow + t * (wide - narrow)) * spacing;
+}
+
 bool
 encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
                 std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction, CodecStatistics& statistics,
@@ -211,11 +306,13 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
             std::to_string (options.error_bound);
     return false;
   }
-  if (options.levels < 0 || options.levels > static_cast<int> (max_stream_levels))
+  if (options.levels < -1 || options.levels > static_cast<int> (max_stream_levels))
   {
-    error = "the number of levels must be in 0.." + std::to_string (max_stream_levels);
+    error = "the number of levels must be in 0.." + std::to_string (max_stream_levels) + " (or -1: derived)";
     return false;
   }
+  // Format 1 (the Gaussian kernel) has no spacing chunk: its levels are uniform.
+  const bool local = options.schedule == LevelSchedule::Local && options.kernel == mls::WeightKernel::Compact;
 
   StreamHeader header;
   header.input_points = reference->size ();
@@ -237,7 +334,8 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   header.max_rounds = static_cast<std::uint8_t> (std::min (std::max (options.max_rounds, 0), 255));
   header.context_mode = options.context_mode;
   header.cutoff = options.cutoff;
-  header.version = options.kernel == mls::WeightKernel::Compact ? stream_version : oldest_stream_version;
+  header.version = options.kernel == mls::WeightKernel::Compact ? (local ? stream_version : std::uint16_t{2})
+                                                                 : oldest_stream_version;
   header.final_h = 0.0;
 
   // The base set: sampled from R, quantized, and from here on only its decoded form is used.
@@ -285,7 +383,19 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
                                                   : default_h_over_spacing * estimatePointSpacing (*base);
   const double rho0 =
       options.sampling_interval > 0.0 ? options.sampling_interval : default_rho0_over_spacing * spacing;
-  header.schedule = refine::halvingSchedule (options.levels, rho0, h0);
+  SpacingCodes spacing_codes;
+  refine::SpacingMap spacing_map;
+  int levels = options.levels;
+  if (local)
+  {
+    spacing_codes = localScheduleCodes (*reference, *base, spacing);
+    spacing_map = spacingMapOf (*base, spacing_codes, header);
+    if (levels < 0)
+      levels = localLevelCount (rho0, spacing_codes);
+  }
+  else if (levels < 0)
+    levels = 3;
+  header.schedule = refine::halvingSchedule (levels, rho0, h0);
   if (const std::string invalid = checkHeaderFields (header); !invalid.empty ())
   {
     error = "the encoder's parameters cannot be coded: invalid header: " + invalid;
@@ -323,8 +433,12 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   configureRefiner (refiner, header, header.schedule.size (), options.threads);
   refiner.setInputCloud (base);
   refiner.setReferenceCloud (reference);
-  refiner.setReferenceGaussianWidth (options.reference_width > 0.0 ? options.reference_width
-                                                                   : default_h_over_spacing * spacing);
+  statistics.reference_width = options.reference_width > 0.0
+                                   ? options.reference_width
+                                   : referenceWidthFor (options.error_bound * diagonal, spacing);
+  refiner.setReferenceGaussianWidth (statistics.reference_width);
+  if (local)
+    setLocalSchedule (refiner, spacing_map, header);
   refiner.setDisplacementHook (hook);
   refiner.setProgressCallback (subProgress (options.progress, 150, 1000));
   pcl::PointCloud<pcl::PointXYZ> refined;
@@ -341,6 +455,12 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   statistics.header_bytes = stream.size ();
   writeChunk (base_chunk_tag, encodeCells (cells, grid.depth), stream);
   statistics.base_bytes = stream.size () - statistics.header_bytes;
+  if (local)
+  {
+    const std::size_t before = stream.size ();
+    writeChunk (spacing_chunk_tag, encodeSpacingCodes (spacing_codes), stream);
+    statistics.spacing_bytes = stream.size () - before;
+  }
   for (std::size_t level = 0; level < header.schedule.size (); ++level)
   {
     encoders[level]->finish ();
@@ -379,7 +499,8 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
   const std::uint8_t* base_payload = nullptr;
   std::size_t base_size = 0;
   std::vector<LevelPayload> levels;
-  if (!readStreamParts (data, size, wanted, header, base_payload, base_size, levels, statistics, error))
+  ChunkView spacing_chunk;
+  if (!readStreamParts (data, size, wanted, header, base_payload, base_size, spacing_chunk, levels, statistics, error))
     return false;
   std::size_t announced_points = header.base_points;
   for (const auto& level : levels)
@@ -394,6 +515,14 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
   if (!decodeCells (base_payload, base_size, header.grid_depth, header.base_points, cells, error))
     return false;
   const auto base = cellsToCloud (cells, header.grid ());
+  refine::SpacingMap spacing_map;
+  if (header.localSchedule ())
+  {
+    SpacingCodes spacing_codes;
+    if (!decodeSpacingCodes (spacing_chunk.data, spacing_chunk.size, base->size (), spacing_codes, error))
+      return false;
+    spacing_map = spacingMapOf (*base, spacing_codes, header);
+  }
 
   // The refiner again, without a reference: the hook returns the decoded displacements.
   const DisplacementQuantizer quantizer{header.displacement_step};
@@ -435,6 +564,8 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
   refiner.setComputeFinalGeometry (options.final_geometry && !adaptive); // the adaptive levels' pass covers all
   refiner.setCurvatureField (options.curvature_field);
   refiner.setInputCloud (base);
+  if (header.localSchedule ())
+    setLocalSchedule (refiner, spacing_map, header);
   refiner.setDisplacementHook (hook);
   refiner.setLevelGains (options.level_gains);
   refiner.setProgressCallback (adaptive ? subProgress (options.progress, 0, 500) : options.progress);
@@ -490,7 +621,9 @@ describeStream (const std::uint8_t* data, std::size_t size, StreamHeader& header
   const std::uint8_t* base_payload = nullptr;
   std::size_t base_size = 0;
   std::vector<LevelPayload> levels;
-  if (!readStreamParts (data, size, max_stream_levels, header, base_payload, base_size, levels, statistics, error))
+  ChunkView spacing_chunk;
+  if (!readStreamParts (data, size, max_stream_levels, header, base_payload, base_size, spacing_chunk, levels, statistics,
+                        error))
     return false;
   finishRates (statistics);
   return true;

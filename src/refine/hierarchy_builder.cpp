@@ -71,6 +71,8 @@ struct Survivor
   Eigen::Vector3d position;
   std::size_t parent;
   double priority; ///< target x 2^-u (1 x 2^-u without a target): smaller is wanted more (point budget only)
+  double target;   ///< the target spacing there (1 without a target)
+  double dither;   ///< u
 };
 
 /** Step 3's result for one accepted candidate. */
@@ -97,9 +99,10 @@ struct Scratch
 struct StepCounters
 {
   std::size_t source_failures = 0, candidates = 0, rejected_distance = 0, rejected_hull = 0, rejected_lift = 0,
-              rejected_density = 0;
+              rejected_density = 0, settled = 0;
   void add (const StepCounters& o)
   {
+    settled += o.settled;
     source_failures += o.source_failures;
     candidates += o.candidates;
     rejected_distance += o.rejected_distance;
@@ -108,6 +111,17 @@ struct StepCounters
     rejected_density += o.rejected_density;
   }
 };
+
+/** The share of a packed step's candidates that gives the density of a target spacing t: a full step
+ * of interval rho has about 4x the points of the step before (spacing 2 rho), so keeping a share f
+ * gives (1 + 3 f) x; f = ((2 rho / t)^2 - 1) / 3 makes that (2 rho / t)^2, the density of spacing t
+ * (t <= rho: all, t >= 2 rho: none). */
+double
+densityKeepFraction (double target, double rho)
+{
+  const double ratio = 2.0 * rho / target;
+  return (ratio * ratio - 1.0) / 3.0;
+}
 
 Eigen::Vector3d
 positionOf (const pcl::PointXYZ& p)
@@ -329,6 +343,17 @@ buildHierarchy (const Cloud::ConstPtr& base,
     const auto candidates_of_point = [&] (std::size_t k, Scratch& s) {
       StepCounters& counters = counters_of[k - group_begin];
       const Eigen::Vector3d p = positionOf ((*points)[k]);
+      if (options.settled_ratio > 0.0 && options.target_spacing)
+      {
+        SpacingQuery at_p;
+        at_p.position = p;
+        at_p.level = static_cast<int> (step);
+        if (options.target_spacing (at_p) >= options.settled_ratio * rho)
+        {
+          ++counters.settled;
+          return;
+        }
+      }
       tree.gather (p, params.searchRadius (), s.neighbours, s.search);
       const mls::MLSResult projection =
           mls::projectPoint (p, s.neighbours, params, 0.0, orientation[k].cast<double> ());
@@ -360,12 +385,12 @@ buildHierarchy (const Cloud::ConstPtr& base,
         }
         double target = 1.0, dither = 0.0;
         if (options.target_spacing || options.max_points > 0)
-          dither = candidateDither (c.position, rho);
+          dither = candidateDither (c.position - options.dither_origin, rho);
         if (options.target_spacing)
         {
           query.position = c.position;
           target = options.target_spacing (query);
-          if (!refinesAt (target, rho, dither))
+          if (!options.thin_after_packing && !refinesAt (target, rho, dither))
           {
             ++counters.rejected_density;
             continue;
@@ -394,7 +419,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
           ++counters.rejected_hull;
           continue;
         }
-        survivors_of[k - group_begin].push_back ({c.position, k, target * std::exp2 (-dither)});
+        survivors_of[k - group_begin].push_back ({c.position, k, target * std::exp2 (-dither), target, dither});
       }
     };
     StepCounters counters;
@@ -427,6 +452,12 @@ buildHierarchy (const Cloud::ConstPtr& base,
             continue;
           }
           grid.insert (survivor.position);
+          if (options.thin_after_packing && options.target_spacing &&
+              !(survivor.dither < densityKeepFraction (survivor.target, rho)))
+          {
+            ++counters.rejected_density;
+            continue;
+          }
           accepted.push_back (survivor);
         }
     }
@@ -496,6 +527,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
     stats.rejected_hull = counters.rejected_hull;
     stats.rejected_lift = counters.rejected_lift;
     stats.rejected_density = counters.rejected_density;
+    stats.settled_points = counters.settled;
     stats.rejected_budget = rejected_budget;
     stats.accepted = accepted.size ();
     InsertionContext context;

@@ -95,8 +95,9 @@ TEST (PPSSCodecStages, AdaptiveLevelsKeepTheCodedOnesAndGoOnlyWhereAsked)
   ASSERT_EQ (got.levelCount (), plain.levelCount () + 2);
   ASSERT_GT (got.points.size (), plain.points.size ());
   EXPECT_EQ (std::memcmp (got.points.data (), plain.points.data (), plain.points.size () * sizeof (pcl::PointXYZ)), 0);
-  EXPECT_EQ (decoder.getStatistics ().levels.size (), 3u); // coded levels, as without adaptive ones
-  const double rho = got.statistics[3].parameters.rho;     // the first adaptive step's interval
+  const std::size_t coded = plain.statistics.size ();
+  EXPECT_EQ (decoder.getStatistics ().levels.size (), coded); // coded levels, as without adaptive ones
+  const double rho = got.statistics[coded].parameters.rho;    // the first adaptive step's interval
   EXPECT_DOUBLE_EQ (rho, 0.5 * plain.statistics.back ().parameters.rho);
   for (std::size_t i = plain.points.size (); i < got.points.size (); ++i)
   {

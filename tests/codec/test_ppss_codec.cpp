@@ -76,7 +76,8 @@ TEST (PPSSCodec, ClosedLoopBitIdenticalOnTheBunnyForOneAndTwoThreads)
   expectIdentical (encoder1.getHierarchy (), encoder2.getHierarchy ());
   const auto& reconstruction = encoder1.getHierarchy ();
   EXPECT_EQ (reconstruction.levelCount (), 4);
-  EXPECT_GT (reconstruction.points.size (), bunny->size ()); // the last level is about R's density
+  // The local schedule ends at R's density: the last level within 10% of R's count.
+  EXPECT_NEAR (static_cast<double> (reconstruction.points.size ()) / static_cast<double> (bunny->size ()), 1.0, 0.1);
 
   for (const unsigned int threads : {1u, 2u})
   {
@@ -91,7 +92,8 @@ TEST (PPSSCodec, ClosedLoopBitIdenticalOnTheBunnyForOneAndTwoThreads)
   }
   // Statistics add up: header + base + levels = the stream.
   const auto& stats = encoder1.getStatistics ();
-  std::size_t sum = stats.header_bytes + stats.base_bytes;
+  std::size_t sum = stats.header_bytes + stats.base_bytes + stats.spacing_bytes;
+  EXPECT_GT (stats.spacing_bytes, 0u);
   for (const auto& level : stats.levels)
     sum += level.bytes;
   EXPECT_EQ (sum, s1.size ());
@@ -175,19 +177,20 @@ TEST (PPSSCodec, MaxLevelAndCutStreamsDecodeCompleteLevels)
     EXPECT_FALSE (decoder.getStatistics ().truncated);
   }
 
-  // Chunk boundaries: header | base | level 1 | level 2 | level 3.
-  std::vector<std::size_t> ends{stats.header_bytes, stats.header_bytes + stats.base_bytes};
+  // Chunk boundaries: header | base | spacing | level 1 | level 2 | ...
+  std::vector<std::size_t> ends{stats.header_bytes, stats.header_bytes + stats.base_bytes,
+                                stats.header_bytes + stats.base_bytes + stats.spacing_bytes};
   for (const auto& level : stats.levels)
     ends.push_back (ends.back () + level.bytes);
   ASSERT_EQ (ends.back (), stream.size ());
   std::mt19937 rng (9);
   for (int trial = 0; trial < 40; ++trial)
   {
-    const std::size_t cut = trial < 5 ? ends[trial] : rng () % stream.size ();
+    const std::size_t cut = trial < 6 ? ends[trial] : rng () % stream.size ();
     PPSSCodec<pcl::PointXYZ> decoder;
     Cloud out;
     const bool ok = decode (stream.substr (0, cut), 1, out, decoder);
-    if (cut < ends[1])
+    if (cut < ends[2]) // inside the header, the base or the spacing chunk: nothing to decode
     {
       EXPECT_FALSE (ok) << "cut at " << cut;
       EXPECT_NE (decoder.getErrorMessage ().find ("truncated"), std::string::npos) << decoder.getErrorMessage ();
@@ -195,7 +198,7 @@ TEST (PPSSCodec, MaxLevelAndCutStreamsDecodeCompleteLevels)
     }
     ASSERT_TRUE (ok) << "cut at " << cut << ": " << decoder.getErrorMessage ();
     std::size_t complete = 0;
-    while (complete < 3 && ends[complete + 2] <= cut)
+    while (complete < 3 && ends[complete + 3] <= cut)
       ++complete;
     EXPECT_EQ (decoder.getStatistics ().levels.size (), complete) << "cut at " << cut;
     EXPECT_EQ (decoder.getStatistics ().truncated, complete < 3);

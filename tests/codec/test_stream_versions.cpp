@@ -83,12 +83,18 @@ TEST (StreamVersions, TheKernelChoosesTheVersionAndBothRoundTrip)
   PCL_PPSS_REQUIRE_DATA ();
   auto cloud = pcl::make_shared<Cloud> ();
   ASSERT_EQ (pcl::io::loadPCDFile (test::dataPath ("fandisk.pcd"), *cloud), 0);
-  std::string streams[2];
+  std::string streams[3];
   int slot = 0;
-  for (const mls::WeightKernel kernel : {mls::WeightKernel::Gaussian, mls::WeightKernel::Compact})
+  // (kernel, schedule) -> version: Gaussian 1 (the schedule is uniform), compact uniform 2, compact local 3.
+  const std::pair<mls::WeightKernel, codec::LevelSchedule> cases[] = {
+      {mls::WeightKernel::Gaussian, codec::LevelSchedule::Local},
+      {mls::WeightKernel::Compact, codec::LevelSchedule::Uniform},
+      {mls::WeightKernel::Compact, codec::LevelSchedule::Local}};
+  for (const auto& [kernel, schedule] : cases)
   {
     PPSSCodec<pcl::PointXYZ> encoder;
     encoder.setWeightKernel (kernel);
+    encoder.setLevelSchedule (schedule);
     encoder.setNumberOfLevels (2);
     std::ostringstream out;
     ASSERT_TRUE (encoder.encode (*cloud, out)) << encoder.getErrorMessage ();
@@ -100,7 +106,9 @@ TEST (StreamVersions, TheKernelChoosesTheVersionAndBothRoundTrip)
     ASSERT_EQ (codec::readHeader (reinterpret_cast<const std::uint8_t*> (stream.data ()), stream.size (), header, bytes,
                                   error),
                codec::ReadStatus::Ok);
-    EXPECT_EQ (header.version, kernel == mls::WeightKernel::Compact ? 2 : 1);
+    EXPECT_EQ (header.version, slot);
+    EXPECT_EQ (header.localSchedule (), slot == 3);
+    EXPECT_EQ (encoder.getStatistics ().local_schedule, slot == 3);
     EXPECT_EQ (header.kernel (), kernel);
     PPSSCodec<pcl::PointXYZ> decoder;
     std::istringstream in (stream);
@@ -112,6 +120,7 @@ TEST (StreamVersions, TheKernelChoosesTheVersionAndBothRoundTrip)
     EXPECT_EQ (std::memcmp (a.data (), b.data (), a.size () * sizeof (pcl::PointXYZ)), 0) << mls::toString (kernel);
   }
   EXPECT_NE (streams[0], streams[1]);
+  EXPECT_NE (streams[1], streams[2]);
 }
 
 TEST (StreamVersions, AnUnknownVersionIsRefusedWithItsNumber)
@@ -119,12 +128,12 @@ TEST (StreamVersions, AnUnknownVersionIsRefusedWithItsNumber)
   PCL_PPSS_REQUIRE_DATA ();
   std::string stream = readFile (test::dataPath ("bunny_format1.ppss"));
   ASSERT_GT (stream.size (), 8u);
-  stream[4] = 3; // the version field (u16, little endian) after the 4-byte signature
+  stream[4] = 4; // the version field (u16, little endian) after the 4-byte signature
   stream[5] = 0;
   PPSSCodec<pcl::PointXYZ> codec;
   std::istringstream in (stream);
   Cloud decoded;
   EXPECT_FALSE (codec.decode (in, decoded));
-  EXPECT_NE (codec.getErrorMessage ().find ("version 3"), std::string::npos) << codec.getErrorMessage ();
-  EXPECT_NE (codec.getErrorMessage ().find ("versions 1 to 2"), std::string::npos) << codec.getErrorMessage ();
+  EXPECT_NE (codec.getErrorMessage ().find ("version 4"), std::string::npos) << codec.getErrorMessage ();
+  EXPECT_NE (codec.getErrorMessage ().find ("versions 1 to 3"), std::string::npos) << codec.getErrorMessage ();
 }

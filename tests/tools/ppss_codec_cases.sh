@@ -85,6 +85,8 @@ def layout(path):
         tag, length = blob[pos:pos + 1].decode('latin-1'), struct.unpack_from('<I', blob, pos + 1)[0]
         if tag == 'B':
             out += [('base_start', pos), ('base_payload', pos + 9), ('base_end', pos + 9 + length)]
+        elif tag == 'S':
+            out += [('spacing_start', pos), ('spacing_end', pos + 9 + length)]
         elif tag == 'L':
             levels.append((pos, pos + 9 + length))
         else:
@@ -335,10 +337,10 @@ case "$CASE" in
     expect_usage ppss_info
     ;;
   roundtrip)
-    encode "$DATA/fandisk.pcd" "$OUT/f.ppss"
+    encode "$DATA/fandisk.pcd" "$OUT/f.ppss" -schedule uniform # the layout of format 2: header, base, levels
     e="$OUT/f.ppss.out"
     levels=$(key levels "$e")
-    [ "$levels" = 3 ] || fail "the default is 3 levels, the encoder reports $levels"
+    [ "$levels" = 3 ] || fail "-schedule uniform has 3 levels by default, the encoder reports $levels"
     size=$(stat -c %s "$OUT/f.ppss")
     [ "$(key bytes "$e")" = "$size" ] || fail "bytes=$(key bytes "$e"), the file has $size"
     [ "$(key input_points "$e")" = 6475 ] || fail "input_points should be fandisk's 6475"
@@ -417,7 +419,7 @@ case "$CASE" in
     [ "$(info points)" = "$(key output_points "$OUT/t1.ppss.out")" ] || fail "the decoded count is not output_points"
     ;;
   level_prefix)
-    encode "$DATA/fandisk.pcd" "$OUT/f.ppss"
+    encode "$DATA/fandisk.pcd" "$OUT/f.ppss" -schedule uniform
     e="$OUT/f.ppss.out"
     base=$(key base_points "$e")
     level_points=$(key level_points "$e")
@@ -459,7 +461,7 @@ case "$CASE" in
     ;;
   truncated)
     # bunny_small: a small stream (its first level holds only a couple of points) that decodes fast.
-    encode "$DATA/bunny_small.pcd" "$OUT/f.ppss" -levels 3
+    encode "$DATA/bunny_small.pcd" "$OUT/f.ppss" -levels 3 -schedule uniform
     mv "$OUT/f.ppss" "$OUT/f.ppss.out" "$IN/"
     e="$IN/f.ppss.out"
     base=$(key base_points "$e")
@@ -526,7 +528,7 @@ case "$CASE" in
     ;;
   corrupt)
     # bunny_small: a small stream (its first level holds only a couple of points) that decodes fast.
-    encode "$DATA/bunny_small.pcd" "$OUT/f.ppss" -levels 3
+    encode "$DATA/bunny_small.pcd" "$OUT/f.ppss" -levels 3 -schedule uniform
     mv "$OUT/f.ppss" "$OUT/f.ppss.out" "$IN/"
     py layout "$IN/f.ppss"
     base_payload=$(info base_payload)
@@ -561,11 +563,11 @@ case "$CASE" in
     run "$DECODE" "$IN/magic.ppss" "$OUT/out.pcd"
     expect_failure 'not a ppss stream'
     # The format version, bytes 4-5.
-    py set_u16 "$IN/f.ppss" "$IN/v3.ppss" 4 3
-    run "$DECODE" "$IN/v3.ppss" "$OUT/out.pcd"
-    expect_failure 'version 3'
-    run "$INFO" "$IN/v3.ppss"
-    expect_failure 'version 3'
+    py set_u16 "$IN/f.ppss" "$IN/v4.ppss" 4 4
+    run "$DECODE" "$IN/v4.ppss" "$OUT/out.pcd"
+    expect_failure 'version 4'
+    run "$INFO" "$IN/v4.ppss"
+    expect_failure 'version 4'
     # A chunk tag.
     py xor_byte "$IN/f.ppss" "$IN/tag.ppss" "$level2_start" 0x01
     run "$DECODE" "$IN/tag.ppss" "$OUT/out.pcd"
@@ -700,9 +702,9 @@ case "$CASE" in
     expect_failure 'finite'
     ;;
   contexts_level)
-    encode "$DATA/bunny_small.pcd" "$OUT/level.ppss" -contexts level
-    encode "$DATA/bunny_small.pcd" "$OUT/nbhd.ppss" -contexts neighbourhood
-    encode "$DATA/bunny_small.pcd" "$OUT/default.ppss"
+    encode "$DATA/bunny_small.pcd" "$OUT/level.ppss" -schedule uniform -contexts level
+    encode "$DATA/bunny_small.pcd" "$OUT/nbhd.ppss" -schedule uniform -contexts neighbourhood
+    encode "$DATA/bunny_small.pcd" "$OUT/default.ppss" -schedule uniform
     cmp "$OUT/nbhd.ppss" "$OUT/default.ppss" >&2 || fail "-contexts neighbourhood is not the default"
     cmp -s "$OUT/level.ppss" "$OUT/nbhd.ppss" && fail "-contexts level and neighbourhood give the same stream"
     run "$INFO" "$OUT/level.ppss"
@@ -722,6 +724,40 @@ case "$CASE" in
     cmp "$OUT/level.pcd" "$OUT/nbhd.pcd" >&2 || fail "-contexts level and neighbourhood decode different clouds"
     [ "$(key level_points "$OUT/level.ppss.out")" = "$(key level_points "$OUT/nbhd.ppss.out")" ] ||
       fail "the contexts changed the level point counts"
+    ;;
+  local_schedule)
+    # The default (format 3): a spacing chunk between the base and the levels; the levels derived.
+    encode "$DATA/fandisk.pcd" "$WORK/l.ppss"
+    e="$WORK/l.ppss.out"
+    [ "$(key schedule "$e")" = local ] || fail "the default schedule is not local"
+    [ "$(key spacing_bytes "$e")" -gt 9 ] || fail "no spacing chunk"
+    levels=$(key levels "$e")
+    py layout "$WORK/l.ppss"
+    [ "$(info spacing_start)" = "$(info base_end)" ] || fail "the spacing chunk does not follow the base chunk"
+    [ "$(info levels)" = "$levels" ] || fail "the stream holds $(info levels) level chunks, not $levels"
+    spacing_end=$(info spacing_end)
+    decode "$WORK/l.ppss" "$WORK/l.pcd"
+    [ "$(key points "$WORK/l.pcd.out")" = "$(key output_points "$e")" ] || fail "decoded count is not output_points"
+    [ "$(key levels_decoded "$WORK/l.pcd.out")" = "$levels" ] || fail "not all $levels levels decoded"
+    # R's density at the end: fandisk's 6,475 points within 85-115%.
+    n=$(key output_points "$e")
+    [ "$n" -ge 5504 ] && [ "$n" -le 7446 ] || fail "the local schedule ended at $n points, not about 6475"
+    # Cut inside the spacing chunk: refused as truncated, like a cut base set.
+    head -c $((spacing_end - 3)) "$WORK/l.ppss" >"$IN/cut.ppss"
+    run "$DECODE" "$IN/cut.ppss" "$OUT/cut.pcd"
+    expect_failure 'truncated'
+    # A flipped byte in it: refused by its CRC.
+    py xor_byte "$WORK/l.ppss" "$IN/flip.ppss" $((spacing_end - 2)) 0x20
+    run "$DECODE" "$IN/flip.ppss" "$OUT/flip.pcd"
+    expect_failure 'spacing chunk'
+    # The uniform schedule and the Gaussian kernel write no spacing chunk; -schedule local with it is refused.
+    encode "$DATA/fandisk.pcd" "$WORK/u.ppss" -schedule uniform
+    [ "$(key spacing_bytes "$WORK/u.ppss.out")" = 0 ] && [ "$(key levels "$WORK/u.ppss.out")" = 3 ] ||
+      fail "-schedule uniform: a spacing chunk or not 3 levels"
+    run "$ENCODE" "$DATA/fandisk.pcd" "$OUT/g.ppss" -kernel gaussian -schedule local
+    expect_failure 'needs -kernel compact'
+    run "$ENCODE" "$DATA/fandisk.pcd" "$OUT/g.ppss" -reference_width -1
+    expect_failure 'must be > 0'
     ;;
   *)
     fail "unknown case $CASE"

@@ -55,7 +55,7 @@ ok () { run "$@"; expect_success; }
 # A stream of bunny_small (3 levels) in in/.
 make_stream ()
 {
-  ok "$ENCODE" "$DATA/bunny_small.pcd" "$IN/small.ppss"
+  ok "$ENCODE" "$DATA/bunny_small.pcd" "$IN/small.ppss" -schedule uniform
 }
 
 case "$CASE" in

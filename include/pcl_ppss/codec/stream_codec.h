@@ -35,18 +35,47 @@ constexpr double default_base_radius_over_spacing = 3.4;
 /** \brief rho_0 when unset: this times R's spacing (three levels then end near R's density). */
 constexpr double default_rho0_over_spacing = 3.2;
 
+/** \brief How the levels' density is scheduled. */
+enum class LevelSchedule
+{
+  Uniform, ///< every level refines everywhere: one density at the end (format 1 or 2)
+  /** \brief Each region stops refining at R's own local density (format 3): R's local spacing at every
+   * base point is coded in the stream (codec/spacing_coder.h) and interpolated (refine::SpacingMap). */
+  Local
+};
+
+/** \brief A level refined at sampling interval rho has about this x rho as its point spacing
+ * (estimatePointSpacing; measured on evenly sampled scans): the local schedule refines a region
+ * while rho is above this x R's local spacing there. */
+constexpr double rho_over_level_spacing = 0.8;
+
+/** \brief The rate-distortion ladder's width of S_R (referenceWidthFor): R's narrowest stable fit, in
+ * units of R's spacing (the compact kernel then holds about 19 of R's points, 6 coefficients to fit). */
+constexpr double narrowest_reference_width_over_spacing = 1.0;
+
+/** \brief h of S_R for an error bound: the levels approximate S_R, so its smoothing is an error floor
+ * that only a narrower S_R lowers. With the displacements' quantization error e D at most 2% of R's
+ * spacing s, R's narrowest stable width (narrowest_reference_width_over_spacing x s); from 20% of s up,
+ * the default 2 s (default_h_over_spacing), where quantization dominates and a wider S_R costs fewer
+ * bits; log-linear in between. Lowering e never widens it. */
+PCL_PPSS_EXPORT double
+referenceWidthFor (double error_abs, double spacing);
+
 /** \brief Everything the encoder can be told; zeros derive a value (see each field). */
 struct EncoderOptions
 {
   double error_bound = 1e-4;     ///< e: every displacement within e D of the unquantized one (D: box diagonal)
   double base_error_bound = 0.0; ///< every base point within this x D of its input point; 0: error_bound
-  int levels = 3;                ///< refinement steps L
+  /** \brief Refinement steps L; -1: 3 with the uniform schedule, with the local one as many as R's
+   * densest region needs (at most max_stream_levels). */
+  int levels = -1;
+  LevelSchedule schedule = LevelSchedule::Local; ///< with the Gaussian kernel (format 1): always uniform
   double base_radius = 0.0;      ///< h of the base sampler (Sec. 4.2); 0: 3.4 x spacing(R)
   double max_normal_deviation = 0.01; ///< epsilon of the base sampler
   std::uint64_t seed = 0x5eed;   ///< the base sampler's seed
   double sampling_interval = 0.0; ///< rho_0; 0: 3.2 x spacing(R)
   double gaussian_width = 0.0;   ///< h_0; 0: 2 x spacing of the decoded base set
-  double reference_width = 0.0;  ///< h of S_R; 0: 2 x spacing(R)
+  double reference_width = 0.0;  ///< h of S_R; 0: referenceWidthFor (e D, spacing(R))
   int polynomial_order = 2;
   /** \brief The weight of every fit: compact (format 2, the default) or Gaussian (format 1). */
   mls::WeightKernel kernel = mls::WeightKernel::Compact;
@@ -96,6 +125,8 @@ struct CodecStatistics
   std::size_t base_points = 0;
   std::size_t header_bytes = 0;
   std::size_t base_bytes = 0;    ///< the base chunk
+  std::size_t spacing_bytes = 0; ///< the spacing chunk (format 3; 0 otherwise)
+  bool local_schedule = false;   ///< the stream's levels follow a coded spacing map (format 3)
   std::size_t total_bytes = 0;   ///< of the whole stream (encoder) or of what was decoded (decoder)
   std::vector<LevelCodeStatistics> levels; ///< coded (encoder) or decoded (decoder) levels
   int levels_in_stream = 0;      ///< levels the header announces
@@ -105,6 +136,7 @@ struct CodecStatistics
   double displacement_step = 0.0;    ///< 2 e D
   double guaranteed_error = 0.0;     ///< e D: bound on every displacement's quantization error
   double grid_step = 0.0;            ///< base-set grid step
+  double reference_width = 0.0;      ///< h of S_R the encoder used (encoder only)
   double base_guaranteed_error = 0.0; ///< sqrt(3)/2 x grid step: bound on every base point's error
   double bits_per_input_point = 0.0;
   double bits_per_output_point = 0.0;

@@ -24,9 +24,11 @@ namespace pcl_ppss {
 namespace codec {
 
 constexpr std::uint8_t stream_magic[4] = {'P', 'P', 'S', 'S'};
-/** \brief The version this encoder writes by default: 2, fits weighted by the compact kernel and
- * neighbourhoods from a cell grid (mls::WeightKernel::Compact). */
-constexpr std::uint16_t stream_version = 2;
+/** \brief The version this encoder writes by default: 3, version 2 (fits weighted by the compact
+ * kernel, neighbourhoods from a cell grid: mls::WeightKernel::Compact) with a spacing chunk after the
+ * base chunk, the local level schedule (codec/spacing_coder.h). The encoder writes version 2 for the
+ * uniform schedule, 1 for the Gaussian kernel. */
+constexpr std::uint16_t stream_version = 3;
 /** \brief The oldest version this decoder reads: 1, fits weighted by the Gaussian cut at the header's
  * cutoff, neighbourhoods in PCL's kd-tree order. A version selects the surface the displacements refer to. */
 constexpr std::uint16_t oldest_stream_version = 1;
@@ -59,6 +61,8 @@ struct StreamHeader
   double diagonal () const { return (box_max - box_min).norm (); }
   /** \brief The weight of every fit, by the version (1: Gaussian, 2: compact). */
   mls::WeightKernel kernel () const { return version >= 2 ? mls::WeightKernel::Compact : mls::WeightKernel::Gaussian; }
+  /** \brief A spacing chunk follows the base chunk and schedules the levels locally (version 3). */
+  bool localSchedule () const { return version >= 3; }
   QuantizationGrid grid () const
   {
     QuantizationGrid g;
@@ -102,6 +106,7 @@ writeChunk (std::uint8_t tag, const std::vector<std::uint8_t>& payload, std::vec
 
 constexpr std::uint8_t base_chunk_tag = 'B';
 constexpr std::uint8_t level_chunk_tag = 'L';
+constexpr std::uint8_t spacing_chunk_tag = 'S';
 /** \brief Bytes of a chunk before its payload: tag (1), length (4), CRC-32 (4). */
 constexpr std::size_t chunk_overhead = 9;
 

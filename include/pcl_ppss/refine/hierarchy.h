@@ -58,6 +58,7 @@ struct LevelStatistics
   std::size_t rejected_hull = 0;         ///< criterion 2: outside the convex hull of the h-neighbourhood
   std::size_t rejected_lift = 0;         ///< lifted farther than (cutoff - 1) h from its point (runaway g)
   std::size_t rejected_density = 0;      ///< where the target spacing asks for no refinement (adaptive)
+  std::size_t settled_points = 0;        ///< points of P_i not projected (BuildOptions::settled_ratio)
   std::size_t rejected_budget = 0;       ///< accepted, but beyond the point budget (BuildOptions::max_points)
   std::size_t accepted = 0;              ///< passed both criteria (and, with a budget, kept by it)
   std::size_t projection_failures = 0;   ///< accepted, but H_P(a_j) failed: not inserted

@@ -46,6 +46,21 @@ struct BuildOptions
   /** \brief Adaptive refinement: a step of interval rho keeps only the candidates where the target
    * spacing asks for it (refinesAt, see TargetSpacing); empty (the default): every candidate. */
   TargetSpacing target_spacing;
+  /** \brief The candidates' dither (candidateDither) is a hash of their position relative to this point:
+   * a codec sets the cloud's box corner, so that a cloud moved by a large offset (UTM coordinates)
+   * refines like the same cloud at the origin. */
+  Eigen::Vector3d dither_origin = Eigen::Vector3d::Zero ();
+  /** \brief With a target spacing: a point p of P_i whose own target is at least this x rho_i is not
+   * projected in step 1 (it is settled: no candidate of its disc would refine unless the target fell
+   * by this factor / 2 within h_i). For slowly varying targets (a codec's SpacingMap); 0 (the
+   * default): every point is projected. */
+  double settled_ratio = 0.0;
+  /** \brief With a target spacing: test it after step 2's packing instead of before (refinesAt).
+   * A packed candidate is kept when its dither u is below ((2 rho / t)^2 - 1) / 3, so that the level's
+   * density follows 1 / t^2 between the step's spacing and the one before. Tested before packing, the
+   * dropped candidates' places are taken by their neighbours and the density stays nearly full up
+   * to t = 2 rho. False (the default): before, as refinesAt says. */
+  bool thin_after_packing = false;
   /** \brief A point budget: no step takes the set beyond this many points; a step that would keeps
    * the accepted candidates wanted most (the smallest target x 2^-u, see refinesAt: a cut like a
    * finer target's; without a target, a uniform thinning), the steps after it add nothing. 0 (the

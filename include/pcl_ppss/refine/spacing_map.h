@@ -1,0 +1,73 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * \file spacing_map.h
+ * \brief The local level schedule of a density-adaptive stream: a point spacing known at a few sites
+ * (the base set) and interpolated in between, so that each region stops refining at its own density.
+ */
+#pragma once
+
+#include <pcl_ppss/mls/cell_grid.h>
+#include <pcl_ppss/pcl_ppss_export.h>
+#include <pcl_ppss/refine/target_spacing.h>
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <memory>
+#include <unordered_map>
+#include <vector>
+
+namespace pcl_ppss {
+namespace refine {
+
+/** \brief Neighbours whose distance measures the local spacing of a reference cloud (localSpacings):
+ * more than eval::spacing_neighbours, so that one stray point moves it little. */
+constexpr int local_spacing_neighbours = 16;
+
+/** \brief The local spacing of the surface sample \a points at each of \a sites: sqrt(pi r^2 / k), r
+ * the distance from the site to its k-th nearest point of \a points (the site itself counts when it is
+ * one of them), the side of the square each point covers on a flat sample of that density.
+ * \param[in] points the sample, indexed by \a grid
+ * \param[in] grid a CellGrid over \a points (any cell size)
+ * \param[in] sites where to measure
+ * \param[in] k neighbours (>= 1)
+ * \param[in] start_radius the first search radius (doubled until k points are found, at most 2^20 x)
+ * \return one spacing per site; 0 where the sample holds fewer than k points */
+PCL_PPSS_EXPORT std::vector<double>
+localSpacings (const mls::CellGrid& grid, const std::vector<Eigen::Vector3d>& sites, int k, double start_radius);
+
+/** \brief A spacing field over space from values at sites: on a lattice of step \a node_step, each node
+ * within reach of a site holds the weighted geometric mean of the sites' values within 1.5 steps
+ * (weight (1 - d^2 / r^2)^2); a query interpolates its cell's corners trilinearly (corners without a
+ * value left out, the rest renormalized). Far from every site it is 0 (refine: never a hole).
+ * Pure arithmetic on the sites in their order, so encoder and decoder build the same map bit for bit;
+ * queries are const and thread-safe. */
+class PCL_PPSS_EXPORT SpacingMap
+{
+public:
+  SpacingMap () = default;
+  /** \param[in] sites positions (finite)
+   * \param[in] spacing one value > 0 per site
+   * \param[in] node_step the lattice step (> 0; about the sites' spacing)
+   * \param[in] origin a lattice node (e.g. the box's minimum corner: the map then moves with the cloud) */
+  SpacingMap (const std::vector<Eigen::Vector3d>& sites, const std::vector<double>& spacing, double node_step,
+              const Eigen::Vector3d& origin);
+
+  /** \brief The interpolated spacing at \a x (0 where no node is near). */
+  double at (const Eigen::Vector3d& x) const;
+  /** \brief The map as a TargetSpacing (shares the map). */
+  TargetSpacing target () const;
+  std::size_t nodes () const { return nodes_ ? nodes_->size () : 0; }
+  double nodeStep () const { return step_; }
+
+private:
+  std::uint64_t keyOf (std::int64_t i, std::int64_t j, std::int64_t k) const;
+
+  double step_ = 1.0;
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero ();
+  /** \brief log2 of the node's spacing, by lattice key. */
+  std::shared_ptr<const std::unordered_map<std::uint64_t, double>> nodes_;
+};
+
+} // namespace refine
+} // namespace pcl_ppss
