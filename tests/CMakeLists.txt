@@ -54,6 +54,7 @@ pcl_ppss_add_test(test_ppss_codec
   codec/test_ppss_codec.cpp
   codec/test_codec_stages.cpp
   codec/test_stream_versions.cpp
+  codec/test_local_schedule.cpp
   test_main.cpp)
 target_link_libraries(test_ppss_codec PRIVATE pcl_io)
 

@@ -138,6 +138,11 @@ public:
   void setSettledRatio (double ratio) { settled_ratio_ = ratio; }
   /** \brief Thin by the target after packing (refine::BuildOptions::thin_after_packing); default false. */
   void setThinAfterPacking (bool after) { thin_after_packing_ = after; }
+  /** \brief A local width of S_R (refine::BuildOptions::reference_width_at); empty (default): one width. */
+  void setReferenceWidthField (const std::function<double (const Eigen::Vector3d&)>& width)
+  {
+    reference_width_at_ = width;
+  }
 
   /** \brief Like the base class's process(), but checks the input before touching it. */
   void process (PointCloudOut& output) override;
@@ -186,6 +191,7 @@ protected:
   Eigen::Vector3d dither_origin_ = Eigen::Vector3d::Zero ();
   double settled_ratio_ = 0.0;
   bool thin_after_packing_ = false;
+  std::function<double (const Eigen::Vector3d&)> reference_width_at_;
   refine::Hierarchy hierarchy_;
   pcl::Indices base_indices_;
   std::size_t skipped_non_finite_ = 0;

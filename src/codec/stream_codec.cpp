@@ -10,6 +10,7 @@
 #include <pcl_ppss/ppss_base_sampler.h>
 #include <pcl_ppss/ppss_refiner.h>
 #include <pcl_ppss/refine/adaptive_refinement.h>
+#include <pcl_ppss/refine/band_filter.h>
 #include <pcl_ppss/refine/level_schedule.h>
 #include <pcl_ppss/refine/spacing_map.h>
 
@@ -99,6 +100,35 @@ cellsToCloud (const std::vector<std::uint64_t>& codes, const QuantizationGrid& g
   return cloud;
 }
 
+/** \brief \a cloud moved by -\a origin (float: exact for points near the origin's own floats). */
+pcl::PointCloud<pcl::PointXYZ>::Ptr
+shiftedCloud (const pcl::PointCloud<pcl::PointXYZ>& cloud, const Eigen::Vector3d& origin)
+{
+  auto out = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  out->reserve (cloud.size ());
+  for (const auto& p : cloud)
+  {
+    const Eigen::Vector3d x = p.getVector3fMap ().cast<double> () - origin;
+    out->push_back (pcl::PointXYZ (static_cast<float> (x.x ()), static_cast<float> (x.y ()), static_cast<float> (x.z ())));
+  }
+  return out;
+}
+
+/** \brief Format 3 works relative to the box's corner, so that a cloud at UTM-like coordinates is coded
+ * exactly as the same cloud at the origin (float levels there would be rounded to the offset's float
+ * step at every level); its points are moved back once, at the end. */
+void
+moveBack (refine::Hierarchy& hierarchy, const Eigen::Vector3d& origin)
+{
+  for (auto& p : hierarchy.points)
+  {
+    const Eigen::Vector3d x = p.getVector3fMap ().cast<double> () + origin;
+    p.x = static_cast<float> (x.x ());
+    p.y = static_cast<float> (x.y ());
+    p.z = static_cast<float> (x.z ());
+  }
+}
+
 /** \brief Maps a sub-task's progress into [begin, end] thousandths of the whole. */
 ProgressCallback
 subProgress (const ProgressCallback& progress, std::size_t begin, std::size_t end)
@@ -153,6 +183,7 @@ localScheduleCodes (const pcl::PointCloud<pcl::PointXYZ>& reference, const pcl::
 refine::SpacingMap
 spacingMapOf (const pcl::PointCloud<pcl::PointXYZ>& base, const SpacingCodes& codes, const StreamHeader& header)
 {
+  // The base set is relative to the box's corner (moveBack), so the lattice's origin is zero.
   std::vector<Eigen::Vector3d> sites;
   sites.reserve (base.size ());
   for (const auto& p : base)
@@ -160,7 +191,7 @@ spacingMapOf (const pcl::PointCloud<pcl::PointXYZ>& base, const SpacingCodes& co
   double step = estimatePointSpacing (base);
   if (!(step > 0.0))
     step = header.diagonal () / 64.0;
-  return refine::SpacingMap (sites, spacingValues (codes), step, header.box_min);
+  return refine::SpacingMap (sites, spacingValues (codes), step, Eigen::Vector3d::Zero ());
 }
 
 /** \brief Steps of the local schedule: until the smallest coded interval (a step of interval rho can
@@ -173,14 +204,12 @@ localLevelCount (double rho0, const SpacingCodes& codes)
   return static_cast<int> (std::clamp (needed, 1.0, static_cast<double> (max_stream_levels)));
 }
 
-/** \brief The refiner's schedule-dependent settings on both sides: the map as the target, the
- * dither anchored at the box, settled points not projected. */
+/** \brief The refiner's schedule-dependent settings on both sides: the map as the target, settled
+ * points not projected, thinning after packing. */
 void
-setLocalSchedule (PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ>& refiner, const refine::SpacingMap& map,
-                  const StreamHeader& header)
+setLocalSchedule (PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ>& refiner, const refine::SpacingMap& map)
 {
   refiner.setTargetSpacing (map.target ());
-  refiner.setDitherOrigin (header.box_min);
   refiner.setSettledRatio (settled_ratio);
   refiner.setThinAfterPacking (true);
 }
@@ -338,15 +367,19 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
                                                                  : oldest_stream_version;
   header.final_h = 0.0;
 
+  // Format 3 codes R relative to the box's corner (moveBack).
+  const Eigen::Vector3d origin = local ? header.box_min : Eigen::Vector3d::Zero ();
+  const pcl::PointCloud<pcl::PointXYZ>::ConstPtr cloud = local ? shiftedCloud (*reference, origin) : reference;
+
   // The base set: sampled from R, quantized, and from here on only its decoded form is used.
-  const double spacing = estimatePointSpacing (*reference);
+  const double spacing = estimatePointSpacing (*cloud);
   if (!(spacing > 0.0))
   {
     error = "cannot estimate the point spacing of the cloud to encode";
     return false;
   }
   PPSSBaseSampler<pcl::PointXYZ> sampler;
-  sampler.setInputCloud (reference);
+  sampler.setInputCloud (cloud);
   sampler.setSearchRadius (options.base_radius > 0.0 ? options.base_radius : default_base_radius_over_spacing * spacing);
   sampler.setMaxNormalDeviation (options.max_normal_deviation);
   sampler.setSeed (options.seed);
@@ -364,11 +397,12 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   QuantizationGrid grid;
   if (!makeQuantizationGrid (header.box_min, header.box_max, header.grid_step, grid, error))
     return false;
+  grid.origin -= origin;
   header.grid_depth = static_cast<std::uint8_t> (grid.depth);
   std::vector<Eigen::Vector3d> base_positions;
   base_positions.reserve (base_indices.size ());
   for (const auto index : base_indices)
-    base_positions.push_back ((*reference)[index].getVector3fMap ().cast<double> ());
+    base_positions.push_back ((*cloud)[index].getVector3fMap ().cast<double> ());
   const std::vector<std::uint64_t> cells = quantizeToCells (base_positions, grid);
   const auto base = cellsToCloud (cells, grid);
   header.base_points = static_cast<std::uint32_t> (base->size ());
@@ -388,7 +422,7 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   int levels = options.levels;
   if (local)
   {
-    spacing_codes = localScheduleCodes (*reference, *base, spacing);
+    spacing_codes = localScheduleCodes (*cloud, *base, spacing);
     spacing_map = spacingMapOf (*base, spacing_codes, header);
     if (levels < 0)
       levels = localLevelCount (rho0, spacing_codes);
@@ -432,13 +466,23 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ> refiner;
   configureRefiner (refiner, header, header.schedule.size (), options.threads);
   refiner.setInputCloud (base);
-  refiner.setReferenceCloud (reference);
+  refiner.setReferenceCloud (cloud);
   statistics.reference_width = options.reference_width > 0.0
                                    ? options.reference_width
                                    : referenceWidthFor (options.error_bound * diagonal, spacing);
   refiner.setReferenceGaussianWidth (statistics.reference_width);
   if (local)
-    setLocalSchedule (refiner, spacing_map, header);
+  {
+    setLocalSchedule (refiner, spacing_map);
+    if (!(options.reference_width > 0.0))
+    { // S_R as wide as R's own spacing there asks (the map holds it x rho_over_level_spacing)
+      const double error_abs = options.error_bound * diagonal;
+      refiner.setReferenceWidthField ([spacing_map, error_abs] (const Eigen::Vector3d& x) {
+        const double interval = spacing_map.at (x);
+        return interval > 0.0 ? referenceWidthFor (error_abs, interval / rho_over_level_spacing) : 0.0;
+      });
+    }
+  }
   refiner.setDisplacementHook (hook);
   refiner.setProgressCallback (subProgress (options.progress, 150, 1000));
   pcl::PointCloud<pcl::PointXYZ> refined;
@@ -449,6 +493,8 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
     return false;
   }
   reconstruction = refiner.takeHierarchy ();
+  if (local)
+    moveBack (reconstruction, origin);
 
   // The stream.
   writeHeader (header, stream);
@@ -514,7 +560,10 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
   std::vector<std::uint64_t> cells;
   if (!decodeCells (base_payload, base_size, header.grid_depth, header.base_points, cells, error))
     return false;
-  const auto base = cellsToCloud (cells, header.grid ());
+  QuantizationGrid grid = header.grid ();
+  if (header.localSchedule ())
+    grid.origin = Eigen::Vector3d::Zero (); // relative to the box's corner (moveBack)
+  const auto base = cellsToCloud (cells, grid);
   refine::SpacingMap spacing_map;
   if (header.localSchedule ())
   {
@@ -561,13 +610,16 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
   PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ> refiner;
   configureRefiner (refiner, header, levels.size (), options.threads);
   const bool adaptive = options.adaptive_levels > 0;
-  refiner.setComputeFinalGeometry (options.final_geometry && !adaptive); // the adaptive levels' pass covers all
+  // Format 3 filters after moveBack, so that its result is filterHierarchy of the encoder's reconstruction.
+  const bool filter_after = header.localSchedule () && !refine::isIdentityGains (options.level_gains);
+  refiner.setComputeFinalGeometry (options.final_geometry && !adaptive && !filter_after); // those passes cover all
   refiner.setCurvatureField (options.curvature_field);
   refiner.setInputCloud (base);
   if (header.localSchedule ())
-    setLocalSchedule (refiner, spacing_map, header);
+    setLocalSchedule (refiner, spacing_map);
   refiner.setDisplacementHook (hook);
-  refiner.setLevelGains (options.level_gains);
+  if (!filter_after)
+    refiner.setLevelGains (options.level_gains);
   refiner.setProgressCallback (adaptive ? subProgress (options.progress, 0, 500) : options.progress);
   pcl::PointCloud<pcl::PointXYZ> refined;
   refiner.process (refined);
@@ -589,6 +641,25 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
               std::to_string (symbols[level]);
       return false;
     }
+  refine::Hierarchy decoded = refiner.takeHierarchy ();
+  if (header.localSchedule ())
+    moveBack (decoded, header.box_min);
+  if (filter_after)
+  {
+    refine::BandFilterOptions filter;
+    filter.gains = options.level_gains;
+    filter.mls.order = header.polynomial_order;
+    filter.mls.cutoff = header.cutoff;
+    filter.mls.kernel = header.kernel ();
+    filter.mls.max_rounds = header.max_rounds;
+    filter.final_h = options.final_geometry && !adaptive ? refiner.getUsedFinalGaussianWidth () : 0.0;
+    filter.curvature_field = options.curvature_field;
+    filter.threads = options.threads;
+    refine::Hierarchy filtered;
+    if (!refine::filterHierarchy (decoded, filter, filtered, error))
+      return false;
+    decoded = std::move (filtered);
+  }
   if (adaptive)
   {
     refine::AdaptiveOptions more;
@@ -603,11 +674,11 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
     more.curvature_field = options.curvature_field;
     more.threads = options.threads;
     more.progress = subProgress (options.progress, 500, 1000);
-    if (!refine::refineAdaptively (refiner.getHierarchy (), more, result, error))
+    if (!refine::refineAdaptively (decoded, more, result, error))
       return false;
   }
   else
-    result = refiner.takeHierarchy ();
+    result = std::move (decoded);
   finishRates (statistics);
   statistics.seconds = secondsSince (start);
   return true;

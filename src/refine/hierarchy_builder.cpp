@@ -155,6 +155,15 @@ struct ReferenceFit
   double coarse_radius = 0.0;   ///< R's neighbours of the centring fit
 };
 
+/** R's neighbours of the centring fit (see the step loop): within h + the fine fit's radius for the
+ * compact kernel, the level's full radius for the Gaussian (format 1's encoder). */
+double
+coarseRadius (const mls::MLSParameters& level, const mls::MLSParameters& reference)
+{
+  return level.kernel == mls::WeightKernel::Compact ? std::min (level.searchRadius (), level.h + reference.searchRadius ())
+                                                    : level.searchRadius ();
+}
+
 /** g_R on \a frame, centred \a offset along its normal; NaN height when R has no point there. */
 double
 referenceHeight (const mls::ReferencePlane& frame, double offset, const Index& reference, const ReferenceFit& fit,
@@ -308,9 +317,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
     ReferenceFit fit_to_reference;
     fit_to_reference.level = params;
     fit_to_reference.reference = reference_params;
-    fit_to_reference.coarse_radius = params.kernel == mls::WeightKernel::Compact
-                                         ? std::min (params.searchRadius (), h + reference_params.searchRadius ())
-                                         : params.searchRadius ();
+    fit_to_reference.coarse_radius = coarseRadius (params, reference_params);
     const std::size_t source_count = points->size ();
     if (options.max_points > 0 && source_count >= options.max_points)
     {
@@ -513,7 +520,16 @@ buildHierarchy (const Cloud::ConstPtr& base,
       r.mean_curvature = on_p.geometry.meanCurvature ();
       if (!has_reference)
         return;
-      r.delta = displacementToReference (on_p, *reference_index, fit_to_reference, s);
+      const double local_h = options.reference_width_at ? options.reference_width_at (on_p.point) : 0.0;
+      if (local_h > 0.0)
+      {
+        ReferenceFit local = fit_to_reference;
+        local.reference.h = local_h;
+        local.coarse_radius = coarseRadius (local.level, local.reference);
+        r.delta = displacementToReference (on_p, *reference_index, local, s);
+      }
+      else
+        r.delta = displacementToReference (on_p, *reference_index, fit_to_reference, s);
     };
 
     // 4 + 5. The hook decides each displacement, in acceptance order; the point is placed (Eq. 6).

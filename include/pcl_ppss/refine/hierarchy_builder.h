@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,10 @@ struct BuildOptions
    * R's spacing). 0 uses each level's h_i, which smooths R as much as P_i and leaves the coarse levels'
    * points on a smoothed R for good (measured on the bunny: 26 vs 2.6 units of mean distance to the mesh). */
   double reference_h = 0.0;
+  /** \brief A local width of S_R: when set, the fits to R for a candidate on S_P at x use
+   * reference_width_at (x) instead of reference_h (where it returns a value > 0). Encoder side only (a
+   * decoder has no R), so it may follow R's own density: a codec sets R's local spacing there. */
+  std::function<double (const Eigen::Vector3d&)> reference_width_at;
   /** \brief Width of S_{P_L} for the output normals and curvatures (one more projection of every
    * point, positions unchanged); 0 skips it (normals are then the reference planes'). */
   double final_h = 0.0;
