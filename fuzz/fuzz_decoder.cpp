@@ -8,7 +8,8 @@
  *   0  decodePointSet and describeStream on the data as they are
  *   1  decodeCells: depth (1..21) from the next byte, count (<= 4096) from the two after, then the bytes
  *   2  RangeDecoder + DisplacementModels: up to 2000 symbols, contexts from the input's bytes
- *   3  readHeader, then readChunk along the chunks (on the data, then with CRCs recomputed)
+ *   3  readHeader, then readChunk along the chunks (base, spacing in version 3, levels; on the data,
+ *      then with CRCs recomputed)
  *   4  as 0, after recomputing every CRC of the header and of the chunks (so that mutations of the
  *      content reach the decoder instead of stopping at a CRC mismatch)
  * Besides "no crash, no sanitizer report", each target checks what the interfaces promise (a decoded
@@ -349,7 +350,9 @@ walkChunks (const std::uint8_t* data, std::size_t size)
         FUZZ_CHECK (level.coded_size + level_payload_prefix == payload_size);
       }
     }
-    tag = level_chunk_tag;
+    // Version 3: the spacing chunk follows the base chunk.
+    const bool spacing_next = tag == base_chunk_tag && status == ReadStatus::Ok && header.localSchedule ();
+    tag = spacing_next ? spacing_chunk_tag : level_chunk_tag;
   }
   // A position past the end is refused, not read.
   std::size_t past = size + 1;

@@ -54,6 +54,11 @@ main (int argc, char** argv)
                pcl_ppss::mls::toString (header.kernel ()), support.c_str (), header.max_rounds,
                header.context_mode == pcl_ppss::codec::ContextMode::PerLevel ? "one model per level" : "neighbourhood");
   std::printf ("  header             %zu bytes\n", s.header_bytes);
+  if (s.local_schedule)
+    std::printf ("  level schedule     local: a spacing chunk of %zu bytes (R's density at every base point)\n",
+                 s.spacing_bytes);
+  else
+    std::printf ("  level schedule     uniform\n");
   std::printf ("\n  level  points     bytes      bits/displacement  step        rho         h\n");
   std::printf ("  0      %-10zu %-10zu %-18s -           -           -\n", s.base_points, s.base_bytes,
                (std::to_string (8.0 * static_cast<double> (s.base_bytes) / static_cast<double> (std::max<std::size_t> (s.base_points, 1))).substr (0, 6) + " /base pt").c_str ());

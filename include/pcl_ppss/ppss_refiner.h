@@ -138,6 +138,8 @@ public:
   void setSettledRatio (double ratio) { settled_ratio_ = ratio; }
   /** \brief Thin by the target after packing (refine::BuildOptions::thin_after_packing); default false. */
   void setThinAfterPacking (bool after) { thin_after_packing_ = after; }
+  /** \brief Local widths of S_{P_i} (refine::BuildOptions::local_widths); default false. */
+  void setLocalWidths (bool local) { local_widths_ = local; }
   /** \brief A local width of S_R (refine::BuildOptions::reference_width_at); empty (default): one width. */
   void setReferenceWidthField (const std::function<double (const Eigen::Vector3d&)>& width)
   {
@@ -191,6 +193,7 @@ protected:
   Eigen::Vector3d dither_origin_ = Eigen::Vector3d::Zero ();
   double settled_ratio_ = 0.0;
   bool thin_after_packing_ = false;
+  bool local_widths_ = false;
   std::function<double (const Eigen::Vector3d&)> reference_width_at_;
   refine::Hierarchy hierarchy_;
   pcl::Indices base_indices_;

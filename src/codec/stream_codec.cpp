@@ -212,6 +212,7 @@ setLocalSchedule (PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ>& refiner, const refi
   refiner.setTargetSpacing (map.target ());
   refiner.setSettledRatio (settled_ratio);
   refiner.setThinAfterPacking (true);
+  refiner.setLocalWidths (true);
 }
 
 /** \brief A chunk's payload inside the stream's bytes. */

@@ -5,6 +5,8 @@
 #include <pcl_ppss/refine/convex_hull.h>
 #include <pcl_ppss/refine/grid_hash.h>
 #include <pcl_ppss/refine/hierarchy_builder.h>
+#include <pcl_ppss/refine/spacing_map.h>
+#include <pcl_ppss/point_spacing.h>
 
 #include "parallel_for.h"
 #include "surface_geometry.h"
@@ -94,6 +96,7 @@ struct Scratch
   std::vector<Candidate> candidates;
   std::vector<Eigen::Vector2d> plane_coordinates;
   std::vector<Eigen::Vector2d> hull_points;
+  std::vector<double> distances;
 };
 
 struct StepCounters
@@ -154,6 +157,41 @@ struct ReferenceFit
   mls::MLSParameters reference; ///< the fits to R (reference_h)
   double coarse_radius = 0.0;   ///< R's neighbours of the centring fit
 };
+
+/** The local width of p in a step with widths (BuildOptions::local_widths): \a h x s(p) / \a mean_spacing,
+ * s(p) = sqrt(pi d^2 / k) with d the distance from p to its k-th nearest point of P_i, within [h, 4 h]
+ * (only widened: where P_i is sparser than on average, e.g. where R's density stopped it early). A
+ * function of P_i alone, so a decoder computes the same. \a s.neighbours holds P_i within
+ * \a radius of p on entry (the projection's neighbourhood; searched again only when it holds fewer
+ * than k points), and P_i within the returned width's search radius on return. */
+double
+localWidth (const Index& tree, const Eigen::Vector3d& p, const mls::MLSParameters& level, double mean_spacing,
+            Scratch& s)
+{
+  constexpr int k = local_spacing_neighbours;
+  const double h = level.h;
+  double radius = level.searchRadius (), width = 4.0 * h;
+  for (int doubling = 0; doubling < 6; ++doubling)
+  {
+    if (s.neighbours.size () >= static_cast<std::size_t> (k))
+    {
+      s.distances.clear ();
+      for (const auto& x : s.neighbours.positions)
+        s.distances.push_back ((x - p).squaredNorm ());
+      std::nth_element (s.distances.begin (), s.distances.begin () + (k - 1), s.distances.end ());
+      const double local = std::sqrt (3.14159265358979323846 * s.distances[k - 1] / k);
+      width = h * std::clamp (local / mean_spacing, 1.0, 4.0);
+      break;
+    }
+    radius *= 2.0;
+    tree.gather (p, radius, s.neighbours, s.search);
+  }
+  mls::MLSParameters at = level;
+  at.h = width;
+  if (at.searchRadius () != radius)
+    tree.gather (p, at.searchRadius (), s.neighbours, s.search);
+  return width;
+}
 
 /** R's neighbours of the centring fit (see the step loop): within h + the fine fit's radius for the
  * compact kernel, the level's full radius for the Gaussian (format 1's encoder). */
@@ -335,12 +373,18 @@ buildHierarchy (const Cloud::ConstPtr& base,
       continue;
     }
     const Index tree (points, params.kernel, params.searchRadius ());
+    // Local widths: each projected point's h, and so its candidates' (filled in step 1).
+    std::vector<double> widths;
+    double mean_spacing = 0.0;
+    if (options.local_widths)
+    {
+      mean_spacing = estimatePointSpacing (*points);
+      if (mean_spacing > 0.0)
+        widths.assign (source_count, h);
+    }
 
     // 1. Candidates of every point, filtered by what P alone decides.
     const double rho2 = rho * rho;
-    const double h2 = h * h;
-    // Beyond it p's neighbourhood (the search radius) may miss P's points within h of a_j.
-    const double max_lift = params.searchRadius () - h - rho;
     // Steps 1 and 2 run group by group of points, in point order: the survivors of one group at a time
     // are held (the acceptance order, and so the result, is that of one pass over all points).
     constexpr std::size_t group = std::size_t (1) << 14;
@@ -361,9 +405,15 @@ buildHierarchy (const Cloud::ConstPtr& base,
           return;
         }
       }
-      tree.gather (p, params.searchRadius (), s.neighbours, s.search);
+      mls::MLSParameters at = params;
+      tree.gather (p, at.searchRadius (), s.neighbours, s.search);
+      if (!widths.empty ())
+        at.h = widths[k] = localWidth (tree, p, params, mean_spacing, s);
+      const double width = at.h, width2 = width * width;
+      // Beyond it p's neighbourhood (the search radius) may miss P's points within h of a_j.
+      const double max_lift = at.searchRadius () - width - rho;
       const mls::MLSResult projection =
-          mls::projectPoint (p, s.neighbours, params, 0.0, orientation[k].cast<double> ());
+          mls::projectPoint (p, s.neighbours, at, 0.0, orientation[k].cast<double> ());
       if (!projection.valid ())
       {
         ++counters.source_failures;
@@ -377,7 +427,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
         const Eigen::Vector3d d = s.neighbours.positions[m] - projection.plane.q;
         s.plane_coordinates[m] = {d.dot (frame.e1), d.dot (frame.e2)};
       }
-      generateCandidates (projection, rho, h, s.candidates);
+      generateCandidates (projection, rho, width, s.candidates);
       counters.candidates += s.candidates.size ();
       SpacingQuery query;
       query.normal = projection.plane.normal ();
@@ -413,7 +463,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
             too_close = true;
             break;
           }
-          if (d2 < h2)
+          if (d2 < width2)
             s.hull_points.push_back (s.plane_coordinates[m]);
         }
         if (too_close)
@@ -508,9 +558,15 @@ buildHierarchy (const Cloud::ConstPtr& base,
     std::size_t pending_begin = 0;
     const auto project_candidate = [&] (std::size_t j, Scratch& s) {
       const Eigen::Vector3d& a = accepted[j].position;
-      tree.gather (a, params.searchRadius (), s.neighbours, s.search);
+      ReferenceFit fit = fit_to_reference;
+      if (!widths.empty ())
+      {
+        fit.level.h = widths[accepted[j].parent]; // the parent's width
+        fit.coarse_radius = coarseRadius (fit.level, fit.reference);
+      }
+      tree.gather (a, fit.level.searchRadius (), s.neighbours, s.search);
       const mls::MLSResult on_p =
-          mls::projectPoint (a, s.neighbours, params, 0.0, orientation[accepted[j].parent].cast<double> ());
+          mls::projectPoint (a, s.neighbours, fit.level, 0.0, orientation[accepted[j].parent].cast<double> ());
       Pending& r = pending[j - pending_begin];
       if (!on_p.valid ())
         return;
@@ -523,13 +579,10 @@ buildHierarchy (const Cloud::ConstPtr& base,
       const double local_h = options.reference_width_at ? options.reference_width_at (on_p.point) : 0.0;
       if (local_h > 0.0)
       {
-        ReferenceFit local = fit_to_reference;
-        local.reference.h = local_h;
-        local.coarse_radius = coarseRadius (local.level, local.reference);
-        r.delta = displacementToReference (on_p, *reference_index, local, s);
+        fit.reference.h = local_h;
+        fit.coarse_radius = coarseRadius (fit.level, fit.reference);
       }
-      else
-        r.delta = displacementToReference (on_p, *reference_index, fit_to_reference, s);
+      r.delta = displacementToReference (on_p, *reference_index, fit, s);
     };
 
     // 4 + 5. The hook decides each displacement, in acceptance order; the point is placed (Eq. 6).

@@ -736,6 +736,9 @@ case "$CASE" in
     [ "$(info spacing_start)" = "$(info base_end)" ] || fail "the spacing chunk does not follow the base chunk"
     [ "$(info levels)" = "$levels" ] || fail "the stream holds $(info levels) level chunks, not $levels"
     spacing_end=$(info spacing_end)
+    run "$INFO" "$WORK/l.ppss"
+    expect_success
+    grep -q "spacing chunk of $(key spacing_bytes "$e") bytes" "$LOG/stdout" || fail "ppss_info does not show the spacing chunk"
     decode "$WORK/l.ppss" "$WORK/l.pcd"
     [ "$(key points "$WORK/l.pcd.out")" = "$(key output_points "$e")" ] || fail "decoded count is not output_points"
     [ "$(key levels_decoded "$WORK/l.pcd.out")" = "$levels" ] || fail "not all $levels levels decoded"

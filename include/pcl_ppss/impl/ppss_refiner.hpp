@@ -159,6 +159,7 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::performProcessing (PointCloudOut& ou
   options.dither_origin = dither_origin_;
   options.settled_ratio = settled_ratio_;
   options.thin_after_packing = thin_after_packing_;
+  options.local_widths = local_widths_;
   options.reference_width_at = reference_width_at_;
   // Gains 0 on every level keep nothing of the displacements: the result is the reference-free
   // upsampling (bit for bit), so the reference is not even read.
