@@ -3,6 +3,7 @@
 // clouds whose density falls 10x across them. A uniform schedule ends at one density everywhere and
 // fails the same checks (asserted, so that the checks can fail).
 #include <pcl_ppss/codec/spacing_coder.h>
+#include <pcl_ppss/point_spacing.h>
 #include <pcl_ppss/ppss_codec.h>
 #include <pcl_ppss/refine/spacing_map.h>
 
@@ -261,4 +262,22 @@ TEST (LocalSchedule, AUtmOffsetGivesTheCloudAtTheOriginUpToFloatRounding)
       ++matched;
   }
   EXPECT_GT (static_cast<double> (matched) / static_cast<double> (a.size ()), 0.98);
+}
+
+TEST (ReferenceWidth, TheLadderNarrowsWithTheErrorBoundDownToRsNarrowestFit)
+{
+  const double s = 0.01;
+  double previous = 0.0;
+  for (double e = 1e-6; e < 1.0; e *= 1.5) // e D / s from 1e-4 to 100
+  {
+    const double h = codec::referenceWidthFor (e * s, s);
+    EXPECT_GE (h, previous) << e; // a smaller bound never widens S_R
+    EXPECT_GE (h, codec::narrowest_reference_width_over_spacing * s - 1e-15);
+    EXPECT_LE (h, default_h_over_spacing * s + 1e-15);
+    previous = h;
+  }
+  EXPECT_DOUBLE_EQ (codec::referenceWidthFor (0.01 * s, s), codec::narrowest_reference_width_over_spacing * s);
+  EXPECT_DOUBLE_EQ (codec::referenceWidthFor (0.5 * s, s), default_h_over_spacing * s);
+  // The same in any unit: only e D / s counts.
+  EXPECT_DOUBLE_EQ (codec::referenceWidthFor (0.05 * 1000.0, 1000.0) / 1000.0, codec::referenceWidthFor (0.05, 1.0));
 }
