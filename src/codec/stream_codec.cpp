@@ -28,9 +28,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/** \brief refine::BuildOptions::settled_ratio of the local schedule: the spacing map changes by at
- * most a few quarter octaves over a base spacing, far less than 2x over a level's h. */
-constexpr double settled_ratio = 4.0;
+/** \brief refine::BuildOptions::settled_ratio of the local schedule: a step keeps nothing where
+ * t >= 2 rho, and the spacing map changes by about a quarter octave (19%) over a base spacing, more
+ * than a level's h at the steps where points settle. */
+constexpr double settled_ratio = 2.2;
 
 double
 secondsSince (Clock::time_point start)
@@ -194,14 +195,34 @@ spacingMapOf (const pcl::PointCloud<pcl::PointXYZ>& base, const SpacingCodes& co
   return refine::SpacingMap (sites, spacingValues (codes), step, Eigen::Vector3d::Zero ());
 }
 
-/** \brief Steps of the local schedule: until the smallest coded interval (a step of interval rho can
- * refine where the target is below 2 rho). */
+/** \brief A step is coded while the points it adds are at least this share of the points it projects. */
+constexpr double least_level_yield = 0.25;
+
+/** \brief Steps of the local schedule, with the base points as samples of the surface: a step of
+ * interval rho projects the points where t < settled_ratio x rho and adds about 3 x
+ * refine::densityKeepFraction (t, rho) points per point there (a full step has 4x the points of the
+ * one before). Steps are added while that yield is at least least_level_yield (at least 1 step): on an
+ * evenly sampled cloud the step after R's density would project every point for a few percent of
+ * new ones. */
 int
 localLevelCount (double rho0, const SpacingCodes& codes)
 {
-  const double smallest = codes.unit; // step 0 is the smallest value
-  const double needed = std::ceil (std::log2 (2.0 * rho0 / smallest));
-  return static_cast<int> (std::clamp (needed, 1.0, static_cast<double> (max_stream_levels)));
+  const std::vector<double> values = spacingValues (codes);
+  int levels = 1;
+  for (double rho = 0.5 * rho0; levels < static_cast<int> (max_stream_levels); rho *= 0.5)
+  {
+    double added = 0.0, projected = 0.0;
+    for (const double t : values)
+      if (t < settled_ratio * rho)
+      {
+        projected += 1.0;
+        added += 3.0 * std::clamp (refine::densityKeepFraction (t, rho), 0.0, 1.0);
+      }
+    if (!(projected > 0.0) || added < least_level_yield * projected)
+      break;
+    ++levels;
+  }
+  return levels;
 }
 
 /** \brief The refiner's schedule-dependent settings on both sides: the map as the target, settled

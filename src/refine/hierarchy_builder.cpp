@@ -115,17 +115,6 @@ struct StepCounters
   }
 };
 
-/** The share of a packed step's candidates that gives the density of a target spacing t: a full step
- * of interval rho has about 4x the points of the step before (spacing 2 rho), so keeping a share f
- * gives (1 + 3 f) x; f = ((2 rho / t)^2 - 1) / 3 makes that (2 rho / t)^2, the density of spacing t
- * (t <= rho: all, t >= 2 rho: none). */
-double
-densityKeepFraction (double target, double rho)
-{
-  const double ratio = 2.0 * rho / target;
-  return (ratio * ratio - 1.0) / 3.0;
-}
-
 Eigen::Vector3d
 positionOf (const pcl::PointXYZ& p)
 {
@@ -158,12 +147,17 @@ struct ReferenceFit
   double coarse_radius = 0.0;   ///< R's neighbours of the centring fit
 };
 
-/** The local width of p in a step with widths (BuildOptions::local_widths): \a h x s(p) / \a mean_spacing,
- * s(p) = sqrt(pi d^2 / k) with d the distance from p to its k-th nearest point of P_i, within [h, 4 h]
- * (only widened: where P_i is sparser than on average, e.g. where R's density stopped it early). A
+/** The local width of p in a step with widths (BuildOptions::local_widths): \a h x s(p) / (1.5 x
+ * \a mean_spacing), s(p) = sqrt(pi d^2 / k) with d the distance from p to its k-th nearest point of P_i,
+ * within [h, 4 h] (only widened: where P_i is sparser than on average, e.g. where R's density stopped
+ * it early). A
  * function of P_i alone, so a decoder computes the same. \a s.neighbours holds P_i within
  * \a radius of p on entry (the projection's neighbourhood; searched again only when it holds fewer
  * than k points), and P_i within the returned width's search radius on return. */
+/** Where P_i counts as sparse (local widths): its spacing this many times the mean; below, h_i
+ * (a uniform sample's spacings scatter by +-20% about the mean, which would widen half its points). */
+constexpr double sparse_ratio = 1.5;
+
 double
 localWidth (const Index& tree, const Eigen::Vector3d& p, const mls::MLSParameters& level, double mean_spacing,
             Scratch& s)
@@ -180,7 +174,7 @@ localWidth (const Index& tree, const Eigen::Vector3d& p, const mls::MLSParameter
         s.distances.push_back ((x - p).squaredNorm ());
       std::nth_element (s.distances.begin (), s.distances.begin () + (k - 1), s.distances.end ());
       const double local = std::sqrt (3.14159265358979323846 * s.distances[k - 1] / k);
-      width = h * std::clamp (local / mean_spacing, 1.0, 4.0);
+      width = h * std::clamp (local / (sparse_ratio * mean_spacing), 1.0, 4.0);
       break;
     }
     radius *= 2.0;
@@ -447,7 +441,9 @@ buildHierarchy (const Cloud::ConstPtr& base,
         {
           query.position = c.position;
           target = options.target_spacing (query);
-          if (!options.thin_after_packing && !refinesAt (target, rho, dither))
+          // Thinned after packing: one that would never be kept is not packed either.
+          if (options.thin_after_packing ? !(densityKeepFraction (target, rho) > 0.0)
+                                         : !refinesAt (target, rho, dither))
           {
             ++counters.rejected_density;
             continue;

@@ -67,8 +67,8 @@ struct BuildOptions
    * to t = 2 rho. False (the default): before, as refinesAt says. */
   bool thin_after_packing = false;
   /** \brief Local widths: a point p of P_i is projected with h_i x s(p) / s (s(p) P_i's spacing at p from
-   * its refine::local_spacing_neighbours nearest points, s P_i's mean spacing, within [h_i, 4 h_i]:
-   * widened only, where P_i is sparser than on average), and so are its disc and its candidates. A
+   * its refine::local_spacing_neighbours nearest points, s 1.5 x P_i's mean spacing, within [h_i, 4 h_i]:
+   * widened only, where P_i is clearly sparser than on average), and so are its disc and its candidates. A
    * function of P_i alone, so encoder and decoder agree. False (the default): h_i everywhere. */
   bool local_widths = false;
   /** \brief A point budget: no step takes the set beyond this many points; a step that would keeps

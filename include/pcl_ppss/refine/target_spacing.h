@@ -68,5 +68,16 @@ refinesAt (double target, double rho, double u)
   return target < rho * std::exp2 (u);
 }
 
+/** \brief With thinning after packing (BuildOptions::thin_after_packing): the share of a packed step's
+ * candidates kept where the target spacing is \a target. A full step of interval rho has about 4x the
+ * points of the step before (spacing 2 rho), so keeping a share f gives (1 + 3 f) x; f = ((2 rho / t)^2
+ * - 1) / 3 makes that (2 rho / t)^2, the density of spacing t (t <= rho: all, t >= 2 rho: none). */
+inline double
+densityKeepFraction (double target, double rho)
+{
+  const double ratio = 2.0 * rho / target;
+  return (ratio * ratio - 1.0) / 3.0;
+}
+
 } // namespace refine
 } // namespace pcl_ppss
