@@ -47,7 +47,7 @@ printHelp (const char* name)
               "  level_points level_bytes bits_per_displacement (lists, one entry per level)\n"
               "  mean_bits_per_displacement bits_per_input_point bits_per_output_point error_bound\n"
               "  error_bound_abs base_error_abs displacement_step schedule spacing_bytes reference_width\n"
-              "  rho0 h0 encode_seconds\n",
+              "  relative_noise rho0 h0 encode_seconds\n",
               name, pcl_ppss::codec::default_base_radius_over_spacing, pcl_ppss::codec::default_rho0_over_spacing);
 }
 
@@ -149,7 +149,7 @@ main (int argc, char** argv)
   std::printf ("input_points=%zu output_points=%zu bytes=%zu header_bytes=%zu base_points=%zu base_bytes=%zu levels=%zu "
                "level_points=%s level_bytes=%s bits_per_displacement=%s mean_bits_per_displacement=%.4f "
                "bits_per_input_point=%.4f bits_per_output_point=%.4f error_bound=%g error_bound_abs=%.9g "
-               "base_error_abs=%.9g displacement_step=%.9g schedule=%s spacing_bytes=%zu reference_width=%.9g "
+               "base_error_abs=%.9g displacement_step=%.9g schedule=%s spacing_bytes=%zu reference_width=%.9g relative_noise=%.4f "
                "rho0=%.9g h0=%.9g encode_seconds=%.3f\n",
                s.input_points, s.output_points, s.total_bytes, s.header_bytes, s.base_points, s.base_bytes,
                s.levels.size (), joined (s, [] (const auto& l) { return std::to_string (l.points); }).c_str (),
@@ -161,7 +161,7 @@ main (int argc, char** argv)
                }).c_str (),
                s.mean_bits_per_displacement, s.bits_per_input_point, s.bits_per_output_point, s.error_bound,
                s.guaranteed_error, s.base_guaranteed_error, s.displacement_step, s.local_schedule ? "local" : "uniform",
-               s.spacing_bytes, s.reference_width, s.levels.empty () ? 0.0 : s.levels.front ().rho,
+               s.spacing_bytes, s.reference_width, s.relative_noise, s.levels.empty () ? 0.0 : s.levels.front ().rho,
                s.levels.empty () ? 0.0 : s.levels.front ().h, s.seconds);
   return EXIT_SUCCESS;
 }

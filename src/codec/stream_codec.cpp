@@ -6,6 +6,7 @@
 #include <pcl_ppss/codec/spacing_coder.h>
 #include <pcl_ppss/codec/stream_codec.h>
 #include <pcl_ppss/codec/stream_format.h>
+#include <pcl_ppss/mls/mls_projection.h>
 #include <pcl_ppss/point_spacing.h>
 #include <pcl_ppss/ppss_base_sampler.h>
 #include <pcl_ppss/ppss_refiner.h>
@@ -179,6 +180,36 @@ localScheduleCodes (const pcl::PointCloud<pcl::PointXYZ>& reference, const pcl::
   return quantizeSpacings (interval);
 }
 
+/** \brief R's noise relative to its spacing s: the RMS distance from up to 2,000 evenly strided points
+ * of R to R's MLS surface at h = 2 s (default_h_over_spacing), over s. About 0.05 on clean scans. */
+double
+relativeNoise (const pcl::PointCloud<pcl::PointXYZ>& cloud, double spacing)
+{
+  std::vector<Eigen::Vector3f> positions;
+  positions.reserve (cloud.size ());
+  for (const auto& p : cloud)
+    positions.emplace_back (p.x, p.y, p.z);
+  mls::MLSParameters params;
+  params.h = default_h_over_spacing * spacing;
+  const mls::CellGrid grid (positions, params.searchRadius ());
+  constexpr std::size_t samples = 2000;
+  const std::size_t stride = std::max<std::size_t> (1, cloud.size () / samples);
+  mls::Neighbourhood neighbours;
+  double sum2 = 0.0;
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < cloud.size (); k += stride)
+  {
+    const Eigen::Vector3d r = positions[k].cast<double> ();
+    grid.gather (r, params.searchRadius (), neighbours);
+    const mls::MLSResult on_r = mls::projectPoint (r, neighbours, params);
+    if (!on_r.valid ())
+      continue;
+    sum2 += (on_r.point - r).squaredNorm ();
+    ++count;
+  }
+  return count > 0 ? std::sqrt (sum2 / static_cast<double> (count)) / spacing : 0.0;
+}
+
 /** \brief The map both sides interpolate from the decoded base set and its codes: nodes about one
  * base spacing apart, on a lattice anchored at the box's corner (so it moves with the cloud). */
 refine::SpacingMap
@@ -320,9 +351,17 @@ readStreamParts (const std::uint8_t* data, std::size_t size, std::size_t wanted,
 } // namespace
 
 double
-referenceWidthFor (double error_abs, double spacing)
+narrowestReferenceWidth (double noise)
 {
-  const double narrow = narrowest_reference_width_over_spacing, wide = default_h_over_spacing;
+  const double widening = 6.0, widest = 3.0;
+  return std::clamp (narrowest_reference_width_over_spacing + widening * (noise - clean_relative_noise),
+                     narrowest_reference_width_over_spacing, widest);
+}
+
+double
+referenceWidthFor (double error_abs, double spacing, double noise)
+{
+  const double narrow = narrowestReferenceWidth (noise), wide = std::max (default_h_over_spacing, narrow);
   const double fine = 0.02, coarse = 0.2; // e D / s where the ladder ends
   const double r = error_abs / spacing;
   const double t = std::clamp (std::log10 (r / fine) / std::log10 (coarse / fine), 0.0, 1.0);
@@ -489,9 +528,11 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   configureRefiner (refiner, header, header.schedule.size (), options.threads);
   refiner.setInputCloud (base);
   refiner.setReferenceCloud (cloud);
+  const double noise = options.reference_width > 0.0 ? 0.0 : relativeNoise (*cloud, spacing);
+  statistics.relative_noise = noise;
   statistics.reference_width = options.reference_width > 0.0
                                    ? options.reference_width
-                                   : referenceWidthFor (options.error_bound * diagonal, spacing);
+                                   : referenceWidthFor (options.error_bound * diagonal, spacing, noise);
   refiner.setReferenceGaussianWidth (statistics.reference_width);
   if (local)
   {
@@ -499,9 +540,9 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
     if (!(options.reference_width > 0.0))
     { // S_R as wide as R's own spacing there asks (the map holds it x rho_over_level_spacing)
       const double error_abs = options.error_bound * diagonal;
-      refiner.setReferenceWidthField ([spacing_map, error_abs] (const Eigen::Vector3d& x) {
+      refiner.setReferenceWidthField ([spacing_map, error_abs, noise] (const Eigen::Vector3d& x) {
         const double interval = spacing_map.at (x);
-        return interval > 0.0 ? referenceWidthFor (error_abs, interval / rho_over_level_spacing) : 0.0;
+        return interval > 0.0 ? referenceWidthFor (error_abs, interval / rho_over_level_spacing, noise) : 0.0;
       });
     }
   }

@@ -281,3 +281,26 @@ TEST (ReferenceWidth, TheLadderNarrowsWithTheErrorBoundDownToRsNarrowestFit)
   // The same in any unit: only e D / s counts.
   EXPECT_DOUBLE_EQ (codec::referenceWidthFor (0.05 * 1000.0, 1000.0) / 1000.0, codec::referenceWidthFor (0.05, 1.0));
 }
+
+TEST (ReferenceWidth, NoiseWidensRsNarrowestFit)
+{
+  EXPECT_DOUBLE_EQ (codec::narrowestReferenceWidth (0.0), codec::narrowest_reference_width_over_spacing);
+  EXPECT_DOUBLE_EQ (codec::narrowestReferenceWidth (codec::clean_relative_noise),
+                    codec::narrowest_reference_width_over_spacing);
+  double previous = 0.0;
+  for (double noise = 0.0; noise < 2.0; noise += 0.05)
+  {
+    const double n = codec::narrowestReferenceWidth (noise);
+    EXPECT_GE (n, previous);
+    EXPECT_LE (n, 3.0);
+    previous = n;
+  }
+  // A noisy sample never gets a narrower S_R than a clean one, at any bound; the widest is its narrowest.
+  const double s = 0.01;
+  for (double e = 1e-6; e < 1.0; e *= 3.0)
+  {
+    EXPECT_GE (codec::referenceWidthFor (e * s, s, 0.4), codec::referenceWidthFor (e * s, s, 0.05));
+    EXPECT_LE (codec::referenceWidthFor (e * s, s, 0.4), codec::narrowestReferenceWidth (0.4) * s + 1e-15);
+  }
+}
+

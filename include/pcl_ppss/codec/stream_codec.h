@@ -49,17 +49,29 @@ enum class LevelSchedule
  * while rho is above this x R's local spacing there. */
 constexpr double rho_over_level_spacing = 0.8;
 
-/** \brief The rate-distortion ladder's width of S_R (referenceWidthFor): R's narrowest stable fit, in
- * units of R's spacing (the compact kernel then holds about 19 of R's points, 6 coefficients to fit). */
+/** \brief The rate-distortion ladder's width of S_R (referenceWidthFor) on a clean sample: R's narrowest
+ * stable fit, in units of R's spacing (the compact kernel then holds about 19 of R's points, 6
+ * coefficients to fit). */
 constexpr double narrowest_reference_width_over_spacing = 1.0;
+
+/** \brief R's relative noise (RMS distance to R's MLS surface at 2 s, over s) of a clean scan: the
+ * residual of a quadratic over that width (0.05-0.06 on the bunny and the horse). */
+constexpr double clean_relative_noise = 0.05;
+
+/** \brief R's narrowest stable width of S_R, over R's spacing s, for R's relative noise \a noise (RMS
+ * distance to its own MLS surface at 2 s, over s): 1 on a clean sample, widening by 6 per unit of
+ * noise above clean_relative_noise, at most 3 (measured on the bunny with Gaussian noise of 0.5 s,
+ * relative noise 0.40: mean distance to the mesh 13.3, 8.6, 8.1 and 9.8 at 1, 2, 3 and 4 s). */
+PCL_PPSS_EXPORT double
+narrowestReferenceWidth (double noise);
 
 /** \brief h of S_R for an error bound: the levels approximate S_R, so its smoothing is an error floor
  * that only a narrower S_R lowers. With the displacements' quantization error e D at most 2% of R's
- * spacing s, R's narrowest stable width (narrowest_reference_width_over_spacing x s); from 20% of s up,
- * the default 2 s (default_h_over_spacing), where quantization dominates and a wider S_R costs fewer
- * bits; log-linear in between. Lowering e never widens it. */
+ * spacing s, R's narrowest stable width (narrowestReferenceWidth (\a noise) x s); from 20% of s up,
+ * the default 2 s (default_h_over_spacing, or the narrowest when that is wider), where quantization
+ * dominates and a wider S_R costs fewer bits; log-linear in between. Lowering e never widens it. */
 PCL_PPSS_EXPORT double
-referenceWidthFor (double error_abs, double spacing);
+referenceWidthFor (double error_abs, double spacing, double noise = 0.0);
 
 /** \brief Everything the encoder can be told; zeros derive a value (see each field). */
 struct EncoderOptions
@@ -75,7 +87,7 @@ struct EncoderOptions
   std::uint64_t seed = 0x5eed;   ///< the base sampler's seed
   double sampling_interval = 0.0; ///< rho_0; 0: 3.2 x spacing(R)
   double gaussian_width = 0.0;   ///< h_0; 0: 2 x spacing of the decoded base set
-  double reference_width = 0.0;  ///< h of S_R; 0: referenceWidthFor (e D, spacing(R))
+  double reference_width = 0.0;  ///< h of S_R; 0: referenceWidthFor (e D, R's local spacing, R's noise)
   int polynomial_order = 2;
   /** \brief The weight of every fit: compact (format 2, the default) or Gaussian (format 1). */
   mls::WeightKernel kernel = mls::WeightKernel::Compact;
@@ -136,7 +148,8 @@ struct CodecStatistics
   double displacement_step = 0.0;    ///< 2 e D
   double guaranteed_error = 0.0;     ///< e D: bound on every displacement's quantization error
   double grid_step = 0.0;            ///< base-set grid step
-  double reference_width = 0.0;      ///< h of S_R the encoder used (encoder only)
+  double reference_width = 0.0;      ///< h of S_R the encoder used (encoder only; local: at R's mean spacing)
+  double relative_noise = 0.0;       ///< R's noise over its spacing (encoder only; see narrowestReferenceWidth)
   double base_guaranteed_error = 0.0; ///< sqrt(3)/2 x grid step: bound on every base point's error
   double bits_per_input_point = 0.0;
   double bits_per_output_point = 0.0;
