@@ -165,7 +165,7 @@ localWidth (const Index& tree, const Eigen::Vector3d& p, const mls::MLSParameter
   constexpr int k = local_spacing_neighbours;
   const double h = level.h;
   double radius = level.searchRadius (), width = 4.0 * h;
-  for (int doubling = 0; doubling < 6; ++doubling)
+  for (int doubling = 0; doubling < 3; ++doubling) // an isolated point: the widest width
   {
     if (s.neighbours.size () >= static_cast<std::size_t> (k))
     {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
 #include <utility>
 
 namespace pcl_ppss {
@@ -13,8 +14,21 @@ namespace {
 
 /** Half the lattice keys' range per axis: nodes farther from the origin are left out. */
 constexpr std::int64_t key_half_range = std::int64_t (1) << 20;
+/** localSpacings doubles its search radius at most this many times (a ball's cells grow 8x each time). */
+constexpr int max_doublings = 4;
+
 /** A node takes the sites within this many lattice steps. */
 constexpr double node_reach = 2.0;
+
+/** The home slot of \a key in a table of \a size (a power of two): a splitmix64 finalizer. */
+std::size_t
+slotOf (std::uint64_t key, std::size_t size)
+{
+  key = (key ^ (key >> 30)) * 0xbf58476d1ce4e5b9ull;
+  key = (key ^ (key >> 27)) * 0x94d049bb133111ebull;
+  key ^= key >> 31;
+  return static_cast<std::size_t> (key & (size - 1));
+}
 
 } // namespace
 
@@ -30,10 +44,16 @@ localSpacings (const mls::CellGrid& grid, const std::vector<Eigen::Vector3d>& si
   for (std::size_t s = 0; s < sites.size (); ++s)
   {
     double radius = start_radius;
-    for (int doubling = 0; doubling <= 20; ++doubling, radius *= 2.0)
+    for (int doubling = 0; doubling <= max_doublings; ++doubling, radius *= 2.0)
     {
-      if (grid.gather (sites[s], radius, neighbours) < static_cast<std::size_t> (k))
+      const std::size_t found = grid.gather (sites[s], radius, neighbours);
+      if (found < static_cast<std::size_t> (k))
+      {
+        // An isolated site (an outlier, the edge of a scan): the density of what the largest ball holds.
+        if (doubling == max_doublings)
+          spacing[s] = std::sqrt (pi * radius * radius / static_cast<double> (std::max<std::size_t> (found, 1)));
         continue;
+      }
       d2.clear ();
       for (const auto& x : neighbours.positions)
         d2.push_back ((x - sites[s]).squaredNorm ());
@@ -91,17 +111,39 @@ SpacingMap::SpacingMap (const std::vector<Eigen::Vector3d>& sites, const std::ve
           sum.second += w * value;
         }
   }
-  auto nodes = std::make_shared<std::unordered_map<std::uint64_t, double>> ();
-  nodes->reserve (sums.size ());
+  std::size_t size = 16;
+  while (size < 2 * sums.size ())
+    size *= 2;
+  auto nodes = std::make_shared<std::vector<Node>> (size);
   for (const auto& [key, sum] : sums)
-    (*nodes)[key] = sum.second / sum.first;
+  {
+    std::size_t slot = slotOf (key, size);
+    while ((*nodes)[slot].key != 0)
+      slot = (slot + 1) & (size - 1);
+    (*nodes)[slot] = {key, sum.second / sum.first};
+  }
+  count_ = sums.size ();
   nodes_ = std::move (nodes);
+}
+
+const SpacingMap::Node*
+SpacingMap::find (std::uint64_t key) const
+{
+  const std::vector<Node>& table = *nodes_;
+  const std::size_t mask = table.size () - 1;
+  for (std::size_t slot = slotOf (key, table.size ());; slot = (slot + 1) & mask)
+  {
+    if (table[slot].key == key)
+      return &table[slot];
+    if (table[slot].key == 0)
+      return nullptr;
+  }
 }
 
 double
 SpacingMap::at (const Eigen::Vector3d& x) const
 {
-  if (!nodes_ || nodes_->empty ())
+  if (!nodes_ || count_ == 0)
     return 0.0;
   const Eigen::Vector3d u = (x - origin_) / step_;
   if (!u.allFinite ())
@@ -120,12 +162,12 @@ SpacingMap::at (const Eigen::Vector3d& x) const
   for (int corner = 0; corner < 8; ++corner)
   {
     const int di = corner & 1, dj = (corner >> 1) & 1, dk = (corner >> 2) & 1;
-    const auto found = nodes_->find (keyOf (base[0] + di, base[1] + dj, base[2] + dk));
-    if (found == nodes_->end ())
+    const Node* found = find (keyOf (base[0] + di, base[1] + dj, base[2] + dk));
+    if (found == nullptr)
       continue;
     const double w = (di ? f[0] : 1.0 - f[0]) * (dj ? f[1] : 1.0 - f[1]) * (dk ? f[2] : 1.0 - f[2]);
     weight += w;
-    sum += w * found->second;
+    sum += w * found->value;
   }
   if (!(weight > 0.0))
     return 0.0;

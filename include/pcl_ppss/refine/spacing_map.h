@@ -14,7 +14,6 @@
 
 #include <cstdint>
 #include <memory>
-#include <unordered_map>
 #include <vector>
 
 namespace pcl_ppss {
@@ -31,8 +30,9 @@ constexpr int local_spacing_neighbours = 16;
  * \param[in] grid a CellGrid over \a points (any cell size)
  * \param[in] sites where to measure
  * \param[in] k neighbours (>= 1)
- * \param[in] start_radius the first search radius (doubled until k points are found, at most 2^20 x)
- * \return one spacing per site; 0 where the sample holds fewer than k points */
+ * \param[in] start_radius the first search radius (doubled until k points are found, at most 16 x;
+ *            a site with fewer than k points within 16 x gets sqrt(pi r^2 / n) of the n points there)
+ * \return one spacing per site; 0 where the sample holds fewer than k points in all */
 PCL_PPSS_EXPORT std::vector<double>
 localSpacings (const mls::CellGrid& grid, const std::vector<Eigen::Vector3d>& sites, int k, double start_radius);
 
@@ -57,7 +57,7 @@ public:
   double at (const Eigen::Vector3d& x) const;
   /** \brief The map as a TargetSpacing (shares the map). */
   TargetSpacing target () const;
-  std::size_t nodes () const { return nodes_ ? nodes_->size () : 0; }
+  std::size_t nodes () const { return count_; }
   double nodeStep () const { return step_; }
 
 private:
@@ -65,8 +65,16 @@ private:
 
   double step_ = 1.0;
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero ();
-  /** \brief log2 of the node's spacing, by lattice key. */
-  std::shared_ptr<const std::unordered_map<std::uint64_t, double>> nodes_;
+  /** \brief The nodes: an open-addressing table (power-of-two size, at most half full) of lattice keys
+   * and log2 of their spacing; empty slots hold key 0, which no node has. */
+  struct Node
+  {
+    std::uint64_t key = 0;
+    double value = 0.0;
+  };
+  const Node* find (std::uint64_t key) const;
+  std::shared_ptr<const std::vector<Node>> nodes_;
+  std::size_t count_ = 0;
 };
 
 } // namespace refine
