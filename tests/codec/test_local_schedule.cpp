@@ -209,7 +209,7 @@ TEST (LocalSchedule, AGradientPlaneEndsAtItsOwnDensityEverywhereWithoutHoles)
     EXPECT_GT (r, 0.85);
     EXPECT_LT (r, 1.15);
   }
-  EXPECT_LT (worstHole (plane, local, 0.008), 1.5); // measured 1.44, at the plane's border
+  EXPECT_LT (worstHole (plane, local, 0.008), 1.5); // measured 1.40, at the plane's border
   // One density everywhere: the dense end gets too few points, the sparse end too many.
   const std::vector<double> uniform = binRatios (plane, encodeAndDecode (plane, codec::LevelSchedule::Uniform), 0, 0.0, 2.0);
   EXPECT_GT (uniform.back () / uniform.front (), 2.0);
@@ -223,7 +223,7 @@ TEST (LocalSchedule, AGradientSphereEndsAtItsOwnDensityEverywhereWithoutHoles)
   const double total = static_cast<double> (local.size ()) / static_cast<double> (sphere.size ());
   EXPECT_GT (total, 0.9);
   EXPECT_LT (total, 1.15);
-  // Measured 0.95-1.18: the 15% is missed by the two densest bins (by 3%).
+  // Measured 1.00-1.18: 15% is missed by two of the denser bins (1.16, 1.18).
   for (const double r : binRatios (sphere, local, 2, -1.0, 1.0))
   {
     EXPECT_GT (r, 0.85);
