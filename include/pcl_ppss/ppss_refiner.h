@@ -132,8 +132,6 @@ public:
    * spacing than the level has (refine::TargetSpacing, e.g. refine::viewDistanceSpacing); empty
    * (default): uniform levels. */
   void setTargetSpacing (const refine::TargetSpacing& target) { target_spacing_ = target; }
-  /** \brief Origin of the candidates' dither (refine::BuildOptions::dither_origin); default zero. */
-  void setDitherOrigin (const Eigen::Vector3d& origin) { dither_origin_ = origin; }
   /** \brief Settled points are not projected (refine::BuildOptions::settled_ratio); default 0. */
   void setSettledRatio (double ratio) { settled_ratio_ = ratio; }
   /** \brief Thin by the target after packing (refine::BuildOptions::thin_after_packing); default false. */
@@ -190,7 +188,6 @@ protected:
   refine::DisplacementHook hook_;
   std::vector<double> gains_;
   refine::TargetSpacing target_spacing_;
-  Eigen::Vector3d dither_origin_ = Eigen::Vector3d::Zero ();
   double settled_ratio_ = 0.0;
   bool thin_after_packing_ = false;
   bool local_widths_ = false;

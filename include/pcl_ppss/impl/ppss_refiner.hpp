@@ -156,7 +156,6 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::performProcessing (PointCloudOut& ou
   options.displacement_hook = hook_;
   options.progress = progress_;
   options.target_spacing = target_spacing_;
-  options.dither_origin = dither_origin_;
   options.settled_ratio = settled_ratio_;
   options.thin_after_packing = thin_after_packing_;
   options.local_widths = local_widths_;

@@ -51,10 +51,6 @@ struct BuildOptions
   /** \brief Adaptive refinement: a step of interval rho keeps only the candidates where the target
    * spacing asks for it (refinesAt, see TargetSpacing); empty (the default): every candidate. */
   TargetSpacing target_spacing;
-  /** \brief The candidates' dither (candidateDither) is a hash of their position relative to this point:
-   * a codec sets the cloud's box corner, so that a cloud moved by a large offset (UTM coordinates)
-   * refines like the same cloud at the origin. */
-  Eigen::Vector3d dither_origin = Eigen::Vector3d::Zero ();
   /** \brief With a target spacing: a point p of P_i whose own target is at least this x rho_i is not
    * projected in step 1 (it is settled: no candidate of its disc would refine unless the target fell
    * by this factor / 2 within h_i). For slowly varying targets (a codec's SpacingMap); 0 (the
