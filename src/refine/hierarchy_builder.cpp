@@ -147,17 +147,16 @@ struct ReferenceFit
   double coarse_radius = 0.0;   ///< R's neighbours of the centring fit
 };
 
-/** The local width of p in a step with widths (BuildOptions::local_widths): \a h x s(p) / (1.5 x
- * \a mean_spacing), s(p) = sqrt(pi d^2 / k) with d the distance from p to its k-th nearest point of P_i,
- * within [h, 4 h] (only widened: where P_i is sparser than on average, e.g. where R's density stopped
- * it early). A
- * function of P_i alone, so a decoder computes the same. \a s.neighbours holds P_i within
- * \a radius of p on entry (the projection's neighbourhood; searched again only when it holds fewer
- * than k points), and P_i within the returned width's search radius on return. */
 /** Where P_i counts as sparse (local widths): its spacing this many times the mean; below, h_i
  * (a uniform sample's spacings scatter by +-20% about the mean, which would widen half its points). */
 constexpr double sparse_ratio = 1.5;
 
+/** The local width of p in a step with widths (BuildOptions::local_widths): \a h x s(p) / (sparse_ratio
+ * x \a mean_spacing), s(p) = spacingOfNeighbours of P_i at p, within [h, 4 h] (only widened: where P_i is
+ * sparser than on average, e.g. where R's density stopped it early). A function of P_i alone, so a
+ * decoder computes the same. \a s.neighbours holds P_i within the level's search radius of p on entry
+ * (the projection's neighbourhood; searched again, at most 3 times doubled, when it holds fewer than k
+ * points), and P_i within the returned width's search radius on return. */
 double
 localWidth (const Index& tree, const Eigen::Vector3d& p, const mls::MLSParameters& level, double mean_spacing,
             Scratch& s)
@@ -169,11 +168,7 @@ localWidth (const Index& tree, const Eigen::Vector3d& p, const mls::MLSParameter
   {
     if (s.neighbours.size () >= static_cast<std::size_t> (k))
     {
-      s.distances.clear ();
-      for (const auto& x : s.neighbours.positions)
-        s.distances.push_back ((x - p).squaredNorm ());
-      std::nth_element (s.distances.begin (), s.distances.begin () + (k - 1), s.distances.end ());
-      const double local = std::sqrt (3.14159265358979323846 * s.distances[k - 1] / k);
+      const double local = spacingOfNeighbours (s.neighbours, p, k, s.distances);
       width = h * std::clamp (local / (sparse_ratio * mean_spacing), 1.0, 4.0);
       break;
     }
@@ -436,7 +431,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
         }
         double target = 1.0, dither = 0.0;
         if (options.target_spacing || options.max_points > 0)
-          dither = candidateDither (c.position - options.dither_origin, rho);
+          dither = candidateDither (c.position, rho);
         if (options.target_spacing)
         {
           query.position = c.position;

@@ -1,5 +1,4 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include <pcl_ppss/mls/neighbourhood.h>
 #include <pcl_ppss/refine/spacing_map.h>
 
 #include <algorithm>
@@ -32,13 +31,25 @@ slotOf (std::uint64_t key, std::size_t size)
 
 } // namespace
 
+double
+spacingOfNeighbours (const mls::Neighbourhood& neighbours, const Eigen::Vector3d& x, int k,
+                     std::vector<double>& distances)
+{
+  if (k < 1 || neighbours.size () < static_cast<std::size_t> (k))
+    return 0.0;
+  distances.clear ();
+  for (const auto& p : neighbours.positions)
+    distances.push_back ((p - x).squaredNorm ());
+  std::nth_element (distances.begin (), distances.begin () + (k - 1), distances.end ());
+  return std::sqrt (EIGEN_PI * distances[static_cast<std::size_t> (k - 1)] / k);
+}
+
 std::vector<double>
 localSpacings (const mls::CellGrid& grid, const std::vector<Eigen::Vector3d>& sites, int k, double start_radius)
 {
   std::vector<double> spacing (sites.size (), 0.0);
   if (k < 1 || grid.size () < static_cast<std::size_t> (k) || !(start_radius > 0.0))
     return spacing;
-  const double pi = 3.14159265358979323846;
   mls::Neighbourhood neighbours;
   std::vector<double> d2;
   for (std::size_t s = 0; s < sites.size (); ++s)
@@ -51,14 +62,10 @@ localSpacings (const mls::CellGrid& grid, const std::vector<Eigen::Vector3d>& si
       {
         // An isolated site (an outlier, the edge of a scan): the density of what the largest ball holds.
         if (doubling == max_doublings)
-          spacing[s] = std::sqrt (pi * radius * radius / static_cast<double> (std::max<std::size_t> (found, 1)));
+          spacing[s] = std::sqrt (EIGEN_PI * radius * radius / static_cast<double> (std::max<std::size_t> (found, 1)));
         continue;
       }
-      d2.clear ();
-      for (const auto& x : neighbours.positions)
-        d2.push_back ((x - sites[s]).squaredNorm ());
-      std::nth_element (d2.begin (), d2.begin () + (k - 1), d2.end ());
-      spacing[s] = std::sqrt (pi * d2[static_cast<std::size_t> (k - 1)] / k);
+      spacing[s] = spacingOfNeighbours (neighbours, sites[s], k, d2);
       break;
     }
   }

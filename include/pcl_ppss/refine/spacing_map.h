@@ -7,6 +7,7 @@
 #pragma once
 
 #include <pcl_ppss/mls/cell_grid.h>
+#include <pcl_ppss/mls/neighbourhood.h>
 #include <pcl_ppss/pcl_ppss_export.h>
 #include <pcl_ppss/refine/target_spacing.h>
 
@@ -22,6 +23,13 @@ namespace refine {
 /** \brief Neighbours whose distance measures the local spacing of a reference cloud (localSpacings):
  * more than eval::spacing_neighbours, so that one stray point moves it little. */
 constexpr int local_spacing_neighbours = 16;
+
+/** \brief sqrt(pi d^2 / k), d the distance from \a x to its k-th nearest point of \a neighbours: the
+ * side of the square each point covers on a flat sample of that density; 0 when \a neighbours holds
+ * fewer than k points. \a distances is scratch. */
+PCL_PPSS_EXPORT double
+spacingOfNeighbours (const mls::Neighbourhood& neighbours, const Eigen::Vector3d& x, int k,
+                     std::vector<double>& distances);
 
 /** \brief The local spacing of the surface sample \a points at each of \a sites: sqrt(pi r^2 / k), r
  * the distance from the site to its k-th nearest point of \a points (the site itself counts when it is
