@@ -158,40 +158,59 @@ describeHeader (const StreamHeader& header, CodecStatistics& statistics)
   statistics.local_schedule = header.localSchedule ();
 }
 
-/** \brief The local schedule of a format-3 stream, as the decoder will read it: at each decoded base
- * point, the sampling interval at which R's local density is reached there (R's local spacing x
- * rho_over_level_spacing). */
-SpacingCodes
-localScheduleCodes (const pcl::PointCloud<pcl::PointXYZ>& reference, const pcl::PointCloud<pcl::PointXYZ>& base,
-                    double spacing)
+/** \brief The points of \a cloud in double, in order. */
+std::vector<Eigen::Vector3d>
+sitesOf (const pcl::PointCloud<pcl::PointXYZ>& cloud)
+{
+  std::vector<Eigen::Vector3d> sites;
+  sites.reserve (cloud.size ());
+  for (const auto& p : cloud)
+    sites.push_back (p.getVector3fMap ().cast<double> ());
+  return sites;
+}
+
+/** \brief The fits relativeNoise measures R's noise with: R's MLS surface at h = 2 s. */
+mls::MLSParameters
+noiseFit (double spacing)
+{
+  mls::MLSParameters params;
+  params.h = default_h_over_spacing * spacing;
+  return params;
+}
+
+/** \brief The one cell grid over R that the encoder's own measures of R share (relativeNoise,
+ * localScheduleCodes), of the noise fits' search radius: the order of relativeNoise's sums is the
+ * grid's, and localSpacings' k-th distance does not depend on the order. */
+mls::CellGrid
+referenceGridOf (const pcl::PointCloud<pcl::PointXYZ>& reference, double spacing)
 {
   std::vector<Eigen::Vector3f> positions;
   positions.reserve (reference.size ());
   for (const auto& p : reference)
     positions.emplace_back (p.x, p.y, p.z);
-  const mls::CellGrid grid (positions, 2.0 * spacing);
-  std::vector<Eigen::Vector3d> sites;
-  sites.reserve (base.size ());
-  for (const auto& p : base)
-    sites.push_back (p.getVector3fMap ().cast<double> ());
-  std::vector<double> interval = refine::localSpacings (grid, sites, refine::local_spacing_neighbours, 2.0 * spacing);
+  return mls::CellGrid (positions, noiseFit (spacing).searchRadius ());
+}
+
+/** \brief The local schedule of a format-3 stream, as the decoder will read it: at each decoded base
+ * point, the sampling interval at which R's local density is reached there (R's local spacing x
+ * rho_over_level_spacing). \a grid: referenceGridOf R. */
+SpacingCodes
+localScheduleCodes (const mls::CellGrid& grid, const pcl::PointCloud<pcl::PointXYZ>& base, double spacing)
+{
+  std::vector<double> interval =
+      refine::localSpacings (grid, sitesOf (base), refine::local_spacing_neighbours, 2.0 * spacing);
   for (double& value : interval)
     value *= rho_over_level_spacing;
   return quantizeSpacings (interval);
 }
 
 /** \brief R's noise relative to its spacing s: the RMS distance from up to 2,000 evenly strided points
- * of R to R's MLS surface at h = 2 s (default_h_over_spacing), over s. About 0.05 on clean scans. */
+ * of R to R's MLS surface at h = 2 s (default_h_over_spacing), over s. About 0.05 on clean scans.
+ * \a grid: referenceGridOf R. */
 double
-relativeNoise (const pcl::PointCloud<pcl::PointXYZ>& cloud, double spacing)
+relativeNoise (const pcl::PointCloud<pcl::PointXYZ>& cloud, const mls::CellGrid& grid, double spacing)
 {
-  std::vector<Eigen::Vector3f> positions;
-  positions.reserve (cloud.size ());
-  for (const auto& p : cloud)
-    positions.emplace_back (p.x, p.y, p.z);
-  mls::MLSParameters params;
-  params.h = default_h_over_spacing * spacing;
-  const mls::CellGrid grid (positions, params.searchRadius ());
+  const mls::MLSParameters params = noiseFit (spacing);
   constexpr std::size_t samples = 2000;
   const std::size_t stride = std::max<std::size_t> (1, cloud.size () / samples);
   mls::Neighbourhood neighbours;
@@ -199,7 +218,7 @@ relativeNoise (const pcl::PointCloud<pcl::PointXYZ>& cloud, double spacing)
   std::size_t count = 0;
   for (std::size_t k = 0; k < cloud.size (); k += stride)
   {
-    const Eigen::Vector3d r = positions[k].cast<double> ();
+    const Eigen::Vector3d r = cloud[k].getVector3fMap ().cast<double> ();
     grid.gather (r, params.searchRadius (), neighbours);
     const mls::MLSResult on_r = mls::projectPoint (r, neighbours, params);
     if (!on_r.valid ())
@@ -216,14 +235,10 @@ refine::SpacingMap
 spacingMapOf (const pcl::PointCloud<pcl::PointXYZ>& base, const SpacingCodes& codes, const StreamHeader& header)
 {
   // The base set is relative to the box's corner (moveBack), so the lattice's origin is zero.
-  std::vector<Eigen::Vector3d> sites;
-  sites.reserve (base.size ());
-  for (const auto& p : base)
-    sites.push_back (p.getVector3fMap ().cast<double> ());
   double step = estimatePointSpacing (base);
   if (!(step > 0.0))
     step = header.diagonal () / 64.0;
-  return refine::SpacingMap (sites, spacingValues (codes), step, Eigen::Vector3d::Zero ());
+  return refine::SpacingMap (sitesOf (base), spacingValues (codes), step, Eigen::Vector3d::Zero ());
 }
 
 /** \brief A step is coded while the points it adds are at least this share of the points it projects. */
@@ -439,6 +454,10 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
     error = "cannot estimate the point spacing of the cloud to encode";
     return false;
   }
+  // The encoder's own measures of R (its local spacings, its noise) share one grid.
+  std::unique_ptr<mls::CellGrid> reference_grid;
+  if (local || !(options.reference_width > 0.0))
+    reference_grid = std::make_unique<mls::CellGrid> (referenceGridOf (*cloud, spacing));
   PPSSBaseSampler<pcl::PointXYZ> sampler;
   sampler.setInputCloud (cloud);
   sampler.setSearchRadius (options.base_radius > 0.0 ? options.base_radius : default_base_radius_over_spacing * spacing);
@@ -483,7 +502,7 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   int levels = options.levels;
   if (local)
   {
-    spacing_codes = localScheduleCodes (*cloud, *base, spacing);
+    spacing_codes = localScheduleCodes (*reference_grid, *base, spacing);
     spacing_map = spacingMapOf (*base, spacing_codes, header);
     if (levels < 0)
       levels = localLevelCount (rho0, spacing_codes);
@@ -528,7 +547,7 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   configureRefiner (refiner, header, header.schedule.size (), options.threads);
   refiner.setInputCloud (base);
   refiner.setReferenceCloud (cloud);
-  const double noise = options.reference_width > 0.0 ? 0.0 : relativeNoise (*cloud, spacing);
+  const double noise = options.reference_width > 0.0 ? 0.0 : relativeNoise (*cloud, *reference_grid, spacing);
   statistics.relative_noise = noise;
   statistics.reference_width = options.reference_width > 0.0
                                    ? options.reference_width
