@@ -19,6 +19,7 @@ import os
 import re
 import shlex
 import shutil
+import signal
 import statistics
 import struct
 import subprocess
@@ -240,6 +241,24 @@ def run_tool(cmd, what):
         raise ToolError("%s failed (exit %d): %s [%s]" % (what, proc.returncode, tail,
                                                           " ".join(shlex.quote(c) for c in cmd)))
     return proc.stdout, proc.stderr, wall
+
+
+def communicate(cmd, what, timeout, cwd=None):
+    """Run cmd in its own process group; returns (returncode, stdout, stderr, wall seconds). The
+    whole group is killed on timeout (a tool may be a child of /usr/bin/time)."""
+    start = time.perf_counter()
+    try:
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                errors="replace", start_new_session=True, cwd=cwd)
+    except OSError as e:
+        raise ToolError("%s: could not start %s: %s" % (what, cmd[0], e))
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        raise ToolError("%s: timed out after %g s" % (what, timeout))
+    return proc.returncode, out, err, time.perf_counter() - start
 
 
 def median(values):

@@ -23,11 +23,8 @@ import datetime
 import os
 import shlex
 import shutil
-import signal
-import subprocess
 import sys
 import tempfile
-import time
 
 sys.dont_write_bytecode = True  # no bench/__pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -67,21 +64,9 @@ def tail(text, lines=3):
 def run(cmd, what, timeout):
     """Run cmd in its own process group: (stdout, stderr, wall seconds). Raises cb.ToolError with the
     stderr tail on failure or timeout (the whole group is killed)."""
-    start = time.perf_counter()
-    try:
-        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, errors="replace",
-                                start_new_session=True, cwd=ROOT)
-    except OSError as e:
-        raise cb.ToolError("%s: could not start %s: %s" % (what, cmd[0], e))
-    try:
-        out, err = proc.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.communicate()
-        raise cb.ToolError("%s: timed out after %g s" % (what, timeout))
-    wall = time.perf_counter() - start
-    if proc.returncode != 0:
-        code = ("signal %d" % -proc.returncode) if proc.returncode < 0 else ("exit %d" % proc.returncode)
+    returncode, out, err, wall = cb.communicate(cmd, what, timeout, cwd=ROOT)
+    if returncode != 0:
+        code = ("signal %d" % -returncode) if returncode < 0 else ("exit %d" % returncode)
         raise cb.ToolError("%s failed (%s): %s" % (what, code, tail(err)))
     return out, err, wall
 

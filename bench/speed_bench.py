@@ -24,11 +24,8 @@ import os
 import re
 import shlex
 import shutil
-import signal
-import subprocess
 import sys
 import tempfile
-import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import codec_bench as cb  # noqa: E402
@@ -79,31 +76,13 @@ def parse_time_v(text):
     return {"peak_mb": peak, "cpu_percent": cpu, "elapsed": elapsed}
 
 
-def communicate(cmd, what, timeout):
-    """Run cmd in its own process group; returns (returncode, stdout, stderr, wall seconds). The
-    whole group is killed on timeout (the tool is a child of /usr/bin/time)."""
-    start = time.perf_counter()
-    try:
-        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                errors="replace", start_new_session=True)
-    except OSError as e:
-        raise cb.ToolError("%s: could not start %s: %s" % (what, cmd[0], e))
-    try:
-        out, err = proc.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.communicate()
-        raise cb.ToolError("%s: timed out after %g s" % (what, timeout))
-    return proc.returncode, out, err, time.perf_counter() - start
-
-
 def run_timed(cmd, what, timeout):
     """Run cmd under /usr/bin/time -v: {wall, peak_mb, cpu_percent, elapsed, out, err}. Raises
     cb.ToolError on failure. wall is measured here (perf_counter around the process)."""
     fd, report = tempfile.mkstemp(prefix="speed_bench_time_", suffix=".txt")
     os.close(fd)
     try:
-        code, out, err, wall = communicate([TIME, "-v", "-o", report] + cmd, what, timeout)
+        code, out, err, wall = cb.communicate([TIME, "-v", "-o", report] + cmd, what, timeout)
         with open(report, errors="replace") as f:
             usage = parse_time_v(f.read())
     finally:
@@ -116,7 +95,7 @@ def run_timed(cmd, what, timeout):
 
 
 def run_plain(cmd, what, timeout):
-    code, out, err, _ = communicate(cmd, what, timeout)
+    code, out, err, _ = cb.communicate(cmd, what, timeout)
     if code != 0:
         tail = " | ".join(err.strip().splitlines()[-3:])
         raise cb.ToolError("%s failed (exit %d): %s" % (what, code, tail))
@@ -308,7 +287,7 @@ def detect_kernels(tools, args, tmp):
     """[(label, extra encode arguments)] and a note when the binary has no -kernel option."""
     probe = [tools["ppss_encode"], os.path.join(args.data_dir, "bunny_small.pcd"), os.path.join(tmp, "probe.ppss"),
              "-kernel", "gaussian", "-levels", "0", "-threads", "1"]
-    code, _, err, _ = communicate(probe, "ppss_encode -kernel probe", args.timeout)
+    code, _, err, _ = cb.communicate(probe, "ppss_encode -kernel probe", args.timeout)
     if code == 0:
         return [(k, ["-kernel", k]) for k in KERNELS], None
     reason = (err.strip().splitlines() or ["exit %d" % code])[-1].rstrip(".")
