@@ -190,6 +190,13 @@ def speed_jobs(cloud, tools, args, tmp, draco):
                      draco_own(cb.DRACO_ENCODE_MS), output=base + ".drc"),
                  job("draco_decode", [tools["draco_decoder"], "-i", base + ".drc", "-o", base + "_dec.ply"],
                      draco_own(cb.DRACO_DECODE_MS))]
+    if tools.get("baseline_encode"):
+        # The same commands with another build's tools (--baseline), in the same repeat: a ratio, not two runs.
+        old = base + "_baseline"
+        jobs += [job("baseline_encode", [tools["baseline_encode"]] + encode[1:2] + [old + ".ppss"] + encode[3:],
+                     ppss_own("encode_seconds"), "input_points"),
+                 job("baseline_decode", [tools["baseline_decode"], old + ".ppss", old + "_dec.pcd", "-threads",
+                                         str(args.threads)], ppss_own("decode_seconds"), "points")]
     return jobs
 
 
@@ -472,6 +479,24 @@ def speed_table(clouds, samples):
                      "decode speed-up 2T/1T"], rows)
 
 
+def baseline_table(clouds, samples):
+    """This build against the --baseline build, same commands, same repeats: time ratios and output sizes."""
+    rows = []
+    for c in clouds:
+        enc, dec, old_enc, old_dec = (summary(samples, c["name"], s) for s in
+                                      ("encode", "decode", "baseline_encode", "baseline_decode"))
+        bits = lambda s: fmt(cb.kv_float(s["pairs"], "bits_per_input_point")) if s else "n/a"
+        rows.append([c["label"], time_cell(old_enc), time_cell(enc),
+                     ratio(enc["wall"] if enc else None, old_enc["wall"] if old_enc else None),
+                     time_cell(old_dec), time_cell(dec),
+                     ratio(dec["wall"] if dec else None, old_dec["wall"] if old_dec else None),
+                     fmt(old_dec["points"]) if old_dec else "n/a", fmt(dec["points"]) if dec else "n/a",
+                     bits(old_enc), bits(enc)])
+    return cb.table(["cloud", "baseline encode s", "encode s", "encode ratio", "baseline decode s", "decode s",
+                     "decode ratio", "baseline decoded points", "decoded points", "baseline bits/input point",
+                     "bits/input point"], rows)
+
+
 def draco_table(clouds, samples):
     rows = []
     for c in clouds:
@@ -591,7 +616,13 @@ def speed_section(ctx):
     lines += ["", "## Draco on the same points", "",
               "`draco_encoder -point_cloud -i IN.ply -o OUT.drc -qp %d -cl %d`, `draco_decoder -i OUT.drc -o "
               "DEC.ply` (IN.ply: the same finite points as a vertex-only binary PLY)." % (DRACO_QP, DRACO_CL), ""]
-    return lines + draco_table(ctx["clouds"], ctx["samples"])
+    lines += draco_table(ctx["clouds"], ctx["samples"])
+    if args.baseline:
+        lines += ["", "## Against the baseline build", "",
+                  "The same commands with the tools of `%s`, run in the same repeats (ratio: this build's median "
+                  "wall time / the baseline's; below 1 is faster)." % args.baseline, ""]
+        lines += baseline_table(ctx["clouds"], ctx["samples"])
+    return lines
 
 
 def smooth_section(ctx):
@@ -645,6 +676,8 @@ def parse_args():
     p.add_argument("--sections", default="speed,smooth,rate", help="subset of speed,smooth,rate (default all)")
     p.add_argument("--speed-error", type=float, default=None, help="ppss_encode -error of the speed runs "
                                                                    "(default: the tool's own)")
+    p.add_argument("--baseline", default=None, help="another build directory whose ppss_encode/ppss_decode run "
+                                                    "beside this build's in the same repeats (a ratio table)")
     p.add_argument("--points", type=int, default=1000000, help="synthetic cloud size (default 1000000)")
     p.add_argument("--noise", type=float, default=0.1, help="synthetic z noise, grid spacings (default 0.1)")
     p.add_argument("--seed", type=int, default=1, help="synthetic seed (default 1)")
@@ -680,6 +713,8 @@ def settle_args(args):
     args.sections = set(name_list(args.sections, ("speed", "smooth", "rate"), "sections"))
     args.errors = cb.parse_float_list(args.errors, "errors")
     args.build = os.path.abspath(args.build)
+    if args.baseline:
+        args.baseline = os.path.abspath(args.baseline)
     return args
 
 
@@ -690,6 +725,17 @@ def find_tools(build):
     for name in ("draco_encoder", "draco_decoder", "pcl_mls_smoothing"):
         tools[name] = shutil.which(name)
     return tools
+
+
+def add_baseline(tools, baseline):
+    """The --baseline build's encoder and decoder; exits when they are missing."""
+    if not baseline:
+        return
+    for step in ("encode", "decode"):
+        path = os.path.join(baseline, "samples", "ppss_" + step)
+        if not usable(path):
+            raise SystemExit("--baseline: %s is not an executable; build that tree first" % path)
+        tools["baseline_" + step] = path
 
 
 def usable(path):
@@ -777,6 +823,7 @@ def main():
         return self_test()
     args = settle_args(args)
     tools = find_tools(args.build)
+    add_baseline(tools, args.baseline)
     enabled, notes = check_tools(tools, args)
     notes = args.note + notes + load_notes()
     for note in notes:
