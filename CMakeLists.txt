@@ -32,8 +32,11 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # The decoder repeats the encoder's floating-point work bit for bit: no contraction into FMAs, no
-# fast-math, on every target of this project.
-add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra)
+# fast-math, on every target of this project; and, as the library's PUBLIC compile options below,
+# on every user's target that links pcl_ppss::pcl_ppss (which compiles the templates with
+# PCL_NO_PRECOMPILE, or other point types, in its own translation units).
+set(PCL_PPSS_FP_OPTIONS -ffp-contract=off -fno-fast-math)
+add_compile_options(${PCL_PPSS_FP_OPTIONS} -Wall -Wextra)
 
 # ---------------------------------------------------------------------------------------------- library
 add_library(pcl_ppss
@@ -79,6 +82,7 @@ target_include_directories(pcl_ppss PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(pcl_ppss SYSTEM PUBLIC "$<BUILD_INTERFACE:${PCL_INCLUDE_DIRS}>")
 target_compile_definitions(pcl_ppss PUBLIC ${PCL_DEFINITIONS})
+target_compile_options(pcl_ppss INTERFACE ${PCL_PPSS_FP_OPTIONS})
 set(PCL_PPSS_PCL_TARGETS)
 foreach(component IN LISTS PCL_PPSS_PCL_COMPONENTS)
   list(APPEND PCL_PPSS_PCL_TARGETS pcl_${component})

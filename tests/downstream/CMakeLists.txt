@@ -13,6 +13,15 @@ endif()
 find_package(pcl_ppss 0.1 REQUIRED)
 message(STATUS "pcl_ppss ${pcl_ppss_VERSION} from ${pcl_ppss_DIR}")
 
+# The exported target carries the floating-point options that bit-exact decoding needs, so that
+# templates instantiated here (PCL_NO_PRECOMPILE, other point types) compute as the library does.
+get_target_property(ppss_options pcl_ppss::pcl_ppss INTERFACE_COMPILE_OPTIONS)
+foreach(option IN ITEMS -ffp-contract=off -fno-fast-math)
+  if(NOT option IN_LIST ppss_options)
+    message(FATAL_ERROR "pcl_ppss::pcl_ppss does not export ${option} (its options: ${ppss_options})")
+  endif()
+endforeach()
+
 add_executable(ppss_downstream main.cpp)
 target_link_libraries(ppss_downstream PRIVATE pcl_ppss::pcl_ppss)
 
