@@ -120,10 +120,16 @@ public:
   /** \brief Encodes the finite points of \a cloud into \a out; false (getErrorMessage()) on failure,
    * and then nothing is written. */
   bool encode (const PointCloud& cloud, std::ostream& out);
+  /** \brief Encodes into \a stream (replaced); false (getErrorMessage()) on failure, and then \a stream is empty. */
+  bool encode (const PointCloud& cloud, std::vector<std::uint8_t>& stream);
 
   /** \brief Decodes levels 0..max_level (-1: all) of the stream in \a in into \a out. */
   template <typename PointOutT>
   bool decode (std::istream& in, pcl::PointCloud<PointOutT>& out, int max_level = -1);
+  /** \brief Decodes levels 0..max_level (-1: all) of the \a size bytes at \a data (a stream in memory,
+   * or a prefix of one) into \a out. */
+  template <typename PointOutT>
+  bool decode (const std::uint8_t* data, std::size_t size, pcl::PointCloud<PointOutT>& out, int max_level = -1);
 
   /** \brief Sizes and rates of the last encode() or decode(). */
   const codec::CodecStatistics& getStatistics () const { return statistics_; }

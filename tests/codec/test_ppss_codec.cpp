@@ -101,6 +101,51 @@ TEST (PPSSCodec, ClosedLoopBitIdenticalOnTheBunnyForOneAndTwoThreads)
   EXPECT_EQ (stats.output_points, reconstruction.points.size ());
 }
 
+TEST (PPSSCodec, BuffersAndStreamsGiveTheSameBytesAndPoints)
+{
+  PCL_PPSS_REQUIRE_DATA ();
+  const auto fandisk = load ("fandisk.pcd");
+  PPSSCodec<pcl::PointXYZ> to_stream, to_buffer;
+  const std::string streamed = encode (*fandisk, 1e-3, 2, to_stream);
+  to_buffer.setErrorBound (1e-3);
+  to_buffer.setNumberOfLevels (3);
+  std::vector<std::uint8_t> buffer;
+  ASSERT_TRUE (to_buffer.encode (*fandisk, buffer)) << to_buffer.getErrorMessage ();
+  ASSERT_EQ (buffer.size (), streamed.size ());
+  EXPECT_EQ (std::memcmp (buffer.data (), streamed.data (), buffer.size ()), 0);
+
+  // The whole buffer and a prefix of it decode as the istream of the same bytes does.
+  for (const std::size_t size : {buffer.size (), buffer.size () * 3 / 4})
+  {
+    PPSSCodec<pcl::PointXYZ> from_stream, from_buffer;
+    Cloud a, b;
+    const bool ok = decode (streamed.substr (0, size), 2, a, from_stream);
+    EXPECT_EQ (from_buffer.decode (buffer.data (), size, b), ok);
+    ASSERT_TRUE (ok) << from_stream.getErrorMessage ();
+    expectIdentical (from_stream.getHierarchy (), from_buffer.getHierarchy ());
+    EXPECT_EQ (a.size (), b.size ());
+  }
+
+  // Nothing, or a null buffer, is an error and no points.
+  PPSSCodec<pcl::PointXYZ> decoder;
+  Cloud out;
+  out.resize (3);
+  EXPECT_FALSE (decoder.decode (nullptr, 100, out));
+  EXPECT_TRUE (out.empty ());
+  EXPECT_FALSE (decoder.getErrorMessage ().empty ());
+  EXPECT_FALSE (decoder.decode (buffer.data (), 0, out));
+  EXPECT_TRUE (out.empty ());
+
+  // A failed encode leaves an empty buffer.
+  Cloud three;
+  three.push_back ({0.0f, 0.0f, 0.0f});
+  three.push_back ({1.0f, 0.0f, 0.0f});
+  three.push_back ({0.0f, 1.0f, 0.0f});
+  std::vector<std::uint8_t> failed (7, 1);
+  EXPECT_FALSE (to_buffer.encode (three, failed));
+  EXPECT_TRUE (failed.empty ());
+}
+
 TEST (PPSSCodec, QuantizedDisplacementsAndBasePointsKeepTheirBounds)
 {
   PCL_PPSS_REQUIRE_DATA ();

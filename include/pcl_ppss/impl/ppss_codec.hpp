@@ -14,10 +14,11 @@
 
 template <typename PointT>
 bool
-pcl_ppss::PPSSCodec<PointT>::encode (const PointCloud& cloud, std::ostream& out)
+pcl_ppss::PPSSCodec<PointT>::encode (const PointCloud& cloud, std::vector<std::uint8_t>& stream)
 {
   error_.clear ();
   hierarchy_.clear ();
+  stream.clear ();
   skipped_non_finite_ = 0;
   auto points = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
   points->reserve (cloud.size ());
@@ -28,12 +29,22 @@ pcl_ppss::PPSSCodec<PointT>::encode (const PointCloud& cloud, std::ostream& out)
     else
       ++skipped_non_finite_;
   }
-  std::vector<std::uint8_t> stream;
   if (!codec::encodePointSet (points, encoder_, stream, hierarchy_, statistics_, error_))
   {
+    stream.clear ();
     PCL_ERROR ("[pcl_ppss::PPSSCodec::encode] %s.\n", error_.c_str ());
     return false;
   }
+  return true;
+}
+
+template <typename PointT>
+bool
+pcl_ppss::PPSSCodec<PointT>::encode (const PointCloud& cloud, std::ostream& out)
+{
+  std::vector<std::uint8_t> stream;
+  if (!encode (cloud, stream))
+    return false;
   out.write (reinterpret_cast<const char*> (stream.data ()), static_cast<std::streamsize> (stream.size ()));
   if (!out)
   {
@@ -49,19 +60,36 @@ template <typename PointOutT>
 bool
 pcl_ppss::PPSSCodec<PointT>::decode (std::istream& in, pcl::PointCloud<PointOutT>& out, int max_level)
 {
-  error_.clear ();
-  hierarchy_.clear ();
-  out.clear ();
   const std::vector<std::uint8_t> stream ((std::istreambuf_iterator<char> (in)), std::istreambuf_iterator<char> ());
   if (in.bad ())
   {
     error_ = "reading the stream failed";
+    hierarchy_.clear ();
+    out.clear ();
+    PCL_ERROR ("[pcl_ppss::PPSSCodec::decode] %s.\n", error_.c_str ());
+    return false;
+  }
+  return decode (stream.data (), stream.size (), out, max_level);
+}
+
+template <typename PointT>
+template <typename PointOutT>
+bool
+pcl_ppss::PPSSCodec<PointT>::decode (const std::uint8_t* data, std::size_t size, pcl::PointCloud<PointOutT>& out,
+                                     int max_level)
+{
+  error_.clear ();
+  hierarchy_.clear ();
+  out.clear ();
+  if (data == nullptr && size > 0)
+  {
+    error_ = "no stream: a null buffer of " + std::to_string (size) + " bytes";
     PCL_ERROR ("[pcl_ppss::PPSSCodec::decode] %s.\n", error_.c_str ());
     return false;
   }
   codec::DecoderOptions options = decoder_;
   options.max_level = max_level;
-  if (!codec::decodePointSet (stream.data (), stream.size (), options, hierarchy_, statistics_, error_))
+  if (!codec::decodePointSet (data, size, options, hierarchy_, statistics_, error_))
   {
     PCL_ERROR ("[pcl_ppss::PPSSCodec::decode] %s.\n", error_.c_str ());
     hierarchy_.clear ();
