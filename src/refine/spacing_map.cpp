@@ -2,6 +2,7 @@
 #include <pcl_ppss/refine/spacing_map.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <unordered_map>
 #include <utility>
@@ -131,6 +132,26 @@ SpacingMap::SpacingMap (const std::vector<Eigen::Vector3d>& sites, const std::ve
   }
   count_ = sums.size ();
   nodes_ = std::move (nodes);
+  static std::atomic<std::uint64_t> maps_made{0};
+  identity_ = ++maps_made;
+}
+
+void
+SpacingMap::fillCell (const std::int64_t base[3], Cell& cell) const
+{
+  cell.map = identity_;
+  cell.present = 0;
+  for (int a = 0; a < 3; ++a)
+    cell.base[a] = base[a];
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    const int di = corner & 1, dj = (corner >> 1) & 1, dk = (corner >> 2) & 1;
+    const Node* found = find (keyOf (base[0] + di, base[1] + dj, base[2] + dk));
+    if (found == nullptr)
+      continue;
+    cell.present |= 1u << corner;
+    cell.value[corner] = found->value;
+  }
 }
 
 const SpacingMap::Node*
@@ -165,16 +186,19 @@ SpacingMap::at (const Eigen::Vector3d& x) const
     base[a] = static_cast<std::int64_t> (cell);
     f[a] = u[a] - cell;
   }
+  // Queries come in runs within one cell (the candidates of one point): each thread keeps its last cell.
+  thread_local Cell last;
+  if (last.map != identity_ || last.base[0] != base[0] || last.base[1] != base[1] || last.base[2] != base[2])
+    fillCell (base, last);
   double weight = 0.0, sum = 0.0;
   for (int corner = 0; corner < 8; ++corner)
   {
-    const int di = corner & 1, dj = (corner >> 1) & 1, dk = (corner >> 2) & 1;
-    const Node* found = find (keyOf (base[0] + di, base[1] + dj, base[2] + dk));
-    if (found == nullptr)
+    if (!(last.present & (1u << corner)))
       continue;
+    const int di = corner & 1, dj = (corner >> 1) & 1, dk = (corner >> 2) & 1;
     const double w = (di ? f[0] : 1.0 - f[0]) * (dj ? f[1] : 1.0 - f[1]) * (dk ? f[2] : 1.0 - f[2]);
     weight += w;
-    sum += w * found->value;
+    sum += w * last.value[corner];
   }
   if (!(weight > 0.0))
     return 0.0;

@@ -81,8 +81,20 @@ private:
     double value = 0.0;
   };
   const Node* find (std::uint64_t key) const;
+  /** \brief The lattice cell with minimum corner \a base: which of its 8 corners hold a node, and their
+   * values (corner c = di + 2 dj + 4 dk). */
+  struct Cell
+  {
+    std::uint64_t map = 0; ///< the map's identity (0: none)
+    std::int64_t base[3] = {0, 0, 0};
+    unsigned present = 0;  ///< bit c: corner c holds a node
+    double value[8] = {};
+  };
+  void fillCell (const std::int64_t base[3], Cell& cell) const;
   std::shared_ptr<const std::vector<Node>> nodes_;
   std::size_t count_ = 0;
+  /** \brief Distinct per constructed map (copies share it): the key of the per-thread cell memo of at(). */
+  std::uint64_t identity_ = 0;
 };
 
 } // namespace refine
