@@ -62,3 +62,11 @@ if(PCL_PPSS_BUILD_SAMPLES)
   add_subdirectory(tools)
 endif()
 add_subdirectory(packaging)
+
+# Every relative link of every Markdown file resolves (scripts/check_doc_links.py; its self-test
+# checks that it finds broken links).
+add_test(NAME doc_links
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_doc_links.py ${PROJECT_SOURCE_DIR})
+add_test(NAME doc_links.self_test
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_doc_links.py --self-test)
+set_tests_properties(doc_links doc_links.self_test PROPERTIES TIMEOUT 60 LABELS docs)
