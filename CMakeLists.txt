@@ -23,7 +23,7 @@ set(PCL_PPSS_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data" CACHE PATH "Bundled mod
 # Components the library links (kept in one list: the package config repeats it for users). No
 # surface: the public headers use only pcl/surface/processing.h (the CloudSurfaceProcessing template,
 # header-only, in the include directory of common) and the library no symbol of libpcl_surface, while
-# Debian's PCLConfig finds VTK for surface, which fails in a project without the C language (issue 16).
+# Debian's PCLConfig finds VTK for surface, which fails in a project without the C language (a user's may be C++ only).
 # Keep out every component that finds VTK (surface, io, 2d, features, visualization).
 set(PCL_PPSS_PCL_COMPONENTS common search kdtree filters)
 # surface, io and features: the tools, tests and benches only.

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Adaptive refinement benchmark (issue 5): the bunny encoded with PPSSCodec's defaults, decoded
+// Adaptive refinement benchmark: the bunny encoded with PPSSCodec's defaults, decoded
 // (a) plain, (b) with two view-dependent levels for an eye close to its head, (c) with two uniform
 // levels (the anchor: the density (b) reaches near the eye, everywhere). Reported: points, decode
 // time (medians of --repeats), the density near the eye against far from it, and the largest spacing

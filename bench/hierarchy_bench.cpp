@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * \file hierarchy_bench.cpp
- * \brief Progressive hierarchy benchmark (issue 3): PPSSBaseSampler + PPSSRefiner on the bundled
+ * \brief Progressive hierarchy benchmark: PPSSBaseSampler + PPSSRefiner on the bundled
  * bunny and horse and on a synthetic 1,000,000-point height field, with the issue's fidelity and
  * speed targets checked in the same run.
  *

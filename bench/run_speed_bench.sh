@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
-# Codec speed benchmark (issue 11): builds the tools, runs bench/speed_bench.py (arguments are passed
+# Codec speed benchmark: builds the tools, runs bench/speed_bench.py (arguments are passed
 # on, e.g. --quick or --repeats 1) and writes its report to the terminal and to out/speed_bench.md,
 # the raw figures to out/speed_bench.json.
 # Environment: BUILD_DIR (default build/), OUT_DIR (default out/), JOBS (default 2).

@@ -40,7 +40,7 @@ QUICK = {"clouds": "bunny", "models": "bunny", "errors": "1e-4,1e-3", "repeats":
 DRACO_QP, DRACO_CL = 11, 10
 KERNELS = ("compact", "gaussian")
 
-# The targets of issue 11.
+# The targets of the speed bench (bench/README.md, "Codec speed").
 DECODE_PPS = 250000.0       # output points per second, each cloud
 ENCODE_PPS = 120000.0       # input points per second, each cloud
 COMPACT_SUPPORT = 6.0 ** 0.5  # the compact kernel's support in units of h (mls::compact_support)

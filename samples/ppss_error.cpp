@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * \file ppss_error.cpp
- * \brief ppss_error TEST REF [-mesh MESH.ply] ...: the error measures of DESIGN.md section 6.
+ * \brief ppss_error TEST REF [-mesh MESH.ply] ...: the error measures of docs/DESIGN.md 6.
  *
  * - Metro-style (the paper's Sec. 6): points near TEST projected onto the MLS surfaces of TEST and
  *   of REF; statistics of the distance between the two projections.

@@ -54,7 +54,7 @@ public:
   void setCutoff (double cutoff) { cutoff_ = cutoff; }
   double getCutoff () const { return cutoff_; }
 
-  /** \brief Cap on the reference-plane alternation rounds (default 16; 0: linear plane). */
+  /** \brief Cap on the reference-plane Newton rounds (default 16; 0: linear plane). */
   void setMaxRounds (int rounds) { max_rounds_ = rounds; }
   int getMaxRounds () const { return max_rounds_; }
 

@@ -72,7 +72,7 @@ struct PPSSBaseSamplerStatistics
   double h = 0.0;                      ///< the neighbourhood size h used
 };
 
-/** \brief The base point set P_0 of a PPSS (Fleishman et al. 2003, Sec. 4.2; DESIGN.md 3).
+/** \brief The base point set P_0 of a PPSS (Fleishman et al. 2003, Sec. 4.2; docs/DESIGN.md 3).
  *
  * R is the input cloud restricted to the indices (setIndices), finite points only, each index once.
  * The points of R are visited in a seeded pseudo-random order (seededPermutation). A point r_i that
@@ -84,7 +84,7 @@ struct PPSSBaseSamplerStatistics
  * forbidden. A point whose Q_i has fewer than 5 points (the fewest a linear fit accepts,
  * mls::MLSParameters::minimumNeighbours(1)) or whose planes are degenerate is rejected.
  *
- * The coverage pass (this project's addition, DESIGN.md 3, on by default): afterwards, in the same
+ * The coverage pass (this project's addition, docs/DESIGN.md 3, on by default): afterwards, in the same
  * order, every point of R that is not yet within h of a base point is admitted (and its h-ball
  * forbidden). Then every point of R is within h of a base point, and still no two base points are
  * within h of each other. Without it, strongly curved or sharp regions, where no point passes the
@@ -124,10 +124,8 @@ public:
   double getUsedSearchRadius () const { return statistics_.h; }
 
   /** \brief Maximum deviation epsilon of the two normals, as 1 - |<n_R, n_Q>|, in [0, 1]. The default
-   * 0.01 (8.1 degrees) is passed by 93% of the points of data/bunny.pcd at the default h; the rest lie
-   * on thin or strongly curved parts. There the selection pass accepts 1410 points and the coverage
-   * pass adds 52 (4.07% of R). epsilon mostly moves base points off such parts: 0.001 gives
-   * 1281 + 199, 0.1 gives 1435 + 28; 0 rejects every point, 1 accepts every valid pair of planes. */
+   * 0.01 (8.1 degrees) rejects mostly points on thin or strongly curved parts; 0 rejects every point,
+   * 1 accepts every valid pair of planes (what other values do on the bunny: docs/DESIGN.md 3). */
   void setMaxNormalDeviation (double epsilon) { max_normal_deviation_ = epsilon; }
   double getMaxNormalDeviation () const { return max_normal_deviation_; }
 

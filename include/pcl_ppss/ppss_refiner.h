@@ -33,10 +33,9 @@ namespace pcl_ppss {
  * Schedule: setNumberOfLevels(L), setGaussianWidth(h_0), setSamplingInterval(rho_0) with both halved at
  * every level (the paper's default), or setSchedule() for any other; h_0 defaults to twice the base set's
  * point spacing and rho_0 to h_0 / 4, so that each level has about four times the points of the one before
- * (the first step fewer when P_0 is packed tighter than rho_0 / 2: 2.3x on a Fibonacci sphere).
- * Keeping h halved even when rho_0 is set smaller relative to P_0 (the bench's configuration) is what
- * measured best: h_i = 2 rho_{i-1} (twice the new points' spacing) instead gave 2.90 vs 2.01 units of
- * mean distance to the bunny's mesh, 1.16 vs 0.82 on the horse, at 1.4 times the cost.
+ * (the first step fewer when P_0 is packed tighter than rho_0 / 2). Keeping h halved even when rho_0
+ * is set smaller relative to P_0 (the bench's configuration) is what measured best, against
+ * h_i = 2 rho_{i-1} (docs/DESIGN.md 4).
  *
  * The result is bit-identical for any number of threads. setDisplacementHook() sees every displacement
  * before its point is placed (the codec quantizes there).

@@ -205,7 +205,7 @@ localScheduleCodes (const mls::CellGrid& grid, const pcl::PointCloud<pcl::PointX
 }
 
 /** \brief R's noise relative to its spacing s: the RMS distance from up to 2,000 evenly strided points
- * of R to R's MLS surface at h = 2 s (default_h_over_spacing), over s. About 0.05 on clean scans.
+ * of R to R's MLS surface at h = 2 s (default_h_over_spacing), over s (docs/DESIGN.md 5.1).
  * \a grid: referenceGridOf R. */
 double
 relativeNoise (const pcl::PointCloud<pcl::PointXYZ>& cloud, const mls::CellGrid& grid, double spacing)

@@ -80,7 +80,7 @@ refineAdaptively (const Hierarchy& in, const AdaptiveOptions& options, Hierarchy
     // The final surface's width follows the density: final_h for the given levels (their spacing
     // where nothing was added), 2 rho for the points of each adaptive step (where they are, the
     // density is at least theirs). One width for all would put 16 times the neighbours in the
-    // neighbourhoods of a region two levels finer (measured: 67% of a view-dependent decode).
+    // neighbourhoods of a region two levels finer (docs/DESIGN.md 7).
     std::vector<double> widths (static_cast<std::size_t> (in.levelCount ()), options.final_h);
     for (const LevelParameters& step : build.schedule)
       widths.push_back (default_final_width_over_rho * step.rho);

@@ -339,8 +339,8 @@ buildHierarchy (const Cloud::ConstPtr& base,
     reference_params.h = reference_h;
     // The coarse fit to R (when reference_h < h) only centres the fine one: R's points that can
     // matter lie within reference_params.searchRadius () of the normal line and within h of q along it
-    // (|Delta| <= h), so within h + that radius of q. The compact kernel gathers no farther (2.4x fewer
-    // points of R at level 0 of the bunny); the Gaussian keeps format 1's encoder, the full cutoff.
+    // (|Delta| <= h), so within h + that radius of q. The compact kernel gathers no farther
+    // (docs/DESIGN.md 4); the Gaussian keeps format 1's encoder, the full cutoff.
     ReferenceFit fit_to_reference;
     fit_to_reference.level = params;
     fit_to_reference.reference = reference_params;

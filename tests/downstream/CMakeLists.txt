@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # A downstream project of an installed pcl_ppss: what a user's CMakeLists.txt needs, and no more.
 cmake_minimum_required(VERSION 3.16)
-# C++ only, as a user's project may be: finding pcl_ppss (and PCL through it) must not need C (issue 16).
+# C++ only, as a user's project may be: finding pcl_ppss (and PCL through it) must not need C.
 project(ppss_downstream VERSION 0.1.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The error measures of DESIGN.md section 6: summaries, mesh accuracy and coverage, the Metro-style
+// The error measures of docs/DESIGN.md 6: summaries, mesh accuracy and coverage, the Metro-style
 // MLS distance of the paper's Sec. 6, and their independence of the thread count.
 #include "test_data.h"
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Closest points on triangles, exact mesh distances, area-uniform sampling (DESIGN.md section 6).
+// Closest points on triangles, exact mesh distances, area-uniform sampling (docs/DESIGN.md 6).
 #include "test_data.h"
 
 #include <pcl_ppss/eval/triangle_mesh.h>

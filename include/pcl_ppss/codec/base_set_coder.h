@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * \file base_set_coder.h
- * \brief The base set on its quantization grid, coded losslessly as octree occupancy (DESIGN.md 5):
+ * \brief The base set on its quantization grid, coded losslessly as octree occupancy (docs/DESIGN.md 5):
  * breadth first, one 8-bit child mask per occupied node, each mask with an adaptive bit-tree model
  * chosen by depth and by how many children the node's parent has.
  */

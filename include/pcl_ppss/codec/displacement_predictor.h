@@ -1,10 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * \file displacement_predictor.h
- * \brief Prediction and context of each displacement from what the decoder already has (DESIGN.md 5):
+ * \brief Prediction and context of each displacement from what the decoder already has (docs/DESIGN.md 5):
  * the Gaussian-weighted mean of the quantized displacements of the level's already coded neighbours
- * predicts the value (the displacement field is smooth at the scale of rho_i: on the bunny the
- * correlation is 0.6-0.75), the neighbours' residual magnitudes give the coder's scale context.
+ * predicts the value (the displacement field is smooth at the scale of rho_i), the neighbours' residual magnitudes give the coder's scale context.
  * Integer class boundaries and IEEE-only arithmetic (mls::expNonPositive), so both sides agree on
  * every machine.
  */

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * \file stream_codec.h
- * \brief Encoding a point set into a .ppss stream and decoding it (Sec. 5, DESIGN.md 5), over plain
+ * \brief Encoding a point set into a .ppss stream and decoding it (Sec. 5, docs/DESIGN.md 5), over plain
  * PointXYZ clouds: the non-template core behind PPSSCodec.
  *
  * Encoding: the base set (PPSSBaseSampler) is quantized on a grid and coded; the levels are then built
@@ -55,13 +55,12 @@ constexpr double rho_over_level_spacing = 0.8;
 constexpr double narrowest_reference_width_over_spacing = 1.0;
 
 /** \brief R's relative noise (RMS distance to R's MLS surface at 2 s, over s) of a clean scan: the
- * residual of a quadratic over that width (0.05-0.06 on the bunny and the horse). */
+ * residual of a quadratic over that width (docs/DESIGN.md 5.1). */
 constexpr double clean_relative_noise = 0.05;
 
 /** \brief R's narrowest stable width of S_R, over R's spacing s, for R's relative noise \a noise (RMS
  * distance to its own MLS surface at 2 s, over s): 1 on a clean sample, widening by 6 per unit of
- * noise above clean_relative_noise, at most 3 (measured on the bunny with Gaussian noise of 0.5 s,
- * relative noise 0.40: mean distance to the mesh 13.3, 8.6, 8.1 and 9.8 at 1, 2, 3 and 4 s). */
+ * noise above clean_relative_noise, at most 3 (what it was fitted to: docs/DESIGN.md 5.1). */
 PCL_PPSS_EXPORT double
 narrowestReferenceWidth (double noise);
 

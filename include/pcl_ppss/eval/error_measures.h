@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * \file error_measures.h
- * \brief The error measures of DESIGN.md section 6: the paper's Metro-style MLS distance (Sec. 6),
+ * \brief The error measures of docs/DESIGN.md 6: the paper's Metro-style MLS distance (Sec. 6),
  * point-to-mesh accuracy and mesh coverage. Distances are in world units; the tools divide by the
  * reference's bounding-box diagonal.
  */

@@ -2,7 +2,7 @@
 /**
  * \file triangle_mesh.h
  * \brief A ground-truth triangle mesh, exact point-to-mesh distances and area-uniform samples,
- * for the error measures of DESIGN.md section 6.
+ * for the error measures of docs/DESIGN.md 6.
  */
 #pragma once
 

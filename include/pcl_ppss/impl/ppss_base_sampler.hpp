@@ -243,8 +243,8 @@ pcl_ppss::PPSSBaseSampler<PointT>::selectBase ()
   std::vector<std::uint8_t> forbidden (cloud_size, 0);
   // The batch bounds the speculation: tests of points that an earlier acceptance of the same batch
   // forbids are wasted. Late in the pass the allowed points crowd into small gaps and more are, so the
-  // batch halves when over 1/8 of its tests were wasted and doubles when under 1/32 were (on the bunny
-  // 10% of the tests are wasted, 15% with a fixed batch of 256). The batch size depends on the
+  // batch halves when over 1/8 of its tests were wasted and doubles when under 1/32 were (what that
+  // saves: docs/DESIGN.md 3). The batch size depends on the
   // decisions only, never on the threads, and the result depends on neither.
   constexpr std::size_t min_batch = 16, max_batch = 256;
   std::size_t batch_size = max_batch;
@@ -310,7 +310,7 @@ pcl_ppss::PPSSBaseSampler<PointT>::selectBase ()
     }
   }
 
-  // Coverage pass (DESIGN.md 3): admit what is still farther than h from every base point.
+  // Coverage pass (docs/DESIGN.md 3): admit what is still farther than h from every base point.
   if (coverage_pass_)
     for (const auto index : order)
       if (!forbidden[static_cast<std::size_t> (index)])

@@ -15,7 +15,8 @@ namespace mls {
 /** \brief Parameters of the MLS projection operator, in one place, with working defaults.
  *
  * The only parameter without a default is the Gaussian width \c h: it is the anticipated spacing
- * of the surface's features and belongs to the data (see \ref suggestGaussianWidth in the shells).
+ * of the surface's features and belongs to the data (the shells derive a default from the mean point
+ * spacing, estimatePointSpacing in point_spacing.h: MLSSmoothing takes twice it).
  */
 struct MLSParameters
 {
@@ -37,11 +38,11 @@ struct MLSParameters
   double normal_tolerance = 1e-7;
 
   /** \brief Settling steps of MLSSurface::project. One step of Eq. (3) from a point r lands within about
-   * 1e-3 |MLS(r) - r| of the surface, 3e-4 measured on a noisy sphere (the plane of MLS(r) is not
-   * exactly the plane of r), so the surface's fixed points are reached by projecting the result once more. A step is taken while the
+   * 1e-3 |MLS(r) - r| of the surface (the plane of MLS(r) is not exactly the plane of r;
+   * docs/DESIGN.md 2.7), so the surface's fixed points are reached by projecting the result once more. A step is taken while the
    * last one moved the point by more than settle_tolerance * h, at most max_settle_steps times.
    * The default 0 is the single step of the paper (and what the refiner and the codec use); 1 makes
-   * MLSSurface::project idempotent to ~1e-11 h at 1.6-1.8 times the cost (bench/mls_bench). */
+   * MLSSurface::project idempotent to ~1e-11 h (its cost: docs/DESIGN.md 2.7). */
   int max_settle_steps = 0;
   double settle_tolerance = 1e-3;
 
@@ -52,7 +53,7 @@ struct MLSParameters
   /** \brief Number of coefficients of a bivariate polynomial of degree \a m: (m+1)(m+2)/2. */
   static constexpr int coefficientCount (int m) { return (m + 1) * (m + 2) / 2; }
 
-  /** \brief Fewest neighbours a fit of degree \a m accepts: (m+1)(m+2)/2 + 2 (DESIGN.md 2.3). */
+  /** \brief Fewest neighbours a fit of degree \a m accepts: (m+1)(m+2)/2 + 2 (docs/DESIGN.md 2.3). */
   static constexpr int minimumNeighbours (int m) { return coefficientCount (m) + 2; }
 
   /** \brief True when every field is in its allowed range. */

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * \file reference_plane.h
- * \brief The local reference domain H = (n, t) of Eq. (1), found by alternating minimization.
+ * \brief The local reference domain H = (n, t) of Eq. (1), found by Newton's method on (n, t) jointly
+ * (docs/DESIGN.md 2.2).
  */
 #pragma once
 
@@ -36,7 +37,7 @@ struct ReferencePlane
    * (weights about r): PCL's "surface variation", what PCL's normal estimation and MLS store in the
    * curvature field. */
   double surface_variation = 0.0;
-  int rounds = 0;                               ///< alternation rounds done
+  int rounds = 0;                               ///< Newton rounds done
   PlaneStatus status = PlaneStatus::Degenerate;
 
   const Eigen::Vector3d& normal () const { return frame.n; }
@@ -63,7 +64,7 @@ planeEnergy (const Eigen::Vector3d& r,
 /** \brief The local minimum of Eq. (1) near \a r.
  *  - start: n = smallest eigenvector of the weighted covariance about the weighted centroid
  *    (weights about r), or \a initial_normal; t = <n, centroid - r>, the foot of r on the plane through
- *    the weighted centroid (the linear plane: one Newton step fewer than t = 0 on the bunny);
+ *    the weighted centroid (the linear plane: a Newton step fewer than t = 0, docs/DESIGN.md 2.2);
  *  - rounds: one Newton step on (n, t) jointly, n kept on the unit sphere (retraction
  *    n <- normalize(n + v)), with the Hessian's spectrum shifted just past positive where it is
  *    indefinite (Levenberg-Marquardt), each step bounded and halved until it does not raise E,
@@ -72,8 +73,8 @@ planeEnergy (const Eigen::Vector3d& r,
  *    t_tolerance * h, or when no step lowers E (a minimum to machine precision).
  * Why not alternate an eigenvector n step with q fixed and a t step: with q fixed the foot of r
  * moves tangentially when n turns, so the weights move and the eigenvector is not a descent
- * direction of Eq. (1); on the bunny such steps were rejected about 15 times per projection,
- * which left n at its start.
+ * direction of Eq. (1); such steps are rejected again and again, which leaves n at its start
+ * (docs/DESIGN.md 2.2).
  * The normal is oriented to agree with \a orientation_hint when given (non-zero), else with the
  * starting estimate, whose sign is fixed by making its largest-magnitude component positive.
  *

@@ -36,7 +36,7 @@ struct BuildOptions
   std::vector<LevelParameters> schedule;
   /** \brief Gaussian width of the fits g_R to the reference: the h of S_R (PPSSRefiner derives it from
    * R's spacing). 0 uses each level's h_i, which smooths R as much as P_i and leaves the coarse levels'
-   * points on a smoothed R for good (measured on the bunny: 26 vs 2.6 units of mean distance to the mesh). */
+   * points on a smoothed R for good (docs/DESIGN.md 4). */
   double reference_h = 0.0;
   /** \brief A local width of S_R: when set, the fits to R for a candidate on S_P at x use
    * reference_width_at (x) instead of reference_h (where it returns a value > 0). Encoder side only (a
