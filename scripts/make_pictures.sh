@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
 #
-# The README's pictures, from the bunny: its PPSS stream decoded level by level (the paper's Fig. 7),
+# The pictures of README.md and docs/RESULTS.md, from the bunny: its PPSS stream decoded level by level (the paper's Fig. 7),
 # the displacement magnitudes of the last level (Fig. 4), the stream filtered by level gains (fine
 # bands removed / kept / doubled, coloured by mean curvature) and decoded with two view-dependent
 # levels for an eye in front of its face (coloured by level), rendered off-screen by ppss_view (under

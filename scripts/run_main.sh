@@ -7,7 +7,7 @@
 #     three levels towards the scan (ppss_refine), and measure every level (ppss_error).
 #  3. compress it into a .ppss stream (ppss_encode, error bound 1e-4 of the diagonal), print the
 #     stream's table (ppss_info), decode it (ppss_decode) and measure the decoded surface;
-#  4. render the README's pictures of the stream's levels and displacements (scripts/make_pictures.sh).
+#  4. render the pictures (README.md, docs/RESULTS.md) of the stream's levels and displacements (scripts/make_pictures.sh).
 # Results go to out/ (pictures to docs/images/).
 set -euo pipefail
 
