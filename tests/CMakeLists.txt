@@ -62,3 +62,16 @@ if(PCL_PPSS_BUILD_SAMPLES)
   add_subdirectory(tools)
 endif()
 add_subdirectory(packaging)
+
+# No library function over 80 lines, no tool main over 120, but those the allowlist still holds;
+# an entry whose function is no longer over its limit fails too (the list only shrinks).
+find_program(PCL_PPSS_PYTHON3 python3)
+if(PCL_PPSS_PYTHON3)
+  add_test(NAME style.function_size
+    COMMAND ${PCL_PPSS_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_function_size.py
+      --root ${PROJECT_SOURCE_DIR}
+      --allowlist ${PROJECT_SOURCE_DIR}/scripts/function_size_allowlist.txt)
+  set_tests_properties(style.function_size PROPERTIES TIMEOUT 60 LABELS style)
+else()
+  message(STATUS "python3 not found: the function size check (style.function_size) is not registered")
+endif()
