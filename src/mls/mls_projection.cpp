@@ -46,8 +46,7 @@ pcl_ppss::mls::projectPoint (const Eigen::Vector3d& r,
     return result;
   result.polynomial = fit.polynomial;
   // Eq. (3) and (6): MLS(r) = q + (g(0,0) + Delta) n.
-  const Eigen::Vector3d& n = result.plane.normal ();
-  result.point = result.plane.q + (result.polynomial.heightAtOrigin () + displacement) * n;
+  result.point = mlsPoint (result.plane.q, result.polynomial.heightAtOrigin () + displacement, result.plane.normal ());
   result.geometry = computeSurfaceGeometry (result.plane.frame, result.polynomial);
   if (result.plane.status == PlaneStatus::NotConverged)
     result.status = ProjectionStatus::NotConverged;

@@ -243,13 +243,544 @@ displacementToReference (const mls::MLSResult& on_p, const Index& reference, con
   }
   const double delta = height - on_p.polynomial.heightAtOrigin ();
   // R has a surface here only if the displaced point is near R's points.
-  const Eigen::Vector3d placed = on_p.point + delta * on_p.plane.normal ();
+  const Eigen::Vector3d placed = mls::mlsPoint (on_p.point, delta, on_p.plane.normal ()); // Eq. (6)
   double nearest2 = std::numeric_limits<double>::infinity ();
   for (const auto& x : s.reference_neighbours.positions)
     nearest2 = std::min (nearest2, (x - placed).squaredNorm ());
   if (!(std::abs (delta) <= h) || !(nearest2 <= reference_h * reference_h))
     return no_surface;
   return delta;
+}
+
+
+/** Everything wrong with the input of buildHierarchy, or empty. */
+std::string
+checkBuildInput (const Cloud::ConstPtr& base, const std::vector<Eigen::Vector3f>& base_orientation,
+                 const BuildOptions& options)
+{
+  mls::MLSParameters check = options.mls;
+  check.h = 1.0;
+  if (!check.valid ())
+    return "invalid MLS parameters (order 1..4, cutoff > 0, rounds >= 0)";
+  if (options.max_points > 0 && options.displacement_hook)
+    return "a point budget cannot be combined with a displacement hook (a decoder could not tell the dropped "
+           "points)";
+  if (const std::string bad = checkSchedule (options.schedule); !bad.empty ())
+    return "invalid schedule: " + bad;
+  if (!(options.reference_h >= 0.0 && std::isfinite (options.reference_h)) ||
+      !(options.final_h >= 0.0 && std::isfinite (options.final_h)))
+    return "reference and final widths must be finite and >= 0";
+  if (!base || base->size () < 3)
+    return "the base set needs at least 3 points";
+  if (base_orientation.size () != base->size ())
+    return "one orientation per base point is needed";
+  for (const auto& p : *base)
+    if (!pcl::isFinite (p))
+      return "the base set has a non-finite point";
+  return {};
+}
+
+/** What the stages of a build share: the growing point set (P_0, then P_1, ...: the levels in order),
+ * its points' latest normals, R's index and the output. */
+struct BuildState
+{
+  BuildState (const BuildOptions& o, Hierarchy& h, std::string& e)
+  : options (o), out (h), error (e), progress (o.progress, o.schedule.size () + (o.final_h > 0.0 ? 1 : 0)),
+    threads (detail::threadCount (o.threads))
+  {}
+  /** Sets the error "cancelled" and returns false. */
+  bool cancelled () const
+  {
+    error = "cancelled";
+    return false;
+  }
+
+  const BuildOptions& options;
+  Hierarchy& out;
+  std::string& error;
+  Progress progress;
+  int threads;
+  Cloud::Ptr points;                        ///< P_i, in level order
+  std::vector<Eigen::Vector3f> orientation; ///< of every point: a direction its next normal agrees with
+  std::unique_ptr<Index> reference;         ///< R, null without a reference
+};
+
+/** One step's parameters and its index of P_i: what every stage of the step reads. */
+struct StepState
+{
+  std::size_t step = 0;
+  LevelParameters level;        ///< (rho_i, h_i)
+  double reference_h = 0.0;     ///< the h of S_R at this step
+  mls::MLSParameters params;    ///< the level's fits (h_i, no settling)
+  ReferenceFit fit_to_reference;
+  std::size_t source_count = 0; ///< |P_i|
+  std::unique_ptr<Index> tree;  ///< P_i
+  std::vector<double> widths;   ///< local widths: each projected point's h (step 1); empty: h_i everywhere
+  double mean_spacing = 0.0;    ///< P_i's, with local widths
+  std::chrono::steady_clock::time_point start;
+};
+
+/** P_0 = the base set, and R's index (its search radius that of the first level's fits to R). */
+void
+startHierarchy (BuildState& b, const Cloud::ConstPtr& base, const std::vector<Eigen::Vector3f>& base_orientation,
+                const Cloud::ConstPtr& reference)
+{
+  b.points = pcl::make_shared<Cloud> (*base);
+  b.orientation = base_orientation;
+  b.out.level_offsets = {0, base->size ()};
+  b.out.displacements.assign (base->size (), 0.0);
+  b.out.parents.assign (base->size (), -1);
+  b.out.insertion_normals = base_orientation;
+  if (reference && !reference->empty ())
+  {
+    mls::MLSParameters reference_params = b.options.mls;
+    reference_params.h = b.options.reference_h > 0.0 ? b.options.reference_h : b.options.schedule.front ().h;
+    b.reference = std::make_unique<Index> (reference, b.options.mls.kernel, reference_params.searchRadius ());
+  }
+}
+
+/** The parameters of step \a step: the level's fits and those to R. */
+StepState
+stepParameters (const BuildState& b, std::size_t step)
+{
+  StepState st;
+  st.start = std::chrono::steady_clock::now ();
+  st.step = step;
+  st.level = b.options.schedule[step];
+  const double h = st.level.h;
+  st.reference_h = b.options.reference_h > 0.0 ? b.options.reference_h : h;
+  st.params = b.options.mls;
+  st.params.h = h;
+  st.params.max_settle_steps = 0;
+  mls::MLSParameters reference_params = st.params;
+  reference_params.h = st.reference_h;
+  // The coarse fit to R (when reference_h < h) only centres the fine one: R's points that can
+  // matter lie within reference_params.searchRadius () of the normal line and within h of q along it
+  // (|Delta| <= h), so within h + that radius of q. The compact kernel gathers no farther (2.4x fewer
+  // points of R at level 0 of the bunny); the Gaussian keeps format 1's encoder, the full cutoff.
+  st.fit_to_reference.level = st.params;
+  st.fit_to_reference.reference = reference_params;
+  st.fit_to_reference.coarse_radius = coarseRadius (st.params, reference_params);
+  st.source_count = b.points->size ();
+  return st;
+}
+
+/** The index of P_i, and with local widths P_i's mean spacing (each point's width comes in step 1). */
+void
+indexSource (const BuildState& b, StepState& st)
+{
+  st.tree = std::make_unique<Index> (b.points, st.params.kernel, st.params.searchRadius ());
+  if (b.options.local_widths)
+  {
+    st.mean_spacing = estimatePointSpacing (*b.points);
+    if (st.mean_spacing > 0.0)
+      st.widths.assign (st.source_count, st.level.h);
+  }
+}
+
+/** With a settled ratio: p's target spacing is so far above rho that no candidate of its disc would refine. */
+bool
+isSettled (const BuildOptions& options, const StepState& st, const Eigen::Vector3d& p)
+{
+  if (!(options.settled_ratio > 0.0 && options.target_spacing))
+    return false;
+  SpacingQuery at_p;
+  at_p.position = p;
+  at_p.level = static_cast<int> (st.step);
+  return options.target_spacing (at_p) >= options.settled_ratio * st.level.rho;
+}
+
+/** Step 1 at one point p of P_i, once p is projected: what its candidates are tested with. */
+struct SourcePoint
+{
+  std::size_t index = 0; ///< k: p = P_i[k], the candidates' parent
+  Eigen::Vector3d p;
+  double width = 0.0;    ///< h at p
+  double max_lift = 0.0; ///< beyond it p's neighbourhood (the search radius) may miss P's points within h of a_j
+  SpacingQuery query;    ///< the target spacing's question, at p's projection
+};
+
+/** Step 1's criteria for one candidate c of p, decided from p's neighbourhood (s.neighbours, and their
+ * plane coordinates): within p's reach, wanted by the target spacing (refinesAt), no point of P_i
+ * closer than rho (criterion 1 against P) and inside the convex hull of the plane projections of the
+ * points of P_i within h of c (insideConvexHull, criterion 2). */
+bool
+candidateSurvives (const BuildOptions& options, const StepState& st, const Candidate& c, SourcePoint& at,
+                   Scratch& s, StepCounters& counters, Survivor& survivor)
+{
+  const double rho = st.level.rho, rho2 = rho * rho, width2 = at.width * at.width;
+  if (!((c.position - at.p).norm () <= at.max_lift))
+  {
+    ++counters.rejected_lift;
+    return false;
+  }
+  double target = 1.0, dither = 0.0;
+  if (options.target_spacing || options.max_points > 0)
+    dither = candidateDither (c.position, rho);
+  if (options.target_spacing)
+  {
+    at.query.position = c.position;
+    target = options.target_spacing (at.query);
+    // Thinned after packing: one that would never be kept is not packed either.
+    if (options.thin_after_packing ? !(densityKeepFraction (target, rho) > 0.0) : !refinesAt (target, rho, dither))
+    {
+      ++counters.rejected_density;
+      return false;
+    }
+  }
+  s.hull_points.clear ();
+  for (std::size_t m = 0; m < s.neighbours.size (); ++m)
+  {
+    const double d2 = (s.neighbours.positions[m] - c.position).squaredNorm ();
+    if (d2 < rho2)
+    {
+      ++counters.rejected_distance;
+      return false;
+    }
+    if (d2 < width2)
+      s.hull_points.push_back (s.plane_coordinates[m]);
+  }
+  if (!insideConvexHull (c.uv, s.hull_points))
+  {
+    ++counters.rejected_hull;
+    return false;
+  }
+  survivor = {c.position, at.index, target * std::exp2 (-dither), target, dither};
+  return true;
+}
+
+/** Step 1 (parallel) for p = P_i[k]: p projected onto S_P, its plane sampled on the grid (a rho, b rho)
+ * within h and lifted by g_P(p) (generateCandidates); the candidates that pass candidateSurvives are
+ * appended to \a survivors. Writes p's orientation and local width only. */
+void
+survivorsOfPoint (BuildState& b, StepState& st, std::size_t k, Scratch& s, std::vector<Survivor>& survivors,
+                  StepCounters& counters)
+{
+  SourcePoint at;
+  at.index = k;
+  at.p = positionOf ((*b.points)[k]);
+  if (isSettled (b.options, st, at.p))
+  {
+    ++counters.settled;
+    return;
+  }
+  mls::MLSParameters params = st.params;
+  st.tree->gather (at.p, params.searchRadius (), s.neighbours, s.search);
+  if (!st.widths.empty ())
+    params.h = st.widths[k] = localWidth (*st.tree, at.p, st.params, st.mean_spacing, s);
+  at.width = params.h;
+  at.max_lift = params.searchRadius () - at.width - st.level.rho;
+  const mls::MLSResult projection = mls::projectPoint (at.p, s.neighbours, params, 0.0, b.orientation[k].cast<double> ());
+  if (!projection.valid ())
+  {
+    ++counters.source_failures;
+    return;
+  }
+  b.orientation[k] = projection.plane.normal ().cast<float> ();
+  const mls::LocalFrame& frame = projection.plane.frame;
+  s.plane_coordinates.resize (s.neighbours.size ());
+  for (std::size_t m = 0; m < s.neighbours.size (); ++m)
+  {
+    const Eigen::Vector3d d = s.neighbours.positions[m] - projection.plane.q;
+    s.plane_coordinates[m] = {d.dot (frame.e1), d.dot (frame.e2)};
+  }
+  generateCandidates (projection, st.level.rho, at.width, s.candidates);
+  counters.candidates += s.candidates.size ();
+  at.query.normal = projection.plane.normal ();
+  at.query.mean_curvature = projection.geometry.meanCurvature ();
+  at.query.level = static_cast<int> (st.step);
+  Survivor survivor;
+  for (const Candidate& c : s.candidates)
+    if (candidateSurvives (b.options, st, c, at, s, counters, survivor))
+      survivors.push_back (survivor);
+}
+
+/** Step 2 (sequential, in point then grid order) for one point's survivors: accepted when no accepted
+ * candidate is closer than rho (criterion 1, PointGridHash); thinned after packing, then kept when its
+ * dither is below the target's keep fraction. */
+void
+acceptSurvivors (const BuildOptions& options, double rho, const std::vector<Survivor>& survivors, PointGridHash& grid,
+                 std::vector<Survivor>& accepted, StepCounters& counters)
+{
+  for (const Survivor& survivor : survivors)
+  {
+    if (grid.anyCloserThan (survivor.position, rho))
+    {
+      ++counters.rejected_distance;
+      continue;
+    }
+    grid.insert (survivor.position);
+    if (options.thin_after_packing && options.target_spacing &&
+        !(survivor.dither < densityKeepFraction (survivor.target, rho)))
+    {
+      ++counters.rejected_density;
+      continue;
+    }
+    accepted.push_back (survivor);
+  }
+}
+
+/** Points and candidates are handled in groups of this many, so that only one group's survivors or
+ * projections are held (the order, and so the result, is that of one pass over all). */
+constexpr std::size_t stage_group = std::size_t (1) << 14;
+
+/** Steps 1 and 2, group by group of points of P_i in point order: the candidates accepted, in
+ * acceptance order. False when cancelled. */
+bool
+acceptCandidates (BuildState& b, StepState& st, std::vector<Survivor>& accepted, StepCounters& counters)
+{
+  std::vector<std::vector<Survivor>> survivors_of;
+  std::vector<StepCounters> counters_of;
+  PointGridHash grid (st.level.rho);
+  for (std::size_t begin = 0; begin < st.source_count; begin += stage_group)
+  {
+    const std::size_t count = std::min (stage_group, st.source_count - begin);
+    survivors_of.assign (count, {});
+    counters_of.assign (count, {});
+    const auto report = [&] (double f) {
+      return b.progress.report (st.step, 0.45 * (static_cast<double> (begin) + f * static_cast<double> (count)) /
+                                             static_cast<double> (st.source_count));
+    };
+    const auto survivors_in_group = [&] (std::size_t i, Scratch& s) {
+      survivorsOfPoint (b, st, begin + i, s, survivors_of[i], counters_of[i]);
+    };
+    if (!detail::parallelFor<Scratch> (count, b.threads, survivors_in_group, report))
+      return b.cancelled ();
+    for (const auto& c : counters_of)
+      counters.add (c);
+    for (const auto& survivors : survivors_of)
+      acceptSurvivors (b.options, st.level.rho, survivors, grid, accepted, counters);
+  }
+  return true;
+}
+
+/** Step 2 with a point budget: the accepted candidates wanted most (smallest priority; ties in
+ * acceptance order), as many as fit; the priority ranks like refinesAt, so the cut is a dithered band
+ * too. Returns how many were dropped. */
+std::size_t
+keepWantedMost (std::size_t max_points, std::size_t source_count, std::vector<Survivor>& accepted)
+{
+  const std::size_t room = max_points > source_count ? max_points - source_count : 0;
+  if (accepted.size () <= room)
+    return 0;
+  std::vector<std::size_t> order (accepted.size ());
+  for (std::size_t j = 0; j < order.size (); ++j)
+    order[j] = j;
+  const auto wanted_first = [&] (std::size_t a, std::size_t b) {
+    return accepted[a].priority < accepted[b].priority || (accepted[a].priority == accepted[b].priority && a < b);
+  };
+  std::nth_element (order.begin (), order.begin () + static_cast<std::ptrdiff_t> (room), order.end (), wanted_first);
+  order.resize (room);
+  std::sort (order.begin (), order.end ());
+  std::vector<Survivor> kept;
+  kept.reserve (room);
+  for (const std::size_t j : order)
+    kept.push_back (accepted[j]);
+  const std::size_t dropped = accepted.size () - room;
+  accepted = std::move (kept);
+  return dropped;
+}
+
+/** Step 3 (parallel) for one accepted candidate a_j: projected onto S_P (the parent's width and
+ * normal), giving H_P(a_j) and g_P; then Delta towards S_R on that frame (Eq. 4). */
+Pending
+projectAccepted (const BuildState& b, const StepState& st, const Survivor& a, Scratch& s)
+{
+  Pending r;
+  ReferenceFit fit = st.fit_to_reference;
+  if (!st.widths.empty ())
+  {
+    fit.level.h = st.widths[a.parent]; // the parent's width
+    fit.coarse_radius = coarseRadius (fit.level, fit.reference);
+  }
+  st.tree->gather (a.position, fit.level.searchRadius (), s.neighbours, s.search);
+  const mls::MLSResult on_p =
+      mls::projectPoint (a.position, s.neighbours, fit.level, 0.0, b.orientation[a.parent].cast<double> ());
+  if (!on_p.valid ())
+    return r;
+  r.valid = true;
+  r.on_surface = on_p.point;
+  r.normal = on_p.plane.normal ();
+  r.mean_curvature = on_p.geometry.meanCurvature ();
+  if (!b.reference)
+    return r;
+  const double local_h = b.options.reference_width_at ? b.options.reference_width_at (on_p.point) : 0.0;
+  if (local_h > 0.0)
+  {
+    fit.reference.h = local_h;
+    fit.coarse_radius = coarseRadius (fit.level, fit.reference);
+  }
+  r.delta = displacementToReference (on_p, *b.reference, fit, s);
+  return r;
+}
+
+/** Step 4 (sequential, acceptance order): the hook turns Delta into the displacement placed (Delta
+ * itself without a hook); NaN leaves the point out. False when the hook returns an infinite value. */
+bool
+displacementOf (const BuildState& b, std::size_t step, const Survivor& a, const Pending& r, InsertionContext& context,
+                double& displacement)
+{
+  displacement = r.delta;
+  if (!b.options.displacement_hook)
+    return true;
+  context.parent = a.parent;
+  context.candidate = a.position;
+  context.on_surface = r.on_surface;
+  context.normal = r.normal;
+  context.mean_curvature = r.mean_curvature;
+  displacement = b.options.displacement_hook (context, r.delta);
+  ++context.index;
+  if (std::isinf (displacement))
+  {
+    b.error = "the displacement hook returned an infinite value (level " + std::to_string (step) + ")";
+    return false;
+  }
+  return true;
+}
+
+/** Step 5: the point q + g_P(0,0) n + displacement n (Eq. 6) joins P_{i+1}, in float. */
+void
+placePoint (BuildState& b, const Survivor& a, const Pending& r, double displacement)
+{
+  const Eigen::Vector3d placed = mls::mlsPoint (r.on_surface, displacement, r.normal); // Eq. (6)
+  b.points->push_back (pcl::PointXYZ (static_cast<float> (placed.x ()), static_cast<float> (placed.y ()),
+                                      static_cast<float> (placed.z ())));
+  b.orientation.push_back (r.normal.cast<float> ());
+  b.out.insertion_normals.push_back (r.normal.cast<float> ());
+  b.out.displacements.push_back (displacement);
+  b.out.parents.push_back (static_cast<pcl::index_t> (a.parent));
+}
+
+/** Steps 3 to 5, group by group of accepted candidates in acceptance order (the projections read P_i
+ * only, never the points placed so far). Fills stats' insertion counts; false when cancelled or when
+ * the hook fails. */
+bool
+insertAccepted (BuildState& b, const StepState& st, const std::vector<Survivor>& accepted, LevelStatistics& stats)
+{
+  InsertionContext context;
+  context.level = static_cast<int> (st.step);
+  context.count = accepted.size ();
+  double sum_abs = 0.0;
+  std::vector<Pending> pending;
+  b.points->reserve (st.source_count + accepted.size ());
+  for (std::size_t begin = 0; begin < accepted.size (); begin += stage_group)
+  {
+    const std::size_t count = std::min (stage_group, accepted.size () - begin);
+    pending.assign (count, Pending ());
+    const auto report = [&] (double f) {
+      return b.progress.report (st.step, 0.45 + 0.5 * (static_cast<double> (begin) + f * static_cast<double> (count)) /
+                                                    static_cast<double> (accepted.size ()));
+    };
+    const auto project_in_group = [&] (std::size_t i, Scratch& s) {
+      pending[i] = projectAccepted (b, st, accepted[begin + i], s);
+    };
+    if (!detail::parallelFor<Scratch> (count, b.threads, project_in_group, report))
+      return b.cancelled ();
+    for (std::size_t i = 0; i < count; ++i)
+    {
+      const Survivor& a = accepted[begin + i];
+      double displacement = 0.0;
+      if (!pending[i].valid)
+        ++stats.projection_failures;
+      else if (!displacementOf (b, st.step, a, pending[i], context, displacement))
+        return false;
+      else if (std::isnan (displacement))
+        ++stats.rejected_reference;
+      else
+      {
+        placePoint (b, a, pending[i], displacement);
+        sum_abs += std::abs (displacement);
+        stats.max_abs_displacement = std::max (stats.max_abs_displacement, std::abs (displacement));
+      }
+    }
+  }
+  stats.inserted = b.points->size () - st.source_count;
+  stats.mean_abs_displacement = stats.inserted > 0 ? sum_abs / static_cast<double> (stats.inserted) : 0.0;
+  return true;
+}
+
+/** The statistics of a step before its insertions (steps 1 and 2). */
+LevelStatistics
+acceptanceStatistics (const BuildState& b, const StepState& st, const StepCounters& counters,
+                      std::size_t rejected_budget, std::size_t accepted)
+{
+  LevelStatistics stats;
+  stats.parameters = st.level;
+  stats.reference_h = b.reference ? st.reference_h : 0.0;
+  stats.source_points = st.source_count;
+  stats.source_projection_failures = counters.source_failures;
+  stats.candidates = counters.candidates;
+  stats.rejected_distance = counters.rejected_distance;
+  stats.rejected_hull = counters.rejected_hull;
+  stats.rejected_lift = counters.rejected_lift;
+  stats.rejected_density = counters.rejected_density;
+  stats.settled_points = counters.settled;
+  stats.rejected_budget = rejected_budget;
+  stats.accepted = accepted;
+  return stats;
+}
+
+/** The step's statistics and level offset recorded; false when the caller cancels. */
+bool
+finishStep (BuildState& b, const StepState& st, LevelStatistics& stats)
+{
+  stats.seconds = std::chrono::duration<double> (std::chrono::steady_clock::now () - st.start).count ();
+  b.out.statistics.push_back (stats);
+  b.out.level_offsets.push_back (b.points->size ());
+  return b.progress.report (st.step, 1.0) || b.cancelled ();
+}
+
+/** One step P_i -> P_{i+1}: steps 1 to 5 of buildHierarchy's documentation. */
+bool
+refineStep (BuildState& b, std::size_t step)
+{
+  StepState st = stepParameters (b, step);
+  if (b.options.max_points > 0 && st.source_count >= b.options.max_points)
+  {
+    // The budget is spent: this step adds nothing (and looks at no candidate).
+    LevelStatistics stats;
+    stats.parameters = st.level;
+    stats.source_points = st.source_count;
+    b.out.statistics.push_back (stats);
+    b.out.level_offsets.push_back (st.source_count);
+    return b.progress.report (step, 1.0) || b.cancelled ();
+  }
+  indexSource (b, st);
+  StepCounters counters;
+  std::vector<Survivor> accepted;
+  if (!acceptCandidates (b, st, accepted, counters))
+    return false;
+  if (step == 0 && counters.source_failures == st.source_count)
+  {
+    b.error = "no point of the base set has a valid MLS projection (the points are collinear, coincident, "
+              "or too sparse for h = " + std::to_string (st.level.h) + ")";
+    return false;
+  }
+  const std::size_t rejected_budget =
+      b.options.max_points > 0 ? keepWantedMost (b.options.max_points, st.source_count, accepted) : 0;
+  LevelStatistics stats = acceptanceStatistics (b, st, counters, rejected_budget, accepted.size ());
+  return insertAccepted (b, st, accepted, stats) && finishStep (b, st, stats);
+}
+
+/** The output geometry: every point projected onto S_{P_L} (width final_h) for its normal and
+ * curvature; without final_h, the normals are the reference planes'. */
+bool
+finalGeometry (BuildState& b)
+{
+  b.out.normals = b.orientation;
+  if (b.options.final_h > 0.0)
+  {
+    mls::MLSParameters params = b.options.mls;
+    params.h = b.options.final_h;
+    params.max_settle_steps = 0;
+    const auto report = [&] (double f) { return b.progress.report (b.options.schedule.size (), f); };
+    if (!detail::computeSurfaceGeometry (b.points, b.orientation, params, {}, {}, b.options.curvature_field,
+                                         b.threads, report, b.out.normals, b.out.curvatures,
+                                         b.out.final_projection_failures))
+      return b.cancelled ();
+  }
+  b.out.points = std::move (*b.points);
+  return true;
 }
 
 } // namespace
@@ -263,422 +794,15 @@ buildHierarchy (const Cloud::ConstPtr& base,
                 std::string& error)
 {
   out.clear ();
-  error.clear ();
-  mls::MLSParameters check = options.mls;
-  check.h = 1.0;
-  if (!check.valid ())
-  {
-    error = "invalid MLS parameters (order 1..4, cutoff > 0, rounds >= 0)";
+  error = checkBuildInput (base, base_orientation, options);
+  if (!error.empty ())
     return false;
-  }
-  if (options.max_points > 0 && options.displacement_hook)
-  {
-    error = "a point budget cannot be combined with a displacement hook (a decoder could not tell the dropped "
-            "points)";
-    return false;
-  }
-  if (const std::string bad = checkSchedule (options.schedule); !bad.empty ())
-  {
-    error = "invalid schedule: " + bad;
-    return false;
-  }
-  if (!(options.reference_h >= 0.0 && std::isfinite (options.reference_h)) ||
-      !(options.final_h >= 0.0 && std::isfinite (options.final_h)))
-  {
-    error = "reference and final widths must be finite and >= 0";
-    return false;
-  }
-  if (!base || base->size () < 3)
-  {
-    error = "the base set needs at least 3 points";
-    return false;
-  }
-  if (base_orientation.size () != base->size ())
-  {
-    error = "one orientation per base point is needed";
-    return false;
-  }
-  for (const auto& p : *base)
-    if (!pcl::isFinite (p))
-    {
-      error = "the base set has a non-finite point";
+  BuildState b (options, out, error);
+  startHierarchy (b, base, base_orientation, reference);
+  for (std::size_t step = 0; step < options.schedule.size (); ++step)
+    if (!refineStep (b, step))
       return false;
-    }
-  const bool has_reference = reference && !reference->empty ();
-  const int threads = detail::threadCount (options.threads);
-  const std::size_t steps = options.schedule.size ();
-  const Progress progress (options.progress, steps + (options.final_h > 0.0 ? 1 : 0));
-
-  // The growing point set, in level order.
-  auto points = pcl::make_shared<Cloud> (*base);
-  std::vector<Eigen::Vector3f> orientation = base_orientation;
-  out.level_offsets = {0, base->size ()};
-  out.displacements.assign (base->size (), 0.0);
-  out.parents.assign (base->size (), -1);
-  out.insertion_normals = base_orientation;
-
-  std::unique_ptr<Index> reference_index;
-  if (has_reference)
-  {
-    mls::MLSParameters reference_params = options.mls;
-    reference_params.h = options.reference_h > 0.0 ? options.reference_h : options.schedule.front ().h;
-    reference_index = std::make_unique<Index> (reference, options.mls.kernel, reference_params.searchRadius ());
-  }
-
-  for (std::size_t step = 0; step < steps; ++step)
-  {
-    const auto start = std::chrono::steady_clock::now ();
-    const LevelParameters level = options.schedule[step];
-    const double rho = level.rho;
-    const double h = level.h;
-    const double reference_h = options.reference_h > 0.0 ? options.reference_h : h;
-    mls::MLSParameters params = options.mls;
-    params.h = h;
-    params.max_settle_steps = 0;
-    mls::MLSParameters reference_params = params;
-    reference_params.h = reference_h;
-    // The coarse fit to R (when reference_h < h) only centres the fine one: R's points that can
-    // matter lie within reference_params.searchRadius () of the normal line and within h of q along it
-    // (|Delta| <= h), so within h + that radius of q. The compact kernel gathers no farther (2.4x fewer
-    // points of R at level 0 of the bunny); the Gaussian keeps format 1's encoder, the full cutoff.
-    ReferenceFit fit_to_reference;
-    fit_to_reference.level = params;
-    fit_to_reference.reference = reference_params;
-    fit_to_reference.coarse_radius = coarseRadius (params, reference_params);
-    const std::size_t source_count = points->size ();
-    if (options.max_points > 0 && source_count >= options.max_points)
-    {
-      // The budget is spent: this step adds nothing (and looks at no candidate).
-      LevelStatistics stats;
-      stats.parameters = level;
-      stats.source_points = source_count;
-      out.statistics.push_back (stats);
-      out.level_offsets.push_back (source_count);
-      if (!progress.report (step, 1.0))
-      {
-        error = "cancelled";
-        return false;
-      }
-      continue;
-    }
-    const Index tree (points, params.kernel, params.searchRadius ());
-    // Local widths: each projected point's h, and so its candidates' (filled in step 1).
-    std::vector<double> widths;
-    double mean_spacing = 0.0;
-    if (options.local_widths)
-    {
-      mean_spacing = estimatePointSpacing (*points);
-      if (mean_spacing > 0.0)
-        widths.assign (source_count, h);
-    }
-
-    // 1. Candidates of every point, filtered by what P alone decides.
-    const double rho2 = rho * rho;
-    // Steps 1 and 2 run group by group of points, in point order: the survivors of one group at a time
-    // are held (the acceptance order, and so the result, is that of one pass over all points).
-    constexpr std::size_t group = std::size_t (1) << 14;
-    std::vector<std::vector<Survivor>> survivors_of;
-    std::vector<StepCounters> counters_of;
-    std::size_t group_begin = 0;
-    const auto candidates_of_point = [&] (std::size_t k, Scratch& s) {
-      StepCounters& counters = counters_of[k - group_begin];
-      const Eigen::Vector3d p = positionOf ((*points)[k]);
-      if (options.settled_ratio > 0.0 && options.target_spacing)
-      {
-        SpacingQuery at_p;
-        at_p.position = p;
-        at_p.level = static_cast<int> (step);
-        if (options.target_spacing (at_p) >= options.settled_ratio * rho)
-        {
-          ++counters.settled;
-          return;
-        }
-      }
-      mls::MLSParameters at = params;
-      tree.gather (p, at.searchRadius (), s.neighbours, s.search);
-      if (!widths.empty ())
-        at.h = widths[k] = localWidth (tree, p, params, mean_spacing, s);
-      const double width = at.h, width2 = width * width;
-      // Beyond it p's neighbourhood (the search radius) may miss P's points within h of a_j.
-      const double max_lift = at.searchRadius () - width - rho;
-      const mls::MLSResult projection =
-          mls::projectPoint (p, s.neighbours, at, 0.0, orientation[k].cast<double> ());
-      if (!projection.valid ())
-      {
-        ++counters.source_failures;
-        return;
-      }
-      orientation[k] = projection.plane.normal ().cast<float> ();
-      const mls::LocalFrame& frame = projection.plane.frame;
-      s.plane_coordinates.resize (s.neighbours.size ());
-      for (std::size_t m = 0; m < s.neighbours.size (); ++m)
-      {
-        const Eigen::Vector3d d = s.neighbours.positions[m] - projection.plane.q;
-        s.plane_coordinates[m] = {d.dot (frame.e1), d.dot (frame.e2)};
-      }
-      generateCandidates (projection, rho, width, s.candidates);
-      counters.candidates += s.candidates.size ();
-      SpacingQuery query;
-      query.normal = projection.plane.normal ();
-      query.mean_curvature = projection.geometry.meanCurvature ();
-      query.level = static_cast<int> (step);
-      for (const Candidate& c : s.candidates)
-      {
-        if (!((c.position - p).norm () <= max_lift))
-        {
-          ++counters.rejected_lift;
-          continue;
-        }
-        double target = 1.0, dither = 0.0;
-        if (options.target_spacing || options.max_points > 0)
-          dither = candidateDither (c.position, rho);
-        if (options.target_spacing)
-        {
-          query.position = c.position;
-          target = options.target_spacing (query);
-          // Thinned after packing: one that would never be kept is not packed either.
-          if (options.thin_after_packing ? !(densityKeepFraction (target, rho) > 0.0)
-                                         : !refinesAt (target, rho, dither))
-          {
-            ++counters.rejected_density;
-            continue;
-          }
-        }
-        bool too_close = false;
-        s.hull_points.clear ();
-        for (std::size_t m = 0; m < s.neighbours.size (); ++m)
-        {
-          const double d2 = (s.neighbours.positions[m] - c.position).squaredNorm ();
-          if (d2 < rho2)
-          {
-            too_close = true;
-            break;
-          }
-          if (d2 < width2)
-            s.hull_points.push_back (s.plane_coordinates[m]);
-        }
-        if (too_close)
-        {
-          ++counters.rejected_distance;
-          continue;
-        }
-        if (!insideConvexHull (c.uv, s.hull_points))
-        {
-          ++counters.rejected_hull;
-          continue;
-        }
-        survivors_of[k - group_begin].push_back ({c.position, k, target * std::exp2 (-dither), target, dither});
-      }
-    };
-    StepCounters counters;
-    std::vector<Survivor> accepted;
-    PointGridHash grid (rho);
-    for (; group_begin < source_count; group_begin += group)
-    {
-      const std::size_t count = std::min (group, source_count - group_begin);
-      survivors_of.assign (count, {});
-      counters_of.assign (count, {});
-      const auto report1 = [&] (double f) {
-        return progress.report (step, 0.45 * (static_cast<double> (group_begin) + f * static_cast<double> (count)) /
-                                          static_cast<double> (source_count));
-      };
-      const auto candidates_in_group = [&] (std::size_t i, Scratch& s) { candidates_of_point (group_begin + i, s); };
-      if (!detail::parallelFor<Scratch> (count, threads, candidates_in_group, report1))
-      {
-        error = "cancelled";
-        return false;
-      }
-      for (const auto& c : counters_of)
-        counters.add (c);
-      // 2. Sequential acceptance against the already accepted candidates (criterion 1).
-      for (const auto& list : survivors_of)
-        for (const Survivor& survivor : list)
-        {
-          if (grid.anyCloserThan (survivor.position, rho))
-          {
-            ++counters.rejected_distance;
-            continue;
-          }
-          grid.insert (survivor.position);
-          if (options.thin_after_packing && options.target_spacing &&
-              !(survivor.dither < densityKeepFraction (survivor.target, rho)))
-          {
-            ++counters.rejected_density;
-            continue;
-          }
-          accepted.push_back (survivor);
-        }
-    }
-    if (step == 0 && counters.source_failures == source_count)
-    {
-      error = "no point of the base set has a valid MLS projection (the points are collinear, coincident, "
-              "or too sparse for h = " + std::to_string (h) + ")";
-      return false;
-    }
-    survivors_of = {};
-    // The point budget: the accepted candidates wanted most (smallest priority; ties in acceptance
-    // order), as many as fit. The priority ranks like refinesAt, so the cut is a dithered band too.
-    std::size_t rejected_budget = 0;
-    if (options.max_points > 0)
-    {
-      const std::size_t room = options.max_points > source_count ? options.max_points - source_count : 0;
-      if (accepted.size () > room)
-      {
-        std::vector<std::size_t> order (accepted.size ());
-        for (std::size_t j = 0; j < order.size (); ++j)
-          order[j] = j;
-        const auto wanted_first = [&] (std::size_t a, std::size_t b) {
-          return accepted[a].priority < accepted[b].priority || (accepted[a].priority == accepted[b].priority && a < b);
-        };
-        std::nth_element (order.begin (), order.begin () + static_cast<std::ptrdiff_t> (room), order.end (), wanted_first);
-        order.resize (room);
-        std::sort (order.begin (), order.end ());
-        std::vector<Survivor> kept;
-        kept.reserve (room);
-        for (const std::size_t j : order)
-          kept.push_back (accepted[j]);
-        rejected_budget = accepted.size () - room;
-        accepted = std::move (kept);
-      }
-    }
-
-    // 3. Project every accepted candidate onto S_P; fit g_R on the same frame (Eq. 4). Group by
-    // group of candidates (in acceptance order) with steps 4 and 5, so that only one group's
-    // projections are held; the projections read P_i only, never the points placed so far.
-    std::vector<Pending> pending;
-    std::size_t pending_begin = 0;
-    const auto project_candidate = [&] (std::size_t j, Scratch& s) {
-      const Eigen::Vector3d& a = accepted[j].position;
-      ReferenceFit fit = fit_to_reference;
-      if (!widths.empty ())
-      {
-        fit.level.h = widths[accepted[j].parent]; // the parent's width
-        fit.coarse_radius = coarseRadius (fit.level, fit.reference);
-      }
-      tree.gather (a, fit.level.searchRadius (), s.neighbours, s.search);
-      const mls::MLSResult on_p =
-          mls::projectPoint (a, s.neighbours, fit.level, 0.0, orientation[accepted[j].parent].cast<double> ());
-      Pending& r = pending[j - pending_begin];
-      if (!on_p.valid ())
-        return;
-      r.valid = true;
-      r.on_surface = on_p.point;
-      r.normal = on_p.plane.normal ();
-      r.mean_curvature = on_p.geometry.meanCurvature ();
-      if (!has_reference)
-        return;
-      const double local_h = options.reference_width_at ? options.reference_width_at (on_p.point) : 0.0;
-      if (local_h > 0.0)
-      {
-        fit.reference.h = local_h;
-        fit.coarse_radius = coarseRadius (fit.level, fit.reference);
-      }
-      r.delta = displacementToReference (on_p, *reference_index, fit, s);
-    };
-
-    // 4 + 5. The hook decides each displacement, in acceptance order; the point is placed (Eq. 6).
-    LevelStatistics stats;
-    stats.parameters = level;
-    stats.reference_h = has_reference ? reference_h : 0.0;
-    stats.source_points = source_count;
-    stats.source_projection_failures = counters.source_failures;
-    stats.candidates = counters.candidates;
-    stats.rejected_distance = counters.rejected_distance;
-    stats.rejected_hull = counters.rejected_hull;
-    stats.rejected_lift = counters.rejected_lift;
-    stats.rejected_density = counters.rejected_density;
-    stats.settled_points = counters.settled;
-    stats.rejected_budget = rejected_budget;
-    stats.accepted = accepted.size ();
-    InsertionContext context;
-    context.level = static_cast<int> (step);
-    context.count = accepted.size ();
-    double sum_abs = 0.0;
-    points->reserve (source_count + accepted.size ());
-    for (; pending_begin < accepted.size (); pending_begin += group)
-    {
-      const std::size_t count = std::min (group, accepted.size () - pending_begin);
-      pending.assign (count, Pending ());
-      const auto report3 = [&] (double f) {
-        return progress.report (step, 0.45 + 0.5 * (static_cast<double> (pending_begin) + f * static_cast<double> (count)) /
-                                                 static_cast<double> (accepted.size ()));
-      };
-      const auto project_in_group = [&] (std::size_t i, Scratch& s) { project_candidate (pending_begin + i, s); };
-      if (!detail::parallelFor<Scratch> (count, threads, project_in_group, report3))
-      {
-        error = "cancelled";
-        return false;
-      }
-      for (std::size_t i = 0; i < count; ++i)
-      {
-        const std::size_t j = pending_begin + i;
-        const Pending& r = pending[i];
-        if (!r.valid)
-        {
-          ++stats.projection_failures;
-          continue;
-        }
-        double displacement = r.delta;
-        if (options.displacement_hook)
-        {
-          context.parent = accepted[j].parent;
-          context.candidate = accepted[j].position;
-          context.on_surface = r.on_surface;
-          context.normal = r.normal;
-          context.mean_curvature = r.mean_curvature;
-          displacement = options.displacement_hook (context, r.delta);
-          ++context.index;
-          if (std::isinf (displacement))
-          {
-            error = "the displacement hook returned an infinite value (level " + std::to_string (step) + ")";
-            return false;
-          }
-        }
-        if (std::isnan (displacement))
-        {
-          ++stats.rejected_reference;
-          continue;
-        }
-        const Eigen::Vector3d placed = r.on_surface + displacement * r.normal; // Eq. (6)
-        points->push_back (pcl::PointXYZ (static_cast<float> (placed.x ()), static_cast<float> (placed.y ()),
-                                          static_cast<float> (placed.z ())));
-        orientation.push_back (r.normal.cast<float> ());
-        out.insertion_normals.push_back (r.normal.cast<float> ());
-        out.displacements.push_back (displacement);
-        out.parents.push_back (static_cast<pcl::index_t> (accepted[j].parent));
-        sum_abs += std::abs (displacement);
-        stats.max_abs_displacement = std::max (stats.max_abs_displacement, std::abs (displacement));
-      }
-    }
-    stats.inserted = points->size () - source_count;
-    stats.mean_abs_displacement = stats.inserted > 0 ? sum_abs / static_cast<double> (stats.inserted) : 0.0;
-    stats.seconds = std::chrono::duration<double> (std::chrono::steady_clock::now () - start).count ();
-    out.statistics.push_back (stats);
-    out.level_offsets.push_back (points->size ());
-    if (!progress.report (step, 1.0))
-    {
-      error = "cancelled";
-      return false;
-    }
-  }
-
-  // The output geometry: every point projected onto S_{P_L} for its normal and curvature.
-  out.normals = orientation;
-  if (options.final_h > 0.0)
-  {
-    mls::MLSParameters params = options.mls;
-    params.h = options.final_h;
-    params.max_settle_steps = 0;
-    const auto report = [&] (double f) { return progress.report (steps, f); };
-    if (!detail::computeSurfaceGeometry (points, orientation, params, {}, {}, options.curvature_field, threads, report,
-                                         out.normals, out.curvatures, out.final_projection_failures))
-    {
-      error = "cancelled";
-      return false;
-    }
-  }
-  out.points = std::move (*points);
-  return true;
+  return finalGeometry (b);
 }
 
 } // namespace refine

@@ -50,6 +50,21 @@ struct MLSResult
   bool valid () const { return isValid (status); }
 };
 
+/** \brief Eq. (6), MLS(r) = r + (t + g(0,0) + Delta) n, from a point \a from on r's normal line: the point
+ * \a height along the reference plane's normal \a n from \a from (from + height n).
+ * From q = r + t n the height is g(0,0) + Delta (projectPoint; Eq. 3 when Delta = 0); from the projection
+ * MLS(r) = q + g(0,0) n of Eq. (3) it is Delta alone (a refined point placed on S_P displaced towards
+ * S_R). Each caller keeps its own grouping, q + (g(0,0) + Delta) n or (q + g(0,0) n) + Delta n: streams
+ * depend on the arithmetic bit for bit.
+ * \param[in] from a point of r's normal line (q, or MLS(r))
+ * \param[in] height the signed distance along \a n from \a from
+ * \param[in] n the unit normal of r's reference plane */
+inline Eigen::Vector3d
+mlsPoint (const Eigen::Vector3d& from, double height, const Eigen::Vector3d& n)
+{
+  return from + height * n;
+}
+
 /** \brief Project \a r onto the MLS surface of \a neighbours: MLS(r) = q + (g(0,0) + displacement) n,
  * Eq. (3) with displacement 0 and Eq. (6) otherwise.
  * Invalid statuses leave \c point equal to \a r and the geometry at its defaults.
