@@ -61,6 +61,160 @@ isIdentityGains (const std::vector<double>& gains)
   return std::all_of (gains.begin (), gains.end (), [] (double g) { return g == 1.0; });
 }
 
+namespace {
+
+/** What the stages of a filtering share: the gains, the steps they split into, and the output so far. */
+struct FilterState
+{
+  FilterState (const Hierarchy& h, const BandFilterOptions& o, Hierarchy& result, std::string& e)
+  : in (h), options (o), out (result), error (e), threads (detail::threadCount (o.threads))
+  {}
+  /** Progress in thousandths of the whole filtering: \a stage of \c stages, \a fraction done. */
+  bool report (std::size_t stage, double fraction) const
+  {
+    if (!options.progress)
+      return true;
+    const std::size_t total = 1000 * stages;
+    return options.progress (std::min (total, static_cast<std::size_t> (1000.0 * (static_cast<double> (stage) + fraction))),
+                             total);
+  }
+
+  const Hierarchy& in;
+  const BandFilterOptions& options;
+  Hierarchy& out;
+  std::string& error;
+  int threads;
+  std::vector<double> gains;          ///< one per step of \c in
+  std::size_t first_changed = 0;      ///< steps [first_changed, zero_from) are filtered point by point,
+  std::size_t zero_from = 0;          ///< [zero_from, steps) rebuilt
+  std::size_t stages = 1;             ///< progress stages: the filtered steps and the last one
+  std::vector<Eigen::Vector3d> moves; ///< x' - x of every point filtered so far
+};
+
+/** The gains, one per step (missing ones 1), and the steps they filter and rebuild. */
+void
+splitSteps (FilterState& f)
+{
+  const std::size_t steps = f.in.statistics.size ();
+  f.gains.assign (steps, 1.0);
+  std::copy_n (f.options.gains.begin (), std::min (steps, f.options.gains.size ()), f.gains.begin ());
+  f.zero_from = steps;
+  while (f.zero_from > 0 && f.gains[f.zero_from - 1] == 0.0)
+    --f.zero_from;
+  f.first_changed = static_cast<std::size_t> (
+      std::find_if (f.gains.begin (), f.gains.end (), [] (double g) { return g != 1.0; }) - f.gains.begin ());
+  f.stages = (f.zero_from > f.first_changed ? f.zero_from - f.first_changed : 0) + 1;
+}
+
+/** P'_{zero_from} before filtering: \a in's levels 0 .. zero_from, without the output geometry. */
+void
+keepPrefix (FilterState& f)
+{
+  const std::size_t kept = f.in.level_offsets[f.zero_from + 1];
+  Hierarchy& out = f.out;
+  out = f.in;
+  out.points.resize (kept);
+  out.displacements.resize (kept); // checkHierarchy: every per-point array has all points
+  out.parents.resize (kept);
+  out.insertion_normals.resize (kept);
+  out.normals.resize (kept);
+  out.curvatures.clear ();
+  out.level_offsets.resize (f.zero_from + 2);
+  out.statistics.resize (f.zero_from);
+  out.final_projection_failures = 0;
+  f.moves.assign (kept, Eigen::Vector3d::Zero ());
+}
+
+/** One point j inserted by a filtered step: its foot on S_{P_i} (Eq. 6 undone), carried along by its
+ * parent's move, projected onto S_{P'_i} and displaced by gain x Delta (Eq. 3, 6); where that
+ * projection fails, the foot displaced along the old normal. */
+void
+filterPoint (FilterState& f, const mls::NeighbourIndex<pcl::PointXYZ>& tree, const mls::MLSParameters& params,
+             double gain, std::size_t j, FilterScratch& s)
+{
+  const Hierarchy& in = f.in;
+  Hierarchy& out = f.out;
+  const pcl::PointXYZ& x = in.points[j];
+  const Eigen::Vector3d position (x.x, x.y, x.z);
+  const Eigen::Vector3d n = in.insertion_normals[j].cast<double> ();
+  const double displacement = in.displacements[j];
+  const Eigen::Vector3d start =
+      mls::mlsPoint (position, -displacement, n) + f.moves[static_cast<std::size_t> (in.parents[j])];
+  tree.gather (start, params.searchRadius (), s.neighbours, s.search);
+  const mls::MLSResult r = mls::projectPoint (start, s.neighbours, params, gain * displacement, n);
+  Eigen::Vector3d placed = mls::mlsPoint (start, gain * displacement, n);
+  if (r.valid ())
+  {
+    placed = r.point;
+    out.insertion_normals[j] = r.plane.normal ().cast<float> ();
+    out.normals[j] = out.insertion_normals[j];
+  }
+  out.points[j] = pcl::PointXYZ (static_cast<float> (placed.x ()), static_cast<float> (placed.y ()),
+                                 static_cast<float> (placed.z ()));
+  out.displacements[j] = gain * displacement;
+  f.moves[j] = Eigen::Vector3d (out.points[j].x, out.points[j].y, out.points[j].z) - position;
+}
+
+/** One filtered step i (parallel): every point it inserted placed on S_{P'_i} (filterPoint). False when
+ * cancelled. */
+bool
+filterStep (FilterState& f, std::size_t step)
+{
+  const double gain = f.gains[step];
+  const std::size_t begin = f.in.level_offsets[step + 1], end = f.in.level_offsets[step + 2];
+  auto level_source = pcl::make_shared<Cloud> ();
+  level_source->assign (f.out.points.begin (), f.out.points.begin () + static_cast<std::ptrdiff_t> (begin),
+                        static_cast<pcl::index_t> (begin));
+  mls::MLSParameters params = f.options.mls;
+  params.h = f.in.statistics[step].parameters.h;
+  params.max_settle_steps = 0;
+  const mls::NeighbourIndex<pcl::PointXYZ> tree (level_source, params.kernel, params.searchRadius ());
+  const auto filter_point = [&] (std::size_t i, FilterScratch& s) { filterPoint (f, tree, params, gain, begin + i, s); };
+  const std::size_t stage = step - f.first_changed;
+  return detail::parallelFor<FilterScratch> (end - begin, f.threads, filter_point,
+                                             [&] (double fraction) { return f.report (stage, fraction); });
+}
+
+/** The zero bands: reference-free MLS upsampling of P'_{zero_from} with the remaining schedule,
+ * appended to the output. */
+bool
+rebuildZeroBands (FilterState& f)
+{
+  auto base = pcl::make_shared<Cloud> (f.out.points);
+  BuildOptions build;
+  build.mls = f.options.mls;
+  for (std::size_t step = f.zero_from; step < f.in.statistics.size (); ++step)
+    build.schedule.push_back (f.in.statistics[step].parameters);
+  build.final_h = f.options.final_h;
+  build.curvature_field = f.options.curvature_field;
+  build.threads = f.options.threads;
+  build.progress = [&] (std::size_t done, std::size_t total) {
+    return f.report (f.stages - 1, static_cast<double> (done) / static_cast<double> (std::max<std::size_t> (1, total)));
+  };
+  Hierarchy rebuilt;
+  if (!buildHierarchy (base, f.out.insertion_normals, nullptr, build, rebuilt, f.error))
+  {
+    f.error = "rebuilding the zero-gain levels failed: " + f.error;
+    return false;
+  }
+  appendContinuation (f.out, std::move (rebuilt));
+  return true;
+}
+
+/** The output normals and curvatures on S_{P'_L} of width final_h, when it is set. */
+bool
+filteredGeometry (FilterState& f)
+{
+  if (!(f.options.final_h > 0.0))
+    return true;
+  mls::MLSParameters params = f.options.mls;
+  params.h = f.options.final_h;
+  return detail::computeHierarchyGeometry (f.out, params, {}, f.options.curvature_field, f.threads,
+                                           [&] (double fraction) { return f.report (f.stages - 1, fraction); });
+}
+
+} // namespace
+
 bool
 filterHierarchy (const Hierarchy& in, const BandFilterOptions& options, Hierarchy& out, std::string& error)
 {
@@ -76,120 +230,32 @@ filterHierarchy (const Hierarchy& in, const BandFilterOptions& options, Hierarch
     error = bad;
     return false;
   }
-  const std::size_t steps = in.statistics.size ();
-  std::vector<double> gains (steps, 1.0);
-  std::copy_n (options.gains.begin (), std::min (steps, options.gains.size ()), gains.begin ());
-  if (isIdentityGains (gains))
+  FilterState f (in, options, out, error);
+  splitSteps (f);
+  if (isIdentityGains (f.gains))
   {
     out = in;
     return true;
   }
-  // Steps [first_changed, zero_from) are filtered point by point; [zero_from, steps) rebuilt.
-  std::size_t zero_from = steps;
-  while (zero_from > 0 && gains[zero_from - 1] == 0.0)
-    --zero_from;
-  const auto first_changed =
-      static_cast<std::size_t> (std::find_if (gains.begin (), gains.end (), [] (double g) { return g != 1.0; }) - gains.begin ());
-  const int threads = detail::threadCount (options.threads);
-  const std::size_t stages = (zero_from > first_changed ? zero_from - first_changed : 0) + 1;
-  const auto report = [&] (std::size_t stage, double fraction) {
-    if (!options.progress)
+  keepPrefix (f);
+  for (std::size_t step = f.first_changed; step < f.zero_from; ++step)
+    if (!filterStep (f, step))
+    {
+      error = "cancelled";
+      out.clear ();
+      return false;
+    }
+  if (f.zero_from < f.in.statistics.size ())
+  {
+    if (rebuildZeroBands (f))
       return true;
-    const std::size_t total = 1000 * stages;
-    return options.progress (std::min (total, static_cast<std::size_t> (1000.0 * (static_cast<double> (stage) + fraction))),
-                             total);
-  };
-
-  // P'_{zero_from}: the unfiltered prefix, then the filtered levels.
-  const std::size_t kept = in.level_offsets[zero_from + 1];
-  out = in;
-  out.points.resize (kept);
-  out.displacements.resize (kept); // checkHierarchy: every per-point array has all points
-  out.parents.resize (kept);
-  out.insertion_normals.resize (kept);
-  out.normals.resize (kept);
-  out.curvatures.clear ();
-  out.level_offsets.resize (zero_from + 2);
-  out.statistics.resize (zero_from);
-  out.final_projection_failures = 0;
-  std::vector<Eigen::Vector3d> moves (kept, Eigen::Vector3d::Zero ()); // x' - x of every point so far
-  for (std::size_t step = first_changed; step < zero_from; ++step)
-  {
-    const double gain = gains[step];
-    const std::size_t begin = in.level_offsets[step + 1], end = in.level_offsets[step + 2];
-    auto level_source = pcl::make_shared<Cloud> ();
-    level_source->assign (out.points.begin (), out.points.begin () + static_cast<std::ptrdiff_t> (begin),
-                          static_cast<pcl::index_t> (begin));
-    mls::MLSParameters params = options.mls;
-    params.h = in.statistics[step].parameters.h;
-    params.max_settle_steps = 0;
-    const mls::NeighbourIndex<pcl::PointXYZ> tree (level_source, params.kernel, params.searchRadius ());
-    const auto filter_point = [&] (std::size_t i, FilterScratch& s) {
-      const std::size_t j = begin + i;
-      const pcl::PointXYZ& x = in.points[j];
-      const Eigen::Vector3d position (x.x, x.y, x.z);
-      const Eigen::Vector3d n = in.insertion_normals[j].cast<double> ();
-      const double displacement = in.displacements[j];
-      // The point's foot on S_{P_i}, carried along by its parent's move, onto S_{P'_i} (Eq. 3, 6).
-      const Eigen::Vector3d start = position - displacement * n + moves[static_cast<std::size_t> (in.parents[j])];
-      tree.gather (start, params.searchRadius (), s.neighbours, s.search);
-      const mls::MLSResult r = mls::projectPoint (start, s.neighbours, params, gain * displacement, n);
-      Eigen::Vector3d placed = start + gain * displacement * n;
-      if (r.valid ())
-      {
-        placed = r.point;
-        out.insertion_normals[j] = r.plane.normal ().cast<float> ();
-        out.normals[j] = out.insertion_normals[j];
-      }
-      out.points[j] = pcl::PointXYZ (static_cast<float> (placed.x ()), static_cast<float> (placed.y ()),
-                                     static_cast<float> (placed.z ()));
-      out.displacements[j] = gain * displacement;
-      moves[j] = Eigen::Vector3d (out.points[j].x, out.points[j].y, out.points[j].z) - position;
-    };
-    const std::size_t stage = step - first_changed;
-    if (!detail::parallelFor<FilterScratch> (end - begin, threads, filter_point,
-                                             [&] (double f) { return report (stage, f); }))
-    {
-      error = "cancelled";
-      out.clear ();
-      return false;
-    }
+    out.clear ();
+    return false;
   }
-  const auto last_report = [&] (double f) { return report (stages - 1, f); };
-
-  if (zero_from < steps)
+  if (!filteredGeometry (f))
   {
-    // The zero bands: reference-free MLS upsampling of P'_{zero_from} with the remaining schedule.
-    auto base = pcl::make_shared<Cloud> (out.points);
-    BuildOptions build;
-    build.mls = options.mls;
-    for (std::size_t step = zero_from; step < steps; ++step)
-      build.schedule.push_back (in.statistics[step].parameters);
-    build.final_h = options.final_h;
-    build.curvature_field = options.curvature_field;
-    build.threads = options.threads;
-    build.progress = [&] (std::size_t done, std::size_t total) {
-      return last_report (static_cast<double> (done) / static_cast<double> (std::max<std::size_t> (1, total)));
-    };
-    Hierarchy rebuilt;
-    if (!buildHierarchy (base, out.insertion_normals, nullptr, build, rebuilt, error))
-    {
-      error = "rebuilding the zero-gain levels failed: " + error;
-      out.clear ();
-      return false;
-    }
-    appendContinuation (out, std::move (rebuilt));
-    return true;
-  }
-  if (options.final_h > 0.0)
-  {
-    mls::MLSParameters params = options.mls;
-    params.h = options.final_h;
-    if (!detail::computeHierarchyGeometry (out, params, {}, options.curvature_field, threads, last_report))
-    {
-      error = "cancelled";
-      return false;
-    }
+    error = "cancelled";
+    return false;
   }
   return true;
 }
