@@ -104,12 +104,15 @@ writeChunk (std::uint8_t tag, const std::vector<std::uint8_t>& payload, std::vec
   w.bytes (payload.data (), payload.size ());
 }
 
+namespace {
+
+/** The header's frame: its signature, version and flags, its declared size (\a declared_size, the
+ * whole header) within the stream, and its CRC-32 (the last 4 bytes of the header). \a fields_begin is
+ * where the fields start. */
 ReadStatus
-readHeader (const std::uint8_t* data, std::size_t size, StreamHeader& header, std::size_t& header_bytes,
-            std::string& error)
+readHeaderFrame (const std::uint8_t* data, std::size_t size, StreamHeader& header, std::uint32_t& declared_size,
+                 std::size_t& fields_begin, std::string& error)
 {
-  header = StreamHeader ();
-  header_bytes = 0;
   // Byte by byte: data may be null when size is 0 (memcmp's pointers must be valid even then).
   bool signature = true;
   for (std::size_t k = 0; k < 4 && k < size; ++k)
@@ -120,7 +123,6 @@ readHeader (const std::uint8_t* data, std::size_t size, StreamHeader& header, st
     return ReadStatus::Invalid;
   }
   ByteReader r (data, size);
-  std::uint32_t declared_size = 0;
   const std::uint8_t* magic = nullptr;
   if (!r.span (4, magic) || !r.u16 (header.version) || !r.u16 (header.flags) || !r.u32 (declared_size))
   {
@@ -151,7 +153,15 @@ readHeader (const std::uint8_t* data, std::size_t size, StreamHeader& header, st
     error = "the header is corrupt (CRC-32 mismatch)";
     return ReadStatus::Invalid;
   }
-  ByteReader fields (data + r.position (), declared_size - 4 - r.position ());
+  fields_begin = r.position ();
+  return ReadStatus::Ok;
+}
+
+/** The header's fields, in writeHeader's order; false (\a error set) when they do not fill \a fields
+ * exactly or announce too many levels. */
+bool
+readHeaderFields (ByteReader& fields, StreamHeader& header, std::string& error)
+{
   std::uint8_t context_mode = 0, levels = 0;
   bool ok = fields.u64 (header.input_points);
   for (int k = 0; k < 3; ++k)
@@ -166,7 +176,7 @@ readHeader (const std::uint8_t* data, std::size_t size, StreamHeader& header, st
   {
     error = "the header announces " + std::to_string (levels) + " levels (at most " +
             std::to_string (max_stream_levels) + ")";
-    return ReadStatus::Invalid;
+    return false;
   }
   for (unsigned int k = 0; ok && k < levels; ++k)
   {
@@ -177,9 +187,28 @@ readHeader (const std::uint8_t* data, std::size_t size, StreamHeader& header, st
   if (!ok || fields.remaining () != 0)
   {
     error = "the header's fields do not fill its declared size";
-    return ReadStatus::Invalid;
+    return false;
   }
   header.context_mode = static_cast<ContextMode> (context_mode);
+  return true;
+}
+
+} // namespace
+
+ReadStatus
+readHeader (const std::uint8_t* data, std::size_t size, StreamHeader& header, std::size_t& header_bytes,
+            std::string& error)
+{
+  header = StreamHeader ();
+  header_bytes = 0;
+  std::uint32_t declared_size = 0;
+  std::size_t fields_begin = 0;
+  if (const ReadStatus frame = readHeaderFrame (data, size, header, declared_size, fields_begin, error);
+      frame != ReadStatus::Ok)
+    return frame;
+  ByteReader fields (data + fields_begin, declared_size - 4 - fields_begin);
+  if (!readHeaderFields (fields, header, error))
+    return ReadStatus::Invalid;
   const std::string field_error = checkHeaderFields (header);
   if (!field_error.empty ())
   {
