@@ -88,6 +88,15 @@ public:
 protected:
   void performProcessing (PointCloudOut& output) override;
   std::string getClassName () const { return "MLSSmoothing"; }
+  /** \brief used_h_: h, or the default multiple of the mean spacing; false when it cannot be derived. */
+  bool resolveGaussianWidth ();
+  /** \brief \a surface on the input with this stage's parameters; false when it cannot start. */
+  bool initSurface (MLSSurface<PointInT>& surface) const;
+  /** \brief The finite points of indices_, in order, and their input indices (the others are counted). */
+  void collectQueries (std::vector<Eigen::Vector3d>& queries, pcl::Indices& query_indices);
+  /** \brief Counts every status and compacts \a output to the valid projections, in order. */
+  void keepValid (const std::vector<mls::ProjectionStatus>& statuses, const pcl::Indices& query_indices,
+                  PointCloudOut& output);
 
   using pcl::CloudSurfaceProcessing<PointInT, PointOutT>::input_;
   using pcl::CloudSurfaceProcessing<PointInT, PointOutT>::indices_;

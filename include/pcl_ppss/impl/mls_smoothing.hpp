@@ -34,21 +34,24 @@ pcl_ppss::MLSSmoothing<PointInT, PointOutT>::process (PointCloudOut& output)
 }
 
 template <typename PointInT, typename PointOutT>
-void
-pcl_ppss::MLSSmoothing<PointInT, PointOutT>::performProcessing (PointCloudOut& output)
+bool
+pcl_ppss::MLSSmoothing<PointInT, PointOutT>::resolveGaussianWidth ()
 {
   used_h_ = h_;
-  if (used_h_ == 0.0)
-  {
-    used_h_ = default_h_over_spacing * estimatePointSpacing (*input_);
-    if (!(used_h_ > 0.0))
-    {
-      PCL_ERROR ("[pcl_ppss::MLSSmoothing::performProcessing] Cannot derive h: the cloud has fewer than 9 "
-                 "finite points or no extent. Set it with setGaussianWidth().\n");
-      return;
-    }
-  }
-  MLSSurface<PointInT> surface;
+  if (used_h_ != 0.0)
+    return true;
+  used_h_ = default_h_over_spacing * estimatePointSpacing (*input_);
+  if (used_h_ > 0.0)
+    return true;
+  PCL_ERROR ("[pcl_ppss::MLSSmoothing::performProcessing] Cannot derive h: the cloud has fewer than 9 "
+             "finite points or no extent. Set it with setGaussianWidth().\n");
+  return false;
+}
+
+template <typename PointInT, typename PointOutT>
+bool
+pcl_ppss::MLSSmoothing<PointInT, PointOutT>::initSurface (MLSSurface<PointInT>& surface) const
+{
   mls::MLSParameters params;
   params.h = used_h_;
   params.order = order_;
@@ -61,13 +64,14 @@ pcl_ppss::MLSSmoothing<PointInT, PointOutT>::performProcessing (PointCloudOut& o
   surface.setNumberOfThreads (threads_);
   if (search_)
     surface.setSearchMethod (search_);
-  if (!surface.initCompute ())
-    return;
+  return surface.initCompute ();
+}
 
-  // The queries: finite points of indices_, in order.
-  const Eigen::Vector3d viewpoint = input_->sensor_origin_.template head<3> ().template cast<double> ();
-  std::vector<Eigen::Vector3d> queries;
-  pcl::Indices query_indices;
+template <typename PointInT, typename PointOutT>
+void
+pcl_ppss::MLSSmoothing<PointInT, PointOutT>::collectQueries (std::vector<Eigen::Vector3d>& queries,
+                                                              pcl::Indices& query_indices)
+{
   queries.reserve (indices_->size ());
   query_indices.reserve (indices_->size ());
   for (const auto index : *indices_)
@@ -81,6 +85,42 @@ pcl_ppss::MLSSmoothing<PointInT, PointOutT>::performProcessing (PointCloudOut& o
     queries.emplace_back (p.x, p.y, p.z);
     query_indices.push_back (index);
   }
+}
+
+template <typename PointInT, typename PointOutT>
+void
+pcl_ppss::MLSSmoothing<PointInT, PointOutT>::keepValid (const std::vector<mls::ProjectionStatus>& statuses,
+                                                         const pcl::Indices& query_indices, PointCloudOut& output)
+{
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < statuses.size (); ++i)
+  {
+    ++status_counts_[static_cast<std::size_t> (statuses[i])];
+    if (!mls::isValid (statuses[i]))
+      continue;
+    if (kept != i)
+      output[kept] = output[i];
+    corresponding_indices_.push_back (query_indices[i]);
+    ++kept;
+  }
+  output.resize (kept);
+  output.width = static_cast<std::uint32_t> (output.size ());
+  output.height = 1;
+  output.is_dense = true;
+}
+
+template <typename PointInT, typename PointOutT>
+void
+pcl_ppss::MLSSmoothing<PointInT, PointOutT>::performProcessing (PointCloudOut& output)
+{
+  MLSSurface<PointInT> surface;
+  if (!resolveGaussianWidth () || !initSurface (surface))
+    return;
+  // The queries: finite points of indices_, in order.
+  std::vector<Eigen::Vector3d> queries;
+  pcl::Indices query_indices;
+  collectQueries (queries, query_indices);
+  const Eigen::Vector3d viewpoint = input_->sensor_origin_.template head<3> ().template cast<double> ();
   const auto hint_of = [&] (std::size_t i) {
     return detail::normalHintOf ((*input_)[query_indices[i]], queries[i], viewpoint);
   };
@@ -104,22 +144,7 @@ pcl_ppss::MLSSmoothing<PointInT, PointOutT>::performProcessing (PointCloudOut& o
     output.clear ();
     return;
   }
-
-  std::size_t kept = 0;
-  for (std::size_t i = 0; i < queries.size (); ++i)
-  {
-    ++status_counts_[static_cast<std::size_t> (statuses[i])];
-    if (!mls::isValid (statuses[i]))
-      continue;
-    if (kept != i)
-      output[kept] = output[i];
-    corresponding_indices_.push_back (query_indices[i]);
-    ++kept;
-  }
-  output.resize (kept);
-  output.width = static_cast<std::uint32_t> (output.size ());
-  output.height = 1;
-  output.is_dense = true;
+  keepValid (statuses, query_indices, output);
 }
 
 #define PCL_PPSS_INSTANTIATE_MLSSmoothing(In, Out) template class pcl_ppss::MLSSmoothing<In, Out>;
