@@ -414,20 +414,6 @@ candidateSurvives (const BuildOptions& options, const StepState& st, const Candi
     ++counters.rejected_lift;
     return false;
   }
-  double target = 1.0, dither = 0.0;
-  if (options.target_spacing || options.max_points > 0)
-    dither = candidateDither (c.position, rho);
-  if (options.target_spacing)
-  {
-    at.query.position = c.position;
-    target = options.target_spacing (at.query);
-    // Thinned after packing: one that would never be kept is not packed either.
-    if (options.thin_after_packing ? !(densityKeepFraction (target, rho) > 0.0) : !refinesAt (target, rho, dither))
-    {
-      ++counters.rejected_density;
-      return false;
-    }
-  }
   s.hull_points.clear ();
   for (std::size_t m = 0; m < s.neighbours.size (); ++m)
   {
@@ -444,6 +430,21 @@ candidateSurvives (const BuildOptions& options, const StepState& st, const Candi
   {
     ++counters.rejected_hull;
     return false;
+  }
+  // The target last: most candidates fail the distance test, which costs less than a target query.
+  double target = 1.0, dither = 0.0;
+  if (options.target_spacing || options.max_points > 0)
+    dither = candidateDither (c.position, rho);
+  if (options.target_spacing)
+  {
+    at.query.position = c.position;
+    target = options.target_spacing (at.query);
+    // Thinned after packing: one that would never be kept is not packed either.
+    if (options.thin_after_packing ? !(densityKeepFraction (target, rho) > 0.0) : !refinesAt (target, rho, dither))
+    {
+      ++counters.rejected_density;
+      return false;
+    }
   }
   survivor = {c.position, at.index, target * std::exp2 (-dither), target, dither};
   return true;
