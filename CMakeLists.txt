@@ -43,6 +43,7 @@ add_library(pcl_ppss
   src/mls/differential_geometry.cpp
   src/mls/mls_projection.cpp
   src/mls/cell_grid.cpp
+  src/mls/point_spacing.cpp
   src/mls_surface.cpp
   src/mls_smoothing.cpp
   src/point_spacing.cpp
@@ -56,6 +57,8 @@ add_library(pcl_ppss
   src/refine/spacing_map.cpp
   src/refine/band_filter.cpp
   src/refine/adaptive_refinement.cpp
+  src/refine/base_selection.cpp
+  src/refine/refinement.cpp
   src/ppss_refiner.cpp
   src/ppss_base_sampler.cpp
   src/eval/triangle_mesh.cpp

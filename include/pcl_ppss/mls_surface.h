@@ -5,6 +5,7 @@
  */
 #pragma once
 
+#include <pcl_ppss/common/progress.h> // ProgressCallback, kept here for code that includes only this header
 #include <pcl_ppss/mls/cell_grid.h>
 #include <pcl_ppss/mls/gather_neighbourhood.h>
 #include <pcl_ppss/mls/mls_parameters.h>
@@ -20,9 +21,6 @@
 #include <vector>
 
 namespace pcl_ppss {
-
-/** \brief Called between chunks of a long loop with (done, total). Return false to cancel. */
-using ProgressCallback = std::function<bool (std::size_t done, std::size_t total)>;
 
 /** \brief The MLS surface S_P of a point set P (Sec. 3): projects any point near it.
  *

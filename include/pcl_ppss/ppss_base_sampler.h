@@ -6,73 +6,29 @@
  */
 #pragma once
 
-#include <pcl_ppss/mls_surface.h> // ProgressCallback
+#include <pcl_ppss/mls_surface.h> // kept for code that relied on it; ProgressCallback is in common/progress.h
+#include <pcl_ppss/refine/base_selection.h>
 
 #include <pcl/filters/filter_indices.h>
 
 #include <cstddef>
 #include <cstdint>
-#include <random>
-#include <utility>
 #include <vector>
 
 namespace pcl_ppss {
 
-/** \brief The default neighbourhood size h of the base set: four times the mean point spacing
- * (estimatePointSpacing). Base points are more than h apart and (with the coverage pass) every
- * point is within h of one: a random sequential packing of discs of diameter h, about
- * 0.55 / (pi (h/2)^2) = 0.70 / h^2 points per unit area, i.e. about 4.4% of the points. */
-constexpr double default_base_h_over_spacing = 4.0;
+/** \brief The default neighbourhood size h of the base set (refine::default_base_h_over_spacing). */
+using refine::default_base_h_over_spacing;
+/** \brief The seeded visiting order of the base set (refine::seededPermutation, refine::boundedDraw). */
+using refine::boundedDraw;
+using refine::seededPermutation;
 
-/** \brief A uniform bounded draw in [0, range) from the raw 64-bit output of \a rng: rejection of the
- * 2^64 mod range lowest values, then the remainder. Unlike std::uniform_int_distribution its results
- * are the same with every standard library (the output of std::mt19937_64 is fixed by the standard).
- * \param[in,out] rng the generator
- * \param[in] range the number of values, > 0
- */
-inline std::uint64_t
-boundedDraw (std::mt19937_64& rng, std::uint64_t range)
-{
-  const std::uint64_t threshold = (std::uint64_t{0} - range) % range; // 2^64 mod range
-  std::uint64_t x = rng ();
-  while (x < threshold)
-    x = rng ();
-  return x % range;
-}
+/** \brief What one run of PPSSBaseSampler did (refine::BaseSelectionStatistics). The counts do not
+ * depend on the number of threads. */
+using PPSSBaseSamplerStatistics = refine::BaseSelectionStatistics;
 
-/** \brief A pseudo-random permutation of 0 .. n-1 (Fisher-Yates from the back, with boundedDraw on a
- * std::mt19937_64 seeded with \a seed): the same on every platform for the same (n, seed).
- * \param[in] n the number of elements
- * \param[in] seed the generator's seed
- */
-inline std::vector<std::size_t>
-seededPermutation (std::size_t n, std::uint64_t seed)
-{
-  std::vector<std::size_t> permutation (n);
-  for (std::size_t i = 0; i < n; ++i)
-    permutation[i] = i;
-  std::mt19937_64 rng (seed);
-  for (std::size_t i = n; i > 1; --i)
-    std::swap (permutation[i - 1], permutation[static_cast<std::size_t> (boundedDraw (rng, i))]);
-  return permutation;
-}
-
-/** \brief What one run of PPSSBaseSampler did. The counts do not depend on the number of threads. */
-struct PPSSBaseSamplerStatistics
-{
-  std::size_t reference_points = 0;    ///< |R|: distinct finite points of the filter's indices
-  std::size_t non_finite = 0;          ///< indices of non-finite (or out-of-range) points, left out of R
-  std::size_t visited = 0;             ///< points of R walked over by the selection pass (|R| unless cancelled)
-  std::size_t tested = 0;              ///< visited points still allowed at their turn: their planes were compared
-  std::size_t accepted = 0;            ///< tested points that passed the normal test: the paper's P_0
-  std::size_t rejected_deviation = 0;  ///< tested points whose normals deviate by more than epsilon
-  std::size_t rejected_degenerate = 0; ///< tested points with too few points in Q_i or a degenerate plane
-  std::size_t coverage_added = 0;      ///< points admitted by the coverage pass
-  std::size_t speculative_tests = 0;   ///< plane tests run, with those discarded (see the class description)
-  double h = 0.0;                      ///< the neighbourhood size h used
-};
-
-/** \brief The base point set P_0 of a PPSS (Fleishman et al. 2003, Sec. 4.2; DESIGN.md 3).
+/** \brief The base point set P_0 of a PPSS (Fleishman et al. 2003, Sec. 4.2; DESIGN.md 3): a PCL
+ * filter over refine::selectBaseSet, the algorithm's non-template core.
  *
  * R is the input cloud restricted to the indices (setIndices), finite points only, each index once.
  * The points of R are visited in a seeded pseudo-random order (seededPermutation). A point r_i that
@@ -174,9 +130,12 @@ protected:
   /** \brief Fills \a indices with the kept points (see the class description). */
   void applyFilter (pcl::Indices& indices) override;
 
-  /** \brief The base set in selection order into selection_order_; false (after a PCL_ERROR) on bad
-   * input or cancellation. */
+  /** \brief The base set in selection order into selection_order_ (refine::selectBaseSet over R);
+   * false (after a PCL_ERROR) on bad input or cancellation. */
   bool selectBase ();
+  /** \brief R: the distinct finite points of the filter's indices, in increasing index order (their
+   * input indices); the others are counted in statistics_.non_finite. */
+  pcl::Indices referenceIndices ();
 
   double search_radius_ = 0.0;
   double max_normal_deviation_ = 0.01;

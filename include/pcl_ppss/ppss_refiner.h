@@ -11,6 +11,7 @@
 #include <pcl_ppss/point_spacing.h>
 #include <pcl_ppss/refine/hierarchy.h>
 #include <pcl_ppss/refine/level_schedule.h>
+#include <pcl_ppss/refine/refinement.h>
 #include <pcl_ppss/refine/target_spacing.h>
 
 #include <pcl/surface/processing.h>
@@ -160,8 +161,17 @@ public:
   const std::string& getErrorMessage () const { return error_; }
 
 protected:
+  /** \brief The stages of a run: the base set, R, refine::refineBaseSet, the output cloud. */
   void performProcessing (PointCloudOut& output) override;
-  bool makeSchedule (std::size_t base_size, double base_spacing);
+  /** \brief The finite points of indices_ (their indices into base_indices_), with the direction
+   * each normal should agree with (the point's normal, else towards the sensor origin). */
+  pcl::PointCloud<pcl::PointXYZ>::Ptr collectBase (std::vector<Eigen::Vector3f>& orientation);
+  /** \brief The finite points of the reference cloud, or null without one. */
+  pcl::PointCloud<pcl::PointXYZ>::Ptr collectReference ();
+  /** \brief The setters' values, as the refinement core takes them. */
+  refine::RefinementSettings refinementSettings () const;
+  /** \brief The hierarchy as PointOutT: base points keep their fields, inserted ones inherit their parent's. */
+  void writeOutput (PointCloudOut& output) const;
   std::string getClassName () const { return "PPSSRefiner"; }
 
   using pcl::CloudSurfaceProcessing<PointInT, PointOutT>::input_;

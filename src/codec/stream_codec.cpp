@@ -7,16 +7,17 @@
 #include <pcl_ppss/codec/stream_codec.h>
 #include <pcl_ppss/codec/stream_format.h>
 #include <pcl_ppss/mls/mls_projection.h>
-#include <pcl_ppss/point_spacing.h>
-#include <pcl_ppss/ppss_base_sampler.h>
-#include <pcl_ppss/ppss_refiner.h>
+#include <pcl_ppss/mls/point_spacing.h>
 #include <pcl_ppss/refine/adaptive_refinement.h>
 #include <pcl_ppss/refine/band_filter.h>
+#include <pcl_ppss/refine/base_selection.h>
 #include <pcl_ppss/refine/level_schedule.h>
+#include <pcl_ppss/refine/refinement.h>
 #include <pcl_ppss/refine/spacing_map.h>
 
 #include <pcl/common/common.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -65,27 +66,27 @@ finishRates (CodecStatistics& statistics)
   statistics.base_guaranteed_error = 0.5 * std::sqrt (3.0) * statistics.grid_step;
 }
 
-/** \brief The refiner both sides run: same schedule, fits and final pass; only the hook and the
+/** \brief The refinement both sides run: same schedule, fits and final pass; only the hook and the
  * reference differ. */
-void
-configureRefiner (PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ>& refiner, const StreamHeader& header,
-                  std::size_t levels, unsigned int threads)
+refine::RefinementSettings
+refinementSettingsOf (const StreamHeader& header, std::size_t levels, unsigned int threads)
 {
-  // An empty schedule means "halving from h_0" to the refiner: the level count and h_0 say it is none.
-  refiner.setSchedule (std::vector<refine::LevelParameters> (header.schedule.begin (),
-                                                             header.schedule.begin () + static_cast<long> (levels)));
-  refiner.setNumberOfLevels (static_cast<int> (levels));
+  refine::RefinementSettings settings;
+  // An empty schedule means "halving from h_0" to the refinement: the level count and h_0 say it is none.
+  settings.schedule.assign (header.schedule.begin (), header.schedule.begin () + static_cast<long> (levels));
+  settings.levels = static_cast<int> (levels);
   if (!header.schedule.empty ())
   {
-    refiner.setGaussianWidth (header.schedule.front ().h);
-    refiner.setSamplingInterval (header.schedule.front ().rho);
+    settings.h0 = header.schedule.front ().h;
+    settings.rho0 = header.schedule.front ().rho;
   }
-  refiner.setPolynomialOrder (header.polynomial_order);
-  refiner.setCutoff (header.cutoff);
-  refiner.setWeightKernel (header.kernel ());
-  refiner.setMaxRounds (header.max_rounds);
-  refiner.setFinalGaussianWidth (header.final_h);
-  refiner.setNumberOfThreads (threads);
+  settings.mls.order = header.polynomial_order;
+  settings.mls.cutoff = header.cutoff;
+  settings.mls.kernel = header.kernel ();
+  settings.mls.max_rounds = header.max_rounds;
+  settings.final_h = header.final_h;
+  settings.threads = threads;
+  return settings;
 }
 
 /** \brief The decoded base set: the cells' grid points, in Morton order. */
@@ -131,19 +132,6 @@ moveBack (refine::Hierarchy& hierarchy, const Eigen::Vector3d& origin)
   }
 }
 
-/** \brief Maps a sub-task's progress into [begin, end] thousandths of the whole. */
-ProgressCallback
-subProgress (const ProgressCallback& progress, std::size_t begin, std::size_t end)
-{
-  if (!progress)
-    return {};
-  return [progress, begin, end] (std::size_t done, std::size_t total) {
-    const std::size_t part = total > 0 ? begin + (end - begin) * done / total : begin;
-    return progress (part, 1000);
-  };
-}
-
-
 /** \brief The header's share of the statistics (sizes and rates come later). */
 void
 describeHeader (const StreamHeader& header, CodecStatistics& statistics)
@@ -174,7 +162,7 @@ mls::MLSParameters
 noiseFit (double spacing)
 {
   mls::MLSParameters params;
-  params.h = default_h_over_spacing * spacing;
+  params.h = mls::default_h_over_spacing * spacing;
   return params;
 }
 
@@ -205,7 +193,7 @@ localScheduleCodes (const mls::CellGrid& grid, const pcl::PointCloud<pcl::PointX
 }
 
 /** \brief R's noise relative to its spacing s: the RMS distance from up to 2,000 evenly strided points
- * of R to R's MLS surface at h = 2 s (default_h_over_spacing), over s. About 0.05 on clean scans.
+ * of R to R's MLS surface at h = 2 s (mls::default_h_over_spacing), over s. About 0.05 on clean scans.
  * \a grid: referenceGridOf R. */
 double
 relativeNoise (const pcl::PointCloud<pcl::PointXYZ>& cloud, const mls::CellGrid& grid, double spacing)
@@ -235,7 +223,7 @@ refine::SpacingMap
 spacingMapOf (const pcl::PointCloud<pcl::PointXYZ>& base, const SpacingCodes& codes, const StreamHeader& header)
 {
   // The base set is relative to the box's corner (moveBack), so the lattice's origin is zero.
-  double step = estimatePointSpacing (base);
+  double step = mls::estimatePointSpacing (base);
   if (!(step > 0.0))
     step = header.diagonal () / 64.0;
   return refine::SpacingMap (sitesOf (base), spacingValues (codes), step, Eigen::Vector3d::Zero ());
@@ -271,15 +259,15 @@ localLevelCount (double rho0, const SpacingCodes& codes)
   return levels;
 }
 
-/** \brief The refiner's schedule-dependent settings on both sides: the map as the target, settled
+/** \brief The refinement's schedule-dependent settings on both sides: the map as the target, settled
  * points not projected, thinning after packing. */
 void
-setLocalSchedule (PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ>& refiner, const refine::SpacingMap& map)
+setLocalSchedule (refine::RefinementSettings& settings, const refine::SpacingMap& map)
 {
-  refiner.setTargetSpacing (map.target ());
-  refiner.setSettledRatio (settled_ratio);
-  refiner.setThinAfterPacking (true);
-  refiner.setLocalWidths (true);
+  settings.target_spacing = map.target ();
+  settings.settled_ratio = settled_ratio;
+  settings.thin_after_packing = true;
+  settings.local_widths = true;
 }
 
 /** \brief A chunk's payload inside the stream's bytes. */
@@ -376,53 +364,43 @@ narrowestReferenceWidth (double noise)
 double
 referenceWidthFor (double error_abs, double spacing, double noise)
 {
-  const double narrow = narrowestReferenceWidth (noise), wide = std::max (default_h_over_spacing, narrow);
+  const double narrow = narrowestReferenceWidth (noise), wide = std::max (mls::default_h_over_spacing, narrow);
   const double fine = 0.02, coarse = 0.2; // e D / s where the ladder ends
   const double r = error_abs / spacing;
   const double t = std::clamp (std::log10 (r / fine) / std::log10 (coarse / fine), 0.0, 1.0);
   return (narrow + t * (wide - narrow)) * spacing;
 }
 
-bool
-encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
-                std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction, CodecStatistics& statistics,
-                std::string& error)
+namespace {
+
+/** \brief Empty when \a reference and \a options can be encoded, else why not. */
+std::string
+checkEncoderInput (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options)
 {
-  const auto start = Clock::now ();
-  stream.clear ();
-  reconstruction.clear ();
-  statistics = CodecStatistics ();
   if (!reference || reference->size () < 16)
-  {
-    error = "the cloud to encode needs at least 16 finite points (got " +
-            std::to_string (reference ? reference->size () : 0) + ")";
-    return false;
-  }
+    return "the cloud to encode needs at least 16 finite points (got " +
+           std::to_string (reference ? reference->size () : 0) + ")";
   for (const auto& p : *reference)
     if (!std::isfinite (p.x) || !std::isfinite (p.y) || !std::isfinite (p.z))
-    {
-      error = "the cloud to encode has non-finite points (remove them first)";
-      return false;
-    }
+      return "the cloud to encode has non-finite points (remove them first)";
   if (!(options.error_bound > 0.0 && options.error_bound < 1.0) ||
       !(options.base_error_bound >= 0.0 && options.base_error_bound < 1.0))
-  {
-    error = "the error bound must be in (0, 1) (a fraction of the bounding-box diagonal); got " +
-            std::to_string (options.error_bound);
-    return false;
-  }
+    return "the error bound must be in (0, 1) (a fraction of the bounding-box diagonal); got " +
+           std::to_string (options.error_bound);
   if (options.levels < -1 || options.levels > static_cast<int> (max_stream_levels))
-  {
-    error = "the number of levels must be in 0.." + std::to_string (max_stream_levels) + " (or -1: derived)";
-    return false;
-  }
-  // Format 1 (the Gaussian kernel) has no spacing chunk: its levels are uniform.
-  const bool local = options.schedule == LevelSchedule::Local && options.kernel == mls::WeightKernel::Compact;
+    return "the number of levels must be in 0.." + std::to_string (max_stream_levels) + " (or -1: derived)";
+  return {};
+}
 
-  StreamHeader header;
-  header.input_points = reference->size ();
+/** \brief The header's fields that R and the options fix (the base set and the schedule come later).
+ * \return false (\a error set) when R has no extent */
+bool
+startHeader (const pcl::PointCloud<pcl::PointXYZ>& reference, const EncoderOptions& options, bool local,
+             StreamHeader& header, std::string& error)
+{
+  header.input_points = reference.size ();
   pcl::PointXYZ lo, hi;
-  pcl::getMinMax3D (*reference, lo, hi);
+  pcl::getMinMax3D (reference, lo, hi);
   header.box_min = lo.getVector3fMap ().cast<double> ();
   header.box_max = hi.getVector3fMap ().cast<double> ();
   const double diagonal = header.diagonal ();
@@ -442,38 +420,43 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   header.version = options.kernel == mls::WeightKernel::Compact ? (local ? stream_version : std::uint16_t{2})
                                                                  : oldest_stream_version;
   header.final_h = 0.0;
+  return true;
+}
 
-  // Format 3 codes R relative to the box's corner (moveBack).
-  const Eigen::Vector3d origin = local ? header.box_min : Eigen::Vector3d::Zero ();
-  const pcl::PointCloud<pcl::PointXYZ>::ConstPtr cloud = local ? shiftedCloud (*reference, origin) : reference;
-
-  // The base set: sampled from R, quantized, and from here on only its decoded form is used.
-  const double spacing = estimatePointSpacing (*cloud);
-  if (!(spacing > 0.0))
+/** \brief The indices of R's base set (refine::selectBaseSet), in increasing order. */
+bool
+sampleBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const EncoderOptions& options, double spacing,
+               std::vector<std::size_t>& base_indices, std::string& error)
+{
+  refine::BaseSelectionOptions sampler;
+  sampler.h = options.base_radius > 0.0 ? options.base_radius : default_base_radius_over_spacing * spacing;
+  sampler.max_normal_deviation = options.max_normal_deviation;
+  sampler.seed = options.seed;
+  sampler.cutoff = options.cutoff;
+  sampler.kernel = options.kernel;
+  sampler.threads = options.threads;
+  sampler.progress = ProgressSpan (options.progress, 0, 150).callback ();
+  refine::BaseSelectionStatistics sampled;
+  if (refine::selectBaseSet (cloud, sampler, base_indices, sampled, error) != refine::BaseSelectionStatus::Ok)
   {
-    error = "cannot estimate the point spacing of the cloud to encode";
+    error = "the base set cannot be sampled: " + error;
     return false;
   }
-  // The encoder's own measures of R (its local spacings, its noise) share one grid.
-  std::unique_ptr<mls::CellGrid> reference_grid;
-  if (local || !(options.reference_width > 0.0))
-    reference_grid = std::make_unique<mls::CellGrid> (referenceGridOf (*cloud, spacing));
-  PPSSBaseSampler<pcl::PointXYZ> sampler;
-  sampler.setInputCloud (cloud);
-  sampler.setSearchRadius (options.base_radius > 0.0 ? options.base_radius : default_base_radius_over_spacing * spacing);
-  sampler.setMaxNormalDeviation (options.max_normal_deviation);
-  sampler.setSeed (options.seed);
-  sampler.setCutoff (options.cutoff);
-  sampler.setWeightKernel (options.kernel);
-  sampler.setNumberOfThreads (options.threads);
-  sampler.setProgressCallback (subProgress (options.progress, 0, 150));
-  pcl::Indices base_indices;
-  sampler.filter (base_indices);
+  std::sort (base_indices.begin (), base_indices.end ());
   if (base_indices.size () < 3)
   {
     error = "the base sampler kept " + std::to_string (base_indices.size ()) + " points (at least 3 are needed)";
     return false;
   }
+  return true;
+}
+
+/** \brief The base set's grid cells, and in \a base its decoded form (the only one used from here on). */
+bool
+quantizeBaseSet (const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<std::size_t>& base_indices,
+                 const Eigen::Vector3d& origin, StreamHeader& header, std::vector<std::uint64_t>& cells,
+                 pcl::PointCloud<pcl::PointXYZ>::Ptr& base, std::string& error)
+{
   QuantizationGrid grid;
   if (!makeQuantizationGrid (header.box_min, header.box_max, header.grid_step, grid, error))
     return false;
@@ -482,28 +465,34 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   std::vector<Eigen::Vector3d> base_positions;
   base_positions.reserve (base_indices.size ());
   for (const auto index : base_indices)
-    base_positions.push_back ((*cloud)[index].getVector3fMap ().cast<double> ());
-  const std::vector<std::uint64_t> cells = quantizeToCells (base_positions, grid);
-  const auto base = cellsToCloud (cells, grid);
+    base_positions.push_back (cloud[index].getVector3fMap ().cast<double> ());
+  cells = quantizeToCells (base_positions, grid);
+  base = cellsToCloud (cells, grid);
   header.base_points = static_cast<std::uint32_t> (base->size ());
   if (base->size () < 3)
   {
     error = "the quantized base set has fewer than 3 distinct points; use a smaller error bound";
     return false;
   }
+  return true;
+}
 
-  // The schedule, fixed here and written to the header.
+/** \brief The encoder's schedule, fixed here and written to the header; with the local schedule also
+ * its spacing codes and the map both sides interpolate from them. \a reference_grid: referenceGridOf R. */
+bool
+fixSchedule (const pcl::PointCloud<pcl::PointXYZ>& base, const mls::CellGrid* reference_grid, double spacing,
+             const EncoderOptions& options, bool local, StreamHeader& header, SpacingCodes& spacing_codes,
+             refine::SpacingMap& spacing_map, std::string& error)
+{
   const double h0 = options.gaussian_width > 0.0 ? options.gaussian_width
-                                                  : default_h_over_spacing * estimatePointSpacing (*base);
+                                                  : mls::default_h_over_spacing * mls::estimatePointSpacing (base);
   const double rho0 =
       options.sampling_interval > 0.0 ? options.sampling_interval : default_rho0_over_spacing * spacing;
-  SpacingCodes spacing_codes;
-  refine::SpacingMap spacing_map;
   int levels = options.levels;
   if (local)
   {
-    spacing_codes = localScheduleCodes (*reference_grid, *base, spacing);
-    spacing_map = spacingMapOf (*base, spacing_codes, header);
+    spacing_codes = localScheduleCodes (*reference_grid, base, spacing);
+    spacing_map = spacingMapOf (base, spacing_codes, header);
     if (levels < 0)
       levels = localLevelCount (rho0, spacing_codes);
   }
@@ -515,17 +504,25 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
     error = "the encoder's parameters cannot be coded: invalid header: " + invalid;
     return false;
   }
+  return true;
+}
 
-  // The levels: the refiner from the decoded base set towards R, every displacement quantized in the hook.
-  const DisplacementQuantizer quantizer{header.displacement_step};
-  DisplacementPredictor predictor (header.context_mode, header.schedule);
-  std::vector<std::vector<std::uint8_t>> coded (header.schedule.size ());
-  std::vector<std::unique_ptr<RangeEncoder>> encoders;
-  std::vector<DisplacementModels> models (header.schedule.size ());
-  std::vector<std::uint32_t> symbols (header.schedule.size (), 0), points (header.schedule.size (), 0);
-  for (auto& bytes : coded)
-    encoders.push_back (std::make_unique<RangeEncoder> (bytes));
-  const refine::DisplacementHook hook = [&] (const refine::InsertionContext& insertion, double delta) {
+/** \brief The encoder's side of the levels: every displacement quantized, predicted and range coded
+ * per level (the closed loop: the hook returns the value the decoder will place). */
+struct LevelEncoders
+{
+  LevelEncoders (const StreamHeader& header)
+    : quantizer{header.displacement_step}, predictor (header.context_mode, header.schedule),
+      coded (header.schedule.size ()), models (header.schedule.size ()), symbols (header.schedule.size (), 0),
+      points (header.schedule.size (), 0)
+  {
+    for (auto& bytes : coded)
+      encoders.push_back (std::make_unique<RangeEncoder> (bytes));
+  }
+
+  /** \brief The refine::DisplacementHook: code Delta (NaN: a skip), return the quantized value. */
+  double place (const refine::InsertionContext& insertion, double delta)
+  {
     const auto level = static_cast<std::size_t> (insertion.level);
     const DisplacementPrediction prediction = predictor.predict (insertion);
     CodedDisplacement symbol, residual;
@@ -542,72 +539,333 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
       return std::numeric_limits<double>::quiet_NaN ();
     ++points[level];
     return quantizer.value (symbol.k);
-  };
-  PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ> refiner;
-  configureRefiner (refiner, header, header.schedule.size (), options.threads);
-  refiner.setInputCloud (base);
-  refiner.setReferenceCloud (cloud);
+  }
+
+  const DisplacementQuantizer quantizer;
+  DisplacementPredictor predictor;
+  std::vector<std::vector<std::uint8_t>> coded;
+  std::vector<std::unique_ptr<RangeEncoder>> encoders;
+  std::vector<DisplacementModels> models;
+  std::vector<std::uint32_t> symbols, points;
+};
+
+/** \brief The direction each base normal should agree with: towards the cloud's sensor origin (zero),
+ * as PPSSRefiner takes it for points without normals. */
+std::vector<Eigen::Vector3f>
+viewpointHints (const pcl::PointCloud<pcl::PointXYZ>& base)
+{
+  const Eigen::Vector3d viewpoint = base.sensor_origin_.head<3> ().cast<double> ();
+  std::vector<Eigen::Vector3f> hints;
+  hints.reserve (base.size ());
+  for (const auto& p : base)
+    hints.push_back ((viewpoint - Eigen::Vector3d (p.x, p.y, p.z)).cast<float> ());
+  return hints;
+}
+
+/** \brief The levels: the refinement from the decoded base set towards R, every displacement
+ * quantized in \a coders' hook; the width of S_R in \a statistics. */
+bool
+encodeLevels (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base, const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
+              const mls::CellGrid* reference_grid, double spacing, const refine::SpacingMap& spacing_map,
+              const EncoderOptions& options, bool local, const StreamHeader& header, LevelEncoders& coders,
+              refine::Hierarchy& reconstruction, CodecStatistics& statistics, std::string& error)
+{
+  refine::RefinementSettings settings = refinementSettingsOf (header, header.schedule.size (), options.threads);
   const double noise = options.reference_width > 0.0 ? 0.0 : relativeNoise (*cloud, *reference_grid, spacing);
+  const double error_abs = options.error_bound * header.diagonal ();
   statistics.relative_noise = noise;
-  statistics.reference_width = options.reference_width > 0.0
-                                   ? options.reference_width
-                                   : referenceWidthFor (options.error_bound * diagonal, spacing, noise);
-  refiner.setReferenceGaussianWidth (statistics.reference_width);
+  statistics.reference_width =
+      options.reference_width > 0.0 ? options.reference_width : referenceWidthFor (error_abs, spacing, noise);
+  settings.reference_h = statistics.reference_width;
   if (local)
   {
-    setLocalSchedule (refiner, spacing_map);
+    setLocalSchedule (settings, spacing_map);
     if (!(options.reference_width > 0.0))
     { // S_R as wide as R's own spacing there asks (the map holds it x rho_over_level_spacing)
-      const double error_abs = options.error_bound * diagonal;
-      refiner.setReferenceWidthField ([spacing_map, error_abs, noise] (const Eigen::Vector3d& x) {
+      settings.reference_width_at = [spacing_map, error_abs, noise] (const Eigen::Vector3d& x) {
         const double interval = spacing_map.at (x);
         return interval > 0.0 ? referenceWidthFor (error_abs, interval / rho_over_level_spacing, noise) : 0.0;
-      });
+      };
     }
   }
-  refiner.setDisplacementHook (hook);
-  refiner.setProgressCallback (subProgress (options.progress, 150, 1000));
-  pcl::PointCloud<pcl::PointXYZ> refined;
-  refiner.process (refined);
-  if (!refiner.getErrorMessage ().empty ())
+  settings.hook = [&coders] (const refine::InsertionContext& insertion, double delta) {
+    return coders.place (insertion, delta);
+  };
+  settings.progress = ProgressSpan (options.progress, 150, 1000).callback ();
+  refine::RefinementRun run;
+  if (!refine::refineBaseSet (base, viewpointHints (*base), cloud, settings, run, reconstruction, error))
   {
-    error = "refinement failed: " + refiner.getErrorMessage ();
+    error = "refinement failed: " + error;
     return false;
   }
-  reconstruction = refiner.takeHierarchy ();
-  if (local)
-    moveBack (reconstruction, origin);
+  return true;
+}
 
-  // The stream.
+/** \brief The stream: header, base chunk, spacing chunk (local schedule), one chunk per level; the
+ * sizes into \a statistics. */
+void
+writeStream (const StreamHeader& header, const std::vector<std::uint64_t>& cells, const SpacingCodes* spacing_codes,
+             LevelEncoders& coders, std::vector<std::uint8_t>& stream, CodecStatistics& statistics)
+{
   writeHeader (header, stream);
   statistics.header_bytes = stream.size ();
-  writeChunk (base_chunk_tag, encodeCells (cells, grid.depth), stream);
+  writeChunk (base_chunk_tag, encodeCells (cells, header.grid_depth), stream);
   statistics.base_bytes = stream.size () - statistics.header_bytes;
-  if (local)
+  if (spacing_codes)
   {
     const std::size_t before = stream.size ();
-    writeChunk (spacing_chunk_tag, encodeSpacingCodes (spacing_codes), stream);
+    writeChunk (spacing_chunk_tag, encodeSpacingCodes (*spacing_codes), stream);
     statistics.spacing_bytes = stream.size () - before;
   }
   for (std::size_t level = 0; level < header.schedule.size (); ++level)
   {
-    encoders[level]->finish ();
+    coders.encoders[level]->finish ();
+    const auto& coded = coders.coded[level];
     std::vector<std::uint8_t> payload;
-    payload.reserve (level_payload_prefix + coded[level].size ());
+    payload.reserve (level_payload_prefix + coded.size ());
     ByteWriter counts (payload);
-    counts.u32 (symbols[level]);
-    counts.u32 (points[level]);
-    counts.bytes (coded[level].data (), coded[level].size ());
+    counts.u32 (coders.symbols[level]);
+    counts.u32 (coders.points[level]);
+    counts.bytes (coded.data (), coded.size ());
     const std::size_t before = stream.size ();
     writeChunk (level_chunk_tag, payload, stream);
     LevelCodeStatistics level_statistics;
     level_statistics.rho = header.schedule[level].rho;
     level_statistics.h = header.schedule[level].h;
-    level_statistics.symbols = symbols[level];
-    level_statistics.points = points[level];
+    level_statistics.symbols = coders.symbols[level];
+    level_statistics.points = coders.points[level];
     level_statistics.bytes = stream.size () - before;
     statistics.levels.push_back (level_statistics);
   }
+}
+
+} // namespace
+
+namespace {
+
+/** \brief The decoder's side of the levels: the hook returns the decoded displacements, and refuses
+ * (infinity: stops the refinement, \c error set) a level that runs out of symbols or is corrupt. */
+struct LevelDecoders
+{
+  LevelDecoders (const StreamHeader& header, const std::vector<LevelPayload>& payloads)
+    : quantizer{header.displacement_step}, predictor (header.context_mode, header.schedule), levels (payloads),
+      models (payloads.size ()), symbols (payloads.size (), 0), points (payloads.size (), 0)
+  {
+    for (const auto& level : levels)
+      decoders.push_back (std::make_unique<RangeDecoder> (level.coded, level.coded_size));
+  }
+
+  /** \brief The refine::DisplacementHook: the next decoded displacement of the insertion's level. */
+  double place (const refine::InsertionContext& insertion)
+  {
+    const auto level = static_cast<std::size_t> (insertion.level);
+    if (level >= levels.size () || symbols[level] >= levels[level].symbols)
+    {
+      error = "level " + std::to_string (level + 1) + " codes fewer displacements than the surface asks for";
+      return std::numeric_limits<double>::infinity (); // stops the refiner
+    }
+    const DisplacementPrediction prediction = predictor.predict (insertion);
+    CodedDisplacement symbol;
+    const bool decoded = models[level].decode (*decoders[level], prediction.context, symbol);
+    if (decoded && !symbol.skip)
+      symbol.k += prediction.value;
+    if (!decoded || decoders[level]->overrun () > 0 || (!symbol.skip && points[level] >= levels[level].points) ||
+        (!symbol.skip && (symbol.k > max_quantized_magnitude || symbol.k < -max_quantized_magnitude)))
+    {
+      error = "level " + std::to_string (level + 1) + " is corrupt (its coded displacements do not decode)";
+      return std::numeric_limits<double>::infinity ();
+    }
+    predictor.record (insertion, symbol, prediction);
+    ++symbols[level];
+    if (symbol.skip)
+      return std::numeric_limits<double>::quiet_NaN ();
+    ++points[level];
+    return quantizer.value (symbol.k);
+  }
+
+  /** \brief Empty when every level decoded exactly the symbols and points it announces. */
+  std::string checkCounts () const
+  {
+    for (std::size_t level = 0; level < levels.size (); ++level)
+      if (symbols[level] != levels[level].symbols || points[level] != levels[level].points)
+        return "level " + std::to_string (level + 1) + " is corrupt: it announces " +
+               std::to_string (levels[level].symbols) + " displacements, the surface asked for " +
+               std::to_string (symbols[level]);
+    return {};
+  }
+
+  const DisplacementQuantizer quantizer;
+  DisplacementPredictor predictor;
+  const std::vector<LevelPayload>& levels;
+  std::vector<std::unique_ptr<RangeDecoder>> decoders;
+  std::vector<DisplacementModels> models;
+  std::vector<std::uint32_t> symbols, points;
+  std::string error;
+};
+
+/** \brief Empty when the points the stream announces fit the decoder's limit, else why not. */
+std::string
+checkAnnouncedPoints (const StreamHeader& header, const std::vector<LevelPayload>& levels, const DecoderOptions& options)
+{
+  std::size_t announced_points = header.base_points;
+  for (const auto& level : levels)
+    announced_points += level.points;
+  if (announced_points <= options.max_points)
+    return {};
+  return "the stream announces " + std::to_string (announced_points) + " points, more than " +
+         std::to_string (options.max_points) + " (the decoder's limit, DecoderOptions::max_points)";
+}
+
+/** \brief The decoded base set and, with the local schedule, the spacing map of its codes. */
+bool
+decodeBaseSet (const StreamHeader& header, const std::uint8_t* base_payload, std::size_t base_size,
+               const ChunkView& spacing_chunk, pcl::PointCloud<pcl::PointXYZ>::Ptr& base,
+               refine::SpacingMap& spacing_map, std::string& error)
+{
+  std::vector<std::uint64_t> cells;
+  if (!decodeCells (base_payload, base_size, header.grid_depth, header.base_points, cells, error))
+    return false;
+  QuantizationGrid grid = header.grid ();
+  if (header.localSchedule ())
+    grid.origin = Eigen::Vector3d::Zero (); // relative to the box's corner (moveBack)
+  base = cellsToCloud (cells, grid);
+  if (!header.localSchedule ())
+    return true;
+  SpacingCodes spacing_codes;
+  if (!decodeSpacingCodes (spacing_chunk.data, spacing_chunk.size, base->size (), spacing_codes, error))
+    return false;
+  spacing_map = spacingMapOf (*base, spacing_codes, header);
+  return true;
+}
+
+/** \brief How the decoder runs after the levels: band filter after moving back (format 3 with gains),
+ * adaptive steps. */
+struct DecodePlan
+{
+  bool adaptive = false;     ///< adaptive steps after the coded levels
+  bool filter_after = false; ///< filterHierarchy of the moved-back hierarchy
+};
+
+/** \brief The refinement again, without a reference: the hook returns the decoded displacements. */
+bool
+decodeLevels (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base, const refine::SpacingMap& spacing_map,
+              const StreamHeader& header, const std::vector<LevelPayload>& levels, const DecoderOptions& options,
+              const DecodePlan& plan, refine::Hierarchy& decoded, refine::RefinementRun& run, std::string& error)
+{
+  refine::RefinementSettings settings = refinementSettingsOf (header, levels.size (), options.threads);
+  // those passes cover all
+  settings.final_geometry = options.final_geometry && !plan.adaptive && !plan.filter_after;
+  settings.curvature_field = options.curvature_field;
+  if (header.localSchedule ())
+    setLocalSchedule (settings, spacing_map);
+  LevelDecoders coders (header, levels);
+  settings.hook = [&coders] (const refine::InsertionContext& insertion, double) { return coders.place (insertion); };
+  if (!plan.filter_after)
+    settings.gains = options.level_gains;
+  settings.progress = plan.adaptive ? ProgressSpan (options.progress, 0, 500).callback () : options.progress;
+  const bool refined = refine::refineBaseSet (base, viewpointHints (*base), nullptr, settings, run, decoded, error);
+  if (!coders.error.empty ())
+  {
+    error = coders.error;
+    return false;
+  }
+  if (!refined)
+  {
+    error = "refinement failed: " + error;
+    return false;
+  }
+  error = coders.checkCounts ();
+  return error.empty ();
+}
+
+/** \brief The decoded hierarchy's band filter (format 3, after moveBack: the result is filterHierarchy
+ * of the encoder's reconstruction). */
+bool
+filterDecoded (refine::Hierarchy& decoded, const StreamHeader& header, const DecoderOptions& options,
+               const DecodePlan& plan, double final_h, std::string& error)
+{
+  const refine::BandFilterOptions filter =
+      refine::bandFilterOptionsFor (options.level_gains, refinementSettingsOf (header, 0, options.threads).mls,
+                                    options.final_geometry && !plan.adaptive ? final_h : 0.0, options.curvature_field,
+                                    options.threads);
+  refine::Hierarchy filtered;
+  if (!refine::filterHierarchy (decoded, filter, filtered, error))
+    return false;
+  decoded = std::move (filtered);
+  return true;
+}
+
+/** \brief The adaptive steps after the coded levels (refine::refineAdaptively). */
+bool
+refineDecodedAdaptively (const refine::Hierarchy& decoded, const StreamHeader& header, const DecoderOptions& options,
+                         double final_h, refine::Hierarchy& result, std::string& error)
+{
+  refine::AdaptiveOptions more;
+  more.levels = options.adaptive_levels;
+  more.target_spacing = options.target_spacing;
+  more.max_points = options.adaptive_max_points;
+  more.mls = refinementSettingsOf (header, 0, options.threads).mls;
+  more.final_h = options.final_geometry ? final_h : 0.0;
+  more.curvature_field = options.curvature_field;
+  more.threads = options.threads;
+  more.progress = ProgressSpan (options.progress, 500, 1000).callback ();
+  return refine::refineAdaptively (decoded, more, result, error);
+}
+
+} // namespace
+
+bool
+encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
+                std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction, CodecStatistics& statistics,
+                std::string& error)
+{
+  const auto start = Clock::now ();
+  stream.clear ();
+  reconstruction.clear ();
+  statistics = CodecStatistics ();
+  if (const std::string invalid = checkEncoderInput (reference, options); !invalid.empty ())
+  {
+    error = invalid;
+    return false;
+  }
+  // Format 1 (the Gaussian kernel) has no spacing chunk: its levels are uniform.
+  const bool local = options.schedule == LevelSchedule::Local && options.kernel == mls::WeightKernel::Compact;
+  StreamHeader header;
+  if (!startHeader (*reference, options, local, header, error))
+    return false;
+  // Format 3 codes R relative to the box's corner (moveBack).
+  const Eigen::Vector3d origin = local ? header.box_min : Eigen::Vector3d::Zero ();
+  const pcl::PointCloud<pcl::PointXYZ>::ConstPtr cloud = local ? shiftedCloud (*reference, origin) : reference;
+
+  // The base set: sampled from R, quantized, and from here on only its decoded form is used.
+  const double spacing = mls::estimatePointSpacing (*cloud);
+  if (!(spacing > 0.0))
+  {
+    error = "cannot estimate the point spacing of the cloud to encode";
+    return false;
+  }
+  // The encoder's own measures of R (its local spacings, its noise) share one grid.
+  std::unique_ptr<mls::CellGrid> reference_grid;
+  if (local || !(options.reference_width > 0.0))
+    reference_grid = std::make_unique<mls::CellGrid> (referenceGridOf (*cloud, spacing));
+  std::vector<std::size_t> base_indices;
+  std::vector<std::uint64_t> cells;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr base;
+  if (!sampleBaseSet (cloud, options, spacing, base_indices, error) ||
+      !quantizeBaseSet (*cloud, base_indices, origin, header, cells, base, error))
+    return false;
+  SpacingCodes spacing_codes;
+  refine::SpacingMap spacing_map;
+  if (!fixSchedule (*base, reference_grid.get (), spacing, options, local, header, spacing_codes, spacing_map, error))
+    return false;
+
+  LevelEncoders coders (header);
+  if (!encodeLevels (base, cloud, reference_grid.get (), spacing, spacing_map, options, local, header, coders,
+                     reconstruction, statistics, error))
+    return false;
+  if (local)
+    moveBack (reconstruction, origin);
+  writeStream (header, cells, local ? &spacing_codes : nullptr, coders, stream, statistics);
   describeHeader (header, statistics);
   statistics.total_bytes = stream.size ();
   finishRates (statistics);
@@ -630,133 +888,31 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
   ChunkView spacing_chunk;
   if (!readStreamParts (data, size, wanted, header, base_payload, base_size, spacing_chunk, levels, statistics, error))
     return false;
-  std::size_t announced_points = header.base_points;
-  for (const auto& level : levels)
-    announced_points += level.points;
-  if (announced_points > options.max_points)
+  if (const std::string refused = checkAnnouncedPoints (header, levels, options); !refused.empty ())
   {
-    error = "the stream announces " + std::to_string (announced_points) + " points, more than " +
-            std::to_string (options.max_points) + " (the decoder's limit, DecoderOptions::max_points)";
+    error = refused;
     return false;
   }
-  std::vector<std::uint64_t> cells;
-  if (!decodeCells (base_payload, base_size, header.grid_depth, header.base_points, cells, error))
-    return false;
-  QuantizationGrid grid = header.grid ();
-  if (header.localSchedule ())
-    grid.origin = Eigen::Vector3d::Zero (); // relative to the box's corner (moveBack)
-  const auto base = cellsToCloud (cells, grid);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr base;
   refine::SpacingMap spacing_map;
-  if (header.localSchedule ())
-  {
-    SpacingCodes spacing_codes;
-    if (!decodeSpacingCodes (spacing_chunk.data, spacing_chunk.size, base->size (), spacing_codes, error))
-      return false;
-    spacing_map = spacingMapOf (*base, spacing_codes, header);
-  }
+  if (!decodeBaseSet (header, base_payload, base_size, spacing_chunk, base, spacing_map, error))
+    return false;
 
-  // The refiner again, without a reference: the hook returns the decoded displacements.
-  const DisplacementQuantizer quantizer{header.displacement_step};
-  DisplacementPredictor predictor (header.context_mode, header.schedule);
-  std::vector<std::unique_ptr<RangeDecoder>> decoders;
-  std::vector<DisplacementModels> models (levels.size ());
-  std::vector<std::uint32_t> symbols (levels.size (), 0), points (levels.size (), 0);
-  for (const auto& level : levels)
-    decoders.push_back (std::make_unique<RangeDecoder> (level.coded, level.coded_size));
-  std::string hook_error;
-  const refine::DisplacementHook hook = [&] (const refine::InsertionContext& insertion, double) {
-    const auto level = static_cast<std::size_t> (insertion.level);
-    if (level >= levels.size () || symbols[level] >= levels[level].symbols)
-    {
-      hook_error = "level " + std::to_string (level + 1) + " codes fewer displacements than the surface asks for";
-      return std::numeric_limits<double>::infinity (); // stops the refiner
-    }
-    const DisplacementPrediction prediction = predictor.predict (insertion);
-    CodedDisplacement symbol;
-    const bool decoded = models[level].decode (*decoders[level], prediction.context, symbol);
-    if (decoded && !symbol.skip)
-      symbol.k += prediction.value;
-    if (!decoded || decoders[level]->overrun () > 0 || (!symbol.skip && points[level] >= levels[level].points) ||
-        (!symbol.skip && (symbol.k > max_quantized_magnitude || symbol.k < -max_quantized_magnitude)))
-    {
-      hook_error = "level " + std::to_string (level + 1) + " is corrupt (its coded displacements do not decode)";
-      return std::numeric_limits<double>::infinity ();
-    }
-    predictor.record (insertion, symbol, prediction);
-    ++symbols[level];
-    if (symbol.skip)
-      return std::numeric_limits<double>::quiet_NaN ();
-    ++points[level];
-    return quantizer.value (symbol.k);
-  };
-  PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ> refiner;
-  configureRefiner (refiner, header, levels.size (), options.threads);
-  const bool adaptive = options.adaptive_levels > 0;
+  DecodePlan plan;
+  plan.adaptive = options.adaptive_levels > 0;
   // Format 3 filters after moveBack, so that its result is filterHierarchy of the encoder's reconstruction.
-  const bool filter_after = header.localSchedule () && !refine::isIdentityGains (options.level_gains);
-  refiner.setComputeFinalGeometry (options.final_geometry && !adaptive && !filter_after); // those passes cover all
-  refiner.setCurvatureField (options.curvature_field);
-  refiner.setInputCloud (base);
-  if (header.localSchedule ())
-    setLocalSchedule (refiner, spacing_map);
-  refiner.setDisplacementHook (hook);
-  if (!filter_after)
-    refiner.setLevelGains (options.level_gains);
-  refiner.setProgressCallback (adaptive ? subProgress (options.progress, 0, 500) : options.progress);
-  pcl::PointCloud<pcl::PointXYZ> refined;
-  refiner.process (refined);
-  if (!hook_error.empty ())
-  {
-    error = hook_error;
+  plan.filter_after = header.localSchedule () && !refine::isIdentityGains (options.level_gains);
+  refine::Hierarchy decoded;
+  refine::RefinementRun run;
+  if (!decodeLevels (base, spacing_map, header, levels, options, plan, decoded, run, error))
     return false;
-  }
-  if (!refiner.getErrorMessage ().empty ())
-  {
-    error = "refinement failed: " + refiner.getErrorMessage ();
-    return false;
-  }
-  for (std::size_t level = 0; level < levels.size (); ++level)
-    if (symbols[level] != levels[level].symbols || points[level] != levels[level].points)
-    {
-      error = "level " + std::to_string (level + 1) + " is corrupt: it announces " +
-              std::to_string (levels[level].symbols) + " displacements, the surface asked for " +
-              std::to_string (symbols[level]);
-      return false;
-    }
-  refine::Hierarchy decoded = refiner.takeHierarchy ();
   if (header.localSchedule ())
     moveBack (decoded, header.box_min);
-  if (filter_after)
+  if (plan.filter_after && !filterDecoded (decoded, header, options, plan, run.final_h, error))
+    return false;
+  if (plan.adaptive)
   {
-    refine::BandFilterOptions filter;
-    filter.gains = options.level_gains;
-    filter.mls.order = header.polynomial_order;
-    filter.mls.cutoff = header.cutoff;
-    filter.mls.kernel = header.kernel ();
-    filter.mls.max_rounds = header.max_rounds;
-    filter.final_h = options.final_geometry && !adaptive ? refiner.getUsedFinalGaussianWidth () : 0.0;
-    filter.curvature_field = options.curvature_field;
-    filter.threads = options.threads;
-    refine::Hierarchy filtered;
-    if (!refine::filterHierarchy (decoded, filter, filtered, error))
-      return false;
-    decoded = std::move (filtered);
-  }
-  if (adaptive)
-  {
-    refine::AdaptiveOptions more;
-    more.levels = options.adaptive_levels;
-    more.target_spacing = options.target_spacing;
-    more.max_points = options.adaptive_max_points;
-    more.mls.order = header.polynomial_order;
-    more.mls.cutoff = header.cutoff;
-    more.mls.kernel = header.kernel ();
-    more.mls.max_rounds = header.max_rounds;
-    more.final_h = options.final_geometry ? refiner.getUsedFinalGaussianWidth () : 0.0;
-    more.curvature_field = options.curvature_field;
-    more.threads = options.threads;
-    more.progress = subProgress (options.progress, 500, 1000);
-    if (!refine::refineAdaptively (decoded, more, result, error))
+    if (!refineDecodedAdaptively (decoded, header, options, run.final_h, result, error))
       return false;
   }
   else

@@ -60,10 +60,7 @@ refineAdaptively (const Hierarchy& in, const AdaptiveOptions& options, Hierarchy
   build.threads = options.threads;
   // Progress: the steps the first 70%, the final surface the rest (about their share of the time).
   const bool final_pass = options.final_h > 0.0;
-  if (options.progress)
-    build.progress = [&options, final_pass] (std::size_t done, std::size_t total) {
-      return options.progress (final_pass ? 7 * done : 10 * done, 10 * total);
-    };
+  build.progress = ProgressSpan (options.progress, 0, final_pass ? 700 : 1000).callback ();
   build.target_spacing = options.target_spacing;
   build.max_points = options.max_points;
   const auto base = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> (in.points);
@@ -84,9 +81,8 @@ refineAdaptively (const Hierarchy& in, const AdaptiveOptions& options, Hierarchy
     std::vector<double> widths (static_cast<std::size_t> (in.levelCount ()), options.final_h);
     for (const LevelParameters& step : build.schedule)
       widths.push_back (default_final_width_over_rho * step.rho);
-    const auto report = [&options] (double f) {
-      return !options.progress || options.progress (static_cast<std::size_t> (700.0 + 300.0 * f), 1000);
-    };
+    const ProgressSpan final_span (options.progress, 700, 1000);
+    const auto report = [&final_span] (double f) { return final_span.fraction (f); };
     if (!detail::computeHierarchyGeometry (out, options.mls, widths, options.curvature_field,
                                            detail::threadCount (options.threads), report))
     {

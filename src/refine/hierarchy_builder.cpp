@@ -6,7 +6,7 @@
 #include <pcl_ppss/refine/grid_hash.h>
 #include <pcl_ppss/refine/hierarchy_builder.h>
 #include <pcl_ppss/refine/spacing_map.h>
-#include <pcl_ppss/point_spacing.h>
+#include <pcl_ppss/mls/point_spacing.h>
 
 #include "parallel_for.h"
 #include "surface_geometry.h"
@@ -128,10 +128,7 @@ public:
   Progress (const ProgressCallback& callback, std::size_t stages) : callback_ (callback), total_ (1000 * stages) {}
   bool report (std::size_t stage, double fraction) const
   {
-    if (!callback_)
-      return true;
-    const auto done = static_cast<std::size_t> (1000.0 * (static_cast<double> (stage) + std::min (1.0, fraction)));
-    return callback_ (std::min (done, total_), total_);
+    return ProgressSpan (callback_, 1000 * stage, 1000 * (stage + 1), total_).fraction (fraction);
   }
 
 private:
@@ -367,7 +364,7 @@ buildHierarchy (const Cloud::ConstPtr& base,
     double mean_spacing = 0.0;
     if (options.local_widths)
     {
-      mean_spacing = estimatePointSpacing (*points);
+      mean_spacing = mls::estimatePointSpacing (*points);
       if (mean_spacing > 0.0)
         widths.assign (source_count, h);
     }

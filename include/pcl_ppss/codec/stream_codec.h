@@ -4,17 +4,18 @@
  * \brief Encoding a point set into a .ppss stream and decoding it (Sec. 5, DESIGN.md 5), over plain
  * PointXYZ clouds: the non-template core behind PPSSCodec.
  *
- * Encoding: the base set (PPSSBaseSampler) is quantized on a grid and coded; the levels are then built
- * by PPSSRefiner from the *decoded* base set, and every displacement is quantized inside the refiner's
- * displacement hook, so that the encoder places each point exactly where the decoder will (closed loop).
- * Decoding runs the same refiner without a reference, its hook returning the decoded values.
+ * Encoding: the base set (refine::selectBaseSet, PPSSBaseSampler's core) is quantized on a grid and
+ * coded; the levels are then built by refine::refineBaseSet (PPSSRefiner's core) from the *decoded* base
+ * set, and every displacement is quantized inside the displacement hook, so that the encoder places
+ * each point exactly where the decoder will (closed loop). Decoding runs the same refinement without a
+ * reference, its hook returning the decoded values.
  */
 #pragma once
 
 #include <pcl_ppss/codec/displacement_coder.h>
 #include <pcl_ppss/codec/stream_format.h>
+#include <pcl_ppss/common/progress.h>
 #include <pcl_ppss/mls/curvature_field.h>
-#include <pcl_ppss/mls_surface.h>
 #include <pcl_ppss/pcl_ppss_export.h>
 #include <pcl_ppss/refine/hierarchy.h>
 #include <pcl_ppss/refine/target_spacing.h>

@@ -6,9 +6,9 @@
  */
 #pragma once
 
+#include <pcl_ppss/common/progress.h>
 #include <pcl_ppss/mls/curvature_field.h>
 #include <pcl_ppss/mls/mls_parameters.h>
-#include <pcl_ppss/mls_surface.h>
 #include <pcl_ppss/pcl_ppss_export.h>
 #include <pcl_ppss/refine/hierarchy.h>
 #include <pcl_ppss/refine/level_schedule.h>

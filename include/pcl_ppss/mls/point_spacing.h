@@ -1,0 +1,30 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * \file mls/point_spacing.h
+ * \brief The sampling density of a plain PointXYZ cloud, and the Gaussian width h derived from it:
+ * the core behind the shell's estimatePointSpacing template (pcl_ppss/point_spacing.h).
+ */
+#pragma once
+
+#include <pcl_ppss/pcl_ppss_export.h>
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+namespace pcl_ppss {
+namespace mls {
+
+/** \brief Mean point spacing s of a surface sample: for a sample of density 1/s^2 the distance to the
+ * k-th nearest neighbour is about s sqrt(k / pi); s is the mean over (up to 20,000, evenly strided)
+ * finite points of d_8 / sqrt(8 / pi). Deterministic; non-finite points are skipped.
+ * \return s, or 0 when the cloud has fewer than 9 finite points or no extent
+ */
+PCL_PPSS_EXPORT double
+estimatePointSpacing (const pcl::PointCloud<pcl::PointXYZ>& cloud);
+
+/** \brief The default Gaussian width h of the projection operator: twice the mean point spacing,
+ * so that the Gaussian weight covers about 12 points (pi h^2 / s^2), enough for a quadratic fit. */
+constexpr double default_h_over_spacing = 2.0;
+
+} // namespace mls
+} // namespace pcl_ppss
