@@ -58,6 +58,17 @@ pcl_ppss_add_test(test_ppss_codec
   test_main.cpp)
 target_link_libraries(test_ppss_codec PRIVATE pcl_io)
 
+# One-way layers (common -> mls -> refine -> codec -> PCL shells -> eval): no core includes a shell.
+find_program(PCL_PPSS_PYTHON3 NAMES python3 PATHS /usr/bin)
+if(PCL_PPSS_PYTHON3)
+  add_test(NAME check_layers COMMAND ${PCL_PPSS_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
+  # ... and the check refuses a tree where one does.
+  add_test(NAME check_layers_refuses
+           COMMAND ${PCL_PPSS_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${CMAKE_CURRENT_SOURCE_DIR}/layers_fixture)
+  set_tests_properties(check_layers_refuses PROPERTIES
+    PASS_REGULAR_EXPRESSION "refine/includes_a_shell.h:6: the refine layer includes pcl_ppss/ppss_refiner.h")
+endif()
+
 if(PCL_PPSS_BUILD_SAMPLES)
   add_subdirectory(tools)
 endif()
