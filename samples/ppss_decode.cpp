@@ -12,7 +12,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <sstream>
 #include <string>
 
 using namespace pcl::console;
@@ -62,7 +61,7 @@ main (int argc, char** argv)
   std::vector<double> gains;
   pcl_ppss::refine::TargetSpacing target;
   std::string target_text;
-  if (!pcl_ppss::tools::parseIntOption (argc, argv, "-level", level, 0, 16) ||
+  if (!pcl_ppss::tools::parseIntOption (argc, argv, "-level", level, 0, pcl_ppss::tools::maxStreamLevel ()) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-adaptive", adaptive, 0, 8) ||
       !pcl_ppss::tools::parseDoubleOption (argc, argv, "-max_points", max_points, 1.0, 1e12) ||
@@ -71,10 +70,6 @@ main (int argc, char** argv)
     return EXIT_FAILURE;
   if (adaptive < 0)
     adaptive = target ? 2 : 0;
-  std::vector<std::uint8_t> bytes;
-  if (!pcl_ppss::tools::readFileBytes (in_path, bytes))
-    return EXIT_FAILURE;
-
   pcl_ppss::PPSSCodec<pcl::PointXYZ> codec;
   codec.setNumberOfThreads (static_cast<unsigned int> (threads));
   codec.setProgressCallback (pcl_ppss::tools::makeProgressPrinter ("ppss_decode"));
@@ -93,18 +88,10 @@ main (int argc, char** argv)
   codec.setAdaptiveRefinement (adaptive, target, static_cast<std::size_t> (max_points));
   if (!target_text.empty ())
     print_info (stderr, "Adaptive refinement: %d levels, target spacing: %s.\n", adaptive, target_text.c_str ());
-  std::istringstream stream (std::string (bytes.begin (), bytes.end ()));
   pcl::PointCloud<pcl::PointNormal> cloud;
-  bool ok;
-  {
-    const pcl_ppss::tools::ScopedQuietConsole quiet; // the error is printed below, once
-    ok = codec.decode (stream, cloud, level);
-  }
-  if (!ok)
-  {
-    print_error ("%s: %s.\n", in_path.c_str (), codec.getErrorMessage ().c_str ());
+  if (!pcl_ppss::tools::decodeStreamFile (in_path, codec, cloud, level) ||
+      !pcl_ppss::tools::checkFinitePoints (in_path, cloud))
     return EXIT_FAILURE;
-  }
   const auto& s = codec.getStatistics ();
   const auto& hierarchy = codec.getHierarchy ();
   if (s.truncated)

@@ -18,7 +18,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -46,116 +45,113 @@ printHelp (const char* name)
               name);
 }
 
-} // namespace
-
-int
-main (int argc, char** argv)
+/** \brief The options after IN OUT; false (error printed) on a bad one. */
+struct FilterOptions
 {
-  if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
-    return exit_code;
-  std::string in_path, out_path;
-  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, {"-gains", "-level", "-levels", "-threads"}, {}, in_path,
-                                             out_path))
-    return EXIT_FAILURE;
   std::vector<double> gains;
   int level = -1, levels = 3, threads = 0;
-  if (!pcl_ppss::tools::parseGainsOption (argc, argv, gains) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-level", level, 0, 16) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-levels", levels, 1, 12) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024))
-    return EXIT_FAILURE;
-  if (gains.empty ())
+};
+
+bool
+parseFilterOptions (int argc, char** argv, const std::string& in_path, FilterOptions& o)
+{
+  if (!pcl_ppss::tools::parseGainsOption (argc, argv, o.gains) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-level", o.level, 0, pcl_ppss::tools::maxStreamLevel ()) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-levels", o.levels, 1, 12) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", o.threads, 0, 1024))
+    return false;
+  if (o.gains.empty ())
   {
     print_error ("-gains g0,g1,... is required (see %s -h).\n", argv[0]);
-    return EXIT_FAILURE;
+    return false;
   }
   const bool is_stream = pcl_ppss::tools::extensionOf (in_path) == ".ppss";
   if (!is_stream && !pcl_ppss::tools::isCloudExtension (in_path))
   {
     print_error ("%s: expected a .ppss stream or a .pcd/.ply cloud.\n", in_path.c_str ());
-    return EXIT_FAILURE;
+    return false;
   }
   if (!is_stream && find_argument (argc, argv, "-level") >= 0)
   {
     print_error ("-level applies to a .ppss input; for a cloud use -levels.\n");
-    return EXIT_FAILURE;
+    return false;
   }
-  TicToc timer;
-  timer.tic ();
-  pcl::PointCloud<pcl::PointNormal> output;
-  pcl_ppss::refine::Hierarchy hierarchy;
-  const auto progress = pcl_ppss::tools::makeProgressPrinter ("ppss_filter");
-  if (is_stream)
+  return true;
+}
+
+/** \brief A stream: decoded with the gains applied. */
+bool
+filterStream (const std::string& in_path, const FilterOptions& o, pcl::PointCloud<pcl::PointNormal>& output,
+              pcl_ppss::refine::Hierarchy& hierarchy)
+{
+  pcl_ppss::PPSSCodec<pcl::PointXYZ> codec;
+  codec.setNumberOfThreads (static_cast<unsigned int> (o.threads));
+  codec.setProgressCallback (pcl_ppss::tools::makeProgressPrinter ("ppss_filter"));
+  codec.setLevelGains (o.gains);
+  codec.setCurvatureField (pcl_ppss::CurvatureField::MeanCurvature);
+  if (!pcl_ppss::tools::decodeStreamFile (in_path, codec, output, o.level))
+    return false;
+  hierarchy = codec.getHierarchy ();
+  return true;
+}
+
+/** \brief A cloud: its base set and levels built as ppss_encode builds them, with the gains applied. */
+bool
+filterCloud (const std::string& in_path, const FilterOptions& o, pcl::PointCloud<pcl::PointNormal>& output,
+             pcl_ppss::refine::Hierarchy& hierarchy)
+{
+  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  std::size_t non_finite = 0;
+  if (!pcl_ppss::tools::loadCloud (in_path, *cloud, non_finite))
+    return false;
+  const double spacing = pcl_ppss::estimatePointSpacing (*cloud);
+  if (!(spacing > 0.0))
   {
-    std::vector<std::uint8_t> bytes;
-    if (!pcl_ppss::tools::readFileBytes (in_path, bytes))
-      return EXIT_FAILURE;
-    pcl_ppss::PPSSCodec<pcl::PointXYZ> codec;
-    codec.setNumberOfThreads (static_cast<unsigned int> (threads));
-    codec.setProgressCallback (progress);
-    codec.setLevelGains (gains);
-    codec.setCurvatureField (pcl_ppss::CurvatureField::MeanCurvature);
-    std::istringstream stream (std::string (bytes.begin (), bytes.end ()));
-    bool ok;
-    {
-      const pcl_ppss::tools::ScopedQuietConsole quiet;
-      ok = codec.decode (stream, output, level);
-    }
-    if (!ok)
-    {
-      print_error ("%s: %s.\n", in_path.c_str (), codec.getErrorMessage ().c_str ());
-      return EXIT_FAILURE;
-    }
-    hierarchy = codec.getHierarchy ();
+    print_error ("%s: cannot estimate its point spacing (fewer than 9 points, or no extent).\n", in_path.c_str ());
+    return false;
   }
-  else
+  pcl_ppss::PPSSBaseSampler<pcl::PointXYZ> sampler;
+  sampler.setInputCloud (cloud);
+  sampler.setSearchRadius (pcl_ppss::codec::default_base_radius_over_spacing * spacing);
+  sampler.setNumberOfThreads (static_cast<unsigned int> (o.threads));
+  auto base = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
   {
-    auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
-    std::size_t non_finite = 0;
-    if (!pcl_ppss::tools::loadCloud (in_path, *cloud, non_finite))
-      return EXIT_FAILURE;
-    const double spacing = pcl_ppss::estimatePointSpacing (*cloud);
-    if (!(spacing > 0.0))
-    {
-      print_error ("%s: cannot estimate its point spacing (fewer than 9 points, or no extent).\n", in_path.c_str ());
-      return EXIT_FAILURE;
-    }
-    pcl_ppss::PPSSBaseSampler<pcl::PointXYZ> sampler;
-    sampler.setInputCloud (cloud);
-    sampler.setSearchRadius (pcl_ppss::codec::default_base_radius_over_spacing * spacing);
-    sampler.setNumberOfThreads (static_cast<unsigned int> (threads));
-    auto base = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
-    {
-      const pcl_ppss::tools::ScopedQuietConsole quiet;
-      sampler.filter (*base);
-    }
-    if (base->empty ())
-    {
-      print_error ("%s: no base point was selected (h = %g).\n", in_path.c_str (), sampler.getUsedSearchRadius ());
-      return EXIT_FAILURE;
-    }
-    pcl_ppss::PPSSRefiner<pcl::PointXYZ, pcl::PointNormal> refiner;
-    refiner.setInputCloud (base);
-    refiner.setReferenceCloud (cloud);
-    refiner.setNumberOfLevels (levels);
-    refiner.setSamplingInterval (pcl_ppss::codec::default_rho0_over_spacing * spacing);
-    refiner.setLevelGains (gains);
-    refiner.setCurvatureField (pcl_ppss::CurvatureField::MeanCurvature);
-    refiner.setNumberOfThreads (static_cast<unsigned int> (threads));
-    refiner.setProgressCallback (progress);
-    {
-      const pcl_ppss::tools::ScopedQuietConsole quiet;
-      refiner.process (output);
-    }
-    if (output.empty ())
-    {
-      print_error ("%s: %s.\n", in_path.c_str (), refiner.getErrorMessage ().c_str ());
-      return EXIT_FAILURE;
-    }
-    hierarchy = refiner.getHierarchy ();
+    const pcl_ppss::tools::ScopedQuietConsole quiet;
+    sampler.filter (*base);
   }
-  const double seconds = timer.toc () / 1000.0;
-  // Mean |H| per level, and over the fine levels (2..L): what the gains change.
+  if (base->empty ())
+  {
+    print_error ("%s: no base point was selected (h = %g).\n", in_path.c_str (), sampler.getUsedSearchRadius ());
+    return false;
+  }
+  pcl_ppss::PPSSRefiner<pcl::PointXYZ, pcl::PointNormal> refiner;
+  refiner.setInputCloud (base);
+  refiner.setReferenceCloud (cloud);
+  refiner.setNumberOfLevels (o.levels);
+  refiner.setSamplingInterval (pcl_ppss::codec::default_rho0_over_spacing * spacing);
+  refiner.setLevelGains (o.gains);
+  refiner.setCurvatureField (pcl_ppss::CurvatureField::MeanCurvature);
+  refiner.setNumberOfThreads (static_cast<unsigned int> (o.threads));
+  refiner.setProgressCallback (pcl_ppss::tools::makeProgressPrinter ("ppss_filter"));
+  {
+    const pcl_ppss::tools::ScopedQuietConsole quiet;
+    refiner.process (output);
+  }
+  if (output.empty ())
+  {
+    print_error ("%s: %s.\n", in_path.c_str (), refiner.getErrorMessage ().c_str ());
+    return false;
+  }
+  hierarchy = refiner.getHierarchy ();
+  return true;
+}
+
+/** \brief Mean |H| per level on stderr; \return the mean over the fine levels (2..L), what the gains
+ * change. */
+double
+reportLevels (const pcl::PointCloud<pcl::PointNormal>& output, const pcl_ppss::refine::Hierarchy& hierarchy,
+              const std::vector<double>& gains)
+{
   print_info (stderr, "  level  points   gain   mean|displacement|  mean|H|\n");
   double fine_sum = 0.0;
   std::size_t fine_count = 0;
@@ -179,9 +175,35 @@ main (int argc, char** argv)
     print_info (stderr, "  %-6d %-8zu %-6g %-19.4g %.4g\n", k, end - begin, gain, sum_d / static_cast<double> (n),
                 sum_h / static_cast<double> (n));
   }
+  return fine_count > 0 ? fine_sum / static_cast<double> (fine_count) : 0.0;
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
+    return exit_code;
+  std::string in_path, out_path;
+  FilterOptions options;
+  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, {"-gains", "-level", "-levels", "-threads"}, {}, in_path,
+                                             out_path) ||
+      !parseFilterOptions (argc, argv, in_path, options))
+    return EXIT_FAILURE;
+  TicToc timer;
+  timer.tic ();
+  pcl::PointCloud<pcl::PointNormal> output;
+  pcl_ppss::refine::Hierarchy hierarchy;
+  const bool is_stream = pcl_ppss::tools::extensionOf (in_path) == ".ppss";
+  if (!(is_stream ? filterStream (in_path, options, output, hierarchy) : filterCloud (in_path, options, output, hierarchy)))
+    return EXIT_FAILURE;
+  if (!pcl_ppss::tools::checkFinitePoints (in_path, output))
+    return EXIT_FAILURE;
+  const double seconds = timer.toc () / 1000.0;
+  const double fine_mean = reportLevels (output, hierarchy, options.gains);
   if (!pcl_ppss::tools::saveCloudAtomically (out_path, pcl_ppss::tools::levelCloud (output, hierarchy, output.size ())))
     return EXIT_FAILURE;
-  const double fine_mean = fine_count > 0 ? fine_sum / static_cast<double> (fine_count) : 0.0;
   print_info (stderr, "Filtered %s: %d levels, %zu points, %.2f s; wrote %s.\n", in_path.c_str (),
               hierarchy.levelCount () - 1, output.size (), seconds, out_path.c_str ());
   std::printf ("points=%zu levels=%d mean_abs_curvature=%.6g seconds=%.3f\n", output.size (),

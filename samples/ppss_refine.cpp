@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -65,103 +66,79 @@ magnitudeColour (double t, std::uint8_t& r, std::uint8_t& g, std::uint8_t& b)
   b = static_cast<std::uint8_t> (std::lround (stops[i][2] + f * (stops[i + 1][2] - stops[i][2])));
 }
 
-} // namespace
-
-int
-main (int argc, char** argv)
+/** \brief The command line after IN OUT. */
+struct RefineOptions
 {
-  if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
-    return exit_code;
-  std::string in_path, out_path;
-  std::vector<std::string> flags = {"-reference", "-levels", "-rho", "-radius", "-reference_radius", "-order",
-                                    "-threads", "-save_levels", "-displacement_colors", "-gains"};
-  flags.insert (flags.end (), pcl_ppss::tools::targetSpacingFlags ().begin (), pcl_ppss::tools::targetSpacingFlags ().end ());
-  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, flags, {}, in_path, out_path))
-    return EXIT_FAILURE;
-  // parse_argument leaves the string empty when the value is missing: the option would be ignored.
-  for (const char* flag : {"-reference", "-save_levels", "-displacement_colors"})
-  {
-    const int at = find_argument (argc, argv, flag);
-    if (at >= 0 && (at + 1 >= argc || argv[at + 1][0] == '\0'))
-    {
-      print_error ("%s needs a value.\n", flag);
-      return EXIT_FAILURE;
-    }
-  }
-  std::string reference_path, levels_prefix, colours_path;
-  parse_argument (argc, argv, "-reference", reference_path);
-  parse_argument (argc, argv, "-save_levels", levels_prefix);
-  parse_argument (argc, argv, "-displacement_colors", colours_path);
-  if (!colours_path.empty () && pcl_ppss::tools::extensionOf (colours_path) != ".ply")
-  {
-    print_error ("-displacement_colors %s: expected a .ply file.\n", colours_path.c_str ());
-    return EXIT_FAILURE;
-  }
+  std::string in_path, out_path, reference_path, levels_prefix, colours_path;
   int levels = 3, order = 2, threads = 0;
   double rho = 0.0, radius = 0.0, reference_radius = 0.0;
-  if (!pcl_ppss::tools::parseIntOption (argc, argv, "-levels", levels, 0, 12) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-order", order, 1, 4) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024) ||
-      !pcl_ppss::tools::parseWidthOption (argc, argv, "-rho", rho) ||
-      !pcl_ppss::tools::parseWidthOption (argc, argv, "-radius", radius) ||
-      !pcl_ppss::tools::parseWidthOption (argc, argv, "-reference_radius", reference_radius))
-    return EXIT_FAILURE;
   std::vector<double> gains;
   pcl_ppss::refine::TargetSpacing target;
   std::string target_text;
-  if (!pcl_ppss::tools::parseGainsOption (argc, argv, gains) ||
-      !pcl_ppss::tools::parseTargetSpacingOptions (argc, argv, target, target_text))
-    return EXIT_FAILURE;
+};
 
-  TicToc timer;
-  timer.tic ();
-  auto base = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+/** \brief Every option checked, and every output's place, before any work. */
+bool
+parseRefineOptions (int argc, char** argv, RefineOptions& o)
+{
+  std::vector<std::string> flags = {"-reference", "-levels", "-rho", "-radius", "-reference_radius", "-order",
+                                    "-threads", "-save_levels", "-displacement_colors", "-gains"};
+  flags.insert (flags.end (), pcl_ppss::tools::targetSpacingFlags ().begin (), pcl_ppss::tools::targetSpacingFlags ().end ());
+  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, flags, {}, o.in_path, o.out_path))
+    return false;
+  parse_argument (argc, argv, "-reference", o.reference_path);
+  parse_argument (argc, argv, "-save_levels", o.levels_prefix);
+  parse_argument (argc, argv, "-displacement_colors", o.colours_path);
+  if (!o.colours_path.empty () && pcl_ppss::tools::extensionOf (o.colours_path) != ".ply")
+  {
+    print_error ("-displacement_colors %s: expected a .ply file.\n", o.colours_path.c_str ());
+    return false;
+  }
+  std::vector<std::string> outputs = {o.out_path};
+  if (!o.levels_prefix.empty ())
+    outputs.push_back (o.levels_prefix + "_level0.pcd");
+  if (!o.colours_path.empty ())
+    outputs.push_back (o.colours_path);
+  std::vector<std::string> inputs = {o.in_path};
+  if (!o.reference_path.empty ())
+    inputs.push_back (o.reference_path);
+  return pcl_ppss::tools::checkOutputPaths (outputs, inputs) &&
+         pcl_ppss::tools::parseIntOption (argc, argv, "-levels", o.levels, 0, 12) &&
+         pcl_ppss::tools::parseIntOption (argc, argv, "-order", o.order, 1, 4) &&
+         pcl_ppss::tools::parseIntOption (argc, argv, "-threads", o.threads, 0, 1024) &&
+         pcl_ppss::tools::parseWidthOption (argc, argv, "-rho", o.rho) &&
+         pcl_ppss::tools::parseWidthOption (argc, argv, "-radius", o.radius) &&
+         pcl_ppss::tools::parseWidthOption (argc, argv, "-reference_radius", o.reference_radius) &&
+         pcl_ppss::tools::parseGainsOption (argc, argv, o.gains) &&
+         pcl_ppss::tools::parseTargetSpacingOptions (argc, argv, o.target, o.target_text);
+}
+
+/** \brief IN, and REF when given. */
+bool
+loadInputs (const RefineOptions& o, pcl::PointCloud<pcl::PointXYZ>::Ptr& base,
+            pcl::PointCloud<pcl::PointXYZ>::Ptr& reference)
+{
+  base = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
   std::size_t non_finite = 0;
-  if (!pcl_ppss::tools::loadCloud (in_path, *base, non_finite))
-    return EXIT_FAILURE;
-  print_info ("Loaded %s: %zu points (%zu non-finite skipped).\n", in_path.c_str (), base->size (), non_finite);
-  pcl::PointCloud<pcl::PointXYZ>::Ptr reference;
-  if (!reference_path.empty ())
-  {
-    reference = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
-    if (!pcl_ppss::tools::loadCloud (reference_path, *reference, non_finite))
-      return EXIT_FAILURE;
-    print_info ("Loaded reference %s: %zu points (%zu non-finite skipped).\n", reference_path.c_str (),
-                reference->size (), non_finite);
-  }
+  if (!pcl_ppss::tools::loadCloud (o.in_path, *base, non_finite))
+    return false;
+  print_info ("Loaded %s: %zu points (%zu non-finite skipped).\n", o.in_path.c_str (), base->size (), non_finite);
+  if (o.reference_path.empty ())
+    return true;
+  reference = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  if (!pcl_ppss::tools::loadCloud (o.reference_path, *reference, non_finite))
+    return false;
+  print_info ("Loaded reference %s: %zu points (%zu non-finite skipped).\n", o.reference_path.c_str (),
+              reference->size (), non_finite);
+  return true;
+}
 
-  pcl_ppss::PPSSRefiner<pcl::PointXYZ, pcl::PointNormal> refiner;
-  refiner.setInputCloud (base);
-  refiner.setReferenceCloud (reference);
-  refiner.setNumberOfLevels (levels);
-  refiner.setSamplingInterval (rho);
-  refiner.setGaussianWidth (radius);
-  refiner.setReferenceGaussianWidth (reference_radius);
-  refiner.setPolynomialOrder (order);
-  refiner.setNumberOfThreads (static_cast<unsigned int> (threads));
-  refiner.setLevelGains (gains);
-  refiner.setTargetSpacing (target);
-  if (!target_text.empty ())
-    print_info ("Adaptive refinement, target spacing: %s.\n", target_text.c_str ());
-  refiner.setProgressCallback (pcl_ppss::tools::makeProgressPrinter ("ppss_refine"));
-  pcl::PointCloud<pcl::PointNormal> output;
-  timer.tic ();
-  {
-    const pcl_ppss::tools::ScopedQuietConsole quiet; // the error is printed below, once
-    refiner.process (output);
-  }
-  const double ms = timer.toc ();
-  if (output.empty ())
-  {
-    print_error ("%s: %s.\n", in_path.c_str (), refiner.getErrorMessage ().c_str ());
-    return EXIT_FAILURE;
-  }
-  const auto& hierarchy = refiner.getHierarchy ();
-  print_info ("Refined %zu -> %zu points in %.0f ms%s:\n", base->size (), output.size (), ms,
-              reference ? "" : " (no reference: MLS upsampling)");
+/** \brief The per-level table and the per-level candidate counts, on stderr. */
+void
+printReport (const pcl_ppss::PPSSRefiner<pcl::PointXYZ, pcl::PointNormal>& refiner, const pcl_ppss::refine::Hierarchy& hierarchy)
+{
   print_info ("  level  rho        h          points   inserted  mean|delta|  max|delta|  seconds\n");
-  print_info ("  0      -          %-10.4g %-8zu -\n", refiner.getUsedGaussianWidth (),
-              hierarchy.prefixSize (0));
+  print_info ("  0      -          %-10.4g %-8zu -\n", refiner.getUsedGaussianWidth (), hierarchy.prefixSize (0));
   for (std::size_t i = 0; i < hierarchy.statistics.size (); ++i)
   {
     const auto& s = hierarchy.statistics[i];
@@ -169,7 +146,6 @@ main (int argc, char** argv)
                 hierarchy.prefixSize (static_cast<int> (i) + 1), s.inserted, s.mean_abs_displacement,
                 s.max_abs_displacement, s.seconds);
   }
-
   print_info ("  level  candidates  too-close  outside-hull  runaway  not-wanted  accepted  no-projection  "
               "no-surface-in-REF\n");
   for (std::size_t i = 0; i < hierarchy.statistics.size (); ++i)
@@ -179,41 +155,115 @@ main (int argc, char** argv)
                 s.rejected_hull, s.rejected_lift, s.rejected_density, s.accepted, s.projection_failures,
                 s.rejected_reference);
   }
-  if (!pcl_ppss::tools::saveCloudAtomically (out_path, pcl_ppss::tools::levelCloud (output, hierarchy, output.size ())))
-    return EXIT_FAILURE;
-  print_info ("Wrote %s (%zu points).\n", out_path.c_str (), output.size ());
-  if (!levels_prefix.empty ())
+}
+
+/** \brief OUT's points coloured by |displacement| (Fig. 4), scaled to the 99th percentile. */
+pcl::PointCloud<pcl::PointXYZRGB>
+colouredByDisplacement (const pcl::PointCloud<pcl::PointNormal>& output, const pcl_ppss::refine::Hierarchy& hierarchy,
+                        double& scale)
+{
+  std::vector<double> magnitudes;
+  for (const double d : hierarchy.displacements)
+    magnitudes.push_back (std::abs (d));
+  std::vector<double> sorted = magnitudes;
+  const std::size_t p99 = sorted.empty () ? 0 : (sorted.size () - 1) * 99 / 100;
+  if (!sorted.empty ())
+    std::nth_element (sorted.begin (), sorted.begin () + static_cast<std::ptrdiff_t> (p99), sorted.end ());
+  scale = sorted.empty () || !(sorted[p99] > 0.0) ? 1.0 : sorted[p99];
+  pcl::PointCloud<pcl::PointXYZRGB> coloured;
+  coloured.resize (output.size ());
+  for (std::size_t i = 0; i < output.size (); ++i)
+  {
+    auto& c = coloured[i];
+    c.x = output[i].x;
+    c.y = output[i].y;
+    c.z = output[i].z;
+    magnitudeColour (magnitudes[i] / scale, c.r, c.g, c.b);
+  }
+  return coloured;
+}
+
+/** \brief OUT, the levels and the coloured cloud: all written, or none. */
+bool
+writeOutputs (const RefineOptions& o, const pcl::PointCloud<pcl::PointNormal>& output,
+              const pcl_ppss::refine::Hierarchy& hierarchy)
+{
+  pcl_ppss::tools::OutputFiles files;
+  if (!files.addCloud (o.out_path, pcl_ppss::tools::levelCloud (output, hierarchy, output.size ())))
+    return false;
+  std::vector<std::string> lines = {o.out_path + " (" + std::to_string (output.size ()) + " points)"};
+  if (!o.levels_prefix.empty ())
     for (int k = 0; k < hierarchy.levelCount (); ++k)
     {
-      const std::string path = levels_prefix + "_level" + std::to_string (k) + ".pcd";
-      if (!pcl_ppss::tools::saveCloudAtomically (path, pcl_ppss::tools::levelCloud (output, hierarchy, hierarchy.prefixSize (k))))
-        return EXIT_FAILURE;
-      print_info ("Wrote %s (%zu points).\n", path.c_str (), hierarchy.prefixSize (k));
+      const std::string path = o.levels_prefix + "_level" + std::to_string (k) + ".pcd";
+      if (!files.addCloud (path, pcl_ppss::tools::levelCloud (output, hierarchy, hierarchy.prefixSize (k))))
+        return false;
+      lines.push_back (path + " (" + std::to_string (hierarchy.prefixSize (k)) + " points)");
     }
-  if (!colours_path.empty ())
+  if (!o.colours_path.empty ())
   {
-    std::vector<double> magnitudes;
-    for (const double d : hierarchy.displacements)
-      magnitudes.push_back (std::abs (d));
-    std::vector<double> sorted = magnitudes;
-    const std::size_t p99 = sorted.empty () ? 0 : (sorted.size () - 1) * 99 / 100;
-    if (!sorted.empty ())
-      std::nth_element (sorted.begin (), sorted.begin () + static_cast<std::ptrdiff_t> (p99), sorted.end ());
-    const double scale = sorted.empty () || !(sorted[p99] > 0.0) ? 1.0 : sorted[p99];
-    pcl::PointCloud<pcl::PointXYZRGB> coloured;
-    coloured.resize (output.size ());
-    for (std::size_t i = 0; i < output.size (); ++i)
-    {
-      auto& c = coloured[i];
-      c.x = output[i].x;
-      c.y = output[i].y;
-      c.z = output[i].z;
-      magnitudeColour (magnitudes[i] / scale, c.r, c.g, c.b);
-    }
-    if (!pcl_ppss::tools::saveCloudAtomically (colours_path, coloured))
-      return EXIT_FAILURE;
-    print_info ("Wrote %s (colour scale: blue = 0 .. red = %g, the 99th percentile of |delta|).\n",
-                colours_path.c_str (), scale);
+    double scale = 1.0;
+    pcl::PCLPointCloud2 blob;
+    pcl::toPCLPointCloud2 (colouredByDisplacement (output, hierarchy, scale), blob);
+    if (!files.addCloud (o.colours_path, blob))
+      return false;
+    char text[160];
+    std::snprintf (text, sizeof text, " (colour scale: blue = 0 .. red = %g, the 99th percentile of |delta|)", scale);
+    lines.push_back (o.colours_path + text);
   }
-  return EXIT_SUCCESS;
+  if (!files.commit ())
+    return false;
+  for (const auto& line : lines)
+    print_info ("Wrote %s.\n", line.c_str ());
+  return true;
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
+    return exit_code;
+  RefineOptions o;
+  if (!parseRefineOptions (argc, argv, o))
+    return EXIT_FAILURE;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr base, reference;
+  if (!loadInputs (o, base, reference))
+    return EXIT_FAILURE;
+
+  pcl_ppss::PPSSRefiner<pcl::PointXYZ, pcl::PointNormal> refiner;
+  refiner.setInputCloud (base);
+  refiner.setReferenceCloud (reference);
+  refiner.setNumberOfLevels (o.levels);
+  refiner.setSamplingInterval (o.rho);
+  refiner.setGaussianWidth (o.radius);
+  refiner.setReferenceGaussianWidth (o.reference_radius);
+  refiner.setPolynomialOrder (o.order);
+  refiner.setNumberOfThreads (static_cast<unsigned int> (o.threads));
+  refiner.setLevelGains (o.gains);
+  refiner.setTargetSpacing (o.target);
+  if (!o.target_text.empty ())
+    print_info ("Adaptive refinement, target spacing: %s.\n", o.target_text.c_str ());
+  refiner.setProgressCallback (pcl_ppss::tools::makeProgressPrinter ("ppss_refine"));
+  pcl::PointCloud<pcl::PointNormal> output;
+  TicToc timer;
+  timer.tic ();
+  {
+    const pcl_ppss::tools::ScopedQuietConsole quiet; // the error is printed below, once
+    refiner.process (output);
+  }
+  const double ms = timer.toc ();
+  if (output.empty ())
+  {
+    print_error ("%s: %s.\n", o.in_path.c_str (), refiner.getErrorMessage ().c_str ());
+    return EXIT_FAILURE;
+  }
+  if (!pcl_ppss::tools::checkFinitePoints (o.in_path, output))
+    return EXIT_FAILURE;
+  const auto& hierarchy = refiner.getHierarchy ();
+  print_info ("Refined %zu -> %zu points in %.0f ms%s:\n", base->size (), output.size (), ms,
+              reference ? "" : " (no reference: MLS upsampling)");
+  printReport (refiner, hierarchy);
+  return writeOutputs (o, output, hierarchy) ? EXIT_SUCCESS : EXIT_FAILURE;
 }

@@ -83,6 +83,14 @@ parseGainsOption (int argc, char** argv, std::vector<double>& gains)
   std::vector<double> values;
   if (!parseNumberList (argc, argv, "-gains", 0, values, present))
     return false;
+  for (const double g : values)
+    if (std::abs (g) > max_gain)
+    {
+      pcl::console::print_error ("-gains: %g is beyond the limit %g (a gain that large moves points far off the "
+                                 "surface and overflows float arithmetic); give gains in [-%g, %g].\n",
+                                 g, max_gain, max_gain, max_gain);
+      return false;
+    }
   if (present)
     gains = values;
   return true;

@@ -23,6 +23,7 @@
 #include <iterator>
 #include <limits>
 #include <memory>
+#include <sstream>
 #include <unistd.h>
 
 namespace pcl_ppss {
@@ -74,6 +75,95 @@ isCloudExtension (const std::string& path)
   return ext == ".pcd" || ext == ".ply";
 }
 
+namespace {
+
+/** \brief The first element of field \a field of point \a index, as a double, from any PCL type. */
+double
+fieldValue (const pcl::PCLPointCloud2& cloud, const pcl::PCLPointField& field, std::size_t index)
+{
+  const std::uint8_t* at = cloud.data.data () + index * cloud.point_step + field.offset;
+  const auto as = [at] (auto zero) {
+    decltype (zero) v;
+    std::memcpy (&v, at, sizeof (v));
+    return static_cast<double> (v);
+  };
+  switch (field.datatype)
+  {
+    case pcl::PCLPointField::INT8: return as (std::int8_t ());
+    case pcl::PCLPointField::UINT8: return as (std::uint8_t ());
+    case pcl::PCLPointField::INT16: return as (std::int16_t ());
+    case pcl::PCLPointField::UINT16: return as (std::uint16_t ());
+    case pcl::PCLPointField::INT32: return as (std::int32_t ());
+    case pcl::PCLPointField::UINT32: return as (std::uint32_t ());
+    case pcl::PCLPointField::FLOAT32: return as (float ());
+    case pcl::PCLPointField::FLOAT64: return as (double ());
+    default: return std::numeric_limits<double>::quiet_NaN ();
+  }
+}
+
+/** \brief \a blob's x, y, z into \a cloud: PCL's own conversion for float coordinates, else each value
+ * converted from its type (PCL's conversion would give zeros for double x y z). False (error printed)
+ * on a coordinate beyond the float range. */
+bool
+coordinatesOf (const std::string& path, const pcl::PCLPointCloud2& blob, pcl::PointCloud<pcl::PointXYZ>& cloud)
+{
+  const pcl::PCLPointField* xyz[3] = {nullptr, nullptr, nullptr};
+  const char* names[3] = {"x", "y", "z"};
+  for (int k = 0; k < 3; ++k)
+  {
+    for (const auto& f : blob.fields)
+      if (f.name == names[k])
+        xyz[k] = &f;
+    if (!xyz[k])
+    {
+      pcl::console::print_error ("%s: the points have no %s coordinate.\n", path.c_str (), names[k]);
+      return false;
+    }
+  }
+  if (std::all_of (xyz, xyz + 3, [] (const pcl::PCLPointField* f) { return f->datatype == pcl::PCLPointField::FLOAT32; }))
+  {
+    pcl::fromPCLPointCloud2 (blob, cloud);
+    return true;
+  }
+  const std::size_t points = static_cast<std::size_t> (blob.width) * blob.height;
+  cloud.resize (points);
+  const double float_max = std::numeric_limits<float>::max ();
+  for (std::size_t i = 0; i < points; ++i)
+    for (int k = 0; k < 3; ++k)
+    {
+      const double v = fieldValue (blob, *xyz[k], i);
+      if (std::isfinite (v) && std::abs (v) > float_max)
+      {
+        pcl::console::print_error ("%s: coordinate %g is beyond the float range the tools compute in; scale the cloud "
+                                   "down.\n",
+                                   path.c_str (), v);
+        return false;
+      }
+      cloud[i].data[k] = static_cast<float> (v);
+    }
+  return true;
+}
+
+/** \brief False (error printed) when \a cloud's coordinates are too large for float arithmetic:
+ * squared distances of points more than about 1.8e19 apart overflow float (FLT_MAX 3.4e38), and the
+ * levels displace points by up to max_gain x their spacing, so |coordinates| stay within
+ * max_coordinate (1e15: (max_gain 1e3 x 1e15)^2 = 1e36 < FLT_MAX). */
+bool
+checkCoordinateRange (const std::string& path, const pcl::PointCloud<pcl::PointXYZ>& cloud)
+{
+  float largest = 0.0f;
+  for (const auto& p : cloud)
+    largest = std::max ({largest, std::abs (p.x), std::abs (p.y), std::abs (p.z)});
+  if (largest <= max_coordinate)
+    return true;
+  pcl::console::print_error ("%s: a coordinate of magnitude %g is beyond the tools' limit %g (squared distances would "
+                             "overflow float); scale or shift the cloud nearer the origin.\n",
+                             path.c_str (), static_cast<double> (largest), max_coordinate);
+  return false;
+}
+
+} // namespace
+
 bool
 loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::size_t& non_finite)
 {
@@ -84,13 +174,8 @@ loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::
     pcl::console::print_error ("%s: unsupported file type (expected .pcd or .ply).\n", path.c_str ());
     return false;
   }
-  std::ifstream probe (path, std::ios::binary);
-  if (!probe)
-  {
-    pcl::console::print_error ("%s: cannot open the file (missing or unreadable).\n", path.c_str ());
+  if (!checkDeclaredSize (path))
     return false;
-  }
-  probe.close ();
   if (extensionOf (path) == ".pcd" && !hasPcdDataLine (path))
   {
     pcl::console::print_error ("%s: not a readable pcd file (no PCD header).\n", path.c_str ());
@@ -120,16 +205,8 @@ loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::
     pcl::console::print_error ("%s: not a readable %s file.\n", path.c_str (), extensionOf (path).c_str () + 1);
     return false;
   }
-  if (blob.width * blob.height > 0)
-  {
-    for (const char* name : {"x", "y", "z"})
-      if (std::none_of (blob.fields.begin (), blob.fields.end (), [&] (const pcl::PCLPointField& f) { return f.name == name; }))
-      {
-        pcl::console::print_error ("%s: the points have no %s coordinate.\n", path.c_str (), name);
-        return false;
-      }
-    pcl::fromPCLPointCloud2 (blob, cloud);
-  }
+  if (blob.width * blob.height > 0 && !coordinatesOf (path, blob, cloud))
+    return false;
   const std::size_t before = cloud.size ();
   cloud.erase (std::remove_if (cloud.begin (), cloud.end (), [] (const pcl::PointXYZ& p) { return !pcl::isFinite (p); }),
                cloud.end ());
@@ -145,132 +222,46 @@ loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::
       pcl::console::print_error ("%s: the cloud has no finite points (%zu non-finite).\n", path.c_str (), non_finite);
     return false;
   }
-  return true;
+  return checkCoordinateRange (path, cloud);
 }
 
-namespace {
-
-/** \brief Run \a write on a temporary file beside \a path, then rename it into place. */
-template <typename Writer>
-bool
-writeAtomically (const std::string& path, Writer&& write)
+int
+maxStreamLevel ()
 {
-  const std::string ext = extensionOf (path);
-  if (ext != ".pcd" && ext != ".ply")
-  {
-    pcl::console::print_error ("%s: unsupported output type (expected .pcd or .ply).\n", path.c_str ());
+  return static_cast<int> (codec::max_stream_levels);
+}
+
+bool
+decodeStreamFile (const std::string& path, PPSSCodec<pcl::PointXYZ>& codec, pcl::PointCloud<pcl::PointNormal>& cloud,
+                  int level)
+{
+  std::vector<std::uint8_t> bytes;
+  if (!readFileBytes (path, bytes))
     return false;
-  }
-  // Same directory, so that rename() is atomic; the extension stays last for PCL's writers.
-  const std::string temporary = path + ".tmp" + std::to_string (::getpid ()) + ext;
-  int status = -1;
+  std::istringstream stream (std::string (bytes.begin (), bytes.end ()));
+  bytes = {};
+  bool ok;
   {
-    const ScopedQuietConsole quiet;
-    // PCL's binary PCD writer throws pcl::IOException (e.g. on an unwritable directory).
-    try
+    const ScopedQuietConsole quiet; // the error is printed below, once
+    ok = codec.decode (stream, cloud, level);
+  }
+  if (!ok)
+    pcl::console::print_error ("%s: %s.\n", path.c_str (), codec.getErrorMessage ().c_str ());
+  return ok;
+}
+
+bool
+checkFinitePoints (const std::string& path, const pcl::PointCloud<pcl::PointNormal>& cloud)
+{
+  const float limit = static_cast<float> (max_gain * max_coordinate);
+  for (const auto& p : cloud)
+    if (!(std::abs (p.x) <= limit && std::abs (p.y) <= limit && std::abs (p.z) <= limit))
     {
-      status = write (temporary, ext == ".pcd");
+      pcl::console::print_error ("%s: the result has a point at (%g, %g, %g), non-finite or beyond %g; give smaller "
+                                 "-gains.\n",
+                                 path.c_str (), p.x, p.y, p.z, static_cast<double> (limit));
+      return false;
     }
-    catch (const std::exception&)
-    {
-      status = -1;
-    }
-  }
-  if (status < 0 || std::rename (temporary.c_str (), path.c_str ()) != 0)
-  {
-    std::remove (temporary.c_str ());
-    pcl::console::print_error ("%s: cannot write the file.\n", path.c_str ());
-    return false;
-  }
-  return true;
-}
-
-} // namespace
-
-template <typename PointT>
-bool
-saveCloudAtomically (const std::string& path, const pcl::PointCloud<PointT>& cloud)
-{
-  return writeAtomically (path, [&] (const std::string& file, bool pcd) {
-    return pcd ? pcl::io::savePCDFileBinary (file, cloud) : pcl::io::savePLYFileBinary (file, cloud);
-  });
-}
-
-namespace {
-
-/** \brief PCL 1.13's binary PCD writer for PCLPointCloud2 leaves zero bytes after the last record (it
- * maps a page more than it fills); cut the file to its header plus \a data_size bytes. */
-bool
-trimBinaryPcd (const std::string& file, std::size_t data_size)
-{
-  std::ifstream in (file, std::ios::binary);
-  std::string line;
-  std::size_t header = 0;
-  for (int lines = 0; lines < 64 && std::getline (in, line); ++lines)
-  {
-    header += line.size () + 1;
-    if (line.compare (0, 5, "DATA ") == 0)
-    {
-      in.close ();
-      return ::truncate (file.c_str (), static_cast<off_t> (header + data_size)) == 0;
-    }
-  }
-  return false;
-}
-
-} // namespace
-
-bool
-saveCloudAtomically (const std::string& path, const pcl::PCLPointCloud2& cloud)
-{
-  return writeAtomically (path, [&] (const std::string& file, bool pcd) {
-    if (!pcd)
-      return pcl::io::savePLYFile (file, cloud, Eigen::Vector4f::Zero (), Eigen::Quaternionf::Identity (), true);
-    const int status = pcl::io::savePCDFile (file, cloud, Eigen::Vector4f::Zero (), Eigen::Quaternionf::Identity (), true);
-    const std::size_t data_size = static_cast<std::size_t> (cloud.width) * cloud.height * cloud.point_step;
-    return status < 0 || !trimBinaryPcd (file, data_size) ? -1 : status;
-  });
-}
-
-bool
-saveBytesAtomically (const std::string& path, const std::vector<std::uint8_t>& bytes)
-{
-  const std::string temporary = path + ".tmp" + std::to_string (::getpid ());
-  bool ok = false;
-  {
-    std::ofstream out (temporary, std::ios::binary | std::ios::trunc);
-    if (out)
-    {
-      out.write (reinterpret_cast<const char*> (bytes.data ()), static_cast<std::streamsize> (bytes.size ()));
-      out.close ();
-      ok = static_cast<bool> (out);
-    }
-  }
-  if (!ok || std::rename (temporary.c_str (), path.c_str ()) != 0)
-  {
-    std::remove (temporary.c_str ());
-    pcl::console::print_error ("%s: cannot write the file.\n", path.c_str ());
-    return false;
-  }
-  return true;
-}
-
-bool
-readFileBytes (const std::string& path, std::vector<std::uint8_t>& bytes)
-{
-  bytes.clear ();
-  std::ifstream in (path, std::ios::binary);
-  if (!in)
-  {
-    pcl::console::print_error ("%s: cannot open the file.\n", path.c_str ());
-    return false;
-  }
-  bytes.assign (std::istreambuf_iterator<char> (in), std::istreambuf_iterator<char> ());
-  if (in.bad ())
-  {
-    pcl::console::print_error ("%s: cannot read the file.\n", path.c_str ());
-    return false;
-  }
   return true;
 }
 
@@ -338,11 +329,6 @@ appendFloatField (pcl::PCLPointCloud2& cloud, const std::string& name, const std
   return appendFloatFields (cloud, {name}, {&values});
 }
 
-template bool saveCloudAtomically<pcl::PointXYZ> (const std::string&, const pcl::PointCloud<pcl::PointXYZ>&);
-template bool saveCloudAtomically<pcl::PointNormal> (const std::string&, const pcl::PointCloud<pcl::PointNormal>&);
-template bool saveCloudAtomically<pcl::PointXYZRGB> (const std::string&, const pcl::PointCloud<pcl::PointXYZRGB>&);
-template bool saveCloudAtomically<pcl::PointXYZRGBNormal> (const std::string&, const pcl::PointCloud<pcl::PointXYZRGBNormal>&);
-
 bool
 helpRequested (int argc, char** argv, void (*print_help) (const char* name), int& exit_code)
 {
@@ -353,6 +339,31 @@ helpRequested (int argc, char** argv, void (*print_help) (const char* name), int
   return true;
 }
 
+namespace {
+
+bool
+listed (const std::vector<std::string>& list, const std::string& arg)
+{
+  return std::find (list.begin (), list.end (), arg) != list.end ();
+}
+
+/** \brief True when \a text reads as an option name rather than a value: one of the tool's options,
+ * or a dash and a letter that is not a number ("-inf" and "-nan" are values, refused later). */
+bool
+looksLikeOption (const std::string& text, const std::vector<std::string>& value_flags,
+                 const std::vector<std::string>& switches)
+{
+  if (listed (value_flags, text) || listed (switches, text) || text == "-h" || text == "--help")
+    return true;
+  if (text.size () < 2 || text[0] != '-' || !std::isalpha (static_cast<unsigned char> (text[1])))
+    return false;
+  char* end = nullptr;
+  std::strtod (text.c_str (), &end);
+  return *end != '\0';
+}
+
+} // namespace
+
 bool
 splitArguments (int argc,
                 char** argv,
@@ -361,20 +372,37 @@ splitArguments (int argc,
                 std::vector<std::string>& positional)
 {
   positional.clear ();
-  const auto contains = [] (const std::vector<std::string>& list, const std::string& arg) {
-    return std::find (list.begin (), list.end (), arg) != list.end ();
-  };
+  std::vector<std::string> seen;
   for (int i = 1; i < argc; ++i)
   {
     const std::string arg = argv[i];
-    if (contains (value_flags, arg))
+    const bool value_flag = listed (value_flags, arg);
+    if (value_flag || listed (switches, arg))
+    {
+      if (listed (seen, arg))
+      {
+        pcl::console::print_error ("%s is given twice; give it once.\n", arg.c_str ());
+        return false;
+      }
+      seen.push_back (arg);
+      if (!value_flag)
+        continue;
+      if (i + 1 >= argc || argv[i + 1][0] == '\0' || looksLikeOption (argv[i + 1], value_flags, switches))
+      {
+        if (i + 1 < argc && argv[i + 1][0] != '\0')
+          pcl::console::print_error ("%s needs a value (it is followed by the option %s).\n", arg.c_str (), argv[i + 1]);
+        else
+          pcl::console::print_error ("%s needs a value.\n", arg.c_str ());
+        return false;
+      }
       ++i; // its value is parsed and checked by parseDoubleOption / parseIntOption
-    else if (arg.size () > 1 && arg[0] == '-' && !contains (switches, arg))
+    }
+    else if (arg.size () > 1 && arg[0] == '-')
     {
       pcl::console::print_error ("Unknown option %s (see %s -h).\n", arg.c_str (), argv[0]);
       return false;
     }
-    else if (!contains (switches, arg))
+    else
       positional.push_back (arg);
   }
   return true;
@@ -542,7 +570,7 @@ inputAndOutputPaths (int argc,
   }
   in_path = paths[0];
   out_path = paths[1];
-  return true;
+  return checkOutputPaths ({out_path}, {in_path});
 }
 
 bool

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <pcl_ppss/mls_surface.h>
+#include <pcl_ppss/ppss_codec.h>
 #include <pcl_ppss/refine/hierarchy.h>
 
 #include <pcl/PCLPointCloud2.h>
@@ -13,6 +14,8 @@
 #include <pcl/point_types.h>
 
 #include <cstdint>
+#include <cstdio>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -34,6 +37,19 @@ private:
   int saved_level_;
 };
 
+/** \brief The largest |coordinate| the tools accept (loadCloud refuses a cloud beyond it): with gains
+ * up to max_gain, displaced points stay within 1e18, whose squares (1e36) fit a float (3.4e38). */
+constexpr double max_coordinate = 1e15;
+
+/** \brief The largest |gain| of -gains: a gain scales a displacement (at most about the level's h, a
+ * fraction of the cloud's extent) into a point's position, so a gain of 1e3 moves points at most about
+ * 1e3 extents, which stays finite for every cloud within max_coordinate; larger gains only make
+ * spikes that leave the cloud. */
+constexpr double max_gain = 1e3;
+
+/** \brief The highest level -level and STREAM.ppss@k accept: the stream format's own limit. */
+int maxStreamLevel ();
+
 /** \brief Lower-case extension of \a path including the dot ("" when there is none). */
 std::string extensionOf (const std::string& path);
 
@@ -50,6 +66,44 @@ bool hasPcdDataLine (const std::string& path);
  * \param[out] non_finite number of NaN/Inf points dropped */
 bool loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::size_t& non_finite);
 
+/** \brief \a path is a regular, readable file (not a directory, device, FIFO or socket, which would
+ * make a reader fail, read forever or block); prints one error and returns false otherwise.
+ * \param[out] size the file's size in bytes, when not null */
+bool checkInputFile (const std::string& path, std::size_t* size = nullptr);
+
+/** \brief checkInputFile, then the PCD or PLY header of \a path does not declare more data than the
+ * file holds (binary: the records' bytes; ascii: at least 2 bytes per value; binary_compressed: its
+ * two sizes), so that PCL never allocates for a count the file cannot back. */
+bool checkDeclaredSize (const std::string& path);
+
+/** \brief Every output can be written before any work starts: its directory exists and is writable,
+ * it is not a directory, not the same file as one of \a inputs (st_dev/st_ino), and no two outputs
+ * are one file. Prints one error and returns false otherwise. */
+bool checkOutputPaths (const std::vector<std::string>& outputs, const std::vector<std::string>& inputs);
+
+/** \brief Outputs written all or none: add() writes each to a temporary file beside it (every write,
+ * the flush, fsync and close checked; on failure the temporary is removed and the error names the
+ * cause, e.g. a full disk), commit() renames them all into place. Uncommitted temporaries are removed
+ * by the destructor, so an old file at the output path is kept on any failure. */
+class OutputFiles
+{
+public:
+  OutputFiles ();
+  ~OutputFiles ();
+  OutputFiles (const OutputFiles&) = delete;
+  OutputFiles& operator= (const OutputFiles&) = delete;
+
+  /** \brief A binary PCD or binary PLY (by \a path's extension) of \a cloud's fields, packed. */
+  bool addCloud (const std::string& path, const pcl::PCLPointCloud2& cloud);
+  bool addBytes (const std::string& path, const std::vector<std::uint8_t>& bytes);
+  bool commit ();
+
+private:
+  bool add (const std::string& path, const std::function<bool (std::FILE*)>& write);
+  struct Pending;
+  std::vector<Pending> pending_;
+};
+
 /** \brief Write \a cloud (binary PCD or binary PLY, by extension) to a temporary file beside
  * \a path and rename it into place, so that a failure never leaves a half-written file. */
 template <typename PointT>
@@ -61,8 +115,19 @@ bool saveCloudAtomically (const std::string& path, const pcl::PCLPointCloud2& cl
  * so that \a path is never left half written; prints the error and returns false on failure. */
 bool saveBytesAtomically (const std::string& path, const std::vector<std::uint8_t>& bytes);
 
-/** \brief The whole file \a path; prints the error and returns false when it cannot be read. */
+/** \brief The whole file \a path (checkInputFile first; at most its size at that moment); prints the
+ * error and returns false when it cannot be read. */
 bool readFileBytes (const std::string& path, std::vector<std::uint8_t>& bytes);
+
+/** \brief Reads the stream \a path (readFileBytes) and decodes levels 0..\a level (-1: all) with
+ * \a codec as configured by the caller; prints "<path>: <the codec's error>." and returns false on
+ * failure. */
+bool decodeStreamFile (const std::string& path, PPSSCodec<pcl::PointXYZ>& codec,
+                       pcl::PointCloud<pcl::PointNormal>& cloud, int level);
+
+/** \brief Every point of a result (decoded, refined, filtered) is finite and within max_gain x
+ * max_coordinate; else one error naming \a path and the remedy (smaller gains), and false. */
+bool checkFinitePoints (const std::string& path, const pcl::PointCloud<pcl::PointNormal>& cloud);
 
 /** \brief P_k (the first \a count points of \a cloud, which holds a hierarchy's points in order) with
  * two float fields more: level (0 = base set) and displacement (Eq. 4; 0 for the base set). */
@@ -82,7 +147,9 @@ bool appendFloatFields (pcl::PCLPointCloud2& cloud, const std::vector<std::strin
  * argument) or EXIT_SUCCESS; false otherwise (go on). */
 bool helpRequested (int argc, char** argv, void (*print_help) (const char* name), int& exit_code);
 
-/** \brief Split the command line into positional arguments (files) and options.
+/** \brief Split the command line into positional arguments (files) and options: an option given
+ * twice, a value option followed by nothing or by another option, and an unknown option are each
+ * refused with one message naming the option.
  * \param[in] value_flags the options that take a value (the value is skipped here, parsed later)
  * \param[in] switches the options without a value
  * \param[out] positional the remaining arguments, in order
@@ -94,8 +161,9 @@ bool splitArguments (int argc,
                      std::vector<std::string>& positional);
 
 /** \brief The IN OUT pair of a tool's command line: splitArguments, then exactly two positional
- * arguments of which OUT has a cloud extension (.pcd or .ply), or \a output_extension when given.
- * Prints one error and returns false otherwise. */
+ * arguments of which OUT has a cloud extension (.pcd or .ply), or \a output_extension when given,
+ * and can be written (checkOutputPaths: not IN, in a writable directory). Prints one error and
+ * returns false otherwise. */
 bool inputAndOutputPaths (int argc,
                           char** argv,
                           const std::vector<std::string>& value_flags,

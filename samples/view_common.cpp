@@ -127,32 +127,24 @@ loadForView (const std::string& path, const ViewLoadOptions& options)
   {
     file = path.substr (0, at);
     const std::string digits = path.substr (at + 1);
-    if (digits.empty () || digits.size () > 2 || digits.find_first_not_of ("0123456789") != std::string::npos)
+    char* end = nullptr;
+    const long parsed = std::strtol (digits.c_str (), &end, 10);
+    if (digits.empty () || digits.find_first_not_of ("0123456789") != std::string::npos || *end != '\0' ||
+        parsed > maxStreamLevel ())
     {
-      pcl::console::print_error ("%s: expected STREAM.ppss@LEVEL with a level 0..16.\n", path.c_str ());
+      pcl::console::print_error ("%s: expected STREAM.ppss@LEVEL with a level 0..%d.\n", path.c_str (),
+                                 maxStreamLevel ());
       return nullptr;
     }
-    level = std::stoi (digits);
+    level = static_cast<int> (parsed);
   }
   const std::string ext = extensionOf (file);
   if (ext == ".ppss")
   {
-    std::vector<std::uint8_t> bytes;
-    if (!readFileBytes (file, bytes))
-      return nullptr;
     PPSSCodec<pcl::PointXYZ> codec;
-    std::istringstream stream (std::string (bytes.begin (), bytes.end ()));
     pcl::PointCloud<pcl::PointNormal> decoded;
-    bool ok;
-    {
-      const ScopedQuietConsole quiet;
-      ok = codec.decode (stream, decoded, level);
-    }
-    if (!ok)
-    {
-      pcl::console::print_error ("%s: %s.\n", file.c_str (), codec.getErrorMessage ().c_str ());
+    if (!decodeStreamFile (file, codec, decoded, level))
       return nullptr;
-    }
     if (codec.getStatistics ().truncated)
       pcl::console::print_warn ("%s is cut short: showing its %zu complete levels.\n", file.c_str (),
                                 codec.getStatistics ().levels.size ());
@@ -163,11 +155,8 @@ loadForView (const std::string& path, const ViewLoadOptions& options)
     pcl::console::print_error ("%s: unsupported file type (expected .pcd or .ply).\n", path.c_str ());
     return nullptr;
   }
-  if (!std::ifstream (path, std::ios::binary))
-  {
-    pcl::console::print_error ("%s: cannot open the file (missing or unreadable).\n", path.c_str ());
+  if (!checkDeclaredSize (path))
     return nullptr;
-  }
   if (ext == ".pcd" && !hasPcdDataLine (path))
   {
     pcl::console::print_error ("%s: not a readable pcd file (no PCD header).\n", path.c_str ());
