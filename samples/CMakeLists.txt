@@ -11,7 +11,7 @@ endforeach()
 
 # The PCL pipeline example: PCL's own filters and features around the pcl_ppss classes (not installed).
 add_executable(pipeline_example pipeline_example.cpp)
-target_link_libraries(pipeline_example PRIVATE pcl_ppss pcl_io pcl_filters pcl_features)
+target_link_libraries(pipeline_example PRIVATE pcl_ppss_tool_common pcl_filters pcl_features)
 
 # ppss_view: the viewer, on PCL's visualization module (VTK). Optional: the other tools build without it.
 find_package(PCL 1.13 QUIET COMPONENTS visualization)

@@ -7,6 +7,8 @@
 #include <pcl_ppss/ppss_base_sampler.h>
 #include <pcl_ppss/ppss_refiner.h>
 
+#include "tool_common.h"
+
 #include <pcl/features/normal_3d.h>
 #include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/filters/voxel_grid.h>
@@ -14,6 +16,7 @@
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -26,13 +29,25 @@ main (int argc, char** argv)
     std::fprintf (stderr, "Usage: %s IN.pcd OUT.pcd [voxel_size]\n", argv[0]);
     return EXIT_FAILURE;
   }
+  // The tools' checks (pcl_ppss::tools): a regular file whose header holds what it declares, an
+  // output that is not the input, a voxel size that is a number >= 0.
+  double voxel = 0.0;
+  if (argc == 4)
+  {
+    char* end = nullptr;
+    voxel = std::strtod (argv[3], &end);
+    if (end == argv[3] || *end != '\0' || !std::isfinite (voxel) || voxel < 0.0)
+    {
+      std::fprintf (stderr, "voxel_size %s: expected a number >= 0 (0 skips the voxel grid).\n", argv[3]);
+      return EXIT_FAILURE;
+    }
+  }
   using Cloud = pcl::PointCloud<pcl::PointXYZ>;
   Cloud::Ptr scan (new Cloud);
-  if (pcl::io::loadPCDFile (argv[1], *scan) < 0 || scan->empty ())
-  {
-    std::fprintf (stderr, "%s: cannot read a point cloud.\n", argv[1]);
+  std::size_t non_finite = 0;
+  if (!pcl_ppss::tools::checkOutputPaths ({argv[2]}, {argv[1]}) ||
+      !pcl_ppss::tools::loadCloud (argv[1], *scan, non_finite))
     return EXIT_FAILURE;
-  }
 
   // 1. PCL: remove stray points (mean distance to 16 neighbours beyond 2 sigma).
   Cloud::Ptr inliers (new Cloud);
@@ -44,7 +59,6 @@ main (int argc, char** argv)
 
   // 2. PCL: even out the density (optional; a voxel size of 0 skips it).
   Cloud::Ptr reference = inliers;
-  const double voxel = argc == 4 ? std::atof (argv[3]) : 0.0;
   if (voxel > 0.0)
   {
     reference.reset (new Cloud);
@@ -92,11 +106,8 @@ main (int argc, char** argv)
   }
   agreement /= static_cast<double> (surface->size ());
 
-  if (pcl::io::savePCDFileBinary (argv[2], *surface) < 0)
-  {
-    std::fprintf (stderr, "%s: cannot write.\n", argv[2]);
+  if (!pcl_ppss::tools::saveCloudAtomically (argv[2], *surface))
     return EXIT_FAILURE;
-  }
   std::printf ("scan=%zu inliers=%zu reference=%zu base=%zu refined=%zu levels=%d normal_agreement=%.4f\n",
                scan->size (), inliers->size (), reference->size (), base->size (), surface->size (),
                refiner.getHierarchy ().levelCount () - 1, agreement);

@@ -4,11 +4,13 @@
 // The report goes to stderr; stdout gets one line of key=value pairs (for scripts).
 #include "tool_common.h"
 
+#include <pcl_ppss/point_spacing.h>
 #include <pcl_ppss/ppss_codec.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -61,6 +63,26 @@ joined (const pcl_ppss::codec::CodecStatistics& s, F value)
   return out.empty () ? "-" : out;
 }
 
+/** \brief The uniform schedule refines every level everywhere: level k holds about N 4^(k-3) points
+ * at the default rho_0 (measured on fandisk: 0.74 N 3.5^(k-3) for k = 3..6), (3.2 s / rho_0)^2 times
+ * that for a given -rho; about 240 bytes per point while encoding (fandisk, -levels 5 to 6: 48 MB
+ * more for 202,000 points more), counted as 300. Refuses before the work when that exceeds the
+ * memory budget. */
+bool
+uniformLevelsFit (const pcl::PointCloud<pcl::PointXYZ>& cloud, int levels, double rho)
+{
+  double scale = 1.0;
+  if (rho > 0.0)
+  {
+    const double spacing = pcl_ppss::estimatePointSpacing (cloud);
+    if (spacing > 0.0)
+      scale = std::pow (pcl_ppss::codec::default_rho0_over_spacing * spacing / rho, 2.0);
+  }
+  const double n = static_cast<double> (cloud.size ());
+  return pcl_ppss::tools::checkLevelsFitMemory (
+      "-levels", levels, [&] (int l) { return n + scale * n * std::pow (4.0, l - 3) * 4.0 / 3.0; }, 300.0);
+}
+
 } // namespace
 
 int
@@ -103,6 +125,9 @@ main (int argc, char** argv)
   std::size_t non_finite = 0;
   if (!pcl_ppss::tools::loadCloud (in_path, cloud, non_finite))
     return EXIT_FAILURE;
+
+  if (schedule == "uniform" && !uniformLevelsFit (cloud, levels < 0 ? 3 : levels, rho))
+    return EXIT_FAILURE;
   print_info (stderr, "Loaded %s: %zu points (%zu non-finite skipped).\n", in_path.c_str (), cloud.size (), non_finite);
 
   pcl_ppss::PPSSCodec<pcl::PointXYZ> codec;
@@ -119,7 +144,8 @@ main (int argc, char** argv)
   codec.setContextMode (contexts == "level" ? pcl_ppss::codec::ContextMode::PerLevel
                                             : pcl_ppss::codec::ContextMode::Neighbourhood);
   codec.setNumberOfThreads (static_cast<unsigned int> (threads));
-  codec.setProgressCallback (pcl_ppss::tools::makeProgressPrinter ("ppss_encode"));
+  const pcl_ppss::tools::ProgressPrinter progress ("ppss_encode");
+  codec.setProgressCallback (progress.callback ());
   std::ostringstream stream;
   bool ok;
   {

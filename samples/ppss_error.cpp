@@ -136,11 +136,8 @@ loadMesh (const std::string& path, pcl_ppss::eval::TriangleMesh& mesh)
 {
   pcl::console::TicToc tt;
   tt.tic ();
-  if (!std::ifstream (path, std::ios::binary))
-  {
-    print_error ("%s: cannot open the file (missing or unreadable).\n", path.c_str ());
+  if (!pcl_ppss::tools::checkDeclaredSize (path))
     return false;
-  }
   pcl::PolygonMesh polygon_mesh;
   bool converted = false;
   {

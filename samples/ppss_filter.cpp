@@ -104,6 +104,11 @@ filterCloud (const std::string& in_path, const FilterOptions& o, pcl::PointCloud
   std::size_t non_finite = 0;
   if (!pcl_ppss::tools::loadCloud (in_path, *cloud, non_finite))
     return false;
+  // The levels as ppss_encode's uniform schedule: about N 4^(L-3) points at level L, 300 bytes each.
+  const double n = static_cast<double> (cloud->size ());
+  if (!pcl_ppss::tools::checkLevelsFitMemory (
+          "-levels", o.levels, [n] (int l) { return n + n * std::pow (4.0, l - 3) * 4.0 / 3.0; }, 300.0))
+    return false;
   const double spacing = pcl_ppss::estimatePointSpacing (*cloud);
   if (!(spacing > 0.0))
   {

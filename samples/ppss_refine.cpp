@@ -113,23 +113,32 @@ parseRefineOptions (int argc, char** argv, RefineOptions& o)
          pcl_ppss::tools::parseTargetSpacingOptions (argc, argv, o.target, o.target_text);
 }
 
-/** \brief IN, and REF when given. */
+/** \brief IN, and REF when given, and the estimate of the output against the memory budget, all
+ * checked before anything is reported. */
 bool
 loadInputs (const RefineOptions& o, pcl::PointCloud<pcl::PointXYZ>::Ptr& base,
             pcl::PointCloud<pcl::PointXYZ>::Ptr& reference)
 {
   base = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
-  std::size_t non_finite = 0;
+  std::size_t non_finite = 0, reference_non_finite = 0;
   if (!pcl_ppss::tools::loadCloud (o.in_path, *base, non_finite))
     return false;
-  print_info ("Loaded %s: %zu points (%zu non-finite skipped).\n", o.in_path.c_str (), base->size (), non_finite);
-  if (o.reference_path.empty ())
-    return true;
-  reference = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
-  if (!pcl_ppss::tools::loadCloud (o.reference_path, *reference, non_finite))
+  if (!o.reference_path.empty ())
+  {
+    reference = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+    if (!pcl_ppss::tools::loadCloud (o.reference_path, *reference, reference_non_finite))
+      return false;
+  }
+  // Each level has about 4x the points of the last (about 300 bytes per point while refining, as
+  // ppss_encode's uniform levels): refuse before the work what cannot fit.
+  const double n = static_cast<double> (base->size ());
+  if (!pcl_ppss::tools::checkLevelsFitMemory (
+          "-levels", o.levels, [n] (int l) { return n * std::pow (4.0, l) * 4.0 / 3.0; }, 300.0))
     return false;
-  print_info ("Loaded reference %s: %zu points (%zu non-finite skipped).\n", o.reference_path.c_str (),
-              reference->size (), non_finite);
+  print_info ("Loaded %s: %zu points (%zu non-finite skipped).\n", o.in_path.c_str (), base->size (), non_finite);
+  if (reference)
+    print_info ("Loaded reference %s: %zu points (%zu non-finite skipped).\n", o.reference_path.c_str (),
+                reference->size (), reference_non_finite);
   return true;
 }
 

@@ -23,6 +23,9 @@
 #include <iterator>
 #include <limits>
 #include <memory>
+#include <mutex>
+#include <condition_variable>
+#include <thread>
 #include <sstream>
 #include <unistd.h>
 
@@ -535,6 +538,102 @@ makeProgressPrinter (const std::string& label)
     *last_percent = percent;
     return true;
   };
+}
+
+struct ProgressPrinter::State
+{
+  std::mutex mutex;
+  std::condition_variable wake;
+  bool stop = false;
+  int percent = 0;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now (), last_print = start;
+  std::thread heartbeat;
+};
+
+ProgressPrinter::ProgressPrinter (const std::string& label) : state_ (std::make_shared<State> ())
+{
+  double interval = 5.0;
+  if (const char* text = std::getenv ("PCL_PPSS_PROGRESS_SECONDS"))
+  {
+    const double parsed = std::atof (text);
+    if (parsed > 0.0 && parsed <= 3600.0)
+      interval = parsed;
+  }
+  State& s = *state_;
+  s.heartbeat = std::thread ([&s, label, interval] {
+    std::unique_lock<std::mutex> lock (s.mutex);
+    const auto period = std::chrono::duration<double> (interval);
+    while (!s.stop)
+    {
+      s.wake.wait_for (lock, period);
+      const auto now = std::chrono::steady_clock::now ();
+      if (s.stop || now - s.last_print < period)
+        continue;
+      std::fprintf (stderr, "%s: %d%% after %.0f s\n", label.c_str (), s.percent,
+                    std::chrono::duration<double> (now - s.start).count ());
+      s.last_print = now;
+    }
+  });
+}
+
+ProgressPrinter::~ProgressPrinter ()
+{
+  {
+    const std::lock_guard<std::mutex> lock (state_->mutex);
+    state_->stop = true;
+  }
+  state_->wake.notify_all ();
+  state_->heartbeat.join ();
+}
+
+ProgressCallback
+ProgressPrinter::callback () const
+{
+  const std::shared_ptr<State> s = state_;
+  return [s] (std::size_t done, std::size_t total) {
+    const int percent = total == 0 ? 100 : static_cast<int> ((100 * done) / total);
+    const std::lock_guard<std::mutex> lock (s->mutex);
+    // A line at every 10% past the first second (printed by the heartbeat thread, at once).
+    const auto now = std::chrono::steady_clock::now ();
+    if (percent / 10 != s->percent / 10 && now - s->start > std::chrono::seconds (1))
+      s->last_print = std::chrono::steady_clock::time_point ();
+    s->percent = percent;
+    if (s->last_print == std::chrono::steady_clock::time_point ())
+      s->wake.notify_all ();
+    return true;
+  };
+}
+
+double
+memoryBudgetBytes ()
+{
+  std::ifstream meminfo ("/proc/meminfo");
+  std::string key;
+  double kib = 0.0;
+  while (meminfo >> key)
+  {
+    if (key == "MemAvailable:" && meminfo >> kib)
+      return 0.5 * kib * 1024.0;
+    meminfo.ignore (std::numeric_limits<std::streamsize>::max (), '\n');
+  }
+  return 4.0 * 1024.0 * 1024.0 * 1024.0;
+}
+
+bool
+checkLevelsFitMemory (const char* flag, int levels, const std::function<double (int)>& estimated_points,
+                      double bytes_per_point)
+{
+  const double budget = memoryBudgetBytes ();
+  const double points = estimated_points (levels);
+  if (points * bytes_per_point <= budget)
+    return true;
+  int fitting = levels;
+  while (fitting > 0 && estimated_points (fitting) * bytes_per_point > budget)
+    --fitting;
+  pcl::console::print_error ("%s %d: about %.3g points, about %.3g GB of memory, more than the budget of %.3g GB (half "
+                             "the available memory); give %s %d or fewer.\n",
+                             flag, levels, points, points * bytes_per_point / 1e9, budget / 1e9, flag, fitting);
+  return false;
 }
 
 bool

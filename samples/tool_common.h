@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -195,6 +196,34 @@ bool deriveRadius (const pcl::PointCloud<pcl::PointXYZ>& cloud, double factor, c
 /** \brief A progress callback printing "label: NN%" on stderr (only when stderr is a terminal or
  * the job is long), ending the line at 100%. */
 ProgressCallback makeProgressPrinter (const std::string& label);
+
+/** \brief Progress of a long job on stderr that never goes quiet: a line "label: NN% after T s" at
+ * every 10% past the first second, and a thread that repeats the last known percentage with the elapsed time
+ * whenever nothing was printed for a while (5 s; the environment variable PCL_PPSS_PROGRESS_SECONDS
+ * sets another interval), so that a job whose stages report rarely still shows it is working. */
+class ProgressPrinter
+{
+public:
+  explicit ProgressPrinter (const std::string& label);
+  ~ProgressPrinter ();
+  ProgressPrinter (const ProgressPrinter&) = delete;
+  ProgressPrinter& operator= (const ProgressPrinter&) = delete;
+  ProgressCallback callback () const;
+
+private:
+  struct State;
+  std::shared_ptr<State> state_;
+};
+
+/** \brief The memory the tools allow one job: half of MemAvailable (/proc/meminfo), so that the
+ * job leaves the machine usable; 4 GiB where /proc/meminfo is not readable. */
+double memoryBudgetBytes ();
+
+/** \brief Before the work: \a estimated_points (L) is the points a job of L levels makes; refuses
+ * (one error naming \a flag, the estimate, the budget and the largest L that fits) when \a levels
+ * would need more than memoryBudgetBytes at \a bytes_per_point. */
+bool checkLevelsFitMemory (const char* flag, int levels, const std::function<double (int)>& estimated_points,
+                           double bytes_per_point);
 
 /** \brief Diagonal of the axis-aligned bounding box of \a cloud's finite points. */
 double boundingBoxDiagonal (const pcl::PointCloud<pcl::PointXYZ>& cloud);

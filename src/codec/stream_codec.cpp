@@ -19,6 +19,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 
@@ -239,6 +240,24 @@ spacingMapOf (const pcl::PointCloud<pcl::PointXYZ>& base, const SpacingCodes& co
   if (!(step > 0.0))
     step = header.diagonal () / 64.0;
   return refine::SpacingMap (sitesOf (base), spacingValues (codes), step, Eigen::Vector3d::Zero ());
+}
+
+/** \brief What to change when the schedule cannot be coded: a base grid (error bound x D) coarser
+ * than the cloud's spacing merges the base set into a few points, whose spacing then gives h_0 (a
+ * cloud of parts far apart, whose D dwarfs its detail); else rho_0 and h_0 themselves. */
+std::string
+scheduleRemedy (double grid_step, double spacing, double error_bound)
+{
+  char text[256];
+  if (grid_step > 0.5 * spacing)
+    std::snprintf (text, sizeof text,
+                   "the base grid step %g (the error bound x D) is coarser than the cloud's spacing %g: give a "
+                   "smaller error bound (ppss_encode -error %.1g or less)",
+                   grid_step, spacing, error_bound * 0.5 * spacing / grid_step);
+  else
+    std::snprintf (text, sizeof text,
+                   "give the sampling interval rho_0 and the width h_0 (ppss_encode -rho, -radius) or fewer levels");
+  return text;
 }
 
 /** \brief A step is coded while the points it adds are at least this share of the points it projects. */
@@ -512,7 +531,8 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   header.schedule = refine::halvingSchedule (levels, rho0, h0);
   if (const std::string invalid = checkHeaderFields (header); !invalid.empty ())
   {
-    error = "the encoder's parameters cannot be coded: invalid header: " + invalid;
+    error = "the encoder's parameters cannot be coded: invalid header: " + invalid + "; " +
+            scheduleRemedy (header.grid_step, spacing, header.error_bound);
     return false;
   }
 

@@ -3,6 +3,7 @@
 #include <pcl_ppss/codec/stream_format.h>
 
 #include <cmath>
+#include <cstdio>
 
 namespace pcl_ppss {
 namespace codec {
@@ -51,9 +52,17 @@ checkHeaderFields (const StreamHeader& h)
   const std::string schedule_error = refine::checkSchedule (h.schedule);
   if (!schedule_error.empty ())
     return "schedule: " + schedule_error;
-  for (const auto& level : h.schedule)
+  for (std::size_t k = 0; k < h.schedule.size (); ++k)
+  {
+    const auto& level = h.schedule[k];
     if (level.h > 2.0 * diagonal || level.h / level.rho > max_h_over_rho || level.rho < diagonal * 0x1p-24)
-      return "a level's (rho, h) is out of range (h <= 2 D, h / rho <= 16, rho >= D / 2^24)";
+    {
+      char text[200];
+      std::snprintf (text, sizeof text, "level %zu's (rho %g, h %g) is out of range for D = %g (h <= 2 D, h / rho <= 16, "
+                     "rho >= D / 2^24)", k + 1, level.rho, level.h, diagonal);
+      return text;
+    }
+  }
   return {};
 }
 

@@ -75,3 +75,11 @@ add_test(NAME tools.pipeline_example.bunny
   COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/pipeline_example_case.sh $<TARGET_FILE:pipeline_example>
           ${PCL_PPSS_DATA_DIR})
 set_tests_properties(tools.pipeline_example.bunny PROPERTIES TIMEOUT 300 LABELS tools)
+
+# Hostile inputs to every tool (tests/tools/hostile_cases.sh): one test per class of input.
+foreach(case not_regular special_files header_promises gains_overflow levels_budget same_file full_disk double_fields
+             huge_coordinates unusual_cloud argument_mistakes partial_results pipeline_example noise_progress)
+  add_test(NAME tools.hostile.${case}
+    COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/hostile_cases.sh ${case} $<TARGET_FILE_DIR:ppss_encode> ${PCL_PPSS_DATA_DIR})
+  set_tests_properties(tools.hostile.${case} PROPERTIES TIMEOUT 600 LABELS tools)
+endforeach()
