@@ -4,6 +4,7 @@
 #include "stage_options.h"
 #include "tool_common.h"
 
+#include <pcl_ppss/codec/stream_codec.h>
 #include <pcl_ppss/ppss_codec.h>
 
 #include <pcl/console/parse.h>
@@ -42,6 +43,25 @@ printHelp (const char* name)
               "  -h, --help    this text\n"
               "stdout: levels_decoded levels_in_stream truncated adaptive_levels points bytes_read decode_seconds\n",
               name, pcl_ppss::tools::targetSpacingHelp ());
+}
+
+/** \brief -adaptive L without a target or -max_points refines everywhere: about 4x the stream's
+ * points per level (300 bytes each, as ppss_encode's estimate); refused before the work when that
+ * exceeds the memory budget. An unreadable stream is left to the decoder's own message. */
+bool
+adaptiveLevelsFit (const std::string& path, int adaptive)
+{
+  std::vector<std::uint8_t> bytes;
+  pcl_ppss::codec::StreamHeader header;
+  pcl_ppss::codec::CodecStatistics s;
+  std::string error;
+  if (!pcl_ppss::tools::readFileBytes (path, bytes))
+    return false;
+  if (!pcl_ppss::codec::describeStream (bytes.data (), bytes.size (), header, s, error))
+    return true;
+  const double n = static_cast<double> (s.output_points);
+  return pcl_ppss::tools::checkLevelsFitMemory (
+      "-adaptive", adaptive, [n] (int l) { return n * std::pow (4.0, l) * 4.0 / 3.0; }, 300.0);
 }
 
 } // namespace
@@ -85,6 +105,8 @@ main (int argc, char** argv)
     print_error ("-max_points bounds the adaptive levels: give -adaptive L or a target spacing.\n");
     return EXIT_FAILURE;
   }
+  if (adaptive > 0 && !target && max_points == 0.0 && !adaptiveLevelsFit (in_path, adaptive))
+    return EXIT_FAILURE;
   codec.setAdaptiveRefinement (adaptive, target, static_cast<std::size_t> (max_points));
   if (!target_text.empty ())
     print_info (stderr, "Adaptive refinement: %d levels, target spacing: %s.\n", adaptive, target_text.c_str ());

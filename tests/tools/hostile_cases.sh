@@ -161,6 +161,10 @@ EOF
     refused "-levels 16: .*or fewer" "$ENCODE" "$DATA/fandisk.pcd" "$OUT/o.ppss" -levels 16 -kernel gaussian
     refused "-levels 12: .*or fewer" "$REFINE" "$DATA/bunny_small.pcd" "$OUT/o.pcd" -levels 12
     refused "-levels 12: .*or fewer" "$FILTER" "$DATA/fandisk.pcd" "$OUT/o.pcd" -levels 12 -gains 1
+    grid_points 60 | write_pcd "$IN/g60.pcd"
+    run_limited "$ENCODE" "$IN/g60.pcd" "$IN/g60.ppss"
+    expect_success
+    refused "-adaptive 8: .*-adaptive [0-9] or fewer" "$DECODE" "$IN/g60.ppss" "$OUT/o.pcd" -adaptive 8
     # The local schedule stops at the cloud's own density: -levels 16 is only a cap, and fits.
     run_limited "$ENCODE" "$IN/c.pcd" "$OUT/o.ppss" -levels 16
     expect_success

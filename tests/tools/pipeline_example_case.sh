@@ -32,5 +32,5 @@ PY
 if "$EXAMPLE" "$out/missing.pcd" "$out/x.pcd" 2>"$out/err"; then
   echo "FAIL: a missing input succeeded"; exit 1
 fi
-grep -q "cannot read" "$out/err" || { echo "FAIL: no message for a missing input"; exit 1; }
+grep -q "cannot open the file (No such file" "$out/err" || { echo "FAIL: no message for a missing input"; exit 1; }
 echo "PASS"
