@@ -4,6 +4,7 @@
 #include "stage_options.h"
 #include "tool_common.h"
 
+#include <pcl_ppss/codec/stream_codec.h>
 #include <pcl_ppss/ppss_codec.h>
 
 #include <pcl/console/parse.h>
@@ -12,7 +13,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <sstream>
 #include <string>
 
 using namespace pcl::console;
@@ -45,6 +45,25 @@ printHelp (const char* name)
               name, pcl_ppss::tools::targetSpacingHelp ());
 }
 
+/** \brief -adaptive L without a target or -max_points refines everywhere: about 4x the stream's
+ * points per level (300 bytes each, as ppss_encode's estimate); refused before the work when that
+ * exceeds the memory budget. An unreadable stream is left to the decoder's own message. */
+bool
+adaptiveLevelsFit (const std::string& path, int adaptive)
+{
+  std::vector<std::uint8_t> bytes;
+  pcl_ppss::codec::StreamHeader header;
+  pcl_ppss::codec::CodecStatistics s;
+  std::string error;
+  if (!pcl_ppss::tools::readFileBytes (path, bytes))
+    return false;
+  if (!pcl_ppss::codec::describeStream (bytes.data (), bytes.size (), header, s, error))
+    return true;
+  const double n = static_cast<double> (s.output_points);
+  return pcl_ppss::tools::checkLevelsFitMemory (
+      "-adaptive", adaptive, [n] (int l) { return n * std::pow (4.0, l) * 4.0 / 3.0; }, 300.0);
+}
+
 } // namespace
 
 int
@@ -62,7 +81,7 @@ main (int argc, char** argv)
   std::vector<double> gains;
   pcl_ppss::refine::TargetSpacing target;
   std::string target_text;
-  if (!pcl_ppss::tools::parseIntOption (argc, argv, "-level", level, 0, 16) ||
+  if (!pcl_ppss::tools::parseIntOption (argc, argv, "-level", level, 0, pcl_ppss::tools::maxStreamLevel ()) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-adaptive", adaptive, 0, 8) ||
       !pcl_ppss::tools::parseDoubleOption (argc, argv, "-max_points", max_points, 1.0, 1e12) ||
@@ -71,10 +90,6 @@ main (int argc, char** argv)
     return EXIT_FAILURE;
   if (adaptive < 0)
     adaptive = target ? 2 : 0;
-  std::vector<std::uint8_t> bytes;
-  if (!pcl_ppss::tools::readFileBytes (in_path, bytes))
-    return EXIT_FAILURE;
-
   pcl_ppss::PPSSCodec<pcl::PointXYZ> codec;
   codec.setNumberOfThreads (static_cast<unsigned int> (threads));
   codec.setProgressCallback (pcl_ppss::tools::makeProgressPrinter ("ppss_decode"));
@@ -90,21 +105,15 @@ main (int argc, char** argv)
     print_error ("-max_points bounds the adaptive levels: give -adaptive L or a target spacing.\n");
     return EXIT_FAILURE;
   }
+  if (adaptive > 0 && !target && max_points == 0.0 && !adaptiveLevelsFit (in_path, adaptive))
+    return EXIT_FAILURE;
   codec.setAdaptiveRefinement (adaptive, target, static_cast<std::size_t> (max_points));
   if (!target_text.empty ())
     print_info (stderr, "Adaptive refinement: %d levels, target spacing: %s.\n", adaptive, target_text.c_str ());
-  std::istringstream stream (std::string (bytes.begin (), bytes.end ()));
   pcl::PointCloud<pcl::PointNormal> cloud;
-  bool ok;
-  {
-    const pcl_ppss::tools::ScopedQuietConsole quiet; // the error is printed below, once
-    ok = codec.decode (stream, cloud, level);
-  }
-  if (!ok)
-  {
-    print_error ("%s: %s.\n", in_path.c_str (), codec.getErrorMessage ().c_str ());
+  if (!pcl_ppss::tools::decodeStreamFile (in_path, codec, cloud, level) ||
+      !pcl_ppss::tools::checkFinitePoints (in_path, cloud))
     return EXIT_FAILURE;
-  }
   const auto& s = codec.getStatistics ();
   const auto& hierarchy = codec.getHierarchy ();
   if (s.truncated)
