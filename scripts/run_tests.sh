@@ -6,7 +6,8 @@
 # workspace.
 # Exits non-zero when any step fails.
 #
-# Environment: TEST_TIMEOUT (seconds per CTest test, default 900), CTEST_JOBS (default 2).
+# Environment: TEST_TIMEOUT (seconds per CTest test, default 900), CTEST_JOBS (default 2),
+# PPSS_RUN_SANITIZERS=1 (also run the suite in an ASan + UBSan build: scripts/run_sanitizers.sh).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -39,6 +40,20 @@ if [[ "$total" -eq 0 ]]; then
   status=1
 fi
 passed=$(( total - failed ))
+
+# The whole suite again under AddressSanitizer, LeakSanitizer and UBSan (build-asan/), on request:
+# PPSS_RUN_SANITIZERS=1. Not yet a default step: its full run has not been timed on a quiet machine.
+if [[ "${PPSS_RUN_SANITIZERS:-0}" == "1" ]]; then
+  echo "[run_tests] sanitizer suite (ASan + UBSan)"
+  san_start=$(date +%s)
+  if bash scripts/run_sanitizers.sh; then
+    passed=$(( passed + 1 ))
+  else
+    failed=$(( failed + 1 ))
+    status=1
+  fi
+  echo "[run_tests] sanitizer suite took $(( $(date +%s) - san_start )) s"
+fi
 
 # The decoder's fuzz target, for a bounded time (scripts/fuzz_decoder.sh; longer runs: see fuzz/README.md).
 echo "[run_tests] decoder fuzzing (60 s)"

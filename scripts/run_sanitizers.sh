@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
+#
+# The whole CTest suite under AddressSanitizer (with LeakSanitizer) and UndefinedBehaviorSanitizer:
+# configure a separate build tree (default build-asan/) with GCC's -fsanitize=address,undefined,
+# build the library, the tools and the tests, and run every test (the tool tests run the sanitized
+# tools: CTest hands them $<TARGET_FILE:...> of this tree). Exits non-zero when the build fails or
+# any test fails.
+#
+#   bash scripts/run_sanitizers.sh [extra cmake configure arguments...]
+#
+# Environment: SANITIZE_BUILD_DIR (default build-asan), JOBS (default 2), CTEST_JOBS (default 2),
+# TEST_TIMEOUT (seconds per test that sets none of its own, default 900).
+#
+# A report fails its test: every sanitizer aborts on its first report (abort_on_error=1, UBSan's
+# checks do not recover), so a tool dies of SIGABRT (status 134), which the tool tests take for a
+# crash (they want 0, or a clean failure below 128 with one line of output), and a GTest
+# executable fails as a whole. LeakSanitizer reports at exit the same way.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+
+BUILD_DIR="${SANITIZE_BUILD_DIR:-build-asan}"
+JOBS="${JOBS:-2}"
+
+# -O1: about half the time of -O0 under ASan, with stacks still exact enough (no inlining across
+# the frames that matter, frame pointers kept). -ffp-contract=off and -fno-fast-math come from
+# CMakeLists.txt as for every build. _GLIBCXX_ASSERTIONS adds libstdc++'s bounds checks of
+# operator[] (within a vector's capacity, where ASan sees nothing).
+SAN_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+SAN_FLAGS+=" -O1 -g -DNDEBUG -D_GLIBCXX_ASSERTIONS"
+# Eigen stops trusting malloc's 16-byte alignment under __SANITIZE_ADDRESS__ and then allocates with
+# an offset header, while Debian's (uninstrumented) PCL libraries allocate and free the same
+# aligned_allocator vectors with plain malloc/free: a cloud made in libpcl_filters and destroyed in
+# our code (or the reverse, through libpcl_visualization's copy of a template) is a false
+# heap-buffer-overflow or bad free. Keep Eigen's allocation as in the normal build.
+SAN_FLAGS+=" -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
+
+# Tests that do not run under the sanitizers, each for a reason:
+# - packaging.install_and_downstream installs this tree and builds tests/downstream against it
+#   with plain compiler flags: an uninstrumented program loading the instrumented library stops
+#   at once ("ASan runtime does not come first in initial library list"). What it checks (the
+#   installed package) is not what the sanitizers check; scripts/run_tests.sh runs it in the
+#   normal build.
+EXCLUDE='^packaging\.install_and_downstream$'
+
+start=$(date +%s)
+echo "[sanitizers] configure ${BUILD_DIR}/ (ASan + UBSan, -O1)"
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$SAN_FLAGS" -DCMAKE_C_FLAGS_RELWITHDEBINFO="$SAN_FLAGS" \
+  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+  -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" \
+  -DPCL_PPSS_BUILD_BENCH=OFF "$@"
+echo "[sanitizers] build with ${JOBS} jobs"
+cmake --build "$BUILD_DIR" --parallel "$JOBS"
+built=$(date +%s)
+echo "[sanitizers] built in $(( built - start )) s"
+
+# detect_leaks: LeakSanitizer runs at each program's exit. Suppressions: leaks inside the system
+# libraries the tools load (see scripts/sanitizer_leaks.supp), never in pcl_ppss.
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1:strict_string_checks=1:check_initialization_order=1:detect_stack_use_after_return=1:print_summary=1"
+export LSAN_OPTIONS="suppressions=${ROOT}/scripts/sanitizer_leaks.supp:print_suppressions=0"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:abort_on_error=1:print_summary=1"
+
+# ppss_view's cases run without LeakSanitizer (ASan and UBSan stay on): Mesa's OpenGL driver, which
+# VTK loads with dlopen under xvfb-run, leaves small blocks that LeakSanitizer reports at exit
+# with frames it cannot name (so no suppression can match them).
+VIEW='^tools\.ppss_view\.'
+echo "[sanitizers] ctest (excluded: ${EXCLUDE})"
+status=0
+ctest --test-dir "$BUILD_DIR" --output-on-failure -j"${CTEST_JOBS:-2}" --timeout "${TEST_TIMEOUT:-900}" \
+  -E "${EXCLUDE}|${VIEW}" || status=1
+echo "[sanitizers] ctest: ppss_view cases, without leak checks"
+ASAN_OPTIONS="${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0}" \
+  ctest --test-dir "$BUILD_DIR" --output-on-failure -j"${CTEST_JOBS:-2}" --timeout "${TEST_TIMEOUT:-900}" \
+  -R "$VIEW" -E "$EXCLUDE" || status=1
+
+if [[ $status -eq 0 ]]; then
+  echo "[sanitizers] all tests passed; tests ran in $(( $(date +%s) - built )) s, $(( $(date +%s) - start )) s in all"
+else
+  echo "[sanitizers] FAILED (see above) after $(( $(date +%s) - start )) s" >&2
+fi
+exit $status
