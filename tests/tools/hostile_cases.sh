@@ -320,10 +320,11 @@ EOF
     refused "voxel_size nan" "$PIPELINE" "$IN/c.pcd" "$OUT/o.pcd" nan
     ;;
   noise_progress)
-    # A cloud of pure noise is slow to encode; the encoder says it is working at least every interval.
+    # A cloud of pure noise is slow to encode; the encoder says it is working at least every interval
+    # (5 ms here, so that even a fast machine, 0.5 s for this cloud on 2 cores, prints many lines).
     awk 'BEGIN { srand(7); for (i = 0; i < 8000; ++i) printf "%.6f %.6f %.6f\n", rand(), rand(), rand() }' |
       write_pcd "$IN/noise.pcd"
-    PCL_PPSS_PROGRESS_SECONDS=0.25 run_limited "$ENCODE" "$IN/noise.pcd" "$OUT/o.ppss"
+    PCL_PPSS_PROGRESS_SECONDS=0.005 run_limited "$ENCODE" "$IN/noise.pcd" "$OUT/o.ppss"
     expect_success
     lines=$(grep -cE '^ppss_encode: [0-9]+% after [0-9]+ s$' "$LOG/stderr")
     [ "$lines" -ge 3 ] || fail "expected progress lines on stderr, got $lines"
