@@ -78,9 +78,7 @@ isCloudExtension (const std::string& path)
   return ext == ".pcd" || ext == ".ply";
 }
 
-namespace {
-
-/** \brief The first element of field \a field of point \a index, as a double, from any PCL type. */
+/** \brief The first element of field \a field of point \a index, converted to double from any PCL type. */
 double
 fieldValue (const pcl::PCLPointCloud2& cloud, const pcl::PCLPointField& field, std::size_t index)
 {
@@ -98,11 +96,16 @@ fieldValue (const pcl::PCLPointCloud2& cloud, const pcl::PCLPointField& field, s
     case pcl::PCLPointField::UINT16: return as (std::uint16_t ());
     case pcl::PCLPointField::INT32: return as (std::int32_t ());
     case pcl::PCLPointField::UINT32: return as (std::uint32_t ());
+    case pcl::PCLPointField::INT64: return as (std::int64_t ());
+    case pcl::PCLPointField::UINT64: return as (std::uint64_t ());
     case pcl::PCLPointField::FLOAT32: return as (float ());
     case pcl::PCLPointField::FLOAT64: return as (double ());
+    case pcl::PCLPointField::BOOL: return as (std::uint8_t ());
     default: return std::numeric_limits<double>::quiet_NaN ();
   }
 }
+
+namespace {
 
 /** \brief \a blob's x, y, z into \a cloud: PCL's own conversion for float coordinates, else each value
  * converted from its type (PCL's conversion would give zeros for double x y z). False (error printed)

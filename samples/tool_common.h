@@ -54,6 +54,11 @@ int maxStreamLevel ();
 /** \brief Lower-case extension of \a path including the dot ("" when there is none). */
 std::string extensionOf (const std::string& path);
 
+/** \brief The first element of field \a field of point \a index of \a cloud, converted to double from
+ * any PCL type (NaN for an unknown type). */
+double
+fieldValue (const pcl::PCLPointCloud2& cloud, const pcl::PCLPointField& field, std::size_t index);
+
 /** \brief True for the extensions the tools read and write: .pcd and .ply. */
 bool isCloudExtension (const std::string& path);
 

@@ -26,33 +26,6 @@ namespace tools {
 
 namespace {
 
-/** \brief The first element of field \a field of point \a index, converted to double from any PCL type. */
-double
-readValue (const pcl::PCLPointCloud2& cloud, const pcl::PCLPointField& field, std::size_t index)
-{
-  const std::uint8_t* at = cloud.data.data () + index * cloud.point_step + field.offset;
-  const auto as = [at] (auto zero) {
-    decltype (zero) v;
-    std::memcpy (&v, at, sizeof (v));
-    return static_cast<double> (v);
-  };
-  switch (field.datatype)
-  {
-    case pcl::PCLPointField::INT8: return as (std::int8_t ());
-    case pcl::PCLPointField::UINT8: return as (std::uint8_t ());
-    case pcl::PCLPointField::INT16: return as (std::int16_t ());
-    case pcl::PCLPointField::UINT16: return as (std::uint16_t ());
-    case pcl::PCLPointField::INT32: return as (std::int32_t ());
-    case pcl::PCLPointField::UINT32: return as (std::uint32_t ());
-    case pcl::PCLPointField::INT64: return as (std::int64_t ());
-    case pcl::PCLPointField::UINT64: return as (std::uint64_t ());
-    case pcl::PCLPointField::FLOAT32: return as (float ());
-    case pcl::PCLPointField::FLOAT64: return as (double ());
-    case pcl::PCLPointField::BOOL: return as (std::uint8_t ());
-    default: return std::numeric_limits<double>::quiet_NaN ();
-  }
-}
-
 const pcl::PCLPointField*
 findField (const pcl::PCLPointCloud2& cloud, const std::string& name)
 {
@@ -274,12 +247,12 @@ makeViewCloud (const pcl::PCLPointCloud2& input, ColorMode mode, pcl::PCLPointCl
   {
     float out[4];
     for (int k = 0; k < 3; ++k)
-      out[k] = static_cast<float> (readValue (input, *xyz[k], i));
+      out[k] = static_cast<float> (fieldValue (input, *xyz[k], i));
     if (!std::isfinite (out[0]) || !std::isfinite (out[1]) || !std::isfinite (out[2]))
       continue;
     if (value)
     {
-      const double v = readValue (input, *value, i);
+      const double v = fieldValue (input, *value, i);
       out[3] = static_cast<float> (mode == ColorMode::Displacement ? std::abs (v) : v);
     }
     else
@@ -289,8 +262,8 @@ makeViewCloud (const pcl::PCLPointCloud2& input, ColorMode mode, pcl::PCLPointCl
         std::memcpy (&rgb, input.data.data () + i * input.point_step + color->offset, 4);
       else if (normal[0])
       {
-        const Eigen::Vector3d n (readValue (input, *normal[0], i), readValue (input, *normal[1], i),
-                                 readValue (input, *normal[2], i));
+        const Eigen::Vector3d n (fieldValue (input, *normal[0], i), fieldValue (input, *normal[1], i),
+                                 fieldValue (input, *normal[2], i));
         const double length = n.norm ();
         if (std::isfinite (length) && length > 0.0)
         {
@@ -319,7 +292,7 @@ extendValueRange (const pcl::PCLPointCloud2& view, double& lo, double& hi)
     return;
   for (std::size_t i = 0; i < view.width; ++i)
   {
-    const double v = readValue (view, *field, i);
+    const double v = fieldValue (view, *field, i);
     if (std::isfinite (v))
     {
       lo = std::min (lo, v);
