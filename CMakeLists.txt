@@ -62,6 +62,7 @@ add_library(pcl_ppss
   src/refine/adaptive_refinement.cpp
   src/refine/base_selection.cpp
   src/refine/refinement.cpp
+  src/refine/level_attributes.cpp
   src/ppss_refiner.cpp
   src/ppss_base_sampler.cpp
   src/eval/triangle_mesh.cpp

@@ -36,6 +36,7 @@ target_link_libraries(test_hierarchy_sampler PRIVATE pcl_io)
 
 pcl_ppss_add_test(test_refine_parts
   refine/test_refine_parts.cpp
+  refine/test_level_attributes.cpp
   test_main.cpp)
 pcl_ppss_add_test(test_hierarchy_refiner
   refine/test_ppss_refiner.cpp
