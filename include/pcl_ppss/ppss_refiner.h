@@ -27,8 +27,9 @@ namespace pcl_ppss {
  *
  * Input: the base set (setInputCloud / setIndices; typically PPSSBaseSampler's output, but any point
  * set works). Output: P_L in PointOutT, ordered by level (base set first, in input order), with the
- * fields of the input point copied (inserted points inherit those of the point that produced them),
- * and normal and curvature of the final surface S_{P_L} where PointOutT has them. getHierarchy()
+ * fields of the input point copied (inserted points inherit those of the point that produced them,
+ * except colour r, g, b and intensity: those are interpolated on S_{P_i} with the MLS weights, see
+ * refine/level_attributes.h), and normal and curvature of the final surface S_{P_L} where PointOutT has them. getHierarchy()
  * holds the per-level offsets, the displacement and parent of every point, and per-level statistics.
  *
  * Schedule: setNumberOfLevels(L), setGaussianWidth(h_0), setSamplingInterval(rho_0) with both halved at
@@ -171,6 +172,8 @@ protected:
   refine::RefinementSettings refinementSettings () const;
   /** \brief The hierarchy as PointOutT: base points keep their fields, inserted ones inherit their parent's. */
   void writeOutput (PointCloudOut& output) const;
+  /** \brief Colour and intensity of the inserted points, interpolated on the surface (refine/level_attributes.h). */
+  void interpolateAttributes (PointCloudOut& output) const;
   std::string getClassName () const { return "PPSSRefiner"; }
 
   using pcl::CloudSurfaceProcessing<PointInT, PointOutT>::input_;

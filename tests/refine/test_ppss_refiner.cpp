@@ -343,31 +343,84 @@ TEST (PPSSRefiner, HookSeesEveryCandidateInOrderAndDecidesThePlacement)
   EXPECT_GT (non_zero, quantized.points.size () / 10);
 }
 
-TEST (PPSSRefiner, InsertedPointsInheritTheirParentsFields)
+TEST (PPSSRefiner, InsertedPointsCarryColourOnTheSurfaceAndInheritTheRest)
 {
-  auto base = pcl::make_shared<pcl::PointCloud<pcl::PointXYZRGB>> ();
-  const auto sphere = fibonacciSphere (300, 1.0); // kept alive: the loop below reads it
-  for (const auto& p : *sphere)
+  // A colour ramp over the sphere, r = 127.5 (1 + z), b its mirror, g constant, alpha a mark of the
+  // parent: r, g, b are interpolated on the surface (a ramp stays a ramp), alpha is inherited.
+  auto base = pcl::make_shared<pcl::PointCloud<pcl::PointXYZRGBA>> ();
+  const auto sphere = fibonacciSphere (600, 1.0); // kept alive: the loop below reads it
+  for (std::size_t k = 0; k < sphere->size (); ++k)
   {
-    pcl::PointXYZRGB q;
+    const auto& p = (*sphere)[k];
+    pcl::PointXYZRGBA q;
     q.x = p.x, q.y = p.y, q.z = p.z;
-    q.r = p.z > 0 ? 255 : 0;
+    q.r = static_cast<std::uint8_t> (std::lround (127.5 * (1.0 + p.z)));
     q.g = 17;
-    q.b = p.z > 0 ? 0 : 255;
+    q.b = static_cast<std::uint8_t> (255 - q.r);
+    q.a = static_cast<std::uint8_t> (k % 251);
     base->push_back (q);
   }
-  PPSSRefiner<pcl::PointXYZRGB, pcl::PointXYZRGBNormal> refiner;
+  PPSSRefiner<pcl::PointXYZRGBA, pcl::PointXYZRGBA> refiner;
   refiner.setInputCloud (base);
-  refiner.setNumberOfLevels (1);
-  pcl::PointCloud<pcl::PointXYZRGBNormal> output;
+  refiner.setNumberOfLevels (2);
+  pcl::PointCloud<pcl::PointXYZRGBA> output;
   refiner.process (output);
-  ASSERT_GT (output.size (), base->size () + base->size () / 2);
+  ASSERT_GT (output.size (), 2 * base->size ()) << refiner.getErrorMessage ();
   const auto& hierarchy = refiner.getHierarchy ();
+  double worst = 0.0, worst_parent = 0.0;
   for (std::size_t i = 0; i < output.size (); ++i)
   {
-    const auto& parent = i < base->size () ? (*base)[i] : (*base)[static_cast<std::size_t> (hierarchy.parents[i])];
-    ASSERT_EQ (output[i].rgba, parent.rgba) << i;
+    const auto& out = output[i];
+    if (i < base->size ())
+    {
+      ASSERT_EQ (out.rgba, (*base)[i].rgba) << i; // the base set keeps its input fields
+      continue;
+    }
+    std::size_t root = i;
+    while (root >= base->size ())
+      root = static_cast<std::size_t> (hierarchy.parents[root]);
+    ASSERT_EQ (out.a, (*base)[root].a) << i; // alpha: the parent's, level by level
+    ASSERT_EQ (out.g, 17) << i;
+    ASSERT_EQ (int (out.r) + int (out.b), 255) << i;
+    worst = std::max (worst, std::abs (out.r - 127.5 * (1.0 + out.z)));
+    const auto& parent = output[static_cast<std::size_t> (hierarchy.parents[i])];
+    worst_parent = std::max (worst_parent, std::abs (parent.r - 127.5 * (1.0 + out.z)));
   }
+  // The ramp moves 127.5 per unit of z. The weighted mean over a cap of the unit sphere pulls z inwards
+  // by about h^2 / 4 (h about 0.3 here): 6 levels at the poles. The parent's value is off by up to h
+  // of z: over 30 levels.
+  EXPECT_LT (worst, 9.0);
+  EXPECT_GT (worst_parent, 3.0 * worst);
+}
+
+TEST (PPSSRefiner, InsertedPointsCarryIntensityOnTheSurface)
+{
+  auto base = pcl::make_shared<pcl::PointCloud<pcl::PointXYZI>> ();
+  const auto sphere = fibonacciSphere (600, 1.0);
+  for (const auto& p : *sphere)
+  {
+    pcl::PointXYZI q;
+    q.x = p.x, q.y = p.y, q.z = p.z;
+    q.intensity = static_cast<float> (1000.0 + 400.0 * p.x);
+    base->push_back (q);
+  }
+  PPSSRefiner<pcl::PointXYZI, pcl::PointXYZINormal> refiner;
+  refiner.setInputCloud (base);
+  refiner.setNumberOfLevels (1);
+  pcl::PointCloud<pcl::PointXYZINormal> output;
+  refiner.process (output);
+  ASSERT_GT (output.size (), base->size () + base->size () / 2) << refiner.getErrorMessage ();
+  double worst = 0.0, worst_parent = 0.0;
+  const auto& parents = refiner.getHierarchy ().parents;
+  for (std::size_t i = base->size (); i < output.size (); ++i)
+  {
+    const double ramp = 1000.0 + 400.0 * output[i].x;
+    worst = std::max (worst, std::abs (output[i].intensity - ramp));
+    worst_parent = std::max (worst_parent, std::abs (output[static_cast<std::size_t> (parents[i])].intensity - ramp));
+  }
+  // 400 per unit of x: the cap's inward pull, as for the colour above, against a parent up to h away.
+  EXPECT_LT (worst, 30.0);
+  EXPECT_GT (worst_parent, 3.0 * worst);
 }
 
 TEST (PPSSRefiner, BadInputGivesAClearErrorAndNoOutput)

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * \file point_fields.hpp
- * \brief Reading orientation hints from, and writing surface points into, any PCL point type.
+ * \brief Reading orientation hints from, and writing surface points and attributes into, any PCL
+ * point type.
  */
 #pragma once
 
@@ -11,6 +12,11 @@
 #include <pcl/type_traits.h>
 
 #include <Eigen/Core>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
 
 namespace pcl_ppss {
 namespace detail {
@@ -45,6 +51,52 @@ writeSurfacePoint (const mls::MLSResult& result, double curvature, PointOutT& ou
   }
   if constexpr (pcl::traits::has_curvature_v<PointOutT>)
     out.curvature = static_cast<float> (curvature);
+}
+
+/** \brief The attribute channels of PointT that live on the surface: r, g, b for a colour (rgb or
+ * rgba; alpha is not interpolated), then one for an intensity. */
+template <typename PointT>
+constexpr std::size_t
+attributeChannels ()
+{
+  return (pcl::traits::has_color_v<PointT> ? 3 : 0) + (pcl::traits::has_intensity_v<PointT> ? 1 : 0);
+}
+
+/** \brief \a p's attribute channels (attributeChannels<PointT> () of them) into \a a. */
+template <typename PointT>
+void
+readAttributes (const PointT& p, float* a)
+{
+  if constexpr (pcl::traits::has_color_v<PointT>)
+  {
+    *a++ = static_cast<float> (p.r);
+    *a++ = static_cast<float> (p.g);
+    *a++ = static_cast<float> (p.b);
+  }
+  if constexpr (pcl::traits::has_intensity_v<PointT>)
+    *a = p.intensity;
+}
+
+/** \brief An 8-bit colour channel from an interpolated value: rounded, within [0, 255]. */
+inline std::uint8_t
+colorChannel (float v)
+{
+  return static_cast<std::uint8_t> (std::clamp (std::lround (v), 0l, 255l));
+}
+
+/** \brief \a a (attributeChannels<PointT> () values) into \a p's attribute fields. */
+template <typename PointT>
+void
+writeAttributes (const float* a, PointT& p)
+{
+  if constexpr (pcl::traits::has_color_v<PointT>)
+  {
+    p.r = colorChannel (*a++);
+    p.g = colorChannel (*a++);
+    p.b = colorChannel (*a++);
+  }
+  if constexpr (pcl::traits::has_intensity_v<PointT>)
+    p.intensity = *a;
 }
 
 } // namespace detail

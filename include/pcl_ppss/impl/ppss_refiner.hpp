@@ -3,6 +3,7 @@
 
 #include <pcl_ppss/impl/point_fields.hpp>
 #include <pcl_ppss/ppss_refiner.h>
+#include <pcl_ppss/refine/level_attributes.h>
 #include <pcl_ppss/refine/refinement.h>
 
 #include <pcl/common/copy_point.h>
@@ -137,7 +138,8 @@ template <typename PointInT, typename PointOutT>
 void
 pcl_ppss::PPSSRefiner<PointInT, PointOutT>::writeOutput (PointCloudOut& output) const
 {
-  // The output: base points keep their input fields, inserted points inherit their parent's.
+  // The output: base points keep their input fields, inserted points inherit their parent's (colour
+  // and intensity are then interpolated on the surface: interpolateAttributes).
   const auto& points = hierarchy_.points;
   const std::size_t base_count = hierarchy_.level_offsets[1];
   output.resize (points.size ());
@@ -163,6 +165,33 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::writeOutput (PointCloudOut& output) 
   output.width = static_cast<std::uint32_t> (output.size ());
   output.height = 1;
   output.is_dense = true;
+  if constexpr (detail::attributeChannels<PointOutT> () > 0)
+    interpolateAttributes (output);
+}
+
+template <typename PointInT, typename PointOutT>
+void
+pcl_ppss::PPSSRefiner<PointInT, PointOutT>::interpolateAttributes (PointCloudOut& output) const
+{
+  // Colour and intensity as fields on the surface: each inserted point's from P_i around it.
+  constexpr std::size_t channels = detail::attributeChannels<PointOutT> ();
+  refine::AttributeTable base;
+  base.channels = channels;
+  base.values.resize (channels * hierarchy_.level_offsets[1]);
+  for (std::size_t k = 0; k < hierarchy_.level_offsets[1]; ++k)
+    detail::readAttributes (output[k], base.row (k));
+  mls::MLSParameters params;
+  params.kernel = kernel_;
+  params.cutoff = cutoff_;
+  refine::AttributeTable all;
+  std::string error;
+  if (!refine::interpolateLevelAttributes (hierarchy_, base, params, threads_, all, error))
+  {
+    PCL_WARN ("[pcl_ppss::PPSSRefiner] Attributes kept as the parents': %s.\n", error.c_str ());
+    return;
+  }
+  for (std::size_t k = hierarchy_.level_offsets[1]; k < output.size (); ++k)
+    detail::writeAttributes (all.row (k), output[k]);
 }
 
 #define PCL_PPSS_INSTANTIATE_PPSSRefiner(In, Out) template class pcl_ppss::PPSSRefiner<In, Out>;
