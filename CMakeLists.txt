@@ -68,6 +68,7 @@ add_library(pcl_ppss
   src/eval/triangle_mesh.cpp
   src/eval/error_measures.cpp
   src/eval/spacing_field.cpp
+  src/eval/attribute_psnr.cpp
   src/codec/range_coder.cpp
   src/codec/base_set_coder.cpp
   src/codec/spacing_coder.cpp
