@@ -48,7 +48,7 @@ RATIO_P99 = 1.5                # spacing ratio DEC / R, 99th percentile over R's
 COVERAGE_RATIO = 1.1           # decoded coverage max / R's own coverage max
 
 # Keys a newer ppss_encode prints about its schedule; shown when present.
-ENCODER_KEYS = ("schedule", "reference_width", "rho0", "h0")
+ENCODER_KEYS = ("schedule", "reference_width", "rho0", "width0")
 SPACING_KEYS = ("ref_points", "test_points", "cell", "ref_spacing_p90", "cells", "compared_cells", "missing_cells",
                 "extra_cells", "ratio_median", "ratio_p99", "ratio_max", "ratio_p01", "count_ratio")
 ERROR_KEYS = ("accuracy_mean", "accuracy_max", "coverage_mean", "coverage_max", "metro_mean", "test_points")

@@ -67,7 +67,7 @@ struct Options
   double noise = 0.1;              ///< synthetic z noise, standard deviation in grid spacings
   int seed = 1;                    ///< synthetic jitter and noise
   std::string data_dir = PCL_PPSS_BENCH_DATA_DIR;
-  double base_radius_factor = 3.4;  ///< sampler h = this x spacing(R)
+  double base_width_factor = 3.4;  ///< sampler h = this x spacing(R)
   int levels = 3;
   double rho0_factor = 3.2;        ///< rho_0 = this x spacing(R) (4 x 0.8: the last of 3 levels gets 0.8)
   double h0_factor = 0.0;          ///< h_0 = this x spacing(base set); 0: the refiner's default (2)
@@ -141,7 +141,7 @@ buildHierarchy (const Options& options, const Model& model, unsigned int threads
   auto base = pcl::make_shared<Cloud> ();
   pcl_ppss::PPSSBaseSampler<pcl::PointXYZ> sampler;
   sampler.setInputCloud (model.reference);
-  sampler.setSearchRadius (options.base_radius_factor * model.spacing);
+  sampler.setGaussianWidth (options.base_width_factor * model.spacing);
   sampler.setNumberOfThreads (threads);
   auto start = std::chrono::steady_clock::now ();
   sampler.filter (*base);
@@ -173,7 +173,7 @@ buildHierarchy (const Options& options, const Model& model, unsigned int threads
   }
   run.hierarchy = refiner.getHierarchy ();
   run.schedule = refiner.getUsedSchedule ();
-  run.reference_h = refiner.getUsedReferenceGaussianWidth ();
+  run.reference_width = refiner.getUsedReferenceGaussianWidth ();
   run.inserted = run.hierarchy.points.size () - run.hierarchy.prefixSize (0);
   return run;
 }
@@ -330,7 +330,7 @@ printHelp (const char* program)
       "  --noise S                synthetic z noise, standard deviation in grid spacings (default 0.1)\n"
       "  --seed N                 seed of the synthetic jitter and noise (default 1)\n"
       "  --data-dir DIR           directory with bunny/horse .pcd and .ply (default %s)\n"
-      "  --base-radius-factor F   sampler h = F x spacing(R) (default 3.4)\n"
+      "  --base-width-factor F   sampler h = F x spacing(R) (default 3.4)\n"
       "  --levels L               refinement steps (default 3)\n"
       "  --rho0-factor F          rho_0 = F x spacing(R) (default 3.2 = 4 x 0.8)\n"
       "  --h0-factor F            h_0 = F x spacing(base set); 0 = the refiner's default, 2 (default 0)\n"
@@ -357,7 +357,7 @@ parseOptions (int argc, char** argv, Options& options)
       {"--points", nullptr, &options.points, 1000, 200000000},
       {"--noise", &options.noise, nullptr, 0, 10},
       {"--seed", nullptr, &options.seed, 0, 2147483647},
-      {"--base-radius-factor", &options.base_radius_factor, nullptr, 0.1, 100},
+      {"--base-width-factor", &options.base_width_factor, nullptr, 0.1, 100},
       {"--levels", nullptr, &options.levels, 0, 12},
       {"--rho0-factor", &options.rho0_factor, nullptr, 0.01, 1000},
       {"--h0-factor", &options.h0_factor, nullptr, 0, 100},
@@ -445,7 +445,7 @@ main (int argc, char** argv)
   std::printf ("- configuration: base set PPSSBaseSampler, h = %g x spacing(R), other defaults; PPSSRefiner<PointXYZ, "
                "PointNormal> with reference R, %d levels, rho_0 = %g x spacing(R), h_0 = %s, halving schedule, other "
                "defaults; %d threads for the timed runs (%d repeats, medians), 1 thread for the identity check\n",
-               options.base_radius_factor, options.levels, options.rho0_factor,
+               options.base_width_factor, options.levels, options.rho0_factor,
                options.h0_factor > 0.0 ? format ("%g x spacing(base set)", options.h0_factor).c_str ()
                                        : "the refiner's default (2 x spacing(base set))",
                options.threads, options.repeats);

@@ -51,7 +51,7 @@ struct Run
   double base_spacing = 0.0; ///< estimatePointSpacing of the base set (outside the timing)
   pcl_ppss::refine::Hierarchy hierarchy;
   std::vector<pcl_ppss::refine::LevelParameters> schedule;
-  double reference_h = 0.0;
+  double reference_width = 0.0;
   std::size_t inserted = 0; ///< points inserted by all steps: |P_L| - |P_0|
   std::string error;
 
@@ -163,8 +163,8 @@ printModel (const ModelResult& m)
                run.schedule.size (), run.schedule.empty () ? 0.0 : run.schedule[0].rho,
                run.schedule.empty () ? 0.0 : run.schedule[0].rho / m.spacing,
                run.schedule.empty () ? 0.0 : run.schedule[0].h,
-               run.schedule.empty () ? 0.0 : run.schedule[0].h / run.base_spacing, run.base_spacing, run.reference_h,
-               run.reference_h / m.spacing, m.medianRefiner (),
+               run.schedule.empty () ? 0.0 : run.schedule[0].h / run.base_spacing, run.base_spacing,
+               run.reference_width, run.reference_width / m.spacing, m.medianRefiner (),
                runTimes (m.runs, [] (const Run& r) { return r.refiner_seconds; }).c_str (), [&] {
                  double sum = 0.0;
                  for (std::size_t i = 0; i < h.statistics.size (); ++i)

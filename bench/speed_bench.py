@@ -210,7 +210,7 @@ def smooth_jobs(model, tools, args, tmp):
     radius = args.pcl_radius_factor * model["nn_spacing"]
     # The same support as PCL's fit: the compact kernel reaches sqrt(6) h, PCL's neighbours lie within r.
     h = radius / COMPACT_SUPPORT
-    smooth = lambda step, threads: job(step, [tools["ppss_smooth"], model["pcd"], outputs[step], "-radius", "%.9g" % h,
+    smooth = lambda step, threads: job(step, [tools["ppss_smooth"], model["pcd"], outputs[step], "-width", "%.9g" % h,
                                               "-threads", str(threads)], regex_ms(SMOOTH_MS))
     return [smooth("ppss_smooth_1t", 1), smooth("ppss_smooth", args.threads),
             job("pcl_mls", [tools["pcl_mls_smoothing"], model["pcd"], outputs["pcl_mls"], "-radius", "%.9g" % radius,
@@ -628,7 +628,7 @@ def speed_section(ctx):
 def smooth_section(ctx):
     args, models = ctx["args"], ctx["models"]
     lines = ["", "## Smoothing: ppss_smooth against PCL's MLS", "",
-             "`ppss_smooth IN OUT.pcd -radius r/sqrt(6) -threads n` and `pcl_mls_smoothing IN OUT.pcd -radius r "
+             "`ppss_smooth IN OUT.pcd -width r/sqrt(6) -threads n` and `pcl_mls_smoothing IN OUT.pcd -radius r "
              "-polynomial_order 2` (r = %g x the mean nearest-neighbour distance; both fits see the points within r, "
              "PCL's weighed by exp(-d^2/r^2), ppss_smooth's by its compact kernel). Accuracy: mean "
              "distance of the output's points to the mesh." % args.pcl_radius_factor, ""]

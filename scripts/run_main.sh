@@ -28,7 +28,7 @@ run build/samples/ppss_error out/bunny_smooth.pcd data/bunny.pcd -mesh data/bunn
 # The bench's configuration (bench/README.md): base-set h = 3.4 x the scan's spacing (1.227e-3 for
 # the bunny), rho_0 = 4 x 0.8 x that spacing, so that the last of three levels has about the scan's
 # point count.
-run build/samples/ppss_base data/bunny.pcd out/bunny_base.pcd -radius 0.0041718
+run build/samples/ppss_base data/bunny.pcd out/bunny_base.pcd -width 0.0041718
 run build/samples/ppss_refine out/bunny_base.pcd out/bunny_ppss.pcd -reference data/bunny.pcd -levels 3 \
   -rho 0.0039264 -save_levels out/bunny_ppss -displacement_colors out/bunny_displacements.ply
 for level in 0 1 2 3; do

@@ -132,12 +132,12 @@ TEST (PPSSBaseSampler, NoTwoBasePointsAreWithinH)
     PPSSBaseSampler<pcl::PointXYZ> sampler;
     const auto bunny = loadData ("bunny.pcd");
     const auto base = sample (bunny, [&] (auto& s) { s.setCoveragePass (coverage); }, &sampler);
-    const double h = sampler.getUsedSearchRadius ();
+    const double h = sampler.getUsedGaussianWidth ();
     ASSERT_GT (base.size (), bunny->size () / 50);
     EXPECT_GT (minimumPairDistance2 (*bunny, base), h * h) << "coverage " << coverage;
 
     const auto cap = sphereCap ();
-    const auto cap_base = sample (cap, [&] (auto& s) { s.setSearchRadius (0.08); s.setCoveragePass (coverage); });
+    const auto cap_base = sample (cap, [&] (auto& s) { s.setGaussianWidth (0.08); s.setCoveragePass (coverage); });
     ASSERT_GT (cap_base.size (), 50u);
     EXPECT_GT (minimumPairDistance2 (*cap, cap_base), 0.08 * 0.08) << "coverage " << coverage;
   }
@@ -152,7 +152,7 @@ TEST (PPSSBaseSampler, CoveragePassCoversEveryReferencePointWithinH)
     const auto cloud = loadData (name);
     const auto base = sample (cloud, defaults, &sampler);
     ASSERT_FALSE (base.empty ());
-    EXPECT_EQ (uncoveredCount (*cloud, allIndices (*cloud), base, sampler.getUsedSearchRadius ()), 0u) << name;
+    EXPECT_EQ (uncoveredCount (*cloud, allIndices (*cloud), base, sampler.getUsedGaussianWidth ()), 0u) << name;
     EXPECT_GT (sampler.getStatistics ().coverage_added, 0u) << name;
   }
 }
@@ -168,9 +168,9 @@ TEST (PPSSBaseSampler, WithoutCoverageCurvedAndSharpPartsAreLeftOpen)
   {
     const double h = cloud == cylinder ? 0.04 : 0.0;
     PPSSBaseSampler<pcl::PointXYZ> open, covered;
-    const auto paper = sample (cloud, [&] (auto& s) { s.setSearchRadius (h); s.setCoveragePass (false); }, &open);
-    const auto full = sample (cloud, [&] (auto& s) { s.setSearchRadius (h); }, &covered);
-    const double used_h = open.getUsedSearchRadius ();
+    const auto paper = sample (cloud, [&] (auto& s) { s.setGaussianWidth (h); s.setCoveragePass (false); }, &open);
+    const auto full = sample (cloud, [&] (auto& s) { s.setGaussianWidth (h); }, &covered);
+    const double used_h = open.getUsedGaussianWidth ();
     EXPECT_GT (open.getStatistics ().rejected_deviation, 0u);
     EXPECT_GT (uncoveredCount (*cloud, allIndices (*cloud), paper, used_h), 0u);
     EXPECT_EQ (uncoveredCount (*cloud, allIndices (*cloud), full, used_h), 0u);
@@ -188,7 +188,7 @@ TEST (PPSSBaseSampler, BaseSetShrinksAsHGrows)
   const double spacing = estimatePointSpacing (*bunny);
   std::vector<std::size_t> counts;
   for (const double factor : {2.0, 3.0, 4.0})
-    counts.push_back (sample (bunny, [&] (auto& s) { s.setSearchRadius (factor * spacing); }).size ());
+    counts.push_back (sample (bunny, [&] (auto& s) { s.setGaussianWidth (factor * spacing); }).size ());
   EXPECT_GT (counts[0], counts[1]);
   EXPECT_GT (counts[1], counts[2]);
   // A packing of h-discs: the count goes as 1 / h^2, (4/2)^2 = 4 (measured 5364 / 1462 = 3.7).
@@ -235,7 +235,7 @@ TEST (PPSSBaseSampler, EqualsTheSequentialRuleWhenEveryTestPasses)
   const double h = 0.08;
   PPSSBaseSampler<pcl::PointXYZ> sampler;
   const auto configure = [&] (auto& s) {
-    s.setSearchRadius (h);
+    s.setGaussianWidth (h);
     s.setMaxNormalDeviation (1.0);
     s.setCoveragePass (false);
     s.setNumberOfThreads (2);
@@ -274,7 +274,7 @@ TEST (PPSSBaseSampler, IndicesRestrictTheReferenceSet)
   ASSERT_FALSE (base.empty ());
   EXPECT_TRUE (std::includes (half->begin (), half->end (), base.begin (), base.end ()));
   EXPECT_EQ (sampler.getStatistics ().reference_points, half->size ());
-  EXPECT_EQ (uncoveredCount (*bunny, *half, base, sampler.getUsedSearchRadius ()), 0u);
+  EXPECT_EQ (uncoveredCount (*bunny, *half, base, sampler.getUsedGaussianWidth ()), 0u);
 
   // The same as sampling a copy of the half: R is all that counts.
   auto copy = pcl::make_shared<Cloud> ();
@@ -292,8 +292,8 @@ TEST (PPSSBaseSampler, NegativeModeKeepsTheOtherFinitePoints)
   for (const std::size_t at : {3u, 500u, 4000u})
     (*cloud)[at].x = nan;
   cloud->is_dense = false;
-  const auto base = sample (cloud, [] (auto& s) { s.setSearchRadius (0.08); });
-  const auto rest = sample (cloud, [] (auto& s) { s.setSearchRadius (0.08); s.setNegative (true); });
+  const auto base = sample (cloud, [] (auto& s) { s.setGaussianWidth (0.08); });
+  const auto rest = sample (cloud, [] (auto& s) { s.setGaussianWidth (0.08); s.setNegative (true); });
   ASSERT_FALSE (base.empty ());
   EXPECT_TRUE (std::is_sorted (rest.begin (), rest.end ()));
   EXPECT_EQ (base.size () + rest.size (), cloud->size () - 3);
@@ -319,7 +319,7 @@ TEST (PPSSBaseSampler, KeptPlusRemovedIsTheInput)
     {
       PPSSBaseSampler<pcl::PointXYZ> sampler (true);
       sampler.setInputCloud (cloud);
-      sampler.setSearchRadius (0.08);
+      sampler.setGaussianWidth (0.08);
       sampler.setNegative (negative);
       if (restricted)
         sampler.setIndices (some);
@@ -354,7 +354,7 @@ TEST (PPSSBaseSampler, FilteredCloudKeepsEveryField)
   }
   PPSSBaseSampler<pcl::PointXYZRGBNormal> sampler (true); // removed indices: needed by keep-organized
   sampler.setInputCloud (cloud);
-  sampler.setSearchRadius (0.08);
+  sampler.setGaussianWidth (0.08);
   pcl::Indices indices;
   sampler.filter (indices);
   pcl::PointCloud<pcl::PointXYZRGBNormal> out;
@@ -417,7 +417,7 @@ TEST (PPSSBaseSampler, BadInputKeepsNothing)
     {
       PPSSBaseSampler<pcl::PointXYZ> sampler (true);
       sampler.setInputCloud (c.cloud);
-      sampler.setSearchRadius (c.h);
+      sampler.setGaussianWidth (c.h);
       sampler.setMaxNormalDeviation (c.epsilon);
       sampler.setCutoff (c.cutoff);
       sampler.setNegative (negative);
@@ -427,12 +427,12 @@ TEST (PPSSBaseSampler, BadInputKeepsNothing)
       Cloud out;
       sampler.filter (out);
       EXPECT_TRUE (out.empty ()) << c.what;
-      EXPECT_EQ (sampler.getUsedSearchRadius (), 0.0) << c.what;
+      EXPECT_EQ (sampler.getUsedGaussianWidth (), 0.0) << c.what;
       EXPECT_EQ (sampler.getRemovedIndices ()->size (), c.cloud->size ()) << c.what; // nothing kept
       // The same sampler with the setting repaired works: the failure was the input's.
       if (c.cloud == good)
       {
-        sampler.setSearchRadius (0.08);
+        sampler.setGaussianWidth (0.08);
         sampler.setMaxNormalDeviation (0.01);
         sampler.setCutoff (3.0);
         sampler.filter (indices);
@@ -446,7 +446,7 @@ TEST (PPSSBaseSampler, ProgressIsReportedAndCanCancel)
   const auto cap = sphereCap ();
   std::size_t calls = 0, last = 0;
   const auto base = sample (cap, [&] (auto& s) {
-    s.setSearchRadius (0.08);
+    s.setGaussianWidth (0.08);
     s.setProgressCallback ([&] (std::size_t done, std::size_t total) {
       EXPECT_EQ (total, cap->size ());
       EXPECT_GT (done, last);
@@ -459,7 +459,7 @@ TEST (PPSSBaseSampler, ProgressIsReportedAndCanCancel)
   EXPECT_GT (calls, 1u);
   EXPECT_EQ (last, cap->size ());
   const auto cancelled = sample (cap, [&] (auto& s) {
-    s.setSearchRadius (0.08);
+    s.setGaussianWidth (0.08);
     s.setProgressCallback ([] (std::size_t, std::size_t) { return false; });
   });
   EXPECT_TRUE (cancelled.empty ());
@@ -477,7 +477,7 @@ TEST (PPSSBaseSampler, BunnyBaseSetIsThreeToSixPercent)
   // Measured 4.07% (1410 accepted + 52 added by the coverage pass of 35,947) when this test was written.
   EXPECT_GE (fraction, 0.03);
   EXPECT_LE (fraction, 0.06);
-  EXPECT_DOUBLE_EQ (sampler.getUsedSearchRadius (), default_base_h_over_spacing * estimatePointSpacing (*bunny));
+  EXPECT_DOUBLE_EQ (sampler.getUsedGaussianWidth (), default_base_h_over_spacing * estimatePointSpacing (*bunny));
   EXPECT_EQ (stats.reference_points, bunny->size ());
   EXPECT_EQ (stats.visited, bunny->size ());
   EXPECT_EQ (stats.tested, stats.accepted + stats.rejected_deviation + stats.rejected_degenerate);

@@ -17,7 +17,7 @@
 
 namespace pcl_ppss {
 
-/** \brief The default neighbourhood size h of the base set (refine::default_base_h_over_spacing). */
+/** \brief The default Gaussian width h of the base set (refine::default_base_h_over_spacing). */
 using refine::default_base_h_over_spacing;
 /** \brief The seeded visiting order of the base set (refine::seededPermutation, refine::boundedDraw). */
 using refine::boundedDraw;
@@ -71,13 +71,17 @@ public:
     filter_name_ = "PPSSBaseSampler";
   }
 
-  /** \brief Neighbourhood size h: the radius of the inner ball of Eq. (5), the exclusion radius of the
-   * base points and the Gaussian width of the planes. 0 (the default) derives it:
-   * default_base_h_over_spacing x estimatePointSpacing(R); see getUsedSearchRadius(). */
-  void setSearchRadius (double h) { search_radius_ = h; }
-  double getSearchRadius () const { return search_radius_; }
+  /** \brief Gaussian width h of the planes, also the radius of the inner ball of Eq. (5) and the
+   * exclusion radius of the base points (the search radius is cutoff x h). 0 (the default) derives it:
+   * default_base_h_over_spacing x estimatePointSpacing(R); see getUsedGaussianWidth(). */
+  void setGaussianWidth (double h) { width_ = h; }
+  double getGaussianWidth () const { return width_; }
   /** \brief The h of the last run (0 before a run or after a failure). */
-  double getUsedSearchRadius () const { return statistics_.h; }
+  double getUsedGaussianWidth () const { return statistics_.h; }
+  /** \brief Old names of setGaussianWidth, getGaussianWidth and getUsedGaussianWidth, kept for one release. */
+  [[deprecated ("use setGaussianWidth")]] void setSearchRadius (double h) { setGaussianWidth (h); }
+  [[deprecated ("use getGaussianWidth")]] double getSearchRadius () const { return getGaussianWidth (); }
+  [[deprecated ("use getUsedGaussianWidth")]] double getUsedSearchRadius () const { return getUsedGaussianWidth (); }
 
   /** \brief Maximum deviation epsilon of the two normals, as 1 - |<n_R, n_Q>|, in [0, 1]. The default
    * 0.01 (8.1 degrees) rejects mostly points on thin or strongly curved parts; 0 rejects every point,
@@ -135,7 +139,7 @@ protected:
    * input indices); the others are counted in statistics_.non_finite. */
   pcl::Indices referenceIndices ();
 
-  double search_radius_ = 0.0;
+  double width_ = 0.0;
   double max_normal_deviation_ = 0.01;
   std::uint64_t seed_ = 0x5eed;
   bool coverage_pass_ = true;

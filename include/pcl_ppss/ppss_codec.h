@@ -51,9 +51,13 @@ public:
    * one, as many as R's densest region needs). */
   void setNumberOfLevels (int levels) { encoder_.levels = levels; }
   int getNumberOfLevels () const { return encoder_.levels; }
-  /** \brief h of the base sampler; 0 (default): codec::default_base_radius_over_spacing x spacing(R). */
-  void setBaseSearchRadius (double h) { encoder_.base_radius = h; }
-  double getBaseSearchRadius () const { return encoder_.base_radius; }
+  /** \brief Gaussian width h of the base sampler; 0 (default): codec::default_base_width_over_spacing x
+   * spacing(R). */
+  void setBaseGaussianWidth (double h) { encoder_.base_width = h; }
+  double getBaseGaussianWidth () const { return encoder_.base_width; }
+  /** \brief Old names of setBaseGaussianWidth and getBaseGaussianWidth, kept for one release. */
+  [[deprecated ("use setBaseGaussianWidth")]] void setBaseSearchRadius (double h) { setBaseGaussianWidth (h); }
+  [[deprecated ("use getBaseGaussianWidth")]] double getBaseSearchRadius () const { return getBaseGaussianWidth (); }
   /** \brief rho_0; 0 (default): codec::default_rho0_over_spacing x spacing(R). */
   void setSamplingInterval (double rho0) { encoder_.sampling_interval = rho0; }
   double getSamplingInterval () const { return encoder_.sampling_interval; }

@@ -77,9 +77,9 @@ public:
   /** \brief Width of the fits g_R to the reference: the h of S_R, R's own MLS surface, at every level
    * (Sec. 4: the levels approach one surface S_R). 0 (default) derives it as for MLSSmoothing: twice R's
    * point spacing. getUsedReferenceGaussianWidth() tells the value used. */
-  void setReferenceGaussianWidth (double h) { reference_h_ = h; }
-  double getReferenceGaussianWidth () const { return reference_h_; }
-  double getUsedReferenceGaussianWidth () const { return used_reference_h_; }
+  void setReferenceGaussianWidth (double h) { reference_width_ = h; }
+  double getReferenceGaussianWidth () const { return reference_width_; }
+  double getUsedReferenceGaussianWidth () const { return used_reference_width_; }
 
   /** \brief Degree of the local polynomials, 1..4 (default 2). */
   void setPolynomialOrder (int order) { order_ = order; }
@@ -100,13 +100,13 @@ public:
   void setComputeFinalGeometry (bool compute) { final_geometry_ = compute; }
   bool getComputeFinalGeometry () const { return final_geometry_; }
   /** \brief Width of S_{P_L}; 0 (default): 2 rho_{L-1}, twice the spacing of the last level's points. */
-  void setFinalGaussianWidth (double h) { final_h_ = h; }
-  double getFinalGaussianWidth () const { return final_h_; }
+  void setFinalGaussianWidth (double h) { final_width_ = h; }
+  double getFinalGaussianWidth () const { return final_width_; }
   /** \brief The width of S_{P_L} the last process() used or would have used (given or derived). */
   double getUsedFinalGaussianWidth () const
   {
-    if (final_h_ > 0.0)
-      return final_h_;
+    if (final_width_ > 0.0)
+      return final_width_;
     return used_schedule_.empty () ? used_h0_ : default_h_over_spacing * used_schedule_.back ().rho;
   }
   void setCurvatureField (CurvatureField field) { curvature_field_ = field; }
@@ -183,14 +183,14 @@ protected:
   double rho0_ = 0.0;
   std::vector<refine::LevelParameters> schedule_;
   std::vector<refine::LevelParameters> used_schedule_;
-  double reference_h_ = 0.0;
-  double used_reference_h_ = 0.0;
+  double reference_width_ = 0.0;
+  double used_reference_width_ = 0.0;
   int order_ = 2;
   double cutoff_ = 3.0;
   mls::WeightKernel kernel_ = mls::WeightKernel::Compact;
   int max_rounds_ = mls::MLSParameters ().max_rounds;
   bool final_geometry_ = true;
-  double final_h_ = 0.0;
+  double final_width_ = 0.0;
   CurvatureField curvature_field_ = CurvatureField::SurfaceVariation;
   unsigned int threads_ = 0;
   ProgressCallback progress_;

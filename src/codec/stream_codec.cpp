@@ -85,7 +85,7 @@ refinementSettingsOf (const StreamHeader& header, std::size_t levels, unsigned i
   settings.mls.cutoff = header.cutoff;
   settings.mls.kernel = header.kernel ();
   settings.mls.max_rounds = header.max_rounds;
-  settings.final_h = header.final_h;
+  settings.final_width = header.final_h;
   settings.threads = threads;
   return settings;
 }
@@ -244,7 +244,8 @@ scheduleRemedy (double grid_step, double spacing, double error_bound)
                    grid_step, spacing, error_bound * 0.5 * spacing / grid_step);
   else
     std::snprintf (text, sizeof text,
-                   "give the sampling interval rho_0 and the width h_0 (ppss_encode -rho, -radius) or fewer levels");
+                   "give the sampling interval rho_0 and the base width (ppss_encode -rho, -base_width) or fewer "
+                   "levels");
   return text;
 }
 
@@ -448,7 +449,7 @@ sampleBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const Enco
                std::vector<std::size_t>& base_indices, std::string& error)
 {
   refine::BaseSelectionOptions sampler;
-  sampler.h = options.base_radius > 0.0 ? options.base_radius : default_base_radius_over_spacing * spacing;
+  sampler.h = options.base_width > 0.0 ? options.base_width : default_base_width_over_spacing * spacing;
   sampler.max_normal_deviation = options.max_normal_deviation;
   sampler.seed = options.seed;
   sampler.cutoff = options.cutoff;
@@ -596,7 +597,7 @@ encodeLevels (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base, const pcl::P
   statistics.relative_noise = noise;
   statistics.reference_width =
       options.reference_width > 0.0 ? options.reference_width : referenceWidthFor (error_abs, spacing, noise);
-  settings.reference_h = statistics.reference_width;
+  settings.reference_width = statistics.reference_width;
   if (local)
   {
     setLocalSchedule (settings, spacing_map);
@@ -802,12 +803,12 @@ decodeLevels (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base, const refine
  * of the encoder's reconstruction). */
 bool
 filterDecoded (refine::Hierarchy& decoded, const StreamHeader& header, const DecoderOptions& options,
-               const DecodePlan& plan, double final_h, std::string& error)
+               const DecodePlan& plan, double final_width, std::string& error)
 {
   const refine::BandFilterOptions filter =
       refine::bandFilterOptionsFor (options.level_gains, refinementSettingsOf (header, 0, options.threads).mls,
-                                    options.final_geometry && !plan.adaptive ? final_h : 0.0, options.curvature_field,
-                                    options.threads);
+                                    options.final_geometry && !plan.adaptive ? final_width : 0.0,
+                                    options.curvature_field, options.threads);
   refine::Hierarchy filtered;
   if (!refine::filterHierarchy (decoded, filter, filtered, error))
     return false;
@@ -818,14 +819,14 @@ filterDecoded (refine::Hierarchy& decoded, const StreamHeader& header, const Dec
 /** \brief The adaptive steps after the coded levels (refine::refineAdaptively). */
 bool
 refineDecodedAdaptively (const refine::Hierarchy& decoded, const StreamHeader& header, const DecoderOptions& options,
-                         double final_h, refine::Hierarchy& result, std::string& error)
+                         double final_width, refine::Hierarchy& result, std::string& error)
 {
   refine::AdaptiveOptions more;
   more.levels = options.adaptive_levels;
   more.target_spacing = options.target_spacing;
   more.max_points = options.adaptive_max_points;
   more.mls = refinementSettingsOf (header, 0, options.threads).mls;
-  more.final_h = options.final_geometry ? final_h : 0.0;
+  more.final_width = options.final_geometry ? final_width : 0.0;
   more.curvature_field = options.curvature_field;
   more.threads = options.threads;
   more.progress = ProgressSpan (options.progress, 500, 1000).callback ();
@@ -928,11 +929,11 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
     return false;
   if (header.localSchedule ())
     moveBack (decoded, header.box_min);
-  if (plan.filter_after && !filterDecoded (decoded, header, options, plan, run.final_h, error))
+  if (plan.filter_after && !filterDecoded (decoded, header, options, plan, run.final_width, error))
     return false;
   if (plan.adaptive)
   {
-    if (!refineDecodedAdaptively (decoded, header, options, run.final_h, result, error))
+    if (!refineDecodedAdaptively (decoded, header, options, run.final_width, result, error))
       return false;
   }
   else

@@ -55,11 +55,11 @@ refineAdaptively (const Hierarchy& in, const AdaptiveOptions& options, Hierarchy
     return false;
   }
   build.mls = options.mls;
-  build.final_h = 0.0; // below: each level's own width
+  build.final_width = 0.0; // below: each level's own width
   build.curvature_field = options.curvature_field;
   build.threads = options.threads;
   // Progress: the steps the first 70%, the final surface the rest (about their share of the time).
-  const bool final_pass = options.final_h > 0.0;
+  const bool final_pass = options.final_width > 0.0;
   build.progress = ProgressSpan (options.progress, 0, final_pass ? 700 : 1000).callback ();
   build.target_spacing = options.target_spacing;
   build.max_points = options.max_points;
@@ -72,13 +72,13 @@ refineAdaptively (const Hierarchy& in, const AdaptiveOptions& options, Hierarchy
   }
   out = in;
   appendContinuation (out, std::move (continuation));
-  if (options.final_h > 0.0)
+  if (options.final_width > 0.0)
   {
-    // The final surface's width follows the density: final_h for the given levels (their spacing
+    // The final surface's width follows the density: final_width for the given levels (their spacing
     // where nothing was added), 2 rho for the points of each adaptive step (where they are, the
     // density is at least theirs). One width for all would put 16 times the neighbours in the
     // neighbourhoods of a region two levels finer (docs/DESIGN.md 7).
-    std::vector<double> widths (static_cast<std::size_t> (in.levelCount ()), options.final_h);
+    std::vector<double> widths (static_cast<std::size_t> (in.levelCount ()), options.final_width);
     for (const LevelParameters& step : build.schedule)
       widths.push_back (default_final_width_over_rho * step.rho);
     const ProgressSpan final_span (options.progress, 700, 1000);

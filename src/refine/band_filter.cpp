@@ -185,7 +185,7 @@ rebuildZeroBands (FilterState& f)
   build.mls = f.options.mls;
   for (std::size_t step = f.zero_from; step < f.in.statistics.size (); ++step)
     build.schedule.push_back (f.in.statistics[step].parameters);
-  build.final_h = f.options.final_h;
+  build.final_width = f.options.final_width;
   build.curvature_field = f.options.curvature_field;
   build.threads = f.options.threads;
   build.progress = [&] (std::size_t done, std::size_t total) {
@@ -201,14 +201,14 @@ rebuildZeroBands (FilterState& f)
   return true;
 }
 
-/** The output normals and curvatures on S_{P'_L} of width final_h, when it is set. */
+/** The output normals and curvatures on S_{P'_L} of width final_width, when it is set. */
 bool
 filteredGeometry (FilterState& f)
 {
-  if (!(f.options.final_h > 0.0))
+  if (!(f.options.final_width > 0.0))
     return true;
   mls::MLSParameters params = f.options.mls;
-  params.h = f.options.final_h;
+  params.h = f.options.final_width;
   return detail::computeHierarchyGeometry (f.out, params, {}, f.options.curvature_field, f.threads,
                                            [&] (double fraction) { return f.report (f.stages - 1, fraction); });
 }

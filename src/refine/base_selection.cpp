@@ -307,7 +307,7 @@ selectBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const 
   params.h = neighbourhoodSize (*reference, options);
   if (params.h == 0.0)
   {
-    error = "Cannot derive h: R has fewer than 9 finite points or no extent. Set it with setSearchRadius().";
+    error = "Cannot derive h: R has fewer than 9 finite points or no extent. Set it with setGaussianWidth().";
     return BaseSelectionStatus::NoSpacing;
   }
   params.cutoff = options.cutoff;

@@ -140,7 +140,7 @@ private:
 struct ReferenceFit
 {
   mls::MLSParameters level;     ///< the level's fits (h_i)
-  mls::MLSParameters reference; ///< the fits to R (reference_h)
+  mls::MLSParameters reference; ///< the fits to R (reference_width)
   double coarse_radius = 0.0;   ///< R's neighbours of the centring fit
 };
 
@@ -205,28 +205,28 @@ referenceHeight (const mls::ReferencePlane& frame, double offset, const Index& r
 
 /** Eq. (4): Delta = g_R(0,0) - g_P(0,0), both measured from q along n on the frame of H_P(a_j); NaN
  * ("no surface of R here") when |Delta| > h_i or the displaced point has no point of R within
- * reference_h: over R's holes, or where S_P followed the wrong sheet of a part thinner than h_i.
- * With reference_h < h_i, S_P may lie farther from R than S_R's width reaches (R's neighbours of q
+ * reference_width: over R's holes, or where S_P followed the wrong sheet of a part thinner than h_i.
+ * With reference_width < h_i, S_P may lie farther from R than S_R's width reaches (R's neighbours of q
  * would all be on one side, and g_R(0,0) an extrapolation): a first fit at the level's width finds the
- * height z of R above q, and the fit at reference_h is centred there, on the same frame moved by z.
+ * height z of R above q, and the fit at reference_width is centred there, on the same frame moved by z.
  * The compact kernel first tries the fit at q itself, and keeps it where R lies well inside its
- * window (|g_R(0,0)| <= reference_h / 4): most candidates, once S_P is close to R. */
+ * window (|g_R(0,0)| <= reference_width / 4): most candidates, once S_P is close to R. */
 double
 displacementToReference (const mls::MLSResult& on_p, const Index& reference, const ReferenceFit& fit, Scratch& s)
 {
   const double no_surface = std::numeric_limits<double>::quiet_NaN ();
-  const double h = fit.level.h, reference_h = fit.reference.h;
+  const double h = fit.level.h, reference_width = fit.reference.h;
   double height = no_surface;
-  if (reference_h < h && fit.level.kernel == mls::WeightKernel::Compact)
+  if (reference_width < h && fit.level.kernel == mls::WeightKernel::Compact)
   {
     const double direct = referenceHeight (on_p.plane, 0.0, reference, fit, s);
-    if (std::abs (direct) <= 0.25 * reference_h)
+    if (std::abs (direct) <= 0.25 * reference_width)
       height = direct;
   }
   if (std::isnan (height))
   {
     double offset = 0.0;
-    if (reference_h < h)
+    if (reference_width < h)
     {
       reference.gather (on_p.plane.q, fit.coarse_radius, s.reference_neighbours, s.search);
       const mls::PolynomialFit coarse = mls::fitLocalPolynomial (on_p.plane, s.reference_neighbours, fit.level);
@@ -244,7 +244,7 @@ displacementToReference (const mls::MLSResult& on_p, const Index& reference, con
   double nearest2 = std::numeric_limits<double>::infinity ();
   for (const auto& x : s.reference_neighbours.positions)
     nearest2 = std::min (nearest2, (x - placed).squaredNorm ());
-  if (!(std::abs (delta) <= h) || !(nearest2 <= reference_h * reference_h))
+  if (!(std::abs (delta) <= h) || !(nearest2 <= reference_width * reference_width))
     return no_surface;
   return delta;
 }
@@ -264,8 +264,8 @@ checkBuildInput (const Cloud::ConstPtr& base, const std::vector<Eigen::Vector3f>
            "points)";
   if (const std::string bad = checkSchedule (options.schedule); !bad.empty ())
     return "invalid schedule: " + bad;
-  if (!(options.reference_h >= 0.0 && std::isfinite (options.reference_h)) ||
-      !(options.final_h >= 0.0 && std::isfinite (options.final_h)))
+  if (!(options.reference_width >= 0.0 && std::isfinite (options.reference_width)) ||
+      !(options.final_width >= 0.0 && std::isfinite (options.final_width)))
     return "reference and final widths must be finite and >= 0";
   if (!base || base->size () < 3)
     return "the base set needs at least 3 points";
@@ -282,7 +282,7 @@ checkBuildInput (const Cloud::ConstPtr& base, const std::vector<Eigen::Vector3f>
 struct BuildState
 {
   BuildState (const BuildOptions& o, Hierarchy& h, std::string& e)
-  : options (o), out (h), error (e), progress (o.progress, o.schedule.size () + (o.final_h > 0.0 ? 1 : 0)),
+  : options (o), out (h), error (e), progress (o.progress, o.schedule.size () + (o.final_width > 0.0 ? 1 : 0)),
     threads (detail::threadCount (o.threads))
   {}
   /** Sets the error "cancelled" and returns false. */
@@ -307,7 +307,7 @@ struct StepState
 {
   std::size_t step = 0;
   LevelParameters level;        ///< (rho_i, h_i)
-  double reference_h = 0.0;     ///< the h of S_R at this step
+  double reference_width = 0.0; ///< the h of S_R at this step
   mls::MLSParameters params;    ///< the level's fits (h_i, no settling)
   ReferenceFit fit_to_reference;
   std::size_t source_count = 0; ///< |P_i|
@@ -331,7 +331,7 @@ startHierarchy (BuildState& b, const Cloud::ConstPtr& base, const std::vector<Ei
   if (reference && !reference->empty ())
   {
     mls::MLSParameters reference_params = b.options.mls;
-    reference_params.h = b.options.reference_h > 0.0 ? b.options.reference_h : b.options.schedule.front ().h;
+    reference_params.h = b.options.reference_width > 0.0 ? b.options.reference_width : b.options.schedule.front ().h;
     b.reference = std::make_unique<Index> (reference, b.options.mls.kernel, reference_params.searchRadius ());
   }
 }
@@ -345,13 +345,13 @@ stepParameters (const BuildState& b, std::size_t step)
   st.step = step;
   st.level = b.options.schedule[step];
   const double h = st.level.h;
-  st.reference_h = b.options.reference_h > 0.0 ? b.options.reference_h : h;
+  st.reference_width = b.options.reference_width > 0.0 ? b.options.reference_width : h;
   st.params = b.options.mls;
   st.params.h = h;
   st.params.max_settle_steps = 0;
   mls::MLSParameters reference_params = st.params;
-  reference_params.h = st.reference_h;
-  // The coarse fit to R (when reference_h < h) only centres the fine one: R's points that can
+  reference_params.h = st.reference_width;
+  // The coarse fit to R (when reference_width < h) only centres the fine one: R's points that can
   // matter lie within reference_params.searchRadius () of the normal line and within h of q along it
   // (|Delta| <= h), so within h + that radius of q. The compact kernel gathers no farther
   // (docs/DESIGN.md 4); the Gaussian keeps format 1's encoder, the full cutoff.
@@ -704,7 +704,7 @@ acceptanceStatistics (const BuildState& b, const StepState& st, const StepCounte
 {
   LevelStatistics stats;
   stats.parameters = st.level;
-  stats.reference_h = b.reference ? st.reference_h : 0.0;
+  stats.reference_width = b.reference ? st.reference_width : 0.0;
   stats.source_points = st.source_count;
   stats.source_projection_failures = counters.source_failures;
   stats.candidates = counters.candidates;
@@ -760,16 +760,16 @@ refineStep (BuildState& b, std::size_t step)
   return insertAccepted (b, st, accepted, stats) && finishStep (b, st, stats);
 }
 
-/** The output geometry: every point projected onto S_{P_L} (width final_h) for its normal and
- * curvature; without final_h, the normals are the reference planes'. */
+/** The output geometry: every point projected onto S_{P_L} (width final_width) for its normal and
+ * curvature; without final_width, the normals are the reference planes'. */
 bool
 finalGeometry (BuildState& b)
 {
   b.out.normals = b.orientation;
-  if (b.options.final_h > 0.0)
+  if (b.options.final_width > 0.0)
   {
     mls::MLSParameters params = b.options.mls;
-    params.h = b.options.final_h;
+    params.h = b.options.final_width;
     params.max_settle_steps = 0;
     const auto report = [&] (double f) { return b.progress.report (b.options.schedule.size (), f); };
     if (!detail::computeSurfaceGeometry (b.points, b.orientation, params, {}, {}, b.options.curvature_field,

@@ -19,9 +19,9 @@ buildOptionsOf (const RefinementSettings& settings, const RefinementRun& run)
   options.mls.kernel = settings.mls.kernel;
   options.mls.max_rounds = settings.mls.max_rounds;
   options.schedule = run.schedule;
-  options.reference_h = run.reference_h;
+  options.reference_width = run.reference_width;
   if (settings.final_geometry)
-    options.final_h = run.final_h;
+    options.final_width = run.final_width;
   options.curvature_field = settings.curvature_field;
   options.threads = settings.threads;
   options.displacement_hook = settings.hook;
@@ -63,7 +63,7 @@ bool
 prepareRun (const pcl::PointCloud<pcl::PointXYZ>& base, const pcl::PointCloud<pcl::PointXYZ>* reference,
             const RefinementSettings& settings, RefinementRun& run, std::string& error)
 {
-  if (reference && !referenceWidth (*reference, settings.reference_h, run.reference_h, error))
+  if (reference && !referenceWidth (*reference, settings.reference_width, run.reference_width, error))
     return false;
   if (base.size () < 3)
   {
@@ -115,26 +115,26 @@ makeRefinementSchedule (const RefinementSettings& settings, std::size_t base_siz
     const double rho0 = settings.rho0 == 0.0 ? 0.25 * h0 : settings.rho0;
     run.schedule = halvingSchedule (settings.levels, rho0, h0);
   }
-  run.final_h = finalWidth (settings, run.schedule, run.h0);
+  run.final_width = finalWidth (settings, run.schedule, run.h0);
   return true;
 }
 
 double
 finalWidth (const RefinementSettings& settings, const std::vector<LevelParameters>& schedule, double h0)
 {
-  if (settings.final_h > 0.0)
-    return settings.final_h;
+  if (settings.final_width > 0.0)
+    return settings.final_width;
   return schedule.empty () ? h0 : mls::default_h_over_spacing * schedule.back ().rho;
 }
 
 BandFilterOptions
-bandFilterOptionsFor (const std::vector<double>& gains, const mls::MLSParameters& mls, double final_h,
+bandFilterOptionsFor (const std::vector<double>& gains, const mls::MLSParameters& mls, double final_width,
                       CurvatureField curvature_field, unsigned int threads)
 {
   BandFilterOptions filter;
   filter.gains = gains;
   filter.mls = mls;
-  filter.final_h = final_h;
+  filter.final_width = final_width;
   filter.curvature_field = curvature_field;
   filter.threads = threads;
   return filter;
@@ -154,15 +154,15 @@ refineBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base, const std::
   if (all_zero)
   {
     reference.reset ();
-    options.reference_h = 0.0;
+    options.reference_width = 0.0;
   }
   const bool filtering = !all_zero && !isIdentityGains (settings.gains);
   BandFilterOptions filter;
   if (filtering)
   {
-    filter = bandFilterOptionsFor (settings.gains, options.mls, options.final_h, settings.curvature_field,
+    filter = bandFilterOptionsFor (settings.gains, options.mls, options.final_width, settings.curvature_field,
                                    settings.threads);
-    options.final_h = 0.0; // the filter's own final pass gives the output geometry
+    options.final_width = 0.0; // the filter's own final pass gives the output geometry
     // building: the first two thirds, filtering: the rest
     options.progress = ProgressSpan (settings.progress, 0, 667).callback ();
     filter.progress = ProgressSpan (settings.progress, 667, 1000).callback ();

@@ -53,7 +53,7 @@ refinePlane (const refine::TargetSpacing& target, int levels = 2, unsigned int t
   options.levels = levels;
   options.target_spacing = target;
   options.max_points = max_points;
-  options.final_h = 0.02;
+  options.final_width = 0.02;
   options.threads = threads;
   refine::Hierarchy out;
   std::string error;

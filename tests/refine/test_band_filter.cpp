@@ -39,7 +39,7 @@ bunny ()
     b.spacing = estimatePointSpacing (*b.reference);
     PPSSBaseSampler<pcl::PointXYZ> sampler;
     sampler.setInputCloud (b.reference);
-    sampler.setSearchRadius (3.25 * b.spacing);
+    sampler.setGaussianWidth (3.25 * b.spacing);
     sampler.filter (*b.base);
     return b;
   } ();
@@ -115,7 +115,7 @@ TEST (BandFilter, ZeroGainsGiveTheReferenceFreeUpsamplingOfTheBaseSet)
   // rebuilds the same upsampling.
   refine::BandFilterOptions options;
   options.gains = {0.0, 0.0, 0.0};
-  options.final_h = c.getUsedFinalGaussianWidth ();
+  options.final_width = c.getUsedFinalGaussianWidth ();
   options.curvature_field = CurvatureField::MeanCurvature;
   refine::Hierarchy filtered;
   std::string error;

@@ -99,7 +99,7 @@ sampleBase (const Cloud::Ptr& reference, double radius = 0.0, unsigned int threa
 {
   PPSSBaseSampler<pcl::PointXYZ> sampler;
   sampler.setInputCloud (reference);
-  sampler.setSearchRadius (radius);
+  sampler.setGaussianWidth (radius);
   sampler.setNumberOfThreads (threads);
   auto base = pcl::make_shared<Cloud> ();
   sampler.filter (*base);

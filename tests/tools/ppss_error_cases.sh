@@ -1,6 +1,6 @@
 #!/bin/bash
 # SPDX-License-Identifier: BSD-3-Clause
-# Command-line behaviour of ppss_error TEST REF [-mesh MESH.ply] [-radius h] [-test_radius h]
+# Command-line behaviour of ppss_error TEST REF [-mesh MESH.ply] [-width h] [-test_width h]
 # [-samples n] [-seed s] [-threads n].
 # Usage: ppss_error_cases.sh CASE PPSS_ERROR DATA_DIR
 CASE=$1
@@ -16,7 +16,7 @@ expect_key_line ()
   [ "$(grep -c . "$LOG/stdout")" -eq 1 ] || fail "expected one line on stdout"
   grep -qE '^[a-z_]+=[^ =]+( [a-z_]+=[^ =]+)*$' "$LOG/stdout" || fail "stdout is not a line of key=value pairs"
   local key
-  for key in metro_mean metro_rms metro_max test_points ref_points non_finite_skipped diagonal h_ref h_test \
+  for key in metro_mean metro_rms metro_max test_points ref_points non_finite_skipped diagonal width test_width \
     metro_failed "$@"; do
     value "$key" "$LOG/stdout" >/dev/null || fail "key $key missing"
   done
@@ -58,19 +58,23 @@ case "$CASE" in
     run "$ERROR" "$IN/grid.pcd" "$IN/empty.pcd"
     expect_clean_failure
     ;;
-  bad_radius_negative)
-    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -radius -1
+  bad_width_negative)
+    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -width -1
     expect_clean_failure
-    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -test_radius -0.5
+    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -test_width -0.5
     expect_clean_failure
-    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -radius 0
+    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -width 0
     expect_clean_failure
     ;;
-  bad_radius_text)
-    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -radius abc
+  bad_width_text)
+    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -width abc
     expect_clean_failure
-    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -radius
+    run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -width
     expect_clean_failure
+    ;;
+  renamed_flags)
+    expect_renamed ppss_error -radius -width 0.2 "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -samples 100
+    expect_renamed ppss_error -test_radius -test_width 0.2 "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -samples 100
     ;;
   bad_samples)
     run "$ERROR" "$IN/grid.pcd" "$IN/grid.pcd" -samples 12x

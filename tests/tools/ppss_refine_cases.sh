@@ -1,7 +1,7 @@
 #!/bin/bash
 # SPDX-License-Identifier: BSD-3-Clause
-# Command-line behaviour of ppss_refine IN OUT [-reference REF] [-levels L] [-rho r] [-radius h]
-# [-reference_radius h] [-order m] [-threads n] [-save_levels P] [-displacement_colors F.ply].
+# Command-line behaviour of ppss_refine IN OUT [-reference REF] [-levels L] [-rho r] [-width h]
+# [-reference_width h] [-order m] [-threads n] [-save_levels P] [-displacement_colors F.ply].
 # The binary PCD and PLY outputs are decoded with Debian's python3 (struct only).
 # Usage: ppss_refine_cases.sh CASE PPSS_REFINE PPSS_BASE DATA_DIR
 CASE=$1
@@ -312,6 +312,11 @@ case "$CASE" in
     points=$(info points)
     [ "$points" -gt 900 ] || fail "expected more than the 900 finite points, got $points"
     [ "$(info level_counts | cut -d, -f1)" = 900 ] || fail "level 0 should be the 900 finite points"
+    ;;
+  renamed_flags)
+    expect_renamed ppss_refine -radius -width 0.02 "$REFINE" "$DATA/bunny_small.pcd" "$OUT/out.pcd" -levels 1
+    expect_renamed ppss_refine -reference_radius -reference_width 0.02 "$REFINE" "$DATA/bunny_small.pcd" \
+      "$OUT/out.pcd" -levels 1 -reference "$DATA/bunny_small.pcd"
     ;;
   bunny_upsample)
     run "$REFINE" "$DATA/bunny_small.pcd" "$OUT/up.pcd" -levels 2

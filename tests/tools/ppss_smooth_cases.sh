@@ -1,6 +1,6 @@
 #!/bin/bash
 # SPDX-License-Identifier: BSD-3-Clause
-# Command-line behaviour of ppss_smooth IN OUT [-radius h] [-order m] [-threads n].
+# Command-line behaviour of ppss_smooth IN OUT [-width h] [-order m] [-threads n].
 # Usage: ppss_smooth_cases.sh CASE PPSS_SMOOTH PPSS_ERROR DATA_DIR
 CASE=$1
 SMOOTH=$2
@@ -34,13 +34,16 @@ case "$CASE" in
     run "$SMOOTH" "$IN/empty.pcd" "$OUT/out.pcd"
     expect_clean_failure
     ;;
-  bad_radius_negative)
-    run "$SMOOTH" "$IN/grid.pcd" "$OUT/out.pcd" -radius -1
+  bad_width_negative)
+    run "$SMOOTH" "$IN/grid.pcd" "$OUT/out.pcd" -width -1
     expect_clean_failure
     ;;
-  bad_radius_text)
-    run "$SMOOTH" "$IN/grid.pcd" "$OUT/out.pcd" -radius abc
+  bad_width_text)
+    run "$SMOOTH" "$IN/grid.pcd" "$OUT/out.pcd" -width abc
     expect_clean_failure
+    ;;
+  renamed_flags)
+    expect_renamed ppss_smooth -radius -width 0.2 "$SMOOTH" "$IN/grid.pcd" "$OUT/out.pcd"
     ;;
   bad_order)
     run "$SMOOTH" "$IN/grid.pcd" "$OUT/out.pcd" -order 7

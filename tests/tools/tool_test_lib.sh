@@ -62,8 +62,27 @@ expect_help ()
   expect_success
   cat "$LOG/stdout" "$LOG/stderr" >"$LOG/all"
   grep -q -- "$1" "$LOG/all" || fail "help does not mention $1"
-  grep -q -- "-radius" "$LOG/all" || fail "help does not mention -radius"
+  grep -q -- "-width" "$LOG/all" || fail "help does not mention -width"
   grep -q -- "-threads" "$LOG/all" || fail "help does not mention -threads"
+}
+
+# expect_renamed NAME OLD NEW VALUE TOOL ARGS...: an option renamed in this release. TOOL ARGS OLD VALUE
+# succeeds with the one stderr line "NAME: OLD is deprecated; use NEW"; OLD with NEW, or OLD twice,
+# is refused with one message (the first naming both). out/ is emptied after the success.
+expect_renamed ()
+{
+  local name=$1 old=$2 new=$3 value=$4
+  shift 4
+  run "$@" "$old" "$value"
+  expect_success
+  grep -qxF -- "$name: $old is deprecated; use $new" "$LOG/stderr" || fail "no deprecation line for $old"
+  [ "$(grep -c 'deprecated' "$LOG/stderr")" -eq 1 ] || fail "the deprecation of $old is not one line"
+  rm -rf "${OUT:?}"/*
+  run "$@" "$old" "$value" "$new" "$value"
+  expect_clean_failure
+  grep -q -- "$old and $new" "$LOG/stderr" || fail "giving both $old and $new is not refused by name"
+  run "$@" "$old" "$value" "$old" "$value"
+  expect_clean_failure
 }
 
 # write_pcd FILE < "x y z" lines: an ASCII PCD of pcl::PointXYZ (values may be nan).

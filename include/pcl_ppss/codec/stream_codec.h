@@ -31,8 +31,11 @@
 namespace pcl_ppss {
 namespace codec {
 
-/** \brief Base-set h of the encoder's sampler when unset: this times R's spacing (the bench's setting). */
-constexpr double default_base_radius_over_spacing = 3.4;
+/** \brief Base-set width h of the encoder's sampler when unset: this times R's spacing (the bench's setting). */
+constexpr double default_base_width_over_spacing = 3.4;
+/** \brief The old name of default_base_width_over_spacing, kept for one release. */
+[[deprecated ("use default_base_width_over_spacing")]] constexpr double default_base_radius_over_spacing =
+    default_base_width_over_spacing;
 /** \brief rho_0 when unset: this times R's spacing (three levels then end near R's density). */
 constexpr double default_rho0_over_spacing = 3.2;
 
@@ -82,7 +85,7 @@ struct EncoderOptions
    * densest region needs (at most max_stream_levels). */
   int levels = -1;
   LevelSchedule schedule = LevelSchedule::Local; ///< with the Gaussian kernel (format 1): always uniform
-  double base_radius = 0.0;      ///< h of the base sampler (Sec. 4.2); 0: 3.4 x spacing(R)
+  double base_width = 0.0;       ///< Gaussian width h of the base sampler (Sec. 4.2); 0: 3.4 x spacing(R)
   double max_normal_deviation = 0.01; ///< epsilon of the base sampler
   std::uint64_t seed = 0x5eed;   ///< the base sampler's seed
   double sampling_interval = 0.0; ///< rho_0; 0: 3.2 x spacing(R)

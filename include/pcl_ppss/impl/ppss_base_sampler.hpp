@@ -37,7 +37,7 @@ pcl_ppss::PPSSBaseSampler<PointT>::selectBase ()
 {
   const char* tag = "[pcl_ppss::PPSSBaseSampler::applyFilter]";
   refine::BaseSelectionOptions options;
-  options.h = search_radius_;
+  options.h = width_;
   options.max_normal_deviation = max_normal_deviation_;
   options.seed = seed_;
   options.coverage_pass = coverage_pass_;

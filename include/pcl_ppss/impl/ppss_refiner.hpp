@@ -23,7 +23,7 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::process (PointCloudOut& output)
   used_h0_ = 0.0;
   skipped_non_finite_ = 0;
   skipped_reference_non_finite_ = 0;
-  used_reference_h_ = 0.0;
+  used_reference_width_ = 0.0;
   error_.clear ();
   if (!input_ || input_->empty ())
   {
@@ -92,13 +92,13 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::refinementSettings () const
   settings.h0 = h0_;
   settings.rho0 = rho0_;
   settings.schedule = schedule_;
-  settings.reference_h = reference_h_;
+  settings.reference_width = reference_width_;
   settings.mls.order = order_;
   settings.mls.cutoff = cutoff_;
   settings.mls.kernel = kernel_;
   settings.mls.max_rounds = max_rounds_;
   settings.final_geometry = final_geometry_;
-  settings.final_h = final_h_;
+  settings.final_width = final_width_;
   settings.curvature_field = curvature_field_;
   settings.threads = threads_;
   settings.progress = progress_;
@@ -123,7 +123,7 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::performProcessing (PointCloudOut& ou
   const bool ok = refine::refineBaseSet (base, orientation, reference, refinementSettings (), run, hierarchy_, error_);
   used_schedule_ = run.schedule;
   used_h0_ = run.h0;
-  used_reference_h_ = run.reference_h;
+  used_reference_width_ = run.reference_width;
   if (!ok)
   {
     PCL_ERROR ("[pcl_ppss::PPSSRefiner::performProcessing] %s.\n", error_.c_str ());

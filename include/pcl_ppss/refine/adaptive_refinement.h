@@ -31,7 +31,7 @@ struct AdaptiveOptions
   /** \brief (rho, h) of the extra steps; empty: the hierarchy's last step halved again at each step. */
   std::vector<LevelParameters> schedule;
   mls::MLSParameters mls;       ///< degree, cutoff, plane rounds (h: each step's own)
-  double final_h = 0.0;         ///< width of the output normals' and curvatures' surface; 0: none
+  double final_width = 0.0;     ///< width of the output normals' and curvatures' surface; 0: none
   CurvatureField curvature_field = CurvatureField::SurfaceVariation;
   unsigned int threads = 0;
   ProgressCallback progress;

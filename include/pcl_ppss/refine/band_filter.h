@@ -26,7 +26,7 @@ struct BandFilterOptions
   std::vector<double> gains;
   /** \brief Degree, cutoff and plane rounds of the projections (h: each level's own). */
   mls::MLSParameters mls;
-  double final_h = 0.0;      ///< width of the output normals' and curvatures' surface; 0: none
+  double final_width = 0.0;  ///< width of the output normals' and curvatures' surface; 0: none
   CurvatureField curvature_field = CurvatureField::SurfaceVariation;
   unsigned int threads = 0;  ///< 0: OpenMP's default; results never depend on it
   ProgressCallback progress; ///< thousandths of the whole filtering; false cancels

@@ -66,8 +66,8 @@ seededPermutation (std::size_t n, std::uint64_t seed)
 /** \brief Everything that shapes a base set (PPSSBaseSampler's setters, same defaults). */
 struct BaseSelectionOptions
 {
-  /** \brief Neighbourhood size h: the radius of the inner ball of Eq. (5), the exclusion radius of
-   * the base points and the Gaussian width of the planes; 0 derives it:
+  /** \brief Gaussian width h of the planes, also the radius of the inner ball of Eq. (5) and the
+   * exclusion radius of the base points; 0 derives it:
    * default_base_h_over_spacing x mls::estimatePointSpacing (R). */
   double h = 0.0;
   double max_normal_deviation = 0.01; ///< epsilon, as 1 - |<n_R, n_Q>|, in [0, 1]

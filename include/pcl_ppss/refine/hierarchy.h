@@ -50,7 +50,7 @@ using DisplacementHook = std::function<double (const InsertionContext& context, 
 struct LevelStatistics
 {
   LevelParameters parameters;            ///< rho_i, h_i
-  double reference_h = 0.0;              ///< width of the fits g_R (0 without a reference)
+  double reference_width = 0.0;          ///< width of the fits g_R (0 without a reference)
   std::size_t source_points = 0;         ///< |P_i|
   std::size_t source_projection_failures = 0; ///< points of P_i whose projection failed (no candidates)
   std::size_t candidates = 0;            ///< grid points generated
@@ -80,7 +80,7 @@ struct Hierarchy
   std::vector<double> displacements;
   /** \brief The point whose plane produced each inserted point; -1 for the base set. */
   std::vector<pcl::index_t> parents;
-  /** \brief Unit normal of each point: the final surface's when computed (see BuildOptions::final_h),
+  /** \brief Unit normal of each point: the final surface's when computed (see BuildOptions::final_width),
    * otherwise the reference-plane normal found when the point was inserted or first refined from. */
   std::vector<Eigen::Vector3f> normals;
   /** \brief The direction each point was displaced along: n of H_{P_i}(a_j) (Eq. 6); for the base set,

@@ -37,14 +37,14 @@ struct BuildOptions
   /** \brief Gaussian width of the fits g_R to the reference: the h of S_R (PPSSRefiner derives it from
    * R's spacing). 0 uses each level's h_i, which smooths R as much as P_i and leaves the coarse levels'
    * points on a smoothed R for good (docs/DESIGN.md 4). */
-  double reference_h = 0.0;
+  double reference_width = 0.0;
   /** \brief A local width of S_R: when set, the fits to R for a candidate on S_P at x use
-   * reference_width_at (x) instead of reference_h (where it returns a value > 0). Encoder side only (a
+   * reference_width_at (x) instead of reference_width (where it returns a value > 0). Encoder side only (a
    * decoder has no R), so it may follow R's own density: a codec sets R's local spacing there. */
   std::function<double (const Eigen::Vector3d&)> reference_width_at;
   /** \brief Width of S_{P_L} for the output normals and curvatures (one more projection of every
    * point, positions unchanged); 0 skips it (normals are then the reference planes'). */
-  double final_h = 0.0;
+  double final_width = 0.0;
   CurvatureField curvature_field = CurvatureField::SurfaceVariation;
   unsigned int threads = 0; ///< 0: OpenMP's default; results never depend on it
   DisplacementHook displacement_hook; ///< empty: place each point with Delta itself
@@ -87,11 +87,11 @@ struct BuildOptions
  *     closer than rho (PointGridHash);
  *     with a point budget, only the accepted candidates wanted most that fit are kept;
  *  3. (parallel) each accepted a_j is projected onto S_P, giving H_P(a_j) and g_P; on that frame
- *     g_R is fitted to the reference points within cutoff * reference_h, and
- *     Delta = g_R(0,0) - g_P(0,0) (Eq. 4). When reference_h < h_i the fit is centred where a first fit
- *     at h_i puts R (S_P can lie farther from R than reference_h reaches; R's neighbours of q would then
+ *     g_R is fitted to the reference points within cutoff * reference_width, and
+ *     Delta = g_R(0,0) - g_P(0,0) (Eq. 4). When reference_width < h_i the fit is centred where a first fit
+ *     at h_i puts R (S_P can lie farther from R than reference_width reaches; R's neighbours of q would then
  *     all be on one side). Delta is NaN ("no surface of R here") when |Delta| > h_i or the displaced
- *     point has no point of R within reference_h: over R's holes, or where S_P followed the wrong sheet
+ *     point has no point of R within reference_width: over R's holes, or where S_P followed the wrong sheet
  *     of a part thinner than h_i;
  *  4. (sequential, acceptance order) the hook turns Delta into the displacement placed; NaN leaves the
  *     point out;

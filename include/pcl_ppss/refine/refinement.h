@@ -36,11 +36,11 @@ struct RefinementSettings
   double h0 = 0.0;                        ///< h_0; 0 derives it: default_h_over_spacing x the base set's spacing
   double rho0 = 0.0;                      ///< rho_0; 0: h_0 / 4
   std::vector<LevelParameters> schedule;  ///< explicit (rho_i, h_i); empty: halving from (rho_0, h_0)
-  double reference_h = 0.0;               ///< h of S_R; 0 derives it: default_h_over_spacing x R's spacing
+  double reference_width = 0.0;           ///< h of S_R; 0 derives it: default_h_over_spacing x R's spacing
   /** \brief Degree, cutoff, kernel and plane rounds of every projection (its h is ignored). */
   mls::MLSParameters mls;
   bool final_geometry = true;             ///< one more projection onto S_{P_L} for normals and curvature
-  double final_h = 0.0;                   ///< width of S_{P_L}; 0: 2 rho_{L-1}
+  double final_width = 0.0;               ///< width of S_{P_L}; 0: 2 rho_{L-1}
   CurvatureField curvature_field = CurvatureField::SurfaceVariation;
   unsigned int threads = 0;               ///< 0: OpenMP's default; the result never depends on it
   ProgressCallback progress;              ///< the whole refinement (build, then filter); false cancels
@@ -58,8 +58,8 @@ struct RefinementRun
 {
   std::vector<LevelParameters> schedule; ///< the schedule used
   double h0 = 0.0;                       ///< h_0 used
-  double reference_h = 0.0;              ///< width of S_R used (0 without a reference)
-  double final_h = 0.0;                  ///< width of S_{P_L} used or that would be used (finalWidth)
+  double reference_width = 0.0;          ///< width of S_R used (0 without a reference)
+  double final_width = 0.0;              ///< width of S_{P_L} used or that would be used (finalWidth)
 };
 
 /** \brief The schedule of \a settings: its explicit one, or halving from (rho_0, h_0) with h_0 derived
@@ -69,14 +69,14 @@ PCL_PPSS_EXPORT bool
 makeRefinementSchedule (const RefinementSettings& settings, std::size_t base_size, double base_spacing,
                         RefinementRun& run, std::string& error);
 
-/** \brief The width of S_{P_L}: settings.final_h, or 2 rho_{L-1} (h_0 without steps). */
+/** \brief The width of S_{P_L}: settings.final_width, or 2 rho_{L-1} (h_0 without steps). */
 PCL_PPSS_EXPORT double
 finalWidth (const RefinementSettings& settings, const std::vector<LevelParameters>& schedule, double h0);
 
 /** \brief The band filter's options for a hierarchy built with \a mls (its fits) and the final width
- * \a final_h (0: no final pass). */
+ * \a final_width (0: no final pass). */
 PCL_PPSS_EXPORT BandFilterOptions
-bandFilterOptionsFor (const std::vector<double>& gains, const mls::MLSParameters& mls, double final_h,
+bandFilterOptionsFor (const std::vector<double>& gains, const mls::MLSParameters& mls, double final_width,
                       CurvatureField curvature_field, unsigned int threads);
 
 /** \brief Refine \a base towards \a reference (or upsample it without one) as \a settings ask:
