@@ -12,6 +12,7 @@
 #include <pcl/surface/processing.h>
 
 #include <array>
+#include <string>
 
 namespace pcl_ppss {
 
@@ -84,14 +85,19 @@ public:
   const std::array<std::size_t, 5>& getStatusCounts () const { return status_counts_; }
   /** \brief Non-finite input points that were skipped. */
   std::size_t getSkippedNonFiniteCount () const { return skipped_non_finite_; }
+  /** \brief Why the last process() produced nothing, "[pcl_ppss::MLSSmoothing::process] ..." (empty after
+   * a success). */
+  const std::string& getErrorMessage () const { return error_; }
 
 protected:
   void performProcessing (PointCloudOut& output) override;
   std::string getClassName () const { return "MLSSmoothing"; }
+  /** \brief Records \a reason in getErrorMessage() and prints it with PCL_ERROR. */
+  void setError (const char* method, const std::string& reason);
   /** \brief used_h_: h, or the default multiple of the mean spacing; false when it cannot be derived. */
   bool resolveGaussianWidth ();
   /** \brief \a surface on the input with this stage's parameters; false when it cannot start. */
-  bool initSurface (MLSSurface<PointInT>& surface) const;
+  bool initSurface (MLSSurface<PointInT>& surface);
   /** \brief The finite points of indices_, in order, and their input indices (the others are counted). */
   void collectQueries (std::vector<Eigen::Vector3d>& queries, pcl::Indices& query_indices);
   /** \brief Counts every status and compacts \a output to the valid projections, in order. */
@@ -115,6 +121,7 @@ protected:
   pcl::Indices corresponding_indices_;
   std::array<std::size_t, 5> status_counts_{};
   std::size_t skipped_non_finite_ = 0;
+  std::string error_;
 };
 
 } // namespace pcl_ppss

@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace pcl_ppss {
@@ -63,9 +64,13 @@ public:
   unsigned int getNumberOfThreads () const { return threads_; }
 
   /** \brief Validate the parameters and the cloud, build the search structure.
-   * \return false (with a PCL_ERROR message) when the cloud is missing or has fewer than 3 finite
-   * points, or the parameters are out of range. */
+   * \return false (with a PCL_ERROR message, also in getErrorMessage()) when the cloud is missing or
+   * has fewer than 3 finite points, or the parameters are out of range. */
   bool initCompute ();
+
+  /** \brief Why the last initCompute() or projectAll() failed, "[pcl_ppss::MLSSurface::initCompute] ..."
+   * (empty after a success). */
+  const std::string& getErrorMessage () const { return error_; }
 
   /** \brief True once initCompute() has succeeded (and no setter has invalidated it since). */
   bool isInitialized () const { return initialized_; }
@@ -100,6 +105,9 @@ public:
                    const ProgressCallback& progress = {}) const;
 
 protected:
+  std::string getClassName () const { return "MLSSurface"; }
+  /** \brief Records \a reason in getErrorMessage() and prints it with PCL_ERROR. */
+  void setError (const char* method, const std::string& reason) const;
   /** \brief x's neighbourhood within the search radius, from the grid or the search method. */
   void gather (const Eigen::Vector3d& x, mls::Neighbourhood& neighbours, mls::SearchScratch& scratch) const;
 
@@ -109,6 +117,7 @@ protected:
   mls::MLSParameters params_;
   unsigned int threads_ = 0;
   bool initialized_ = false;
+  mutable std::string error_; ///< set by initCompute(), and by a projectAll() that cannot start (one caller)
 };
 
 } // namespace pcl_ppss

@@ -13,6 +13,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace pcl_ppss {
@@ -55,7 +56,8 @@ using PPSSBaseSamplerStatistics = refine::BaseSelectionStatistics;
  * the order they were chosen). With setNegative(true) the kept points are the other points of R.
  * Non-finite points are never kept; they go to the removed indices in both modes, so that kept plus
  * removed is the set of the filter's indices. On bad input (empty cloud, fewer than 3 finite points,
- * h or epsilon out of range, h not derivable) one PCL_ERROR is printed and nothing is kept.
+ * h or epsilon out of range, h not derivable) one PCL_ERROR is printed, getErrorMessage() holds it and
+ * nothing is kept.
  */
 template <typename PointT>
 class PPSSBaseSampler : public pcl::FilterIndices<PointT>
@@ -119,6 +121,9 @@ public:
   const pcl::Indices& getSelectionOrder () const { return selection_order_; }
 
   const PPSSBaseSamplerStatistics& getStatistics () const { return statistics_; }
+  /** \brief Why the last run kept nothing, "[pcl_ppss::PPSSBaseSampler::applyFilter] ..." (empty after a
+   * success). */
+  const std::string& getErrorMessage () const { return error_; }
 
 protected:
   using pcl::FilterIndices<PointT>::applyFilter;
@@ -128,6 +133,7 @@ protected:
   using pcl::FilterIndices<PointT>::removed_indices_;
   using pcl::FilterIndices<PointT>::extract_removed_indices_;
   using pcl::Filter<PointT>::filter_name_;
+  using pcl::Filter<PointT>::getClassName;
 
   /** \brief Fills \a indices with the kept points (see the class description). */
   void applyFilter (pcl::Indices& indices) override;
@@ -138,6 +144,8 @@ protected:
   /** \brief R: the distinct finite points of the filter's indices, in increasing index order (their
    * input indices); the others are counted in statistics_.non_finite. */
   pcl::Indices referenceIndices ();
+  /** \brief Records \a reason in getErrorMessage() and prints it with PCL_ERROR. */
+  void setError (const char* method, const std::string& reason);
 
   double width_ = 0.0;
   double max_normal_deviation_ = 0.01;
@@ -149,6 +157,7 @@ protected:
   ProgressCallback progress_;
   pcl::Indices selection_order_;
   PPSSBaseSamplerStatistics statistics_;
+  std::string error_;
 };
 
 } // namespace pcl_ppss

@@ -30,7 +30,7 @@ namespace pcl_ppss {
  *
  * decode() to max_level k returns P_k; a stream cut anywhere after its base set decodes the complete
  * levels it holds (getStatistics().levels.size() says how many). Corrupt, foreign, wrong-version or
- * header-truncated input is rejected with getErrorMessage() set.
+ * header-truncated input is rejected with getErrorMessage() set (and one PCL_ERROR printed).
  *
  * Only xyz are coded: the decoded points carry xyz, and normal and curvature of the decoded surface
  * where PointOutT has them.
@@ -139,9 +139,16 @@ public:
   const codec::CodecStatistics& getStatistics () const { return statistics_; }
   /** \brief The levels of the last encode() (what a decoder reproduces) or decode(). */
   const refine::Hierarchy& getHierarchy () const { return hierarchy_; }
+  /** \brief Why the last encode() or decode() failed, "[pcl_ppss::PPSSCodec::decode] ..." (empty after a
+   * success). */
   const std::string& getErrorMessage () const { return error_; }
   /** \brief Non-finite points of the last encode()'s input, left out. */
   std::size_t getSkippedNonFiniteCount () const { return skipped_non_finite_; }
+
+protected:
+  std::string getClassName () const { return "PPSSCodec"; }
+  /** \brief Prefixes error_ (the reason) with the class and \a method, and prints it with PCL_ERROR. */
+  void reportError (const char* method);
 
 private:
   codec::EncoderOptions encoder_;

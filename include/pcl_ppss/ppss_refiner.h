@@ -156,7 +156,8 @@ public:
   /** \brief Non-finite points skipped in the input and in the reference. */
   std::size_t getSkippedNonFiniteCount () const { return skipped_non_finite_; }
   std::size_t getSkippedReferenceNonFiniteCount () const { return skipped_reference_non_finite_; }
-  /** \brief Why the last process() produced nothing (empty after a success). */
+  /** \brief Why the last process() produced nothing, "[pcl_ppss::PPSSRefiner::process] ..." (empty after
+   * a success). */
   const std::string& getErrorMessage () const { return error_; }
 
 protected:
@@ -172,6 +173,8 @@ protected:
   /** \brief The hierarchy as PointOutT: base points keep their fields, inserted ones inherit their parent's. */
   void writeOutput (PointCloudOut& output) const;
   std::string getClassName () const { return "PPSSRefiner"; }
+  /** \brief Records \a reason in getErrorMessage() and prints it with PCL_ERROR. */
+  void setError (const char* method, const std::string& reason);
 
   using pcl::CloudSurfaceProcessing<PointInT, PointOutT>::input_;
   using pcl::CloudSurfaceProcessing<PointInT, PointOutT>::indices_;

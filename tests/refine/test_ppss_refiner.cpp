@@ -457,5 +457,5 @@ TEST (PPSSRefiner, IndicesSelectTheBaseSetAndProgressCanCancel)
   refiner.setProgressCallback ([] (std::size_t, std::size_t) { return false; });
   refiner.process (output);
   EXPECT_TRUE (output.empty ());
-  EXPECT_EQ (refiner.getErrorMessage (), "cancelled");
+  EXPECT_EQ (refiner.getErrorMessage (), "[pcl_ppss::PPSSRefiner::performProcessing] cancelled");
 }

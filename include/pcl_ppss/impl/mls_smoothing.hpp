@@ -21,16 +21,28 @@ pcl_ppss::MLSSmoothing<PointInT, PointOutT>::process (PointCloudOut& output)
   corresponding_indices_.clear ();
   status_counts_.fill (0);
   skipped_non_finite_ = 0;
+  error_.clear ();
   if (!input_ || input_->empty ())
   {
-    PCL_ERROR ("[pcl_ppss::MLSSmoothing::process] The input cloud is missing or empty.\n");
+    setError ("process", "The input cloud is missing or empty.");
     return;
   }
   output.header = input_->header;
   if (!this->initCompute ())
+  {
+    setError ("process", "initCompute failed (invalid indices?).");
     return;
+  }
   performProcessing (output);
   this->deinitCompute ();
+}
+
+template <typename PointInT, typename PointOutT>
+void
+pcl_ppss::MLSSmoothing<PointInT, PointOutT>::setError (const char* method, const std::string& reason)
+{
+  PCL_ERROR ("[pcl_ppss::%s::%s] %s\n", getClassName ().c_str (), method, reason.c_str ());
+  error_ = "[pcl_ppss::" + getClassName () + "::" + method + "] " + reason;
 }
 
 template <typename PointInT, typename PointOutT>
@@ -43,14 +55,14 @@ pcl_ppss::MLSSmoothing<PointInT, PointOutT>::resolveGaussianWidth ()
   used_h_ = default_h_over_spacing * estimatePointSpacing (*input_);
   if (used_h_ > 0.0)
     return true;
-  PCL_ERROR ("[pcl_ppss::MLSSmoothing::performProcessing] Cannot derive h: the cloud has fewer than 9 "
-             "finite points or no extent. Set it with setGaussianWidth().\n");
+  setError ("performProcessing", "Cannot derive h: the cloud has fewer than 9 finite points or no extent. Set it "
+                                 "with setGaussianWidth().");
   return false;
 }
 
 template <typename PointInT, typename PointOutT>
 bool
-pcl_ppss::MLSSmoothing<PointInT, PointOutT>::initSurface (MLSSurface<PointInT>& surface) const
+pcl_ppss::MLSSmoothing<PointInT, PointOutT>::initSurface (MLSSurface<PointInT>& surface)
 {
   mls::MLSParameters params;
   params.h = used_h_;
@@ -64,7 +76,10 @@ pcl_ppss::MLSSmoothing<PointInT, PointOutT>::initSurface (MLSSurface<PointInT>& 
   surface.setNumberOfThreads (threads_);
   if (search_)
     surface.setSearchMethod (search_);
-  return surface.initCompute ();
+  if (surface.initCompute ())
+    return true;
+  error_ = "[pcl_ppss::" + getClassName () + "::performProcessing] " + surface.getErrorMessage ();
+  return false;
 }
 
 template <typename PointInT, typename PointOutT>
@@ -140,7 +155,7 @@ pcl_ppss::MLSSmoothing<PointInT, PointOutT>::performProcessing (PointCloudOut& o
   };
   if (!surface.projectAll (queries, sink, hint_of, progress_))
   {
-    PCL_ERROR ("[pcl_ppss::MLSSmoothing::performProcessing] Cancelled.\n");
+    setError ("performProcessing", "Cancelled.");
     output.clear ();
     return;
   }

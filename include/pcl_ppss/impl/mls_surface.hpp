@@ -9,32 +9,45 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #ifdef _OPENMP
 #include <omp.h>
 #endif
 
 template <typename PointT>
+void
+pcl_ppss::MLSSurface<PointT>::setError (const char* method, const std::string& reason) const
+{
+  PCL_ERROR ("[pcl_ppss::%s::%s] %s\n", getClassName ().c_str (), method, reason.c_str ());
+  error_ = "[pcl_ppss::" + getClassName () + "::" + method + "] " + reason;
+}
+
+template <typename PointT>
 bool
 pcl_ppss::MLSSurface<PointT>::initCompute ()
 {
+  error_.clear ();
   if (!params_.valid ())
   {
-    PCL_ERROR ("[pcl_ppss::MLSSurface::initCompute] Invalid parameters: h = %g (must be > 0), cutoff = %g, "
-               "order = %d (1..4), max_rounds = %d.\n",
-               params_.h, params_.cutoff, params_.order, params_.max_rounds);
+    char text[256];
+    std::snprintf (text, sizeof text,
+                   "Invalid parameters: h = %g (must be > 0), cutoff = %g, order = %d (1..4), max_rounds = %d.",
+                   params_.h, params_.cutoff, params_.order, params_.max_rounds);
+    setError ("initCompute", text);
     return false;
   }
   if (!input_)
   {
-    PCL_ERROR ("[pcl_ppss::MLSSurface::initCompute] No input cloud was given.\n");
+    setError ("initCompute", "No input cloud was given.");
     return false;
   }
   const auto finite = std::count_if (input_->begin (), input_->end (), [] (const PointT& p) { return pcl::isFinite (p); });
   if (finite < 3)
   {
-    PCL_ERROR ("[pcl_ppss::MLSSurface::initCompute] The input cloud has %zu finite points; at least 3 are needed.\n",
-               static_cast<std::size_t> (finite));
+    setError ("initCompute",
+              "The input cloud has " + std::to_string (finite) + " finite points; at least 3 are needed.");
     return false;
   }
   grid_.reset ();
@@ -121,7 +134,7 @@ pcl_ppss::MLSSurface<PointT>::projectAll (const std::vector<Eigen::Vector3d>& qu
 {
   if (!initialized_)
   {
-    PCL_ERROR ("[pcl_ppss::MLSSurface::projectAll] initCompute() has not succeeded.\n");
+    setError ("projectAll", "initCompute() has not succeeded.");
     return false;
   }
   const std::size_t total = queries.size ();

@@ -35,7 +35,6 @@ template <typename PointT>
 bool
 pcl_ppss::PPSSBaseSampler<PointT>::selectBase ()
 {
-  const char* tag = "[pcl_ppss::PPSSBaseSampler::applyFilter]";
   refine::BaseSelectionOptions options;
   options.h = width_;
   options.max_normal_deviation = max_normal_deviation_;
@@ -50,7 +49,7 @@ pcl_ppss::PPSSBaseSampler<PointT>::selectBase ()
     error = "The input cloud is empty.";
   if (!error.empty ())
   {
-    PCL_ERROR ("%s %s\n", tag, error.c_str ());
+    setError ("applyFilter", error);
     return false;
   }
 
@@ -67,7 +66,7 @@ pcl_ppss::PPSSBaseSampler<PointT>::selectBase ()
   statistics_.reference_points = reference.size ();
   if (status != refine::BaseSelectionStatus::Ok)
   {
-    PCL_ERROR ("%s %s\n", tag, error.c_str ());
+    setError ("applyFilter", error);
     return false;
   }
   selection_order_.reserve (chosen.size ());
@@ -78,9 +77,18 @@ pcl_ppss::PPSSBaseSampler<PointT>::selectBase ()
 
 template <typename PointT>
 void
+pcl_ppss::PPSSBaseSampler<PointT>::setError (const char* method, const std::string& reason)
+{
+  error_ = "[pcl_ppss::" + getClassName () + "::" + method + "] " + reason;
+  PCL_ERROR ("[pcl_ppss::%s::%s] %s\n", getClassName ().c_str (), method, reason.c_str ());
+}
+
+template <typename PointT>
+void
 pcl_ppss::PPSSBaseSampler<PointT>::applyFilter (pcl::Indices& indices)
 {
   indices.clear ();
+  error_.clear ();
   selection_order_.clear ();
   statistics_ = PPSSBaseSamplerStatistics ();
   if (removed_indices_)

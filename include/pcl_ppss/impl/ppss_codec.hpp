@@ -13,6 +13,14 @@
 #include <vector>
 
 template <typename PointT>
+void
+pcl_ppss::PPSSCodec<PointT>::reportError (const char* method)
+{
+  PCL_ERROR ("[pcl_ppss::%s::%s] %s.\n", getClassName ().c_str (), method, error_.c_str ());
+  error_ = "[pcl_ppss::" + getClassName () + "::" + method + "] " + error_;
+}
+
+template <typename PointT>
 bool
 pcl_ppss::PPSSCodec<PointT>::encode (const PointCloud& cloud, std::vector<std::uint8_t>& stream)
 {
@@ -32,7 +40,7 @@ pcl_ppss::PPSSCodec<PointT>::encode (const PointCloud& cloud, std::vector<std::u
   if (!codec::encodePointSet (points, encoder_, stream, hierarchy_, statistics_, error_))
   {
     stream.clear ();
-    PCL_ERROR ("[pcl_ppss::PPSSCodec::encode] %s.\n", error_.c_str ());
+    reportError ("encode");
     return false;
   }
   return true;
@@ -49,7 +57,7 @@ pcl_ppss::PPSSCodec<PointT>::encode (const PointCloud& cloud, std::ostream& out)
   if (!out)
   {
     error_ = "writing the stream failed";
-    PCL_ERROR ("[pcl_ppss::PPSSCodec::encode] %s.\n", error_.c_str ());
+    reportError ("encode");
     return false;
   }
   return true;
@@ -66,7 +74,7 @@ pcl_ppss::PPSSCodec<PointT>::decode (std::istream& in, pcl::PointCloud<PointOutT
     error_ = "reading the stream failed";
     hierarchy_.clear ();
     out.clear ();
-    PCL_ERROR ("[pcl_ppss::PPSSCodec::decode] %s.\n", error_.c_str ());
+    reportError ("decode");
     return false;
   }
   return decode (stream.data (), stream.size (), out, max_level);
@@ -84,14 +92,14 @@ pcl_ppss::PPSSCodec<PointT>::decode (const std::uint8_t* data, std::size_t size,
   if (data == nullptr && size > 0)
   {
     error_ = "no stream: a null buffer of " + std::to_string (size) + " bytes";
-    PCL_ERROR ("[pcl_ppss::PPSSCodec::decode] %s.\n", error_.c_str ());
+    reportError ("decode");
     return false;
   }
   codec::DecoderOptions options = decoder_;
   options.max_level = max_level;
   if (!codec::decodePointSet (data, size, options, hierarchy_, statistics_, error_))
   {
-    PCL_ERROR ("[pcl_ppss::PPSSCodec::decode] %s.\n", error_.c_str ());
+    reportError ("decode");
     hierarchy_.clear ();
     return false;
   }

@@ -27,18 +27,25 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::process (PointCloudOut& output)
   error_.clear ();
   if (!input_ || input_->empty ())
   {
-    error_ = "the input cloud is missing or empty";
-    PCL_ERROR ("[pcl_ppss::PPSSRefiner::process] The input cloud is missing or empty.\n");
+    setError ("process", "the input cloud is missing or empty");
     return;
   }
   output.header = input_->header;
   if (!this->initCompute ())
   {
-    error_ = "initCompute failed (invalid indices?)";
+    setError ("process", "initCompute failed (invalid indices?)");
     return;
   }
   performProcessing (output);
   this->deinitCompute ();
+}
+
+template <typename PointInT, typename PointOutT>
+void
+pcl_ppss::PPSSRefiner<PointInT, PointOutT>::setError (const char* method, const std::string& reason)
+{
+  PCL_ERROR ("[pcl_ppss::%s::%s] %s.\n", getClassName ().c_str (), method, reason.c_str ());
+  error_ = "[pcl_ppss::" + getClassName () + "::" + method + "] " + reason;
 }
 
 template <typename PointInT, typename PointOutT>
@@ -126,7 +133,7 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::performProcessing (PointCloudOut& ou
   used_reference_width_ = run.reference_width;
   if (!ok)
   {
-    PCL_ERROR ("[pcl_ppss::PPSSRefiner::performProcessing] %s.\n", error_.c_str ());
+    setError ("performProcessing", error_);
     hierarchy_.clear ();
     return;
   }
