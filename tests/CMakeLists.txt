@@ -34,6 +34,10 @@ pcl_ppss_add_test(test_hierarchy_sampler
   test_main.cpp)
 target_link_libraries(test_hierarchy_sampler PRIVATE pcl_io)
 
+pcl_ppss_add_test(test_shell_conventions
+  test_shell_conventions.cpp
+  test_main.cpp)
+
 pcl_ppss_add_test(test_refine_parts
   refine/test_refine_parts.cpp
   test_main.cpp)
