@@ -29,7 +29,8 @@ printHelp (const char* name)
               "  plane barely changes when their h-ball is removed, no two closer than h (Sec. 4.2 of the\n"
               "  PPSS paper), in the format of OUT's extension.\n"
               "Options:\n"
-              "  -radius h      neighbourhood size h (default: %g x the mean point spacing, printed)\n"
+              "  -width h       Gaussian width h of the planes, also the exclusion radius of the base\n"
+              "                 points (default: %g x the mean point spacing, printed; old name -radius)\n"
               "  -epsilon e     maximum normal deviation 1 - |<n_R, n_Q>|, in [0, 1] (default 0.01)\n"
               "  -seed s        seed of the visiting order, a decimal or 0x-hex 64-bit integer (default 0x%llx)\n"
               "  -no_coverage   skip the coverage pass (which admits every point farther than h from the\n"
@@ -79,14 +80,15 @@ main (int argc, char** argv)
   if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
     return exit_code;
   std::string in_path, out_path;
-  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, {"-radius", "-epsilon", "-seed", "-threads"}, {"-no_coverage"},
+  if (!pcl_ppss::tools::acceptRenamedFlags (argc, argv, {{"-radius", "-width"}}) ||
+      !pcl_ppss::tools::inputAndOutputPaths (argc, argv, {"-width", "-epsilon", "-seed", "-threads"}, {"-no_coverage"},
                                              in_path, out_path))
     return EXIT_FAILURE;
 
-  double radius = 0.0, epsilon = 0.01;
+  double width = 0.0, epsilon = 0.01;
   int threads = 0;
   std::uint64_t seed = default_seed;
-  if (!pcl_ppss::tools::parseWidthOption (argc, argv, "-radius", radius) ||
+  if (!pcl_ppss::tools::parseWidthOption (argc, argv, "-width", width) ||
       !pcl_ppss::tools::parseDoubleOption (argc, argv, "-epsilon", epsilon, 0.0, 1.0) ||
       !parseSeedOption (argc, argv, seed) || !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024))
     return EXIT_FAILURE;
@@ -101,12 +103,12 @@ main (int argc, char** argv)
   print_info ("Loaded %s: %zu points (%zu non-finite skipped) in %.0f ms.\n", in_path.c_str (), cloud->size (),
               non_finite, timer.toc ());
 
-  if (radius == 0.0 && !pcl_ppss::tools::deriveRadius (*cloud, pcl_ppss::default_base_h_over_spacing, in_path, radius))
+  if (width == 0.0 && !pcl_ppss::tools::deriveWidth (*cloud, pcl_ppss::default_base_h_over_spacing, in_path, width))
     return EXIT_FAILURE;
 
   pcl_ppss::PPSSBaseSampler<pcl::PointXYZ> sampler;
   sampler.setInputCloud (cloud);
-  sampler.setSearchRadius (radius);
+  sampler.setGaussianWidth (width);
   sampler.setMaxNormalDeviation (epsilon);
   sampler.setSeed (seed);
   sampler.setCoveragePass (coverage);
@@ -118,7 +120,7 @@ main (int argc, char** argv)
   const double ms = timer.toc ();
   if (output.empty ())
   {
-    print_error ("%s: no base point was selected (h = %g).\n", in_path.c_str (), radius);
+    print_error ("%s: no base point was selected (h = %g).\n", in_path.c_str (), width);
     return EXIT_FAILURE;
   }
   const auto& stats = sampler.getStatistics ();

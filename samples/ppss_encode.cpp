@@ -36,7 +36,8 @@ printHelp (const char* name)
               "                  (format 3); uniform: every level everywhere (format 2)\n"
               "  -reference_width w  h of IN's MLS surface, the one the levels are displaced towards\n"
               "                  (default: derived from -error and IN's spacing, see docs/DESIGN.md)\n"
-              "  -radius h       h of the base-set sampler (default %.1f x IN's point spacing)\n"
+              "  -base_width h   Gaussian width h of the base-set sampler (default %.1f x IN's point\n"
+              "                  spacing; old name -radius)\n"
               "  -rho r          rho_0, the first level's sampling interval (default %.1f x IN's spacing)\n"
               "  -order m        degree of the local polynomials, 1..4 (default 2)\n"
               "  -contexts c     entropy-coder contexts: neighbourhood (default) or level (one model per\n"
@@ -49,8 +50,8 @@ printHelp (const char* name)
               "  level_points level_bytes bits_per_displacement (lists, one entry per level)\n"
               "  mean_bits_per_displacement bits_per_input_point bits_per_output_point error_bound\n"
               "  error_bound_abs base_error_abs displacement_step schedule spacing_bytes reference_width\n"
-              "  relative_noise rho0 h0 encode_seconds\n",
-              name, pcl_ppss::codec::default_base_radius_over_spacing, pcl_ppss::codec::default_rho0_over_spacing);
+              "  relative_noise rho0 width0 encode_seconds\n",
+              name, pcl_ppss::codec::default_base_width_over_spacing, pcl_ppss::codec::default_rho0_over_spacing);
 }
 
 template <typename F>
@@ -91,18 +92,21 @@ main (int argc, char** argv)
   if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
     return exit_code;
   std::string in_path, out_path;
-  if (!pcl_ppss::tools::inputAndOutputPaths (
-          argc, argv, {"-error", "-base_error", "-levels", "-radius", "-rho", "-reference_width", "-order", "-contexts", "-kernel", "-schedule", "-threads"}, {},
-          in_path, out_path, ".ppss"))
+  if (!pcl_ppss::tools::acceptRenamedFlags (argc, argv, {{"-radius", "-base_width"}}) ||
+      !pcl_ppss::tools::inputAndOutputPaths (argc, argv,
+                                             {"-error", "-base_error", "-levels", "-base_width", "-rho",
+                                              "-reference_width", "-order", "-contexts", "-kernel", "-schedule",
+                                              "-threads"},
+                                             {}, in_path, out_path, ".ppss"))
     return EXIT_FAILURE;
-  double error = 1e-4, base_error = 0.0, radius = 0.0, rho = 0.0, reference_width = 0.0;
+  double error = 1e-4, base_error = 0.0, base_width = 0.0, rho = 0.0, reference_width = 0.0;
   int levels = -1, order = 2, threads = 0;
   if (!pcl_ppss::tools::parseDoubleOption (argc, argv, "-error", error, 1e-9, 0.5) ||
       !pcl_ppss::tools::parseDoubleOption (argc, argv, "-base_error", base_error, 0.0, 0.5) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-levels", levels, 0, 16) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-order", order, 1, 4) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024) ||
-      !pcl_ppss::tools::parseWidthOption (argc, argv, "-radius", radius) ||
+      !pcl_ppss::tools::parseWidthOption (argc, argv, "-base_width", base_width) ||
       !pcl_ppss::tools::parseWidthOption (argc, argv, "-rho", rho) ||
       !pcl_ppss::tools::parseWidthOption (argc, argv, "-reference_width", reference_width))
     return EXIT_FAILURE;
@@ -134,7 +138,7 @@ main (int argc, char** argv)
   codec.setErrorBound (error);
   codec.setBaseErrorBound (base_error);
   codec.setNumberOfLevels (levels);
-  codec.setBaseSearchRadius (radius);
+  codec.setBaseGaussianWidth (base_width);
   codec.setSamplingInterval (rho);
   codec.setReferenceGaussianWidth (reference_width);
   codec.setPolynomialOrder (order);
@@ -154,7 +158,7 @@ main (int argc, char** argv)
   }
   if (!ok)
   {
-    print_error ("%s: %s.\n", in_path.c_str (), codec.getErrorMessage ().c_str ());
+    print_error ("%s: %s.\n", in_path.c_str (), pcl_ppss::tools::withoutClassTag (codec.getErrorMessage ()).c_str ());
     return EXIT_FAILURE;
   }
   const std::string bytes = stream.str ();
@@ -176,7 +180,7 @@ main (int argc, char** argv)
                "level_points=%s level_bytes=%s bits_per_displacement=%s mean_bits_per_displacement=%.4f "
                "bits_per_input_point=%.4f bits_per_output_point=%.4f error_bound=%g error_bound_abs=%.9g "
                "base_error_abs=%.9g displacement_step=%.9g schedule=%s spacing_bytes=%zu reference_width=%.9g relative_noise=%.4f "
-               "rho0=%.9g h0=%.9g encode_seconds=%.3f\n",
+               "rho0=%.9g width0=%.9g encode_seconds=%.3f\n",
                s.input_points, s.output_points, s.total_bytes, s.header_bytes, s.base_points, s.base_bytes,
                s.levels.size (), joined (s, [] (const auto& l) { return std::to_string (l.points); }).c_str (),
                joined (s, [] (const auto& l) { return std::to_string (l.bytes); }).c_str (),

@@ -39,14 +39,14 @@ constexpr int default_seed = 1;
 constexpr std::size_t min_coverage_samples = 200000;
 constexpr double relative_unit = 1e-4; // figures are printed in units of 1e-4 of the diagonal
 
-/** \brief The command line, with its defaults (0 radius: derive from the data). */
+/** \brief The command line, with its defaults (0 width: derive from the data). */
 struct Options
 {
   std::string test_path;
   std::string ref_path;
   std::string mesh_path;
-  double radius = 0.0;
-  double test_radius = 0.0;
+  double width = 0.0;
+  double test_width = 0.0;
   int samples = default_samples;
   int seed = default_seed;
   int threads = 0;
@@ -62,16 +62,18 @@ printHelp (const char* program)
               "key=value pairs on stdout, in units of 1e-4 of REF's bounding-box diagonal.\n");
   print_info ("  where options are:\n");
   print_info ("    -mesh MESH.ply  = ground-truth triangle mesh for accuracy and coverage\n");
-  print_info ("    -radius h       = Gaussian width h of REF's MLS surface (default: %g x REF's point spacing)\n",
+  print_info ("    -width h        = Gaussian width h of REF's MLS surface (default: %g x REF's point spacing;\n"
+              "                      old name -radius)\n",
               pcl_ppss::default_h_over_spacing);
-  print_info ("    -test_radius h  = Gaussian width h of TEST's MLS surface (default: %g x TEST's point spacing)\n",
+  print_info ("    -test_width h   = Gaussian width h of TEST's MLS surface (default: %g x TEST's point spacing;\n"
+              "                      old name -test_radius)\n",
               pcl_ppss::default_h_over_spacing);
   print_info ("    -samples n      = number of Metro samples near TEST (default: %d)\n", default_samples);
   print_info ("    -seed s         = seed of the samples (default: %d)\n", default_seed);
   print_info ("    -threads n      = threads, 0 for all cores (default: 0); results do not depend on it\n");
   print_info ("  output keys: metro_mean metro_rms metro_max [accuracy_mean accuracy_rms accuracy_max\n"
-              "  coverage_mean coverage_max] test_points ref_points non_finite_skipped diagonal h_ref h_test\n"
-              "  metro_samples metro_failed\n");
+              "  coverage_mean coverage_max] test_points ref_points non_finite_skipped diagonal width\n"
+              "  test_width metro_samples metro_failed\n");
 }
 
 
@@ -80,8 +82,9 @@ bool
 parseCommandLine (int argc, char** argv, Options& options)
 {
   std::vector<std::string> positional;
-  const std::vector<std::string> value_flags = {"-mesh", "-radius", "-test_radius", "-samples", "-seed", "-threads"};
-  if (!pcl_ppss::tools::splitArguments (argc, argv, value_flags, {}, positional))
+  const std::vector<std::string> value_flags = {"-mesh", "-width", "-test_width", "-samples", "-seed", "-threads"};
+  if (!pcl_ppss::tools::acceptRenamedFlags (argc, argv, {{"-radius", "-width"}, {"-test_radius", "-test_width"}}) ||
+      !pcl_ppss::tools::splitArguments (argc, argv, value_flags, {}, positional))
     return false;
   if (positional.size () != 2)
   {
@@ -90,7 +93,8 @@ parseCommandLine (int argc, char** argv, Options& options)
   }
   options.test_path = positional[0];
   options.ref_path = positional[1];
-  if (!pcl_ppss::tools::parseWidthOption (argc, argv, "-radius", options.radius) || !pcl_ppss::tools::parseWidthOption (argc, argv, "-test_radius", options.test_radius) ||
+  if (!pcl_ppss::tools::parseWidthOption (argc, argv, "-width", options.width) ||
+      !pcl_ppss::tools::parseWidthOption (argc, argv, "-test_width", options.test_width) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-samples", options.samples, 1, 1000000000) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-seed", options.seed, 0, std::numeric_limits<int>::max ()) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", options.threads, 0, 1024))
@@ -179,7 +183,8 @@ gaussianWidth (const pcl::PointCloud<pcl::PointXYZ>& cloud, double given, const 
     return false;
   }
   h = pcl_ppss::default_h_over_spacing * spacing;
-  print_info (stderr, "> h of %s: %g (%g x point spacing %g)\n", name, h, pcl_ppss::default_h_over_spacing, spacing);
+  print_info (stderr, "> Derived %s %g for %s (%g x point spacing %g)\n", flag, h, name,
+              pcl_ppss::default_h_over_spacing, spacing);
   return true;
 }
 
@@ -218,8 +223,8 @@ main (int argc, char** argv)
   }
   double h_ref = 0.0;
   double h_test = 0.0;
-  if (!gaussianWidth (*ref, options.radius, "REF", "-radius", h_ref) ||
-      !gaussianWidth (*test, options.test_radius, "TEST", "-test_radius", h_test))
+  if (!gaussianWidth (*ref, options.width, "REF", "-width", h_ref) ||
+      !gaussianWidth (*test, options.test_width, "TEST", "-test_width", h_test))
     return EXIT_FAILURE;
   // Samples within half the smaller width of a TEST point (see metroErrorOfClouds).
   pcl::console::TicToc tt;
@@ -232,7 +237,7 @@ main (int argc, char** argv)
   print_info (stderr, "> Metro [%g ms : %zu measured, %zu failed]\n", tt.toc (), metro.count, metro.failed);
   if (metro.count == 0)
   {
-    print_error ("No Metro sample could be projected onto both MLS surfaces (h_test %g, h_ref %g too small?).\n",
+    print_error ("No Metro sample could be projected onto both MLS surfaces (-test_width %g, -width %g too small?).\n",
                  h_test, h_ref);
     return EXIT_FAILURE;
   }
@@ -271,8 +276,8 @@ main (int argc, char** argv)
   add ("ref_points", "%zu", ref->size ());
   add ("non_finite_skipped", "%zu", test_non_finite + ref_non_finite);
   add ("diagonal", "%.9g", diagonal);
-  add ("h_ref", "%.9g", h_ref);
-  add ("h_test", "%.9g", h_test);
+  add ("width", "%.9g", h_ref);
+  add ("test_width", "%.9g", h_test);
   add ("metro_samples", "%zu", metro.count + metro.failed);
   add ("metro_failed", "%zu", metro.failed);
   std::printf ("%s\n", line.c_str ());

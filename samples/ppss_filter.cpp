@@ -117,7 +117,7 @@ filterCloud (const std::string& in_path, const FilterOptions& o, pcl::PointCloud
   }
   pcl_ppss::PPSSBaseSampler<pcl::PointXYZ> sampler;
   sampler.setInputCloud (cloud);
-  sampler.setSearchRadius (pcl_ppss::codec::default_base_radius_over_spacing * spacing);
+  sampler.setGaussianWidth (pcl_ppss::codec::default_base_width_over_spacing * spacing);
   sampler.setNumberOfThreads (static_cast<unsigned int> (o.threads));
   auto base = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
   {
@@ -126,7 +126,7 @@ filterCloud (const std::string& in_path, const FilterOptions& o, pcl::PointCloud
   }
   if (base->empty ())
   {
-    print_error ("%s: no base point was selected (h = %g).\n", in_path.c_str (), sampler.getUsedSearchRadius ());
+    print_error ("%s: no base point was selected (h = %g).\n", in_path.c_str (), sampler.getUsedGaussianWidth ());
     return false;
   }
   pcl_ppss::PPSSRefiner<pcl::PointXYZ, pcl::PointNormal> refiner;
@@ -144,7 +144,7 @@ filterCloud (const std::string& in_path, const FilterOptions& o, pcl::PointCloud
   }
   if (output.empty ())
   {
-    print_error ("%s: %s.\n", in_path.c_str (), refiner.getErrorMessage ().c_str ());
+    print_error ("%s: %s.\n", in_path.c_str (), pcl_ppss::tools::withoutClassTag (refiner.getErrorMessage ()).c_str ());
     return false;
   }
   hierarchy = refiner.getHierarchy ();

@@ -35,10 +35,10 @@ printHelp (const char* name)
               "                   was sampled from); without it the levels are a plain MLS upsampling\n"
               "  -levels L        refinement steps (default 3); each has about 4x the points of the last\n"
               "  -rho r           rho_0, the sampling interval of the first step (default h_0 / 4)\n"
-              "  -radius h        h_0, the Gaussian width of IN's MLS surface (default 2 x IN's point\n"
-              "                   spacing); rho and h are halved at every level\n"
-              "  -reference_radius h  width of the fits to REF: the h of REF's MLS surface (default\n"
-              "                   2 x REF's point spacing, as ppss_smooth)\n"
+              "  -width h         h_0, the Gaussian width of IN's MLS surface (default 2 x IN's point\n"
+              "                   spacing; old name -radius); rho and h are halved at every level\n"
+              "  -reference_width h  width of the fits to REF: the h of REF's MLS surface (default\n"
+              "                   2 x REF's point spacing, as ppss_smooth; old name -reference_radius)\n"
               "  -order m         degree of the local polynomials, 1..4 (default 2)\n"
               "  -gains g0,g1,... multiresolution filtering: scale the displacements of level i + 1 by g_i\n"
               "                   (0 smooths that band away, 2 doubles it; missing entries 1)\n"
@@ -71,7 +71,7 @@ struct RefineOptions
 {
   std::string in_path, out_path, reference_path, levels_prefix, colours_path;
   int levels = 3, order = 2, threads = 0;
-  double rho = 0.0, radius = 0.0, reference_radius = 0.0;
+  double rho = 0.0, width = 0.0, reference_width = 0.0;
   std::vector<double> gains;
   pcl_ppss::refine::TargetSpacing target;
   std::string target_text;
@@ -81,10 +81,13 @@ struct RefineOptions
 bool
 parseRefineOptions (int argc, char** argv, RefineOptions& o)
 {
-  std::vector<std::string> flags = {"-reference", "-levels", "-rho", "-radius", "-reference_radius", "-order",
+  std::vector<std::string> flags = {"-reference", "-levels", "-rho", "-width", "-reference_width", "-order",
                                     "-threads", "-save_levels", "-displacement_colors", "-gains"};
   flags.insert (flags.end (), pcl_ppss::tools::targetSpacingFlags ().begin (), pcl_ppss::tools::targetSpacingFlags ().end ());
-  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, flags, {}, o.in_path, o.out_path))
+  const std::vector<pcl_ppss::tools::RenamedFlag> renamed = {{"-radius", "-width"},
+                                                             {"-reference_radius", "-reference_width"}};
+  if (!pcl_ppss::tools::acceptRenamedFlags (argc, argv, renamed) ||
+      !pcl_ppss::tools::inputAndOutputPaths (argc, argv, flags, {}, o.in_path, o.out_path))
     return false;
   parse_argument (argc, argv, "-reference", o.reference_path);
   parse_argument (argc, argv, "-save_levels", o.levels_prefix);
@@ -107,8 +110,8 @@ parseRefineOptions (int argc, char** argv, RefineOptions& o)
          pcl_ppss::tools::parseIntOption (argc, argv, "-order", o.order, 1, 4) &&
          pcl_ppss::tools::parseIntOption (argc, argv, "-threads", o.threads, 0, 1024) &&
          pcl_ppss::tools::parseWidthOption (argc, argv, "-rho", o.rho) &&
-         pcl_ppss::tools::parseWidthOption (argc, argv, "-radius", o.radius) &&
-         pcl_ppss::tools::parseWidthOption (argc, argv, "-reference_radius", o.reference_radius) &&
+         pcl_ppss::tools::parseWidthOption (argc, argv, "-width", o.width) &&
+         pcl_ppss::tools::parseWidthOption (argc, argv, "-reference_width", o.reference_width) &&
          pcl_ppss::tools::parseGainsOption (argc, argv, o.gains) &&
          pcl_ppss::tools::parseTargetSpacingOptions (argc, argv, o.target, o.target_text);
 }
@@ -246,8 +249,8 @@ main (int argc, char** argv)
   refiner.setReferenceCloud (reference);
   refiner.setNumberOfLevels (o.levels);
   refiner.setSamplingInterval (o.rho);
-  refiner.setGaussianWidth (o.radius);
-  refiner.setReferenceGaussianWidth (o.reference_radius);
+  refiner.setGaussianWidth (o.width);
+  refiner.setReferenceGaussianWidth (o.reference_width);
   refiner.setPolynomialOrder (o.order);
   refiner.setNumberOfThreads (static_cast<unsigned int> (o.threads));
   refiner.setLevelGains (o.gains);
@@ -265,7 +268,8 @@ main (int argc, char** argv)
   const double ms = timer.toc ();
   if (output.empty ())
   {
-    print_error ("%s: %s.\n", o.in_path.c_str (), refiner.getErrorMessage ().c_str ());
+    const std::string reason = pcl_ppss::tools::withoutClassTag (refiner.getErrorMessage ());
+    print_error ("%s: %s.\n", o.in_path.c_str (), reason.c_str ());
     return EXIT_FAILURE;
   }
   if (!pcl_ppss::tools::checkFinitePoints (o.in_path, output))

@@ -25,8 +25,8 @@ printHelp (const char* name)
               "  Projects every point of IN (.pcd or .ply) onto the MLS surface of IN and writes a\n"
               "  pcl::PointNormal cloud (normals and curvature) in the format of OUT's extension.\n"
               "Options:\n"
-              "  -radius h      Gaussian width h of the weights exp(-d^2/h^2) (default: 2 x the mean point\n"
-              "                 spacing, printed); neighbours within 3h are used\n"
+              "  -width h       Gaussian width h of the weights exp(-d^2/h^2) (default: 2 x the mean point\n"
+              "                 spacing, printed; old name -radius); neighbours within 3h are used\n"
               "  -order m       degree of the local polynomial, 1..4 (default 2)\n"
               "  -kernel k      weight: compact (default: (1 - d^2/6h^2)^4, no exp) or gaussian (the paper's)\n"
               "  -rounds k      cap on the reference-plane rounds, 0 = linear plane (default 16)\n"
@@ -47,15 +47,18 @@ main (int argc, char** argv)
   if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
     return exit_code;
   std::string in_path, out_path;
-  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, {"-radius", "-order", "-rounds", "-settle", "-curvature", "-kernel", "-threads"},
+  if (!pcl_ppss::tools::acceptRenamedFlags (argc, argv, {{"-radius", "-width"}}) ||
+      !pcl_ppss::tools::inputAndOutputPaths (argc, argv,
+                                             {"-width", "-order", "-rounds", "-settle", "-curvature", "-kernel",
+                                              "-threads"},
                                              {}, in_path, out_path))
     return EXIT_FAILURE;
 
-  double radius = 0.0;
+  double width = 0.0;
   int order = 2, rounds = pcl_ppss::mls::MLSParameters ().max_rounds, settle = 0, threads = 0;
   std::string curvature = "variation";
   pcl_ppss::mls::WeightKernel kernel = pcl_ppss::mls::WeightKernel::Compact;
-  if (!pcl_ppss::tools::parseWidthOption (argc, argv, "-radius", radius) ||
+  if (!pcl_ppss::tools::parseWidthOption (argc, argv, "-width", width) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-order", order, 1, 4) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-rounds", rounds, 0, 1000) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-settle", settle, 0, 10) ||
@@ -83,12 +86,12 @@ main (int argc, char** argv)
   print_info ("Loaded %s: %zu points (%zu non-finite skipped) in %.0f ms.\n", in_path.c_str (), cloud->size (),
               non_finite, timer.toc ());
 
-  if (radius == 0.0 && !pcl_ppss::tools::deriveRadius (*cloud, pcl_ppss::default_h_over_spacing, in_path, radius))
+  if (width == 0.0 && !pcl_ppss::tools::deriveWidth (*cloud, pcl_ppss::default_h_over_spacing, in_path, width))
     return EXIT_FAILURE;
 
   pcl_ppss::MLSSmoothing<pcl::PointXYZ, pcl::PointNormal> smoothing;
   smoothing.setInputCloud (cloud);
-  smoothing.setGaussianWidth (radius);
+  smoothing.setGaussianWidth (width);
   smoothing.setPolynomialOrder (order);
   smoothing.setWeightKernel (kernel);
   smoothing.setMaxRounds (rounds);
@@ -106,10 +109,12 @@ main (int argc, char** argv)
     processed += c;
   if (output.empty ())
   {
-    print_error ("%s: no point could be projected (h = %g may be too small for this cloud).\n", in_path.c_str (), radius);
+    print_error ("%s: no point could be projected (h = %g may be too small for this cloud).\n", in_path.c_str (),
+                 width);
     return EXIT_FAILURE;
   }
-  print_info ("Projected %zu of %zu points in %.0f ms (h = %g, order %d):", output.size (), processed, ms, radius, order);
+  print_info ("Projected %zu of %zu points in %.0f ms (h = %g, order %d):", output.size (), processed, ms, width,
+              order);
   for (std::size_t s = 0; s < counts.size (); ++s)
     if (counts[s] > 0)
       print_info (" %s %zu,", pcl_ppss::mls::toString (static_cast<pcl_ppss::mls::ProjectionStatus> (s)), counts[s]);

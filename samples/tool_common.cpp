@@ -252,7 +252,7 @@ decodeStreamFile (const std::string& path, PPSSCodec<pcl::PointXYZ>& codec, pcl:
     ok = codec.decode (stream, cloud, level);
   }
   if (!ok)
-    pcl::console::print_error ("%s: %s.\n", path.c_str (), codec.getErrorMessage ().c_str ());
+    pcl::console::print_error ("%s: %s.\n", path.c_str (), withoutClassTag (codec.getErrorMessage ()).c_str ());
   return ok;
 }
 
@@ -676,18 +676,57 @@ inputAndOutputPaths (int argc,
 }
 
 bool
-deriveRadius (const pcl::PointCloud<pcl::PointXYZ>& cloud, double factor, const std::string& path, double& radius)
+deriveWidth (const pcl::PointCloud<pcl::PointXYZ>& cloud, double factor, const std::string& path, double& width)
 {
   const double spacing = estimatePointSpacing (cloud);
-  radius = factor * spacing;
-  if (!(radius > 0.0))
+  width = factor * spacing;
+  if (!(width > 0.0))
   {
-    pcl::console::print_error ("%s: cannot derive -radius (fewer than 9 distinct points); give -radius.\n",
+    pcl::console::print_error ("%s: cannot derive -width (fewer than 9 distinct points); give -width.\n",
                                path.c_str ());
     return false;
   }
-  pcl::console::print_info ("Derived -radius %g (%g x mean point spacing %g).\n", radius, factor, spacing);
+  pcl::console::print_info ("Derived -width %g (%g x mean point spacing %g).\n", width, factor, spacing);
   return true;
+}
+
+bool
+acceptRenamedFlags (int argc, char** argv, const std::vector<RenamedFlag>& renamed)
+{
+  std::string tool = argc > 0 ? argv[0] : "";
+  tool = tool.substr (tool.find_last_of ('/') + 1);
+  for (const RenamedFlag& flag : renamed)
+  {
+    std::vector<int> at;
+    for (int i = 1; i < argc; ++i)
+      if (std::string (argv[i]) == flag.old_name)
+        at.push_back (i);
+    if (at.empty ())
+      continue;
+    if (at.size () > 1)
+    {
+      pcl::console::print_error ("%s is given twice; give it once.\n", flag.old_name);
+      return false;
+    }
+    if (pcl::console::find_argument (argc, argv, flag.new_name) >= 0)
+    {
+      pcl::console::print_error ("%s and %s are one option (%s is its old name); give %s only.\n", flag.old_name,
+                                 flag.new_name, flag.old_name, flag.new_name);
+      return false;
+    }
+    std::fprintf (stderr, "%s: %s is deprecated; use %s\n", tool.c_str (), flag.old_name, flag.new_name);
+    argv[at.front ()] = const_cast<char*> (flag.new_name);
+  }
+  return true;
+}
+
+std::string
+withoutClassTag (const std::string& message)
+{
+  const std::size_t end = message.find ("] ");
+  if (message.rfind ("[pcl_ppss::", 0) != 0 || end == std::string::npos)
+    return message;
+  return message.substr (end + 2);
 }
 
 double

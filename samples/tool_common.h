@@ -190,13 +190,29 @@ bool parseChoiceOption (int argc, char** argv, const char* flag, const std::vect
 /** \brief -kernel compact|gaussian into \a kernel (unchanged when absent). */
 bool parseKernelOption (int argc, char** argv, mls::WeightKernel& kernel);
 
-/** \brief A Gaussian width option (-radius): a number, and > 0 when given (absent: \a h stays as it
+/** \brief A Gaussian width option (-width): a number, and > 0 when given (absent: \a h stays as it
  * is, 0 meaning "derive from the data"). */
 bool parseWidthOption (int argc, char** argv, const char* flag, double& h);
 
-/** \brief A -radius left at 0 ("derive it"): \a factor x estimatePointSpacing (cloud), printed.
+/** \brief A -width left at 0 ("derive it"): \a factor x estimatePointSpacing (cloud), printed.
  * \return false (after printing an error naming \a path) when the cloud has no usable spacing. */
-bool deriveRadius (const pcl::PointCloud<pcl::PointXYZ>& cloud, double factor, const std::string& path, double& radius);
+bool deriveWidth (const pcl::PointCloud<pcl::PointXYZ>& cloud, double factor, const std::string& path, double& width);
+
+/** \brief An option's old name and its new one. */
+struct RenamedFlag
+{
+  const char* old_name;
+  const char* new_name;
+};
+
+/** \brief Old option names, accepted for one release: each old name in \a argv is replaced by its new
+ * one, after one line "TOOL: -old is deprecated; use -new" on stderr, so that the parsers see only new
+ * names. Giving both names of one option, or the old one twice, is refused with one error (false). */
+bool acceptRenamedFlags (int argc, char** argv, const std::vector<RenamedFlag>& renamed);
+
+/** \brief A shell's getErrorMessage() without its "[pcl_ppss::Class::method] " tag: the reason, which
+ * the tools print after the file it concerns. */
+std::string withoutClassTag (const std::string& message);
 
 /** \brief A progress callback printing "label: NN%" on stderr (only when stderr is a terminal or
  * the job is long), ending the line at 100%. */

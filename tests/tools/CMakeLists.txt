@@ -3,7 +3,7 @@
 # made by the script (tool_test_lib.sh), with its fixtures generated at run time.
 set(PCL_PPSS_TOOL_TEST_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
-foreach(case help missing_input garbage_input empty_cloud bad_radius_negative bad_radius_text bad_order
+foreach(case help missing_input garbage_input empty_cloud bad_width_negative bad_width_text renamed_flags bad_order
              bad_threads bad_output_extension nan_points bunny_small_pcd bunny_small_ply)
   add_test(NAME tools.ppss_smooth.${case}
     COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/ppss_smooth_cases.sh ${case}
@@ -11,8 +11,9 @@ foreach(case help missing_input garbage_input empty_cloud bad_radius_negative ba
   set_tests_properties(tools.ppss_smooth.${case} PROPERTIES TIMEOUT 300 LABELS tools)
 endforeach()
 
-foreach(case help missing_input missing_argument garbage_input empty_cloud bad_radius_negative bad_radius_text
-             bad_samples bad_threads bad_extension unknown_option nan_points deterministic bunny_self_mesh)
+foreach(case help missing_input missing_argument garbage_input empty_cloud bad_width_negative bad_width_text
+             renamed_flags bad_samples bad_threads bad_extension unknown_option nan_points deterministic
+             bunny_self_mesh)
   add_test(NAME tools.ppss_error.${case}
     COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/ppss_error_cases.sh ${case}
             $<TARGET_FILE:ppss_error> ${PCL_PPSS_DATA_DIR})
@@ -36,8 +37,8 @@ if(TARGET ppss_view)
                        PROPERTIES RESOURCE_LOCK pcl_ppss_xvfb)
 endif()
 
-foreach(case help missing_input garbage_input empty_cloud bad_radius bad_epsilon bad_seed bad_threads unknown_option
-             nan_points bunny_small same_seed different_seed no_coverage)
+foreach(case help missing_input garbage_input empty_cloud bad_width renamed_flags bad_epsilon bad_seed bad_threads
+             unknown_option nan_points bunny_small same_seed different_seed no_coverage)
   add_test(NAME tools.ppss_base.${case}
     COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/ppss_base_cases.sh ${case}
             $<TARGET_FILE:ppss_base> ${PCL_PPSS_DATA_DIR})
@@ -45,7 +46,8 @@ foreach(case help missing_input garbage_input empty_cloud bad_radius bad_epsilon
 endforeach()
 
 foreach(case help missing_input missing_value garbage_input empty_cloud bad_levels_negative bad_levels_text
-             bad_rho_negative bad_rho_text bad_output_extension bad_colors_extension too_few_points collinear
+             bad_rho_negative bad_rho_text renamed_flags bad_output_extension bad_colors_extension too_few_points
+             collinear
              nan_points bunny_upsample bunny_reference deterministic displacement_colors)
   add_test(NAME tools.ppss_refine.${case}
     COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/ppss_refine_cases.sh ${case}
@@ -55,7 +57,7 @@ endforeach()
 
 foreach(case help missing_input garbage_input bad_output_extension bad_options missing_value missing_value_contexts
              unknown_option roundtrip deterministic level_prefix plane_normals truncated corrupt error_bound atomic_output
-             nan_points contexts_level local_schedule)
+             nan_points contexts_level local_schedule renamed_flags)
   add_test(NAME tools.ppss_codec.${case}
     COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/ppss_codec_cases.sh ${case}
             $<TARGET_FILE:ppss_encode> $<TARGET_FILE:ppss_decode> $<TARGET_FILE:ppss_info> ${PCL_PPSS_DATA_DIR})

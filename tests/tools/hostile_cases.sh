@@ -273,14 +273,14 @@ EOF
     refused "-gains needs a value.*-level" "$DECODE" "$IN/s.ppss" "$OUT/o.pcd" -gains -level 2
     refused "-error is given twice" "$ENCODE" "$IN/c.pcd" "$OUT/o.ppss" -error 1e-3 -error 1e-4
     refused "-plane_normals is given twice" "$DECODE" "$IN/s.ppss" "$OUT/o.pcd" -plane_normals -plane_normals
-    refused "-radius needs a value" "$SMOOTH" "$IN/c.pcd" "$OUT/o.pcd" -radius
+    refused "-width needs a value" "$SMOOTH" "$IN/c.pcd" "$OUT/o.pcd" -width
     refused "-reference needs a value.*-levels" "$REFINE" "$IN/c.pcd" "$OUT/o.pcd" -reference -levels 2
     refused "Unknown option -frobnicate" "$BASE" "$IN/c.pcd" "$OUT/o.pcd" -frobnicate 3
     refused "-threads" "$SMOOTH" "$IN/c.pcd" "$OUT/o.pcd" -threads -1
     refused "-threads" "$SMOOTH" "$IN/c.pcd" "$OUT/o.pcd" -threads nan
     refused "-error" "$ENCODE" "$IN/c.pcd" "$OUT/o.ppss" -error nan
     refused "-error" "$ENCODE" "$IN/c.pcd" "$OUT/o.ppss" -error -inf
-    refused "-radius" "$REFINE" "$IN/c.pcd" "$OUT/o.pcd" -radius inf
+    refused "-width" "$REFINE" "$IN/c.pcd" "$OUT/o.pcd" -width inf
     # One level limit, the stream format's, for -level and STREAM.ppss@k.
     refused "-level 99.*\\[0, 16\\]" "$DECODE" "$IN/s.ppss" "$OUT/o.pcd" -level 99
     refused "-level 17" "$FILTER" "$IN/s.ppss" "$OUT/o.pcd" -level 17 -gains 1

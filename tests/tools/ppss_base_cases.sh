@@ -1,6 +1,6 @@
 #!/bin/bash
 # SPDX-License-Identifier: BSD-3-Clause
-# Command-line behaviour of ppss_base IN OUT [-radius h] [-epsilon e] [-seed s] [-no_coverage] [-threads n].
+# Command-line behaviour of ppss_base IN OUT [-width h] [-epsilon e] [-seed s] [-no_coverage] [-threads n].
 # Usage: ppss_base_cases.sh CASE PPSS_BASE DATA_DIR
 CASE=$1
 BASE=$2
@@ -53,9 +53,9 @@ case "$CASE" in
     run "$BASE" "$IN/empty.pcd" "$OUT/out.pcd"
     expect_clean_failure
     ;;
-  bad_radius)
-    for radius in -1 0 abc nan; do
-      run "$BASE" "$IN/grid.pcd" "$OUT/out.pcd" -radius "$radius"
+  bad_width)
+    for width in -1 0 abc nan; do
+      run "$BASE" "$IN/grid.pcd" "$OUT/out.pcd" -width "$width"
       expect_clean_failure
     done
     ;;
@@ -90,15 +90,23 @@ case "$CASE" in
     count=$(pcd_count "$OUT/out.pcd")
     [ -n "$count" ] && [ "$count" -gt 0 ] && [ "$count" -lt 900 ] || fail "bad point count '$count'"
     ;;
+  renamed_flags)
+    expect_renamed ppss_base -radius -width 0.01 "$BASE" "$DATA/bunny_small.pcd" "$OUT/old.pcd"
+    run "$BASE" "$DATA/bunny_small.pcd" "$OUT/new.pcd" -width 0.01
+    expect_success
+    run "$BASE" "$DATA/bunny_small.pcd" "$OUT/old.pcd" -radius 0.01
+    expect_success
+    cmp -s "$OUT/old.pcd" "$OUT/new.pcd" || fail "-radius and -width give different base sets"
+    ;;
   bunny_small)
     # Every point is its own base point when h is far below the spacing: a copy through the same writer.
-    run "$BASE" "$DATA/bunny_small.pcd" "$OUT/all.pcd" -radius 1e-9
+    run "$BASE" "$DATA/bunny_small.pcd" "$OUT/all.pcd" -width 1e-9
     expect_success
     all=$(pcd_count "$OUT/all.pcd")
     [ "$all" = 397 ] || fail "with a tiny h all 397 points should be kept, got '$all'"
     run "$BASE" "$DATA/bunny_small.pcd" "$OUT/base.pcd"
     expect_success
-    grep -q 'Derived -radius' "$LOG/stdout" || fail "the derived h is not printed"
+    grep -q 'Derived -width' "$LOG/stdout" || fail "the derived h is not printed"
     grep -qE 'Base set: [0-9]+ of 397 points \([0-9.]+%\) in [0-9]+ ms' "$LOG/stdout" || fail "no count, percentage and time"
     count=$(pcd_count "$OUT/base.pcd")
     [ -n "$count" ] && [ "$count" -gt 3 ] && [ "$count" -lt 100 ] || fail "bad base count '$count' (of 397)"

@@ -1,7 +1,7 @@
 #!/bin/bash
 # SPDX-License-Identifier: BSD-3-Clause
 # Command-line behaviour of the codec tools: ppss_encode IN OUT.ppss [-error e] [-base_error e]
-# [-levels L] [-radius h] [-rho r] [-order m] [-contexts neighbourhood|level] [-threads n],
+# [-levels L] [-base_width h] [-rho r] [-order m] [-contexts neighbourhood|level] [-threads n],
 # ppss_decode IN.ppss OUT [-level k] [-threads n] and ppss_info IN.ppss.
 # The binary PCD outputs and the .ppss streams are read (and cut or damaged) with Debian's python3
 # (struct only). Layout of a stream: a header (its size a little-endian u32 at byte 8, its last
@@ -230,7 +230,7 @@ case "$CASE" in
         expect_usage "$name"
       done
       case "$name" in
-        ppss_encode) options="-error -base_error -levels -radius -rho -order -contexts -threads" ;;
+        ppss_encode) options="-error -base_error -levels -base_width -rho -order -contexts -threads" ;;
         ppss_decode) options="-level -threads" ;;
         *) options="IN.ppss" ;;
       esac
@@ -292,7 +292,7 @@ case "$CASE" in
   bad_options)
     # Each of these would encode bunny_small if the value were accepted.
     for option in "-error 0" "-error abc" "-error -1e-4" "-levels -1" "-levels 17" "-levels 1.5" "-base_error -0.1" \
-                  "-order 5" "-radius 0" "-threads -1" "-contexts foo"; do
+                  "-order 5" "-base_width 0" "-threads -1" "-contexts foo"; do
       flag=${option%% *}
       run "$ENCODE" "$DATA/bunny_small.pcd" "$OUT/out.ppss" $option
       expect_failure "(^| )$flag[ :]"
@@ -306,7 +306,7 @@ case "$CASE" in
     ;;
   missing_value)
     # A value option at the end of the line, without its value, is an error, not silently ignored.
-    for flag in -error -base_error -levels -radius -rho -order -threads; do
+    for flag in -error -base_error -levels -base_width -rho -order -threads; do
       run "$ENCODE" "$DATA/bunny_small.pcd" "$OUT/out.ppss" "$flag"
       expect_failure "(^| )$flag"
     done
@@ -335,6 +335,9 @@ case "$CASE" in
     run "$INFO" "$IN/small.ppss" -foo
     [ "$RC" -eq 1 ] || fail "ppss_info with an extra argument: expected exit status 1, got $RC"
     expect_usage ppss_info
+    ;;
+  renamed_flags)
+    expect_renamed ppss_encode -radius -base_width 0.03 "$ENCODE" "$DATA/bunny_small.pcd" "$OUT/b.ppss"
     ;;
   roundtrip)
     encode "$DATA/fandisk.pcd" "$OUT/f.ppss" -schedule uniform # the layout of format 2: header, base, levels
