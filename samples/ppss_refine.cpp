@@ -54,7 +54,7 @@ printHelp (const char* name)
 
 /** Blue (0) - cyan - green - yellow - red (1). */
 void
-magnitudeColour (double t, std::uint8_t& r, std::uint8_t& g, std::uint8_t& b)
+magnitudeColor (double t, std::uint8_t& r, std::uint8_t& g, std::uint8_t& b)
 {
   t = std::clamp (t, 0.0, 1.0);
   const double stops[5][3] = {{0, 0, 255}, {0, 255, 255}, {0, 255, 0}, {255, 255, 0}, {255, 0, 0}};
@@ -69,7 +69,7 @@ magnitudeColour (double t, std::uint8_t& r, std::uint8_t& g, std::uint8_t& b)
 /** \brief The command line after IN OUT. */
 struct RefineOptions
 {
-  std::string in_path, out_path, reference_path, levels_prefix, colours_path;
+  std::string in_path, out_path, reference_path, levels_prefix, colors_path;
   int levels = 3, order = 2, threads = 0;
   double rho = 0.0, width = 0.0, reference_width = 0.0;
   std::vector<double> gains;
@@ -91,17 +91,17 @@ parseRefineOptions (int argc, char** argv, RefineOptions& o)
     return false;
   parse_argument (argc, argv, "-reference", o.reference_path);
   parse_argument (argc, argv, "-save_levels", o.levels_prefix);
-  parse_argument (argc, argv, "-displacement_colors", o.colours_path);
-  if (!o.colours_path.empty () && pcl_ppss::tools::extensionOf (o.colours_path) != ".ply")
+  parse_argument (argc, argv, "-displacement_colors", o.colors_path);
+  if (!o.colors_path.empty () && pcl_ppss::tools::extensionOf (o.colors_path) != ".ply")
   {
-    print_error ("-displacement_colors %s: expected a .ply file.\n", o.colours_path.c_str ());
+    print_error ("-displacement_colors %s: expected a .ply file.\n", o.colors_path.c_str ());
     return false;
   }
   std::vector<std::string> outputs = {o.out_path};
   if (!o.levels_prefix.empty ())
     outputs.push_back (o.levels_prefix + "_level0.pcd");
-  if (!o.colours_path.empty ())
-    outputs.push_back (o.colours_path);
+  if (!o.colors_path.empty ())
+    outputs.push_back (o.colors_path);
   std::vector<std::string> inputs = {o.in_path};
   if (!o.reference_path.empty ())
     inputs.push_back (o.reference_path);
@@ -171,7 +171,7 @@ printReport (const pcl_ppss::PPSSRefiner<pcl::PointXYZ, pcl::PointNormal>& refin
 
 /** \brief OUT's points coloured by |displacement| (Fig. 4), scaled to the 99th percentile. */
 pcl::PointCloud<pcl::PointXYZRGB>
-colouredByDisplacement (const pcl::PointCloud<pcl::PointNormal>& output, const pcl_ppss::refine::Hierarchy& hierarchy,
+coloredByDisplacement (const pcl::PointCloud<pcl::PointNormal>& output, const pcl_ppss::refine::Hierarchy& hierarchy,
                         double& scale)
 {
   std::vector<double> magnitudes;
@@ -182,17 +182,17 @@ colouredByDisplacement (const pcl::PointCloud<pcl::PointNormal>& output, const p
   if (!sorted.empty ())
     std::nth_element (sorted.begin (), sorted.begin () + static_cast<std::ptrdiff_t> (p99), sorted.end ());
   scale = sorted.empty () || !(sorted[p99] > 0.0) ? 1.0 : sorted[p99];
-  pcl::PointCloud<pcl::PointXYZRGB> coloured;
-  coloured.resize (output.size ());
+  pcl::PointCloud<pcl::PointXYZRGB> colored;
+  colored.resize (output.size ());
   for (std::size_t i = 0; i < output.size (); ++i)
   {
-    auto& c = coloured[i];
+    auto& c = colored[i];
     c.x = output[i].x;
     c.y = output[i].y;
     c.z = output[i].z;
-    magnitudeColour (magnitudes[i] / scale, c.r, c.g, c.b);
+    magnitudeColor (magnitudes[i] / scale, c.r, c.g, c.b);
   }
-  return coloured;
+  return colored;
 }
 
 /** \brief OUT, the levels and the coloured cloud: all written, or none. */
@@ -212,16 +212,16 @@ writeOutputs (const RefineOptions& o, const pcl::PointCloud<pcl::PointNormal>& o
         return false;
       lines.push_back (path + " (" + std::to_string (hierarchy.prefixSize (k)) + " points)");
     }
-  if (!o.colours_path.empty ())
+  if (!o.colors_path.empty ())
   {
     double scale = 1.0;
     pcl::PCLPointCloud2 blob;
-    pcl::toPCLPointCloud2 (colouredByDisplacement (output, hierarchy, scale), blob);
-    if (!files.addCloud (o.colours_path, blob))
+    pcl::toPCLPointCloud2 (coloredByDisplacement (output, hierarchy, scale), blob);
+    if (!files.addCloud (o.colors_path, blob))
       return false;
     char text[160];
     std::snprintf (text, sizeof text, " (colour scale: blue = 0 .. red = %g, the 99th percentile of |delta|)", scale);
-    lines.push_back (o.colours_path + text);
+    lines.push_back (o.colors_path + text);
   }
   if (!files.commit ())
     return false;
