@@ -6,8 +6,8 @@
     Progressive Point Set Surfaces (Fleishman, Cohen-Or, Alexa, Silva, ACM TOG 2003) as a PCL
     module: the moving-least-squares projection operator and MLS smoothing, the progressive
     hierarchy (a base point set refined level by level, one scalar displacement per inserted
-    point), a progressive point-cloud codec (.ppss streams decodable to any level), multiresolution
-    filtering, adaptive refinement, error measures against a reference mesh, and command-line tools.
+    point), a progressive point-cloud codec (.ppss streams decodable to any level), the band
+    filter (level gains), adaptive refinement, error measures against a reference mesh, and command-line tools.
   </description>
   <maintainer email="maintainers@example.org">pcl_ppss maintainers</maintainer>
   <license>BSD-3-Clause</license>

@@ -28,7 +28,7 @@ printHelp (const char* name)
               "  complete levels it holds (the report says how many).\n"
               "Options:\n"
               "  -level k      decode levels 0..k only (default: all)\n"
-              "  -gains g0,g1,...  multiresolution filtering: scale the displacements of level i + 1 by g_i\n"
+              "  -gains g0,g1,...  the band filter's level gains: scale the displacements of level i + 1 by g_i\n"
               "                (0 smooths that band away, 2 doubles it; missing entries 1)\n"
               "  -adaptive L   L more levels after the decoded ones, by MLS upsampling, only where the\n"
               "                target spacing below asks (default 2 when one is given, else 0; without\n"

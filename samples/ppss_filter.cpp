@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// ppss_filter: multiresolution filtering (Fleishman et al. 2003, Sec. 7: levels are bands of the
-// shape's spectrum): a gain per level on the displacements of a .ppss stream or of a cloud's levels.
+// ppss_filter: the band filter (Fleishman et al. 2003, Sec. 7: levels are bands of the shape's
+// spectrum): a level gain per level on the displacements of a .ppss stream or of a cloud's levels.
 // The report goes to stderr; stdout gets one line of key=value pairs (for scripts).
 #include "stage_options.h"
 #include "tool_common.h"

@@ -40,7 +40,7 @@ printHelp (const char* name)
               "  -reference_width h  width of the fits to REF: the h of REF's MLS surface (default\n"
               "                   2 x REF's point spacing, as ppss_smooth; old name -reference_radius)\n"
               "  -order m         degree of the local polynomials, 1..4 (default 2)\n"
-              "  -gains g0,g1,... multiresolution filtering: scale the displacements of level i + 1 by g_i\n"
+              "  -gains g0,g1,... the band filter's level gains: scale the displacements of level i + 1 by g_i\n"
               "                   (0 smooths that band away, 2 doubles it; missing entries 1)\n"
               "  adaptive refinement (every level inserts points only where the target spacing asks):\n"
               "%s"

@@ -2,7 +2,7 @@
 /**
  * \file stage_options.h
  * \brief The command-line options of the refinement stages shared by ppss_refine, ppss_decode and
- * ppss_filter: per-level gains (multiresolution filtering) and target spacings (adaptive refinement).
+ * ppss_filter: the level gains (the band filter) and target spacings (adaptive refinement).
  */
 #pragma once
 

@@ -105,7 +105,7 @@ public:
   /** \brief Normals and curvature of the decoded surface (one more projection per point; default on). */
   void setComputeNormals (bool compute) { decoder_.final_geometry = compute; }
   void setCurvatureField (CurvatureField field) { decoder_.curvature_field = field; }
-  /** \brief Multiresolution filtering of what decode() returns: gain g_i on the displacements of level
+  /** \brief The band filter on what decode() returns, by its level gains: gain g_i on the displacements of level
    * i + 1 (refine::filterHierarchy; missing entries 1): 0 smooths a band away, > 1 enhances it. */
   void setLevelGains (const std::vector<double>& gains) { decoder_.level_gains = gains; }
   const std::vector<double>& getLevelGains () const { return decoder_.level_gains; }

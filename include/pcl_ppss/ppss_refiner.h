@@ -121,7 +121,7 @@ public:
    * refine::DisplacementHook). */
   void setDisplacementHook (const refine::DisplacementHook& hook) { hook_ = hook; }
 
-  /** \brief Multiresolution filtering: gain g_i on the displacements of level i + 1 (missing entries: 1),
+  /** \brief The band filter, by its level gains: gain g_i on the displacements of level i + 1 (missing entries: 1),
    * applied to the finished hierarchy (refine::filterHierarchy): 0 removes a band, > 1 enhances it.
    * Unit gains give the plain result bit for bit; all-zero gains the reference-free upsampling of the
    * base set (without a displacement hook the reference is then not read at all). getHierarchy() is

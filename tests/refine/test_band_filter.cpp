@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Multiresolution filtering: unit gains change nothing, zero gains are the reference-free upsampler,
+// The band filter: unit level gains change nothing, zero gains are the reference-free upsampler,
 // gain 2 sharpens the bunny and gain 0 on its fine levels smooths it, the result does not depend on
 // the thread count, and bad gains or hierarchies are refused.
 #include "test_data.h"

@@ -110,7 +110,7 @@ struct DecoderOptions
   std::size_t max_points = std::size_t{1} << 26;
   bool final_geometry = true;    ///< normals and curvature of the decoded surface (one more projection)
   CurvatureField curvature_field = CurvatureField::SurfaceVariation;
-  /** \brief Multiresolution filtering of the decoded levels (refine::filterHierarchy): gain g_i on the
+  /** \brief The band filter on the decoded levels (refine::filterHierarchy): level gain g_i on the
    * displacements of level i + 1; empty or all 1: none. The stream is decoded unfiltered first. */
   std::vector<double> level_gains;
   /** \brief Reference-free levels after the decoded ones, only where \c target_spacing asks

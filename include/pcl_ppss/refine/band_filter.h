@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * \file band_filter.h
- * \brief Multiresolution filtering (Sec. 7: "the levels essentially correspond to different bands in
- * the spectrum of the shape"): one gain per level on the displacements of a finished hierarchy.
+ * \brief The band filter (the paper's "multiresolution filtering", Sec. 7: "the levels essentially
+ * correspond to different bands in the spectrum of the shape"): one level gain per level on the
+ * displacements of a finished hierarchy.
  */
 #pragma once
 

@@ -84,7 +84,7 @@ struct Hierarchy
    * otherwise the reference-plane normal found when the point was inserted or first refined from. */
   std::vector<Eigen::Vector3f> normals;
   /** \brief The direction each point was displaced along: n of H_{P_i}(a_j) (Eq. 6); for the base set,
-   * the orientation hints it was refined with (zero where there was none). Multiresolution filtering
+   * the orientation hints it was refined with (zero where there was none). The band filter
    * moves points along these. */
   std::vector<Eigen::Vector3f> insertion_normals;
   /** \brief Curvature of the final surface at each point (empty when it was not computed). */
