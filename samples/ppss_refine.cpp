@@ -35,12 +35,12 @@ printHelp (const char* name)
               "                   was sampled from); without it the levels are a plain MLS upsampling\n"
               "  -levels L        refinement steps (default 3); each has about 4x the points of the last\n"
               "  -rho r           rho_0, the sampling interval of the first step (default h_0 / 4)\n"
-              "  -radius h        h_0, the Gaussian width of IN's MLS surface (default 2 x IN's point\n"
-              "                   spacing); rho and h are halved at every level\n"
-              "  -reference_radius h  width of the fits to REF: the h of REF's MLS surface (default\n"
-              "                   2 x REF's point spacing, as ppss_smooth)\n"
+              "  -width h         h_0, the Gaussian width of IN's MLS surface (default 2 x IN's point\n"
+              "                   spacing; old name -radius); rho and h are halved at every level\n"
+              "  -reference_width h  width of the fits to REF: the h of REF's MLS surface (default\n"
+              "                   2 x REF's point spacing, as ppss_smooth; old name -reference_radius)\n"
               "  -order m         degree of the local polynomials, 1..4 (default 2)\n"
-              "  -gains g0,g1,... multiresolution filtering: scale the displacements of level i + 1 by g_i\n"
+              "  -gains g0,g1,... the band filter's level gains: scale the displacements of level i + 1 by g_i\n"
               "                   (0 smooths that band away, 2 doubles it; missing entries 1)\n"
               "  adaptive refinement (every level inserts points only where the target spacing asks):\n"
               "%s"
@@ -54,7 +54,7 @@ printHelp (const char* name)
 
 /** Blue (0) - cyan - green - yellow - red (1). */
 void
-magnitudeColour (double t, std::uint8_t& r, std::uint8_t& g, std::uint8_t& b)
+magnitudeColor (double t, std::uint8_t& r, std::uint8_t& g, std::uint8_t& b)
 {
   t = std::clamp (t, 0.0, 1.0);
   const double stops[5][3] = {{0, 0, 255}, {0, 255, 255}, {0, 255, 0}, {255, 255, 0}, {255, 0, 0}};
@@ -69,9 +69,9 @@ magnitudeColour (double t, std::uint8_t& r, std::uint8_t& g, std::uint8_t& b)
 /** \brief The command line after IN OUT. */
 struct RefineOptions
 {
-  std::string in_path, out_path, reference_path, levels_prefix, colours_path;
+  std::string in_path, out_path, reference_path, levels_prefix, colors_path;
   int levels = 3, order = 2, threads = 0;
-  double rho = 0.0, radius = 0.0, reference_radius = 0.0;
+  double rho = 0.0, width = 0.0, reference_width = 0.0;
   std::vector<double> gains;
   pcl_ppss::refine::TargetSpacing target;
   std::string target_text;
@@ -81,24 +81,27 @@ struct RefineOptions
 bool
 parseRefineOptions (int argc, char** argv, RefineOptions& o)
 {
-  std::vector<std::string> flags = {"-reference", "-levels", "-rho", "-radius", "-reference_radius", "-order",
+  std::vector<std::string> flags = {"-reference", "-levels", "-rho", "-width", "-reference_width", "-order",
                                     "-threads", "-save_levels", "-displacement_colors", "-gains"};
   flags.insert (flags.end (), pcl_ppss::tools::targetSpacingFlags ().begin (), pcl_ppss::tools::targetSpacingFlags ().end ());
-  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, flags, {}, o.in_path, o.out_path))
+  const std::vector<pcl_ppss::tools::RenamedFlag> renamed = {{"-radius", "-width"},
+                                                             {"-reference_radius", "-reference_width"}};
+  if (!pcl_ppss::tools::acceptRenamedFlags (argc, argv, renamed) ||
+      !pcl_ppss::tools::inputAndOutputPaths (argc, argv, flags, {}, o.in_path, o.out_path))
     return false;
   parse_argument (argc, argv, "-reference", o.reference_path);
   parse_argument (argc, argv, "-save_levels", o.levels_prefix);
-  parse_argument (argc, argv, "-displacement_colors", o.colours_path);
-  if (!o.colours_path.empty () && pcl_ppss::tools::extensionOf (o.colours_path) != ".ply")
+  parse_argument (argc, argv, "-displacement_colors", o.colors_path);
+  if (!o.colors_path.empty () && pcl_ppss::tools::extensionOf (o.colors_path) != ".ply")
   {
-    print_error ("-displacement_colors %s: expected a .ply file.\n", o.colours_path.c_str ());
+    print_error ("-displacement_colors %s: expected a .ply file.\n", o.colors_path.c_str ());
     return false;
   }
   std::vector<std::string> outputs = {o.out_path};
   if (!o.levels_prefix.empty ())
     outputs.push_back (o.levels_prefix + "_level0.pcd");
-  if (!o.colours_path.empty ())
-    outputs.push_back (o.colours_path);
+  if (!o.colors_path.empty ())
+    outputs.push_back (o.colors_path);
   std::vector<std::string> inputs = {o.in_path};
   if (!o.reference_path.empty ())
     inputs.push_back (o.reference_path);
@@ -107,8 +110,8 @@ parseRefineOptions (int argc, char** argv, RefineOptions& o)
          pcl_ppss::tools::parseIntOption (argc, argv, "-order", o.order, 1, 4) &&
          pcl_ppss::tools::parseIntOption (argc, argv, "-threads", o.threads, 0, 1024) &&
          pcl_ppss::tools::parseWidthOption (argc, argv, "-rho", o.rho) &&
-         pcl_ppss::tools::parseWidthOption (argc, argv, "-radius", o.radius) &&
-         pcl_ppss::tools::parseWidthOption (argc, argv, "-reference_radius", o.reference_radius) &&
+         pcl_ppss::tools::parseWidthOption (argc, argv, "-width", o.width) &&
+         pcl_ppss::tools::parseWidthOption (argc, argv, "-reference_width", o.reference_width) &&
          pcl_ppss::tools::parseGainsOption (argc, argv, o.gains) &&
          pcl_ppss::tools::parseTargetSpacingOptions (argc, argv, o.target, o.target_text);
 }
@@ -168,7 +171,7 @@ printReport (const pcl_ppss::PPSSRefiner<pcl::PointXYZ, pcl::PointNormal>& refin
 
 /** \brief OUT's points coloured by |displacement| (Fig. 4), scaled to the 99th percentile. */
 pcl::PointCloud<pcl::PointXYZRGB>
-colouredByDisplacement (const pcl::PointCloud<pcl::PointNormal>& output, const pcl_ppss::refine::Hierarchy& hierarchy,
+coloredByDisplacement (const pcl::PointCloud<pcl::PointNormal>& output, const pcl_ppss::refine::Hierarchy& hierarchy,
                         double& scale)
 {
   std::vector<double> magnitudes;
@@ -179,17 +182,17 @@ colouredByDisplacement (const pcl::PointCloud<pcl::PointNormal>& output, const p
   if (!sorted.empty ())
     std::nth_element (sorted.begin (), sorted.begin () + static_cast<std::ptrdiff_t> (p99), sorted.end ());
   scale = sorted.empty () || !(sorted[p99] > 0.0) ? 1.0 : sorted[p99];
-  pcl::PointCloud<pcl::PointXYZRGB> coloured;
-  coloured.resize (output.size ());
+  pcl::PointCloud<pcl::PointXYZRGB> colored;
+  colored.resize (output.size ());
   for (std::size_t i = 0; i < output.size (); ++i)
   {
-    auto& c = coloured[i];
+    auto& c = colored[i];
     c.x = output[i].x;
     c.y = output[i].y;
     c.z = output[i].z;
-    magnitudeColour (magnitudes[i] / scale, c.r, c.g, c.b);
+    magnitudeColor (magnitudes[i] / scale, c.r, c.g, c.b);
   }
-  return coloured;
+  return colored;
 }
 
 /** \brief OUT, the levels and the coloured cloud: all written, or none. */
@@ -209,16 +212,16 @@ writeOutputs (const RefineOptions& o, const pcl::PointCloud<pcl::PointNormal>& o
         return false;
       lines.push_back (path + " (" + std::to_string (hierarchy.prefixSize (k)) + " points)");
     }
-  if (!o.colours_path.empty ())
+  if (!o.colors_path.empty ())
   {
     double scale = 1.0;
     pcl::PCLPointCloud2 blob;
-    pcl::toPCLPointCloud2 (colouredByDisplacement (output, hierarchy, scale), blob);
-    if (!files.addCloud (o.colours_path, blob))
+    pcl::toPCLPointCloud2 (coloredByDisplacement (output, hierarchy, scale), blob);
+    if (!files.addCloud (o.colors_path, blob))
       return false;
     char text[160];
     std::snprintf (text, sizeof text, " (colour scale: blue = 0 .. red = %g, the 99th percentile of |delta|)", scale);
-    lines.push_back (o.colours_path + text);
+    lines.push_back (o.colors_path + text);
   }
   if (!files.commit ())
     return false;
@@ -246,8 +249,8 @@ main (int argc, char** argv)
   refiner.setReferenceCloud (reference);
   refiner.setNumberOfLevels (o.levels);
   refiner.setSamplingInterval (o.rho);
-  refiner.setGaussianWidth (o.radius);
-  refiner.setReferenceGaussianWidth (o.reference_radius);
+  refiner.setGaussianWidth (o.width);
+  refiner.setReferenceGaussianWidth (o.reference_width);
   refiner.setPolynomialOrder (o.order);
   refiner.setNumberOfThreads (static_cast<unsigned int> (o.threads));
   refiner.setLevelGains (o.gains);
@@ -265,7 +268,8 @@ main (int argc, char** argv)
   const double ms = timer.toc ();
   if (output.empty ())
   {
-    print_error ("%s: %s.\n", o.in_path.c_str (), refiner.getErrorMessage ().c_str ());
+    const std::string reason = pcl_ppss::tools::withoutClassTag (refiner.getErrorMessage ());
+    print_error ("%s: %s.\n", o.in_path.c_str (), reason.c_str ());
     return EXIT_FAILURE;
   }
   if (!pcl_ppss::tools::checkFinitePoints (o.in_path, output))

@@ -13,11 +13,12 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace pcl_ppss {
 
-/** \brief The default neighbourhood size h of the base set (refine::default_base_h_over_spacing). */
+/** \brief The default Gaussian width h of the base set (refine::default_base_h_over_spacing). */
 using refine::default_base_h_over_spacing;
 /** \brief The seeded visiting order of the base set (refine::seededPermutation, refine::boundedDraw). */
 using refine::boundedDraw;
@@ -55,7 +56,8 @@ using PPSSBaseSamplerStatistics = refine::BaseSelectionStatistics;
  * the order they were chosen). With setNegative(true) the kept points are the other points of R.
  * Non-finite points are never kept; they go to the removed indices in both modes, so that kept plus
  * removed is the set of the filter's indices. On bad input (empty cloud, fewer than 3 finite points,
- * h or epsilon out of range, h not derivable) one PCL_ERROR is printed and nothing is kept.
+ * h or epsilon out of range, h not derivable) one PCL_ERROR is printed, getErrorMessage() holds it and
+ * nothing is kept.
  */
 template <typename PointT>
 class PPSSBaseSampler : public pcl::FilterIndices<PointT>
@@ -71,13 +73,17 @@ public:
     filter_name_ = "PPSSBaseSampler";
   }
 
-  /** \brief Neighbourhood size h: the radius of the inner ball of Eq. (5), the exclusion radius of the
-   * base points and the Gaussian width of the planes. 0 (the default) derives it:
-   * default_base_h_over_spacing x estimatePointSpacing(R); see getUsedSearchRadius(). */
-  void setSearchRadius (double h) { search_radius_ = h; }
-  double getSearchRadius () const { return search_radius_; }
+  /** \brief Gaussian width h of the planes, also the radius of the inner ball of Eq. (5) and the
+   * exclusion radius of the base points (the search radius is cutoff x h). 0 (the default) derives it:
+   * default_base_h_over_spacing x estimatePointSpacing(R); see getUsedGaussianWidth(). */
+  void setGaussianWidth (double h) { width_ = h; }
+  double getGaussianWidth () const { return width_; }
   /** \brief The h of the last run (0 before a run or after a failure). */
-  double getUsedSearchRadius () const { return statistics_.h; }
+  double getUsedGaussianWidth () const { return statistics_.h; }
+  /** \brief Old names of setGaussianWidth, getGaussianWidth and getUsedGaussianWidth, kept for one release. */
+  [[deprecated ("use setGaussianWidth")]] void setSearchRadius (double h) { setGaussianWidth (h); }
+  [[deprecated ("use getGaussianWidth")]] double getSearchRadius () const { return getGaussianWidth (); }
+  [[deprecated ("use getUsedGaussianWidth")]] double getUsedSearchRadius () const { return getUsedGaussianWidth (); }
 
   /** \brief Maximum deviation epsilon of the two normals, as 1 - |<n_R, n_Q>|, in [0, 1]. The default
    * 0.01 (8.1 degrees) rejects mostly points on thin or strongly curved parts; 0 rejects every point,
@@ -115,6 +121,9 @@ public:
   const pcl::Indices& getSelectionOrder () const { return selection_order_; }
 
   const PPSSBaseSamplerStatistics& getStatistics () const { return statistics_; }
+  /** \brief Why the last run kept nothing, "[pcl_ppss::PPSSBaseSampler::applyFilter] ..." (empty after a
+   * success). */
+  const std::string& getErrorMessage () const { return error_; }
 
 protected:
   using pcl::FilterIndices<PointT>::applyFilter;
@@ -124,6 +133,7 @@ protected:
   using pcl::FilterIndices<PointT>::removed_indices_;
   using pcl::FilterIndices<PointT>::extract_removed_indices_;
   using pcl::Filter<PointT>::filter_name_;
+  using pcl::Filter<PointT>::getClassName;
 
   /** \brief Fills \a indices with the kept points (see the class description). */
   void applyFilter (pcl::Indices& indices) override;
@@ -134,8 +144,10 @@ protected:
   /** \brief R: the distinct finite points of the filter's indices, in increasing index order (their
    * input indices); the others are counted in statistics_.non_finite. */
   pcl::Indices referenceIndices ();
+  /** \brief Records \a reason in getErrorMessage() and prints it with PCL_ERROR. */
+  void setError (const char* method, const std::string& reason);
 
-  double search_radius_ = 0.0;
+  double width_ = 0.0;
   double max_normal_deviation_ = 0.01;
   std::uint64_t seed_ = 0x5eed;
   bool coverage_pass_ = true;
@@ -145,6 +157,7 @@ protected:
   ProgressCallback progress_;
   pcl::Indices selection_order_;
   PPSSBaseSamplerStatistics statistics_;
+  std::string error_;
 };
 
 } // namespace pcl_ppss

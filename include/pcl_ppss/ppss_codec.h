@@ -30,7 +30,7 @@ namespace pcl_ppss {
  *
  * decode() to max_level k returns P_k; a stream cut anywhere after its base set decodes the complete
  * levels it holds (getStatistics().levels.size() says how many). Corrupt, foreign, wrong-version or
- * header-truncated input is rejected with getErrorMessage() set.
+ * header-truncated input is rejected with getErrorMessage() set (and one PCL_ERROR printed).
  *
  * Only xyz are coded: the decoded points carry xyz, and normal and curvature of the decoded surface
  * where PointOutT has them.
@@ -51,9 +51,13 @@ public:
    * one, as many as R's densest region needs). */
   void setNumberOfLevels (int levels) { encoder_.levels = levels; }
   int getNumberOfLevels () const { return encoder_.levels; }
-  /** \brief h of the base sampler; 0 (default): codec::default_base_radius_over_spacing x spacing(R). */
-  void setBaseSearchRadius (double h) { encoder_.base_radius = h; }
-  double getBaseSearchRadius () const { return encoder_.base_radius; }
+  /** \brief Gaussian width h of the base sampler; 0 (default): codec::default_base_width_over_spacing x
+   * spacing(R). */
+  void setBaseGaussianWidth (double h) { encoder_.base_width = h; }
+  double getBaseGaussianWidth () const { return encoder_.base_width; }
+  /** \brief Old names of setBaseGaussianWidth and getBaseGaussianWidth, kept for one release. */
+  [[deprecated ("use setBaseGaussianWidth")]] void setBaseSearchRadius (double h) { setBaseGaussianWidth (h); }
+  [[deprecated ("use getBaseGaussianWidth")]] double getBaseSearchRadius () const { return getBaseGaussianWidth (); }
   /** \brief rho_0; 0 (default): codec::default_rho0_over_spacing x spacing(R). */
   void setSamplingInterval (double rho0) { encoder_.sampling_interval = rho0; }
   double getSamplingInterval () const { return encoder_.sampling_interval; }
@@ -101,7 +105,7 @@ public:
   /** \brief Normals and curvature of the decoded surface (one more projection per point; default on). */
   void setComputeNormals (bool compute) { decoder_.final_geometry = compute; }
   void setCurvatureField (CurvatureField field) { decoder_.curvature_field = field; }
-  /** \brief Multiresolution filtering of what decode() returns: gain g_i on the displacements of level
+  /** \brief The band filter on what decode() returns, by its level gains: gain g_i on the displacements of level
    * i + 1 (refine::filterHierarchy; missing entries 1): 0 smooths a band away, > 1 enhances it. */
   void setLevelGains (const std::vector<double>& gains) { decoder_.level_gains = gains; }
   const std::vector<double>& getLevelGains () const { return decoder_.level_gains; }
@@ -135,9 +139,16 @@ public:
   const codec::CodecStatistics& getStatistics () const { return statistics_; }
   /** \brief The levels of the last encode() (what a decoder reproduces) or decode(). */
   const refine::Hierarchy& getHierarchy () const { return hierarchy_; }
+  /** \brief Why the last encode() or decode() failed, "[pcl_ppss::PPSSCodec::decode] ..." (empty after a
+   * success). */
   const std::string& getErrorMessage () const { return error_; }
   /** \brief Non-finite points of the last encode()'s input, left out. */
   std::size_t getSkippedNonFiniteCount () const { return skipped_non_finite_; }
+
+protected:
+  std::string getClassName () const { return "PPSSCodec"; }
+  /** \brief Prefixes error_ (the reason) with the class and \a method, and prints it with PCL_ERROR. */
+  void reportError (const char* method);
 
 private:
   codec::EncoderOptions encoder_;

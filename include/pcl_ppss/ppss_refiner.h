@@ -78,9 +78,9 @@ public:
   /** \brief Width of the fits g_R to the reference: the h of S_R, R's own MLS surface, at every level
    * (Sec. 4: the levels approach one surface S_R). 0 (default) derives it as for MLSSmoothing: twice R's
    * point spacing. getUsedReferenceGaussianWidth() tells the value used. */
-  void setReferenceGaussianWidth (double h) { reference_h_ = h; }
-  double getReferenceGaussianWidth () const { return reference_h_; }
-  double getUsedReferenceGaussianWidth () const { return used_reference_h_; }
+  void setReferenceGaussianWidth (double h) { reference_width_ = h; }
+  double getReferenceGaussianWidth () const { return reference_width_; }
+  double getUsedReferenceGaussianWidth () const { return used_reference_width_; }
 
   /** \brief Degree of the local polynomials, 1..4 (default 2). */
   void setPolynomialOrder (int order) { order_ = order; }
@@ -101,13 +101,13 @@ public:
   void setComputeFinalGeometry (bool compute) { final_geometry_ = compute; }
   bool getComputeFinalGeometry () const { return final_geometry_; }
   /** \brief Width of S_{P_L}; 0 (default): 2 rho_{L-1}, twice the spacing of the last level's points. */
-  void setFinalGaussianWidth (double h) { final_h_ = h; }
-  double getFinalGaussianWidth () const { return final_h_; }
+  void setFinalGaussianWidth (double h) { final_width_ = h; }
+  double getFinalGaussianWidth () const { return final_width_; }
   /** \brief The width of S_{P_L} the last process() used or would have used (given or derived). */
   double getUsedFinalGaussianWidth () const
   {
-    if (final_h_ > 0.0)
-      return final_h_;
+    if (final_width_ > 0.0)
+      return final_width_;
     return used_schedule_.empty () ? used_h0_ : default_h_over_spacing * used_schedule_.back ().rho;
   }
   void setCurvatureField (CurvatureField field) { curvature_field_ = field; }
@@ -122,7 +122,7 @@ public:
    * refine::DisplacementHook). */
   void setDisplacementHook (const refine::DisplacementHook& hook) { hook_ = hook; }
 
-  /** \brief Multiresolution filtering: gain g_i on the displacements of level i + 1 (missing entries: 1),
+  /** \brief The band filter, by its level gains: gain g_i on the displacements of level i + 1 (missing entries: 1),
    * applied to the finished hierarchy (refine::filterHierarchy): 0 removes a band, > 1 enhances it.
    * Unit gains give the plain result bit for bit; all-zero gains the reference-free upsampling of the
    * base set (without a displacement hook the reference is then not read at all). getHierarchy() is
@@ -157,7 +157,8 @@ public:
   /** \brief Non-finite points skipped in the input and in the reference. */
   std::size_t getSkippedNonFiniteCount () const { return skipped_non_finite_; }
   std::size_t getSkippedReferenceNonFiniteCount () const { return skipped_reference_non_finite_; }
-  /** \brief Why the last process() produced nothing (empty after a success). */
+  /** \brief Why the last process() produced nothing, "[pcl_ppss::PPSSRefiner::process] ..." (empty after
+   * a success). */
   const std::string& getErrorMessage () const { return error_; }
 
 protected:
@@ -175,6 +176,8 @@ protected:
   /** \brief Colour and intensity of the inserted points, interpolated on the surface (refine/level_attributes.h). */
   void interpolateAttributes (PointCloudOut& output) const;
   std::string getClassName () const { return "PPSSRefiner"; }
+  /** \brief Records \a reason in getErrorMessage() and prints it with PCL_ERROR. */
+  void setError (const char* method, const std::string& reason);
 
   using pcl::CloudSurfaceProcessing<PointInT, PointOutT>::input_;
   using pcl::CloudSurfaceProcessing<PointInT, PointOutT>::indices_;
@@ -186,14 +189,14 @@ protected:
   double rho0_ = 0.0;
   std::vector<refine::LevelParameters> schedule_;
   std::vector<refine::LevelParameters> used_schedule_;
-  double reference_h_ = 0.0;
-  double used_reference_h_ = 0.0;
+  double reference_width_ = 0.0;
+  double used_reference_width_ = 0.0;
   int order_ = 2;
   double cutoff_ = 3.0;
   mls::WeightKernel kernel_ = mls::WeightKernel::Compact;
   int max_rounds_ = mls::MLSParameters ().max_rounds;
   bool final_geometry_ = true;
-  double final_h_ = 0.0;
+  double final_width_ = 0.0;
   CurvatureField curvature_field_ = CurvatureField::SurfaceVariation;
   unsigned int threads_ = 0;
   ProgressCallback progress_;

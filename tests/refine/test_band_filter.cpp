@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Multiresolution filtering: unit gains change nothing, zero gains are the reference-free upsampler,
+// The band filter: unit level gains change nothing, zero gains are the reference-free upsampler,
 // gain 2 sharpens the bunny and gain 0 on its fine levels smooths it, the result does not depend on
 // the thread count, and bad gains or hierarchies are refused.
 #include "test_data.h"
@@ -39,7 +39,7 @@ bunny ()
     b.spacing = estimatePointSpacing (*b.reference);
     PPSSBaseSampler<pcl::PointXYZ> sampler;
     sampler.setInputCloud (b.reference);
-    sampler.setSearchRadius (3.25 * b.spacing);
+    sampler.setGaussianWidth (3.25 * b.spacing);
     sampler.filter (*b.base);
     return b;
   } ();
@@ -115,7 +115,7 @@ TEST (BandFilter, ZeroGainsGiveTheReferenceFreeUpsamplingOfTheBaseSet)
   // rebuilds the same upsampling.
   refine::BandFilterOptions options;
   options.gains = {0.0, 0.0, 0.0};
-  options.final_h = c.getUsedFinalGaussianWidth ();
+  options.final_width = c.getUsedFinalGaussianWidth ();
   options.curvature_field = CurvatureField::MeanCurvature;
   refine::Hierarchy filtered;
   std::string error;

@@ -99,7 +99,7 @@ sampleBase (const Cloud::Ptr& reference, double radius = 0.0, unsigned int threa
 {
   PPSSBaseSampler<pcl::PointXYZ> sampler;
   sampler.setInputCloud (reference);
-  sampler.setSearchRadius (radius);
+  sampler.setGaussianWidth (radius);
   sampler.setNumberOfThreads (threads);
   auto base = pcl::make_shared<Cloud> ();
   sampler.filter (*base);
@@ -510,5 +510,5 @@ TEST (PPSSRefiner, IndicesSelectTheBaseSetAndProgressCanCancel)
   refiner.setProgressCallback ([] (std::size_t, std::size_t) { return false; });
   refiner.process (output);
   EXPECT_TRUE (output.empty ());
-  EXPECT_EQ (refiner.getErrorMessage (), "cancelled");
+  EXPECT_EQ (refiner.getErrorMessage (), "[pcl_ppss::PPSSRefiner::performProcessing] cancelled");
 }

@@ -24,22 +24,29 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::process (PointCloudOut& output)
   used_h0_ = 0.0;
   skipped_non_finite_ = 0;
   skipped_reference_non_finite_ = 0;
-  used_reference_h_ = 0.0;
+  used_reference_width_ = 0.0;
   error_.clear ();
   if (!input_ || input_->empty ())
   {
-    error_ = "the input cloud is missing or empty";
-    PCL_ERROR ("[pcl_ppss::PPSSRefiner::process] The input cloud is missing or empty.\n");
+    setError ("process", "the input cloud is missing or empty");
     return;
   }
   output.header = input_->header;
   if (!this->initCompute ())
   {
-    error_ = "initCompute failed (invalid indices?)";
+    setError ("process", "initCompute failed (invalid indices?)");
     return;
   }
   performProcessing (output);
   this->deinitCompute ();
+}
+
+template <typename PointInT, typename PointOutT>
+void
+pcl_ppss::PPSSRefiner<PointInT, PointOutT>::setError (const char* method, const std::string& reason)
+{
+  PCL_ERROR ("[pcl_ppss::%s::%s] %s.\n", getClassName ().c_str (), method, reason.c_str ());
+  error_ = "[pcl_ppss::" + getClassName () + "::" + method + "] " + reason;
 }
 
 template <typename PointInT, typename PointOutT>
@@ -93,13 +100,13 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::refinementSettings () const
   settings.h0 = h0_;
   settings.rho0 = rho0_;
   settings.schedule = schedule_;
-  settings.reference_h = reference_h_;
+  settings.reference_width = reference_width_;
   settings.mls.order = order_;
   settings.mls.cutoff = cutoff_;
   settings.mls.kernel = kernel_;
   settings.mls.max_rounds = max_rounds_;
   settings.final_geometry = final_geometry_;
-  settings.final_h = final_h_;
+  settings.final_width = final_width_;
   settings.curvature_field = curvature_field_;
   settings.threads = threads_;
   settings.progress = progress_;
@@ -124,10 +131,10 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::performProcessing (PointCloudOut& ou
   const bool ok = refine::refineBaseSet (base, orientation, reference, refinementSettings (), run, hierarchy_, error_);
   used_schedule_ = run.schedule;
   used_h0_ = run.h0;
-  used_reference_h_ = run.reference_h;
+  used_reference_width_ = run.reference_width;
   if (!ok)
   {
-    PCL_ERROR ("[pcl_ppss::PPSSRefiner::performProcessing] %s.\n", error_.c_str ());
+    setError ("performProcessing", error_);
     hierarchy_.clear ();
     return;
   }

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * \file band_filter.h
- * \brief Multiresolution filtering (Sec. 7: "the levels essentially correspond to different bands in
- * the spectrum of the shape"): one gain per level on the displacements of a finished hierarchy.
+ * \brief The band filter (the paper's "multiresolution filtering", Sec. 7: "the levels essentially
+ * correspond to different bands in the spectrum of the shape"): one level gain per level on the
+ * displacements of a finished hierarchy.
  */
 #pragma once
 
@@ -26,7 +27,7 @@ struct BandFilterOptions
   std::vector<double> gains;
   /** \brief Degree, cutoff and plane rounds of the projections (h: each level's own). */
   mls::MLSParameters mls;
-  double final_h = 0.0;      ///< width of the output normals' and curvatures' surface; 0: none
+  double final_width = 0.0;  ///< width of the output normals' and curvatures' surface; 0: none
   CurvatureField curvature_field = CurvatureField::SurfaceVariation;
   unsigned int threads = 0;  ///< 0: OpenMP's default; results never depend on it
   ProgressCallback progress; ///< thousandths of the whole filtering; false cancels
