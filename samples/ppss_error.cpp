@@ -7,9 +7,11 @@
  *   of REF; statistics of the distance between the two projections.
  * - With -mesh: accuracy (TEST points to the triangles) and coverage (dense mesh samples to the
  *   nearest TEST point).
- * Every figure is printed relative to REF's bounding-box diagonal, in units of 1e-4 of it, as one
+ * - When both clouds carry them: the colour and intensity PSNR, MPEG style (eval/attribute_psnr.h).
+ * Every distance is printed relative to REF's bounding-box diagonal, in units of 1e-4 of it, as one
  * line of key=value pairs on stdout; everything else goes to stderr.
  */
+#include "attribute_fields.h"
 #include "tool_common.h"
 
 #include <pcl_ppss/eval/error_measures.h>
@@ -72,8 +74,12 @@ printHelp (const char* program)
   print_info ("    -seed s         = seed of the samples (default: %d)\n", default_seed);
   print_info ("    -threads n      = threads, 0 for all cores (default: 0); results do not depend on it\n");
   print_info ("  output keys: metro_mean metro_rms metro_max [accuracy_mean accuracy_rms accuracy_max\n"
-              "  coverage_mean coverage_max] test_points ref_points non_finite_skipped diagonal width\n"
+              "  coverage_mean coverage_max] [color_psnr_y color_psnr_r color_psnr_g color_psnr_b]\n"
+              "  [intensity_psnr intensity_peak] test_points ref_points non_finite_skipped diagonal width\n"
               "  test_width metro_samples metro_failed\n");
+  print_info ("  Colour PSNR (when both clouds have rgb or rgba): BT.709 luma and R, G, B, peak 255, each point\n"
+              "  against its nearest neighbour in the other cloud, both ways, the worse of the two (in dB).\n"
+              "  Intensity PSNR the same, with REF's largest intensity as the peak.\n");
 }
 
 
@@ -188,6 +194,35 @@ gaussianWidth (const pcl::PointCloud<pcl::PointXYZ>& cloud, double given, const 
   return true;
 }
 
+/** \brief The colour and intensity PSNR of TEST against REF, for the attributes both carry. */
+template <typename Add>
+bool
+addAttributeMeasures (const Options& options, Add&& add)
+{
+  pcl_ppss::tools::CloudAttributes test, ref;
+  if (!pcl_ppss::tools::loadAttributes (options.test_path, test) ||
+      !pcl_ppss::tools::loadAttributes (options.ref_path, ref))
+    return false;
+  if (test.has_color && ref.has_color)
+  {
+    const auto psnr = pcl_ppss::eval::attributePsnr (test.color, ref.color, 255.0);
+    const char* keys[4] = {"color_psnr_y", "color_psnr_r", "color_psnr_g", "color_psnr_b"};
+    for (std::size_t c = 0; c < psnr.symmetric.size (); ++c)
+      add (keys[c], "%.4f", psnr.symmetric[c]);
+  }
+  if (test.has_intensity && ref.has_intensity && !ref.intensity.values.empty ())
+  {
+    const double peak = *std::max_element (ref.intensity.values.begin (), ref.intensity.values.end ());
+    const auto psnr = pcl_ppss::eval::attributePsnr (test.intensity, ref.intensity, peak);
+    if (!psnr.symmetric.empty ())
+    {
+      add ("intensity_psnr", "%.4f", psnr.symmetric[0]);
+      add ("intensity_peak", "%.9g", peak);
+    }
+  }
+  return true;
+}
+
 } // namespace
 
 int
@@ -272,6 +307,8 @@ main (int argc, char** argv)
     add ("coverage_mean", "%.6g", relative (coverage.mean));
     add ("coverage_max", "%.6g", relative (coverage.max));
   }
+  if (!addAttributeMeasures (options, add))
+    return EXIT_FAILURE;
   add ("test_points", "%zu", test->size ());
   add ("ref_points", "%zu", ref->size ());
   add ("non_finite_skipped", "%zu", test_non_finite + ref_non_finite);

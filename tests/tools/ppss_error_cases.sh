@@ -130,6 +130,39 @@ case "$CASE" in
     less_than "$(value coverage_mean "$LOG/stdout")" 40 || fail "coverage_mean is not below the spacing"
     [ "$(value test_points "$LOG/stdout")" -eq 35947 ] || fail "expected test_points=35947"
     ;;
+  attribute_psnr)
+    # A 30 x 30 grid with a colour and an intensity; TEST the same points with red 4 levels up and the
+    # intensity 2 up: PSNR_R = 10 log10 (255^2 / 16) = 36.0896, G and B infinite, luma
+    # 10 log10 (255^2 / (0.2126 x 4)^2) = 49.54, intensity 10 log10 (peak^2 / 4) = 37.84 with peak 156.
+    attributed_grid ()
+    {
+      awk -v dr="$1" -v di="$2" 'BEGIN {
+        print "VERSION .7\nFIELDS x y z rgba intensity\nSIZE 4 4 4 4 4\nTYPE F F F U F\nCOUNT 1 1 1 1 1";
+        print "WIDTH 900\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 900\nDATA ascii";
+        for (j = 0; j < 30; ++j) for (i = 0; i < 30; ++i) {
+          r = 100 + 3 * i + dr; g = 50 + 2 * j; b = 200 - i;
+          printf "%g %g %g %d %g\n", i / 29, j / 29, 0.1 * sin(i / 5), r * 65536 + g * 256 + b, 40 + 3 * i + j + di
+        } }'
+    }
+    attributed_grid 0 0 >"$IN/ref.pcd"
+    attributed_grid 4 2 >"$IN/test.pcd"
+    run "$ERROR" "$IN/test.pcd" "$IN/ref.pcd" -samples 500
+    expect_success
+    expect_key_line color_psnr_y color_psnr_r color_psnr_g color_psnr_b intensity_psnr intensity_peak
+    cat "$LOG/stdout" >&2
+    awk -v v="$(value color_psnr_r "$LOG/stdout")" 'BEGIN { exit !(v > 36.089 && v < 36.090) }' ||
+      fail "color_psnr_r is not 10 log10 (255^2 / 16)"
+    [ "$(value color_psnr_g "$LOG/stdout")" = inf ] || fail "color_psnr_g of equal greens is not inf"
+    awk -v v="$(value color_psnr_y "$LOG/stdout")" 'BEGIN { exit !(v > 49.53 && v < 49.54) }' ||
+      fail "color_psnr_y is not 10 log10 (255^2 / (0.2126 x 4)^2)"
+    [ "$(value intensity_peak "$LOG/stdout")" = 156 ] || fail "intensity_peak is not REF's largest, 156"
+    awk -v v="$(value intensity_psnr "$LOG/stdout")" 'BEGIN { exit !(v > 37.84 && v < 37.85) }' ||
+      fail "intensity_psnr is not 10 log10 (156^2 / 4)"
+    # Without attributes in one of the two, no attribute key.
+    run "$ERROR" "$IN/grid.pcd" "$IN/ref.pcd" -samples 500
+    expect_success
+    if grep -q psnr "$LOG/stdout"; then fail "an attribute PSNR without attributes in TEST"; fi
+    ;;
   *)
     fail "unknown case $CASE"
     ;;
