@@ -95,6 +95,13 @@ interpolateLevel (const Hierarchy& hierarchy, std::size_t step, const mls::MLSPa
 
 } // namespace
 
+void
+predictLevelAttributes (const Hierarchy& hierarchy, std::size_t step, const mls::MLSParameters& params,
+                        unsigned int threads, AttributeTable& table)
+{
+  interpolateLevel (hierarchy, step, params, detail::threadCount (threads), table);
+}
+
 bool
 interpolateLevelAttributes (const Hierarchy& hierarchy, const AttributeTable& base, const mls::MLSParameters& params,
                             unsigned int threads, AttributeTable& out, std::string& error)

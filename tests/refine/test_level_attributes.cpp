@@ -141,3 +141,19 @@ TEST (LevelAttributes, RefusesATableThatDoesNotFitTheBaseSet)
   EXPECT_FALSE (refine::interpolateLevelAttributes (refine::Hierarchy (), baseRamp (h), mls::MLSParameters (), 0, out,
                                                     error));
 }
+
+TEST (LevelAttributes, LevelByLevelPredictionIsTheWholeInterpolation)
+{
+  // What a codec does (predict a level, then keep the rows it decodes) with the decoded rows equal to
+  // the predicted ones must be interpolateLevelAttributes itself.
+  const refine::Hierarchy& h = rampHierarchy ();
+  refine::AttributeTable whole, stepped;
+  std::string error;
+  ASSERT_TRUE (refine::interpolateLevelAttributes (h, baseRamp (h), mls::MLSParameters (), 0, whole, error)) << error;
+  stepped = baseRamp (h);
+  stepped.values.resize (3 * h.points.size (), -1.0f);
+  for (std::size_t step = 0; step < h.statistics.size (); ++step)
+    refine::predictLevelAttributes (h, step, mls::MLSParameters (), 1, stepped);
+  ASSERT_EQ (whole.values.size (), stepped.values.size ());
+  EXPECT_EQ (std::memcmp (whole.values.data (), stepped.values.data (), whole.values.size () * sizeof (float)), 0);
+}

@@ -30,6 +30,15 @@ struct AttributeTable
   float* row (std::size_t i) { return values.data () + i * channels; }
 };
 
+/** \brief One step of interpolateLevelAttributes: the rows of the points that step \a step inserted
+ * (level step + 1), from the rows of P_step already in \a table (which has one row per point of
+ * \a hierarchy). A codec calls it level by level, replacing the predicted rows by decoded ones before
+ * the next step, so that encoder and decoder predict from the same values.
+ * \pre step < hierarchy.statistics.size (), table.size () == hierarchy.points.size () */
+PCL_PPSS_EXPORT void
+predictLevelAttributes (const Hierarchy& hierarchy, std::size_t step, const mls::MLSParameters& params,
+                        unsigned int threads, AttributeTable& table);
+
 /** \brief The attributes of every point of \a hierarchy, from those of its base set.
  *
  * Level by level, a point x inserted by the step P_i -> P_{i+1} gets the theta-weighted mean of the
