@@ -116,7 +116,10 @@ install(TARGETS pcl_ppss EXPORT pcl_ppssTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY include/pcl_ppss DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The <layer>/detail/ headers are the library's internals, not API: not installed, except the one an
+# installed header includes (codec/displacement_coder.h holds the range coder's models).
+install(DIRECTORY include/pcl_ppss DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN detail EXCLUDE)
+install(FILES include/pcl_ppss/codec/detail/range_coder.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pcl_ppss/codec/detail)
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/include/pcl_ppss/pcl_ppss_export.h"
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pcl_ppss)
 set(PCL_PPSS_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/pcl_ppss)

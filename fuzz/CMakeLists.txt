@@ -34,7 +34,7 @@ include(GenerateExportHeader)
 set(PCL_PPSS_FUZZ_PCL_COMPONENTS common search kdtree filters surface)
 find_package(PCL 1.13 REQUIRED COMPONENTS ${PCL_PPSS_FUZZ_PCL_COMPONENTS})
 find_package(Eigen3 REQUIRED NO_MODULE)
-find_package(Boost REQUIRED)   # headers only: Boost.CRC (byte_io.h)
+find_package(Boost REQUIRED)   # headers only: Boost.CRC (codec/detail/byte_io.h)
 
 # No OpenMP: every use in the sources (omp.h, omp_get_max_threads, omp_get_thread_num) is under
 # #ifdef _OPENMP and the pragmas are ignored without -fopenmp, so the code runs serially and clang

@@ -17,11 +17,11 @@
  * aborts with "fuzz_decoder: check failed".
  */
 #include <pcl_ppss/codec/base_set_coder.h>
-#include <pcl_ppss/codec/byte_io.h>
+#include <pcl_ppss/codec/detail/byte_io.h>
+#include <pcl_ppss/codec/detail/range_coder.h>
+#include <pcl_ppss/codec/detail/stream_format.h>
 #include <pcl_ppss/codec/displacement_coder.h>
-#include <pcl_ppss/codec/range_coder.h>
 #include <pcl_ppss/codec/stream_codec.h>
-#include <pcl_ppss/codec/stream_format.h>
 
 #include <pcl/console/print.h>
 
@@ -37,6 +37,7 @@
 namespace {
 
 using namespace pcl_ppss::codec;
+using namespace pcl_ppss::codec::detail;
 
 [[noreturn]] void
 checkFailed (const char* condition, int line)

@@ -73,6 +73,12 @@ if(PCL_PPSS_PYTHON3)
            COMMAND ${PCL_PPSS_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${CMAKE_CURRENT_SOURCE_DIR}/layers_fixture)
   set_tests_properties(check_layers_refuses PROPERTIES
     PASS_REGULAR_EXPRESSION "refine/includes_a_shell.h:6: the refine layer includes pcl_ppss/ppss_refiner.h")
+  # ... and a layer's detail/ headers are the layer's: refine/detail/ may not include codec/detail/.
+  add_test(NAME check_layers_refuses_detail
+           COMMAND ${PCL_PPSS_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${CMAKE_CURRENT_SOURCE_DIR}/layers_fixture)
+  set_tests_properties(check_layers_refuses_detail PROPERTIES
+    PASS_REGULAR_EXPRESSION
+    "refine/detail/includes_a_codec_detail.h:7: the refine layer includes pcl_ppss/codec/detail/range_coder.h \\(codec")
 endif()
 
 if(PCL_PPSS_BUILD_SAMPLES)

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pcl_ppss/codec/base_set_coder.h>
-#include <pcl_ppss/codec/range_coder.h>
+#include <pcl_ppss/codec/detail/range_coder.h>
 
 #include <algorithm>
 #include <bitset>
@@ -8,6 +8,10 @@
 
 namespace pcl_ppss {
 namespace codec {
+
+using detail::BitTreeModel;
+using detail::RangeDecoder;
+using detail::RangeEncoder;
 
 namespace {
 

@@ -8,6 +8,9 @@
 namespace pcl_ppss {
 namespace codec {
 
+using detail::RangeDecoder;
+using detail::RangeEncoder;
+
 namespace {
 
 unsigned int

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include <pcl_ppss/codec/range_coder.h>
+#include <pcl_ppss/codec/detail/range_coder.h>
 
 namespace pcl_ppss {
 namespace codec {
+namespace detail {
 
 namespace {
 constexpr std::uint32_t top_value = 1u << 24; ///< renormalize when the range falls below this
@@ -160,5 +161,6 @@ BitTreeModel::decode (RangeDecoder& decoder)
   return node - (std::uint32_t{1} << bits_);
 }
 
+} // namespace detail
 } // namespace codec
 } // namespace pcl_ppss

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include <pcl_ppss/codec/byte_io.h>
-#include <pcl_ppss/codec/range_coder.h>
+#include <pcl_ppss/codec/detail/byte_io.h>
+#include <pcl_ppss/codec/detail/range_coder.h>
 #include <pcl_ppss/codec/spacing_coder.h>
 
 #include <algorithm>
@@ -9,6 +9,12 @@
 
 namespace pcl_ppss {
 namespace codec {
+
+using detail::BitTreeModel;
+using detail::ByteReader;
+using detail::ByteWriter;
+using detail::RangeDecoder;
+using detail::RangeEncoder;
 
 namespace {
 

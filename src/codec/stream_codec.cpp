@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pcl_ppss/codec/base_set_coder.h>
-#include <pcl_ppss/codec/byte_io.h>
+#include <pcl_ppss/codec/detail/byte_io.h>
+#include <pcl_ppss/codec/detail/range_coder.h>
+#include <pcl_ppss/codec/detail/stream_format.h>
 #include <pcl_ppss/codec/displacement_predictor.h>
-#include <pcl_ppss/codec/range_coder.h>
 #include <pcl_ppss/codec/spacing_coder.h>
 #include <pcl_ppss/codec/stream_codec.h>
-#include <pcl_ppss/codec/stream_format.h>
 #include <pcl_ppss/mls/mls_projection.h>
 #include <pcl_ppss/mls/point_spacing.h>
 #include <pcl_ppss/refine/adaptive_refinement.h>
@@ -26,6 +26,22 @@
 
 namespace pcl_ppss {
 namespace codec {
+
+using detail::ByteWriter;
+using detail::LevelPayload;
+using detail::RangeDecoder;
+using detail::RangeEncoder;
+using detail::ReadStatus;
+using detail::base_chunk_tag;
+using detail::checkHeaderFields;
+using detail::level_chunk_tag;
+using detail::level_payload_prefix;
+using detail::parseLevelPayload;
+using detail::readChunk;
+using detail::readHeader;
+using detail::spacing_chunk_tag;
+using detail::writeChunk;
+using detail::writeHeader;
 
 namespace {
 

@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include <pcl_ppss/codec/byte_io.h>
-#include <pcl_ppss/codec/stream_format.h>
+#include <pcl_ppss/codec/detail/byte_io.h>
+#include <pcl_ppss/codec/detail/stream_format.h>
 
 #include <cmath>
 #include <cstdio>
 
 namespace pcl_ppss {
 namespace codec {
+namespace detail {
 
 namespace {
 
@@ -290,5 +291,6 @@ parseLevelPayload (const std::uint8_t* payload, std::size_t size, LevelPayload& 
   return true;
 }
 
+} // namespace detail
 } // namespace codec
 } // namespace pcl_ppss

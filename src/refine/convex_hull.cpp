@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include <pcl_ppss/refine/convex_hull.h>
+#include <pcl_ppss/refine/detail/convex_hull.h>
 
 namespace pcl_ppss {
 namespace refine {
+namespace detail {
 
 bool
 insideConvexHull (const Eigen::Vector2d& point, const std::vector<Eigen::Vector2d>& points)
@@ -37,5 +38,6 @@ insideConvexHull (const Eigen::Vector2d& point, const std::vector<Eigen::Vector2
   return false;
 }
 
+} // namespace detail
 } // namespace refine
 } // namespace pcl_ppss

@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include <pcl_ppss/refine/grid_hash.h>
+#include <pcl_ppss/refine/detail/grid_hash.h>
 
 #include <cmath>
 
 namespace pcl_ppss {
 namespace refine {
+namespace detail {
 
 namespace {
 
@@ -99,5 +100,6 @@ PointGridHash::anyCloserThan (const Eigen::Vector3d& x, double radius) const
   return false;
 }
 
+} // namespace detail
 } // namespace refine
 } // namespace pcl_ppss

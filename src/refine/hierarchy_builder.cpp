@@ -2,8 +2,8 @@
 #include <pcl_ppss/mls/neighbour_index.h>
 #include <pcl_ppss/mls/mls_projection.h>
 #include <pcl_ppss/refine/candidates.h>
-#include <pcl_ppss/refine/convex_hull.h>
-#include <pcl_ppss/refine/grid_hash.h>
+#include <pcl_ppss/refine/detail/convex_hull.h>
+#include <pcl_ppss/refine/detail/grid_hash.h>
 #include <pcl_ppss/refine/hierarchy_builder.h>
 #include <pcl_ppss/refine/spacing_map.h>
 #include <pcl_ppss/mls/point_spacing.h>
@@ -423,7 +423,7 @@ candidateSurvives (const BuildOptions& options, const StepState& st, const Candi
     if (d2 < width2)
       s.hull_points.push_back (s.plane_coordinates[m]);
   }
-  if (!insideConvexHull (c.uv, s.hull_points))
+  if (!detail::insideConvexHull (c.uv, s.hull_points))
   {
     ++counters.rejected_hull;
     return false;
@@ -497,8 +497,8 @@ survivorsOfPoint (BuildState& b, StepState& st, std::size_t k, Scratch& s, std::
  * candidate is closer than rho (criterion 1, PointGridHash); thinned after packing, then kept when its
  * dither is below the target's keep fraction. */
 void
-acceptSurvivors (const BuildOptions& options, double rho, const std::vector<Survivor>& survivors, PointGridHash& grid,
-                 std::vector<Survivor>& accepted, StepCounters& counters)
+acceptSurvivors (const BuildOptions& options, double rho, const std::vector<Survivor>& survivors,
+                 detail::PointGridHash& grid, std::vector<Survivor>& accepted, StepCounters& counters)
 {
   for (const Survivor& survivor : survivors)
   {
@@ -529,7 +529,7 @@ acceptCandidates (BuildState& b, StepState& st, std::vector<Survivor>& accepted,
 {
   std::vector<std::vector<Survivor>> survivors_of;
   std::vector<StepCounters> counters_of;
-  PointGridHash grid (st.level.rho);
+  detail::PointGridHash grid (st.level.rho);
   for (std::size_t begin = 0; begin < st.source_count; begin += stage_group)
   {
     const std::size_t count = std::min (stage_group, st.source_count - begin);

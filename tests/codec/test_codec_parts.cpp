@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The pure parts of the codec: range coder, octree base-set coder, displacement coder, stream framing.
 #include <pcl_ppss/codec/base_set_coder.h>
-#include <pcl_ppss/codec/byte_io.h>
+#include <pcl_ppss/codec/detail/byte_io.h>
+#include <pcl_ppss/codec/detail/range_coder.h>
+#include <pcl_ppss/codec/detail/stream_format.h>
 #include <pcl_ppss/codec/displacement_coder.h>
 #include <pcl_ppss/codec/displacement_predictor.h>
-#include <pcl_ppss/codec/range_coder.h>
-#include <pcl_ppss/codec/stream_format.h>
 
 #include <gtest/gtest.h>
 
@@ -15,6 +15,7 @@
 #include <set>
 
 using namespace pcl_ppss::codec;
+using namespace pcl_ppss::codec::detail;
 
 namespace {
 

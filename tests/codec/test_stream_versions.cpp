@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Format versions: version 2 (compact kernel, cell-grid neighbourhoods) is written by default;
 // version-1 streams (the Gaussian, kd-tree order) still decode exactly as the decoder of version 1 did.
-#include <pcl_ppss/codec/stream_format.h>
+#include <pcl_ppss/codec/detail/stream_format.h>
 #include <pcl_ppss/ppss_codec.h>
 
 #include "test_data.h"
@@ -55,9 +55,9 @@ TEST (StreamVersions, AFormatOneStreamDecodesAsTheFormatOneDecoderDid)
   codec::StreamHeader header;
   std::size_t header_bytes = 0;
   std::string error;
-  ASSERT_EQ (codec::readHeader (reinterpret_cast<const std::uint8_t*> (stream.data ()), stream.size (), header,
-                                header_bytes, error),
-             codec::ReadStatus::Ok)
+  ASSERT_EQ (codec::detail::readHeader (reinterpret_cast<const std::uint8_t*> (stream.data ()), stream.size (), header,
+                                        header_bytes, error),
+             codec::detail::ReadStatus::Ok)
       << error;
   EXPECT_EQ (header.version, 1);
   EXPECT_EQ (header.kernel (), mls::WeightKernel::Gaussian);
@@ -103,9 +103,9 @@ TEST (StreamVersions, TheKernelChoosesTheVersionAndBothRoundTrip)
     codec::StreamHeader header;
     std::size_t bytes = 0;
     std::string error;
-    ASSERT_EQ (codec::readHeader (reinterpret_cast<const std::uint8_t*> (stream.data ()), stream.size (), header, bytes,
-                                  error),
-               codec::ReadStatus::Ok);
+    ASSERT_EQ (codec::detail::readHeader (reinterpret_cast<const std::uint8_t*> (stream.data ()), stream.size (), header,
+                                          bytes, error),
+               codec::detail::ReadStatus::Ok);
     EXPECT_EQ (header.version, slot);
     EXPECT_EQ (header.localSchedule (), slot == 3);
     EXPECT_EQ (encoder.getStatistics ().local_schedule, slot == 3);

@@ -3,8 +3,8 @@
 #
 # Driver of the CTest test packaging.install_and_downstream:
 #  1. cmake --install BUILD_DIR into a temporary prefix;
-#  2. check the installed files (config, targets, headers, package.xml) and that the exported
-#     targets name no path of the source or build tree;
+#  2. check the installed files (config, targets, headers without the internal detail/ ones,
+#     package.xml) and that the exported targets name no path of the source or build tree;
 #  3. configure tests/downstream with CMAKE_PREFIX_PATH=<prefix> (no package registry), build it,
 #     check it found pcl_ppss in the prefix, and run it.
 # Everything happens under one temporary directory, removed on exit. No network.
@@ -59,6 +59,11 @@ for f in include/pcl_ppss/pcl_ppss_export.h include/pcl_ppss/mls_smoothing.h \
          share/pcl_ppss/package.xml; do
   [[ -f "$PREFIX/$f" ]] || fail "$f not installed"
 done
+# The layers' internals (<layer>/detail/) are not installed, but for the one an installed header includes.
+[[ -f "$PREFIX/include/pcl_ppss/codec/detail/range_coder.h" ]] \
+  || fail "include/pcl_ppss/codec/detail/range_coder.h (included by codec/displacement_coder.h) not installed"
+internals="$(find "$PREFIX/include/pcl_ppss" -path '*/detail/*' ! -path '*/codec/detail/range_coder.h' -print)"
+[[ -z "$internals" ]] || fail "internal headers installed: $internals"
 # The export must be relocatable: no path into the source tree or the build tree.
 if grep -n -F -e "$SOURCE_DIR" -e "$BUILD_DIR" "$cmake_dir"/*.cmake; then
   fail "the installed CMake files name the source or build tree (lines above)"

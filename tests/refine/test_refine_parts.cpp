@@ -5,8 +5,8 @@
 
 #include <pcl_ppss/mls/mls_projection.h>
 #include <pcl_ppss/refine/candidates.h>
-#include <pcl_ppss/refine/convex_hull.h>
-#include <pcl_ppss/refine/grid_hash.h>
+#include <pcl_ppss/refine/detail/convex_hull.h>
+#include <pcl_ppss/refine/detail/grid_hash.h>
 #include <pcl_ppss/refine/level_schedule.h>
 
 #include <gtest/gtest.h>
@@ -63,20 +63,20 @@ insideByMonotoneChain (const Eigen::Vector2d& p, std::vector<Eigen::Vector2d> pt
 TEST (ConvexHull, SquareInsideOutsideAndBoundary)
 {
   const std::vector<Eigen::Vector2d> square = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
-  EXPECT_TRUE (refine::insideConvexHull ({0.5, 0.5}, square));
-  EXPECT_TRUE (refine::insideConvexHull ({0.01, 0.99}, square));
-  EXPECT_FALSE (refine::insideConvexHull ({1.5, 0.5}, square));
-  EXPECT_FALSE (refine::insideConvexHull ({-0.01, 0.5}, square));
-  EXPECT_FALSE (refine::insideConvexHull ({0.5, 0.0}, square)) << "on an edge is not strictly inside";
-  EXPECT_FALSE (refine::insideConvexHull ({1.0, 1.0}, square)) << "a vertex is not strictly inside";
+  EXPECT_TRUE (refine::detail::insideConvexHull ({0.5, 0.5}, square));
+  EXPECT_TRUE (refine::detail::insideConvexHull ({0.01, 0.99}, square));
+  EXPECT_FALSE (refine::detail::insideConvexHull ({1.5, 0.5}, square));
+  EXPECT_FALSE (refine::detail::insideConvexHull ({-0.01, 0.5}, square));
+  EXPECT_FALSE (refine::detail::insideConvexHull ({0.5, 0.0}, square)) << "on an edge is not strictly inside";
+  EXPECT_FALSE (refine::detail::insideConvexHull ({1.0, 1.0}, square)) << "a vertex is not strictly inside";
 }
 
 TEST (ConvexHull, DegenerateSetsAreNeverInside)
 {
-  EXPECT_FALSE (refine::insideConvexHull ({0, 0}, {}));
-  EXPECT_FALSE (refine::insideConvexHull ({0, 0}, {{-1, 0}, {1, 0}}));
-  EXPECT_FALSE (refine::insideConvexHull ({0, 0}, {{-1, 0}, {1, 0}, {2, 0}, {-3, 0}})) << "collinear";
-  EXPECT_FALSE (refine::insideConvexHull ({0, 0}, {{0, 0}, {0, 0}, {0, 0}})) << "coincident with the query";
+  EXPECT_FALSE (refine::detail::insideConvexHull ({0, 0}, {}));
+  EXPECT_FALSE (refine::detail::insideConvexHull ({0, 0}, {{-1, 0}, {1, 0}}));
+  EXPECT_FALSE (refine::detail::insideConvexHull ({0, 0}, {{-1, 0}, {1, 0}, {2, 0}, {-3, 0}})) << "collinear";
+  EXPECT_FALSE (refine::detail::insideConvexHull ({0, 0}, {{0, 0}, {0, 0}, {0, 0}})) << "coincident with the query";
 }
 
 TEST (ConvexHull, AgreesWithMonotoneChainOnRandomSets)
@@ -91,7 +91,7 @@ TEST (ConvexHull, AgreesWithMonotoneChainOnRandomSets)
       p = {u (rng), u (rng)};
     const Eigen::Vector2d q (u (rng) * 1.2, u (rng) * 1.2);
     const bool expected = insideByMonotoneChain (q, pts);
-    ASSERT_EQ (refine::insideConvexHull (q, pts), expected) << "trial " << trial;
+    ASSERT_EQ (refine::detail::insideConvexHull (q, pts), expected) << "trial " << trial;
     (expected ? inside : outside)++;
   }
   EXPECT_GT (inside, 300);
@@ -116,7 +116,8 @@ TEST (ConvexHull, InvariantUnderRigidMotion)
     }
     const Eigen::Vector2d q (u (rng), u (rng));
     // Far from the boundary the answer cannot depend on rounding.
-    EXPECT_EQ (refine::insideConvexHull (q, pts), refine::insideConvexHull (rotation * q + shift, moved));
+    EXPECT_EQ (refine::detail::insideConvexHull (q, pts),
+               refine::detail::insideConvexHull (rotation * q + shift, moved));
   }
 }
 
@@ -125,7 +126,7 @@ TEST (PointGridHash, AgreesWithBruteForce)
   std::mt19937_64 rng (3);
   std::uniform_real_distribution<double> u (-2.0, 2.0);
   const double cell = 0.3;
-  refine::PointGridHash grid (cell);
+  refine::detail::PointGridHash grid (cell);
   std::vector<Eigen::Vector3d> stored;
   for (int i = 0; i < 400; ++i)
   {
@@ -150,7 +151,7 @@ TEST (PointGridHash, AgreesWithBruteForce)
 
 TEST (PointGridHash, StrictDistanceAndEmpty)
 {
-  refine::PointGridHash grid (1.0);
+  refine::detail::PointGridHash grid (1.0);
   EXPECT_FALSE (grid.anyCloserThan ({0, 0, 0}, 1.0));
   grid.insert ({0.5, 0, 0});
   EXPECT_FALSE (grid.anyCloserThan ({1.5, 0, 0}, 1.0)) << "exactly rho away is not closer than rho";

@@ -13,7 +13,7 @@
 #pragma once
 
 #include <pcl_ppss/codec/displacement_coder.h>
-#include <pcl_ppss/codec/stream_format.h>
+#include <pcl_ppss/codec/stream_header.h>
 #include <pcl_ppss/common/progress.h>
 #include <pcl_ppss/mls/curvature_field.h>
 #include <pcl_ppss/pcl_ppss_export.h>

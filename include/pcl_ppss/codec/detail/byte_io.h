@@ -3,6 +3,7 @@
  * \file byte_io.h
  * \brief Little-endian fixed-size fields in a byte vector, and a reader that never reads past its end,
  * plus the CRC-32 of the chunks (Boost.CRC's crc_32_type: the IEEE 802.3 / zlib polynomial).
+ * Internal to the codec, not API: not installed.
  */
 #pragma once
 
@@ -15,6 +16,7 @@
 
 namespace pcl_ppss {
 namespace codec {
+namespace detail {
 
 /** \brief CRC-32 (IEEE 802.3, as zlib and PNG) of \a size bytes. */
 inline std::uint32_t
@@ -113,5 +115,6 @@ private:
   bool failed_ = false;
 };
 
+} // namespace detail
 } // namespace codec
 } // namespace pcl_ppss

@@ -4,16 +4,12 @@
  * \brief The .ppss stream (docs/FORMAT.md): a versioned header, the base-set chunk and one chunk per
  * level, each chunk with its byte length and CRC-32. Reading validates every field before anything
  * is allocated from it.
+ * Internal to the codec, not API: not installed. The header's fields are public (codec/stream_header.h).
  */
 #pragma once
 
-#include <pcl_ppss/codec/base_set_coder.h>
-#include <pcl_ppss/codec/displacement_coder.h>
-#include <pcl_ppss/mls/weight_kernel.h>
+#include <pcl_ppss/codec/stream_header.h>
 #include <pcl_ppss/pcl_ppss_export.h>
-#include <pcl_ppss/refine/level_schedule.h>
-
-#include <Eigen/Core>
 
 #include <cstddef>
 #include <cstdint>
@@ -22,56 +18,13 @@
 
 namespace pcl_ppss {
 namespace codec {
+namespace detail {
 
 constexpr std::uint8_t stream_magic[4] = {'P', 'P', 'S', 'S'};
-/** \brief The version this encoder writes by default: 3, version 2 (fits weighted by the compact
- * kernel, neighbourhoods from a cell grid: mls::WeightKernel::Compact) with a spacing chunk after the
- * base chunk, the local level schedule (codec/spacing_coder.h). The encoder writes version 2 for the
- * uniform schedule, 1 for the Gaussian kernel. */
-constexpr std::uint16_t stream_version = 3;
-/** \brief The oldest version this decoder reads: 1, fits weighted by the Gaussian cut at the header's
- * cutoff, neighbourhoods in PCL's kd-tree order. A version selects the surface the displacements refer to. */
-constexpr std::uint16_t oldest_stream_version = 1;
-constexpr unsigned int max_stream_levels = 16;
 /** \brief The largest h_i / rho_i a stream may ask for (bounds the candidates per point). */
 constexpr double max_h_over_rho = 16.0;
 /** \brief The largest base set a stream may announce. */
 constexpr std::uint32_t max_stream_base_points = 1u << 24;
-
-/** \brief Everything the decoder needs before the chunks (docs/FORMAT.md, "Header"). */
-struct StreamHeader
-{
-  std::uint16_t version = stream_version;
-  std::uint16_t flags = 0;                 ///< reserved, 0
-  std::uint64_t input_points = 0;          ///< |R| (finite points), for statistics
-  Eigen::Vector3d box_min = Eigen::Vector3d::Zero ();
-  Eigen::Vector3d box_max = Eigen::Vector3d::Zero ();
-  double error_bound = 0.0;                ///< e, relative to the diagonal D of the box
-  double displacement_step = 0.0;          ///< quantizer step (2 e D)
-  double grid_step = 0.0;                  ///< base-set grid step
-  std::uint8_t grid_depth = 0;             ///< bits per axis of the base-set grid
-  std::uint8_t polynomial_order = 2;       ///< m of every fit
-  std::uint8_t max_rounds = 16;            ///< reference-plane rounds of every projection
-  ContextMode context_mode = ContextMode::Neighbourhood;
-  double cutoff = 3.0;                     ///< neighbourhood radius of every fit, in units of its h
-  double final_h = 0.0;                    ///< width of the final normals/curvature pass (0: default)
-  std::uint32_t base_points = 0;           ///< |P_0|
-  std::vector<refine::LevelParameters> schedule;  ///< (rho_i, h_i) of every level
-
-  double diagonal () const { return (box_max - box_min).norm (); }
-  /** \brief The weight of every fit, by the version (1: Gaussian, 2: compact). */
-  mls::WeightKernel kernel () const { return version >= 2 ? mls::WeightKernel::Compact : mls::WeightKernel::Gaussian; }
-  /** \brief A spacing chunk follows the base chunk and schedules the levels locally (version 3). */
-  bool localSchedule () const { return version >= 3; }
-  QuantizationGrid grid () const
-  {
-    QuantizationGrid g;
-    g.origin = box_min;
-    g.step = grid_step;
-    g.depth = grid_depth;
-    return g;
-  }
-};
 
 /** \brief Field ranges a header must satisfy (docs/FORMAT.md, "Validation"): empty when it does, else
  * what is wrong. readHeader applies it; the encoder checks its parameters with it before coding. */
@@ -129,5 +82,6 @@ PCL_PPSS_EXPORT ReadStatus
 readChunk (const std::uint8_t* data, std::size_t size, std::size_t& position, std::uint8_t expected_tag,
            const std::uint8_t*& payload, std::size_t& payload_size, std::string& error);
 
+} // namespace detail
 } // namespace codec
 } // namespace pcl_ppss

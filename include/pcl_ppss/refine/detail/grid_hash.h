@@ -3,6 +3,7 @@
  * \file grid_hash.h
  * \brief A uniform grid hash of points for the sequential acceptance pass of the refinement
  * (Sec. 4.1, criterion 1: no accepted point closer than rho).
+ * Internal to the refinement, not API: not installed.
  */
 #pragma once
 
@@ -15,6 +16,7 @@
 
 namespace pcl_ppss {
 namespace refine {
+namespace detail {
 
 /** \brief Points bucketed in cubic cells of a fixed size; answers "is any point closer than r"
  * for r up to the cell size by looking at the 27 cells around the query.
@@ -62,5 +64,6 @@ private:
   std::vector<std::int64_t> next_;        ///< the cell's previous point, -1 at its first
 };
 
+} // namespace detail
 } // namespace refine
 } // namespace pcl_ppss

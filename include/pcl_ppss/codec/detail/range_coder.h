@@ -4,6 +4,8 @@
  * \brief A binary adaptive range coder (32-bit range, 64-bit low with carry propagation, 11-bit
  * probabilities) and the two ways symbols are built from its decisions: adaptive bit trees and
  * raw (equiprobable) bits. Integer arithmetic only, so encoder and decoder agree on every machine.
+ * Internal to the codec, not API: installed only because codec/displacement_coder.h's
+ * DisplacementModels holds its models; it may change in any release.
  */
 #pragma once
 
@@ -15,6 +17,7 @@
 
 namespace pcl_ppss {
 namespace codec {
+namespace detail {
 
 /** \brief Probability that the next decision is 0, in units of 2^-11, adapted after every decision. */
 class AdaptiveBit
@@ -101,5 +104,6 @@ private:
   std::vector<AdaptiveBit> nodes_;
 };
 
+} // namespace detail
 } // namespace codec
 } // namespace pcl_ppss

@@ -3,6 +3,7 @@
  * \file convex_hull.h
  * \brief The boundary criterion of the refinement operator (Sec. 4.1, criterion 2): is a candidate
  * inside the 2-D convex hull of its neighbours' projections?
+ * Internal to the refinement, not API: not installed.
  */
 #pragma once
 
@@ -14,6 +15,7 @@
 
 namespace pcl_ppss {
 namespace refine {
+namespace detail {
 
 /** \brief True when \a point lies strictly inside the convex hull of \a points (2-D).
  *
@@ -28,5 +30,6 @@ namespace refine {
 PCL_PPSS_EXPORT bool
 insideConvexHull (const Eigen::Vector2d& point, const std::vector<Eigen::Vector2d>& points);
 
+} // namespace detail
 } // namespace refine
 } // namespace pcl_ppss

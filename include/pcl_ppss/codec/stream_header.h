@@ -1,0 +1,70 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * \file stream_header.h
+ * \brief The header of a .ppss stream (docs/FORMAT.md, "Header") as describeStream reports it, and
+ * the versions and level count a stream may have. Writing and reading it, and the chunks, are the
+ * codec's internals (codec/detail/stream_format.h).
+ */
+#pragma once
+
+#include <pcl_ppss/codec/base_set_coder.h>
+#include <pcl_ppss/codec/displacement_coder.h>
+#include <pcl_ppss/mls/weight_kernel.h>
+#include <pcl_ppss/refine/level_schedule.h>
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <vector>
+
+namespace pcl_ppss {
+namespace codec {
+
+/** \brief The version this encoder writes by default: 3, version 2 (fits weighted by the compact
+ * kernel, neighbourhoods from a cell grid: mls::WeightKernel::Compact) with a spacing chunk after the
+ * base chunk, the local level schedule (codec/spacing_coder.h). The encoder writes version 2 for the
+ * uniform schedule, 1 for the Gaussian kernel. */
+constexpr std::uint16_t stream_version = 3;
+/** \brief The oldest version this decoder reads: 1, fits weighted by the Gaussian cut at the header's
+ * cutoff, neighbourhoods in PCL's kd-tree order. A version selects the surface the displacements refer to. */
+constexpr std::uint16_t oldest_stream_version = 1;
+/** \brief The most levels a stream may hold (above the base set). */
+constexpr unsigned int max_stream_levels = 16;
+
+/** \brief Everything the decoder needs before the chunks (docs/FORMAT.md, "Header"). */
+struct StreamHeader
+{
+  std::uint16_t version = stream_version;
+  std::uint16_t flags = 0;                 ///< reserved, 0
+  std::uint64_t input_points = 0;          ///< |R| (finite points), for statistics
+  Eigen::Vector3d box_min = Eigen::Vector3d::Zero ();
+  Eigen::Vector3d box_max = Eigen::Vector3d::Zero ();
+  double error_bound = 0.0;                ///< e, relative to the diagonal D of the box
+  double displacement_step = 0.0;          ///< quantizer step (2 e D)
+  double grid_step = 0.0;                  ///< base-set grid step
+  std::uint8_t grid_depth = 0;             ///< bits per axis of the base-set grid
+  std::uint8_t polynomial_order = 2;       ///< m of every fit
+  std::uint8_t max_rounds = 16;            ///< reference-plane rounds of every projection
+  ContextMode context_mode = ContextMode::Neighbourhood;
+  double cutoff = 3.0;                     ///< neighbourhood radius of every fit, in units of its h
+  double final_h = 0.0;                    ///< width of the final normals/curvature pass (0: default)
+  std::uint32_t base_points = 0;           ///< |P_0|
+  std::vector<refine::LevelParameters> schedule;  ///< (rho_i, h_i) of every level
+
+  double diagonal () const { return (box_max - box_min).norm (); }
+  /** \brief The weight of every fit, by the version (1: Gaussian, 2: compact). */
+  mls::WeightKernel kernel () const { return version >= 2 ? mls::WeightKernel::Compact : mls::WeightKernel::Gaussian; }
+  /** \brief A spacing chunk follows the base chunk and schedules the levels locally (version 3). */
+  bool localSchedule () const { return version >= 3; }
+  QuantizationGrid grid () const
+  {
+    QuantizationGrid g;
+    g.origin = box_min;
+    g.step = grid_step;
+    g.depth = grid_depth;
+    return g;
+  }
+};
+
+} // namespace codec
+} // namespace pcl_ppss
