@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/common/thread_count.h>
 #include <pcl_ppss/eval/error_measures.h>
-
-#include "../thread_count.h"
 
 #include <pcl/common/point_tests.h>
 #include <pcl/console/print.h>
@@ -11,10 +10,6 @@
 #include <cmath>
 #include <limits>
 #include <random>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace pcl_ppss {
 namespace eval {
@@ -48,7 +43,7 @@ template <typename State, typename Body>
 bool
 forEachInChunks (std::size_t n, unsigned int threads, std::size_t chunk, const ProgressCallback& progress, Body body)
 {
-  const int thread_count = pcl_ppss::detail::threadCount (threads);
+  const int thread_count = pcl_ppss::threadCount (threads);
   for (std::size_t done = 0; done < n;)
   {
     const auto begin = static_cast<std::ptrdiff_t> (done);

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/common/thread_count.h>
 #include <pcl_ppss/refine/adaptive_refinement.h>
 #include <pcl_ppss/refine/hierarchy_builder.h>
 
@@ -84,7 +85,7 @@ refineAdaptively (const Hierarchy& in, const AdaptiveOptions& options, Hierarchy
     const ProgressSpan final_span (options.progress, 700, 1000);
     const auto report = [&final_span] (double f) { return final_span.fraction (f); };
     if (!detail::computeHierarchyGeometry (out, options.mls, widths, options.curvature_field,
-                                           detail::threadCount (options.threads), report))
+                                           threadCount (options.threads), report))
     {
       error = "cancelled";
       return false;

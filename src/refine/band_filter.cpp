@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/common/thread_count.h>
 #include <pcl_ppss/mls/neighbour_index.h>
 #include <pcl_ppss/mls/mls_projection.h>
 #include <pcl_ppss/refine/band_filter.h>
@@ -67,7 +68,7 @@ namespace {
 struct FilterState
 {
   FilterState (const Hierarchy& h, const BandFilterOptions& o, Hierarchy& result, std::string& e)
-  : in (h), options (o), out (result), error (e), threads (detail::threadCount (o.threads))
+  : in (h), options (o), out (result), error (e), threads (threadCount (o.threads))
   {}
   /** Progress in thousandths of the whole filtering: \a stage of \c stages, \a fraction done. */
   bool report (std::size_t stage, double fraction) const

@@ -1,12 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/common/thread_count.h>
 #include <pcl_ppss/mls/cell_grid.h>
 #include <pcl_ppss/mls/gather_neighbourhood.h>
 #include <pcl_ppss/mls/mls_parameters.h>
 #include <pcl_ppss/mls/point_spacing.h>
 #include <pcl_ppss/mls/reference_plane.h>
 #include <pcl_ppss/refine/base_selection.h>
-
-#include "../thread_count.h"
 
 #include <pcl/common/point_tests.h>
 #include <pcl/search/kdtree.h>
@@ -315,7 +314,7 @@ selectBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const 
   const SamplerSearch search (reference, params);
   Selection s{*reference, search, params, options, seededPermutation (reference->size (), options.seed),
               std::vector<std::uint8_t> (reference->size (), 0),
-              std::vector<BaseTestScratch> (static_cast<std::size_t> (pcl_ppss::detail::threadCount (options.threads))),
+              std::vector<BaseTestScratch> (static_cast<std::size_t> (pcl_ppss::threadCount (options.threads))),
               selection, statistics};
   if (!selectionPass (s))
   {

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/common/thread_count.h>
 #include <pcl_ppss/mls/neighbour_index.h>
 #include <pcl_ppss/mls/mls_projection.h>
 #include <pcl_ppss/refine/candidates.h>
@@ -283,7 +284,7 @@ struct BuildState
 {
   BuildState (const BuildOptions& o, Hierarchy& h, std::string& e)
   : options (o), out (h), error (e), progress (o.progress, o.schedule.size () + (o.final_width > 0.0 ? 1 : 0)),
-    threads (detail::threadCount (o.threads))
+    threads (threadCount (o.threads))
   {}
   /** Sets the error "cancelled" and returns false. */
   bool cancelled () const

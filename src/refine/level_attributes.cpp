@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/common/thread_count.h>
 #include <pcl_ppss/mls/cell_grid.h>
 #include <pcl_ppss/refine/level_attributes.h>
 
@@ -99,7 +100,7 @@ void
 predictLevelAttributes (const Hierarchy& hierarchy, std::size_t step, const mls::MLSParameters& params,
                         unsigned int threads, AttributeTable& table)
 {
-  interpolateLevel (hierarchy, step, params, detail::threadCount (threads), table);
+  interpolateLevel (hierarchy, step, params, threadCount (threads), table);
 }
 
 bool
@@ -112,7 +113,7 @@ interpolateLevelAttributes (const Hierarchy& hierarchy, const AttributeTable& ba
   out.channels = base.channels;
   out.values.assign (base.channels * hierarchy.points.size (), 0.0f);
   std::copy (base.values.begin (), base.values.end (), out.values.begin ());
-  const int thread_count = detail::threadCount (threads);
+  const int thread_count = threadCount (threads);
   for (std::size_t step = 0; step < hierarchy.statistics.size (); ++step)
     interpolateLevel (hierarchy, step, params, thread_count, out);
   return true;

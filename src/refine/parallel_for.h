@@ -6,16 +6,12 @@
  */
 #pragma once
 
-#include "../thread_count.h"
-
 #include <algorithm>
 #include <cstddef>
 
 namespace pcl_ppss {
 namespace refine {
 namespace detail {
-
-using pcl_ppss::detail::threadCount;
 
 /** \brief Run body(i, scratch) for i in [0, n) in parallel, in chunks, each thread with its own
  * Scratch; body must write only outputs indexed by i. Calls report(fraction) from the calling thread

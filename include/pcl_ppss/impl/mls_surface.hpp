@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <pcl_ppss/common/thread_count.h>
 #include <pcl_ppss/mls_surface.h>
 
 #include <pcl/common/point_tests.h>
@@ -11,10 +12,6 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 template <typename PointT>
 void
@@ -141,9 +138,7 @@ pcl_ppss::MLSSurface<PointT>::projectAll (const std::vector<Eigen::Vector3d>& qu
   // Chunks bound the time between progress reports; inside a chunk points are independent, so the
   // schedule cannot change any result.
   constexpr std::size_t chunk = 1u << 14;
-#ifdef _OPENMP
-  const int threads = threads_ == 0 ? omp_get_max_threads () : static_cast<int> (threads_);
-#endif
+  [[maybe_unused]] const int threads = pcl_ppss::threadCount (threads_); // unused without OpenMP
   for (std::size_t begin = 0; begin < total; begin += chunk)
   {
     const std::ptrdiff_t end = static_cast<std::ptrdiff_t> (std::min (total, begin + chunk));

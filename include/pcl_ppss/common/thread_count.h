@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * \file thread_count.h
- * \brief (internal) The threads a parallel stage uses: the requested count, or OpenMP's default for 0.
+ * \brief The threads a parallel loop uses: the requested count, or OpenMP's default for 0. The one
+ * rule of every setNumberOfThreads (the cores, eval/ and the PCL shells' templates).
  */
 #pragma once
 
@@ -10,9 +11,8 @@
 #endif
 
 namespace pcl_ppss {
-namespace detail {
 
-/** \brief \a requested, or OpenMP's default for 0 (1 without OpenMP). */
+/** \brief \a requested, or OpenMP's default (omp_get_max_threads) for 0; 1 without OpenMP. */
 inline int
 threadCount (unsigned int requested)
 {
@@ -24,5 +24,4 @@ threadCount (unsigned int requested)
 #endif
 }
 
-} // namespace detail
 } // namespace pcl_ppss
