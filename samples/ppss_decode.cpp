@@ -119,7 +119,7 @@ main (int argc, char** argv)
   if (s.truncated)
     print_warn (stderr, "%s is cut short: it holds %zu of its %d levels completely; decoded those.\n", in_path.c_str (),
                 s.levels.size (), s.levels_in_stream);
-  if (!pcl_ppss::tools::saveCloudAtomically (out_path, pcl_ppss::tools::levelCloud (cloud, hierarchy, cloud.size ())))
+  if (!pcl_ppss::tools::saveCloudAtomically (out_path, pcl_ppss::tools::levelCloud (hierarchy, cloud.size ())))
     return EXIT_FAILURE;
   const std::size_t coded_levels = s.levels.size ();
   for (std::size_t i = coded_levels; i < hierarchy.statistics.size (); ++i)

@@ -207,7 +207,7 @@ main (int argc, char** argv)
     return EXIT_FAILURE;
   const double seconds = timer.toc () / 1000.0;
   const double fine_mean = reportLevels (output, hierarchy, options.gains);
-  if (!pcl_ppss::tools::saveCloudAtomically (out_path, pcl_ppss::tools::levelCloud (output, hierarchy, output.size ())))
+  if (!pcl_ppss::tools::saveCloudAtomically (out_path, pcl_ppss::tools::levelCloud (hierarchy, output.size ())))
     return EXIT_FAILURE;
   print_info (stderr, "Filtered %s: %d levels, %zu points, %.2f s; wrote %s.\n", in_path.c_str (),
               hierarchy.levelCount () - 1, output.size (), seconds, out_path.c_str ());

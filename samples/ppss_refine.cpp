@@ -201,14 +201,14 @@ writeOutputs (const RefineOptions& o, const pcl::PointCloud<pcl::PointNormal>& o
               const pcl_ppss::refine::Hierarchy& hierarchy)
 {
   pcl_ppss::tools::OutputFiles files;
-  if (!files.addCloud (o.out_path, pcl_ppss::tools::levelCloud (output, hierarchy, output.size ())))
+  if (!files.addCloud (o.out_path, pcl_ppss::tools::levelCloud (hierarchy, output.size ())))
     return false;
   std::vector<std::string> lines = {o.out_path + " (" + std::to_string (output.size ()) + " points)"};
   if (!o.levels_prefix.empty ())
     for (int k = 0; k < hierarchy.levelCount (); ++k)
     {
       const std::string path = o.levels_prefix + "_level" + std::to_string (k) + ".pcd";
-      if (!files.addCloud (path, pcl_ppss::tools::levelCloud (output, hierarchy, hierarchy.prefixSize (k))))
+      if (!files.addCloud (path, pcl_ppss::tools::levelCloud (hierarchy, hierarchy.prefixSize (k))))
         return false;
       lines.push_back (path + " (" + std::to_string (hierarchy.prefixSize (k)) + " points)");
     }

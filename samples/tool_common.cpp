@@ -272,18 +272,13 @@ checkFinitePoints (const std::string& path, const pcl::PointCloud<pcl::PointNorm
 }
 
 pcl::PCLPointCloud2
-levelCloud (const pcl::PointCloud<pcl::PointNormal>& cloud, const refine::Hierarchy& hierarchy, std::size_t count)
+levelCloud (const refine::Hierarchy& hierarchy, std::size_t count)
 {
+  pcl::PointCloud<pcl::PointNormal> prefix;
+  hierarchyToCloud (hierarchy, prefix, count);
   pcl::PCLPointCloud2 out;
-  if (count >= cloud.size ())
-    pcl::toPCLPointCloud2 (cloud, out); // the whole cloud: no prefix copy
-  else
-  {
-    pcl::PointCloud<pcl::PointNormal> prefix;
-    prefix.assign (cloud.begin (), cloud.begin () + static_cast<std::ptrdiff_t> (count), static_cast<pcl::index_t> (count));
-    pcl::toPCLPointCloud2 (prefix, out);
-  }
-  const std::size_t points = std::min (count, cloud.size ());
+  pcl::toPCLPointCloud2 (prefix, out);
+  const std::size_t points = prefix.size ();
   std::vector<float> level (points), displacement (points);
   for (std::size_t i = 0; i < points; ++i)
   {

@@ -135,10 +135,9 @@ bool decodeStreamFile (const std::string& path, PPSSCodec<pcl::PointXYZ>& codec,
  * max_coordinate; else one error naming \a path and the remedy (smaller gains), and false. */
 bool checkFinitePoints (const std::string& path, const pcl::PointCloud<pcl::PointNormal>& cloud);
 
-/** \brief P_k (the first \a count points of \a cloud, which holds a hierarchy's points in order) with
- * two float fields more: level (0 = base set) and displacement (Eq. 4; 0 for the base set). */
-pcl::PCLPointCloud2 levelCloud (const pcl::PointCloud<pcl::PointNormal>& cloud, const refine::Hierarchy& hierarchy,
-                                std::size_t count);
+/** \brief The first \a count points of \a hierarchy (P_k for prefixSize (k); hierarchyToCloud's PointNormal)
+ * with two float fields more: level (0 = base set) and displacement (Eq. 4; 0 for the base set). */
+pcl::PCLPointCloud2 levelCloud (const refine::Hierarchy& hierarchy, std::size_t count);
 
 /** \brief Add a FLOAT32 field \a name with one value per point to \a cloud (e.g. "level" or
  * "displacement", which ppss_view colours by). \return false when the sizes differ. */

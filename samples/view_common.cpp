@@ -121,7 +121,7 @@ loadForView (const std::string& path, const ViewLoadOptions& options)
     if (codec.getStatistics ().truncated)
       pcl::console::print_warn ("%s is cut short: showing its %zu complete levels.\n", file.c_str (),
                                 codec.getStatistics ().levels.size ());
-    return pcl::make_shared<pcl::PCLPointCloud2> (levelCloud (decoded, codec.getHierarchy (), decoded.size ()));
+    return pcl::make_shared<pcl::PCLPointCloud2> (levelCloud (codec.getHierarchy (), decoded.size ()));
   }
   if (ext != ".pcd" && ext != ".ply")
   {

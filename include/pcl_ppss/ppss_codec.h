@@ -12,8 +12,10 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <iosfwd>
+#include <limits>
 #include <string>
 
 namespace pcl_ppss {
@@ -159,10 +161,12 @@ private:
   std::size_t skipped_non_finite_ = 0;
 };
 
-/** \brief The points of a hierarchy (xyz, and normal and curvature where PointOutT has them). */
+/** \brief The first \a count points of a hierarchy (all by default; P_k for hierarchy.prefixSize (k)):
+ * xyz, and normal and curvature where PointOutT has them, the other fields default. */
 template <typename PointOutT>
 void
-hierarchyToCloud (const refine::Hierarchy& hierarchy, pcl::PointCloud<PointOutT>& out);
+hierarchyToCloud (const refine::Hierarchy& hierarchy, pcl::PointCloud<PointOutT>& out,
+                  std::size_t count = std::numeric_limits<std::size_t>::max ());
 
 } // namespace pcl_ppss
 

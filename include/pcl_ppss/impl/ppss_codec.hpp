@@ -7,6 +7,7 @@
 #include <pcl/console/print.h>
 #include <pcl/type_traits.h>
 
+#include <algorithm>
 #include <istream>
 #include <iterator>
 #include <ostream>
@@ -109,10 +110,10 @@ pcl_ppss::PPSSCodec<PointT>::decode (const std::uint8_t* data, std::size_t size,
 
 template <typename PointOutT>
 void
-pcl_ppss::hierarchyToCloud (const refine::Hierarchy& hierarchy, pcl::PointCloud<PointOutT>& out)
+pcl_ppss::hierarchyToCloud (const refine::Hierarchy& hierarchy, pcl::PointCloud<PointOutT>& out, std::size_t count)
 {
-  out.resize (hierarchy.points.size ());
-  for (std::size_t k = 0; k < hierarchy.points.size (); ++k)
+  out.resize (std::min (count, hierarchy.points.size ()));
+  for (std::size_t k = 0; k < out.size (); ++k)
   {
     PointOutT& p = out[k];
     p = PointOutT ();
