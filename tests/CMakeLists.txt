@@ -2,7 +2,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One executable per layer; data paths arrive as arguments (--data-dir), never in the source.
+# One executable per layer; data paths arrive as arguments (--data-dir), never in the source. Those that
+# load the bundled models (test::loadCloud) add test_data.cpp and link pcl_io.
 function(pcl_ppss_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE pcl_ppss GTest::gtest)
@@ -22,7 +23,8 @@ pcl_ppss_add_test(test_mls
   test_main.cpp)
 pcl_ppss_add_test(test_mls_shells
   test_mls_smoothing.cpp
-  test_main.cpp)
+  test_main.cpp
+  test_data.cpp)
 target_link_libraries(test_mls_shells PRIVATE pcl_io)
 pcl_ppss_add_test(test_eval
   eval/test_triangle_mesh.cpp
@@ -32,7 +34,8 @@ pcl_ppss_add_test(test_eval
 target_link_libraries(test_eval PRIVATE pcl_io)
 pcl_ppss_add_test(test_hierarchy_sampler
   test_ppss_base_sampler.cpp
-  test_main.cpp)
+  test_main.cpp
+  test_data.cpp)
 target_link_libraries(test_hierarchy_sampler PRIVATE pcl_io)
 
 pcl_ppss_add_test(test_shell_conventions
@@ -45,12 +48,14 @@ pcl_ppss_add_test(test_refine_parts
   test_main.cpp)
 pcl_ppss_add_test(test_hierarchy_refiner
   refine/test_ppss_refiner.cpp
-  test_main.cpp)
+  test_main.cpp
+  test_data.cpp)
 target_link_libraries(test_hierarchy_refiner PRIVATE pcl_io)
 pcl_ppss_add_test(test_refine_stages
   refine/test_band_filter.cpp
   refine/test_adaptive_refinement.cpp
-  test_main.cpp)
+  test_main.cpp
+  test_data.cpp)
 target_link_libraries(test_refine_stages PRIVATE pcl_io)
 
 pcl_ppss_add_test(test_codec_parts
@@ -61,7 +66,8 @@ pcl_ppss_add_test(test_ppss_codec
   codec/test_codec_stages.cpp
   codec/test_stream_versions.cpp
   codec/test_local_schedule.cpp
-  test_main.cpp)
+  test_main.cpp
+  test_data.cpp)
 target_link_libraries(test_ppss_codec PRIVATE pcl_io)
 
 # One-way layers (common -> mls -> refine -> codec -> PCL shells -> eval): no core includes a shell.

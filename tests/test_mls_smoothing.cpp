@@ -7,7 +7,6 @@
 #include <pcl_ppss/mls_smoothing.h>
 #include <pcl_ppss/point_spacing.h>
 
-#include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 
 #include <gtest/gtest.h>
@@ -25,14 +24,6 @@ toCloud (const mls::Neighbourhood& samples)
   auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
   for (const auto& p : samples.positions)
     cloud->push_back (pcl::PointXYZ (static_cast<float> (p.x ()), static_cast<float> (p.y ()), static_cast<float> (p.z ())));
-  return cloud;
-}
-
-pcl::PointCloud<pcl::PointXYZ>::Ptr
-loadBunny ()
-{
-  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
-  EXPECT_EQ (pcl::io::loadPCDFile (test::dataPath ("bunny.pcd"), *cloud), 0);
   return cloud;
 }
 
@@ -110,7 +101,7 @@ TEST (MLSSurface, RefusesBadSetups)
 TEST (MLSSmoothing, OutputIsBitIdenticalForOneAndTwoThreads)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  const auto bunny = loadBunny ();
+  const auto bunny = test::loadCloud ("bunny.pcd");
   const double h = 2.0 * estimatePointSpacing (*bunny);
   const auto one = smooth<pcl::PointNormal> (bunny, h, 1);
   const auto two = smooth<pcl::PointNormal> (bunny, h, 2);
@@ -122,7 +113,7 @@ TEST (MLSSmoothing, OutputIsBitIdenticalForOneAndTwoThreads)
 TEST (MLSSmoothing, SmoothedBunnyLiesOnTheMesh)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  const auto bunny = loadBunny ();
+  const auto bunny = test::loadCloud ("bunny.pcd");
   pcl::PolygonMesh polygon_mesh;
   ASSERT_EQ (pcl::io::loadPLYFile (test::dataPath ("bunny.ply"), polygon_mesh), 0);
   eval::TriangleMesh mesh;

@@ -8,7 +8,6 @@
 
 #include <pcl/common/io.h>
 #include <pcl/common/point_tests.h>
-#include <pcl/io/pcd_io.h>
 
 #include <gtest/gtest.h>
 
@@ -30,14 +29,6 @@ toCloud (const mls::Neighbourhood& samples)
   auto cloud = pcl::make_shared<Cloud> ();
   for (const auto& p : samples.positions)
     cloud->push_back (pcl::PointXYZ (static_cast<float> (p.x ()), static_cast<float> (p.y ()), static_cast<float> (p.z ())));
-  return cloud;
-}
-
-Cloud::Ptr
-loadData (const std::string& name)
-{
-  auto cloud = pcl::make_shared<Cloud> ();
-  EXPECT_EQ (pcl::io::loadPCDFile (test::dataPath (name), *cloud), 0) << name;
   return cloud;
 }
 
@@ -130,7 +121,7 @@ TEST (PPSSBaseSampler, NoTwoBasePointsAreWithinH)
   for (const bool coverage : {false, true})
   {
     PPSSBaseSampler<pcl::PointXYZ> sampler;
-    const auto bunny = loadData ("bunny.pcd");
+    const auto bunny = test::loadCloud ("bunny.pcd");
     const auto base = sample (bunny, [&] (auto& s) { s.setCoveragePass (coverage); }, &sampler);
     const double h = sampler.getUsedGaussianWidth ();
     ASSERT_GT (base.size (), bunny->size () / 50);
@@ -149,7 +140,7 @@ TEST (PPSSBaseSampler, CoveragePassCoversEveryReferencePointWithinH)
   for (const char* name : {"bunny.pcd", "fandisk.pcd"})
   {
     PPSSBaseSampler<pcl::PointXYZ> sampler;
-    const auto cloud = loadData (name);
+    const auto cloud = test::loadCloud (name);
     const auto base = sample (cloud, defaults, &sampler);
     ASSERT_FALSE (base.empty ());
     EXPECT_EQ (uncoveredCount (*cloud, allIndices (*cloud), base, sampler.getUsedGaussianWidth ()), 0u) << name;
@@ -163,7 +154,7 @@ TEST (PPSSBaseSampler, WithoutCoverageCurvedAndSharpPartsAreLeftOpen)
   // A thin cylinder (radius 0.05, the whole circumference; h = 0.04: the 3h neighbourhood wraps around
   // it) and the sharp-edged fandisk: there the two planes disagree and the paper's rule leaves holes.
   const auto cylinder = toCloud (test::sampleCylinder (0.05, 0.01, M_PI * 0.05, 0.0, 3));
-  const auto fandisk = loadData ("fandisk.pcd");
+  const auto fandisk = test::loadCloud ("fandisk.pcd");
   for (const auto& cloud : {cylinder, fandisk})
   {
     const double h = cloud == cylinder ? 0.04 : 0.0;
@@ -184,7 +175,7 @@ TEST (PPSSBaseSampler, WithoutCoverageCurvedAndSharpPartsAreLeftOpen)
 TEST (PPSSBaseSampler, BaseSetShrinksAsHGrows)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  const auto bunny = loadData ("bunny.pcd");
+  const auto bunny = test::loadCloud ("bunny.pcd");
   const double spacing = estimatePointSpacing (*bunny);
   std::vector<std::size_t> counts;
   for (const double factor : {2.0, 3.0, 4.0})
@@ -198,7 +189,7 @@ TEST (PPSSBaseSampler, BaseSetShrinksAsHGrows)
 TEST (PPSSBaseSampler, ResultDoesNotDependOnTheThreads)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  const auto bunny = loadData ("bunny.pcd");
+  const auto bunny = test::loadCloud ("bunny.pcd");
   PPSSBaseSampler<pcl::PointXYZ> one, two;
   const auto a = sample (bunny, [] (auto& s) { s.setNumberOfThreads (1); }, &one);
   const auto b = sample (bunny, [] (auto& s) { s.setNumberOfThreads (2); }, &two);
@@ -216,7 +207,7 @@ TEST (PPSSBaseSampler, ResultDoesNotDependOnTheThreads)
 TEST (PPSSBaseSampler, SeedDecidesTheResult)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  const auto bunny = loadData ("bunny.pcd");
+  const auto bunny = test::loadCloud ("bunny.pcd");
   const auto a = sample (bunny, [] (auto& s) { s.setSeed (1); });
   const auto b = sample (bunny, [] (auto& s) { s.setSeed (1); });
   const auto c = sample (bunny, [] (auto& s) { s.setSeed (2); });
@@ -259,7 +250,7 @@ TEST (PPSSBaseSampler, EqualsTheSequentialRuleWhenEveryTestPasses)
 TEST (PPSSBaseSampler, IndicesRestrictTheReferenceSet)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  const auto bunny = loadData ("bunny.pcd");
+  const auto bunny = test::loadCloud ("bunny.pcd");
   // The half of the bunny with x below its mean, as indices.
   double mean_x = 0.0;
   for (const auto& p : *bunny)
@@ -468,7 +459,7 @@ TEST (PPSSBaseSampler, ProgressIsReportedAndCanCancel)
 TEST (PPSSBaseSampler, BunnyBaseSetIsThreeToSixPercent)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  const auto bunny = loadData ("bunny.pcd");
+  const auto bunny = test::loadCloud ("bunny.pcd");
   PPSSBaseSampler<pcl::PointXYZ> sampler;
   const auto base = sample (bunny, defaults, &sampler);
   const auto& stats = sampler.getStatistics ();

@@ -7,8 +7,6 @@
 
 #include "test_data.h"
 
-#include <pcl/io/pcd_io.h>
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -31,11 +29,10 @@ encodedBunny ()
 {
   static const EncodedBunny encoded = [] {
     EncodedBunny e;
-    Cloud bunny;
-    EXPECT_EQ (pcl::io::loadPCDFile (test::dataPath ("bunny.pcd"), bunny), 0);
+    const auto bunny = test::loadCloud ("bunny.pcd");
     PPSSCodec<pcl::PointXYZ> codec;
     std::ostringstream out;
-    EXPECT_TRUE (codec.encode (bunny, out)) << codec.getErrorMessage ();
+    EXPECT_TRUE (codec.encode (*bunny, out)) << codec.getErrorMessage ();
     e.stream = out.str ();
     e.reconstruction = codec.getHierarchy ();
     return e;

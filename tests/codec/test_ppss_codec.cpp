@@ -7,8 +7,6 @@
 
 #include "test_data.h"
 
-#include <pcl/io/pcd_io.h>
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -20,14 +18,6 @@ using namespace pcl_ppss;
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
 namespace {
-
-Cloud::Ptr
-load (const std::string& name)
-{
-  auto cloud = pcl::make_shared<Cloud> ();
-  EXPECT_EQ (pcl::io::loadPCDFile (test::dataPath (name), *cloud), 0);
-  return cloud;
-}
 
 std::string
 encode (const Cloud& cloud, double error_bound, unsigned int threads, PPSSCodec<pcl::PointXYZ>& codec,
@@ -67,7 +57,7 @@ expectIdentical (const refine::Hierarchy& a, const refine::Hierarchy& b)
 TEST (PPSSCodec, ClosedLoopBitIdenticalOnTheBunnyForOneAndTwoThreads)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  const auto bunny = load ("bunny.pcd");
+  const auto bunny = test::loadCloud ("bunny.pcd");
   PPSSCodec<pcl::PointXYZ> encoder1, encoder2;
   const std::string s1 = encode (*bunny, 1e-4, 1, encoder1);
   const std::string s2 = encode (*bunny, 1e-4, 2, encoder2);
@@ -104,7 +94,7 @@ TEST (PPSSCodec, ClosedLoopBitIdenticalOnTheBunnyForOneAndTwoThreads)
 TEST (PPSSCodec, BuffersAndStreamsGiveTheSameBytesAndPoints)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  const auto fandisk = load ("fandisk.pcd");
+  const auto fandisk = test::loadCloud ("fandisk.pcd");
   PPSSCodec<pcl::PointXYZ> to_stream, to_buffer;
   const std::string streamed = encode (*fandisk, 1e-3, 2, to_stream);
   to_buffer.setErrorBound (1e-3);
@@ -149,7 +139,7 @@ TEST (PPSSCodec, BuffersAndStreamsGiveTheSameBytesAndPoints)
 TEST (PPSSCodec, QuantizedDisplacementsAndBasePointsKeepTheirBounds)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  const auto fandisk = load ("fandisk.pcd");
+  const auto fandisk = test::loadCloud ("fandisk.pcd");
   PPSSCodec<pcl::PointXYZ> codec;
   const std::string stream = encode (*fandisk, 1e-3, 0, codec, 2);
   const auto& h = codec.getHierarchy ();
@@ -177,7 +167,7 @@ TEST (PPSSCodec, QuantizedDisplacementsAndBasePointsKeepTheirBounds)
 TEST (PPSSCodec, SmallerErrorBoundsCostMoreAndMeasureLess)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  const auto bunny = load ("bunny.pcd");
+  const auto bunny = test::loadCloud ("bunny.pcd");
   const double h_ref = default_h_over_spacing * estimatePointSpacing (*bunny);
   std::vector<std::size_t> sizes;
   std::vector<double> errors;
@@ -205,7 +195,7 @@ TEST (PPSSCodec, SmallerErrorBoundsCostMoreAndMeasureLess)
 TEST (PPSSCodec, MaxLevelAndCutStreamsDecodeCompleteLevels)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  const auto fandisk = load ("fandisk.pcd");
+  const auto fandisk = test::loadCloud ("fandisk.pcd");
   PPSSCodec<pcl::PointXYZ> encoder;
   const std::string stream = encode (*fandisk, 1e-3, 0, encoder, 3);
   const auto& full = encoder.getHierarchy ();
@@ -254,7 +244,7 @@ TEST (PPSSCodec, MaxLevelAndCutStreamsDecodeCompleteLevels)
 TEST (PPSSCodec, CorruptForeignAndWrongVersionStreamsAreRejected)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  const auto fandisk = load ("fandisk.pcd");
+  const auto fandisk = test::loadCloud ("fandisk.pcd");
   PPSSCodec<pcl::PointXYZ> encoder;
   const std::string stream = encode (*fandisk, 1e-3, 0, encoder, 2);
   std::mt19937 rng (21);
@@ -289,7 +279,7 @@ TEST (PPSSCodec, CorruptForeignAndWrongVersionStreamsAreRejected)
 TEST (PPSSCodec, NeighbourhoodContextsCodeTheBunnysDisplacementsInFewerBits)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  const auto bunny = load ("bunny.pcd");
+  const auto bunny = test::loadCloud ("bunny.pcd");
   PPSSCodec<pcl::PointXYZ> per_level, neighbourhood;
   per_level.setContextMode (codec::ContextMode::PerLevel);
   const std::string a = encode (*bunny, 1e-4, 0, per_level);
@@ -307,7 +297,7 @@ TEST (PPSSCodec, NeighbourhoodContextsCodeTheBunnysDisplacementsInFewerBits)
 TEST (PPSSCodec, OtherPointTypesAndBadInput)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  const auto fandisk = load ("fandisk.pcd");
+  const auto fandisk = test::loadCloud ("fandisk.pcd");
   pcl::PointCloud<pcl::PointNormal> with_normals;
   for (const auto& p : *fandisk)
   {

@@ -6,8 +6,6 @@
 
 #include "test_data.h"
 
-#include <pcl/io/pcd_io.h>
-
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -81,8 +79,8 @@ TEST (StreamVersions, AFormatOneStreamDecodesAsTheFormatOneDecoderDid)
 TEST (StreamVersions, TheKernelChoosesTheVersionAndBothRoundTrip)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  auto cloud = pcl::make_shared<Cloud> ();
-  ASSERT_EQ (pcl::io::loadPCDFile (test::dataPath ("fandisk.pcd"), *cloud), 0);
+  const auto cloud = test::loadCloud ("fandisk.pcd");
+  ASSERT_FALSE (cloud->empty ());
   std::string streams[3];
   int slot = 0;
   // (kernel, schedule) -> version: Gaussian 1 (the schedule is uniform), compact uniform 2, compact local 3.

@@ -9,8 +9,6 @@
 #include <pcl_ppss/ppss_refiner.h>
 #include <pcl_ppss/refine/band_filter.h>
 
-#include <pcl/io/pcd_io.h>
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -35,7 +33,7 @@ bunny ()
 {
   static const Bunny model = [] {
     Bunny b;
-    EXPECT_EQ (pcl::io::loadPCDFile (test::dataPath ("bunny.pcd"), *b.reference), 0);
+    b.reference = test::loadCloud ("bunny.pcd");
     b.spacing = estimatePointSpacing (*b.reference);
     PPSSBaseSampler<pcl::PointXYZ> sampler;
     sampler.setInputCloud (b.reference);

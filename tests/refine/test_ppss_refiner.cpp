@@ -9,7 +9,6 @@
 #include <pcl_ppss/ppss_base_sampler.h>
 #include <pcl_ppss/ppss_refiner.h>
 
-#include <pcl/io/pcd_io.h>
 #include <pcl/search/kdtree.h>
 
 #include <gtest/gtest.h>
@@ -56,14 +55,6 @@ discWithSquareHole (double s, double hole, std::uint64_t seed)
         continue;
       cloud->push_back (pcl::PointXYZ (static_cast<float> (px), static_cast<float> (py), 0.0f));
     }
-  return cloud;
-}
-
-Cloud::Ptr
-loadModel (const std::string& name)
-{
-  auto cloud = pcl::make_shared<Cloud> ();
-  EXPECT_EQ (pcl::io::loadPCDFile (test::dataPath (name), *cloud), 0);
   return cloud;
 }
 
@@ -216,7 +207,7 @@ TEST (PPSSRefiner, DiscWithSquareHoleNeitherFillsTheHoleNorGrowsPastTheRim)
 TEST (PPSSRefiner, UpsamplerKeepsPointsOnTheBaseSetsMLSSurface)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  auto reference = loadModel ("bunny.pcd");
+  auto reference = test::loadCloud ("bunny.pcd");
   const auto base = sampleBase (reference);
   PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ> refiner;
   refiner.setInputCloud (base);
@@ -263,7 +254,7 @@ TEST (PPSSRefiner, MetroErrorDecreasesLevelByLevelOnBunnyAndFandisk)
   PCL_PPSS_REQUIRE_DATA ();
   for (const std::string name : {"bunny.pcd", "fandisk.pcd"})
   {
-    auto reference = loadModel (name);
+    auto reference = test::loadCloud (name);
     const auto hierarchy = refineModel (reference, 3, 0);
     const double h_ref = default_h_over_spacing * estimatePointSpacing (*reference);
     double previous = std::numeric_limits<double>::infinity ();
@@ -283,7 +274,7 @@ TEST (PPSSRefiner, MetroErrorDecreasesLevelByLevelOnBunnyAndFandisk)
 TEST (PPSSRefiner, OutputIsBitIdenticalForOneAndTwoThreads)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  auto reference = loadModel ("bunny.pcd");
+  auto reference = test::loadCloud ("bunny.pcd");
   pcl::PointCloud<pcl::PointNormal> one, two;
   const auto h1 = refineModel (reference, 2, 1, &one);
   const auto h2 = refineModel (reference, 2, 2, &two);
@@ -296,7 +287,7 @@ TEST (PPSSRefiner, OutputIsBitIdenticalForOneAndTwoThreads)
 TEST (PPSSRefiner, HookSeesEveryCandidateInOrderAndDecidesThePlacement)
 {
   PCL_PPSS_REQUIRE_DATA ();
-  auto reference = loadModel ("bunny.pcd");
+  auto reference = test::loadCloud ("bunny.pcd");
   const auto base = sampleBase (reference);
 
   const auto run = [&] (const Cloud::Ptr& ref, const refine::DisplacementHook& hook) {
