@@ -219,6 +219,21 @@ def is_name_token(t):
     return bool(re.match(r"[A-Za-z_]\w*$", t)) and t not in NOT_A_NAME
 
 
+def skip_template_arguments_back(head, k):
+    """The index before the '<' that opens the template arguments closed by the '>' at head[k] (-1 when
+    nothing opens them)."""
+    depth = 0
+    while k >= 0:
+        if head[k][0] == ">":
+            depth += 1
+        elif head[k][0] == "<":
+            depth -= 1
+            if depth == 0:
+                return k - 1
+        k -= 1
+    return k
+
+
 def function_name(head, open_paren):
     """The qualified name written before the parameter list, template arguments dropped."""
     parts = []
@@ -232,16 +247,7 @@ def function_name(head, open_paren):
         k = j - 1
     else:
         if k >= 0 and head[k][0] == ">":  # f<T> (...): a specialization's arguments
-            depth = 0
-            while k >= 0:
-                if head[k][0] == ">":
-                    depth += 1
-                elif head[k][0] == "<":
-                    depth -= 1
-                    if depth == 0:
-                        k -= 1
-                        break
-                k -= 1
+            k = skip_template_arguments_back(head, k)
         if k < 0 or not is_name_token(head[k][0]):
             return None
         name = head[k][0]
@@ -252,17 +258,8 @@ def function_name(head, open_paren):
         k -= 1
     while k >= 1 and head[k][0] == "::":
         k -= 1
-        if head[k][0] == ">":
-            depth = 0
-            while k >= 0:
-                if head[k][0] == ">":
-                    depth += 1
-                elif head[k][0] == "<":
-                    depth -= 1
-                    if depth == 0:
-                        k -= 1
-                        break
-                k -= 1
+        if head[k][0] == ">":  # Box<T, N>::later: the class's arguments
+            k = skip_template_arguments_back(head, k)
         if k < 0 or not is_name_token(head[k][0]):
             break
         parts.append(head[k][0])
