@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/common/progress.h>
 #include <pcl_ppss/common/thread_count.h>
 #include <pcl_ppss/mls/neighbour_index.h>
 #include <pcl_ppss/mls/mls_projection.h>
@@ -70,14 +71,11 @@ struct FilterState
   FilterState (const Hierarchy& h, const BandFilterOptions& o, Hierarchy& result, std::string& e)
   : in (h), options (o), out (result), error (e), threads (threadCount (o.threads))
   {}
-  /** Progress in thousandths of the whole filtering: \a stage of \c stages, \a fraction done. */
-  bool report (std::size_t stage, double fraction) const
+  /** The span of \a stage of \c stages in the whole filtering's progress, a thousand units each. */
+  ProgressSpan span (std::size_t stage) const
   {
-    if (!options.progress)
-      return true;
-    const std::size_t total = 1000 * stages;
-    return options.progress (std::min (total, static_cast<std::size_t> (1000.0 * (static_cast<double> (stage) + fraction))),
-                             total);
+    return ProgressSpan (options.progress, progress_thousandths * stage, progress_thousandths * (stage + 1),
+                         progress_thousandths * stages);
   }
 
   const Hierarchy& in;
@@ -171,9 +169,9 @@ filterStep (FilterState& f, std::size_t step)
   params.max_settle_steps = 0;
   const mls::NeighbourIndex<pcl::PointXYZ> tree (level_source, params.kernel, params.searchRadius ());
   const auto filter_point = [&] (std::size_t i, FilterScratch& s) { filterPoint (f, tree, params, gain, begin + i, s); };
-  const std::size_t stage = step - f.first_changed;
+  const ProgressSpan span = f.span (step - f.first_changed);
   return detail::parallelFor<FilterScratch> (end - begin, f.threads, filter_point,
-                                             [&] (double fraction) { return f.report (stage, fraction); });
+                                             [&span] (double fraction) { return span.fraction (fraction); });
 }
 
 /** The zero bands: reference-free MLS upsampling of P'_{zero_from} with the remaining schedule,
@@ -189,9 +187,7 @@ rebuildZeroBands (FilterState& f)
   build.final_width = f.options.final_width;
   build.curvature_field = f.options.curvature_field;
   build.threads = f.options.threads;
-  build.progress = [&] (std::size_t done, std::size_t total) {
-    return f.report (f.stages - 1, static_cast<double> (done) / static_cast<double> (std::max<std::size_t> (1, total)));
-  };
+  build.progress = f.span (f.stages - 1).callback ();
   Hierarchy rebuilt;
   if (!buildHierarchy (base, f.out.insertion_normals, nullptr, build, rebuilt, f.error))
   {
@@ -210,8 +206,9 @@ filteredGeometry (FilterState& f)
     return true;
   mls::MLSParameters params = f.options.mls;
   params.h = f.options.final_width;
+  const ProgressSpan span = f.span (f.stages - 1);
   return detail::computeHierarchyGeometry (f.out, params, {}, f.options.curvature_field, f.threads,
-                                           [&] (double fraction) { return f.report (f.stages - 1, fraction); });
+                                           [&span] (double fraction) { return span.fraction (fraction); });
 }
 
 } // namespace

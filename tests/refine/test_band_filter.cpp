@@ -14,6 +14,9 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <string>
+#include <utility>
+#include <vector>
 
 using namespace pcl_ppss;
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
@@ -181,6 +184,44 @@ TEST (BandFilter, ResultDoesNotDependOnTheThreadCount)
   b.process (two);
   ASSERT_FALSE (one.empty ());
   EXPECT_TRUE (sameBits (one, two));
+}
+
+TEST (BandFilter, ReportsMonotoneProgressInTheUnitIntervalAndCancels)
+{
+  PCL_PPSS_REQUIRE_DATA ();
+  Output plain;
+  auto refiner = bunnyRefiner (true, {});
+  refiner.process (plain);
+  // Two filtered steps and the final geometry; one filtered step and the rebuilt zero bands.
+  for (const std::vector<double>& gains : {std::vector<double> {1.0, 0.5, 2.0}, std::vector<double> {0.5, 0.0, 0.0}})
+  {
+    refine::BandFilterOptions options;
+    options.gains = gains;
+    options.final_width = refiner.getUsedFinalGaussianWidth ();
+    std::vector<std::pair<std::size_t, std::size_t>> reports;
+    options.progress = [&reports] (std::size_t done, std::size_t total) {
+      reports.emplace_back (done, total);
+      return true;
+    };
+    refine::Hierarchy filtered;
+    std::string error;
+    ASSERT_TRUE (refine::filterHierarchy (refiner.getHierarchy (), options, filtered, error)) << error;
+    ASSERT_FALSE (reports.empty ());
+    double last = 0.0;
+    for (const auto& [done, total] : reports)
+    {
+      ASSERT_EQ (total, reports.front ().second) << "gain " << gains[1];
+      const double fraction = static_cast<double> (done) / static_cast<double> (total);
+      EXPECT_GE (fraction, last) << "gain " << gains[1];
+      EXPECT_LE (fraction, 1.0) << "gain " << gains[1];
+      last = fraction;
+    }
+    EXPECT_EQ (last, 1.0) << "gain " << gains[1];
+    // false from the callback cancels.
+    options.progress = [] (std::size_t, std::size_t) { return false; };
+    EXPECT_FALSE (refine::filterHierarchy (refiner.getHierarchy (), options, filtered, error));
+    EXPECT_EQ (error, "cancelled") << "gain " << gains[1];
+  }
 }
 
 TEST (BandFilter, RefusesBadGainsAndMalformedHierarchies)
