@@ -74,6 +74,7 @@ add_library(pcl_ppss
   src/codec/spacing_coder.cpp
   src/codec/displacement_coder.cpp
   src/codec/displacement_predictor.cpp
+  src/codec/attribute_coder.cpp
   src/codec/stream_format.cpp
   src/codec/stream_codec.cpp
 )

@@ -61,6 +61,9 @@ target_link_libraries(test_refine_stages PRIVATE pcl_io)
 pcl_ppss_add_test(test_codec_parts
   codec/test_codec_parts.cpp
   test_main.cpp)
+pcl_ppss_add_test(test_attribute_codec
+  codec/test_attribute_codec.cpp
+  test_main.cpp)
 pcl_ppss_add_test(test_ppss_codec
   codec/test_ppss_codec.cpp
   codec/test_codec_stages.cpp

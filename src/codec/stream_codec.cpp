@@ -11,11 +11,13 @@
 #include <pcl_ppss/refine/adaptive_refinement.h>
 #include <pcl_ppss/refine/band_filter.h>
 #include <pcl_ppss/refine/base_selection.h>
+#include <pcl_ppss/refine/level_attributes.h>
 #include <pcl_ppss/refine/level_schedule.h>
 #include <pcl_ppss/refine/refinement.h>
 #include <pcl_ppss/refine/spacing_map.h>
 
 #include <pcl/common/common.h>
+#include <pcl/kdtree/kdtree_flann.h>
 
 #include <algorithm>
 #include <chrono>
@@ -313,49 +315,35 @@ struct ChunkView
   std::size_t size = 0;
 };
 
-/** \brief The parts of a stream before decoding: header, base chunk and up to \a wanted complete
- * level chunks, every CRC checked, with their sizes in \a statistics (truncated set when a level
- * chunk is cut). False (\a error set) where decodePointSet must refuse the stream. */
-bool
-readStreamParts (const std::uint8_t* data, std::size_t size, std::size_t wanted, StreamHeader& header,
-                 const std::uint8_t*& base_payload, std::size_t& base_size, ChunkView& spacing,
-                 std::vector<LevelPayload>& levels, CodecStatistics& statistics, std::string& error)
+/** \brief A format-4 stream's attribute chunks: read (every CRC checked) or skipped by their length. */
+struct AttributeChunks
 {
-  levels.clear ();
-  if (data == nullptr && size > 0)
-  {
-    error = "no data";
-    return false;
-  }
-  std::size_t position = 0;
-  const ReadStatus header_status = readHeader (data, size, header, position, error);
-  if (header_status != ReadStatus::Ok)
-  {
-    if (header_status == ReadStatus::Truncated)
-      error = "truncated stream: " + error;
-    return false;
-  }
-  describeHeader (header, statistics);
-  statistics.header_bytes = position;
-  const ReadStatus base_status = readChunk (data, size, position, base_chunk_tag, base_payload, base_size, error);
-  if (base_status != ReadStatus::Ok)
-  {
-    error = (base_status == ReadStatus::Truncated ? "truncated stream: " : "base set: ") + error;
-    return false;
-  }
-  statistics.base_bytes = position - statistics.header_bytes;
-  spacing = ChunkView ();
-  if (header.localSchedule ())
-  {
-    const std::size_t chunk_start = position;
-    const ReadStatus status = readChunk (data, size, position, spacing_chunk_tag, spacing.data, spacing.size, error);
-    if (status != ReadStatus::Ok)
-    {
-      error = (status == ReadStatus::Truncated ? "truncated stream: " : "spacing chunk: ") + error;
-      return false;
-    }
-    statistics.spacing_bytes = position - chunk_start;
-  }
+  bool skip = false;               ///< DecoderOptions::geometry_only: skip them (no CRC check)
+  ChunkView base;
+  std::vector<ChunkView> levels;   ///< of the levels whose attribute chunk is complete (none when skipped)
+};
+
+/** \brief The attribute chunk at \a position (read, or skipped when \a chunks.skip), its size in \a bytes. */
+ReadStatus
+readAttributeChunk (const std::uint8_t* data, std::size_t size, std::size_t& position, const AttributeChunks& chunks,
+                    ChunkView& view, std::size_t& bytes, std::string& error)
+{
+  const std::size_t start = position;
+  const ReadStatus status = chunks.skip
+                                ? detail::skipChunk (data, size, position, detail::attribute_chunk_tag, error)
+                                : readChunk (data, size, position, detail::attribute_chunk_tag, view.data, view.size,
+                                             error);
+  bytes = position - start;
+  return status;
+}
+
+/** \brief The level chunks after the base set's chunks, up to \a wanted, each followed by its attribute
+ * chunk in format 4; stops at a cut (statistics.truncated), keeping a level whose attribute chunk is cut. */
+bool
+readLevelChunks (const std::uint8_t* data, std::size_t size, std::size_t wanted, const StreamHeader& header,
+                 std::size_t& position, std::vector<LevelPayload>& levels, AttributeChunks& attributes,
+                 CodecStatistics& statistics, std::string& error)
+{
   for (std::size_t level = 0; level < std::min (wanted, header.schedule.size ()); ++level)
   {
     const std::size_t chunk_start = position;
@@ -382,7 +370,85 @@ readStreamParts (const std::uint8_t* data, std::size_t size, std::size_t wanted,
     level_statistics.points = parsed.points;
     level_statistics.bytes = position - chunk_start;
     statistics.levels.push_back (level_statistics);
+    if (!header.hasAttributes ())
+      continue;
+    ChunkView view;
+    const ReadStatus attribute_status = readAttributeChunk (data, size, position, attributes, view,
+                                                            statistics.levels.back ().attribute_bytes, chunk_error);
+    if (attribute_status == ReadStatus::Truncated)
+    { // the level's geometry is complete: it is decoded, its attributes and the later levels are not
+      statistics.levels.back ().attribute_bytes = 0;
+      statistics.truncated = true;
+      break;
+    }
+    if (attribute_status == ReadStatus::Invalid)
+    {
+      error = "level " + std::to_string (level + 1) + " attributes: " + chunk_error;
+      return false;
+    }
+    statistics.attribute_bytes += statistics.levels.back ().attribute_bytes;
+    if (!attributes.skip)
+      attributes.levels.push_back (view);
   }
+  return true;
+}
+
+/** \brief The parts of a stream before decoding: header, base chunk (and its attribute chunk, format 4),
+ * spacing chunk (format 3 and 4) and up to \a wanted complete level chunks, every CRC checked (but those
+ * of skipped attribute chunks), with their sizes in \a statistics (truncated set when a level chunk is
+ * cut). False (\a error set) where decodePointSet must refuse the stream. */
+bool
+readStreamParts (const std::uint8_t* data, std::size_t size, std::size_t wanted, StreamHeader& header,
+                 const std::uint8_t*& base_payload, std::size_t& base_size, ChunkView& spacing,
+                 std::vector<LevelPayload>& levels, AttributeChunks& attributes, CodecStatistics& statistics,
+                 std::string& error)
+{
+  levels.clear ();
+  attributes.levels.clear ();
+  if (data == nullptr && size > 0)
+  {
+    error = "no data";
+    return false;
+  }
+  std::size_t position = 0;
+  const ReadStatus header_status = readHeader (data, size, header, position, error);
+  if (header_status != ReadStatus::Ok)
+  {
+    if (header_status == ReadStatus::Truncated)
+      error = "truncated stream: " + error;
+    return false;
+  }
+  describeHeader (header, statistics);
+  statistics.header_bytes = position;
+  ReadStatus status = readChunk (data, size, position, base_chunk_tag, base_payload, base_size, error);
+  if (status != ReadStatus::Ok)
+  {
+    error = (status == ReadStatus::Truncated ? "truncated stream: " : "base set: ") + error;
+    return false;
+  }
+  statistics.base_bytes = position - statistics.header_bytes;
+  if (header.hasAttributes () &&
+      (status = readAttributeChunk (data, size, position, attributes, attributes.base,
+                                    statistics.base_attribute_bytes, error)) != ReadStatus::Ok)
+  {
+    error = (status == ReadStatus::Truncated ? "truncated stream: " : "base set attributes: ") + error;
+    return false;
+  }
+  statistics.attribute_bytes = statistics.base_attribute_bytes;
+  spacing = ChunkView ();
+  if (header.localSchedule ())
+  {
+    const std::size_t chunk_start = position;
+    status = readChunk (data, size, position, spacing_chunk_tag, spacing.data, spacing.size, error);
+    if (status != ReadStatus::Ok)
+    {
+      error = (status == ReadStatus::Truncated ? "truncated stream: " : "spacing chunk: ") + error;
+      return false;
+    }
+    statistics.spacing_bytes = position - chunk_start;
+  }
+  if (!readLevelChunks (data, size, wanted, header, position, levels, attributes, statistics, error))
+    return false;
   statistics.total_bytes = position;
   return true;
 }
@@ -409,6 +475,33 @@ referenceWidthFor (double error_abs, double spacing, double noise)
 
 namespace {
 
+/** \brief Empty when the attributes of \a options can be coded with \a reference, else why not. */
+std::string
+checkAttributeInput (const pcl::PointCloud<pcl::PointXYZ>& reference, const EncoderOptions& options)
+{
+  if (options.attribute_kind == AttributeKind::None)
+    return {};
+  if (options.attribute_kind != AttributeKind::Color && options.attribute_kind != AttributeKind::Intensity)
+    return "unknown attribute kind";
+  if (options.schedule != LevelSchedule::Local || options.kernel != mls::WeightKernel::Compact)
+    return "attributes are coded with the local schedule and the compact kernel only (format 4)";
+  if (options.attributes.channels != attributeChannels (options.attribute_kind) ||
+      options.attributes.size () != reference.size ())
+    return "the attribute table needs " + std::to_string (attributeChannels (options.attribute_kind)) +
+           " channels and one row per point of the cloud (" + std::to_string (reference.size ()) + ")";
+  for (const double bound : {options.color_error, options.chroma_error})
+    if (!(bound >= 0.0 && bound <= 127.0) || bound != std::floor (bound))
+      return "the colour bounds must be integers in 0..127";
+  if (options.attribute_kind == AttributeKind::Color)
+    return {};
+  if (!(std::isfinite (options.intensity_error) && options.intensity_error > 0.0 && options.intensity_error < 1e30))
+    return "the intensity bound must be finite and positive";
+  for (const float v : options.attributes.values)
+    if (!std::isfinite (v) || std::abs (static_cast<double> (v)) / (2.0 * options.intensity_error) > 0x1p38)
+      return "an intensity is not finite or too large for its bound (|v| / (2 e) above 2^38)";
+  return {};
+}
+
 /** \brief Empty when \a reference and \a options can be encoded, else why not. */
 std::string
 checkEncoderInput (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options)
@@ -425,7 +518,7 @@ checkEncoderInput (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, co
            std::to_string (options.error_bound);
   if (options.levels < -1 || options.levels > static_cast<int> (max_stream_levels))
     return "the number of levels must be in 0.." + std::to_string (max_stream_levels) + " (or -1: derived)";
-  return {};
+  return checkAttributeInput (*reference, options);
 }
 
 /** \brief The header's fields that R and the options fix (the base set and the schedule come later).
@@ -456,6 +549,18 @@ startHeader (const pcl::PointCloud<pcl::PointXYZ>& reference, const EncoderOptio
   header.version = options.kernel == mls::WeightKernel::Compact ? (local ? stream_version : std::uint16_t{2})
                                                                  : oldest_stream_version;
   header.final_h = 0.0;
+  if (options.attribute_kind != AttributeKind::None)
+  {
+    header.version = attribute_stream_version;
+    header.flags = static_cast<std::uint16_t> (options.attribute_kind);
+    if (options.attribute_kind == AttributeKind::Color)
+    {
+      header.luma_error = static_cast<std::uint8_t> (options.color_error);
+      header.chroma_error = static_cast<std::uint8_t> (options.chroma_error);
+    }
+    else
+      header.intensity_error = options.intensity_error;
+  }
   return true;
 }
 
@@ -638,16 +743,89 @@ encodeLevels (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base, const pcl::P
   return true;
 }
 
-/** \brief The stream: header, base chunk, spacing chunk (local schedule), one chunk per level; the
- * sizes into \a statistics. */
+/** \brief The attribute chunks' payloads of a format-4 stream: the base set's, then one per level. */
+struct AttributePayloads
+{
+  std::vector<std::uint8_t> base;
+  std::vector<std::vector<std::uint8_t>> levels;
+};
+
+/** \brief The attribute a format-4 header announces. */
+AttributeKind
+attributeKindOf (const StreamHeader& header)
+{
+  return header.hasAttributes () ? static_cast<AttributeKind> (header.flags) : AttributeKind::None;
+}
+
+std::vector<ChannelQuantizer>
+quantizersOf (const StreamHeader& header)
+{
+  return channelQuantizers (attributeKindOf (header), header.luma_error, header.chroma_error, header.intensity_error);
+}
+
+/** \brief The encoder's attribute chunks: every point of the (moved back) reconstruction takes as its
+ * target R's attribute at its nearest point of R; the base rows are coded in order from the previous
+ * one, each level's from P_i's decoded rows (refine::predictLevelAttributes), as the decoder will. */
+bool
+encodeAttributes (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
+                  const StreamHeader& header, const refine::Hierarchy& reconstruction, AttributePayloads& payloads,
+                  DecodedAttributes& decoded, std::string& error)
+{
+  const AttributeKind kind = attributeKindOf (header);
+  const std::size_t channels = attributeChannels (kind);
+  if (reconstruction.statistics.size () != header.schedule.size ())
+  {
+    error = "the reconstruction does not hold every level of the schedule";
+    return false;
+  }
+  const refine::AttributeTable input = toCodedChannels (kind, options.attributes);
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud (reference);
+  refine::AttributeTable targets, table;
+  targets.channels = table.channels = channels;
+  targets.values.resize (channels * reconstruction.points.size ());
+  table.values.assign (targets.values.size (), 0.0f);
+  pcl::Indices nearest (1);
+  std::vector<float> distances (1);
+  for (std::size_t k = 0; k < reconstruction.points.size (); ++k)
+  {
+    tree.nearestKSearch (reconstruction.points[k], 1, nearest, distances);
+    const float* row = input.row (static_cast<std::size_t> (nearest[0]));
+    std::copy (row, row + channels, targets.row (k));
+  }
+  const std::vector<ChannelQuantizer> quantizers = quantizersOf (header);
+  const auto& offsets = reconstruction.level_offsets;
+  payloads.base = encodeAttributeRows (targets, quantizers, RowPrediction::Previous, 0, offsets[1], table);
+  const mls::MLSParameters fits = refinementSettingsOf (header, 0, options.threads).mls;
+  for (std::size_t step = 0; step < reconstruction.statistics.size (); ++step)
+  {
+    refine::predictLevelAttributes (reconstruction, step, fits, options.threads, table);
+    payloads.levels.push_back (
+        encodeAttributeRows (targets, quantizers, RowPrediction::InPlace, offsets[step + 1], offsets[step + 2], table));
+  }
+  decoded.kind = kind;
+  decoded.values = fromCodedChannels (kind, table);
+  decoded.levels = static_cast<int> (reconstruction.statistics.size ());
+  return true;
+}
+
+/** \brief The stream: header, base chunk (and its attribute chunk), spacing chunk (local schedule), one
+ * chunk per level (each followed by its attribute chunk); the sizes into \a statistics. */
 void
 writeStream (const StreamHeader& header, const std::vector<std::uint64_t>& cells, const SpacingCodes* spacing_codes,
-             LevelEncoders& coders, std::vector<std::uint8_t>& stream, CodecStatistics& statistics)
+             LevelEncoders& coders, const AttributePayloads* attributes, std::vector<std::uint8_t>& stream,
+             CodecStatistics& statistics)
 {
   writeHeader (header, stream);
   statistics.header_bytes = stream.size ();
   writeChunk (base_chunk_tag, encodeCells (cells, header.grid_depth), stream);
   statistics.base_bytes = stream.size () - statistics.header_bytes;
+  if (attributes)
+  {
+    writeChunk (detail::attribute_chunk_tag, attributes->base, stream);
+    statistics.base_attribute_bytes = statistics.attribute_bytes =
+        stream.size () - statistics.header_bytes - statistics.base_bytes;
+  }
   if (spacing_codes)
   {
     const std::size_t before = stream.size ();
@@ -672,6 +850,12 @@ writeStream (const StreamHeader& header, const std::vector<std::uint64_t>& cells
     level_statistics.symbols = coders.symbols[level];
     level_statistics.points = coders.points[level];
     level_statistics.bytes = stream.size () - before;
+    if (attributes)
+    {
+      writeChunk (detail::attribute_chunk_tag, attributes->levels[level], stream);
+      level_statistics.attribute_bytes = stream.size () - before - level_statistics.bytes;
+      statistics.attribute_bytes += level_statistics.attribute_bytes;
+    }
     statistics.levels.push_back (level_statistics);
   }
 }
@@ -832,6 +1016,59 @@ filterDecoded (refine::Hierarchy& decoded, const StreamHeader& header, const Dec
   return true;
 }
 
+/** \brief The attributes of the decoded (moved back, unfiltered) hierarchy: the base set's rows, then
+ * level by level the rows predicted from P_i's decoded rows plus the decoded residuals, for the levels
+ * whose attribute chunks were read; \a out covers the prefix of those levels. */
+bool
+decodeAttributes (const refine::Hierarchy& decoded, const StreamHeader& header, const AttributeChunks& chunks,
+                  unsigned int threads, DecodedAttributes& out, std::string& error)
+{
+  const AttributeKind kind = attributeKindOf (header);
+  const std::vector<ChannelQuantizer> quantizers = quantizersOf (header);
+  refine::AttributeTable table;
+  table.channels = attributeChannels (kind);
+  table.values.assign (table.channels * decoded.points.size (), 0.0f);
+  const auto& offsets = decoded.level_offsets;
+  if (!decodeAttributeRows (chunks.base.data, chunks.base.size, quantizers, RowPrediction::Previous, 0, offsets[1],
+                            table, error))
+  {
+    error = "base set attributes: " + error;
+    return false;
+  }
+  const mls::MLSParameters fits = refinementSettingsOf (header, 0, threads).mls;
+  std::size_t levels = 0;
+  for (; levels < chunks.levels.size () && levels < decoded.statistics.size (); ++levels)
+  {
+    refine::predictLevelAttributes (decoded, levels, fits, threads, table);
+    const ChunkView& chunk = chunks.levels[levels];
+    if (!decodeAttributeRows (chunk.data, chunk.size, quantizers, RowPrediction::InPlace, offsets[levels + 1],
+                              offsets[levels + 2], table, error))
+    {
+      error = "level " + std::to_string (levels + 1) + " attributes: " + error;
+      return false;
+    }
+  }
+  table.values.resize (table.channels * offsets[levels + 1]);
+  out.kind = kind;
+  out.values = fromCodedChannels (kind, table);
+  out.levels = static_cast<int> (levels);
+  return true;
+}
+
+/** \brief The rows of the adaptive levels' points, interpolated from the decoded ones (when every coded
+ * level's rows were decoded). */
+void
+interpolateAdaptiveAttributes (const refine::Hierarchy& result, const StreamHeader& header, std::size_t coded_levels,
+                               unsigned int threads, DecodedAttributes& attributes)
+{
+  if (attributes.kind == AttributeKind::None || attributes.levels != static_cast<int> (coded_levels))
+    return;
+  attributes.values.values.resize (attributes.values.channels * result.points.size (), 0.0f);
+  const mls::MLSParameters fits = refinementSettingsOf (header, 0, threads).mls;
+  for (std::size_t step = coded_levels; step < result.statistics.size (); ++step)
+    refine::predictLevelAttributes (result, step, fits, threads, attributes.values);
+}
+
 /** \brief The adaptive steps after the coded levels (refine::refineAdaptively). */
 bool
 refineDecodedAdaptively (const refine::Hierarchy& decoded, const StreamHeader& header, const DecoderOptions& options,
@@ -856,9 +1093,19 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
                 std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction, CodecStatistics& statistics,
                 std::string& error)
 {
+  DecodedAttributes attributes;
+  return encodePointSet (reference, options, stream, reconstruction, attributes, statistics, error);
+}
+
+bool
+encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
+                std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction,
+                DecodedAttributes& reconstruction_attributes, CodecStatistics& statistics, std::string& error)
+{
   const auto start = Clock::now ();
   stream.clear ();
   reconstruction.clear ();
+  reconstruction_attributes = DecodedAttributes ();
   statistics = CodecStatistics ();
   if (const std::string invalid = checkEncoderInput (reference, options); !invalid.empty ())
   {
@@ -902,7 +1149,12 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
     return false;
   if (local)
     moveBack (reconstruction, origin);
-  writeStream (header, cells, local ? &spacing_codes : nullptr, coders, stream, statistics);
+  AttributePayloads attributes;
+  if (header.hasAttributes () &&
+      !encodeAttributes (reference, options, header, reconstruction, attributes, reconstruction_attributes, error))
+    return false;
+  writeStream (header, cells, local ? &spacing_codes : nullptr, coders, header.hasAttributes () ? &attributes : nullptr,
+               stream, statistics);
   describeHeader (header, statistics);
   statistics.total_bytes = stream.size ();
   finishRates (statistics);
@@ -914,8 +1166,20 @@ bool
 decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions& options,
                 refine::Hierarchy& result, CodecStatistics& statistics, std::string& error)
 {
+  DecodedAttributes attributes;
+  DecoderOptions geometry = options;
+  geometry.geometry_only = true;
+  return decodePointSet (data, size, geometry, result, attributes, statistics, error);
+}
+
+bool
+decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions& options,
+                refine::Hierarchy& result, DecodedAttributes& attributes, CodecStatistics& statistics,
+                std::string& error)
+{
   const auto start = Clock::now ();
   result.clear ();
+  attributes = DecodedAttributes ();
   statistics = CodecStatistics ();
   const std::size_t wanted = options.max_level < 0 ? max_stream_levels : static_cast<std::size_t> (options.max_level);
   StreamHeader header;
@@ -923,7 +1187,10 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
   std::size_t base_size = 0;
   std::vector<LevelPayload> levels;
   ChunkView spacing_chunk;
-  if (!readStreamParts (data, size, wanted, header, base_payload, base_size, spacing_chunk, levels, statistics, error))
+  AttributeChunks attribute_chunks;
+  attribute_chunks.skip = options.geometry_only;
+  if (!readStreamParts (data, size, wanted, header, base_payload, base_size, spacing_chunk, levels, attribute_chunks,
+                        statistics, error))
     return false;
   if (const std::string refused = checkAnnouncedPoints (header, levels, options); !refused.empty ())
   {
@@ -945,12 +1212,16 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
     return false;
   if (header.localSchedule ())
     moveBack (decoded, header.box_min);
+  if (header.hasAttributes () && !options.geometry_only &&
+      !decodeAttributes (decoded, header, attribute_chunks, options.threads, attributes, error))
+    return false;
   if (plan.filter_after && !filterDecoded (decoded, header, options, plan, run.final_width, error))
     return false;
   if (plan.adaptive)
   {
     if (!refineDecodedAdaptively (decoded, header, options, run.final_width, result, error))
       return false;
+    interpolateAdaptiveAttributes (result, header, levels.size (), options.threads, attributes);
   }
   else
     result = std::move (decoded);
@@ -968,8 +1239,9 @@ describeStream (const std::uint8_t* data, std::size_t size, StreamHeader& header
   std::size_t base_size = 0;
   std::vector<LevelPayload> levels;
   ChunkView spacing_chunk;
-  if (!readStreamParts (data, size, max_stream_levels, header, base_payload, base_size, spacing_chunk, levels, statistics,
-                        error))
+  AttributeChunks attribute_chunks;
+  if (!readStreamParts (data, size, max_stream_levels, header, base_payload, base_size, spacing_chunk, levels,
+                        attribute_chunks, statistics, error))
     return false;
   finishRates (statistics);
   return true;

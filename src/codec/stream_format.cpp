@@ -19,6 +19,24 @@ finitePositive (double v)
   return std::isfinite (v) && v > 0.0;
 }
 
+/** The flags and attribute bounds: none before version 4, exactly one attribute in version 4. */
+std::string
+checkAttributeFields (const StreamHeader& h)
+{
+  if (!h.hasAttributes ())
+    return h.flags == 0 ? std::string () : "flags " + std::to_string (h.flags) + " in a version " +
+                                               std::to_string (h.version) + " stream (reserved, 0)";
+  if (h.flags != 1 && h.flags != 2)
+    return "flags " + std::to_string (h.flags) + ": a version-4 stream holds colour (1) or intensity (2)";
+  if (h.luma_error > 127 || h.chroma_error > 127)
+    return "a colour bound is above 127 levels";
+  if (h.flags == 2 && !(std::isfinite (h.intensity_error) && h.intensity_error > 0.0 && h.intensity_error < 1e30))
+    return "the intensity bound is not finite and positive";
+  if (h.flags == 1 && h.intensity_error != 0.0)
+    return "an intensity bound in a colour stream";
+  return {};
+}
+
 } // namespace
 
 std::string
@@ -50,6 +68,8 @@ checkHeaderFields (const StreamHeader& h)
   if (h.base_points < 3 || h.base_points > max_stream_base_points)
     return "the base set announces " + std::to_string (h.base_points) + " points (3.." +
            std::to_string (max_stream_base_points) + " allowed)";
+  if (const std::string attributes = checkAttributeFields (h); !attributes.empty ())
+    return attributes;
   const std::string schedule_error = refine::checkSchedule (h.schedule);
   if (!schedule_error.empty ())
     return "schedule: " + schedule_error;
@@ -98,6 +118,12 @@ writeHeader (const StreamHeader& header, std::vector<std::uint8_t>& out)
     w.f64 (level.rho);
     w.f64 (level.h);
   }
+  if (header.hasAttributes ())
+  {
+    w.u8 (header.luma_error);
+    w.u8 (header.chroma_error);
+    w.f64 (header.intensity_error);
+  }
   const auto size = static_cast<std::uint32_t> (out.size () - start + 4);
   for (int k = 0; k < 4; ++k)
     out[size_field + k] = static_cast<std::uint8_t> (size >> (8 * k));
@@ -139,10 +165,10 @@ readHeaderFrame (const std::uint8_t* data, std::size_t size, StreamHeader& heade
     error = "the stream ends inside its header";
     return ReadStatus::Truncated;
   }
-  if (header.version < oldest_stream_version || header.version > stream_version)
+  if (header.version < oldest_stream_version || header.version > attribute_stream_version)
   {
     error = "ppss format version " + std::to_string (header.version) + "; this decoder reads versions " +
-            std::to_string (oldest_stream_version) + " to " + std::to_string (stream_version);
+            std::to_string (oldest_stream_version) + " to " + std::to_string (attribute_stream_version);
     return ReadStatus::Invalid;
   }
   if (declared_size < r.position () + 4 || declared_size > max_header_bytes)
@@ -194,6 +220,8 @@ readHeaderFields (ByteReader& fields, StreamHeader& header, std::string& error)
     ok = fields.f64 (level.rho) && fields.f64 (level.h);
     header.schedule.push_back (level);
   }
+  if (ok && header.hasAttributes ())
+    ok = fields.u8 (header.luma_error) && fields.u8 (header.chroma_error) && fields.f64 (header.intensity_error);
   if (!ok || fields.remaining () != 0)
   {
     error = "the header's fields do not fill its declared size";
@@ -267,6 +295,39 @@ readChunk (const std::uint8_t* data, std::size_t size, std::size_t& position, st
     return ReadStatus::Invalid;
   }
   payload_size = length;
+  position += r.position ();
+  return ReadStatus::Ok;
+}
+
+ReadStatus
+skipChunk (const std::uint8_t* data, std::size_t size, std::size_t& position, std::uint8_t expected_tag,
+           std::string& error)
+{
+  if (position > size)
+  {
+    error = "chunk position past the end";
+    return ReadStatus::Invalid;
+  }
+  ByteReader r (data + position, size - position);
+  std::uint8_t tag = 0;
+  std::uint32_t length = 0, stored_crc = 0;
+  const std::uint8_t* payload = nullptr;
+  if (!r.u8 (tag))
+  {
+    error = "the stream ends before the chunk";
+    return ReadStatus::Truncated;
+  }
+  if (tag != expected_tag)
+  {
+    error = std::string ("expected a '") + static_cast<char> (expected_tag) + "' chunk, found tag " +
+            std::to_string (tag);
+    return ReadStatus::Invalid;
+  }
+  if (!r.u32 (length) || !r.u32 (stored_crc) || !r.span (length, payload))
+  {
+    error = "the stream ends inside the chunk";
+    return ReadStatus::Truncated;
+  }
   position += r.position ();
   return ReadStatus::Ok;
 }

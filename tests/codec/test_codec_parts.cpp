@@ -449,9 +449,9 @@ TEST (StreamFormat, HeaderRoundTripAndValidation)
     EXPECT_NE (readHeader (flipped.data (), flipped.size (), read, size, error), ReadStatus::Ok) << at;
   }
   auto version = bytes;
-  version[4] = 4; // one past the newest version
+  version[4] = 5; // one past the newest version
   EXPECT_EQ (readHeader (version.data (), version.size (), read, size, error), ReadStatus::Invalid);
-  EXPECT_NE (error.find ("version 4"), std::string::npos) << error;
+  EXPECT_NE (error.find ("version 5"), std::string::npos) << error;
   version[4] = 0; // before the oldest
   EXPECT_EQ (readHeader (version.data (), version.size (), read, size, error), ReadStatus::Invalid);
   EXPECT_NE (error.find ("version 0"), std::string::npos) << error;

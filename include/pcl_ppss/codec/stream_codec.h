@@ -12,6 +12,7 @@
  */
 #pragma once
 
+#include <pcl_ppss/codec/attribute_coder.h>
 #include <pcl_ppss/codec/displacement_coder.h>
 #include <pcl_ppss/codec/stream_header.h>
 #include <pcl_ppss/common/progress.h>
@@ -99,6 +100,14 @@ struct EncoderOptions
   ContextMode context_mode = ContextMode::Neighbourhood;
   unsigned int threads = 0;      ///< 0: OpenMP's default; the stream never depends on it
   ProgressCallback progress;     ///< thousandths of the whole encoding; false cancels
+  /** \brief The attribute of R to code (format 4, with the local schedule and the compact kernel only);
+   * None: none, and the stream is the same as without these fields. */
+  AttributeKind attribute_kind = AttributeKind::None;
+  /** \brief One row per point of R, in R's order: r, g, b (0..255, rounded) or one intensity. */
+  refine::AttributeTable attributes;
+  double color_error = 0.0;      ///< bound on the luma Y of every decoded colour, in levels: an integer 0..127
+  double chroma_error = 0.0;     ///< bound on Co and Cg, in levels: an integer 0..127 (0 and 0: lossless colour)
+  double intensity_error = 0.0;  ///< bound on every decoded intensity, in its units (> 0 for an intensity)
 };
 
 /** \brief Everything the decoder can be told. */
@@ -120,6 +129,21 @@ struct DecoderOptions
   /** \brief A point budget for the adaptive levels (refine::AdaptiveOptions::max_points); 0: none. */
   std::size_t adaptive_max_points = 0;
   ProgressCallback progress;
+  /** \brief Skip a format-4 stream's attribute chunks by their length, without decoding (or checking)
+   * them: the geometry is the same as a full decode's. */
+  bool geometry_only = false;
+};
+
+/** \brief The attributes decoded from a format-4 stream (or the encoder's reconstruction of them). */
+struct DecodedAttributes
+{
+  AttributeKind kind = AttributeKind::None;
+  /** \brief r, g, b (0..255) or the intensity: one row per point of the prefix P_levels of the decoded
+   * points, in their order (all of them when every attribute chunk was decoded; with adaptive levels,
+   * their points' rows are interpolated, refine::predictLevelAttributes). Empty when kind is None. */
+  refine::AttributeTable values;
+  /** \brief The coded levels whose attribute chunks were decoded (-1: none; 0: the base set's only). */
+  int levels = -1;
 };
 
 /** \brief One level of a stream. */
@@ -129,6 +153,7 @@ struct LevelCodeStatistics
   std::size_t symbols = 0;  ///< coded symbols: insertions and left-out candidates
   std::size_t points = 0;   ///< inserted points
   std::size_t bytes = 0;    ///< the whole chunk (tag, length, CRC, counts, coded bytes)
+  std::size_t attribute_bytes = 0; ///< the level's attribute chunk (format 4; 0 when none or not read)
   double bits_per_displacement = 0.0; ///< 8 x bytes / points
 };
 
@@ -141,6 +166,8 @@ struct CodecStatistics
   std::size_t header_bytes = 0;
   std::size_t base_bytes = 0;    ///< the base chunk
   std::size_t spacing_bytes = 0; ///< the spacing chunk (format 3; 0 otherwise)
+  std::size_t base_attribute_bytes = 0; ///< the base set's attribute chunk (format 4; 0 otherwise)
+  std::size_t attribute_bytes = 0; ///< all attribute chunks read or written (whole chunks)
   bool local_schedule = false;   ///< the stream's levels follow a coded spacing map (format 3)
   std::size_t total_bytes = 0;   ///< of the whole stream (encoder) or of what was decoded (decoder)
   std::vector<LevelCodeStatistics> levels; ///< coded (encoder) or decoded (decoder) levels
@@ -167,6 +194,13 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
                 std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction, CodecStatistics& statistics,
                 std::string& error);
 
+/** \brief encodePointSet, with the attributes a decoder will output (bit for bit) in
+ * \a reconstruction_attributes when options.attribute_kind is not None. */
+PCL_PPSS_EXPORT bool
+encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
+                std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction,
+                DecodedAttributes& reconstruction_attributes, CodecStatistics& statistics, std::string& error);
+
 /** \brief Decodes a stream, or a prefix of one: the base set and the complete levels it holds
  * (statistics.levels says how many; statistics.truncated is set when it held fewer than asked for).
  * False (\a error set) on a stream that is not ppss, of another version, corrupt (CRC or content), or
@@ -174,6 +208,14 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
 PCL_PPSS_EXPORT bool
 decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions& options,
                 refine::Hierarchy& result, CodecStatistics& statistics, std::string& error);
+
+/** \brief decodePointSet, with a format-4 stream's attributes in \a attributes (kind None for other
+ * streams and with options.geometry_only). A stream cut inside a level's attribute chunk decodes that
+ * level's geometry; \a attributes then covers the levels before it (docs/FORMAT.md, "Attribute chunk"). */
+PCL_PPSS_EXPORT bool
+decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions& options,
+                refine::Hierarchy& result, DecodedAttributes& attributes, CodecStatistics& statistics,
+                std::string& error);
 
 /** \brief The header and the per-level sizes of a stream without decoding it (what ppss_info prints);
  * a cut stream lists its complete levels (statistics.truncated set). False on what decodePointSet

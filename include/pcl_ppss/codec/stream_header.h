@@ -25,6 +25,9 @@ namespace codec {
  * base chunk, the local level schedule (codec/spacing_coder.h). The encoder writes version 2 for the
  * uniform schedule, 1 for the Gaussian kernel. */
 constexpr std::uint16_t stream_version = 3;
+/** \brief The version of a stream with attributes: 4, version 3 with an attribute chunk after the base
+ * chunk and after every level chunk (codec/attribute_coder.h); the newest version this decoder reads. */
+constexpr std::uint16_t attribute_stream_version = 4;
 /** \brief The oldest version this decoder reads: 1, fits weighted by the Gaussian cut at the header's
  * cutoff, neighbourhoods in PCL's kd-tree order. A version selects the surface the displacements refer to. */
 constexpr std::uint16_t oldest_stream_version = 1;
@@ -35,7 +38,9 @@ constexpr unsigned int max_stream_levels = 16;
 struct StreamHeader
 {
   std::uint16_t version = stream_version;
-  std::uint16_t flags = 0;                 ///< reserved, 0
+  /** \brief Versions 1-3: 0. Version 4: the attribute it holds (AttributeKind: bit 0 colour, bit 1
+   * intensity; exactly one). */
+  std::uint16_t flags = 0;
   std::uint64_t input_points = 0;          ///< |R| (finite points), for statistics
   Eigen::Vector3d box_min = Eigen::Vector3d::Zero ();
   Eigen::Vector3d box_max = Eigen::Vector3d::Zero ();
@@ -50,12 +55,17 @@ struct StreamHeader
   double final_h = 0.0;                    ///< width of the final normals/curvature pass (0: default)
   std::uint32_t base_points = 0;           ///< |P_0|
   std::vector<refine::LevelParameters> schedule;  ///< (rho_i, h_i) of every level
+  std::uint8_t luma_error = 0;             ///< version 4, colour: bound on Y, in levels (0..127)
+  std::uint8_t chroma_error = 0;           ///< version 4, colour: bound on Co and Cg, in levels (0..127)
+  double intensity_error = 0.0;            ///< version 4, intensity: bound in intensity units (> 0)
 
   double diagonal () const { return (box_max - box_min).norm (); }
   /** \brief The weight of every fit, by the version (1: Gaussian, 2: compact). */
   mls::WeightKernel kernel () const { return version >= 2 ? mls::WeightKernel::Compact : mls::WeightKernel::Gaussian; }
   /** \brief A spacing chunk follows the base chunk and schedules the levels locally (version 3). */
   bool localSchedule () const { return version >= 3; }
+  /** \brief Attribute chunks follow the base chunk and every level chunk (version 4). */
+  bool hasAttributes () const { return version >= attribute_stream_version; }
   QuantizationGrid grid () const
   {
     QuantizationGrid g;

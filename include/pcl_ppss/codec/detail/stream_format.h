@@ -60,6 +60,7 @@ writeChunk (std::uint8_t tag, const std::vector<std::uint8_t>& payload, std::vec
 constexpr std::uint8_t base_chunk_tag = 'B';
 constexpr std::uint8_t level_chunk_tag = 'L';
 constexpr std::uint8_t spacing_chunk_tag = 'S';
+constexpr std::uint8_t attribute_chunk_tag = 'A';
 /** \brief Bytes of a chunk before its payload: tag (1), length (4), CRC-32 (4). */
 constexpr std::size_t chunk_overhead = 9;
 
@@ -81,6 +82,12 @@ readHeader (const std::uint8_t* data, std::size_t size, StreamHeader& header, st
 PCL_PPSS_EXPORT ReadStatus
 readChunk (const std::uint8_t* data, std::size_t size, std::size_t& position, std::uint8_t expected_tag,
            const std::uint8_t*& payload, std::size_t& payload_size, std::string& error);
+
+/** \brief Moves the reader past the chunk at its position by the chunk's length, checking the tag and
+ * the length against what is left but not the CRC (a decoder that does not want the chunk). */
+PCL_PPSS_EXPORT ReadStatus
+skipChunk (const std::uint8_t* data, std::size_t size, std::size_t& position, std::uint8_t expected_tag,
+           std::string& error);
 
 } // namespace detail
 } // namespace codec
