@@ -566,11 +566,11 @@ case "$CASE" in
     run "$DECODE" "$IN/magic.ppss" "$OUT/out.pcd"
     expect_failure 'not a ppss stream'
     # The format version, bytes 4-5.
-    py set_u16 "$IN/f.ppss" "$IN/v4.ppss" 4 4
-    run "$DECODE" "$IN/v4.ppss" "$OUT/out.pcd"
-    expect_failure 'version 4'
-    run "$INFO" "$IN/v4.ppss"
-    expect_failure 'version 4'
+    py set_u16 "$IN/f.ppss" "$IN/v5.ppss" 4 5
+    run "$DECODE" "$IN/v5.ppss" "$OUT/out.pcd"
+    expect_failure 'version 5'
+    run "$INFO" "$IN/v5.ppss"
+    expect_failure 'version 5'
     # A chunk tag.
     py xor_byte "$IN/f.ppss" "$IN/tag.ppss" "$level2_start" 0x01
     run "$DECODE" "$IN/tag.ppss" "$OUT/out.pcd"
