@@ -44,3 +44,8 @@ if(TARGET pcl_ppss_tool_common)
   add_executable(spacing_compare spacing_compare.cpp)
   target_link_libraries(spacing_compare PRIVATE pcl_ppss_tool_common)
 endif()
+
+# Colour in the stream (format 4): bits per point and luma PSNR at a few bounds, and the ceiling.
+add_executable(attribute_bench attribute_bench.cpp)
+target_link_libraries(attribute_bench PRIVATE pcl_ppss pcl_io)
+target_compile_definitions(attribute_bench PRIVATE "PCL_PPSS_BENCH_DATA_DIR=\"${PCL_PPSS_DATA_DIR}\"")
