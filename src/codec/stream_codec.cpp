@@ -494,8 +494,8 @@ checkAttributeInput (const pcl::PointCloud<pcl::PointXYZ>& reference, const Enco
       return "the colour bounds must be integers in 0..127";
   if (options.attribute_kind == AttributeKind::Color)
     return {};
-  if (!(std::isfinite (options.intensity_error) && options.intensity_error > 0.0 && options.intensity_error < 1e30))
-    return "the intensity bound must be finite and positive";
+  if (!(std::isfinite (options.intensity_error) && options.intensity_error > 0.0 && options.intensity_error <= 1e20))
+    return "the intensity bound must be in (0, 1e20]";
   for (const float v : options.attributes.values)
     if (!std::isfinite (v) || std::abs (static_cast<double> (v)) / (2.0 * options.intensity_error) > 0x1p38)
       return "an intensity is not finite or too large for its bound (|v| / (2 e) above 2^38)";

@@ -30,8 +30,10 @@ checkAttributeFields (const StreamHeader& h)
     return "flags " + std::to_string (h.flags) + ": a version-4 stream holds colour (1) or intensity (2)";
   if (h.luma_error > 127 || h.chroma_error > 127)
     return "a colour bound is above 127 levels";
-  if (h.flags == 2 && !(std::isfinite (h.intensity_error) && h.intensity_error > 0.0 && h.intensity_error < 1e30))
-    return "the intensity bound is not finite and positive";
+  if (h.flags == 2 && !(std::isfinite (h.intensity_error) && h.intensity_error > 0.0 && h.intensity_error <= 1e20))
+    return "the intensity bound is not in (0, 1e20]";
+  if (h.flags == 2 && (h.luma_error != 0 || h.chroma_error != 0))
+    return "colour bounds in an intensity stream";
   if (h.flags == 1 && h.intensity_error != 0.0)
     return "an intensity bound in a colour stream";
   return {};

@@ -107,7 +107,7 @@ struct EncoderOptions
   refine::AttributeTable attributes;
   double color_error = 0.0;      ///< bound on the luma Y of every decoded colour, in levels: an integer 0..127
   double chroma_error = 0.0;     ///< bound on Co and Cg, in levels: an integer 0..127 (0 and 0: lossless colour)
-  double intensity_error = 0.0;  ///< bound on every decoded intensity, in its units (> 0 for an intensity)
+  double intensity_error = 0.0;  ///< bound on every decoded intensity, in its units: (0, 1e20] for an intensity
 };
 
 /** \brief Everything the decoder can be told. */
