@@ -26,6 +26,7 @@
 #include <pcl/console/print.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -111,8 +112,29 @@ withValidCrcs (const std::uint8_t* data, std::size_t size)
   return s;
 }
 
+/** \brief The promises of a decoded format-4 stream's attributes: at most one row per decoded point,
+ * exactly the rows of the prefix of the levels they cover. */
+void
+checkAttributes (const pcl_ppss::refine::Hierarchy& result, const DecodedAttributes& attributes,
+                 const CodecStatistics& statistics, const DecoderOptions& options)
+{
+  if (attributes.kind == AttributeKind::None)
+  {
+    FUZZ_CHECK (attributes.values.values.empty () && attributes.levels == -1);
+    return;
+  }
+  FUZZ_CHECK (!options.geometry_only);
+  FUZZ_CHECK (attributes.values.channels == attributeChannels (attributes.kind));
+  FUZZ_CHECK (attributes.levels >= 0 && static_cast<std::size_t> (attributes.levels) <= statistics.levels.size ());
+  FUZZ_CHECK (attributes.values.values.size () ==
+              attributes.values.channels * result.level_offsets[static_cast<std::size_t> (attributes.levels) + 1]);
+  for (const float v : attributes.values.values)
+    FUZZ_CHECK (std::isfinite (v));
+}
+
 /** \brief Targets 0 and 4. \a variant (the selector byte / 5): bit 0 turns the final normal/curvature
- * pass off, bits 1-2 ask for levels 0..max_level (0: all, 1..3: max_level 0..2). */
+ * pass off, bits 1-2 ask for levels 0..max_level (0: all, 1..3: max_level 0..2), bit 3 decodes the
+ * geometry only (format 4's attribute chunks skipped). */
 void
 fuzzWholeDecoder (const std::uint8_t* data, std::size_t size, unsigned int variant, std::size_t max_points)
 {
@@ -125,11 +147,13 @@ fuzzWholeDecoder (const std::uint8_t* data, std::size_t size, unsigned int varia
   options.final_geometry = (variant & 1u) == 0;
   const unsigned int level_choice = (variant >> 1) & 3u;
   options.max_level = level_choice == 0 ? -1 : static_cast<int> (level_choice) - 1;
+  options.geometry_only = (variant & 8u) != 0;
 
   pcl_ppss::refine::Hierarchy result;
+  DecodedAttributes attributes;
   CodecStatistics statistics;
   std::string error;
-  const bool decoded = decodePointSet (data, size, options, result, statistics, error);
+  const bool decoded = decodePointSet (data, size, options, result, attributes, statistics, error);
 
   StreamHeader header;
   CodecStatistics described;
@@ -138,10 +162,11 @@ fuzzWholeDecoder (const std::uint8_t* data, std::size_t size, unsigned int varia
 
   if (verbose)
     std::fprintf (stderr,
-                  "fuzz_decoder: decodePointSet (max_level %d, final_geometry %d): %s, %zu points, %zu levels%s%s; "
-                  "describeStream: %s%s%s\n",
-                  options.max_level, options.final_geometry ? 1 : 0, decoded ? "ok" : "failed",
-                  result.points.size (), statistics.levels.size (), decoded ? "" : ": ", decoded ? "" : error.c_str (),
+                  "fuzz_decoder: decodePointSet (max_level %d, final_geometry %d, geometry_only %d): %s, %zu points, "
+                  "%zu levels, attributes of %d%s%s; describeStream: %s%s%s\n",
+                  options.max_level, options.final_geometry ? 1 : 0, options.geometry_only ? 1 : 0,
+                  decoded ? "ok" : "failed", result.points.size (), statistics.levels.size (), attributes.levels,
+                  decoded ? "" : ": ", decoded ? "" : error.c_str (),
                   description ? "ok" : "failed", description ? "" : ": ", description ? "" : describe_error.c_str ());
   if (!decoded)
   {
@@ -154,7 +179,9 @@ fuzzWholeDecoder (const std::uint8_t* data, std::size_t size, unsigned int varia
   FUZZ_CHECK (statistics.levels.size () <= static_cast<std::size_t> (statistics.levels_in_stream));
   if (options.max_level >= 0)
     FUZZ_CHECK (statistics.levels.size () <= static_cast<std::size_t> (options.max_level));
-  if (options.max_level < 0)
+  checkAttributes (result, attributes, statistics, options);
+  // A geometry-only decode does not check the attribute chunks' CRCs, which describeStream does.
+  if (options.max_level < 0 && !options.geometry_only)
   {
     // describeStream rejects only what decodePointSet rejects before decoding, and reads every level.
     FUZZ_CHECK (description);
@@ -298,7 +325,23 @@ fuzzDisplacements (const std::uint8_t* data, std::size_t size)
   FUZZ_CHECK (again.overrun () == 0);
 }
 
-/** \brief Target 3's walk: the header, then the base chunk and level chunks until one does not read. */
+/** \brief The tag after chunk number \a index (tagged \a tag) of a stream with \a header (null: no header
+ * read, level chunks after the base chunk): version 3 puts the spacing chunk after the base chunk,
+ * version 4 an attribute chunk after the base chunk and after every level chunk. */
+std::uint8_t
+nextTag (std::uint8_t tag, const StreamHeader* header, unsigned int index)
+{
+  if (header == nullptr)
+    return level_chunk_tag;
+  if (header->hasAttributes () && (tag == base_chunk_tag || tag == level_chunk_tag))
+    return attribute_chunk_tag;
+  if (header->localSchedule () && (tag == base_chunk_tag || (tag == attribute_chunk_tag && index == 1)))
+    return spacing_chunk_tag;
+  return level_chunk_tag;
+}
+
+/** \brief Target 3's walk: the header, then the base chunk, the spacing chunk, the level chunks and the
+ * attribute chunks in the order of the header's version, until one does not read. */
 void
 walkChunks (const std::uint8_t* data, std::size_t size)
 {
@@ -323,7 +366,7 @@ walkChunks (const std::uint8_t* data, std::size_t size)
   else
     FUZZ_CHECK (!error.empty () && header_bytes == 0);
 
-  for (unsigned int chunk = 0; chunk <= max_stream_levels + 1; ++chunk)
+  for (unsigned int chunk = 0; chunk <= 2 * max_stream_levels + 2; ++chunk)
   {
     const std::size_t before = position;
     const std::uint8_t* payload = nullptr;
@@ -351,9 +394,7 @@ walkChunks (const std::uint8_t* data, std::size_t size)
         FUZZ_CHECK (level.coded_size + level_payload_prefix == payload_size);
       }
     }
-    // Version 3: the spacing chunk follows the base chunk.
-    const bool spacing_next = tag == base_chunk_tag && status == ReadStatus::Ok && header.localSchedule ();
-    tag = spacing_next ? spacing_chunk_tag : level_chunk_tag;
+    tag = nextTag (tag, status == ReadStatus::Ok ? &header : nullptr, chunk);
   }
   // A position past the end is refused, not read.
   std::size_t past = size + 1;
