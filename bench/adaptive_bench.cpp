@@ -32,7 +32,7 @@ struct Options
   int repeats = 3;
   int threads = 2;
   double angle = 0.005;
-  double cell_factor = 8.0; // cells of the spacing measure, in units of the last coded rho
+  double cell_factor = 8.0;               // cells of the spacing measure, in units of the last coded rho
   Eigen::Vector3d eye{-0.13, 0.14, 0.06}; // in front of the bunny's face (its head is near x = -0.065)
 };
 
@@ -61,16 +61,17 @@ parseOptions (int argc, char** argv, Options& o)
     char* end = nullptr;
     if (flag == "--data-dir")
       o.data_dir = value;
-    else if (flag == "--repeats" && (o.repeats = static_cast<int> (std::strtol (value.c_str (), &end, 10))) >= 1 && !*end)
+    else if (flag == "--repeats" && (o.repeats = static_cast<int> (std::strtol (value.c_str (), &end, 10))) >= 1 &&
+             !*end)
       continue;
-    else if (flag == "--threads" && (o.threads = static_cast<int> (std::strtol (value.c_str (), &end, 10))) >= 0 && !*end)
+    else if (flag == "--threads" && (o.threads = static_cast<int> (std::strtol (value.c_str (), &end, 10))) >= 0 &&
+             !*end)
       continue;
     else if (flag == "--view-angle" && (o.angle = std::strtod (value.c_str (), &end)) > 0.0 && !*end)
       continue;
     else if (flag == "--cell" && (o.cell_factor = std::strtod (value.c_str (), &end)) > 0.0 && !*end)
       continue;
-    else if (flag == "--eye" &&
-             std::sscanf (value.c_str (), "%lf,%lf,%lf", &o.eye.x (), &o.eye.y (), &o.eye.z ()) == 3)
+    else if (flag == "--eye" && std::sscanf (value.c_str (), "%lf,%lf,%lf", &o.eye.x (), &o.eye.y (), &o.eye.z ()) == 3)
       continue;
     else
     {
@@ -154,8 +155,8 @@ main (int argc, char** argv)
       const auto& h = decoder.getHierarchy ();
       runs[k].points = h.points.size ();
       runs[k].prefix_identical =
-          h.points.size () >= coded.points.size () &&
-          std::memcmp (h.points.data (), coded.points.data (), coded.points.size () * sizeof (pcl::PointXYZ)) == 0;
+        h.points.size () >= coded.points.size () &&
+        std::memcmp (h.points.data (), coded.points.data (), coded.points.size () * sizeof (pcl::PointXYZ)) == 0;
       runs[k].field = pcl_ppss::eval::measureSpacingField (h.points, cell);
       runs[k].near_far = pcl_ppss::eval::nearFarDensityRatio (runs[k].field, o.eye);
       runs[k].near_spacing = pcl_ppss::eval::nearFarSpacing (runs[k].field, o.eye).near;
@@ -171,12 +172,14 @@ main (int argc, char** argv)
                bunny.size (), stream.size (), coded.points.size (), rho_last);
   std::printf ("- target: viewDistanceSpacing, eye (%g, %g, %g), angle %g (spacing = angle x distance)\n", o.eye.x (),
                o.eye.y (), o.eye.z (), o.angle);
-  std::printf ("- measure: eval::measureSpacingField, cells of %.4g (%g x last coded rho), >= 8 interior points; spacing = "
-               "median sqrt(pi r_8^2 / 8); near/far = (far / near spacing)^2 over the 10%% of cells nearest / "
-               "farthest from the eye; seam = largest spacing ratio of touching cells\n\n",
-               cell, o.cell_factor);
-  std::printf ("| decode | points | seconds | near/far density | near spacing | largest neighbour ratio (where) | coded "
-               "levels bit-identical |\n|---|---|---|---|---|---|---|\n");
+  std::printf (
+    "- measure: eval::measureSpacingField, cells of %.4g (%g x last coded rho), >= 8 interior points; spacing = "
+    "median sqrt(pi r_8^2 / 8); near/far = (far / near spacing)^2 over the 10%% of cells nearest / "
+    "farthest from the eye; seam = largest spacing ratio of touching cells\n\n",
+    cell, o.cell_factor);
+  std::printf (
+    "| decode | points | seconds | near/far density | near spacing | largest neighbour ratio (where) | coded "
+    "levels bit-identical |\n|---|---|---|---|---|---|---|\n");
   for (const auto& run : runs)
     std::printf ("| %s | %zu | %.2f | %.2f | %.4g | %.2f (%.3f, %.3f, %.3f) | %s |\n", run.name.c_str (), run.points,
                  median (run.seconds), run.near_far, run.near_spacing, run.field.max_neighbour_ratio,

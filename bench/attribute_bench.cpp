@@ -126,13 +126,13 @@ measure (const Input& input, double error_bound, int levels, int luma, int chrom
     return false;
   }
   if (!write_to.empty ())
-    std::ofstream (write_to, std::ios::binary).write (reinterpret_cast<const char*> (stream.data ()),
-                                                      static_cast<std::streamsize> (stream.size ()));
+    std::ofstream (write_to, std::ios::binary)
+      .write (reinterpret_cast<const char*> (stream.data ()), static_cast<std::streamsize> (stream.size ()));
   const eval::AttributedPoints reference = attributed (*input.cloud, input.colour);
   const double psnr = eval::attributePsnr (attributed (decoded.points, colours.values), reference, 255.0).symmetric[0];
   const double ceiling =
-      eval::attributePsnr (attributed (decoded.points, nearestColours (input, decoded.points)), reference, 255.0)
-          .symmetric[0];
+    eval::attributePsnr (attributed (decoded.points, nearestColours (input, decoded.points)), reference, 255.0)
+      .symmetric[0];
   const double points = static_cast<double> (decoded.points.size ());
   std::printf ("%6d %6d %10zu %10zu %10.3f %10.3f %10.2f %10.2f %s\n", luma, chroma, decoded.points.size (),
                statistics.attribute_bytes, 8.0 * static_cast<double> (statistics.attribute_bytes) / points,

@@ -30,8 +30,7 @@
 namespace pcl_ppss_bench {
 
 /** \brief printf into a std::string (up to 1023 characters). */
-inline std::string
-format (const char* fmt, ...) __attribute__ ((format (printf, 1, 2)));
+inline std::string format (const char* fmt, ...) __attribute__ ((format (printf, 1, 2)));
 
 inline std::string
 format (const char* fmt, ...)

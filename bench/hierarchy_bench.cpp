@@ -63,17 +63,17 @@ struct Options
 {
   int repeats = 3;
   std::vector<Dataset> datasets = {Dataset::Bunny, Dataset::Horse, Dataset::Synthetic};
-  int points = 1000000;            ///< synthetic size
-  double noise = 0.1;              ///< synthetic z noise, standard deviation in grid spacings
-  int seed = 1;                    ///< synthetic jitter and noise
+  int points = 1000000; ///< synthetic size
+  double noise = 0.1;   ///< synthetic z noise, standard deviation in grid spacings
+  int seed = 1;         ///< synthetic jitter and noise
   std::string data_dir = PCL_PPSS_BENCH_DATA_DIR;
-  double base_width_factor = 3.4;  ///< sampler h = this x spacing(R)
+  double base_width_factor = 3.4; ///< sampler h = this x spacing(R)
   int levels = 3;
-  double rho0_factor = 3.2;        ///< rho_0 = this x spacing(R) (4 x 0.8: the last of 3 levels gets 0.8)
-  double h0_factor = 0.0;          ///< h_0 = this x spacing(base set); 0: the refiner's default (2)
-  int threads = 2;                 ///< timed runs (and evaluation); the check run uses 1
+  double rho0_factor = 3.2; ///< rho_0 = this x spacing(R) (4 x 0.8: the last of 3 levels gets 0.8)
+  double h0_factor = 0.0;   ///< h_0 = this x spacing(base set); 0: the refiner's default (2)
+  int threads = 2;          ///< timed runs (and evaluation); the check run uses 1
   int metro_samples = 30000;
-  int coverage_samples = 0;        ///< 0: ppss_error's rule max(200000, 4 |P|)
+  int coverage_samples = 0; ///< 0: ppss_error's rule max(200000, 4 |P|)
 };
 
 // ------------------------------------------------------------------------------------------ model
@@ -320,25 +320,25 @@ void
 printHelp (const char* program)
 {
   std::printf (
-      "Usage: %s [options]\n"
-      "Builds the progressive hierarchy (PPSSBaseSampler + PPSSRefiner with R as reference) on the bunny,\n"
-      "the horse and a synthetic surface, evaluates every level and checks the targets of issue 3.\n"
-      "Options (defaults: the configuration of the targets):\n"
-      "  --repeats N              timed builds per model; medians are reported (default 3)\n"
-      "  --dataset NAME           bunny, horse, synthetic or all (default all)\n"
-      "  --points N               size of the synthetic surface (default 1000000)\n"
-      "  --noise S                synthetic z noise, standard deviation in grid spacings (default 0.1)\n"
-      "  --seed N                 seed of the synthetic jitter and noise (default 1)\n"
-      "  --data-dir DIR           directory with bunny/horse .pcd and .ply (default %s)\n"
-      "  --base-width-factor F   sampler h = F x spacing(R) (default 3.4)\n"
-      "  --levels L               refinement steps (default 3)\n"
-      "  --rho0-factor F          rho_0 = F x spacing(R) (default 3.2 = 4 x 0.8)\n"
-      "  --h0-factor F            h_0 = F x spacing(base set); 0 = the refiner's default, 2 (default 0)\n"
-      "  --threads N              threads of the timed runs and the evaluation (default 2); a check run uses 1\n"
-      "  --metro-samples N        Metro samples per level (default 30000, as ppss_error)\n"
-      "  --coverage-samples N     mesh samples of the coverage; 0 = ppss_error's max(200000, 4 |P|) (default 0)\n"
-      "  -h, --help               this text\n",
-      program, PCL_PPSS_BENCH_DATA_DIR);
+    "Usage: %s [options]\n"
+    "Builds the progressive hierarchy (PPSSBaseSampler + PPSSRefiner with R as reference) on the bunny,\n"
+    "the horse and a synthetic surface, evaluates every level and checks the targets of issue 3.\n"
+    "Options (defaults: the configuration of the targets):\n"
+    "  --repeats N              timed builds per model; medians are reported (default 3)\n"
+    "  --dataset NAME           bunny, horse, synthetic or all (default all)\n"
+    "  --points N               size of the synthetic surface (default 1000000)\n"
+    "  --noise S                synthetic z noise, standard deviation in grid spacings (default 0.1)\n"
+    "  --seed N                 seed of the synthetic jitter and noise (default 1)\n"
+    "  --data-dir DIR           directory with bunny/horse .pcd and .ply (default %s)\n"
+    "  --base-width-factor F   sampler h = F x spacing(R) (default 3.4)\n"
+    "  --levels L               refinement steps (default 3)\n"
+    "  --rho0-factor F          rho_0 = F x spacing(R) (default 3.2 = 4 x 0.8)\n"
+    "  --h0-factor F            h_0 = F x spacing(base set); 0 = the refiner's default, 2 (default 0)\n"
+    "  --threads N              threads of the timed runs and the evaluation (default 2); a check run uses 1\n"
+    "  --metro-samples N        Metro samples per level (default 30000, as ppss_error)\n"
+    "  --coverage-samples N     mesh samples of the coverage; 0 = ppss_error's max(200000, 4 |P|) (default 0)\n"
+    "  -h, --help               this text\n",
+    program, PCL_PPSS_BENCH_DATA_DIR);
 }
 
 /** \brief Parse the options; false (after a message) on an unknown or malformed one. */
@@ -353,17 +353,17 @@ parseOptions (int argc, char** argv, Options& options)
     double min, max;
   };
   const Number numbers[] = {
-      {"--repeats", nullptr, &options.repeats, 1, 1000},
-      {"--points", nullptr, &options.points, 1000, 200000000},
-      {"--noise", &options.noise, nullptr, 0, 10},
-      {"--seed", nullptr, &options.seed, 0, 2147483647},
-      {"--base-width-factor", &options.base_width_factor, nullptr, 0.1, 100},
-      {"--levels", nullptr, &options.levels, 0, 12},
-      {"--rho0-factor", &options.rho0_factor, nullptr, 0.01, 1000},
-      {"--h0-factor", &options.h0_factor, nullptr, 0, 100},
-      {"--threads", nullptr, &options.threads, 1, 1024},
-      {"--metro-samples", nullptr, &options.metro_samples, 1, 100000000},
-      {"--coverage-samples", nullptr, &options.coverage_samples, 0, 100000000},
+    {"--repeats", nullptr, &options.repeats, 1, 1000},
+    {"--points", nullptr, &options.points, 1000, 200000000},
+    {"--noise", &options.noise, nullptr, 0, 10},
+    {"--seed", nullptr, &options.seed, 0, 2147483647},
+    {"--base-width-factor", &options.base_width_factor, nullptr, 0.1, 100},
+    {"--levels", nullptr, &options.levels, 0, 12},
+    {"--rho0-factor", &options.rho0_factor, nullptr, 0.01, 1000},
+    {"--h0-factor", &options.h0_factor, nullptr, 0, 100},
+    {"--threads", nullptr, &options.threads, 1, 1024},
+    {"--metro-samples", nullptr, &options.metro_samples, 1, 100000000},
+    {"--coverage-samples", nullptr, &options.coverage_samples, 0, 100000000},
   };
   for (int i = 1; i < argc; ++i)
   {

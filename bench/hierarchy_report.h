@@ -71,7 +71,7 @@ struct Errors
 struct ModelResult
 {
   Dataset dataset = Dataset::Bunny;
-  std::string error;           ///< non-empty: the model failed, nothing else is valid
+  std::string error; ///< non-empty: the model failed, nothing else is valid
   std::size_t reference_points = 0;
   double spacing = 0.0, diagonal = 0.0;
   std::size_t mesh_vertices = 0, mesh_triangles = 0;
@@ -87,26 +87,32 @@ struct ModelResult
   const Run& first () const { return runs.front (); }
   double unit () const { return distance_unit * diagonal; }
   /** \brief Median over the timed runs of \a get. */
-  double
-  medianOf (double (*get) (const Run&)) const
+  double medianOf (double (*get) (const Run&)) const
   {
     std::vector<double> values;
     for (const auto& r : runs)
       values.push_back (get (r));
     return median (values);
   }
-  double medianSampler () const { return medianOf ([] (const Run& r) { return r.sampler_seconds; }); }
-  double medianRefiner () const { return medianOf ([] (const Run& r) { return r.refiner_seconds; }); }
-  double medianTotal () const { return medianOf ([] (const Run& r) { return r.totalSeconds (); }); }
+  double medianSampler () const
+  {
+    return medianOf ([] (const Run& r) { return r.sampler_seconds; });
+  }
+  double medianRefiner () const
+  {
+    return medianOf ([] (const Run& r) { return r.refiner_seconds; });
+  }
+  double medianTotal () const
+  {
+    return medianOf ([] (const Run& r) { return r.totalSeconds (); });
+  }
   /** \brief Median over the timed runs of refiner seconds / inserted points. */
-  double
-  medianCostPerInserted () const
+  double medianCostPerInserted () const
   {
     return medianOf ([] (const Run& r) { return r.refiner_seconds / static_cast<double> (r.inserted); });
   }
   /** \brief Median over the timed runs of the refiner's time for step \a step (P_step -> P_step+1). */
-  double
-  medianLevelSeconds (std::size_t step) const
+  double medianLevelSeconds (std::size_t step) const
   {
     std::vector<double> values;
     for (const auto& r : runs)
@@ -149,8 +155,8 @@ printModel (const ModelResult& m)
   const auto& h = run.hierarchy;
   const double n_ref = static_cast<double> (m.reference_points);
   const double unit = m.unit ();
-  std::printf ("- R: %zu points, spacing s = %.6g (estimatePointSpacing), bounding-box diagonal %.6g", m.reference_points,
-               m.spacing, m.diagonal);
+  std::printf ("- R: %zu points, spacing s = %.6g (estimatePointSpacing), bounding-box diagonal %.6g",
+               m.reference_points, m.spacing, m.diagonal);
   if (m.mesh_triangles > 0)
     std::printf ("; mesh %zu vertices, %zu triangles", m.mesh_vertices, m.mesh_triangles);
   std::printf ("\n- base set: %zu points = %.2f%% of R (selection %zu + coverage pass %zu), sampler h = %.6g; "
@@ -173,12 +179,13 @@ printModel (const ModelResult& m)
                }());
   std::printf ("- whole hierarchy (sampler + refiner), %u threads: median %.3f s (runs: %s); 1 thread: %.3f s "
                "(sampler %.3f s, refiner %.3f s)\n",
-               run.threads, m.medianTotal (), runTimes (m.runs, [] (const Run& r) { return r.totalSeconds (); }).c_str (),
-               m.single.totalSeconds (), m.single.sampler_seconds, m.single.refiner_seconds);
-  std::printf ("- cost per inserted point (refiner time / %zu inserted points), median: %.3f us\n",
-               run.inserted, 1e6 * m.medianCostPerInserted ());
-  std::printf ("- hierarchy points 1 thread vs %u threads identical: %s; all %zu timed runs identical: %s\n", run.threads,
-               m.identical_1t ? "yes" : "no", m.runs.size (), m.identical_runs ? "yes" : "no");
+               run.threads, m.medianTotal (),
+               runTimes (m.runs, [] (const Run& r) { return r.totalSeconds (); }).c_str (), m.single.totalSeconds (),
+               m.single.sampler_seconds, m.single.refiner_seconds);
+  std::printf ("- cost per inserted point (refiner time / %zu inserted points), median: %.3f us\n", run.inserted,
+               1e6 * m.medianCostPerInserted ());
+  std::printf ("- hierarchy points 1 thread vs %u threads identical: %s; all %zu timed runs identical: %s\n",
+               run.threads, m.identical_1t ? "yes" : "no", m.runs.size (), m.identical_runs ? "yes" : "no");
 
   const bool mesh = m.mesh_triangles > 0;
   std::printf ("\n| level | rho | h | points | inserted | %% of R | time [s] | Metro mean | %s | coverage mean | "
@@ -191,13 +198,14 @@ printModel (const ModelResult& m)
     const std::size_t points = h.prefixSize (k);
     const bool base = k == 0;
     const auto* s = base ? nullptr : &h.statistics[static_cast<std::size_t> (k - 1)];
-    std::printf ("| %d%s | %s | %s | %zu | %s | %.1f | %.3f | %s | %s | %s | %s |\n", k, base ? " (base set)" : "",
-                 base ? "-" : format ("%.4g", s->parameters.rho).c_str (),
-                 base ? format ("%.4g", run.sampler_statistics.h).c_str () : format ("%.4g", s->parameters.h).c_str (),
-                 points, base ? "-" : format ("%zu", s->inserted).c_str (), 100.0 * static_cast<double> (points) / n_ref,
-                 base ? m.medianSampler () : m.medianLevelSeconds (static_cast<std::size_t> (k - 1)),
-                 cell (e.has_metro, e.metro.mean, unit).c_str (), cell (e.has_accuracy, e.accuracy.mean, unit).c_str (),
-                 cell (e.has_coverage, e.coverage.mean, unit).c_str (), cell (e.has_coverage, e.coverage.max, unit).c_str ());
+    std::printf (
+      "| %d%s | %s | %s | %zu | %s | %.1f | %.3f | %s | %s | %s | %s |\n", k, base ? " (base set)" : "",
+      base ? "-" : format ("%.4g", s->parameters.rho).c_str (),
+      base ? format ("%.4g", run.sampler_statistics.h).c_str () : format ("%.4g", s->parameters.h).c_str (), points,
+      base ? "-" : format ("%zu", s->inserted).c_str (), 100.0 * static_cast<double> (points) / n_ref,
+      base ? m.medianSampler () : m.medianLevelSeconds (static_cast<std::size_t> (k - 1)),
+      cell (e.has_metro, e.metro.mean, unit).c_str (), cell (e.has_accuracy, e.accuracy.mean, unit).c_str (),
+      cell (e.has_coverage, e.coverage.mean, unit).c_str (), cell (e.has_coverage, e.coverage.max, unit).c_str ());
   }
   std::printf ("| R (input) | - | - | %zu | - | 100.0 | - | - | %s | %s | %s |\n", m.reference_points,
                cell (m.raw.has_accuracy, m.raw.accuracy.mean, unit).c_str (),
@@ -217,7 +225,8 @@ printModel (const ModelResult& m)
     std::printf ("- level %d: Metro rms %s, max %s (%zu samples, %zu failed); %s rms %s, max %s", k,
                  cell (e.has_metro, e.metro.rms, unit).c_str (), cell (e.has_metro, e.metro.max, unit).c_str (),
                  e.metro.count, e.metro.failed, mesh ? "accuracy" : "distance to z = f",
-                 cell (e.has_accuracy, e.accuracy.rms, unit).c_str (), cell (e.has_accuracy, e.accuracy.max, unit).c_str ());
+                 cell (e.has_accuracy, e.accuracy.rms, unit).c_str (),
+                 cell (e.has_accuracy, e.accuracy.max, unit).c_str ());
     if (e.has_coverage)
       std::printf ("; coverage %zu samples", e.coverage_samples);
     if (k > 0)

@@ -88,19 +88,19 @@ enum class Dataset
 
 enum class Method
 {
-  Input,          ///< no method: the raw input, for reference (accuracy and the input's memory)
-  PclEqual,       ///< PCL's MLS fit (pcl::MLSResult::computeMLSSurface + projectQueryPoint, as
-                  ///< pcl::MovingLeastSquares runs it) with our weights exp(-d^2 / h^2), radius cutoff * h
-  PclDefault,     ///< pcl::MovingLeastSquares, radius cutoff * h, PCL's Gaussian exp(-d^2 / radius^2)
-  PpssEqual,      ///< pcl_ppss::MLSSmoothing, h, cutoff, order 2, default plane rounds
-  PpssLinear,     ///< the same with setMaxRounds (0): the linear reference plane (ablation)
-  PpssSettled,    ///< the same with setMaxSettleSteps (1): idempotent output, a second projection
-  CheckSqrGauss,  ///< check, run once: pcl::MovingLeastSquares with setSqrGaussParam (h^2) as well
-  CheckHarness    ///< check, run once: the PclEqual loop with PCL's default weights
+  Input,         ///< no method: the raw input, for reference (accuracy and the input's memory)
+  PclEqual,      ///< PCL's MLS fit (pcl::MLSResult::computeMLSSurface + projectQueryPoint, as
+                 ///< pcl::MovingLeastSquares runs it) with our weights exp(-d^2 / h^2), radius cutoff * h
+  PclDefault,    ///< pcl::MovingLeastSquares, radius cutoff * h, PCL's Gaussian exp(-d^2 / radius^2)
+  PpssEqual,     ///< pcl_ppss::MLSSmoothing, h, cutoff, order 2, default plane rounds
+  PpssLinear,    ///< the same with setMaxRounds (0): the linear reference plane (ablation)
+  PpssSettled,   ///< the same with setMaxSettleSteps (1): idempotent output, a second projection
+  CheckSqrGauss, ///< check, run once: pcl::MovingLeastSquares with setSqrGaussParam (h^2) as well
+  CheckHarness   ///< check, run once: the PclEqual loop with PCL's default weights
 };
 
-constexpr std::array<Method, 5> timed_methods = {
-    Method::PclEqual, Method::PclDefault, Method::PpssEqual, Method::PpssLinear, Method::PpssSettled};
+constexpr std::array<Method, 5> timed_methods = {Method::PclEqual, Method::PclDefault, Method::PpssEqual,
+                                                 Method::PpssLinear, Method::PpssSettled};
 /** \brief One-shot checks (1 thread, once per dataset), compared with PclDefault's bytes. */
 constexpr std::array<Method, 2> check_methods = {Method::CheckSqrGauss, Method::CheckHarness};
 
@@ -179,9 +179,9 @@ struct Options
   bool bunny = true;
   bool synthetic = true;
   int points = 1000000;
-  double noise = 0.1;      ///< standard deviation of the synthetic z noise, in grid spacings
-  unsigned int seed = 1;   ///< seed of the synthetic surface's jitter and noise
-  int timeout = 1800;      ///< seconds one child may take before it is killed
+  double noise = 0.1;    ///< standard deviation of the synthetic z noise, in grid spacings
+  unsigned int seed = 1; ///< seed of the synthetic surface's jitter and noise
+  int timeout = 1800;    ///< seconds one child may take before it is killed
   std::string data_dir = PCL_PPSS_BENCH_DATA_DIR;
 };
 
@@ -323,8 +323,8 @@ pclFit (const Cloud::ConstPtr& cloud, double radius, double sqr_gauss, unsigned 
   };
   std::vector<pcl::PointNormal> projected (cloud->size ());
   std::vector<char> kept (cloud->size (), 0);
-#pragma omp parallel for default(none) shared(cloud, tree, projected, kept, weight) \
-    firstprivate(n, radius, nr_coeff) schedule(dynamic, 1000) num_threads(threads)
+#pragma omp parallel for default(none) shared(cloud, tree, projected, kept, weight) firstprivate(n, radius, nr_coeff)  \
+  schedule(dynamic, 1000) num_threads(threads)
   for (int i = 0; i < n; ++i)
   {
     pcl::Indices neighbours;
@@ -334,8 +334,7 @@ pclFit (const Cloud::ConstPtr& cloud, double radius, double sqr_gauss, unsigned 
       continue;
     pcl::MLSResult result;
     result.computeMLSSurface<pcl::PointXYZ> (*cloud, i, neighbours, radius, polynomial_order, weight);
-    const pcl::MLSResult::MLSProjectionResults proj =
-        result.projectQueryPoint (pcl::MLSResult::SIMPLE, nr_coeff);
+    const pcl::MLSResult::MLSProjectionResults proj = result.projectQueryPoint (pcl::MLSResult::SIMPLE, nr_coeff);
     pcl::PointNormal& out = projected[i];
     out.x = static_cast<float> (proj.point[0]);
     out.y = static_cast<float> (proj.point[1]);
@@ -427,11 +426,8 @@ runMethod (const Job& job, const Cloud::ConstPtr& cloud, CloudOut& output, Measu
 
 /** \brief Accuracy of \a positions: distance to the bunny's mesh, or to the analytic surface. */
 bool
-evaluateAccuracy (const Options& options,
-                  Dataset dataset,
-                  const Cloud& input,
-                  const std::vector<Eigen::Vector3d>& positions,
-                  Measurement& m)
+evaluateAccuracy (const Options& options, Dataset dataset, const Cloud& input,
+                  const std::vector<Eigen::Vector3d>& positions, Measurement& m)
 {
   if (dataset == Dataset::Bunny)
   {
@@ -603,8 +599,7 @@ runInChild (const Options& options, const Job& job)
   int status = 0;
   rusage usage{};
   while (wait4 (pid, &status, 0, &usage) < 0 && errno == EINTR)
-  {
-  }
+  {}
   if (got == sizeof (received))
     return received;
   if (WIFSIGNALED (status))
@@ -650,8 +645,7 @@ struct Key
   Dataset dataset;
   Method method;
   unsigned int threads;
-  bool
-  operator< (const Key& other) const
+  bool operator<(const Key& other) const
   {
     return std::tie (dataset, method, threads) < std::tie (other.dataset, other.method, other.threads);
   }
@@ -662,8 +656,7 @@ struct Series
 {
   std::vector<Measurement> runs;
 
-  std::vector<double>
-  seconds () const
+  std::vector<double> seconds () const
   {
     std::vector<double> s;
     for (const auto& m : runs)
@@ -671,14 +664,12 @@ struct Series
         s.push_back (m.seconds);
     return s;
   }
-  bool
-  allOk () const
+  bool allOk () const
   {
     return !runs.empty () && std::all_of (runs.begin (), runs.end (), [] (const Measurement& m) { return m.ok; });
   }
   double medianSeconds () const { return median (seconds ()); }
-  long
-  peakRss () const
+  long peakRss () const
   {
     long peak = 0;
     for (const auto& m : runs)
@@ -686,16 +677,14 @@ struct Series
         peak = std::max (peak, m.peak_rss_kib);
     return peak;
   }
-  const Measurement*
-  firstOk () const
+  const Measurement* firstOk () const
   {
     for (const auto& m : runs)
       if (m.ok)
         return &m;
     return nullptr;
   }
-  const Measurement*
-  withAccuracy () const
+  const Measurement* withAccuracy () const
   {
     for (const auto& m : runs)
       if (m.ok && m.has_accuracy)
@@ -708,20 +697,19 @@ void
 printHelp (const char* program)
 {
   std::printf (
-      "Usage: %s [options]\n"
-      "Compares pcl_ppss::MLSSmoothing with pcl::MovingLeastSquares (order 2, SIMPLE projection,\n"
-      "normals, no upsampling) with 1 and 2 threads; prints a Markdown table.\n"
-      "Options:\n"
-      "  --repeats N      timed runs per method, dataset and thread count; the median is reported (default 3)\n"
-      "  --dataset NAME   bunny, synthetic or all (default all)\n"
-      "  --points N       size of the synthetic surface (default 1000000)\n"
-      "  --noise S        synthetic z noise, standard deviation in grid spacings (default 0.1)\n"
-      "  --seed N         seed of the synthetic jitter and noise (default 1)\n"
-      "  --data-dir DIR   directory holding bunny.pcd and bunny.ply (default %s)\n"
-      "  --timeout S      seconds one measurement may take before it is killed (default 1800)\n"
-      "  -h, --help       this text\n",
-      program,
-      PCL_PPSS_BENCH_DATA_DIR);
+    "Usage: %s [options]\n"
+    "Compares pcl_ppss::MLSSmoothing with pcl::MovingLeastSquares (order 2, SIMPLE projection,\n"
+    "normals, no upsampling) with 1 and 2 threads; prints a Markdown table.\n"
+    "Options:\n"
+    "  --repeats N      timed runs per method, dataset and thread count; the median is reported (default 3)\n"
+    "  --dataset NAME   bunny, synthetic or all (default all)\n"
+    "  --points N       size of the synthetic surface (default 1000000)\n"
+    "  --noise S        synthetic z noise, standard deviation in grid spacings (default 0.1)\n"
+    "  --seed N         seed of the synthetic jitter and noise (default 1)\n"
+    "  --data-dir DIR   directory holding bunny.pcd and bunny.ply (default %s)\n"
+    "  --timeout S      seconds one measurement may take before it is killed (default 1800)\n"
+    "  -h, --help       this text\n",
+    program, PCL_PPSS_BENCH_DATA_DIR);
 }
 
 /** \brief Parse the options; false (after an error message) on a malformed or unknown one. */
@@ -730,8 +718,8 @@ parseOptions (int argc, char** argv, Options& options)
 {
   using pcl::console::find_argument;
   using pcl::console::parse_argument;
-  const std::vector<std::string> known = {
-      "--repeats", "--dataset", "--points", "--noise", "--seed", "--data-dir", "--timeout"};
+  const std::vector<std::string> known = {"--repeats", "--dataset",  "--points", "--noise",
+                                          "--seed",    "--data-dir", "--timeout"};
   for (int i = 1; i < argc; ++i)
   {
     const std::string arg = argv[i];
@@ -756,9 +744,8 @@ parseOptions (int argc, char** argv, Options& options)
     return true;
   };
   int seed = static_cast<int> (options.seed);
-  if (!parse_int ("--repeats", options.repeats, 1, 1000) ||
-      !parse_int ("--points", options.points, 100, 200000000) || !parse_int ("--seed", seed, 0, 2147483647) ||
-      !parse_int ("--timeout", options.timeout, 1, 86400))
+  if (!parse_int ("--repeats", options.repeats, 1, 1000) || !parse_int ("--points", options.points, 100, 200000000) ||
+      !parse_int ("--seed", seed, 0, 2147483647) || !parse_int ("--timeout", options.timeout, 1, 86400))
     return false;
   options.seed = static_cast<unsigned int> (seed);
   if (find_argument (argc, argv, "--noise") >= 0)
@@ -811,8 +798,8 @@ identityCell (const Series& one, const Series& two)
   bool same_set = true;
   for (const auto* m : runs)
   {
-    same_bytes = same_bytes && m->ordered_hash == runs.front ()->ordered_hash &&
-                 m->output_points == runs.front ()->output_points;
+    same_bytes =
+      same_bytes && m->ordered_hash == runs.front ()->ordered_hash && m->output_points == runs.front ()->output_points;
     same_set = same_set && m->unordered_hash == runs.front ()->unordered_hash &&
                m->output_points == runs.front ()->output_points;
   }
@@ -851,8 +838,8 @@ main (int argc, char** argv)
   std::map<Key, Series> results;
   std::map<Dataset, Measurement> inputs;
   const std::size_t total_jobs =
-      datasets.size () *
-      (1 + static_cast<std::size_t> (options.repeats) * timed_methods.size () * thread_counts.size () + check_methods.size ());
+    datasets.size () * (1 + static_cast<std::size_t> (options.repeats) * timed_methods.size () * thread_counts.size () +
+                        check_methods.size ());
   std::size_t job_number = 0;
   bool any_failure = false;
 
@@ -866,23 +853,17 @@ main (int argc, char** argv)
     ++job_number;
     if (!input.ok)
     {
-      std::fprintf (stderr, "[%3zu/%zu] %s: preparation FAILED: %s\n", job_number, total_jobs, datasetName (dataset), input.message);
+      std::fprintf (stderr, "[%3zu/%zu] %s: preparation FAILED: %s\n", job_number, total_jobs, datasetName (dataset),
+                    input.message);
       any_failure = true;
       job_number += static_cast<std::size_t> (options.repeats) * timed_methods.size () * thread_counts.size () +
                     check_methods.size ();
       continue;
     }
     inputs[dataset] = input;
-    std::fprintf (stderr,
-                  "[%3zu/%zu] %s: %llu points, spacing %.6g, h %.6g%s%s\n",
-                  job_number,
-                  total_jobs,
-                  datasetName (dataset),
-                  static_cast<unsigned long long> (input.input_points),
-                  input.spacing,
-                  input.h,
-                  input.message[0] ? ", " : "",
-                  input.message);
+    std::fprintf (stderr, "[%3zu/%zu] %s: %llu points, spacing %.6g, h %.6g%s%s\n", job_number, total_jobs,
+                  datasetName (dataset), static_cast<unsigned long long> (input.input_points), input.spacing, input.h,
+                  input.message[0] ? ", " : "", input.message);
 
     const auto run_job = [&] (Method method, unsigned int threads, int repeat) {
       Job job;
@@ -894,23 +875,13 @@ main (int argc, char** argv)
       const Measurement m = runInChild (options, job);
       ++job_number;
       results[Key{dataset, method, threads}].runs.push_back (m);
-      const std::string head = format ("[%3zu/%zu] %s %-15s %uT run %d:",
-                                       job_number,
-                                       total_jobs,
-                                       datasetName (dataset),
-                                       methodShortName (method),
-                                       threads,
-                                       repeat + 1);
+      const std::string head = format ("[%3zu/%zu] %s %-15s %uT run %d:", job_number, total_jobs, datasetName (dataset),
+                                       methodShortName (method), threads, repeat + 1);
       if (m.ok)
-        std::fprintf (stderr,
-                      "%s %8.3f s, %llu -> %llu points, peak RSS %s MiB%s%s\n",
-                      head.c_str (),
-                      m.seconds,
+        std::fprintf (stderr, "%s %8.3f s, %llu -> %llu points, peak RSS %s MiB%s%s\n", head.c_str (), m.seconds,
                       static_cast<unsigned long long> (m.input_points),
-                      static_cast<unsigned long long> (m.output_points),
-                      formatMiB (m.peak_rss_kib).c_str (),
-                      m.message[0] ? ", " : "",
-                      m.message);
+                      static_cast<unsigned long long> (m.output_points), formatMiB (m.peak_rss_kib).c_str (),
+                      m.message[0] ? ", " : "", m.message);
       else
       {
         any_failure = true;
@@ -932,23 +903,17 @@ main (int argc, char** argv)
   const int affinity = affinityCpuCount ();
   std::printf ("\n## MLS smoothing benchmark\n\n");
   std::printf ("- command: `%s`\n", commandLine (argc, argv).c_str ());
-  std::printf ("- machine: nproc %d (%ld online), CPU %s, memory %s\n",
-               affinity,
-               sysconf (_SC_NPROCESSORS_ONLN),
+  std::printf ("- machine: nproc %d (%ld online), CPU %s, memory %s\n", affinity, sysconf (_SC_NPROCESSORS_ONLN),
                readFirstValue ("/proc/cpuinfo", "model name").c_str (),
                readFirstValue ("/proc/meminfo", "MemTotal").c_str ());
   std::printf ("- load average (1, 5, 15 min) at the start: %s, at the end: %s (other work on the machine "
                "distorts the timings, the 2-thread ones most)\n",
-               load_at_start.c_str (),
-               load_at_end.c_str ());
+               load_at_start.c_str (), load_at_end.c_str ());
   std::printf ("- build: %s, compiler %s, PCL %s (pcl::MovingLeastSquares from the installed pcl_surface library)\n",
-               PCL_PPSS_BENCH_BUILD_TYPE,
-               __VERSION__,
-               PCL_VERSION_PRETTY);
+               PCL_PPSS_BENCH_BUILD_TYPE, __VERSION__, PCL_VERSION_PRETTY);
   std::printf ("- every method: neighbours within %.0f h, polynomial order %d, output pcl::PointNormal with normals; "
                "PCL: SIMPLE projection, no upsampling\n",
-               neighbour_cutoff,
-               polynomial_order);
+               neighbour_cutoff, polynomial_order);
   std::printf ("- PCL equal kernel: pcl::MovingLeastSquares 1.13 ignores setSqrGaussParam (its fit always weighs by "
                "exp(-d^2/radius^2); see the checks below), so that row runs PCL's own per-point fit "
                "(pcl::MLSResult::computeMLSSurface from pcl_surface, then projectQueryPoint SIMPLE) in a plain OpenMP "
@@ -965,12 +930,8 @@ main (int argc, char** argv)
     if (dataset == Dataset::Bunny)
       std::printf ("- bunny: %s, %llu points, spacing %.6g (estimatePointSpacing), h = 2 x spacing = %.6g; distances: "
                    "point-to-mesh (%s), unit 1e-4 of the mesh's bounding-box diagonal (%.6g)\n",
-                   bunnyCloudPath (options).c_str (),
-                   static_cast<unsigned long long> (input.input_points),
-                   input.spacing,
-                   input.h,
-                   bunnyMeshPath (options).c_str (),
-                   input.diagonal);
+                   bunnyCloudPath (options).c_str (), static_cast<unsigned long long> (input.input_points),
+                   input.spacing, input.h, bunnyMeshPath (options).c_str (), input.diagonal);
     else
     {
       const HeightField field;
@@ -979,16 +940,8 @@ main (int argc, char** argv)
                    "(jitter +-0.3 cell, seed %u), Gaussian z noise sigma = %g x grid spacing; estimated spacing %.6g, "
                    "h = 2 x spacing = %.6g; distances: |z - f| / sqrt(1 + |grad f|^2), unit 1e-4 of the input's "
                    "bounding-box diagonal (%.6g)\n",
-                   field.amplitude,
-                   field.length,
-                   field.length,
-                   static_cast<unsigned long long> (input.input_points),
-                   s,
-                   options.seed,
-                   options.noise,
-                   input.spacing,
-                   input.h,
-                   input.diagonal);
+                   field.amplitude, field.length, field.length, static_cast<unsigned long long> (input.input_points), s,
+                   options.seed, options.noise, input.spacing, input.h, input.diagonal);
     }
   }
 
@@ -1011,12 +964,9 @@ main (int argc, char** argv)
       continue;
     }
     const Measurement& input = input_it->second;
-    std::printf ("| %s | %s | %llu | - | - | - | - | - | - | %s | %s | - |\n",
-                 datasetName (dataset),
-                 methodName (Method::Input),
-                 static_cast<unsigned long long> (input.input_points),
-                 formatMiB (input.baseline_rss_kib).c_str (),
-                 accuracy_cells (&input).c_str ());
+    std::printf ("| %s | %s | %llu | - | - | - | - | - | - | %s | %s | - |\n", datasetName (dataset),
+                 methodName (Method::Input), static_cast<unsigned long long> (input.input_points),
+                 formatMiB (input.baseline_rss_kib).c_str (), accuracy_cells (&input).c_str ());
     const Series& pcl_one = results[Key{dataset, Method::PclEqual, 1}];
     const Series& pcl_two = results[Key{dataset, Method::PclEqual, 2}];
     for (const Method method : timed_methods)
@@ -1029,26 +979,20 @@ main (int argc, char** argv)
       const Measurement* first = one.firstOk () ? one.firstOk () : two.firstOk ();
       std::string points_cell = "FAILED";
       if (first)
-        points_cell = format ("%llu / %llu",
-                              static_cast<unsigned long long> (first->output_points),
+        points_cell = format ("%llu / %llu", static_cast<unsigned long long> (first->output_points),
                               static_cast<unsigned long long> (first->input_points));
       if (!one.allOk () || !two.allOk ())
         points_cell += " (some runs FAILED)";
-      std::printf ("| %s | %s | %s | %s | %s | %s | %s | %s | %s, %s | %s, %s | %s | %s |\n",
-                   datasetName (dataset),
-                   methodName (method),
-                   points_cell.c_str (),
-                   formatSeconds (t1).c_str (),
-                   formatRate (n / t1).c_str (),
-                   formatSeconds (t2).c_str (),
-                   formatRate (n / t2).c_str (),
-                   std::isfinite (t1 / t2) ? format ("%.2f", t1 / t2).c_str () : "-",
-                   std::isfinite (t1 / pcl_one.medianSeconds ()) ? format ("%.2f", t1 / pcl_one.medianSeconds ()).c_str () : "-",
-                   std::isfinite (t2 / pcl_two.medianSeconds ()) ? format ("%.2f", t2 / pcl_two.medianSeconds ()).c_str () : "-",
-                   one.firstOk () ? formatMiB (one.peakRss ()).c_str () : "-",
-                   two.firstOk () ? formatMiB (two.peakRss ()).c_str () : "-",
-                   accuracy_cells (one.withAccuracy ()).c_str (),
-                   identityCell (one, two).c_str ());
+      std::printf (
+        "| %s | %s | %s | %s | %s | %s | %s | %s | %s, %s | %s, %s | %s | %s |\n", datasetName (dataset),
+        methodName (method), points_cell.c_str (), formatSeconds (t1).c_str (), formatRate (n / t1).c_str (),
+        formatSeconds (t2).c_str (), formatRate (n / t2).c_str (),
+        std::isfinite (t1 / t2) ? format ("%.2f", t1 / t2).c_str () : "-",
+        std::isfinite (t1 / pcl_one.medianSeconds ()) ? format ("%.2f", t1 / pcl_one.medianSeconds ()).c_str () : "-",
+        std::isfinite (t2 / pcl_two.medianSeconds ()) ? format ("%.2f", t2 / pcl_two.medianSeconds ()).c_str () : "-",
+        one.firstOk () ? formatMiB (one.peakRss ()).c_str () : "-",
+        two.firstOk () ? formatMiB (two.peakRss ()).c_str () : "-", accuracy_cells (one.withAccuracy ()).c_str (),
+        identityCell (one, two).c_str ());
     }
   }
 
@@ -1073,8 +1017,7 @@ main (int argc, char** argv)
         if (m)
         {
           std::printf ("; RSS before/after process() %s/%s MiB; output hash %016llx (order-free %016llx)",
-                       formatMiB (m->baseline_rss_kib).c_str (),
-                       formatMiB (series.peakRss ()).c_str (),
+                       formatMiB (m->baseline_rss_kib).c_str (), formatMiB (series.peakRss ()).c_str (),
                        static_cast<unsigned long long> (m->ordered_hash),
                        static_cast<unsigned long long> (m->unordered_hash));
           if (isOurs (method))
@@ -1110,7 +1053,9 @@ main (int argc, char** argv)
       const bool same_count = check->output_points == reference->output_points;
       const bool same_bytes = same_count && check->ordered_hash == reference->ordered_hash;
       const bool same_set = same_count && check->unordered_hash == reference->unordered_hash;
-      const char* verdict = same_bytes ? "bytes identical to" : same_set ? "the same points, in another order, as" : "DIFFERENT from";
+      const char* verdict = same_bytes ? "bytes identical to"
+                            : same_set ? "the same points, in another order, as"
+                                       : "DIFFERENT from";
       const char* meaning = "";
       if (method == Method::CheckSqrGauss)
         meaning = same_bytes ? "PCL 1.13 ignores setSqrGaussParam: the class cannot use the h^2 kernel"
@@ -1119,11 +1064,7 @@ main (int argc, char** argv)
         meaning = same_bytes ? "the equal-kernel row's loop runs PCL's fit exactly as the class does"
                              : "the equal-kernel row's loop does NOT reproduce the class: its row is suspect";
       std::printf ("- %s check, %s (1T, %.3f s): output %s pcl::MovingLeastSquares' default: %s\n",
-                   datasetName (dataset),
-                   methodName (method),
-                   check->seconds,
-                   verdict,
-                   meaning);
+                   datasetName (dataset), methodName (method), check->seconds, verdict, meaning);
     }
   }
   std::printf ("\nTotal wall time of the benchmark: %.1f s\n", wall_seconds);

@@ -87,7 +87,8 @@ shifted (const Cloud& cloud, const Eigen::Vector3d& offset)
   for (const auto& p : cloud)
   {
     const Eigen::Vector3d x = Eigen::Vector3d (p.x, p.y, p.z) - offset;
-    out.push_back (pcl::PointXYZ (static_cast<float> (x.x ()), static_cast<float> (x.y ()), static_cast<float> (x.z ())));
+    out.push_back (
+      pcl::PointXYZ (static_cast<float> (x.x ()), static_cast<float> (x.y ()), static_cast<float> (x.z ())));
   }
   out.width = static_cast<std::uint32_t> (out.size ());
   out.height = 1;

@@ -25,15 +25,10 @@ struct HeightField
   double amplitude = 0.02;
   double length = 0.05;
 
-  double
-  value (double x, double y) const
-  {
-    return amplitude * std::sin (x / length) * std::cos (y / length);
-  }
+  double value (double x, double y) const { return amplitude * std::sin (x / length) * std::cos (y / length); }
 
   /** \brief Distance from p to the surface to first order: |z - f(x, y)| / sqrt (1 + |grad f|^2). */
-  double
-  distance (const Eigen::Vector3d& p) const
+  double distance (const Eigen::Vector3d& p) const
   {
     const double u = p.x () / length;
     const double v = p.y () / length;
@@ -45,8 +40,7 @@ struct HeightField
   /** \brief Euclidean distance from p to the closest surface point (u, v, f(u, v)): \a steps Newton
    * steps on the squared distance over (u, v), started at (p.x, p.y). Near the surface (distances far
    * below the radius of curvature) the Hessian is positive definite and 4 steps reach double precision. */
-  double
-  closestDistance (const Eigen::Vector3d& p, int steps = 4) const
+  double closestDistance (const Eigen::Vector3d& p, int steps = 4) const
   {
     const double a = amplitude;
     const double l = length;

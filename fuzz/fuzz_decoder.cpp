@@ -48,11 +48,11 @@ checkFailed (const char* condition, int line)
   std::abort ();
 }
 
-#define FUZZ_CHECK(condition)                                                                                      \
-  do                                                                                                               \
-  {                                                                                                                \
-    if (!(condition))                                                                                              \
-      checkFailed (#condition, __LINE__);                                                                          \
+#define FUZZ_CHECK(condition)                                                                                          \
+  do                                                                                                                   \
+  {                                                                                                                    \
+    if (!(condition))                                                                                                  \
+      checkFailed (#condition, __LINE__);                                                                              \
   } while (false)
 
 /** \brief FUZZ_DECODER_VERBOSE set (to anything): each target prints its outcome to stderr (for
@@ -166,8 +166,8 @@ fuzzWholeDecoder (const std::uint8_t* data, std::size_t size, unsigned int varia
                   "%zu levels, attributes of %d%s%s; describeStream: %s%s%s\n",
                   options.max_level, options.final_geometry ? 1 : 0, options.geometry_only ? 1 : 0,
                   decoded ? "ok" : "failed", result.points.size (), statistics.levels.size (), attributes.levels,
-                  decoded ? "" : ": ", decoded ? "" : error.c_str (),
-                  description ? "ok" : "failed", description ? "" : ": ", description ? "" : describe_error.c_str ());
+                  decoded ? "" : ": ", decoded ? "" : error.c_str (), description ? "ok" : "failed",
+                  description ? "" : ": ", description ? "" : describe_error.c_str ());
   if (!decoded)
   {
     FUZZ_CHECK (!error.empty ());
@@ -197,8 +197,8 @@ fuzzCells (const std::uint8_t* data, std::size_t size)
   if (size < 3)
     return;
   const unsigned int depth = 1 + data[0] % max_grid_depth;
-  const std::size_t count = (static_cast<std::size_t> (data[1]) | (static_cast<std::size_t> (data[2]) << 8)) %
-                            (fuzz_max_cells + 1);
+  const std::size_t count =
+    (static_cast<std::size_t> (data[1]) | (static_cast<std::size_t> (data[2]) << 8)) % (fuzz_max_cells + 1);
   std::vector<std::uint64_t> codes;
   std::string error;
   const bool decoded = decodeCells (data + 3, size - 3, depth, count, codes, error);
@@ -352,8 +352,8 @@ walkChunks (const std::uint8_t* data, std::size_t size)
   std::size_t position = 0;
   std::uint8_t tag = size > 0 ? data[0] : base_chunk_tag; // without a header: chunks from the start
   if (verbose)
-    std::fprintf (stderr, "fuzz_decoder: readHeader: %s%s\n", status == ReadStatus::Ok ? "ok" : "failed: ",
-                  status == ReadStatus::Ok ? "" : error.c_str ());
+    std::fprintf (stderr, "fuzz_decoder: readHeader: %s%s\n",
+                  status == ReadStatus::Ok ? "ok" : "failed: ", status == ReadStatus::Ok ? "" : error.c_str ());
   if (status == ReadStatus::Ok)
   {
     FUZZ_CHECK (header_bytes > 0 && header_bytes <= size);
@@ -373,9 +373,9 @@ walkChunks (const std::uint8_t* data, std::size_t size)
     std::size_t payload_size = 0;
     const ReadStatus chunk_status = readChunk (data, size, position, tag, payload, payload_size, error);
     if (verbose)
-      std::fprintf (stderr, "fuzz_decoder: readChunk '%c' at %zu: %s%s\n", static_cast<char> (tag), before,
-                    chunk_status == ReadStatus::Ok ? "ok" : "failed: ",
-                    chunk_status == ReadStatus::Ok ? "" : error.c_str ());
+      std::fprintf (
+        stderr, "fuzz_decoder: readChunk '%c' at %zu: %s%s\n", static_cast<char> (tag), before,
+        chunk_status == ReadStatus::Ok ? "ok" : "failed: ", chunk_status == ReadStatus::Ok ? "" : error.c_str ());
     if (chunk_status != ReadStatus::Ok)
     {
       FUZZ_CHECK (position == before && payload == nullptr && payload_size == 0);

@@ -45,8 +45,8 @@ attributesOf (const pcl::PCLPointCloud2& blob)
   const pcl::PCLPointField* xyz[3] = {findField (blob, "x"), findField (blob, "y"), findField (blob, "z")};
   const pcl::PCLPointField* color = findField (blob, "rgb") ? findField (blob, "rgb") : findField (blob, "rgba");
   const pcl::PCLPointField* intensity = findField (blob, "intensity");
-  if (!xyz[0] || !xyz[1] || !xyz[2] || (color && color->datatype != pcl::PCLPointField::FLOAT32 &&
-                                        color->datatype != pcl::PCLPointField::UINT32))
+  if (!xyz[0] || !xyz[1] || !xyz[2] ||
+      (color && color->datatype != pcl::PCLPointField::FLOAT32 && color->datatype != pcl::PCLPointField::UINT32))
     color = nullptr;
   if (!xyz[0] || !xyz[1] || !xyz[2])
     intensity = nullptr;
@@ -58,7 +58,8 @@ attributesOf (const pcl::PCLPointCloud2& blob)
   const std::size_t points = static_cast<std::size_t> (blob.width) * blob.height;
   for (std::size_t i = 0; (color || intensity) && i < points; ++i)
   {
-    const Eigen::Vector3d p (fieldValue (blob, *xyz[0], i), fieldValue (blob, *xyz[1], i), fieldValue (blob, *xyz[2], i));
+    const Eigen::Vector3d p (fieldValue (blob, *xyz[0], i), fieldValue (blob, *xyz[1], i),
+                             fieldValue (blob, *xyz[2], i));
     if (!p.allFinite ())
       continue;
     positions.push_back (p);

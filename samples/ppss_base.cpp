@@ -90,7 +90,8 @@ main (int argc, char** argv)
   std::uint64_t seed = default_seed;
   if (!pcl_ppss::tools::parseWidthOption (argc, argv, "-width", width) ||
       !pcl_ppss::tools::parseDoubleOption (argc, argv, "-epsilon", epsilon, 0.0, 1.0) ||
-      !parseSeedOption (argc, argv, seed) || !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024))
+      !parseSeedOption (argc, argv, seed) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024))
     return EXIT_FAILURE;
   const bool coverage = !find_switch (argc, argv, "-no_coverage");
 
@@ -129,8 +130,8 @@ main (int argc, char** argv)
               stats.reference_points, percent, ms, stats.h, epsilon, static_cast<unsigned long long> (seed));
   print_info ("  selection: %zu tested, %zu accepted, %zu rejected (normals), %zu rejected (degenerate); "
               "coverage pass: %s%zu added; %zu plane tests run.\n",
-              stats.tested, stats.accepted, stats.rejected_deviation, stats.rejected_degenerate, coverage ? "" : "off, ",
-              stats.coverage_added, stats.speculative_tests);
+              stats.tested, stats.accepted, stats.rejected_deviation, stats.rejected_degenerate,
+              coverage ? "" : "off, ", stats.coverage_added, stats.speculative_tests);
   if (!pcl_ppss::tools::saveCloudAtomically (out_path, output))
     return EXIT_FAILURE;
   print_info ("Wrote %s (%zu points).\n", out_path.c_str (), output.size ());

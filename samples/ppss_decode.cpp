@@ -61,7 +61,7 @@ adaptiveLevelsFit (const std::string& path, int adaptive)
     return true;
   const double n = static_cast<double> (s.output_points);
   return pcl_ppss::tools::checkLevelsFitMemory (
-      "-adaptive", adaptive, [n] (int l) { return n * std::pow (4.0, l) * 4.0 / 3.0; }, 300.0);
+    "-adaptive", adaptive, [n] (int l) { return n * std::pow (4.0, l) * 4.0 / 3.0; }, 300.0);
 }
 
 } // namespace
@@ -73,7 +73,8 @@ main (int argc, char** argv)
     return exit_code;
   std::string in_path, out_path;
   std::vector<std::string> flags = {"-level", "-threads", "-gains", "-adaptive", "-max_points"};
-  flags.insert (flags.end (), pcl_ppss::tools::targetSpacingFlags ().begin (), pcl_ppss::tools::targetSpacingFlags ().end ());
+  flags.insert (flags.end (), pcl_ppss::tools::targetSpacingFlags ().begin (),
+                pcl_ppss::tools::targetSpacingFlags ().end ());
   if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, flags, {"-plane_normals"}, in_path, out_path))
     return EXIT_FAILURE;
   int level = -1, threads = 0, adaptive = -1;
@@ -132,10 +133,11 @@ main (int argc, char** argv)
   }
   print_info (stderr, "Decoded %s: levels 0..%zu of %d%s, %zu points (%zu in the base set), %.2f s; wrote %s.\n",
               in_path.c_str (), coded_levels, s.levels_in_stream,
-              adaptive > 0 ? (" + " + std::to_string (adaptive) + " adaptive").c_str () : "", cloud.size (), s.base_points,
-              s.seconds, out_path.c_str ());
+              adaptive > 0 ? (" + " + std::to_string (adaptive) + " adaptive").c_str () : "", cloud.size (),
+              s.base_points, s.seconds, out_path.c_str ());
   std::printf ("levels_decoded=%zu levels_in_stream=%d truncated=%d adaptive_levels=%d points=%zu bytes_read=%zu "
                "decode_seconds=%.3f\n",
-               coded_levels, s.levels_in_stream, s.truncated ? 1 : 0, adaptive, cloud.size (), s.total_bytes, s.seconds);
+               coded_levels, s.levels_in_stream, s.truncated ? 1 : 0, adaptive, cloud.size (), s.total_bytes,
+               s.seconds);
   return EXIT_SUCCESS;
 }

@@ -81,7 +81,7 @@ uniformLevelsFit (const pcl::PointCloud<pcl::PointXYZ>& cloud, int levels, doubl
   }
   const double n = static_cast<double> (cloud.size ());
   return pcl_ppss::tools::checkLevelsFitMemory (
-      "-levels", levels, [&] (int l) { return n + scale * n * std::pow (4.0, l - 3) * 4.0 / 3.0; }, 300.0);
+    "-levels", levels, [&] (int l) { return n + scale * n * std::pow (4.0, l - 3) * 4.0 / 3.0; }, 300.0);
 }
 
 } // namespace
@@ -166,7 +166,8 @@ main (int argc, char** argv)
     return EXIT_FAILURE;
 
   const auto& s = codec.getStatistics ();
-  print_info (stderr, "Wrote %s: %zu bytes, %.3f bits per input point, %zu points decoded (%zu in the base set), %.2f s.\n",
+  print_info (stderr,
+              "Wrote %s: %zu bytes, %.3f bits per input point, %zu points decoded (%zu in the base set), %.2f s.\n",
               out_path.c_str (), s.total_bytes, s.bits_per_input_point, s.output_points, s.base_points, s.seconds);
   print_info (stderr, "  error bound %g x D = %g (step %g); base grid step %g\n", s.error_bound, s.guaranteed_error,
               s.displacement_step, s.grid_step);
@@ -176,22 +177,25 @@ main (int argc, char** argv)
   for (std::size_t i = 0; i < s.levels.size (); ++i)
     print_info (stderr, "  %-6zu %-9zu %-9zu %.3f\n", i + 1, s.levels[i].points, s.levels[i].bytes,
                 s.levels[i].bits_per_displacement);
-  std::printf ("input_points=%zu output_points=%zu bytes=%zu header_bytes=%zu base_points=%zu base_bytes=%zu levels=%zu "
-               "level_points=%s level_bytes=%s bits_per_displacement=%s mean_bits_per_displacement=%.4f "
-               "bits_per_input_point=%.4f bits_per_output_point=%.4f error_bound=%g error_bound_abs=%.9g "
-               "base_error_abs=%.9g displacement_step=%.9g schedule=%s spacing_bytes=%zu reference_width=%.9g relative_noise=%.4f "
-               "rho0=%.9g width0=%.9g encode_seconds=%.3f\n",
-               s.input_points, s.output_points, s.total_bytes, s.header_bytes, s.base_points, s.base_bytes,
-               s.levels.size (), joined (s, [] (const auto& l) { return std::to_string (l.points); }).c_str (),
-               joined (s, [] (const auto& l) { return std::to_string (l.bytes); }).c_str (),
-               joined (s, [] (const auto& l) {
-                 char buffer[32];
-                 std::snprintf (buffer, sizeof buffer, "%.4f", l.bits_per_displacement);
-                 return std::string (buffer);
-               }).c_str (),
-               s.mean_bits_per_displacement, s.bits_per_input_point, s.bits_per_output_point, s.error_bound,
-               s.guaranteed_error, s.base_guaranteed_error, s.displacement_step, s.local_schedule ? "local" : "uniform",
-               s.spacing_bytes, s.reference_width, s.relative_noise, s.levels.empty () ? 0.0 : s.levels.front ().rho,
-               s.levels.empty () ? 0.0 : s.levels.front ().h, s.seconds);
+  std::printf (
+    "input_points=%zu output_points=%zu bytes=%zu header_bytes=%zu base_points=%zu base_bytes=%zu levels=%zu "
+    "level_points=%s level_bytes=%s bits_per_displacement=%s mean_bits_per_displacement=%.4f "
+    "bits_per_input_point=%.4f bits_per_output_point=%.4f error_bound=%g error_bound_abs=%.9g "
+    "base_error_abs=%.9g displacement_step=%.9g schedule=%s spacing_bytes=%zu reference_width=%.9g relative_noise=%.4f "
+    "rho0=%.9g width0=%.9g encode_seconds=%.3f\n",
+    s.input_points, s.output_points, s.total_bytes, s.header_bytes, s.base_points, s.base_bytes, s.levels.size (),
+    joined (s, [] (const auto& l) { return std::to_string (l.points); }).c_str (),
+    joined (s, [] (const auto& l) { return std::to_string (l.bytes); }).c_str (),
+    joined (s,
+            [] (const auto& l) {
+              char buffer[32];
+              std::snprintf (buffer, sizeof buffer, "%.4f", l.bits_per_displacement);
+              return std::string (buffer);
+            })
+      .c_str (),
+    s.mean_bits_per_displacement, s.bits_per_input_point, s.bits_per_output_point, s.error_bound, s.guaranteed_error,
+    s.base_guaranteed_error, s.displacement_step, s.local_schedule ? "local" : "uniform", s.spacing_bytes,
+    s.reference_width, s.relative_noise, s.levels.empty () ? 0.0 : s.levels.front ().rho,
+    s.levels.empty () ? 0.0 : s.levels.front ().h, s.seconds);
   return EXIT_SUCCESS;
 }

@@ -82,7 +82,6 @@ printHelp (const char* program)
               "  Intensity PSNR the same, with REF's largest intensity as the peak.\n");
 }
 
-
 /** \brief Parse and validate the whole command line before anything is loaded. One message on error. */
 bool
 parseCommandLine (int argc, char** argv, Options& options)
@@ -155,7 +154,7 @@ loadMesh (const std::string& path, pcl_ppss::eval::TriangleMesh& mesh)
     try
     {
       converted =
-          pcl::io::loadPLYFile (path, polygon_mesh) >= 0 && pcl_ppss::eval::fromPolygonMesh (polygon_mesh, mesh);
+        pcl::io::loadPLYFile (path, polygon_mesh) >= 0 && pcl_ppss::eval::fromPolygonMesh (polygon_mesh, mesh);
     }
     catch (const std::exception&)
     {
@@ -267,8 +266,8 @@ main (int argc, char** argv)
   print_info (stderr, "> Metro: %d samples within %g of TEST, projected onto both MLS surfaces\n", options.samples,
               0.5 * std::min (h_test, h_ref));
   const pcl_ppss::eval::DistanceStats metro = pcl_ppss::eval::metroErrorOfClouds (
-      test, ref, h_test, h_ref, static_cast<std::size_t> (options.samples), static_cast<std::uint64_t> (options.seed),
-      threads, pcl_ppss::tools::makeProgressPrinter ("metro"));
+    test, ref, h_test, h_ref, static_cast<std::size_t> (options.samples), static_cast<std::uint64_t> (options.seed),
+    threads, pcl_ppss::tools::makeProgressPrinter ("metro"));
   print_info (stderr, "> Metro [%g ms : %zu measured, %zu failed]\n", tt.toc (), metro.count, metro.failed);
   if (metro.count == 0)
   {
@@ -294,11 +293,11 @@ main (int argc, char** argv)
     const std::vector<Eigen::Vector3d> points = pcl_ppss::eval::positionsOf (*test);
     const pcl_ppss::eval::TriangleMeshDistance distance (mesh);
     const pcl_ppss::eval::DistanceStats accuracy =
-        pcl_ppss::eval::meshAccuracy (points, distance, threads, pcl_ppss::tools::makeProgressPrinter ("accuracy"));
+      pcl_ppss::eval::meshAccuracy (points, distance, threads, pcl_ppss::tools::makeProgressPrinter ("accuracy"));
     const std::size_t coverage_samples = std::max (min_coverage_samples, 4 * points.size ());
     const pcl_ppss::eval::DistanceStats coverage =
-        pcl_ppss::eval::meshCoverage (points, mesh, coverage_samples, static_cast<std::uint64_t> (options.seed),
-                                      threads, pcl_ppss::tools::makeProgressPrinter ("coverage"));
+      pcl_ppss::eval::meshCoverage (points, mesh, coverage_samples, static_cast<std::uint64_t> (options.seed), threads,
+                                    pcl_ppss::tools::makeProgressPrinter ("coverage"));
     print_info (stderr, "> Accuracy of %zu points and coverage of %zu mesh samples [%g ms]\n", points.size (),
                 coverage_samples, tt.toc ());
     add ("accuracy_mean", "%.6g", relative (accuracy.mean));

@@ -107,7 +107,7 @@ filterCloud (const std::string& in_path, const FilterOptions& o, pcl::PointCloud
   // The levels as ppss_encode's uniform schedule: about N 4^(L-3) points at level L, 300 bytes each.
   const double n = static_cast<double> (cloud->size ());
   if (!pcl_ppss::tools::checkLevelsFitMemory (
-          "-levels", o.levels, [n] (int l) { return n + n * std::pow (4.0, l - 3) * 4.0 / 3.0; }, 300.0))
+        "-levels", o.levels, [n] (int l) { return n + n * std::pow (4.0, l - 3) * 4.0 / 3.0; }, 300.0))
     return false;
   const double spacing = pcl_ppss::estimatePointSpacing (*cloud);
   if (!(spacing > 0.0))
@@ -176,7 +176,8 @@ reportLevels (const pcl::PointCloud<pcl::PointNormal>& output, const pcl_ppss::r
       fine_count += end - begin;
     }
     const std::size_t n = std::max<std::size_t> (1, end - begin);
-    const double gain = k == 0 ? 1.0 : (static_cast<std::size_t> (k) <= gains.size () ? gains[static_cast<std::size_t> (k) - 1] : 1.0);
+    const double gain =
+      k == 0 ? 1.0 : (static_cast<std::size_t> (k) <= gains.size () ? gains[static_cast<std::size_t> (k) - 1] : 1.0);
     print_info (stderr, "  %-6d %-8zu %-6g %-19.4g %.4g\n", k, end - begin, gain, sum_d / static_cast<double> (n),
                 sum_h / static_cast<double> (n));
   }
@@ -201,7 +202,8 @@ main (int argc, char** argv)
   pcl::PointCloud<pcl::PointNormal> output;
   pcl_ppss::refine::Hierarchy hierarchy;
   const bool is_stream = pcl_ppss::tools::extensionOf (in_path) == ".ppss";
-  if (!(is_stream ? filterStream (in_path, options, output, hierarchy) : filterCloud (in_path, options, output, hierarchy)))
+  if (!(is_stream ? filterStream (in_path, options, output, hierarchy)
+                  : filterCloud (in_path, options, output, hierarchy)))
     return EXIT_FAILURE;
   if (!pcl_ppss::tools::checkFinitePoints (in_path, output))
     return EXIT_FAILURE;

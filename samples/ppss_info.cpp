@@ -48,10 +48,10 @@ main (int argc, char** argv)
   std::printf ("  base set grid      step %g, %u bits per axis (error <= %g)\n", header.grid_step, header.grid_depth,
                s.base_guaranteed_error);
   const std::string support = header.kernel () == pcl_ppss::mls::WeightKernel::Compact
-                                  ? "support sqrt(6) h"
-                                  : "cutoff " + std::to_string (header.cutoff) + " h";
-  std::printf ("  fits               degree %u, %s kernel, %s, %u plane rounds; contexts: %s\n", header.polynomial_order,
-               pcl_ppss::mls::toString (header.kernel ()), support.c_str (), header.max_rounds,
+                                ? "support sqrt(6) h"
+                                : "cutoff " + std::to_string (header.cutoff) + " h";
+  std::printf ("  fits               degree %u, %s kernel, %s, %u plane rounds; contexts: %s\n",
+               header.polynomial_order, pcl_ppss::mls::toString (header.kernel ()), support.c_str (), header.max_rounds,
                header.context_mode == pcl_ppss::codec::ContextMode::PerLevel ? "one model per level" : "neighbourhood");
   std::printf ("  header             %zu bytes\n", s.header_bytes);
   if (s.local_schedule)
@@ -61,7 +61,11 @@ main (int argc, char** argv)
     std::printf ("  level schedule     uniform\n");
   std::printf ("\n  level  points     bytes      bits/displacement  step        rho         h\n");
   std::printf ("  0      %-10zu %-10zu %-18s -           -           -\n", s.base_points, s.base_bytes,
-               (std::to_string (8.0 * static_cast<double> (s.base_bytes) / static_cast<double> (std::max<std::size_t> (s.base_points, 1))).substr (0, 6) + " /base pt").c_str ());
+               (std::to_string (8.0 * static_cast<double> (s.base_bytes) /
+                                static_cast<double> (std::max<std::size_t> (s.base_points, 1)))
+                  .substr (0, 6) +
+                " /base pt")
+                 .c_str ());
   for (std::size_t i = 0; i < s.levels.size (); ++i)
   {
     const auto& l = s.levels[i];
@@ -72,6 +76,7 @@ main (int argc, char** argv)
                s.output_points, s.total_bytes, s.bits_per_input_point, s.bits_per_output_point,
                s.mean_bits_per_displacement);
   if (s.truncated)
-    std::printf ("  the stream is cut short: %zu of its %d levels are complete\n", s.levels.size (), s.levels_in_stream);
+    std::printf ("  the stream is cut short: %zu of its %d levels are complete\n", s.levels.size (),
+                 s.levels_in_stream);
   return EXIT_SUCCESS;
 }

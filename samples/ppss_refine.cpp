@@ -81,9 +81,11 @@ struct RefineOptions
 bool
 parseRefineOptions (int argc, char** argv, RefineOptions& o)
 {
-  std::vector<std::string> flags = {"-reference", "-levels", "-rho", "-width", "-reference_width", "-order",
-                                    "-threads", "-save_levels", "-displacement_colors", "-gains"};
-  flags.insert (flags.end (), pcl_ppss::tools::targetSpacingFlags ().begin (), pcl_ppss::tools::targetSpacingFlags ().end ());
+  std::vector<std::string> flags = {"-reference",           "-levels", "-rho",     "-width",
+                                    "-reference_width",     "-order",  "-threads", "-save_levels",
+                                    "-displacement_colors", "-gains"};
+  flags.insert (flags.end (), pcl_ppss::tools::targetSpacingFlags ().begin (),
+                pcl_ppss::tools::targetSpacingFlags ().end ());
   const std::vector<pcl_ppss::tools::RenamedFlag> renamed = {{"-radius", "-width"},
                                                              {"-reference_radius", "-reference_width"}};
   if (!pcl_ppss::tools::acceptRenamedFlags (argc, argv, renamed) ||
@@ -136,7 +138,7 @@ loadInputs (const RefineOptions& o, pcl::PointCloud<pcl::PointXYZ>::Ptr& base,
   // ppss_encode's uniform levels): refuse before the work what cannot fit.
   const double n = static_cast<double> (base->size ());
   if (!pcl_ppss::tools::checkLevelsFitMemory (
-          "-levels", o.levels, [n] (int l) { return n * std::pow (4.0, l) * 4.0 / 3.0; }, 300.0))
+        "-levels", o.levels, [n] (int l) { return n * std::pow (4.0, l) * 4.0 / 3.0; }, 300.0))
     return false;
   print_info ("Loaded %s: %zu points (%zu non-finite skipped).\n", o.in_path.c_str (), base->size (), non_finite);
   if (reference)
@@ -147,7 +149,8 @@ loadInputs (const RefineOptions& o, pcl::PointCloud<pcl::PointXYZ>::Ptr& base,
 
 /** \brief The per-level table and the per-level candidate counts, on stderr. */
 void
-printReport (const pcl_ppss::PPSSRefiner<pcl::PointXYZ, pcl::PointNormal>& refiner, const pcl_ppss::refine::Hierarchy& hierarchy)
+printReport (const pcl_ppss::PPSSRefiner<pcl::PointXYZ, pcl::PointNormal>& refiner,
+             const pcl_ppss::refine::Hierarchy& hierarchy)
 {
   print_info ("  level  rho        h          points   inserted  mean|delta|  max|delta|  seconds\n");
   print_info ("  0      -          %-10.4g %-8zu -\n", refiner.getUsedGaussianWidth (), hierarchy.prefixSize (0));
@@ -163,16 +166,16 @@ printReport (const pcl_ppss::PPSSRefiner<pcl::PointXYZ, pcl::PointNormal>& refin
   for (std::size_t i = 0; i < hierarchy.statistics.size (); ++i)
   {
     const auto& s = hierarchy.statistics[i];
-    print_info ("  %-6zu %-11zu %-10zu %-13zu %-8zu %-11zu %-9zu %-14zu %zu\n", i + 1, s.candidates, s.rejected_distance,
-                s.rejected_hull, s.rejected_lift, s.rejected_density, s.accepted, s.projection_failures,
-                s.rejected_reference);
+    print_info ("  %-6zu %-11zu %-10zu %-13zu %-8zu %-11zu %-9zu %-14zu %zu\n", i + 1, s.candidates,
+                s.rejected_distance, s.rejected_hull, s.rejected_lift, s.rejected_density, s.accepted,
+                s.projection_failures, s.rejected_reference);
   }
 }
 
 /** \brief OUT's points coloured by |displacement| (Fig. 4), scaled to the 99th percentile. */
 pcl::PointCloud<pcl::PointXYZRGB>
 coloredByDisplacement (const pcl::PointCloud<pcl::PointNormal>& output, const pcl_ppss::refine::Hierarchy& hierarchy,
-                        double& scale)
+                       double& scale)
 {
   std::vector<double> magnitudes;
   for (const double d : hierarchy.displacements)

@@ -48,10 +48,9 @@ main (int argc, char** argv)
     return exit_code;
   std::string in_path, out_path;
   if (!pcl_ppss::tools::acceptRenamedFlags (argc, argv, {{"-radius", "-width"}}) ||
-      !pcl_ppss::tools::inputAndOutputPaths (argc, argv,
-                                             {"-width", "-order", "-rounds", "-settle", "-curvature", "-kernel",
-                                              "-threads"},
-                                             {}, in_path, out_path))
+      !pcl_ppss::tools::inputAndOutputPaths (
+        argc, argv, {"-width", "-order", "-rounds", "-settle", "-curvature", "-kernel", "-threads"}, {}, in_path,
+        out_path))
     return EXIT_FAILURE;
 
   double width = 0.0;

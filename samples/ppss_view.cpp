@@ -85,10 +85,14 @@ legendTitle (ColorMode mode)
 {
   switch (mode)
   {
-    case ColorMode::Level: return "level";
-    case ColorMode::Displacement: return "|displacement|";
-    case ColorMode::Curvature: return "curvature";
-    default: return "height (z)";
+  case ColorMode::Level:
+    return "level";
+  case ColorMode::Displacement:
+    return "|displacement|";
+  case ColorMode::Curvature:
+    return "curvature";
+  default:
+    return "height (z)";
   }
 }
 
@@ -206,8 +210,8 @@ parseRange (const std::string& text, ColorMode mode, double& lo, double& hi)
 bool
 parseViewOptions (int argc, char** argv, ViewOptions& o)
 {
-  if (!pcl_ppss::tools::splitArguments (argc, argv, {"-color", "-screenshot", "-size", "-camera", "-point_size", "-range"},
-                                        {}, o.paths))
+  if (!pcl_ppss::tools::splitArguments (
+        argc, argv, {"-color", "-screenshot", "-size", "-camera", "-point_size", "-range"}, {}, o.paths))
     return false;
   if (o.paths.empty ())
   {
@@ -245,9 +249,9 @@ parseViewOptions (int argc, char** argv, ViewOptions& o)
   std::vector<std::string> files; // STREAM.ppss@k reads STREAM.ppss
   for (const auto& path : o.paths)
     files.push_back (path.substr (0, path.rfind ('@') != std::string::npos &&
-                                             pcl_ppss::tools::extensionOf (path.substr (0, path.rfind ('@'))) == ".ppss"
-                                         ? path.rfind ('@')
-                                         : path.size ()));
+                                         pcl_ppss::tools::extensionOf (path.substr (0, path.rfind ('@'))) == ".ppss"
+                                       ? path.rfind ('@')
+                                       : path.size ()));
   return pcl_ppss::tools::checkOutputPaths ({o.screenshot}, files);
 }
 
@@ -275,8 +279,9 @@ loadInputs (ViewOptions& o, std::vector<pcl::PCLPointCloud2::ConstPtr>& inputs)
       const char* wanted = o.mode == ColorMode::Normal ? "normal_x, normal_y, normal_z fields"
                            : o.mode == ColorMode::Rgb  ? "rgb or rgba field"
                                                        : nullptr;
-      print_error ("%s: no %s%s for -color %s (fields: %s).\n", o.paths[i].c_str (), wanted ? wanted : toString (o.mode),
-                   wanted ? "" : " field", toString (o.mode), pcl_ppss::tools::fieldList (*inputs[i]).c_str ());
+      print_error ("%s: no %s%s for -color %s (fields: %s).\n", o.paths[i].c_str (),
+                   wanted ? wanted : toString (o.mode), wanted ? "" : " field", toString (o.mode),
+                   pcl_ppss::tools::fieldList (*inputs[i]).c_str ());
       return false;
     }
   return true;
@@ -301,7 +306,8 @@ prepareScene (const ViewOptions& o, const std::vector<pcl::PCLPointCloud2::Const
     scene.dropped.push_back (pcl_ppss::tools::makeViewCloud (*inputs[i], o.mode, *scene.views.back ()));
     if (scene.views.back ()->width == 0)
     {
-      print_error ("%s: the cloud has no finite points (%zu non-finite).\n", o.paths[i].c_str (), scene.dropped.back ());
+      print_error ("%s: the cloud has no finite points (%zu non-finite).\n", o.paths[i].c_str (),
+                   scene.dropped.back ());
       return false;
     }
     pcl_ppss::tools::extendValueRange (*scene.views.back (), scene.lo, scene.hi);
@@ -354,20 +360,23 @@ buildScene (viz::PCLVisualizer& viewer, ViewOptions& o, const Scene& scene)
     viewer.createViewPort (static_cast<double> (i) / n, strip, static_cast<double> (i + 1) / n, 1.0, viewport);
     const std::string id = "cloud" + std::to_string (i);
     viz::PointCloudGeometryHandler<pcl::PCLPointCloud2>::ConstPtr geometry (
-        new viz::PointCloudGeometryHandlerXYZ<pcl::PCLPointCloud2> (view));
+      new viz::PointCloudGeometryHandlerXYZ<pcl::PCLPointCloud2> (view));
     viz::PointCloudColorHandler<pcl::PCLPointCloud2>::ConstPtr color;
     if (scalar)
-      color.reset (new viz::PointCloudColorHandlerGenericField<pcl::PCLPointCloud2> (view, pcl_ppss::tools::view_value_field));
+      color.reset (
+        new viz::PointCloudColorHandlerGenericField<pcl::PCLPointCloud2> (view, pcl_ppss::tools::view_value_field));
     else
       color.reset (new viz::PointCloudColorHandlerRGBField<pcl::PCLPointCloud2> (view));
-    viewer.addPointCloud (view, geometry, color, Eigen::Vector4f::Zero (), Eigen::Quaternionf::Identity (), id, viewport);
+    viewer.addPointCloud (view, geometry, color, Eigen::Vector4f::Zero (), Eigen::Quaternionf::Identity (), id,
+                          viewport);
     viewer.setPointCloudRenderingProperties (viz::PCL_VISUALIZER_POINT_SIZE, o.point_size, id);
     if (scalar)
     {
       viewer.setPointCloudRenderingProperties (viz::PCL_VISUALIZER_LUT, colormap, id);
       viewer.setPointCloudRenderingProperties (viz::PCL_VISUALIZER_LUT_RANGE, scene.lo, scene.hi, id);
     }
-    const std::string label = baseName (o.paths[static_cast<std::size_t> (i)]) + "  " + std::to_string (view->width) + " points";
+    const std::string label =
+      baseName (o.paths[static_cast<std::size_t> (i)]) + "  " + std::to_string (view->width) + " points";
     const int viewport_height = static_cast<int> (std::lround ((1.0 - strip) * height));
     viewer.addText (label, 8, viewport_height - font_size - 8, font_size, 1.0, 1.0, 1.0, "label" + std::to_string (i),
                     viewport);

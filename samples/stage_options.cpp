@@ -60,8 +60,8 @@ parseNumberList (int argc, char** argv, const char* flag, std::size_t count, std
 const std::vector<std::string>&
 targetSpacingFlags ()
 {
-  static const std::vector<std::string> flags = {"-view_point", "-view_angle", "-roi", "-roi_spacing", "-roi_grade",
-                                                 "-curvature_spacing", "-curvature_scale"};
+  static const std::vector<std::string> flags = {
+    "-view_point", "-view_angle", "-roi", "-roi_spacing", "-roi_grade", "-curvature_spacing", "-curvature_scale"};
   return flags;
 }
 
@@ -161,7 +161,7 @@ parseTargetSpacingOptions (int argc, char** argv, refine::TargetSpacing& target,
     target = [targets] (const refine::SpacingQuery& q) {
       double finest = targets.front () (q);
       for (std::size_t i = 1; i < targets.size (); ++i)
-        finest = std::min (finest, targets[i] (q));
+        finest = std::min (finest, targets[i](q));
       return finest;
     };
   return true;

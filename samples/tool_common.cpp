@@ -47,7 +47,6 @@ hasPcdDataLine (const std::string& path)
   return false;
 }
 
-
 ScopedQuietConsole::ScopedQuietConsole () : saved_level_ (pcl::console::getVerbosityLevel ())
 {
   if (saved_level_ < pcl::console::L_DEBUG)
@@ -90,18 +89,30 @@ fieldValue (const pcl::PCLPointCloud2& cloud, const pcl::PCLPointField& field, s
   };
   switch (field.datatype)
   {
-    case pcl::PCLPointField::INT8: return as (std::int8_t ());
-    case pcl::PCLPointField::UINT8: return as (std::uint8_t ());
-    case pcl::PCLPointField::INT16: return as (std::int16_t ());
-    case pcl::PCLPointField::UINT16: return as (std::uint16_t ());
-    case pcl::PCLPointField::INT32: return as (std::int32_t ());
-    case pcl::PCLPointField::UINT32: return as (std::uint32_t ());
-    case pcl::PCLPointField::INT64: return as (std::int64_t ());
-    case pcl::PCLPointField::UINT64: return as (std::uint64_t ());
-    case pcl::PCLPointField::FLOAT32: return as (float ());
-    case pcl::PCLPointField::FLOAT64: return as (double ());
-    case pcl::PCLPointField::BOOL: return as (std::uint8_t ());
-    default: return std::numeric_limits<double>::quiet_NaN ();
+  case pcl::PCLPointField::INT8:
+    return as (std::int8_t ());
+  case pcl::PCLPointField::UINT8:
+    return as (std::uint8_t ());
+  case pcl::PCLPointField::INT16:
+    return as (std::int16_t ());
+  case pcl::PCLPointField::UINT16:
+    return as (std::uint16_t ());
+  case pcl::PCLPointField::INT32:
+    return as (std::int32_t ());
+  case pcl::PCLPointField::UINT32:
+    return as (std::uint32_t ());
+  case pcl::PCLPointField::INT64:
+    return as (std::int64_t ());
+  case pcl::PCLPointField::UINT64:
+    return as (std::uint64_t ());
+  case pcl::PCLPointField::FLOAT32:
+    return as (float ());
+  case pcl::PCLPointField::FLOAT64:
+    return as (double ());
+  case pcl::PCLPointField::BOOL:
+    return as (std::uint8_t ());
+  default:
+    return std::numeric_limits<double>::quiet_NaN ();
   }
 }
 
@@ -126,7 +137,8 @@ coordinatesOf (const std::string& path, const pcl::PCLPointCloud2& blob, pcl::Po
       return false;
     }
   }
-  if (std::all_of (xyz, xyz + 3, [] (const pcl::PCLPointField* f) { return f->datatype == pcl::PCLPointField::FLOAT32; }))
+  if (std::all_of (xyz, xyz + 3,
+                   [] (const pcl::PCLPointField* f) { return f->datatype == pcl::PCLPointField::FLOAT32; }))
   {
     pcl::fromPCLPointCloud2 (blob, cloud);
     return true;
@@ -214,8 +226,9 @@ loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::
   if (blob.width * blob.height > 0 && !coordinatesOf (path, blob, cloud))
     return false;
   const std::size_t before = cloud.size ();
-  cloud.erase (std::remove_if (cloud.begin (), cloud.end (), [] (const pcl::PointXYZ& p) { return !pcl::isFinite (p); }),
-               cloud.end ());
+  cloud.erase (
+    std::remove_if (cloud.begin (), cloud.end (), [] (const pcl::PointXYZ& p) { return !pcl::isFinite (p); }),
+    cloud.end ());
   non_finite = before - cloud.size ();
   cloud.width = static_cast<std::uint32_t> (cloud.size ());
   cloud.height = 1;
@@ -366,11 +379,8 @@ looksLikeOption (const std::string& text, const std::vector<std::string>& value_
 } // namespace
 
 bool
-splitArguments (int argc,
-                char** argv,
-                const std::vector<std::string>& value_flags,
-                const std::vector<std::string>& switches,
-                std::vector<std::string>& positional)
+splitArguments (int argc, char** argv, const std::vector<std::string>& value_flags,
+                const std::vector<std::string>& switches, std::vector<std::string>& positional)
 {
   positional.clear ();
   std::vector<std::string> seen;
@@ -391,7 +401,8 @@ splitArguments (int argc,
       if (i + 1 >= argc || argv[i + 1][0] == '\0' || looksLikeOption (argv[i + 1], value_flags, switches))
       {
         if (i + 1 < argc && argv[i + 1][0] != '\0')
-          pcl::console::print_error ("%s needs a value (it is followed by the option %s).\n", arg.c_str (), argv[i + 1]);
+          pcl::console::print_error ("%s needs a value (it is followed by the option %s).\n", arg.c_str (),
+                                     argv[i + 1]);
         else
           pcl::console::print_error ("%s needs a value.\n", arg.c_str ());
         return false;
@@ -635,12 +646,8 @@ checkLevelsFitMemory (const char* flag, int levels, const std::function<double (
 }
 
 bool
-inputAndOutputPaths (int argc,
-                     char** argv,
-                     const std::vector<std::string>& value_flags,
-                     const std::vector<std::string>& switches,
-                     std::string& in_path,
-                     std::string& out_path,
+inputAndOutputPaths (int argc, char** argv, const std::vector<std::string>& value_flags,
+                     const std::vector<std::string>& switches, std::string& in_path, std::string& out_path,
                      const std::string& output_extension)
 {
   std::vector<std::string> paths;

@@ -56,8 +56,7 @@ std::string extensionOf (const std::string& path);
 
 /** \brief The first element of field \a field of point \a index of \a cloud, converted to double from
  * any PCL type (NaN for an unknown type). */
-double
-fieldValue (const pcl::PCLPointCloud2& cloud, const pcl::PCLPointField& field, std::size_t index);
+double fieldValue (const pcl::PCLPointCloud2& cloud, const pcl::PCLPointField& field, std::size_t index);
 
 /** \brief True for the extensions the tools read and write: .pcd and .ply. */
 bool isCloudExtension (const std::string& path);
@@ -159,22 +158,15 @@ bool helpRequested (int argc, char** argv, void (*print_help) (const char* name)
  * \param[in] switches the options without a value
  * \param[out] positional the remaining arguments, in order
  * \return false (after printing an error) on an option that is neither */
-bool splitArguments (int argc,
-                     char** argv,
-                     const std::vector<std::string>& value_flags,
-                     const std::vector<std::string>& switches,
-                     std::vector<std::string>& positional);
+bool splitArguments (int argc, char** argv, const std::vector<std::string>& value_flags,
+                     const std::vector<std::string>& switches, std::vector<std::string>& positional);
 
 /** \brief The IN OUT pair of a tool's command line: splitArguments, then exactly two positional
  * arguments of which OUT has a cloud extension (.pcd or .ply), or \a output_extension when given,
  * and can be written (checkOutputPaths: not IN, in a writable directory). Prints one error and
  * returns false otherwise. */
-bool inputAndOutputPaths (int argc,
-                          char** argv,
-                          const std::vector<std::string>& value_flags,
-                          const std::vector<std::string>& switches,
-                          std::string& in_path,
-                          std::string& out_path,
+bool inputAndOutputPaths (int argc, char** argv, const std::vector<std::string>& value_flags,
+                          const std::vector<std::string>& switches, std::string& in_path, std::string& out_path,
                           const std::string& output_extension = "");
 
 /** \brief Option value parsing that tells a missing flag from a malformed one.

@@ -229,7 +229,8 @@ checkDeclaredSize (const std::string& path)
   std::string error;
   if (!(pcd ? readPcdHeader (in, header_bytes, data, error) : readPlyHeader (in, header_bytes, data, error)))
   {
-    pcl::console::print_error ("%s: not a readable %s file (%s).\n", path.c_str (), pcd ? "pcd" : "ply", error.c_str ());
+    pcl::console::print_error ("%s: not a readable %s file (%s).\n", path.c_str (), pcd ? "pcd" : "ply",
+                               error.c_str ());
     return false;
   }
   const long double held = file_size > header_bytes ? static_cast<long double> (file_size - header_bytes) : 0;
@@ -378,14 +379,22 @@ plyTypeName (std::uint8_t datatype)
 {
   switch (datatype)
   {
-    case pcl::PCLPointField::INT8: return "char";
-    case pcl::PCLPointField::UINT8: return "uchar";
-    case pcl::PCLPointField::INT16: return "short";
-    case pcl::PCLPointField::UINT16: return "ushort";
-    case pcl::PCLPointField::INT32: return "int";
-    case pcl::PCLPointField::UINT32: return "uint";
-    case pcl::PCLPointField::FLOAT64: return "double";
-    default: return "float";
+  case pcl::PCLPointField::INT8:
+    return "char";
+  case pcl::PCLPointField::UINT8:
+    return "uchar";
+  case pcl::PCLPointField::INT16:
+    return "short";
+  case pcl::PCLPointField::UINT16:
+    return "ushort";
+  case pcl::PCLPointField::INT32:
+    return "int";
+  case pcl::PCLPointField::UINT32:
+    return "uint";
+  case pcl::PCLPointField::FLOAT64:
+    return "double";
+  default:
+    return "float";
   }
 }
 
@@ -413,10 +422,12 @@ plyHeader (const pcl::PCLPointCloud2& cloud, const std::vector<pcl::PCLPointFiel
       continue;
     }
     // PLY's names of the normal (PCL's reader maps them back to normal_x, normal_y, normal_z).
-    const std::string name = f.name == "normal_x" ? "nx" : f.name == "normal_y" ? "ny" : f.name == "normal_z" ? "nz" : f.name;
+    const std::string name = f.name == "normal_x"   ? "nx"
+                             : f.name == "normal_y" ? "ny"
+                             : f.name == "normal_z" ? "nz"
+                                                    : f.name;
     for (std::uint32_t k = 0; k < std::max<std::uint32_t> (f.count, 1); ++k)
-      h << "property " << plyTypeName (f.datatype) << ' ' << name << (f.count > 1 ? std::to_string (k) : "")
-        << '\n';
+      h << "property " << plyTypeName (f.datatype) << ' ' << name << (f.count > 1 ? std::to_string (k) : "") << '\n';
   }
   h << "end_header\n";
   return h.str ();
@@ -479,8 +490,8 @@ OutputFiles::add (const std::string& path, const std::function<bool (std::FILE*)
   const auto slash = path.find_last_of ('/');
   const std::string name = slash == std::string::npos ? path : path.substr (slash + 1);
   // Same directory, so that rename() is atomic.
-  const std::string temporary = directoryOf (path) + "/." + name + ".tmp" + std::to_string (::getpid ()) + "_" +
-                                std::to_string (pending_.size ());
+  const std::string temporary =
+    directoryOf (path) + "/." + name + ".tmp" + std::to_string (::getpid ()) + "_" + std::to_string (pending_.size ());
   std::FILE* file = std::fopen (temporary.c_str (), "wb");
   if (!file)
   {
@@ -540,8 +551,7 @@ OutputFiles::commit ()
   for (std::size_t i = 0; i < pending_.size (); ++i)
     if (std::rename (pending_[i].temporary.c_str (), pending_[i].path.c_str ()) != 0)
     {
-      pcl::console::print_error ("%s: cannot write the file (%s).\n", pending_[i].path.c_str (),
-                                 std::strerror (errno));
+      pcl::console::print_error ("%s: cannot write the file (%s).\n", pending_[i].path.c_str (), std::strerror (errno));
       pending_.erase (pending_.begin (), pending_.begin () + static_cast<std::ptrdiff_t> (i));
       return false;
     }

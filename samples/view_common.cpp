@@ -55,9 +55,12 @@ packRgb (double r, double g, double b)
 bool
 parseColorMode (const std::string& text, ColorMode& mode)
 {
-  static const std::pair<const char*, ColorMode> names[] = {
-      {"level", ColorMode::Level}, {"displacement", ColorMode::Displacement}, {"curvature", ColorMode::Curvature},
-      {"normal", ColorMode::Normal}, {"rgb", ColorMode::Rgb}, {"height", ColorMode::Height}};
+  static const std::pair<const char*, ColorMode> names[] = {{"level", ColorMode::Level},
+                                                            {"displacement", ColorMode::Displacement},
+                                                            {"curvature", ColorMode::Curvature},
+                                                            {"normal", ColorMode::Normal},
+                                                            {"rgb", ColorMode::Rgb},
+                                                            {"height", ColorMode::Height}};
   for (const auto& entry : names)
     if (text == entry.first)
     {
@@ -72,13 +75,20 @@ toString (ColorMode mode)
 {
   switch (mode)
   {
-    case ColorMode::Level: return "level";
-    case ColorMode::Displacement: return "displacement";
-    case ColorMode::Curvature: return "curvature";
-    case ColorMode::Normal: return "normal";
-    case ColorMode::Rgb: return "rgb";
-    case ColorMode::Height: return "height";
-    default: return "auto";
+  case ColorMode::Level:
+    return "level";
+  case ColorMode::Displacement:
+    return "displacement";
+  case ColorMode::Curvature:
+    return "curvature";
+  case ColorMode::Normal:
+    return "normal";
+  case ColorMode::Rgb:
+    return "rgb";
+  case ColorMode::Height:
+    return "height";
+  default:
+    return "auto";
   }
 }
 
@@ -189,13 +199,18 @@ supportsMode (const pcl::PCLPointCloud2& cloud, ColorMode mode)
 {
   switch (mode)
   {
-    case ColorMode::Level: return hasField (cloud, "level");
-    case ColorMode::Displacement: return hasField (cloud, "displacement");
-    case ColorMode::Curvature: return hasField (cloud, "curvature");
-    case ColorMode::Normal:
-      return hasField (cloud, "normal_x") && hasField (cloud, "normal_y") && hasField (cloud, "normal_z");
-    case ColorMode::Rgb: return findColorField (cloud) != nullptr;
-    default: return true;
+  case ColorMode::Level:
+    return hasField (cloud, "level");
+  case ColorMode::Displacement:
+    return hasField (cloud, "displacement");
+  case ColorMode::Curvature:
+    return hasField (cloud, "curvature");
+  case ColorMode::Normal:
+    return hasField (cloud, "normal_x") && hasField (cloud, "normal_y") && hasField (cloud, "normal_z");
+  case ColorMode::Rgb:
+    return findColorField (cloud) != nullptr;
+  default:
+    return true;
   }
 }
 
@@ -346,7 +361,8 @@ parseCamera (const std::string& text, ViewCamera& camera)
         (numbers.size () == 3 && !(numbers[2] > 0.0)))
     {
       pcl::console::print_error ("-camera %s: expected az,el[,zoom] in degrees (zoom > 0) or PCL's "
-                                 "near,far/fx,fy,fz/px,py,pz/ux,uy,uz[/fovy].\n", text.c_str ());
+                                 "near,far/fx,fy,fz/px,py,pz/ux,uy,uz[/fovy].\n",
+                                 text.c_str ());
       return false;
     }
     camera.orbit = true;
@@ -382,7 +398,8 @@ parseCamera (const std::string& text, ViewCamera& camera)
   }
   if (!ok)
     pcl::console::print_error ("-camera %s: expected PCL's camera string near,far/fx,fy,fz/px,py,pz/ux,uy,uz[/fovy] "
-                               "(0 < near < far, fovy in radians) or az,el[,zoom].\n", text.c_str ());
+                               "(0 < near < far, fovy in radians) or az,el[,zoom].\n",
+                               text.c_str ());
   return ok;
 }
 

@@ -32,6 +32,8 @@ PACKAGES=(
   draco
   python3-numpy
   python3-matplotlib
+  # the layout check of the C++ sources (scripts/check_format.sh: the test style.clang_format)
+  clang-format
   # tests and benchmarks
   libgtest-dev
   libgmock-dev

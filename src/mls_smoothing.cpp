@@ -5,7 +5,7 @@
 #include <pcl/point_types.h>
 
 PCL_PPSS_INSTANTIATE_MLSSmoothing (pcl::PointXYZ, pcl::PointNormal)
-PCL_PPSS_INSTANTIATE_MLSSmoothing (pcl::PointXYZRGB, pcl::PointNormal)
-PCL_PPSS_INSTANTIATE_MLSSmoothing (pcl::PointXYZI, pcl::PointNormal)
-PCL_PPSS_INSTANTIATE_MLSSmoothing (pcl::PointNormal, pcl::PointNormal)
-PCL_PPSS_INSTANTIATE_MLSSmoothing (pcl::PointXYZRGB, pcl::PointXYZRGBNormal)
+  PCL_PPSS_INSTANTIATE_MLSSmoothing (pcl::PointXYZRGB, pcl::PointNormal)
+    PCL_PPSS_INSTANTIATE_MLSSmoothing (pcl::PointXYZI, pcl::PointNormal)
+      PCL_PPSS_INSTANTIATE_MLSSmoothing (pcl::PointNormal, pcl::PointNormal)
+        PCL_PPSS_INSTANTIATE_MLSSmoothing (pcl::PointXYZRGB, pcl::PointXYZRGBNormal)

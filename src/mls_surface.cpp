@@ -4,7 +4,5 @@
 
 #include <pcl/point_types.h>
 
-PCL_PPSS_INSTANTIATE_MLSSurface (pcl::PointXYZ)
-PCL_PPSS_INSTANTIATE_MLSSurface (pcl::PointXYZRGB)
-PCL_PPSS_INSTANTIATE_MLSSurface (pcl::PointXYZI)
-PCL_PPSS_INSTANTIATE_MLSSurface (pcl::PointNormal)
+PCL_PPSS_INSTANTIATE_MLSSurface (pcl::PointXYZ) PCL_PPSS_INSTANTIATE_MLSSurface (pcl::PointXYZRGB)
+  PCL_PPSS_INSTANTIATE_MLSSurface (pcl::PointXYZI) PCL_PPSS_INSTANTIATE_MLSSurface (pcl::PointNormal)

@@ -4,7 +4,6 @@
 
 #include <pcl/point_types.h>
 
-PCL_PPSS_INSTANTIATE_estimatePointSpacing (pcl::PointXYZ)
-PCL_PPSS_INSTANTIATE_estimatePointSpacing (pcl::PointXYZRGB)
-PCL_PPSS_INSTANTIATE_estimatePointSpacing (pcl::PointXYZI)
-PCL_PPSS_INSTANTIATE_estimatePointSpacing (pcl::PointNormal)
+PCL_PPSS_INSTANTIATE_estimatePointSpacing (pcl::PointXYZ) PCL_PPSS_INSTANTIATE_estimatePointSpacing (pcl::PointXYZRGB)
+  PCL_PPSS_INSTANTIATE_estimatePointSpacing (pcl::PointXYZI)
+    PCL_PPSS_INSTANTIATE_estimatePointSpacing (pcl::PointNormal)

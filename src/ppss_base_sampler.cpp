@@ -4,8 +4,6 @@
 
 #include <pcl/point_types.h>
 
-PCL_PPSS_INSTANTIATE_PPSSBaseSampler (pcl::PointXYZ)
-PCL_PPSS_INSTANTIATE_PPSSBaseSampler (pcl::PointXYZRGB)
-PCL_PPSS_INSTANTIATE_PPSSBaseSampler (pcl::PointXYZI)
-PCL_PPSS_INSTANTIATE_PPSSBaseSampler (pcl::PointNormal)
-PCL_PPSS_INSTANTIATE_PPSSBaseSampler (pcl::PointXYZRGBNormal)
+PCL_PPSS_INSTANTIATE_PPSSBaseSampler (pcl::PointXYZ) PCL_PPSS_INSTANTIATE_PPSSBaseSampler (pcl::PointXYZRGB)
+  PCL_PPSS_INSTANTIATE_PPSSBaseSampler (pcl::PointXYZI) PCL_PPSS_INSTANTIATE_PPSSBaseSampler (pcl::PointNormal)
+    PCL_PPSS_INSTANTIATE_PPSSBaseSampler (pcl::PointXYZRGBNormal)

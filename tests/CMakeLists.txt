@@ -115,3 +115,12 @@ if(PCL_PPSS_PYTHON3)
 else()
   message(STATUS "python3 not found: the function size check (style.function_size) is not registered")
 endif()
+
+# Every C++ file is in .clang-format's layout (scripts/check_format.sh, clang-format 14), and the
+# check names a file that is not (tests/format_fixture/src/misformatted.cpp).
+add_test(NAME style.clang_format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_format.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME style.clang_format_refuses
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_format.sh ${CMAKE_CURRENT_SOURCE_DIR}/format_fixture)
+set_tests_properties(style.clang_format_refuses PROPERTIES
+  PASS_REGULAR_EXPRESSION "src/misformatted.cpp\n.*1 of 1 files differ")
+set_tests_properties(style.clang_format style.clang_format_refuses PROPERTIES TIMEOUT 120 LABELS style)

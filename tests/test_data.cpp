@@ -23,8 +23,7 @@ loadCloud (const std::string& name)
   return cloud;
 }
 
-template pcl::PointCloud<pcl::PointXYZ>::Ptr
-loadCloud<pcl::PointXYZ> (const std::string& name);
+template pcl::PointCloud<pcl::PointXYZ>::Ptr loadCloud<pcl::PointXYZ> (const std::string& name);
 
 } // namespace test
 } // namespace pcl_ppss

@@ -23,15 +23,15 @@ std::string dataPath (const std::string& name);
 /** \brief The PCD model \a name of the data directory (e.g. "bunny.pcd"); when it does not load, the
  * current test fails, saying which file, and the cloud is empty. PointT: pcl::PointXYZ (instantiated). */
 template <typename PointT = pcl::PointXYZ>
-typename pcl::PointCloud<PointT>::Ptr
-loadCloud (const std::string& name);
+typename pcl::PointCloud<PointT>::Ptr loadCloud (const std::string& name);
 
 } // namespace test
 } // namespace pcl_ppss
 
 /** \brief Skip the current test when no data directory was passed in. */
-#define PCL_PPSS_REQUIRE_DATA()                                                                         \
-  do {                                                                                                  \
-    if (pcl_ppss::test::dataDir ().empty ())                                                            \
-      GTEST_SKIP () << "no --data-dir given";                                                          \
+#define PCL_PPSS_REQUIRE_DATA()                                                                                        \
+  do                                                                                                                   \
+  {                                                                                                                    \
+    if (pcl_ppss::test::dataDir ().empty ())                                                                           \
+      GTEST_SKIP () << "no --data-dir given";                                                                          \
   } while (0)

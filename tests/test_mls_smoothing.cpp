@@ -23,7 +23,8 @@ toCloud (const mls::Neighbourhood& samples)
 {
   auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
   for (const auto& p : samples.positions)
-    cloud->push_back (pcl::PointXYZ (static_cast<float> (p.x ()), static_cast<float> (p.y ()), static_cast<float> (p.z ())));
+    cloud->push_back (
+      pcl::PointXYZ (static_cast<float> (p.x ()), static_cast<float> (p.y ()), static_cast<float> (p.z ())));
   return cloud;
 }
 
@@ -68,7 +69,8 @@ TEST (MLSSurface, ProjectionOfAProjectedPointStaysPut)
   std::mt19937_64 rng (12);
   for (int i = 0; i < 200; ++i)
   {
-    const Eigen::Vector3d d = Eigen::Vector3d (0.2 * test::symmetricUnit (rng), 0.2 * test::symmetricUnit (rng), 1.0).normalized ();
+    const Eigen::Vector3d d =
+      Eigen::Vector3d (0.2 * test::symmetricUnit (rng), 0.2 * test::symmetricUnit (rng), 1.0).normalized ();
     const Eigen::Vector3d r = (1.0 + 0.5 * h * test::symmetricUnit (rng)) * d;
     const auto once = surface.project (r);
     ASSERT_TRUE (once.valid ());

@@ -28,7 +28,8 @@ toCloud (const mls::Neighbourhood& samples)
 {
   auto cloud = pcl::make_shared<Cloud> ();
   for (const auto& p : samples.positions)
-    cloud->push_back (pcl::PointXYZ (static_cast<float> (p.x ()), static_cast<float> (p.y ()), static_cast<float> (p.z ())));
+    cloud->push_back (
+      pcl::PointXYZ (static_cast<float> (p.x ()), static_cast<float> (p.y ()), static_cast<float> (p.z ())));
   return cloud;
 }
 
@@ -122,13 +123,17 @@ TEST (PPSSBaseSampler, NoTwoBasePointsAreWithinH)
   {
     PPSSBaseSampler<pcl::PointXYZ> sampler;
     const auto bunny = test::loadCloud ("bunny.pcd");
-    const auto base = sample (bunny, [&] (auto& s) { s.setCoveragePass (coverage); }, &sampler);
+    const auto base = sample (
+      bunny, [&] (auto& s) { s.setCoveragePass (coverage); }, &sampler);
     const double h = sampler.getUsedGaussianWidth ();
     ASSERT_GT (base.size (), bunny->size () / 50);
     EXPECT_GT (minimumPairDistance2 (*bunny, base), h * h) << "coverage " << coverage;
 
     const auto cap = sphereCap ();
-    const auto cap_base = sample (cap, [&] (auto& s) { s.setGaussianWidth (0.08); s.setCoveragePass (coverage); });
+    const auto cap_base = sample (cap, [&] (auto& s) {
+      s.setGaussianWidth (0.08);
+      s.setCoveragePass (coverage);
+    });
     ASSERT_GT (cap_base.size (), 50u);
     EXPECT_GT (minimumPairDistance2 (*cap, cap_base), 0.08 * 0.08) << "coverage " << coverage;
   }
@@ -159,8 +164,15 @@ TEST (PPSSBaseSampler, WithoutCoverageCurvedAndSharpPartsAreLeftOpen)
   {
     const double h = cloud == cylinder ? 0.04 : 0.0;
     PPSSBaseSampler<pcl::PointXYZ> open, covered;
-    const auto paper = sample (cloud, [&] (auto& s) { s.setGaussianWidth (h); s.setCoveragePass (false); }, &open);
-    const auto full = sample (cloud, [&] (auto& s) { s.setGaussianWidth (h); }, &covered);
+    const auto paper = sample (
+      cloud,
+      [&] (auto& s) {
+        s.setGaussianWidth (h);
+        s.setCoveragePass (false);
+      },
+      &open);
+    const auto full = sample (
+      cloud, [&] (auto& s) { s.setGaussianWidth (h); }, &covered);
     const double used_h = open.getUsedGaussianWidth ();
     EXPECT_GT (open.getStatistics ().rejected_deviation, 0u);
     EXPECT_GT (uncoveredCount (*cloud, allIndices (*cloud), paper, used_h), 0u);
@@ -191,8 +203,10 @@ TEST (PPSSBaseSampler, ResultDoesNotDependOnTheThreads)
   PCL_PPSS_REQUIRE_DATA ();
   const auto bunny = test::loadCloud ("bunny.pcd");
   PPSSBaseSampler<pcl::PointXYZ> one, two;
-  const auto a = sample (bunny, [] (auto& s) { s.setNumberOfThreads (1); }, &one);
-  const auto b = sample (bunny, [] (auto& s) { s.setNumberOfThreads (2); }, &two);
+  const auto a = sample (
+    bunny, [] (auto& s) { s.setNumberOfThreads (1); }, &one);
+  const auto b = sample (
+    bunny, [] (auto& s) { s.setNumberOfThreads (2); }, &two);
   ASSERT_FALSE (a.empty ());
   EXPECT_EQ (a, b);
   EXPECT_EQ (one.getSelectionOrder (), two.getSelectionOrder ());
@@ -215,7 +229,8 @@ TEST (PPSSBaseSampler, SeedDecidesTheResult)
   EXPECT_EQ (a, b);
   EXPECT_NE (a, c);
   // Another draw of the same process: about as many points.
-  EXPECT_NEAR (static_cast<double> (c.size ()), static_cast<double> (a.size ()), 0.05 * static_cast<double> (a.size ()));
+  EXPECT_NEAR (static_cast<double> (c.size ()), static_cast<double> (a.size ()),
+               0.05 * static_cast<double> (a.size ()));
 }
 
 TEST (PPSSBaseSampler, EqualsTheSequentialRuleWhenEveryTestPasses)
@@ -261,7 +276,8 @@ TEST (PPSSBaseSampler, IndicesRestrictTheReferenceSet)
     if ((*bunny)[i].x < mean_x)
       half->push_back (static_cast<pcl::index_t> (i));
   PPSSBaseSampler<pcl::PointXYZ> sampler;
-  const auto base = sample (bunny, [&] (auto& s) { s.setIndices (half); }, &sampler);
+  const auto base = sample (
+    bunny, [&] (auto& s) { s.setIndices (half); }, &sampler);
   ASSERT_FALSE (base.empty ());
   EXPECT_TRUE (std::includes (half->begin (), half->end (), base.begin (), base.end ()));
   EXPECT_EQ (sampler.getStatistics ().reference_points, half->size ());
@@ -284,7 +300,10 @@ TEST (PPSSBaseSampler, NegativeModeKeepsTheOtherFinitePoints)
     (*cloud)[at].x = nan;
   cloud->is_dense = false;
   const auto base = sample (cloud, [] (auto& s) { s.setGaussianWidth (0.08); });
-  const auto rest = sample (cloud, [] (auto& s) { s.setGaussianWidth (0.08); s.setNegative (true); });
+  const auto rest = sample (cloud, [] (auto& s) {
+    s.setGaussianWidth (0.08);
+    s.setNegative (true);
+  });
   ASSERT_FALSE (base.empty ());
   EXPECT_TRUE (std::is_sorted (rest.begin (), rest.end ()));
   EXPECT_EQ (base.size () + rest.size (), cloud->size () - 3);
@@ -391,17 +410,17 @@ TEST (PPSSBaseSampler, BadInputKeepsNothing)
   };
   const double inf = std::numeric_limits<double>::infinity ();
   const std::vector<Case> cases = {
-      {"empty", pcl::make_shared<Cloud> (), 0.08, 0.01, 3.0},
-      {"all NaN", all_nan, 0.08, 0.01, 3.0},
-      {"two finite points", two, 0.08, 0.01, 3.0},
-      {"h < 0", good, -0.08, 0.01, 3.0},
-      {"h NaN", good, std::nan (""), 0.01, 3.0},
-      {"h infinite", good, inf, 0.01, 3.0},
-      {"h not derivable", five, 0.0, 0.01, 3.0},
-      {"epsilon < 0", good, 0.08, -0.1, 3.0},
-      {"epsilon > 1", good, 0.08, 1.5, 3.0},
-      {"epsilon NaN", good, 0.08, std::nan (""), 3.0},
-      {"cutoff 1", good, 0.08, 0.01, 1.0},
+    {"empty", pcl::make_shared<Cloud> (), 0.08, 0.01, 3.0},
+    {"all NaN", all_nan, 0.08, 0.01, 3.0},
+    {"two finite points", two, 0.08, 0.01, 3.0},
+    {"h < 0", good, -0.08, 0.01, 3.0},
+    {"h NaN", good, std::nan (""), 0.01, 3.0},
+    {"h infinite", good, inf, 0.01, 3.0},
+    {"h not derivable", five, 0.0, 0.01, 3.0},
+    {"epsilon < 0", good, 0.08, -0.1, 3.0},
+    {"epsilon > 1", good, 0.08, 1.5, 3.0},
+    {"epsilon NaN", good, 0.08, std::nan (""), 3.0},
+    {"cutoff 1", good, 0.08, 0.01, 1.0},
   };
   for (const auto& c : cases)
     for (const bool negative : {false, true})

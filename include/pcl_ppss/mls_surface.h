@@ -47,16 +47,28 @@ public:
   MLSSurface () = default;
 
   /** \brief Set the cloud P whose MLS surface this is. Takes effect at the next initCompute(). */
-  void setInputCloud (const PointCloudConstPtr& cloud) { input_ = cloud; initialized_ = false; }
+  void setInputCloud (const PointCloudConstPtr& cloud)
+  {
+    input_ = cloud;
+    initialized_ = false;
+  }
   const PointCloudConstPtr& getInputCloud () const { return input_; }
 
   /** \brief Use this search structure instead of the default one (its cloud is set at initCompute()).
    * The default is a cell grid for the compact kernel (mls::CellGrid, built once at initCompute())
    * and a kd-tree for the Gaussian. */
-  void setSearchMethod (const SearchPtr& search) { search_ = search; initialized_ = false; }
+  void setSearchMethod (const SearchPtr& search)
+  {
+    search_ = search;
+    initialized_ = false;
+  }
   const SearchPtr& getSearchMethod () const { return search_; }
 
-  void setParameters (const mls::MLSParameters& params) { params_ = params; initialized_ = false; }
+  void setParameters (const mls::MLSParameters& params)
+  {
+    params_ = params;
+    initialized_ = false;
+  }
   const mls::MLSParameters& getParameters () const { return params_; }
 
   /** \brief Threads for projectAll (0: as many as OpenMP offers). Results do not depend on it. */
@@ -83,11 +95,8 @@ public:
    * \param[in] orientation_hint a direction the normal should agree with, or zero
    * \param[in,out] neighbours reusable buffer; on return it holds x's neighbourhood
    * \param[in,out] scratch reusable search buffers */
-  mls::MLSResult project (const Eigen::Vector3d& x,
-                          double displacement,
-                          const Eigen::Vector3d& orientation_hint,
-                          mls::Neighbourhood& neighbours,
-                          mls::SearchScratch& scratch) const;
+  mls::MLSResult project (const Eigen::Vector3d& x, double displacement, const Eigen::Vector3d& orientation_hint,
+                          mls::Neighbourhood& neighbours, mls::SearchScratch& scratch) const;
 
   /** \brief Convenience form of project() that allocates its own buffers. */
   mls::MLSResult project (const Eigen::Vector3d& x) const;
@@ -99,10 +108,8 @@ public:
    * \param[in] hint_of the orientation hint of query i (called concurrently), or empty for none
    * \param[in] progress called between chunks from the calling thread, or empty
    * \return false if not initialized or cancelled by \a progress */
-  bool projectAll (const std::vector<Eigen::Vector3d>& queries,
-                   const ResultSink& sink,
-                   const HintFunction& hint_of = {},
-                   const ProgressCallback& progress = {}) const;
+  bool projectAll (const std::vector<Eigen::Vector3d>& queries, const ResultSink& sink,
+                   const HintFunction& hint_of = {}, const ProgressCallback& progress = {}) const;
 
 protected:
   std::string getClassName () const { return "MLSSurface"; }

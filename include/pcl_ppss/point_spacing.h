@@ -18,8 +18,7 @@ namespace pcl_ppss {
  * \return s, or 0 when the cloud has fewer than 9 finite points or no extent
  */
 template <typename PointT>
-double
-estimatePointSpacing (const pcl::PointCloud<PointT>& cloud);
+double estimatePointSpacing (const pcl::PointCloud<PointT>& cloud);
 
 /** \brief The default Gaussian width h of the projection operator: twice the mean point spacing
  * (mls::default_h_over_spacing). */

@@ -164,9 +164,8 @@ private:
 /** \brief The first \a count points of a hierarchy (all by default; P_k for hierarchy.prefixSize (k)):
  * xyz, and normal and curvature where PointOutT has them, the other fields default. */
 template <typename PointOutT>
-void
-hierarchyToCloud (const refine::Hierarchy& hierarchy, pcl::PointCloud<PointOutT>& out,
-                  std::size_t count = std::numeric_limits<std::size_t>::max ());
+void hierarchyToCloud (const refine::Hierarchy& hierarchy, pcl::PointCloud<PointOutT>& out,
+                       std::size_t count = std::numeric_limits<std::size_t>::max ());
 
 } // namespace pcl_ppss
 

@@ -39,12 +39,11 @@ childCount (std::uint32_t mask)
 } // namespace
 
 bool
-makeQuantizationGrid (const Eigen::Vector3d& min, const Eigen::Vector3d& max, double step,
-                      QuantizationGrid& grid, std::string& error)
+makeQuantizationGrid (const Eigen::Vector3d& min, const Eigen::Vector3d& max, double step, QuantizationGrid& grid,
+                      std::string& error)
 {
   grid = QuantizationGrid ();
-  if (!min.allFinite () || !max.allFinite () || !(step > 0.0) || !std::isfinite (step) ||
-      (max - min).minCoeff () < 0.0)
+  if (!min.allFinite () || !max.allFinite () || !(step > 0.0) || !std::isfinite (step) || (max - min).minCoeff () < 0.0)
   {
     error = "the quantization grid needs a finite box and a positive step";
     return false;
@@ -189,8 +188,7 @@ decodeCells (const std::uint8_t* data, std::size_t size, unsigned int depth, std
   }
   if (nodes.size () != count)
   {
-    error = "base set: " + std::to_string (nodes.size ()) + " cells decoded, " + std::to_string (count) +
-            " announced";
+    error = "base set: " + std::to_string (nodes.size ()) + " cells decoded, " + std::to_string (count) + " announced";
     return false;
   }
   codes.swap (nodes);

@@ -55,8 +55,7 @@ makeDisplacementContext (ContextMode mode, double mean_curvature_times_h)
 }
 
 void
-DisplacementModels::encode (RangeEncoder& encoder, const DisplacementContext& context,
-                            const CodedDisplacement& symbol)
+DisplacementModels::encode (RangeEncoder& encoder, const DisplacementContext& context, const CodedDisplacement& symbol)
 {
   encoder.encode (skip_[context.activity == 0 ? 0 : 1], symbol.skip);
   if (symbol.skip)

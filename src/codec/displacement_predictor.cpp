@@ -48,7 +48,8 @@ DisplacementPredictor::key (std::int64_t x, std::int64_t y, std::int64_t z)
 DisplacementPredictor::Cell
 DisplacementPredictor::cellOf (const Eigen::Vector3d& p) const
 {
-  return {static_cast<std::int64_t> (std::floor (p.x () / cell_)), static_cast<std::int64_t> (std::floor (p.y () / cell_)),
+  return {static_cast<std::int64_t> (std::floor (p.x () / cell_)),
+          static_cast<std::int64_t> (std::floor (p.y () / cell_)),
           static_cast<std::int64_t> (std::floor (p.z () / cell_))};
 }
 
@@ -111,8 +112,8 @@ DisplacementPredictor::predict (const refine::InsertionContext& insertion)
   {
     prediction.value = static_cast<std::int64_t> (std::round (value_sum / weight_sum));
     const double limit = static_cast<double> (max_quantized_magnitude);
-    prediction.value = std::min (std::max (prediction.value, -static_cast<std::int64_t> (limit)),
-                                 static_cast<std::int64_t> (limit));
+    prediction.value =
+      std::min (std::max (prediction.value, -static_cast<std::int64_t> (limit)), static_cast<std::int64_t> (limit));
     // Scale classes 1..; class 0 is "no neighbour yet" (the level's start, or isolated points).
     context.activity = std::min (1 + scaleClass (residual_sum / weight_sum), DisplacementModels::activity_classes - 1);
   }
@@ -150,7 +151,8 @@ DisplacementPredictor::slotOf (CellKey key) const
 {
   std::uint64_t h = key * 0x9E3779B97F4A7C15ull;
   h ^= h >> 31;
-  for (std::size_t slot = static_cast<std::size_t> (h) & (slots_.size () - 1);; slot = (slot + 1) & (slots_.size () - 1))
+  for (std::size_t slot = static_cast<std::size_t> (h) & (slots_.size () - 1);;
+       slot = (slot + 1) & (slots_.size () - 1))
     if (slots_[slot].head < 0 || slots_[slot].key == key)
       return slot;
 }

@@ -29,18 +29,18 @@
 namespace pcl_ppss {
 namespace codec {
 
-using detail::ByteWriter;
-using detail::LevelPayload;
-using detail::RangeDecoder;
-using detail::RangeEncoder;
-using detail::ReadStatus;
 using detail::base_chunk_tag;
+using detail::ByteWriter;
 using detail::checkHeaderFields;
 using detail::level_chunk_tag;
 using detail::level_payload_prefix;
+using detail::LevelPayload;
 using detail::parseLevelPayload;
+using detail::RangeDecoder;
+using detail::RangeEncoder;
 using detail::readChunk;
 using detail::readHeader;
+using detail::ReadStatus;
 using detail::spacing_chunk_tag;
 using detail::writeChunk;
 using detail::writeHeader;
@@ -67,20 +67,20 @@ finishRates (CodecStatistics& statistics)
   std::size_t level_bytes = 0, inserted = 0;
   for (auto& level : statistics.levels)
   {
-    level.bits_per_displacement = level.points > 0 ? 8.0 * static_cast<double> (level.bytes) / static_cast<double> (level.points) : 0.0;
+    level.bits_per_displacement =
+      level.points > 0 ? 8.0 * static_cast<double> (level.bytes) / static_cast<double> (level.points) : 0.0;
     level_bytes += level.bytes;
     inserted += level.points;
   }
   statistics.output_points = statistics.base_points + inserted;
   statistics.mean_bits_per_displacement =
-      inserted > 0 ? 8.0 * static_cast<double> (level_bytes) / static_cast<double> (inserted) : 0.0;
+    inserted > 0 ? 8.0 * static_cast<double> (level_bytes) / static_cast<double> (inserted) : 0.0;
   statistics.bits_per_input_point = statistics.input_points > 0 ? 8.0 * static_cast<double> (statistics.total_bytes) /
-                                                                      static_cast<double> (statistics.input_points)
+                                                                    static_cast<double> (statistics.input_points)
                                                                 : 0.0;
-  statistics.bits_per_output_point =
-      statistics.output_points > 0
-          ? 8.0 * static_cast<double> (statistics.total_bytes) / static_cast<double> (statistics.output_points)
-          : 0.0;
+  statistics.bits_per_output_point = statistics.output_points > 0 ? 8.0 * static_cast<double> (statistics.total_bytes) /
+                                                                      static_cast<double> (statistics.output_points)
+                                                                  : 0.0;
   statistics.guaranteed_error = 0.5 * statistics.displacement_step;
   statistics.base_guaranteed_error = 0.5 * std::sqrt (3.0) * statistics.grid_step;
 }
@@ -131,7 +131,8 @@ shiftedCloud (const pcl::PointCloud<pcl::PointXYZ>& cloud, const Eigen::Vector3d
   for (const auto& p : cloud)
   {
     const Eigen::Vector3d x = p.getVector3fMap ().cast<double> () - origin;
-    out->push_back (pcl::PointXYZ (static_cast<float> (x.x ()), static_cast<float> (x.y ()), static_cast<float> (x.z ())));
+    out->push_back (
+      pcl::PointXYZ (static_cast<float> (x.x ()), static_cast<float> (x.y ()), static_cast<float> (x.z ())));
   }
   return out;
 }
@@ -205,7 +206,7 @@ SpacingCodes
 localScheduleCodes (const mls::CellGrid& grid, const pcl::PointCloud<pcl::PointXYZ>& base, double spacing)
 {
   std::vector<double> interval =
-      refine::localSpacings (grid, sitesOf (base), refine::local_spacing_neighbours, 2.0 * spacing);
+    refine::localSpacings (grid, sitesOf (base), refine::local_spacing_neighbours, 2.0 * spacing);
   for (double& value : interval)
     value *= rho_over_level_spacing;
   return quantizeSpacings (interval);
@@ -318,9 +319,9 @@ struct ChunkView
 /** \brief A format-4 stream's attribute chunks: read (every CRC checked) or skipped by their length. */
 struct AttributeChunks
 {
-  bool skip = false;               ///< DecoderOptions::geometry_only: skip them (no CRC check)
+  bool skip = false; ///< DecoderOptions::geometry_only: skip them (no CRC check)
   ChunkView base;
-  std::vector<ChunkView> levels;   ///< of the levels whose attribute chunk is complete (none when skipped)
+  std::vector<ChunkView> levels; ///< of the levels whose attribute chunk is complete (none when skipped)
 };
 
 /** \brief The attribute chunk at \a position (read, or skipped when \a chunks.skip), its size in \a bytes. */
@@ -329,10 +330,9 @@ readAttributeChunk (const std::uint8_t* data, std::size_t size, std::size_t& pos
                     ChunkView& view, std::size_t& bytes, std::string& error)
 {
   const std::size_t start = position;
-  const ReadStatus status = chunks.skip
-                                ? detail::skipChunk (data, size, position, detail::attribute_chunk_tag, error)
-                                : readChunk (data, size, position, detail::attribute_chunk_tag, view.data, view.size,
-                                             error);
+  const ReadStatus status =
+    chunks.skip ? detail::skipChunk (data, size, position, detail::attribute_chunk_tag, error)
+                : readChunk (data, size, position, detail::attribute_chunk_tag, view.data, view.size, error);
   bytes = position - start;
   return status;
 }
@@ -428,8 +428,8 @@ readStreamParts (const std::uint8_t* data, std::size_t size, std::size_t wanted,
   }
   statistics.base_bytes = position - statistics.header_bytes;
   if (header.hasAttributes () &&
-      (status = readAttributeChunk (data, size, position, attributes, attributes.base,
-                                    statistics.base_attribute_bytes, error)) != ReadStatus::Ok)
+      (status = readAttributeChunk (data, size, position, attributes, attributes.base, statistics.base_attribute_bytes,
+                                    error)) != ReadStatus::Ok)
   {
     error = (status == ReadStatus::Truncated ? "truncated stream: " : "base set attributes: ") + error;
     return false;
@@ -546,8 +546,8 @@ startHeader (const pcl::PointCloud<pcl::PointXYZ>& reference, const EncoderOptio
   header.max_rounds = static_cast<std::uint8_t> (std::min (std::max (options.max_rounds, 0), 255));
   header.context_mode = options.context_mode;
   header.cutoff = options.cutoff;
-  header.version = options.kernel == mls::WeightKernel::Compact ? (local ? stream_version : std::uint16_t{2})
-                                                                 : oldest_stream_version;
+  header.version =
+    options.kernel == mls::WeightKernel::Compact ? (local ? stream_version : std::uint16_t{2}) : oldest_stream_version;
   header.final_h = 0.0;
   if (options.attribute_kind != AttributeKind::None)
   {
@@ -626,9 +626,8 @@ fixSchedule (const pcl::PointCloud<pcl::PointXYZ>& base, const mls::CellGrid* re
              refine::SpacingMap& spacing_map, std::string& error)
 {
   const double h0 = options.gaussian_width > 0.0 ? options.gaussian_width
-                                                  : mls::default_h_over_spacing * mls::estimatePointSpacing (base);
-  const double rho0 =
-      options.sampling_interval > 0.0 ? options.sampling_interval : default_rho0_over_spacing * spacing;
+                                                 : mls::default_h_over_spacing * mls::estimatePointSpacing (base);
+  const double rho0 = options.sampling_interval > 0.0 ? options.sampling_interval : default_rho0_over_spacing * spacing;
   int levels = options.levels;
   if (local)
   {
@@ -707,17 +706,18 @@ viewpointHints (const pcl::PointCloud<pcl::PointXYZ>& base)
 /** \brief The levels: the refinement from the decoded base set towards R, every displacement
  * quantized in \a coders' hook; the width of S_R in \a statistics. */
 bool
-encodeLevels (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base, const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
-              const mls::CellGrid* reference_grid, double spacing, const refine::SpacingMap& spacing_map,
-              const EncoderOptions& options, bool local, const StreamHeader& header, LevelEncoders& coders,
-              refine::Hierarchy& reconstruction, CodecStatistics& statistics, std::string& error)
+encodeLevels (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base,
+              const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const mls::CellGrid* reference_grid,
+              double spacing, const refine::SpacingMap& spacing_map, const EncoderOptions& options, bool local,
+              const StreamHeader& header, LevelEncoders& coders, refine::Hierarchy& reconstruction,
+              CodecStatistics& statistics, std::string& error)
 {
   refine::RefinementSettings settings = refinementSettingsOf (header, header.schedule.size (), options.threads);
   const double noise = options.reference_width > 0.0 ? 0.0 : relativeNoise (*cloud, *reference_grid, spacing);
   const double error_abs = options.error_bound * header.diagonal ();
   statistics.relative_noise = noise;
   statistics.reference_width =
-      options.reference_width > 0.0 ? options.reference_width : referenceWidthFor (error_abs, spacing, noise);
+    options.reference_width > 0.0 ? options.reference_width : referenceWidthFor (error_abs, spacing, noise);
   settings.reference_width = statistics.reference_width;
   if (local)
   {
@@ -801,7 +801,7 @@ encodeAttributes (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, con
   {
     refine::predictLevelAttributes (reconstruction, step, fits, options.threads, table);
     payloads.levels.push_back (
-        encodeAttributeRows (targets, quantizers, RowPrediction::InPlace, offsets[step + 1], offsets[step + 2], table));
+      encodeAttributeRows (targets, quantizers, RowPrediction::InPlace, offsets[step + 1], offsets[step + 2], table));
   }
   decoded.kind = kind;
   decoded.values = fromCodedChannels (kind, table);
@@ -824,7 +824,7 @@ writeStream (const StreamHeader& header, const std::vector<std::uint64_t>& cells
   {
     writeChunk (detail::attribute_chunk_tag, attributes->base, stream);
     statistics.base_attribute_bytes = statistics.attribute_bytes =
-        stream.size () - statistics.header_bytes - statistics.base_bytes;
+      stream.size () - statistics.header_bytes - statistics.base_bytes;
   }
   if (spacing_codes)
   {
@@ -926,7 +926,8 @@ struct LevelDecoders
 
 /** \brief Empty when the points the stream announces fit the decoder's limit, else why not. */
 std::string
-checkAnnouncedPoints (const StreamHeader& header, const std::vector<LevelPayload>& levels, const DecoderOptions& options)
+checkAnnouncedPoints (const StreamHeader& header, const std::vector<LevelPayload>& levels,
+                      const DecoderOptions& options)
 {
   std::size_t announced_points = header.base_points;
   for (const auto& level : levels)
@@ -1005,10 +1006,9 @@ bool
 filterDecoded (refine::Hierarchy& decoded, const StreamHeader& header, const DecoderOptions& options,
                const DecodePlan& plan, double final_width, std::string& error)
 {
-  const refine::BandFilterOptions filter =
-      refine::bandFilterOptionsFor (options.level_gains, refinementSettingsOf (header, 0, options.threads).mls,
-                                    options.final_geometry && !plan.adaptive ? final_width : 0.0,
-                                    options.curvature_field, options.threads);
+  const refine::BandFilterOptions filter = refine::bandFilterOptionsFor (
+    options.level_gains, refinementSettingsOf (header, 0, options.threads).mls,
+    options.final_geometry && !plan.adaptive ? final_width : 0.0, options.curvature_field, options.threads);
   refine::Hierarchy filtered;
   if (!refine::filterHierarchy (decoded, filter, filtered, error))
     return false;
@@ -1163,8 +1163,8 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
 }
 
 bool
-decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions& options,
-                refine::Hierarchy& result, CodecStatistics& statistics, std::string& error)
+decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions& options, refine::Hierarchy& result,
+                CodecStatistics& statistics, std::string& error)
 {
   DecodedAttributes attributes;
   DecoderOptions geometry = options;
@@ -1173,9 +1173,8 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
 }
 
 bool
-decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions& options,
-                refine::Hierarchy& result, DecodedAttributes& attributes, CodecStatistics& statistics,
-                std::string& error)
+decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions& options, refine::Hierarchy& result,
+                DecodedAttributes& attributes, CodecStatistics& statistics, std::string& error)
 {
   const auto start = Clock::now ();
   result.clear ();

@@ -24,8 +24,9 @@ std::string
 checkAttributeFields (const StreamHeader& h)
 {
   if (!h.hasAttributes ())
-    return h.flags == 0 ? std::string () : "flags " + std::to_string (h.flags) + " in a version " +
-                                               std::to_string (h.version) + " stream (reserved, 0)";
+    return h.flags == 0 ? std::string ()
+                        : "flags " + std::to_string (h.flags) + " in a version " + std::to_string (h.version) +
+                            " stream (reserved, 0)";
   if (h.flags != 1 && h.flags != 2)
     return "flags " + std::to_string (h.flags) + ": a version-4 stream holds colour (1) or intensity (2)";
   if (h.luma_error > 127 || h.chroma_error > 127)
@@ -81,8 +82,10 @@ checkHeaderFields (const StreamHeader& h)
     if (level.h > 2.0 * diagonal || level.h / level.rho > max_h_over_rho || level.rho < diagonal * 0x1p-24)
     {
       char text[200];
-      std::snprintf (text, sizeof text, "level %zu's (rho %g, h %g) is out of range for D = %g (h <= 2 D, h / rho <= 16, "
-                     "rho >= D / 2^24)", k + 1, level.rho, level.h, diagonal);
+      std::snprintf (text, sizeof text,
+                     "level %zu's (rho %g, h %g) is out of range for D = %g (h <= 2 D, h / rho <= 16, "
+                     "rho >= D / 2^24)",
+                     k + 1, level.rho, level.h, diagonal);
       return text;
     }
   }
@@ -280,8 +283,8 @@ readChunk (const std::uint8_t* data, std::size_t size, std::size_t& position, st
   }
   if (tag != expected_tag)
   {
-    error = std::string ("expected a '") + static_cast<char> (expected_tag) + "' chunk, found tag " +
-            std::to_string (tag);
+    error =
+      std::string ("expected a '") + static_cast<char> (expected_tag) + "' chunk, found tag " + std::to_string (tag);
     return ReadStatus::Invalid;
   }
   if (!r.u32 (length) || !r.u32 (stored_crc) || !r.span (length, payload))
@@ -321,8 +324,8 @@ skipChunk (const std::uint8_t* data, std::size_t size, std::size_t& position, st
   }
   if (tag != expected_tag)
   {
-    error = std::string ("expected a '") + static_cast<char> (expected_tag) + "' chunk, found tag " +
-            std::to_string (tag);
+    error =
+      std::string ("expected a '") + static_cast<char> (expected_tag) + "' chunk, found tag " + std::to_string (tag);
     return ReadStatus::Invalid;
   }
   if (!r.u32 (length) || !r.u32 (stored_crc) || !r.span (length, payload))

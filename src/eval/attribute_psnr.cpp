@@ -19,8 +19,8 @@ cloudOf (const std::vector<Eigen::Vector3d>& positions)
   auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
   cloud->reserve (positions.size ());
   for (const auto& p : positions)
-    cloud->push_back (pcl::PointXYZ (static_cast<float> (p.x ()), static_cast<float> (p.y ()),
-                                     static_cast<float> (p.z ())));
+    cloud->push_back (
+      pcl::PointXYZ (static_cast<float> (p.x ()), static_cast<float> (p.y ()), static_cast<float> (p.z ())));
   return cloud;
 }
 
@@ -89,8 +89,8 @@ lumaAndRgb (const std::vector<Eigen::Vector3d>& positions, const std::vector<Eig
   out.channels = 4;
   out.values.reserve (4 * rgb.size ());
   for (const auto& c : rgb)
-    out.values.insert (out.values.end (), {luma709 (c.x (), c.y (), c.z ()), double (c.x ()), double (c.y ()),
-                                           double (c.z ())});
+    out.values.insert (out.values.end (),
+                       {luma709 (c.x (), c.y (), c.z ()), double (c.x ()), double (c.y ()), double (c.z ())});
   return out;
 }
 

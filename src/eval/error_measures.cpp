@@ -55,7 +55,7 @@ forEachInChunks (std::size_t n, unsigned int threads, std::size_t chunk, const P
       for (std::ptrdiff_t i = begin; i < end; ++i)
         body (static_cast<std::size_t> (i), state);
     }
-    (void) thread_count;
+    (void)thread_count;
     done = static_cast<std::size_t> (end);
     if (progress && !progress (done, n))
       return false;
@@ -93,9 +93,7 @@ summarize (const std::vector<double>& distances, std::size_t failed)
 }
 
 DistanceStats
-meshAccuracy (const std::vector<Eigen::Vector3d>& points,
-              const TriangleMeshDistance& mesh,
-              unsigned int threads,
+meshAccuracy (const std::vector<Eigen::Vector3d>& points, const TriangleMeshDistance& mesh, unsigned int threads,
               const ProgressCallback& progress)
 {
   struct NoState
@@ -108,12 +106,8 @@ meshAccuracy (const std::vector<Eigen::Vector3d>& points,
 }
 
 DistanceStats
-meshCoverage (const std::vector<Eigen::Vector3d>& points,
-              const TriangleMesh& mesh,
-              std::size_t sample_count,
-              std::uint64_t seed,
-              unsigned int threads,
-              const ProgressCallback& progress)
+meshCoverage (const std::vector<Eigen::Vector3d>& points, const TriangleMesh& mesh, std::size_t sample_count,
+              std::uint64_t seed, unsigned int threads, const ProgressCallback& progress)
 {
   const std::vector<Eigen::Vector3d> samples = sampleSurface (mesh, sample_count, seed);
   if (samples.size () < sample_count)
@@ -158,13 +152,8 @@ meshCoverage (const std::vector<Eigen::Vector3d>& points,
 }
 
 DistanceStats
-metroError (const MLSSurface<pcl::PointXYZ>& test,
-            const MLSSurface<pcl::PointXYZ>& ref,
-            std::size_t sample_count,
-            double offset_radius,
-            std::uint64_t seed,
-            unsigned int threads,
-            const ProgressCallback& progress)
+metroError (const MLSSurface<pcl::PointXYZ>& test, const MLSSurface<pcl::PointXYZ>& ref, std::size_t sample_count,
+            double offset_radius, std::uint64_t seed, unsigned int threads, const ProgressCallback& progress)
 {
   if (!test.isInitialized () || !ref.isInitialized ())
   {
@@ -223,12 +212,8 @@ positionsOf (const pcl::PointCloud<pcl::PointXYZ>& cloud)
 
 DistanceStats
 metroErrorOfClouds (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& test,
-                    const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& ref,
-                    double h_test,
-                    double h_ref,
-                    std::size_t sample_count,
-                    std::uint64_t seed,
-                    unsigned int threads,
+                    const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& ref, double h_test, double h_ref,
+                    std::size_t sample_count, std::uint64_t seed, unsigned int threads,
                     const ProgressCallback& progress)
 {
   MLSSurface<pcl::PointXYZ> surfaces[2];

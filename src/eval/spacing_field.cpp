@@ -117,7 +117,8 @@ nearFarSpacing (const SpacingField& field, const Eigen::Vector3d& eye, double fr
   for (const SpacingCell& cell : field.cells)
     by_distance.emplace_back ((cell.centroid - eye).norm (), cell.spacing);
   std::sort (by_distance.begin (), by_distance.end ());
-  const std::size_t n = std::max<std::size_t> (1, static_cast<std::size_t> (fraction * static_cast<double> (by_distance.size ())));
+  const std::size_t n =
+    std::max<std::size_t> (1, static_cast<std::size_t> (fraction * static_cast<double> (by_distance.size ())));
   std::vector<double> near, far;
   for (std::size_t i = 0; i < n; ++i)
   {

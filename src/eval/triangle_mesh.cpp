@@ -103,9 +103,7 @@ fromPolygonMesh (const pcl::PolygonMesh& polygon_mesh, TriangleMesh& mesh)
 }
 
 Eigen::Vector3d
-closestPointOnTriangle (const Eigen::Vector3d& p,
-                        const Eigen::Vector3d& a,
-                        const Eigen::Vector3d& b,
+closestPointOnTriangle (const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                         const Eigen::Vector3d& c)
 {
   // The closest point is either the foot of p on the triangle's plane, when that foot lies inside the
@@ -143,7 +141,7 @@ struct TriangleMeshDistance::Index
 {
   pcl::KdTreeFLANN<pcl::PointXYZ> tree{false}; // unsorted radius results: we scan them all anyway
   pcl::PointCloud<pcl::PointXYZ>::Ptr centroids{new pcl::PointCloud<pcl::PointXYZ>};
-  std::vector<double> radii;  ///< max distance from a triangle's stored centroid to its vertices
+  std::vector<double> radii; ///< max distance from a triangle's stored centroid to its vertices
   double max_radius = 0.0;
   double max_abs_coordinate = 0.0;
 };
@@ -168,8 +166,8 @@ TriangleMeshDistance::TriangleMeshDistance (const TriangleMesh& mesh) : mesh_ (m
     const double radius = std::max ({(a - s).norm (), (b - s).norm (), (c - s).norm ()});
     index.radii.push_back (radius);
     index.max_radius = std::max (index.max_radius, radius);
-    index.max_abs_coordinate = std::max ({index.max_abs_coordinate, a.cwiseAbs ().maxCoeff (),
-                                          b.cwiseAbs ().maxCoeff (), c.cwiseAbs ().maxCoeff ()});
+    index.max_abs_coordinate = std::max (
+      {index.max_abs_coordinate, a.cwiseAbs ().maxCoeff (), b.cwiseAbs ().maxCoeff (), c.cwiseAbs ().maxCoeff ()});
   }
   if (!index.centroids->empty ())
     index.tree.setInputCloud (index.centroids);

@@ -37,7 +37,8 @@ mixKey (std::uint64_t x)
 std::uint64_t
 CellGrid::keyOf (std::int64_t i, std::int64_t j, std::int64_t k) const
 {
-  return (static_cast<std::uint64_t> (k) << 42) | (static_cast<std::uint64_t> (j) << 21) | static_cast<std::uint64_t> (i);
+  return (static_cast<std::uint64_t> (k) << 42) | (static_cast<std::uint64_t> (j) << 21) |
+         static_cast<std::uint64_t> (i);
 }
 
 CellGrid::CellGrid (const std::vector<Eigen::Vector3f>& points, double cell_size)
@@ -57,12 +58,14 @@ CellGrid::CellGrid (const std::vector<Eigen::Vector3f>& points, double cell_size
   for (std::size_t n = 0; n < points.size (); ++n)
   {
     const Eigen::Vector3d p = points[n].cast<double> ();
-    keys[n] = keyOf (cellCoordinate (p.x (), origin_.x (), inverse_cell_), cellCoordinate (p.y (), origin_.y (), inverse_cell_),
-                     cellCoordinate (p.z (), origin_.z (), inverse_cell_));
+    keys[n] =
+      keyOf (cellCoordinate (p.x (), origin_.x (), inverse_cell_), cellCoordinate (p.y (), origin_.y (), inverse_cell_),
+             cellCoordinate (p.z (), origin_.z (), inverse_cell_));
   }
   indices_.resize (points.size ());
   std::iota (indices_.begin (), indices_.end (), 0u);
-  std::stable_sort (indices_.begin (), indices_.end (), [&] (std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
+  std::stable_sort (indices_.begin (), indices_.end (),
+                    [&] (std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
   positions_.resize (points.size ());
   for (std::size_t n = 0; n < points.size (); ++n)
     positions_[n] = points[indices_[n]];

@@ -40,10 +40,7 @@ monomials (double x, double y, int degree, double* out)
 
 /** \brief Frame coordinates (x, y, f) of the neighbours about q, scaled by 1/h, and their weights. */
 void
-localSamples (const ReferencePlane& plane,
-              const Neighbourhood& neighbours,
-              double h,
-              WeightKernel kernel,
+localSamples (const ReferencePlane& plane, const Neighbourhood& neighbours, double h, WeightKernel kernel,
               std::vector<Eigen::Vector4d>& samples)
 {
   const double inv_h = 1.0 / h;
@@ -67,8 +64,8 @@ solveLower (Eigen::Matrix<double, Count, Count>& gram, const Eigen::Matrix<doubl
   Eigen::LDLT<Eigen::Matrix<double, Count, Count>> ldlt (gram);
   // LDLT quietly zeroes the unknowns of a zero pivot; a tiny pivot sends the fit to QR instead.
   const Eigen::Matrix<double, Count, 1> pivots = ldlt.vectorD ().cwiseAbs ();
-  if (ldlt.info () != Eigen::Success || !ldlt.isPositive () || !(pivots.minCoeff () > ldlt_rcond_limit * pivots.maxCoeff ()) ||
-      !(ldlt.rcond () > ldlt_rcond_limit))
+  if (ldlt.info () != Eigen::Success || !ldlt.isPositive () ||
+      !(pivots.minCoeff () > ldlt_rcond_limit * pivots.maxCoeff ()) || !(ldlt.rcond () > ldlt_rcond_limit))
     return false;
   coefficients = ldlt.solve (rhs);
   return coefficients.allFinite ();
@@ -251,7 +248,8 @@ fitLocalPolynomial (const ReferencePlane& plane, const Neighbourhood& neighbours
   while (degree > 0 && static_cast<int> (neighbours.size ()) < MLSParameters::minimumNeighbours (degree))
     --degree;
   CoefficientVector coefficients;
-  if (degree == 2 && params.kernel == WeightKernel::Compact && compactQuadraticFit (plane, neighbours, params.h, coefficients))
+  if (degree == 2 && params.kernel == WeightKernel::Compact &&
+      compactQuadraticFit (plane, neighbours, params.h, coefficients))
     return finishFit (fit, coefficients, degree, requested);
   localSamples (plane, neighbours, params.h, params.kernel, samples);
   for (; degree >= 0; --degree)

@@ -21,11 +21,8 @@ pcl_ppss::mls::toString (ProjectionStatus s)
 }
 
 pcl_ppss::mls::MLSResult
-pcl_ppss::mls::projectPoint (const Eigen::Vector3d& r,
-                             const Neighbourhood& neighbours,
-                             const MLSParameters& params,
-                             double displacement,
-                             const Eigen::Vector3d& orientation_hint,
+pcl_ppss::mls::projectPoint (const Eigen::Vector3d& r, const Neighbourhood& neighbours, const MLSParameters& params,
+                             double displacement, const Eigen::Vector3d& orientation_hint,
                              const Eigen::Vector3d& initial_normal)
 {
   MLSResult result;
@@ -40,7 +37,7 @@ pcl_ppss::mls::projectPoint (const Eigen::Vector3d& r,
   }
   result.plane = computeReferencePlane (r, neighbours, params, orientation_hint, nullptr, initial_normal); // Eq. (1)
   if (!result.plane.valid ())
-    return result; // Degenerate
+    return result;                                                                 // Degenerate
   const PolynomialFit fit = fitLocalPolynomial (result.plane, neighbours, params); // Eq. (2)
   if (fit.status == FitStatus::NoNeighbours)
     return result;

@@ -344,8 +344,8 @@ newtonStep (const EnergyDerivatives& de)
   // tangent plane minus <n, grad> for the sphere's curvature.
   Eigen::Matrix3d hessian;
   hessian << de.h11 - de.radial, de.h12, de.h1t, //
-      de.h12, de.h22 - de.radial, de.h2t,        //
-      de.h1t, de.h2t, de.htt;
+    de.h12, de.h22 - de.radial, de.h2t,          //
+    de.h1t, de.h2t, de.htt;
   Eigen::LLT<Eigen::Matrix3d> llt (hessian);
   Eigen::Vector3d step;
   if (llt.info () == Eigen::Success)
@@ -495,11 +495,8 @@ planeEnergy (const Eigen::Vector3d& r, const Neighbourhood& neighbours, const Ei
 }
 
 ReferencePlane
-computeReferencePlane (const Eigen::Vector3d& r,
-                       const Neighbourhood& neighbours,
-                       const MLSParameters& params,
-                       const Eigen::Vector3d& orientation_hint,
-                       std::vector<double>* energy_trace,
+computeReferencePlane (const Eigen::Vector3d& r, const Neighbourhood& neighbours, const MLSParameters& params,
+                       const Eigen::Vector3d& orientation_hint, std::vector<double>* energy_trace,
                        const Eigen::Vector3d& initial_normal)
 {
   if (energy_trace)

@@ -43,7 +43,8 @@ checkHierarchy (const Hierarchy& h)
       h.normals.size () != n)
     return "the hierarchy's per-point arrays do not match its " + std::to_string (n) + " points";
   for (int k = 1; k < h.levelCount (); ++k)
-    for (std::size_t j = h.level_offsets[static_cast<std::size_t> (k)]; j < h.level_offsets[static_cast<std::size_t> (k) + 1]; ++j)
+    for (std::size_t j = h.level_offsets[static_cast<std::size_t> (k)];
+         j < h.level_offsets[static_cast<std::size_t> (k) + 1]; ++j)
       if (h.parents[j] < 0 || static_cast<std::size_t> (h.parents[j]) >= h.level_offsets[static_cast<std::size_t> (k)])
         return "point " + std::to_string (j) + " has no parent in the level before its own";
   return {};
@@ -69,7 +70,7 @@ namespace {
 struct FilterState
 {
   FilterState (const Hierarchy& h, const BandFilterOptions& o, Hierarchy& result, std::string& e)
-  : in (h), options (o), out (result), error (e), threads (threadCount (o.threads))
+    : in (h), options (o), out (result), error (e), threads (threadCount (o.threads))
   {}
   /** The span of \a stage of \c stages in the whole filtering's progress, a thousand units each. */
   ProgressSpan span (std::size_t stage) const
@@ -101,7 +102,7 @@ splitSteps (FilterState& f)
   while (f.zero_from > 0 && f.gains[f.zero_from - 1] == 0.0)
     --f.zero_from;
   f.first_changed = static_cast<std::size_t> (
-      std::find_if (f.gains.begin (), f.gains.end (), [] (double g) { return g != 1.0; }) - f.gains.begin ());
+    std::find_if (f.gains.begin (), f.gains.end (), [] (double g) { return g != 1.0; }) - f.gains.begin ());
   f.stages = (f.zero_from > f.first_changed ? f.zero_from - f.first_changed : 0) + 1;
 }
 
@@ -138,7 +139,7 @@ filterPoint (FilterState& f, const mls::NeighbourIndex<pcl::PointXYZ>& tree, con
   const Eigen::Vector3d n = in.insertion_normals[j].cast<double> ();
   const double displacement = in.displacements[j];
   const Eigen::Vector3d start =
-      mls::mlsPoint (position, -displacement, n) + f.moves[static_cast<std::size_t> (in.parents[j])];
+    mls::mlsPoint (position, -displacement, n) + f.moves[static_cast<std::size_t> (in.parents[j])];
   tree.gather (start, params.searchRadius (), s.neighbours, s.search);
   const mls::MLSResult r = mls::projectPoint (start, s.neighbours, params, gain * displacement, n);
   Eigen::Vector3d placed = mls::mlsPoint (start, gain * displacement, n);
@@ -168,7 +169,9 @@ filterStep (FilterState& f, std::size_t step)
   params.h = f.in.statistics[step].parameters.h;
   params.max_settle_steps = 0;
   const mls::NeighbourIndex<pcl::PointXYZ> tree (level_source, params.kernel, params.searchRadius ());
-  const auto filter_point = [&] (std::size_t i, FilterScratch& s) { filterPoint (f, tree, params, gain, begin + i, s); };
+  const auto filter_point = [&] (std::size_t i, FilterScratch& s) {
+    filterPoint (f, tree, params, gain, begin + i, s);
+  };
   const ProgressSpan span = f.span (step - f.first_changed);
   return detail::parallelFor<FilterScratch> (end - begin, f.threads, filter_point,
                                              [&span] (double fraction) { return span.fraction (fraction); });

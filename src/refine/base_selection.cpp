@@ -172,8 +172,8 @@ testBatch (Selection& s, const std::vector<std::size_t>& batch, std::vector<Base
 #else
     BaseTestScratch& mine = s.scratch[0];
 #endif
-    outcomes[static_cast<std::size_t> (b)] = testBasePoint (s.search, s.positionOf (batch[static_cast<std::size_t> (b)]),
-                                                            s.params, s.options.max_normal_deviation, mine);
+    outcomes[static_cast<std::size_t> (b)] = testBasePoint (
+      s.search, s.positionOf (batch[static_cast<std::size_t> (b)]), s.params, s.options.max_normal_deviation, mine);
   }
 }
 
@@ -284,8 +284,8 @@ checkBaseSelectionOptions (const BaseSelectionOptions& options)
   else if (!(std::isfinite (options.cutoff) && options.cutoff > 1.0))
     std::snprintf (message, sizeof (message), "The cutoff = %g must be a finite number > 1.", options.cutoff);
   else if (!(std::isfinite (options.h) && options.h >= 0.0))
-    std::snprintf (message, sizeof (message),
-                   "The search radius h = %g must be > 0 (or 0 to derive it from the data).", options.h);
+    std::snprintf (message, sizeof (message), "The search radius h = %g must be > 0 (or 0 to derive it from the data).",
+                   options.h);
   else
     return {};
   return message;
@@ -312,10 +312,15 @@ selectBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const 
   params.cutoff = options.cutoff;
   params.kernel = options.kernel;
   const SamplerSearch search (reference, params);
-  Selection s{*reference, search, params, options, seededPermutation (reference->size (), options.seed),
+  Selection s{*reference,
+              search,
+              params,
+              options,
+              seededPermutation (reference->size (), options.seed),
               std::vector<std::uint8_t> (reference->size (), 0),
               std::vector<BaseTestScratch> (static_cast<std::size_t> (pcl_ppss::threadCount (options.threads))),
-              selection, statistics};
+              selection,
+              statistics};
   if (!selectionPass (s))
   {
     selection.clear ();

@@ -185,8 +185,9 @@ localWidth (const Index& tree, const Eigen::Vector3d& p, const mls::MLSParameter
 double
 coarseRadius (const mls::MLSParameters& level, const mls::MLSParameters& reference)
 {
-  return level.kernel == mls::WeightKernel::Compact ? std::min (level.searchRadius (), level.h + reference.searchRadius ())
-                                                    : level.searchRadius ();
+  return level.kernel == mls::WeightKernel::Compact
+           ? std::min (level.searchRadius (), level.h + reference.searchRadius ())
+           : level.searchRadius ();
 }
 
 /** g_R on \a frame, centred \a offset along its normal; NaN height when R has no point there. */
@@ -250,7 +251,6 @@ displacementToReference (const mls::MLSResult& on_p, const Index& reference, con
   return delta;
 }
 
-
 /** Everything wrong with the input of buildHierarchy, or empty. */
 std::string
 checkBuildInput (const Cloud::ConstPtr& base, const std::vector<Eigen::Vector3f>& base_orientation,
@@ -283,8 +283,8 @@ checkBuildInput (const Cloud::ConstPtr& base, const std::vector<Eigen::Vector3f>
 struct BuildState
 {
   BuildState (const BuildOptions& o, Hierarchy& h, std::string& e)
-  : options (o), out (h), error (e), progress (o.progress, o.schedule.size () + (o.final_width > 0.0 ? 1 : 0)),
-    threads (threadCount (o.threads))
+    : options (o), out (h), error (e), progress (o.progress, o.schedule.size () + (o.final_width > 0.0 ? 1 : 0)),
+      threads (threadCount (o.threads))
   {}
   /** Sets the error "cancelled" and returns false. */
   bool cancelled () const
@@ -403,8 +403,8 @@ struct SourcePoint
  * closer than rho (criterion 1 against P) and inside the convex hull of the plane projections of the
  * points of P_i within h of c (insideConvexHull, criterion 2). */
 bool
-candidateSurvives (const BuildOptions& options, const StepState& st, const Candidate& c, SourcePoint& at,
-                   Scratch& s, StepCounters& counters, Survivor& survivor)
+candidateSurvives (const BuildOptions& options, const StepState& st, const Candidate& c, SourcePoint& at, Scratch& s,
+                   StepCounters& counters, Survivor& survivor)
 {
   const double rho = st.level.rho, rho2 = rho * rho, width2 = at.width * at.width;
   if (!((c.position - at.p).norm () <= at.max_lift))
@@ -469,7 +469,8 @@ survivorsOfPoint (BuildState& b, StepState& st, std::size_t k, Scratch& s, std::
     params.h = st.widths[k] = localWidth (*st.tree, at.p, st.params, st.mean_spacing, s);
   at.width = params.h;
   at.max_lift = params.searchRadius () - at.width - st.level.rho;
-  const mls::MLSResult projection = mls::projectPoint (at.p, s.neighbours, params, 0.0, b.orientation[k].cast<double> ());
+  const mls::MLSResult projection =
+    mls::projectPoint (at.p, s.neighbours, params, 0.0, b.orientation[k].cast<double> ());
   if (!projection.valid ())
   {
     ++counters.source_failures;
@@ -538,7 +539,7 @@ acceptCandidates (BuildState& b, StepState& st, std::vector<Survivor>& accepted,
     counters_of.assign (count, {});
     const auto report = [&] (double f) {
       return b.progress.report (st.step, 0.45 * (static_cast<double> (begin) + f * static_cast<double> (count)) /
-                                             static_cast<double> (st.source_count));
+                                           static_cast<double> (st.source_count));
     };
     const auto survivors_in_group = [&] (std::size_t i, Scratch& s) {
       survivorsOfPoint (b, st, begin + i, s, survivors_of[i], counters_of[i]);
@@ -594,7 +595,7 @@ projectAccepted (const BuildState& b, const StepState& st, const Survivor& a, Sc
   }
   st.tree->gather (a.position, fit.level.searchRadius (), s.neighbours, s.search);
   const mls::MLSResult on_p =
-      mls::projectPoint (a.position, s.neighbours, fit.level, 0.0, b.orientation[a.parent].cast<double> ());
+    mls::projectPoint (a.position, s.neighbours, fit.level, 0.0, b.orientation[a.parent].cast<double> ());
   if (!on_p.valid ())
     return r;
   r.valid = true;
@@ -668,7 +669,7 @@ insertAccepted (BuildState& b, const StepState& st, const std::vector<Survivor>&
     pending.assign (count, Pending ());
     const auto report = [&] (double f) {
       return b.progress.report (st.step, 0.45 + 0.5 * (static_cast<double> (begin) + f * static_cast<double> (count)) /
-                                                    static_cast<double> (accepted.size ()));
+                                                  static_cast<double> (accepted.size ()));
     };
     const auto project_in_group = [&] (std::size_t i, Scratch& s) {
       pending[i] = projectAccepted (b, st, accepted[begin + i], s);
@@ -752,11 +753,12 @@ refineStep (BuildState& b, std::size_t step)
   if (step == 0 && counters.source_failures == st.source_count)
   {
     b.error = "no point of the base set has a valid MLS projection (the points are collinear, coincident, "
-              "or too sparse for h = " + std::to_string (st.level.h) + ")";
+              "or too sparse for h = " +
+              std::to_string (st.level.h) + ")";
     return false;
   }
   const std::size_t rejected_budget =
-      b.options.max_points > 0 ? keepWantedMost (b.options.max_points, st.source_count, accepted) : 0;
+    b.options.max_points > 0 ? keepWantedMost (b.options.max_points, st.source_count, accepted) : 0;
   LevelStatistics stats = acceptanceStatistics (b, st, counters, rejected_budget, accepted.size ());
   return insertAccepted (b, st, accepted, stats) && finishStep (b, st, stats);
 }
@@ -773,9 +775,8 @@ finalGeometry (BuildState& b)
     params.h = b.options.final_width;
     params.max_settle_steps = 0;
     const auto report = [&] (double f) { return b.progress.report (b.options.schedule.size (), f); };
-    if (!detail::computeSurfaceGeometry (b.points, b.orientation, params, {}, {}, b.options.curvature_field,
-                                         b.threads, report, b.out.normals, b.out.curvatures,
-                                         b.out.final_projection_failures))
+    if (!detail::computeSurfaceGeometry (b.points, b.orientation, params, {}, {}, b.options.curvature_field, b.threads,
+                                         report, b.out.normals, b.out.curvatures, b.out.final_projection_failures))
       return b.cancelled ();
   }
   b.out.points = std::move (*b.points);
@@ -785,12 +786,8 @@ finalGeometry (BuildState& b)
 } // namespace
 
 bool
-buildHierarchy (const Cloud::ConstPtr& base,
-                const std::vector<Eigen::Vector3f>& base_orientation,
-                const Cloud::ConstPtr& reference,
-                const BuildOptions& options,
-                Hierarchy& out,
-                std::string& error)
+buildHierarchy (const Cloud::ConstPtr& base, const std::vector<Eigen::Vector3f>& base_orientation,
+                const Cloud::ConstPtr& reference, const BuildOptions& options, Hierarchy& out, std::string& error)
 {
   out.clear ();
   error = checkBuildInput (base, base_orientation, options);

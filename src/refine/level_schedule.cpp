@@ -23,11 +23,11 @@ checkSchedule (const std::vector<LevelParameters>& schedule)
   {
     const auto& level = schedule[i];
     if (!(std::isfinite (level.rho) && level.rho > 0.0 && std::isfinite (level.h) && level.h > 0.0))
-      return "level " + std::to_string (i) + ": rho and h must be finite and > 0 (rho = " +
-             std::to_string (level.rho) + ", h = " + std::to_string (level.h) + ")";
+      return "level " + std::to_string (i) + ": rho and h must be finite and > 0 (rho = " + std::to_string (level.rho) +
+             ", h = " + std::to_string (level.h) + ")";
     if (!(level.rho < level.h))
-      return "level " + std::to_string (i) + ": rho (" + std::to_string (level.rho) +
-             ") must be smaller than h (" + std::to_string (level.h) + ")";
+      return "level " + std::to_string (i) + ": rho (" + std::to_string (level.rho) + ") must be smaller than h (" +
+             std::to_string (level.h) + ")";
   }
   return {};
 }

@@ -80,8 +80,8 @@ SpacingMap::keyOf (std::int64_t i, std::int64_t j, std::int64_t k) const
   return (field (i) << 42) | (field (j) << 21) | field (k);
 }
 
-SpacingMap::SpacingMap (const std::vector<Eigen::Vector3d>& sites, const std::vector<double>& spacing,
-                        double node_step, const Eigen::Vector3d& origin)
+SpacingMap::SpacingMap (const std::vector<Eigen::Vector3d>& sites, const std::vector<double>& spacing, double node_step,
+                        const Eigen::Vector3d& origin)
   : step_ (node_step), origin_ (origin)
 {
   // Sums of w and w log2(spacing) per node, accumulated in site order.

@@ -6,7 +6,6 @@
 #include <pcl_ppss/mls/neighbour_index.h>
 #include <pcl_ppss/mls/mls_projection.h>
 
-
 #include <algorithm>
 
 namespace pcl_ppss {
@@ -25,16 +24,10 @@ struct GeometryScratch
 
 bool
 computeSurfaceGeometry (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
-                        const std::vector<Eigen::Vector3f>& orientation,
-                        const mls::MLSParameters& params,
-                        const std::vector<double>& widths,
-                        const std::vector<std::size_t>& offsets,
-                        CurvatureField field,
-                        int threads,
-                        const std::function<bool (double)>& report,
-                        std::vector<Eigen::Vector3f>& normals,
-                        std::vector<float>& curvatures,
-                        std::size_t& failures)
+                        const std::vector<Eigen::Vector3f>& orientation, const mls::MLSParameters& params,
+                        const std::vector<double>& widths, const std::vector<std::size_t>& offsets,
+                        CurvatureField field, int threads, const std::function<bool (double)>& report,
+                        std::vector<Eigen::Vector3f>& normals, std::vector<float>& curvatures, std::size_t& failures)
 {
   normals = orientation;
   curvatures.assign (points->size (), 0.0f);
@@ -50,7 +43,9 @@ computeSurfaceGeometry (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
     const Eigen::Vector3d p (point.x, point.y, point.z);
     mls::MLSParameters width = params;
     if (!widths.empty ())
-      width.h = widths[static_cast<std::size_t> (std::upper_bound (offsets.begin (), offsets.end (), k) - offsets.begin ()) - 1];
+      width.h =
+        widths[static_cast<std::size_t> (std::upper_bound (offsets.begin (), offsets.end (), k) - offsets.begin ()) -
+               1];
     tree.gather (p, width.searchRadius (), s.neighbours, s.search);
     const mls::MLSResult r = mls::projectPoint (p, s.neighbours, width, 0.0, orientation[k].cast<double> ());
     if (!r.valid ())

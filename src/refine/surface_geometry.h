@@ -27,25 +27,19 @@ namespace detail {
  * widths, covering all points); a point whose projection fails keeps its \a orientation as normal
  * and gets curvature 0 (counted in \a failures).
  * \return false when \a report (fraction done) returns false */
-bool
-computeSurfaceGeometry (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
-                        const std::vector<Eigen::Vector3f>& orientation,
-                        const mls::MLSParameters& params,
-                        const std::vector<double>& widths,
-                        const std::vector<std::size_t>& offsets,
-                        CurvatureField field,
-                        int threads,
-                        const std::function<bool (double)>& report,
-                        std::vector<Eigen::Vector3f>& normals,
-                        std::vector<float>& curvatures,
-                        std::size_t& failures);
+bool computeSurfaceGeometry (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
+                             const std::vector<Eigen::Vector3f>& orientation, const mls::MLSParameters& params,
+                             const std::vector<double>& widths, const std::vector<std::size_t>& offsets,
+                             CurvatureField field, int threads, const std::function<bool (double)>& report,
+                             std::vector<Eigen::Vector3f>& normals, std::vector<float>& curvatures,
+                             std::size_t& failures);
 
 /** \brief computeSurfaceGeometry over \a hierarchy's points, oriented by its normals, with one width per
  * level (\a widths empty: params.h for all); sets its normals, curvatures and final_projection_failures.
  * \return false (the hierarchy cleared) when \a report returns false */
-bool
-computeHierarchyGeometry (Hierarchy& hierarchy, const mls::MLSParameters& params, const std::vector<double>& widths,
-                          CurvatureField field, int threads, const std::function<bool (double)>& report);
+bool computeHierarchyGeometry (Hierarchy& hierarchy, const mls::MLSParameters& params,
+                               const std::vector<double>& widths, CurvatureField field, int threads,
+                               const std::function<bool (double)>& report);
 
 } // namespace detail
 } // namespace refine

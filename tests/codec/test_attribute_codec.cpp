@@ -73,17 +73,17 @@ TEST (AttributeCoder, RowsRoundTripWithBothPredictions)
     decoded.values = encoded.values;
     const auto payload = encodeAttributeRows (targets, quantizers, prediction, 100, 3000, encoded);
     std::string error;
-    ASSERT_TRUE (decodeAttributeRows (payload.data (), payload.size (), quantizers, prediction, 100, 3000, decoded,
-                                      error))
-        << error;
+    ASSERT_TRUE (
+      decodeAttributeRows (payload.data (), payload.size (), quantizers, prediction, 100, 3000, decoded, error))
+      << error;
     EXPECT_EQ (encoded.values, decoded.values);
     for (std::size_t k = 100; k < 3000; ++k)
       for (std::size_t c = 0; c < 3; ++c)
         ASSERT_LE (std::abs (decoded.row (k)[c] - targets.row (k)[c]), c == 0 ? 1.0f : 3.0f);
-    EXPECT_FALSE (decodeAttributeRows (payload.data (), payload.size () / 2, quantizers, prediction, 100, 3000, decoded,
-                                       error));
-    EXPECT_FALSE (decodeAttributeRows (payload.data (), payload.size (), quantizers, prediction, 100, 2999, decoded,
-                                       error));
+    EXPECT_FALSE (
+      decodeAttributeRows (payload.data (), payload.size () / 2, quantizers, prediction, 100, 3000, decoded, error));
+    EXPECT_FALSE (
+      decodeAttributeRows (payload.data (), payload.size (), quantizers, prediction, 100, 2999, decoded, error));
   }
 }
 
@@ -149,9 +149,9 @@ encode (const EncoderOptions& options)
 {
   Encoded out;
   std::string error;
-  EXPECT_TRUE (encodePointSet (theSphere ().cloud, options, out.stream, out.reconstruction, out.attributes,
-                               out.statistics, error))
-      << error;
+  EXPECT_TRUE (
+    encodePointSet (theSphere ().cloud, options, out.stream, out.reconstruction, out.attributes, out.statistics, error))
+    << error;
   return out;
 }
 

@@ -204,8 +204,8 @@ TEST (BaseSetCoder, SurfacePointsCostFewerBitsThanCoordinates)
   // spacing (where a node has one child): 26.4 here.
   QuantizationGrid grid;
   std::string error;
-  ASSERT_TRUE (makeQuantizationGrid (Eigen::Vector3d::Constant (-1), Eigen::Vector3d::Constant (1), 2.0 / 4000.0,
-                                     grid, error));
+  ASSERT_TRUE (
+    makeQuantizationGrid (Eigen::Vector3d::Constant (-1), Eigen::Vector3d::Constant (1), 2.0 / 4000.0, grid, error));
   std::vector<Eigen::Vector3d> points;
   const double golden = M_PI * (3.0 - std::sqrt (5.0));
   for (int i = 0; i < 4000; ++i)
@@ -325,7 +325,8 @@ TEST (DisplacementCoder, RoundTripInBothContextModes)
  * and checks that decoding gives the symbols back. */
 std::size_t
 codeThroughPredictor (ContextMode mode, const std::vector<pcl_ppss::refine::InsertionContext>& insertions,
-                      const std::vector<CodedDisplacement>& symbols, const std::vector<pcl_ppss::refine::LevelParameters>& schedule)
+                      const std::vector<CodedDisplacement>& symbols,
+                      const std::vector<pcl_ppss::refine::LevelParameters>& schedule)
 {
   std::vector<std::uint8_t> bytes;
   {
@@ -383,13 +384,15 @@ TEST (DisplacementPredictor, SpatiallySmoothDisplacementsCostFewerBitsThanOneMod
       std::normal_distribution<double> noise (0.0, noise_scale);
       CodedDisplacement s;
       s.skip = rng () % 400 == 0;
-      s.k = s.skip ? 0 : static_cast<std::int64_t> (std::round (40.0 * std::sin (x / 9.0) * std::cos (y / 13.0) + noise (rng)));
+      s.k = s.skip
+              ? 0
+              : static_cast<std::int64_t> (std::round (40.0 * std::sin (x / 9.0) * std::cos (y / 13.0) + noise (rng)));
       symbols.push_back (s);
     }
   const std::size_t per_level = codeThroughPredictor (ContextMode::PerLevel, insertions, symbols, schedule);
   const std::size_t neighbourhood = codeThroughPredictor (ContextMode::Neighbourhood, insertions, symbols, schedule);
   EXPECT_LT (static_cast<double> (neighbourhood), 0.8 * static_cast<double> (per_level))
-      << per_level << " vs " << neighbourhood << " bytes";
+    << per_level << " vs " << neighbourhood << " bytes";
 }
 
 TEST (DisplacementPredictor, ResetsAtEveryLevelAndPredictsNothingWithoutNeighbours)

@@ -36,7 +36,7 @@ encodedBunny ()
     e.stream = out.str ();
     e.reconstruction = codec.getHierarchy ();
     return e;
-  } ();
+  }();
   return encoded;
 }
 

@@ -35,8 +35,10 @@ gradientPlane (double step, double scale, const Eigen::Vector3d& offset)
       const double px = x + (unit (rng) - 0.5) * 0.6 * step, py = y + (unit (rng) - 0.5) * 0.6 * step;
       if (unit (rng) >= std::pow (10.0, -std::clamp (px, 0.0, 2.0) / 2.0))
         continue;
-      const Eigen::Vector3d p = offset + scale * Eigen::Vector3d (px, py, 0.02 * std::sin (3.0 * px) * std::cos (2.0 * py));
-      cloud.push_back (pcl::PointXYZ (static_cast<float> (p.x ()), static_cast<float> (p.y ()), static_cast<float> (p.z ())));
+      const Eigen::Vector3d p =
+        offset + scale * Eigen::Vector3d (px, py, 0.02 * std::sin (3.0 * px) * std::cos (2.0 * py));
+      cloud.push_back (
+        pcl::PointXYZ (static_cast<float> (p.x ()), static_cast<float> (p.y ()), static_cast<float> (p.z ())));
     }
   return cloud;
 }
@@ -53,7 +55,8 @@ gradientSphere (std::size_t candidates)
   {
     const Eigen::Vector3d p = Eigen::Vector3d (normal (rng), normal (rng), normal (rng)).normalized ();
     if (unit (rng) < std::pow (10.0, -(p.z () + 1.0) / 2.0))
-      cloud.push_back (pcl::PointXYZ (static_cast<float> (p.x ()), static_cast<float> (p.y ()), static_cast<float> (p.z ())));
+      cloud.push_back (
+        pcl::PointXYZ (static_cast<float> (p.x ()), static_cast<float> (p.y ()), static_cast<float> (p.z ())));
   }
   return cloud;
 }
@@ -105,8 +108,8 @@ worstHole (const Cloud& input, const Cloud& decoded, double spacing)
     positions.push_back (p.getVector3fMap ());
     sites.push_back (p.getVector3fMap ().cast<double> ());
   }
-  const std::vector<double> local =
-      refine::localSpacings (mls::CellGrid (positions, 2.0 * spacing), sites, refine::local_spacing_neighbours, 2.0 * spacing);
+  const std::vector<double> local = refine::localSpacings (mls::CellGrid (positions, 2.0 * spacing), sites,
+                                                           refine::local_spacing_neighbours, 2.0 * spacing);
   pcl::KdTreeFLANN<pcl::PointXYZ> tree;
   tree.setInputCloud (pcl::make_shared<Cloud> (decoded));
   pcl::Indices index (1);
@@ -136,8 +139,8 @@ TEST (SpacingMap, InterpolatesTheSitesValuesAndIsZeroFarFromThem)
     }
   const refine::SpacingMap flat (sites, constant, 0.1, Eigen::Vector3d::Zero ());
   const refine::SpacingMap sloped (sites, ramp, 0.1, Eigen::Vector3d::Zero ());
-  for (const Eigen::Vector3d& x : {Eigen::Vector3d (0.53, 0.27, 0.0), Eigen::Vector3d (1.0, 0.5, 0.01),
-                                  Eigen::Vector3d (1.77, 0.91, -0.02)})
+  for (const Eigen::Vector3d& x :
+       {Eigen::Vector3d (0.53, 0.27, 0.0), Eigen::Vector3d (1.0, 0.5, 0.01), Eigen::Vector3d (1.77, 0.91, -0.02)})
   {
     EXPECT_NEAR (flat.at (x), 0.05, 1e-12);
     // Inside the sites' hull a log-linear field is reproduced (the weights are symmetric about x).
@@ -153,7 +156,8 @@ TEST (SpacingMap, InterpolatesTheSitesValuesAndIsZeroFarFromThem)
   for (auto& s : moved)
     s += offset;
   const refine::SpacingMap far (moved, ramp, 0.1, offset);
-  EXPECT_NEAR (far.at (offset + Eigen::Vector3d (0.537, 0.2, 0.0)), sloped.at (Eigen::Vector3d (0.537, 0.2, 0.0)), 1e-9);
+  EXPECT_NEAR (far.at (offset + Eigen::Vector3d (0.537, 0.2, 0.0)), sloped.at (Eigen::Vector3d (0.537, 0.2, 0.0)),
+               1e-9);
 }
 
 TEST (SpacingMap, LocalSpacingsOfAGridAreItsStep)
@@ -162,9 +166,9 @@ TEST (SpacingMap, LocalSpacingsOfAGridAreItsStep)
   for (int i = 0; i < 40; ++i)
     for (int j = 0; j < 40; ++j)
       grid.emplace_back (0.01f * i, 0.01f * j, 0.0f);
-  const std::vector<double> s = refine::localSpacings (mls::CellGrid (grid, 0.02),
-                                                       {Eigen::Vector3d (0.2, 0.2, 0.0), Eigen::Vector3d (0.105, 0.3, 0.0)},
-                                                       refine::local_spacing_neighbours, 0.005);
+  const std::vector<double> s = refine::localSpacings (
+    mls::CellGrid (grid, 0.02), {Eigen::Vector3d (0.2, 0.2, 0.0), Eigen::Vector3d (0.105, 0.3, 0.0)},
+    refine::local_spacing_neighbours, 0.005);
   ASSERT_EQ (s.size (), 2u);
   EXPECT_NEAR (s[0], 0.01, 0.0015);
   EXPECT_NEAR (s[1], 0.01, 0.0015);
@@ -211,7 +215,8 @@ TEST (LocalSchedule, AGradientPlaneEndsAtItsOwnDensityEverywhereWithoutHoles)
   }
   EXPECT_LT (worstHole (plane, local, 0.008), 1.5); // measured 1.40, at the plane's border
   // One density everywhere: the dense end gets too few points, the sparse end too many.
-  const std::vector<double> uniform = binRatios (plane, encodeAndDecode (plane, codec::LevelSchedule::Uniform), 0, 0.0, 2.0);
+  const std::vector<double> uniform =
+    binRatios (plane, encodeAndDecode (plane, codec::LevelSchedule::Uniform), 0, 0.0, 2.0);
   EXPECT_GT (uniform.back () / uniform.front (), 2.0);
 }
 
@@ -303,4 +308,3 @@ TEST (ReferenceWidth, NoiseWidensRsNarrowestFit)
     EXPECT_LE (codec::referenceWidthFor (e * s, s, 0.4), codec::narrowestReferenceWidth (0.4) * s + 1e-15);
   }
 }
-

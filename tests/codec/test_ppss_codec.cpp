@@ -20,8 +20,7 @@ using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 namespace {
 
 std::string
-encode (const Cloud& cloud, double error_bound, unsigned int threads, PPSSCodec<pcl::PointXYZ>& codec,
-        int levels = 3)
+encode (const Cloud& cloud, double error_bound, unsigned int threads, PPSSCodec<pcl::PointXYZ>& codec, int levels = 3)
 {
   codec.setErrorBound (error_bound);
   codec.setNumberOfLevels (levels);

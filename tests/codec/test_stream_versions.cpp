@@ -56,7 +56,7 @@ TEST (StreamVersions, AFormatOneStreamDecodesAsTheFormatOneDecoderDid)
   ASSERT_EQ (codec::detail::readHeader (reinterpret_cast<const std::uint8_t*> (stream.data ()), stream.size (), header,
                                         header_bytes, error),
              codec::detail::ReadStatus::Ok)
-      << error;
+    << error;
   EXPECT_EQ (header.version, 1);
   EXPECT_EQ (header.kernel (), mls::WeightKernel::Gaussian);
 
@@ -85,9 +85,9 @@ TEST (StreamVersions, TheKernelChoosesTheVersionAndBothRoundTrip)
   int slot = 0;
   // (kernel, schedule) -> version: Gaussian 1 (the schedule is uniform), compact uniform 2, compact local 3.
   const std::pair<mls::WeightKernel, codec::LevelSchedule> cases[] = {
-      {mls::WeightKernel::Gaussian, codec::LevelSchedule::Local},
-      {mls::WeightKernel::Compact, codec::LevelSchedule::Uniform},
-      {mls::WeightKernel::Compact, codec::LevelSchedule::Local}};
+    {mls::WeightKernel::Gaussian, codec::LevelSchedule::Local},
+    {mls::WeightKernel::Compact, codec::LevelSchedule::Uniform},
+    {mls::WeightKernel::Compact, codec::LevelSchedule::Local}};
   for (const auto& [kernel, schedule] : cases)
   {
     PPSSCodec<pcl::PointXYZ> encoder;
@@ -101,8 +101,8 @@ TEST (StreamVersions, TheKernelChoosesTheVersionAndBothRoundTrip)
     codec::StreamHeader header;
     std::size_t bytes = 0;
     std::string error;
-    ASSERT_EQ (codec::detail::readHeader (reinterpret_cast<const std::uint8_t*> (stream.data ()), stream.size (), header,
-                                          bytes, error),
+    ASSERT_EQ (codec::detail::readHeader (reinterpret_cast<const std::uint8_t*> (stream.data ()), stream.size (),
+                                          header, bytes, error),
                codec::detail::ReadStatus::Ok);
     EXPECT_EQ (header.version, slot);
     EXPECT_EQ (header.localSchedule (), slot == 3);

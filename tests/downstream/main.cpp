@@ -170,7 +170,7 @@ checkHierarchy (const pcl::PointCloud<pcl::PointXYZ>& sphere, double radius)
   refiner.process (output);
   const auto& hierarchy = refiner.getHierarchy ();
   const double growth = hierarchy.levelCount () == 3 ? static_cast<double> (hierarchy.prefixSize (2)) /
-                                                           static_cast<double> (hierarchy.prefixSize (1))
+                                                         static_cast<double> (hierarchy.prefixSize (1))
                                                      : 0.0;
   check (growth > 3.0, "growth of the last level (rho halved)", growth, 3.0);
   double worst_distance = 0.0;
@@ -211,7 +211,8 @@ checkStages (const pcl::PointCloud<pcl::PointXYZ>& sphere, double radius)
   std::size_t below = 0;
   for (std::size_t i = base->size (); i < cap.size (); ++i)
     below += cap[i].z < 0.4f ? 1 : 0;
-  check (cap.size () > base->size () && below == 0, "points inserted outside the box", static_cast<double> (below), 0.5);
+  check (cap.size () > base->size () && below == 0, "points inserted outside the box", static_cast<double> (below),
+         0.5);
 }
 
 } // namespace

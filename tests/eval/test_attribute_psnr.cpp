@@ -50,9 +50,9 @@ TEST (AttributePsnr, AnOffsetInRedGivesTheWorkedOutPsnr)
     p.z () += 0.1;
   const auto p = eval::attributePsnr (eval::lumaAndRgb (moved, shifted), eval::lumaAndRgb (xyz, rgb), 255.0);
   ASSERT_EQ (p.symmetric.size (), 4u);
-  EXPECT_NEAR (p.symmetric[1], 10.0 * std::log10 (255.0 * 255.0 / 16.0), 1e-9);                   // R
-  EXPECT_EQ (p.symmetric[2], std::numeric_limits<double>::infinity ());                             // G
-  EXPECT_EQ (p.symmetric[3], std::numeric_limits<double>::infinity ());                             // B
+  EXPECT_NEAR (p.symmetric[1], 10.0 * std::log10 (255.0 * 255.0 / 16.0), 1e-9);                       // R
+  EXPECT_EQ (p.symmetric[2], std::numeric_limits<double>::infinity ());                               // G
+  EXPECT_EQ (p.symmetric[3], std::numeric_limits<double>::infinity ());                               // B
   EXPECT_NEAR (p.symmetric[0], 10.0 * std::log10 (255.0 * 255.0 / std::pow (0.2126 * 4.0, 2)), 1e-6); // Y
 }
 

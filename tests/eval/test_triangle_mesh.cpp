@@ -100,17 +100,17 @@ TEST (EvalTriangleMesh, ClosestPointInEachRegion)
     Eigen::Vector3d p, expected;
   };
   const std::vector<Case> cases = {
-      {{0.2, 0.3, 5.0}, {0.2, 0.3, 0.0}},    // face, above
-      {{0.1, 0.1, -2.0}, {0.1, 0.1, 0.0}},   // face, below
-      {{0.25, 0.25, 0.0}, {0.25, 0.25, 0.0}}, // on the face
-      {{-1.0, -1.0, 2.0}, a},                  // vertex a
-      {{2.0, -0.5, 1.0}, b},                   // vertex b
-      {{-0.5, 2.0, -1.0}, c},                  // vertex c
-      {{0.5, -1.0, 3.0}, {0.5, 0.0, 0.0}},     // edge ab
-      {{-2.0, 0.4, 1.0}, {0.0, 0.4, 0.0}},     // edge ca
-      {{1.0, 1.0, 7.0}, {0.5, 0.5, 0.0}},      // edge bc
-      {{0.9, 0.9, 0.0}, {0.5, 0.5, 0.0}},      // edge bc, in the plane
-      {{1.0, 0.0, 0.0}, b},                    // at a vertex
+    {{0.2, 0.3, 5.0}, {0.2, 0.3, 0.0}},     // face, above
+    {{0.1, 0.1, -2.0}, {0.1, 0.1, 0.0}},    // face, below
+    {{0.25, 0.25, 0.0}, {0.25, 0.25, 0.0}}, // on the face
+    {{-1.0, -1.0, 2.0}, a},                 // vertex a
+    {{2.0, -0.5, 1.0}, b},                  // vertex b
+    {{-0.5, 2.0, -1.0}, c},                 // vertex c
+    {{0.5, -1.0, 3.0}, {0.5, 0.0, 0.0}},    // edge ab
+    {{-2.0, 0.4, 1.0}, {0.0, 0.4, 0.0}},    // edge ca
+    {{1.0, 1.0, 7.0}, {0.5, 0.5, 0.0}},     // edge bc
+    {{0.9, 0.9, 0.0}, {0.5, 0.5, 0.0}},     // edge bc, in the plane
+    {{1.0, 0.0, 0.0}, b},                   // at a vertex
   };
   std::mt19937_64 rng (7);
   for (int motion_index = 0; motion_index < 5; ++motion_index)
@@ -120,7 +120,7 @@ TEST (EvalTriangleMesh, ClosestPointInEachRegion)
     {
       const Eigen::Vector3d got = closestPointOnTriangle (m * test_case.p, m * a, m * b, m * c);
       EXPECT_LT ((got - m * test_case.expected).norm (), 1e-12)
-          << "p = " << test_case.p.transpose () << ", motion " << motion_index;
+        << "p = " << test_case.p.transpose () << ", motion " << motion_index;
       // The answer does not depend on the order of the vertices.
       const Eigen::Vector3d rotated = closestPointOnTriangle (m * test_case.p, m * c, m * a, m * b);
       EXPECT_LT ((rotated - got).norm (), 1e-12);
@@ -137,8 +137,8 @@ TEST (EvalTriangleMesh, ClosestPointMatchesBruteForce)
     const Eigen::Vector3d a = randomVector (rng, -1, 1);
     const Eigen::Vector3d b = randomVector (rng, -1, 1);
     // Every fourth triangle is a sliver: c close to the segment ab.
-    const Eigen::Vector3d c = t % 4 == 3 ? Eigen::Vector3d (0.3 * a + 0.7 * b + randomVector (rng, -1e-3, 1e-3))
-                                         : randomVector (rng, -1, 1);
+    const Eigen::Vector3d c =
+      t % 4 == 3 ? Eigen::Vector3d (0.3 * a + 0.7 * b + randomVector (rng, -1e-3, 1e-3)) : randomVector (rng, -1, 1);
     const double longest = std::max ({(b - a).norm (), (c - a).norm (), (c - b).norm ()});
     const double resolution = longest / grid; // no triangle point is farther than this from the grid
     for (int k = 0; k < 12; ++k)
@@ -199,13 +199,13 @@ TEST (EvalTriangleMesh, FromPolygonMeshTriangulatesAndDropsBadPolygons)
   for (const auto& v : std::vector<pcl::PointXYZ>{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {nan, 0, 0}, {2, 0, 0}})
     vertices.push_back (v);
   const pcl::PolygonMesh polygon_mesh = polygonMeshOf (vertices, {
-                                                                     {0, 1, 2, 3},    // quad: 2 triangles
-                                                                     {0, 1},          // too few vertices
-                                                                     {0, 1, 9},       // out of range
-                                                                     {0, -1, 2},      // negative
-                                                                     {0, 4, 1},       // non-finite vertex
-                                                                     {1, 5, 2},       // triangle
-                                                                     {0, 1, 5, 2, 3}, // pentagon: 3
+                                                                   {0, 1, 2, 3},    // quad: 2 triangles
+                                                                   {0, 1},          // too few vertices
+                                                                   {0, 1, 9},       // out of range
+                                                                   {0, -1, 2},      // negative
+                                                                   {0, 4, 1},       // non-finite vertex
+                                                                   {1, 5, 2},       // triangle
+                                                                   {0, 1, 5, 2, 3}, // pentagon: 3
                                                                  });
   TriangleMesh mesh;
   ASSERT_TRUE (pcl_ppss::eval::fromPolygonMesh (polygon_mesh, mesh));
@@ -260,7 +260,7 @@ TEST (EvalTriangleMesh, MeshDistanceEqualsBruteForceOnBunny)
     for (const auto& t : mesh.triangles)
     {
       const Eigen::Vector3d x =
-          closestPointOnTriangle (p, mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]);
+        closestPointOnTriangle (p, mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]);
       brute = std::min (brute, (p - x).norm ());
     }
     Eigen::Vector3d closest;

@@ -48,8 +48,8 @@ inline mls::Neighbourhood
 samplePlane (double s, double extent, double noise, std::uint64_t seed)
 {
   return sampleParametric (
-      s, extent, noise, seed, [] (double u, double v) { return Eigen::Vector3d (u, v, 0.0); },
-      [] (double, double) { return Eigen::Vector3d::UnitZ (); });
+    s, extent, noise, seed, [] (double u, double v) { return Eigen::Vector3d (u, v, 0.0); },
+    [] (double, double) { return Eigen::Vector3d::UnitZ (); });
 }
 
 /** \brief The sphere of radius R about the origin, near its north pole (arc-length parameters). */
@@ -59,21 +59,27 @@ sampleSphereCap (double radius, double s, double extent, double noise, std::uint
   const auto direction = [radius] (double u, double v) {
     const double polar = std::sqrt (u * u + v * v) / radius;
     const double azimuth = std::atan2 (v, u);
-    return Eigen::Vector3d (std::sin (polar) * std::cos (azimuth), std::sin (polar) * std::sin (azimuth), std::cos (polar));
+    return Eigen::Vector3d (std::sin (polar) * std::cos (azimuth), std::sin (polar) * std::sin (azimuth),
+                            std::cos (polar));
   };
   return sampleParametric (
-      s, extent, noise, seed, [=] (double u, double v) { return Eigen::Vector3d (radius * direction (u, v)); }, direction);
+    s, extent, noise, seed, [=] (double u, double v) { return Eigen::Vector3d (radius * direction (u, v)); },
+    direction);
 }
 
 /** \brief The cylinder x^2 + z^2 = R^2 along the y axis, near (0, 0, R) (u = arc length). */
 inline mls::Neighbourhood
 sampleCylinder (double radius, double s, double extent, double noise, std::uint64_t seed)
 {
-  const auto normal = [radius] (double u, double) { return Eigen::Vector3d (std::sin (u / radius), 0.0, std::cos (u / radius)); };
+  const auto normal = [radius] (double u, double) {
+    return Eigen::Vector3d (std::sin (u / radius), 0.0, std::cos (u / radius));
+  };
   return sampleParametric (
-      s, extent, noise, seed,
-      [=] (double u, double v) { return Eigen::Vector3d (radius * std::sin (u / radius), v, radius * std::cos (u / radius)); },
-      normal);
+    s, extent, noise, seed,
+    [=] (double u, double v) {
+      return Eigen::Vector3d (radius * std::sin (u / radius), v, radius * std::cos (u / radius));
+    },
+    normal);
 }
 
 /** \brief The saddle z = (x^2 - y^2) / (2 a): principal curvatures +-1/a at the origin. */
@@ -81,8 +87,8 @@ inline mls::Neighbourhood
 sampleSaddle (double a, double s, double extent, double noise, std::uint64_t seed)
 {
   return sampleParametric (
-      s, extent, noise, seed, [a] (double u, double v) { return Eigen::Vector3d (u, v, (u * u - v * v) / (2.0 * a)); },
-      [a] (double u, double v) { return Eigen::Vector3d (-u / a, v / a, 1.0).normalized (); });
+    s, extent, noise, seed, [a] (double u, double v) { return Eigen::Vector3d (u, v, (u * u - v * v) / (2.0 * a)); },
+    [a] (double u, double v) { return Eigen::Vector3d (-u / a, v / a, 1.0).normalized (); });
 }
 
 /** \brief Only the positions within \a radius of \a x (what a radius search would return). */

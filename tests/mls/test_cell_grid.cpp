@@ -45,7 +45,8 @@ TEST (CellGrid, FindsExactlyThePointsWithinTheRadiusForAnyRadius)
   std::vector<std::uint32_t> found;
   for (int q = 0; q < 300; ++q)
   {
-    const Eigen::Vector3d x (1.2 * test::symmetricUnit (rng), 1.2 * test::symmetricUnit (rng), 0.2 * test::symmetricUnit (rng));
+    const Eigen::Vector3d x (1.2 * test::symmetricUnit (rng), 1.2 * test::symmetricUnit (rng),
+                             0.2 * test::symmetricUnit (rng));
     const double radius = q % 3 == 0 ? 0.05 : (q % 3 == 1 ? 0.1 : 0.35); // below, at and above the cell size
     grid.gatherIndices (x, radius, found);
     std::vector<std::uint32_t> sorted = found;
@@ -90,7 +91,7 @@ TEST (CellGrid, BoundaryPointsAndDegenerateInputs)
   EXPECT_TRUE (found.empty ());
   grid.gatherIndices (Eigen::Vector3d (100.0, 100.0, 100.0), 1.0, found);
   EXPECT_TRUE (found.empty ());
-  const mls::CellGrid empty (std::vector<Eigen::Vector3f> {}, 0.1);
+  const mls::CellGrid empty (std::vector<Eigen::Vector3f>{}, 0.1);
   empty.gatherIndices (Eigen::Vector3d::Zero (), 1.0, found);
   EXPECT_TRUE (found.empty ());
   EXPECT_EQ (empty.size (), 0u);

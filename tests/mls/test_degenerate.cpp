@@ -84,7 +84,7 @@ TEST (Degenerate, NonFiniteInputAndBadParameters)
   const auto result = mls::projectPoint (Eigen::Vector3d (nan, 0, 0), nb, parameters ());
   EXPECT_EQ (result.status, ProjectionStatus::Degenerate);
   const auto inf_displacement =
-      mls::projectPoint (Eigen::Vector3d::Zero (), nb, parameters (), std::numeric_limits<double>::infinity ());
+    mls::projectPoint (Eigen::Vector3d::Zero (), nb, parameters (), std::numeric_limits<double>::infinity ());
   EXPECT_EQ (inf_displacement.status, ProjectionStatus::Degenerate);
   for (double h : {0.0, -1.0, nan})
   {

@@ -34,7 +34,7 @@ queriesNearPole (int count, double offset, std::uint64_t seed)
   for (int i = 0; i < count; ++i)
   {
     const Eigen::Vector3d d =
-        Eigen::Vector3d (0.15 * test::symmetricUnit (rng), 0.15 * test::symmetricUnit (rng), 1.0).normalized ();
+      Eigen::Vector3d (0.15 * test::symmetricUnit (rng), 0.15 * test::symmetricUnit (rng), 1.0).normalized ();
     out.push_back ((radius + offset * h * test::symmetricUnit (rng)) * d);
   }
   return out;
@@ -119,7 +119,8 @@ TEST (Projection, SaddleHasOppositePrincipalCurvatures)
   const auto all = test::sampleSaddle (a, spacing, 0.7, 0.0, 24);
   for (const Eigen::Vector3d& r : {Eigen::Vector3d (0, 0, 0.03), Eigen::Vector3d (0.01, -0.02, -0.04)})
   {
-    const auto result = mls::projectPoint (r, test::within (all, r, 3 * h), parameters (), 0.0, Eigen::Vector3d::UnitZ ());
+    const auto result =
+      mls::projectPoint (r, test::within (all, r, 3 * h), parameters (), 0.0, Eigen::Vector3d::UnitZ ());
     ASSERT_TRUE (result.valid ());
     const Eigen::Vector3d& p = result.point;
     EXPECT_NEAR (p.z (), (p.x () * p.x () - p.y () * p.y ()) / (2 * a), 1e-3 * h);
@@ -136,7 +137,8 @@ TEST (Projection, PlaneProjectionIsExact)
   std::mt19937_64 rng (6);
   for (int i = 0; i < 100; ++i)
   {
-    const Eigen::Vector3d r (0.2 * test::symmetricUnit (rng), 0.2 * test::symmetricUnit (rng), 0.5 * h * test::symmetricUnit (rng));
+    const Eigen::Vector3d r (0.2 * test::symmetricUnit (rng), 0.2 * test::symmetricUnit (rng),
+                             0.5 * h * test::symmetricUnit (rng));
     const auto result = project (all, r, parameters ());
     ASSERT_EQ (result.status, mls::ProjectionStatus::Ok);
     EXPECT_NEAR (result.point.z (), 0.0, 1e-9 * h);
@@ -208,8 +210,8 @@ TEST (Projection, OneStepLandsWithinATinyFractionOfItsMoveFromAFixedPoint)
 TEST (Projection, InvariantUnderRigidMotionAndUniformScaling)
 {
   const auto all = test::sampleSphereCap (radius, spacing, 0.7, 0.05 * h, 51);
-  const Eigen::Affine3d motion = Eigen::Translation3d (12.5, -3.0, 40.0) *
-                                 Eigen::AngleAxisd (0.7, Eigen::Vector3d (1, 2, -0.5).normalized ());
+  const Eigen::Affine3d motion =
+    Eigen::Translation3d (12.5, -3.0, 40.0) * Eigen::AngleAxisd (0.7, Eigen::Vector3d (1, 2, -0.5).normalized ());
   const double scale = 250.0;
   mls::Neighbourhood moved = all, scaled = all;
   for (auto& p : moved.positions)
@@ -227,7 +229,8 @@ TEST (Projection, InvariantUnderRigidMotionAndUniformScaling)
     EXPECT_LT ((in_motion.point - motion * base.point).norm (), 1e-6 * h);
     EXPECT_LT ((in_scale.point - scale * base.point).norm (), 1e-6 * h * scale);
     EXPECT_NEAR (std::abs (in_motion.geometry.meanCurvature ()), std::abs (base.geometry.meanCurvature ()), 1e-5 / h);
-    EXPECT_NEAR (std::abs (in_scale.geometry.meanCurvature ()) * scale, std::abs (base.geometry.meanCurvature ()), 1e-5 / h);
+    EXPECT_NEAR (std::abs (in_scale.geometry.meanCurvature ()) * scale, std::abs (base.geometry.meanCurvature ()),
+                 1e-5 / h);
   }
 }
 

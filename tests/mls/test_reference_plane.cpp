@@ -46,10 +46,10 @@ TEST (ReferencePlane, EnergyOfEquationOneNeverIncreasesAcrossRounds)
   {
     const Eigen::Vector3d on (0.2 * test::symmetricUnit (rng), 0.2 * test::symmetricUnit (rng), 0.0);
     const Eigen::Vector3d p = Eigen::Vector3d (on.x (), on.y (), std::sqrt (R * R - on.squaredNorm ()));
-    const Eigen::Vector3d r = p + 0.5 * h * test::symmetricUnit (rng) * p.normalized ()
-                              + 0.2 * h * Eigen::Vector3d (test::symmetricUnit (rng), test::symmetricUnit (rng), 0);
-    const auto plane = mls::computeReferencePlane (r, test::within (all, r, 3 * h), parameters (h),
-                                                   Eigen::Vector3d::Zero (), &trace);
+    const Eigen::Vector3d r = p + 0.5 * h * test::symmetricUnit (rng) * p.normalized () +
+                              0.2 * h * Eigen::Vector3d (test::symmetricUnit (rng), test::symmetricUnit (rng), 0);
+    const auto plane =
+      mls::computeReferencePlane (r, test::within (all, r, 3 * h), parameters (h), Eigen::Vector3d::Zero (), &trace);
     ASSERT_TRUE (plane.valid ());
     ASSERT_EQ (trace.size (), static_cast<std::size_t> (plane.rounds + 1));
     for (std::size_t i = 1; i < trace.size (); ++i)

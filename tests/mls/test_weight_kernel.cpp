@@ -104,7 +104,7 @@ TEST (WeightKernel, ThePlaneFoundIsALocalMinimumOfEquationOneForEitherKernel)
         EXPECT_GE (mls::planeEnergy (r, nb, plane.normal (), plane.t + dt, h, kernel), e - slack);
       for (const Eigen::Vector3d& v : {plane.frame.e1, plane.frame.e2, Eigen::Vector3d (-plane.frame.e1)})
         EXPECT_GE (mls::planeEnergy (r, nb, (plane.normal () + 1e-4 * v).normalized (), plane.t, h, kernel), e - slack)
-            << mls::toString (kernel) << " query " << k;
+          << mls::toString (kernel) << " query " << k;
     }
   }
 }

@@ -42,7 +42,7 @@ planeHierarchy ()
     refiner.process (out);
     EXPECT_GT (out.size (), 2 * base->size ()) << refiner.getErrorMessage ();
     return refiner.getHierarchy ();
-  } ();
+  }();
   return hierarchy;
 }
 
@@ -83,7 +83,8 @@ TEST (AdaptiveRefinement, ViewDependentTargetIsDenseNearTheEyeWithoutSeams)
   const eval::SpacingField field = eval::measureSpacingField (out.points, 0.1);
   const double ratio = eval::nearFarDensityRatio (field, eye);
   std::cout << "near/far density " << ratio << ", largest neighbour spacing ratio " << field.max_neighbour_ratio
-            << " at " << field.worst_place.transpose () << ", points " << in.points.size () << " -> " << out.points.size () << std::endl;
+            << " at " << field.worst_place.transpose () << ", points " << in.points.size () << " -> "
+            << out.points.size () << std::endl;
   EXPECT_GE (ratio, 3.0);
   EXPECT_LE (field.max_neighbour_ratio, 2.0);
   // Nothing was added far from the eye: every new point is where the target asked for it.
@@ -121,7 +122,7 @@ TEST (AdaptiveRefinement, EmptyOrZeroTargetsAreUniformAndAnInfiniteOneAddsNothin
   EXPECT_TRUE (samePoints (uniform, zero));
   EXPECT_GT (uniform.points.size (), 10 * planeHierarchy ().points.size ());
   const refine::Hierarchy none =
-      refinePlane ([] (const refine::SpacingQuery&) { return std::numeric_limits<double>::infinity (); });
+    refinePlane ([] (const refine::SpacingQuery&) { return std::numeric_limits<double>::infinity (); });
   EXPECT_EQ (none.points.size (), planeHierarchy ().points.size ());
   ASSERT_EQ (none.statistics.size (), planeHierarchy ().statistics.size () + 2);
   EXPECT_GT (none.statistics.back ().rejected_density, 0u);
@@ -151,8 +152,8 @@ TEST (AdaptiveRefinement, APointBudgetKeepsThePointsTheTargetWantsMost)
       sum += (Eigen::Vector3d (h.points[i].x, h.points[i].y, h.points[i].z) - eye).norm ();
     return sum / static_cast<double> (std::max<std::size_t> (1, end - begin));
   };
-  std::cout << "first adaptive level: " << (free.level_offsets[first + 1] - free.level_offsets[first]) << " points at mean "
-            << mean_distance (free, first) << " from the eye without a budget, "
+  std::cout << "first adaptive level: " << (free.level_offsets[first + 1] - free.level_offsets[first])
+            << " points at mean " << mean_distance (free, first) << " from the eye without a budget, "
             << (cut.level_offsets[first + 1] - cut.level_offsets[first]) << " at " << mean_distance (cut, first)
             << " with a third of it" << std::endl;
   EXPECT_LT (mean_distance (cut, first), 0.75 * mean_distance (free, first));

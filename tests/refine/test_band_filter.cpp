@@ -43,7 +43,7 @@ bunny ()
     sampler.setGaussianWidth (3.25 * b.spacing);
     sampler.filter (*b.base);
     return b;
-  } ();
+  }();
   return model;
 }
 
@@ -124,7 +124,8 @@ TEST (BandFilter, ZeroGainsGiveTheReferenceFreeUpsamplingOfTheBaseSet)
   const refine::Hierarchy& up = b.getHierarchy ();
   ASSERT_EQ (filtered.points.size (), up.points.size ());
   EXPECT_EQ (std::memcmp (filtered.points.data (), up.points.data (), up.points.size () * sizeof (pcl::PointXYZ)), 0);
-  EXPECT_EQ (std::memcmp (filtered.normals.data (), up.normals.data (), up.normals.size () * sizeof (Eigen::Vector3f)), 0);
+  EXPECT_EQ (std::memcmp (filtered.normals.data (), up.normals.data (), up.normals.size () * sizeof (Eigen::Vector3f)),
+             0);
   EXPECT_EQ (filtered.curvatures, up.curvatures);
 }
 
@@ -193,7 +194,7 @@ TEST (BandFilter, ReportsMonotoneProgressInTheUnitIntervalAndCancels)
   auto refiner = bunnyRefiner (true, {});
   refiner.process (plain);
   // Two filtered steps and the final geometry; one filtered step and the rebuilt zero bands.
-  for (const std::vector<double>& gains : {std::vector<double> {1.0, 0.5, 2.0}, std::vector<double> {0.5, 0.0, 0.0}})
+  for (const std::vector<double>& gains : {std::vector<double>{1.0, 0.5, 2.0}, std::vector<double>{0.5, 0.0, 0.0}})
   {
     refine::BandFilterOptions options;
     options.gains = gains;

@@ -40,7 +40,7 @@ rampHierarchy ()
                                          nullptr, options, out, error))
       << error;
     return out;
-  } ();
+  }();
   return hierarchy;
 }
 
@@ -138,8 +138,8 @@ TEST (LevelAttributes, RefusesATableThatDoesNotFitTheBaseSet)
   base.channels = 0;
   EXPECT_FALSE (refine::interpolateLevelAttributes (h, base, mls::MLSParameters (), 0, out, error));
   EXPECT_NE (error.find ("no channel"), std::string::npos) << error;
-  EXPECT_FALSE (refine::interpolateLevelAttributes (refine::Hierarchy (), baseRamp (h), mls::MLSParameters (), 0, out,
-                                                    error));
+  EXPECT_FALSE (
+    refine::interpolateLevelAttributes (refine::Hierarchy (), baseRamp (h), mls::MLSParameters (), 0, out, error));
 }
 
 TEST (LevelAttributes, LevelByLevelPredictionIsTheWholeInterpolation)

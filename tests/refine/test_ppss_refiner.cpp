@@ -62,7 +62,8 @@ Cloud::Ptr
 prefix (const refine::Hierarchy& hierarchy, int level)
 {
   auto cloud = pcl::make_shared<Cloud> ();
-  cloud->assign (hierarchy.points.begin (), hierarchy.points.begin () + static_cast<std::ptrdiff_t> (hierarchy.prefixSize (level)),
+  cloud->assign (hierarchy.points.begin (),
+                 hierarchy.points.begin () + static_cast<std::ptrdiff_t> (hierarchy.prefixSize (level)),
                  static_cast<pcl::index_t> (hierarchy.prefixSize (level)));
   return cloud;
 }
@@ -72,7 +73,8 @@ minimumDistanceTo (const Cloud& cloud, std::size_t begin, std::size_t end, std::
 {
   // Smallest distance from a point in [begin, end) to any other point of [0, others_end).
   auto all = pcl::make_shared<Cloud> ();
-  all->assign (cloud.begin (), cloud.begin () + static_cast<std::ptrdiff_t> (others_end), static_cast<pcl::index_t> (others_end));
+  all->assign (cloud.begin (), cloud.begin () + static_cast<std::ptrdiff_t> (others_end),
+               static_cast<pcl::index_t> (others_end));
   pcl::search::KdTree<pcl::PointXYZ> tree;
   tree.setInputCloud (all);
   pcl::Indices k (2);
@@ -99,7 +101,8 @@ sampleBase (const Cloud::Ptr& reference, double radius = 0.0, unsigned int threa
 
 /** Base set of R by the sampler, then the refiner with R as reference (the bench's configuration). */
 refine::Hierarchy
-refineModel (const Cloud::Ptr& reference, int levels, unsigned int threads, pcl::PointCloud<pcl::PointNormal>* out = nullptr)
+refineModel (const Cloud::Ptr& reference, int levels, unsigned int threads,
+             pcl::PointCloud<pcl::PointNormal>* out = nullptr)
 {
   const double spacing = estimatePointSpacing (*reference);
   const auto base = sampleBase (reference, 3.25 * spacing, threads);
@@ -135,7 +138,8 @@ TEST (PPSSRefiner, SphereLevelsQuadrupleWithRhoHalvedAndRespectRho)
   for (int k = 1; k <= 3; ++k)
   {
     EXPECT_DOUBLE_EQ (schedule[k - 1].rho, schedule[0].rho / std::pow (2.0, k - 1));
-    const double growth = static_cast<double> (hierarchy.prefixSize (k)) / static_cast<double> (hierarchy.prefixSize (k - 1));
+    const double growth =
+      static_cast<double> (hierarchy.prefixSize (k)) / static_cast<double> (hierarchy.prefixSize (k - 1));
     std::printf ("level %d: %zu points, growth %.2f\n", k, hierarchy.prefixSize (k), growth);
     // With rho halved the count about quadruples (Sec. 4.1); the first step's growth depends on how
     // densely P_0 is packed relative to rho_0 (a near-hexagonal lattice here leaves less room).
@@ -143,8 +147,8 @@ TEST (PPSSRefiner, SphereLevelsQuadrupleWithRhoHalvedAndRespectRho)
     EXPECT_LT (growth, 5.0) << "level " << k;
     // Inserted points were accepted at least rho apart (before their projection moved them a little).
     const double rho = schedule[k - 1].rho;
-    const double closest = minimumDistanceTo (hierarchy.points, hierarchy.level_offsets[k], hierarchy.level_offsets[k + 1],
-                                              hierarchy.prefixSize (k));
+    const double closest = minimumDistanceTo (hierarchy.points, hierarchy.level_offsets[k],
+                                              hierarchy.level_offsets[k + 1], hierarchy.prefixSize (k));
     std::printf ("  closest %.4f rho\n", closest / rho);
     EXPECT_GT (closest, 0.95 * rho) << "level " << k;
   }
@@ -169,7 +173,8 @@ TEST (PPSSRefiner, SphereLevelsQuadrupleWithRhoHalvedAndRespectRho)
   for (const auto& p : *base)
     bias += std::abs (surface.project (Eigen::Vector3d (p.x, p.y, p.z)).point.norm () - 1.0);
   bias /= static_cast<double> (base->size ());
-  std::printf ("radial error: mean %.2e, max %.2e; S_P0's own bias at its points %.2e\n", sum / output.size (), worst, bias);
+  std::printf ("radial error: mean %.2e, max %.2e; S_P0's own bias at its points %.2e\n", sum / output.size (), worst,
+               bias);
   EXPECT_LT (sum / output.size (), 1.2 * bias) << "inserted points are no farther off than S_P0 itself";
   EXPECT_LT (worst, 2.0 * bias + 1e-3);
 }
@@ -198,7 +203,8 @@ TEST (PPSSRefiner, DiscWithSquareHoleNeitherFillsTheHoleNorGrowsPastTheRim)
     if (std::min (std::abs (p.x), std::abs (p.y)) < hole - h0) // away from the hole's corners
       deepest_edge = std::max (deepest_edge, depth);
   }
-  std::printf ("outer %.4f, deepest %.4f, deepest at an edge %.4f (rho0 %.4f h0 %.4f)\n", outer, deepest, deepest_edge, rho0, h0);
+  std::printf ("outer %.4f, deepest %.4f, deepest at an edge %.4f (rho0 %.4f h0 %.4f)\n", outer, deepest, deepest_edge,
+               rho0, h0);
   EXPECT_LT (outer, rho0) << "grew past the outer rim";
   EXPECT_LT (deepest_edge, rho0) << "entered the hole across an edge";
   EXPECT_LT (deepest, h0) << "the corners of the hole may round off by less than h0, never fill";
@@ -318,7 +324,8 @@ TEST (PPSSRefiner, HookSeesEveryCandidateInOrderAndDecidesThePlacement)
   EXPECT_EQ (expected_level, 1);
   const auto upsampled = run (nullptr, {});
   ASSERT_EQ (zero.points.size (), upsampled.points.size ());
-  EXPECT_EQ (std::memcmp (zero.points.data (), upsampled.points.data (), zero.points.size () * sizeof (pcl::PointXYZ)), 0);
+  EXPECT_EQ (std::memcmp (zero.points.data (), upsampled.points.data (), zero.points.size () * sizeof (pcl::PointXYZ)),
+             0);
 
   // A quantizing hook: every placed displacement is a multiple of the step, NaN still leaves points out.
   const double step = 1e-4;

@@ -28,8 +28,7 @@ enum class AttributeKind : std::uint16_t
 };
 
 /** \brief Channels of a kind: 3 (colour), 1 (intensity), 0 (none). */
-PCL_PPSS_EXPORT std::size_t
-attributeChannels (AttributeKind kind);
+PCL_PPSS_EXPORT std::size_t attributeChannels (AttributeKind kind);
 
 /** \brief The uniform quantizer of one coded channel: colour (integer values) with step 2 e + 1, so
  * that every value is within e levels; intensity with step 2 e (within e). */
@@ -45,16 +44,14 @@ struct ChannelQuantizer
 
 /** \brief The quantizers of \a kind's coded channels: Y (step 2 \a luma_error + 1), Co and Cg (2
  * \a chroma_error + 1), or the intensity (2 \a intensity_error). */
-PCL_PPSS_EXPORT std::vector<ChannelQuantizer>
-channelQuantizers (AttributeKind kind, unsigned int luma_error, unsigned int chroma_error, double intensity_error);
+PCL_PPSS_EXPORT std::vector<ChannelQuantizer> channelQuantizers (AttributeKind kind, unsigned int luma_error,
+                                                                 unsigned int chroma_error, double intensity_error);
 
 /** \brief Rows of r, g, b (rounded, clamped to 0..255) as Y, Co, Cg; an intensity table as it is. */
-PCL_PPSS_EXPORT refine::AttributeTable
-toCodedChannels (AttributeKind kind, const refine::AttributeTable& table);
+PCL_PPSS_EXPORT refine::AttributeTable toCodedChannels (AttributeKind kind, const refine::AttributeTable& table);
 
 /** \brief The inverse of toCodedChannels: Y, Co, Cg rows as r, g, b, clamped to 0..255. */
-PCL_PPSS_EXPORT refine::AttributeTable
-fromCodedChannels (AttributeKind kind, const refine::AttributeTable& coded);
+PCL_PPSS_EXPORT refine::AttributeTable fromCodedChannels (AttributeKind kind, const refine::AttributeTable& coded);
 
 /** \brief Bytes of an attribute payload before the range coder's: the row count (u32). */
 constexpr std::size_t attribute_payload_prefix = 4;
@@ -69,16 +66,17 @@ enum class RowPrediction
 
 /** \brief Codes the rows [\a begin, \a end) of \a table towards \a targets (coded channels, one row per
  * row of \a table) and replaces them by the decoded values (the closed loop); returns the payload. */
-PCL_PPSS_EXPORT std::vector<std::uint8_t>
-encodeAttributeRows (const refine::AttributeTable& targets, const std::vector<ChannelQuantizer>& quantizers,
-                     RowPrediction prediction, std::size_t begin, std::size_t end, refine::AttributeTable& table);
+PCL_PPSS_EXPORT std::vector<std::uint8_t> encodeAttributeRows (const refine::AttributeTable& targets,
+                                                               const std::vector<ChannelQuantizer>& quantizers,
+                                                               RowPrediction prediction, std::size_t begin,
+                                                               std::size_t end, refine::AttributeTable& table);
 
 /** \brief Decodes a payload of encodeAttributeRows into the rows [\a begin, \a end) of \a table; false
  * (\a error set) when its row count is not end - begin, or it is corrupt or reads past its end. */
-PCL_PPSS_EXPORT bool
-decodeAttributeRows (const std::uint8_t* payload, std::size_t size, const std::vector<ChannelQuantizer>& quantizers,
-                     RowPrediction prediction, std::size_t begin, std::size_t end, refine::AttributeTable& table,
-                     std::string& error);
+PCL_PPSS_EXPORT bool decodeAttributeRows (const std::uint8_t* payload, std::size_t size,
+                                          const std::vector<ChannelQuantizer>& quantizers, RowPrediction prediction,
+                                          std::size_t begin, std::size_t end, refine::AttributeTable& table,
+                                          std::string& error);
 
 } // namespace codec
 } // namespace pcl_ppss

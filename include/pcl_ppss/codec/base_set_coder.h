@@ -39,31 +39,26 @@ struct QuantizationGrid
 /** \brief The grid with cells every \a step from \a min over the box [min, max]: the fewest bits per
  * axis that hold round((max - min) / step). Fails (depth 0, \a error set) when the box needs more than
  * max_grid_depth bits or the values are not finite and positive. */
-PCL_PPSS_EXPORT bool
-makeQuantizationGrid (const Eigen::Vector3d& min, const Eigen::Vector3d& max, double step,
-                      QuantizationGrid& grid, std::string& error);
+PCL_PPSS_EXPORT bool makeQuantizationGrid (const Eigen::Vector3d& min, const Eigen::Vector3d& max, double step,
+                                           QuantizationGrid& grid, std::string& error);
 
 /** \brief Morton code (bit-interleaved x, y, z; x lowest) of a cell of a grid of \a depth bits. */
-PCL_PPSS_EXPORT std::uint64_t
-mortonCode (const Eigen::Vector3i& cell, unsigned int depth);
-PCL_PPSS_EXPORT Eigen::Vector3i
-mortonCell (std::uint64_t code, unsigned int depth);
+PCL_PPSS_EXPORT std::uint64_t mortonCode (const Eigen::Vector3i& cell, unsigned int depth);
+PCL_PPSS_EXPORT Eigen::Vector3i mortonCell (std::uint64_t code, unsigned int depth);
 
 /** \brief The nearest cells of \a points (coordinates clamped to the grid), distinct, in Morton
  * order: the order in which the decoder returns them. */
-PCL_PPSS_EXPORT std::vector<std::uint64_t>
-quantizeToCells (const std::vector<Eigen::Vector3d>& points, const QuantizationGrid& grid);
+PCL_PPSS_EXPORT std::vector<std::uint64_t> quantizeToCells (const std::vector<Eigen::Vector3d>& points,
+                                                            const QuantizationGrid& grid);
 
 /** \brief Codes distinct Morton codes in increasing order (as quantizeToCells gives them). */
-PCL_PPSS_EXPORT std::vector<std::uint8_t>
-encodeCells (const std::vector<std::uint64_t>& codes, unsigned int depth);
+PCL_PPSS_EXPORT std::vector<std::uint8_t> encodeCells (const std::vector<std::uint64_t>& codes, unsigned int depth);
 
 /** \brief Decodes exactly \a count codes (increasing Morton order) of a grid of \a depth bits from
  * \a size bytes. Fails with a message when the data describe more or fewer cells, an empty node,
  * or need bytes past their end; never holds more than \a count nodes of a level. */
-PCL_PPSS_EXPORT bool
-decodeCells (const std::uint8_t* data, std::size_t size, unsigned int depth, std::size_t count,
-             std::vector<std::uint64_t>& codes, std::string& error);
+PCL_PPSS_EXPORT bool decodeCells (const std::uint8_t* data, std::size_t size, unsigned int depth, std::size_t count,
+                                  std::vector<std::uint64_t>& codes, std::string& error);
 
 } // namespace codec
 } // namespace pcl_ppss

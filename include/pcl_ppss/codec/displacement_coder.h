@@ -57,8 +57,7 @@ enum class ContextMode : std::uint8_t
 
 /** \brief The curvature classes of the next symbol's context (activity 0; DisplacementPredictor sets
  * it from the neighbours); all zero in ContextMode::PerLevel. */
-PCL_PPSS_EXPORT DisplacementContext
-makeDisplacementContext (ContextMode mode, double mean_curvature_times_h);
+PCL_PPSS_EXPORT DisplacementContext makeDisplacementContext (ContextMode mode, double mean_curvature_times_h);
 
 /** \brief The adaptive models of one level; encoder and decoder each hold one and start it fresh. */
 class PCL_PPSS_EXPORT DisplacementModels

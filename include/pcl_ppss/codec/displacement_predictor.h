@@ -29,7 +29,7 @@ constexpr double prediction_radius_over_rho = 2.5;
 /** \brief What the coder needs for one symbol. */
 struct DisplacementPrediction
 {
-  std::int64_t value = 0;      ///< predicted quantized displacement; the residual k - value is coded
+  std::int64_t value = 0; ///< predicted quantized displacement; the residual k - value is coded
   DisplacementContext context;
 };
 
@@ -64,9 +64,9 @@ private:
   ContextMode mode_;
   std::vector<refine::LevelParameters> schedule_;
   int level_ = -1;
-  double radius_ = 1.0; ///< the prediction radius
-  double cell_ = 2.0;   ///< grid cell: twice the radius (a query meets 2 cells per axis)
-  double rho2_ = 1.0;   ///< rho_i^2, the weights' scale
+  double radius_ = 1.0;     ///< the prediction radius
+  double cell_ = 2.0;       ///< grid cell: twice the radius (a query meets 2 cells per axis)
+  double rho2_ = 1.0;       ///< rho_i^2, the weights' scale
   std::vector<Slot> slots_; ///< power-of-two size, at most half full
   std::size_t used_slots_ = 0;
   std::vector<std::int64_t> next_; ///< per recorded point: the previous one of its cell, -1 at the first

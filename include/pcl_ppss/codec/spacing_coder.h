@@ -31,22 +31,18 @@ struct SpacingCodes
 
 /** \brief The codes of \a spacing (values <= 0 or not finite take the smallest positive one's step;
  * all of them: unit 1). The unit is the smallest positive value. */
-PCL_PPSS_EXPORT SpacingCodes
-quantizeSpacings (const std::vector<double>& spacing);
+PCL_PPSS_EXPORT SpacingCodes quantizeSpacings (const std::vector<double>& spacing);
 
 /** \brief The values the codes stand for (what the decoder sees; the encoder uses them too). */
-PCL_PPSS_EXPORT std::vector<double>
-spacingValues (const SpacingCodes& codes);
+PCL_PPSS_EXPORT std::vector<double> spacingValues (const SpacingCodes& codes);
 
 /** \brief The chunk's payload: the unit (f64), then the range-coded step differences. */
-PCL_PPSS_EXPORT std::vector<std::uint8_t>
-encodeSpacingCodes (const SpacingCodes& codes);
+PCL_PPSS_EXPORT std::vector<std::uint8_t> encodeSpacingCodes (const SpacingCodes& codes);
 
 /** \brief Reads \a count codes; false (\a error set) when the payload is short, the unit is not a finite
  * positive number or the coder reads past the end. */
-PCL_PPSS_EXPORT bool
-decodeSpacingCodes (const std::uint8_t* payload, std::size_t size, std::size_t count, SpacingCodes& codes,
-                    std::string& error);
+PCL_PPSS_EXPORT bool decodeSpacingCodes (const std::uint8_t* payload, std::size_t size, std::size_t count,
+                                         SpacingCodes& codes, std::string& error);
 
 } // namespace codec
 } // namespace pcl_ppss

@@ -36,7 +36,7 @@ namespace codec {
 constexpr double default_base_width_over_spacing = 3.4;
 /** \brief The old name of default_base_width_over_spacing, kept for one release. */
 [[deprecated ("use default_base_width_over_spacing")]] constexpr double default_base_radius_over_spacing =
-    default_base_width_over_spacing;
+  default_base_width_over_spacing;
 /** \brief rho_0 when unset: this times R's spacing (three levels then end near R's density). */
 constexpr double default_rho0_over_spacing = 3.2;
 
@@ -66,16 +66,14 @@ constexpr double clean_relative_noise = 0.05;
 /** \brief R's narrowest stable width of S_R, over R's spacing s, for R's relative noise \a noise (RMS
  * distance to its own MLS surface at 2 s, over s): 1 on a clean sample, widening by 6 per unit of
  * noise above clean_relative_noise, at most 3 (what it was fitted to: docs/DESIGN.md 5.1). */
-PCL_PPSS_EXPORT double
-narrowestReferenceWidth (double noise);
+PCL_PPSS_EXPORT double narrowestReferenceWidth (double noise);
 
 /** \brief h of S_R for an error bound: the levels approximate S_R, so its smoothing is an error floor
  * that only a narrower S_R lowers. With the displacements' quantization error e D at most 2% of R's
  * spacing s, R's narrowest stable width (narrowestReferenceWidth (\a noise) x s); from 20% of s up,
  * the default 2 s (default_h_over_spacing, or the narrowest when that is wider), where quantization
  * dominates and a wider S_R costs fewer bits; log-linear in between. Lowering e never widens it. */
-PCL_PPSS_EXPORT double
-referenceWidthFor (double error_abs, double spacing, double noise = 0.0);
+PCL_PPSS_EXPORT double referenceWidthFor (double error_abs, double spacing, double noise = 0.0);
 
 /** \brief Everything the encoder can be told; zeros derive a value (see each field). */
 struct EncoderOptions
@@ -86,38 +84,38 @@ struct EncoderOptions
    * densest region needs (at most max_stream_levels). */
   int levels = -1;
   LevelSchedule schedule = LevelSchedule::Local; ///< with the Gaussian kernel (format 1): always uniform
-  double base_width = 0.0;       ///< Gaussian width h of the base sampler (Sec. 4.2); 0: 3.4 x spacing(R)
+  double base_width = 0.0;            ///< Gaussian width h of the base sampler (Sec. 4.2); 0: 3.4 x spacing(R)
   double max_normal_deviation = 0.01; ///< epsilon of the base sampler
-  std::uint64_t seed = 0x5eed;   ///< the base sampler's seed
-  double sampling_interval = 0.0; ///< rho_0; 0: 3.2 x spacing(R)
-  double gaussian_width = 0.0;   ///< h_0; 0: 2 x spacing of the decoded base set
-  double reference_width = 0.0;  ///< h of S_R; 0: referenceWidthFor (e D, R's local spacing, R's noise)
+  std::uint64_t seed = 0x5eed;        ///< the base sampler's seed
+  double sampling_interval = 0.0;     ///< rho_0; 0: 3.2 x spacing(R)
+  double gaussian_width = 0.0;        ///< h_0; 0: 2 x spacing of the decoded base set
+  double reference_width = 0.0;       ///< h of S_R; 0: referenceWidthFor (e D, R's local spacing, R's noise)
   int polynomial_order = 2;
   /** \brief The weight of every fit: compact (format 2, the default) or Gaussian (format 1). */
   mls::WeightKernel kernel = mls::WeightKernel::Compact;
-  double cutoff = 3.0;           ///< Gaussian kernel only: neighbours within cutoff x h
+  double cutoff = 3.0; ///< Gaussian kernel only: neighbours within cutoff x h
   int max_rounds = 16;
   ContextMode context_mode = ContextMode::Neighbourhood;
-  unsigned int threads = 0;      ///< 0: OpenMP's default; the stream never depends on it
-  ProgressCallback progress;     ///< thousandths of the whole encoding; false cancels
+  unsigned int threads = 0;  ///< 0: OpenMP's default; the stream never depends on it
+  ProgressCallback progress; ///< thousandths of the whole encoding; false cancels
   /** \brief The attribute of R to code (format 4, with the local schedule and the compact kernel only);
    * None: none, and the stream is the same as without these fields. */
   AttributeKind attribute_kind = AttributeKind::None;
   /** \brief One row per point of R, in R's order: r, g, b (0..255, rounded) or one intensity. */
   refine::AttributeTable attributes;
-  double color_error = 0.0;      ///< bound on the luma Y of every decoded colour, in levels: an integer 0..127
-  double chroma_error = 0.0;     ///< bound on Co and Cg, in levels: an integer 0..127 (0 and 0: lossless colour)
-  double intensity_error = 0.0;  ///< bound on every decoded intensity, in its units: (0, 1e20] for an intensity
+  double color_error = 0.0;     ///< bound on the luma Y of every decoded colour, in levels: an integer 0..127
+  double chroma_error = 0.0;    ///< bound on Co and Cg, in levels: an integer 0..127 (0 and 0: lossless colour)
+  double intensity_error = 0.0; ///< bound on every decoded intensity, in its units: (0, 1e20] for an intensity
 };
 
 /** \brief Everything the decoder can be told. */
 struct DecoderOptions
 {
-  int max_level = -1;            ///< decode levels 0..max_level (-1: all the stream holds)
+  int max_level = -1; ///< decode levels 0..max_level (-1: all the stream holds)
   unsigned int threads = 0;
   /** \brief Refuse streams that announce more points in total (a guard for untrusted input). */
   std::size_t max_points = std::size_t{1} << 26;
-  bool final_geometry = true;    ///< normals and curvature of the decoded surface (one more projection)
+  bool final_geometry = true; ///< normals and curvature of the decoded surface (one more projection)
   CurvatureField curvature_field = CurvatureField::SurfaceVariation;
   /** \brief The band filter on the decoded levels (refine::filterHierarchy): level gain g_i on the
    * displacements of level i + 1; empty or all 1: none. The stream is decoded unfiltered first. */
@@ -150,10 +148,10 @@ struct DecodedAttributes
 struct LevelCodeStatistics
 {
   double rho = 0.0, h = 0.0;
-  std::size_t symbols = 0;  ///< coded symbols: insertions and left-out candidates
-  std::size_t points = 0;   ///< inserted points
-  std::size_t bytes = 0;    ///< the whole chunk (tag, length, CRC, counts, coded bytes)
-  std::size_t attribute_bytes = 0; ///< the level's attribute chunk (format 4; 0 when none or not read)
+  std::size_t symbols = 0;            ///< coded symbols: insertions and left-out candidates
+  std::size_t points = 0;             ///< inserted points
+  std::size_t bytes = 0;              ///< the whole chunk (tag, length, CRC, counts, coded bytes)
+  std::size_t attribute_bytes = 0;    ///< the level's attribute chunk (format 4; 0 when none or not read)
   double bits_per_displacement = 0.0; ///< 8 x bytes / points
 };
 
@@ -164,22 +162,22 @@ struct CodecStatistics
   std::size_t output_points = 0; ///< points of the levels coded (encoder) or decoded (decoder)
   std::size_t base_points = 0;
   std::size_t header_bytes = 0;
-  std::size_t base_bytes = 0;    ///< the base chunk
-  std::size_t spacing_bytes = 0; ///< the spacing chunk (format 3; 0 otherwise)
-  std::size_t base_attribute_bytes = 0; ///< the base set's attribute chunk (format 4; 0 otherwise)
-  std::size_t attribute_bytes = 0; ///< all attribute chunks read or written (whole chunks)
-  bool local_schedule = false;   ///< the stream's levels follow a coded spacing map (format 3)
-  std::size_t total_bytes = 0;   ///< of the whole stream (encoder) or of what was decoded (decoder)
+  std::size_t base_bytes = 0;              ///< the base chunk
+  std::size_t spacing_bytes = 0;           ///< the spacing chunk (format 3; 0 otherwise)
+  std::size_t base_attribute_bytes = 0;    ///< the base set's attribute chunk (format 4; 0 otherwise)
+  std::size_t attribute_bytes = 0;         ///< all attribute chunks read or written (whole chunks)
+  bool local_schedule = false;             ///< the stream's levels follow a coded spacing map (format 3)
+  std::size_t total_bytes = 0;             ///< of the whole stream (encoder) or of what was decoded (decoder)
   std::vector<LevelCodeStatistics> levels; ///< coded (encoder) or decoded (decoder) levels
-  int levels_in_stream = 0;      ///< levels the header announces
-  bool truncated = false;        ///< the stream ended before the levels asked for
+  int levels_in_stream = 0;                ///< levels the header announces
+  bool truncated = false;                  ///< the stream ended before the levels asked for
   double diagonal = 0.0;
-  double error_bound = 0.0;          ///< e
-  double displacement_step = 0.0;    ///< 2 e D
-  double guaranteed_error = 0.0;     ///< e D: bound on every displacement's quantization error
-  double grid_step = 0.0;            ///< base-set grid step
-  double reference_width = 0.0;      ///< h of S_R the encoder used (encoder only; local: at R's mean spacing)
-  double relative_noise = 0.0;       ///< R's noise over its spacing (encoder only; see narrowestReferenceWidth)
+  double error_bound = 0.0;           ///< e
+  double displacement_step = 0.0;     ///< 2 e D
+  double guaranteed_error = 0.0;      ///< e D: bound on every displacement's quantization error
+  double grid_step = 0.0;             ///< base-set grid step
+  double reference_width = 0.0;       ///< h of S_R the encoder used (encoder only; local: at R's mean spacing)
+  double relative_noise = 0.0;        ///< R's noise over its spacing (encoder only; see narrowestReferenceWidth)
   double base_guaranteed_error = 0.0; ///< sqrt(3)/2 x grid step: bound on every base point's error
   double bits_per_input_point = 0.0;
   double bits_per_output_point = 0.0;
@@ -189,40 +187,37 @@ struct CodecStatistics
 
 /** \brief Encodes the finite cloud \a reference; \a reconstruction is what a decoder will output
  * (bit for bit). False (\a error set) on bad input or options, or when cancelled. */
-PCL_PPSS_EXPORT bool
-encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
-                std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction, CodecStatistics& statistics,
-                std::string& error);
+PCL_PPSS_EXPORT bool encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference,
+                                     const EncoderOptions& options, std::vector<std::uint8_t>& stream,
+                                     refine::Hierarchy& reconstruction, CodecStatistics& statistics,
+                                     std::string& error);
 
 /** \brief encodePointSet, with the attributes a decoder will output (bit for bit) in
  * \a reconstruction_attributes when options.attribute_kind is not None. */
-PCL_PPSS_EXPORT bool
-encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
-                std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction,
-                DecodedAttributes& reconstruction_attributes, CodecStatistics& statistics, std::string& error);
+PCL_PPSS_EXPORT bool encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference,
+                                     const EncoderOptions& options, std::vector<std::uint8_t>& stream,
+                                     refine::Hierarchy& reconstruction, DecodedAttributes& reconstruction_attributes,
+                                     CodecStatistics& statistics, std::string& error);
 
 /** \brief Decodes a stream, or a prefix of one: the base set and the complete levels it holds
  * (statistics.levels says how many; statistics.truncated is set when it held fewer than asked for).
  * False (\a error set) on a stream that is not ppss, of another version, corrupt (CRC or content), or
  * cut inside its header or base set; never reads outside \a data. */
-PCL_PPSS_EXPORT bool
-decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions& options,
-                refine::Hierarchy& result, CodecStatistics& statistics, std::string& error);
+PCL_PPSS_EXPORT bool decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions& options,
+                                     refine::Hierarchy& result, CodecStatistics& statistics, std::string& error);
 
 /** \brief decodePointSet, with a format-4 stream's attributes in \a attributes (kind None for other
  * streams and with options.geometry_only). A stream cut inside a level's attribute chunk decodes that
  * level's geometry; \a attributes then covers the levels before it (docs/FORMAT.md, "Attribute chunk"). */
-PCL_PPSS_EXPORT bool
-decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions& options,
-                refine::Hierarchy& result, DecodedAttributes& attributes, CodecStatistics& statistics,
-                std::string& error);
+PCL_PPSS_EXPORT bool decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions& options,
+                                     refine::Hierarchy& result, DecodedAttributes& attributes,
+                                     CodecStatistics& statistics, std::string& error);
 
 /** \brief The header and the per-level sizes of a stream without decoding it (what ppss_info prints);
  * a cut stream lists its complete levels (statistics.truncated set). False on what decodePointSet
  * rejects before decoding (header, base chunk, a level chunk's CRC). */
-PCL_PPSS_EXPORT bool
-describeStream (const std::uint8_t* data, std::size_t size, StreamHeader& header, CodecStatistics& statistics,
-                std::string& error);
+PCL_PPSS_EXPORT bool describeStream (const std::uint8_t* data, std::size_t size, StreamHeader& header,
+                                     CodecStatistics& statistics, std::string& error);
 
 } // namespace codec
 } // namespace pcl_ppss

@@ -41,23 +41,23 @@ struct StreamHeader
   /** \brief Versions 1-3: 0. Version 4: the attribute it holds (AttributeKind: bit 0 colour, bit 1
    * intensity; exactly one). */
   std::uint16_t flags = 0;
-  std::uint64_t input_points = 0;          ///< |R| (finite points), for statistics
+  std::uint64_t input_points = 0; ///< |R| (finite points), for statistics
   Eigen::Vector3d box_min = Eigen::Vector3d::Zero ();
   Eigen::Vector3d box_max = Eigen::Vector3d::Zero ();
-  double error_bound = 0.0;                ///< e, relative to the diagonal D of the box
-  double displacement_step = 0.0;          ///< quantizer step (2 e D)
-  double grid_step = 0.0;                  ///< base-set grid step
-  std::uint8_t grid_depth = 0;             ///< bits per axis of the base-set grid
-  std::uint8_t polynomial_order = 2;       ///< m of every fit
-  std::uint8_t max_rounds = 16;            ///< reference-plane rounds of every projection
+  double error_bound = 0.0;          ///< e, relative to the diagonal D of the box
+  double displacement_step = 0.0;    ///< quantizer step (2 e D)
+  double grid_step = 0.0;            ///< base-set grid step
+  std::uint8_t grid_depth = 0;       ///< bits per axis of the base-set grid
+  std::uint8_t polynomial_order = 2; ///< m of every fit
+  std::uint8_t max_rounds = 16;      ///< reference-plane rounds of every projection
   ContextMode context_mode = ContextMode::Neighbourhood;
-  double cutoff = 3.0;                     ///< neighbourhood radius of every fit, in units of its h
-  double final_h = 0.0;                    ///< width of the final normals/curvature pass (0: default)
-  std::uint32_t base_points = 0;           ///< |P_0|
-  std::vector<refine::LevelParameters> schedule;  ///< (rho_i, h_i) of every level
-  std::uint8_t luma_error = 0;             ///< version 4, colour: bound on Y, in levels (0..127)
-  std::uint8_t chroma_error = 0;           ///< version 4, colour: bound on Co and Cg, in levels (0..127)
-  double intensity_error = 0.0;            ///< version 4, intensity: bound in intensity units (> 0)
+  double cutoff = 3.0;                           ///< neighbourhood radius of every fit, in units of its h
+  double final_h = 0.0;                          ///< width of the final normals/curvature pass (0: default)
+  std::uint32_t base_points = 0;                 ///< |P_0|
+  std::vector<refine::LevelParameters> schedule; ///< (rho_i, h_i) of every level
+  std::uint8_t luma_error = 0;                   ///< version 4, colour: bound on Y, in levels (0..127)
+  std::uint8_t chroma_error = 0;                 ///< version 4, colour: bound on Co and Cg, in levels (0..127)
+  double intensity_error = 0.0;                  ///< version 4, intensity: bound in intensity units (> 0)
 
   double diagonal () const { return (box_max - box_min).norm (); }
   /** \brief The weight of every fit, by the version (1: Gaussian, 2: compact). */

@@ -33,8 +33,7 @@ class ProgressSpan
 public:
   ProgressSpan (ProgressCallback whole, std::size_t begin, std::size_t end, std::size_t total = progress_thousandths)
     : whole_ (std::move (whole)), begin_ (begin), end_ (std::max (begin, end)), total_ (total)
-  {
-  }
+  {}
 
   /** \brief Report \a fraction (clamped to [0, 1]) of the stage; false when the whole is cancelled. */
   bool fraction (double fraction) const

@@ -19,7 +19,7 @@ threadCount (unsigned int requested)
 #ifdef _OPENMP
   return requested == 0 ? omp_get_max_threads () : static_cast<int> (requested);
 #else
-  (void) requested;
+  (void)requested;
   return 1;
 #endif
 }

@@ -27,7 +27,7 @@ struct AttributedPoints
 /** \brief Per-channel PSNR in dB, 10 log10 (peak^2 / MSE); +infinity where the MSE is 0. */
 struct ChannelPsnr
 {
-  std::vector<double> symmetric; ///< min of the two directions (the worse one)
+  std::vector<double> symmetric;         ///< min of the two directions (the worse one)
   std::vector<double> test_to_reference; ///< each test point against its nearest reference point
   std::vector<double> reference_to_test; ///< each reference point against its nearest test point
 };
@@ -39,8 +39,8 @@ struct ChannelPsnr
  * one MSE per channel; the same from the reference to the test; PSNR from each and the smaller of the
  * two. Both sets need at least one point and the same channels; otherwise the result is empty.
  * \param[in] peak the channel's largest value: 255 for 8-bit colour */
-PCL_PPSS_EXPORT ChannelPsnr
-attributePsnr (const AttributedPoints& test, const AttributedPoints& reference, double peak);
+PCL_PPSS_EXPORT ChannelPsnr attributePsnr (const AttributedPoints& test, const AttributedPoints& reference,
+                                           double peak);
 
 /** \brief BT.709 luma of an 8-bit colour, 0.2126 r + 0.7152 g + 0.0722 b (what MPEG's tests use). */
 inline double
@@ -50,8 +50,8 @@ luma709 (double r, double g, double b)
 }
 
 /** \brief Channels Y (BT.709), R, G, B from rows of r, g, b: the colour PSNR's four channels. */
-PCL_PPSS_EXPORT AttributedPoints
-lumaAndRgb (const std::vector<Eigen::Vector3d>& positions, const std::vector<Eigen::Vector3f>& rgb);
+PCL_PPSS_EXPORT AttributedPoints lumaAndRgb (const std::vector<Eigen::Vector3d>& positions,
+                                             const std::vector<Eigen::Vector3f>& rgb);
 
 } // namespace eval
 } // namespace pcl_ppss

@@ -29,12 +29,11 @@ struct TriangleMesh
 /** \brief Convert a pcl::PolygonMesh (e.g. from pcl::io::loadPLYFile); polygons with more than three
  * vertices are fan-triangulated, polygons with fewer or with out-of-range indices are dropped.
  * \return false when the mesh has no vertices with x, y, z fields or no valid triangle */
-PCL_PPSS_EXPORT bool
-fromPolygonMesh (const pcl::PolygonMesh& polygon_mesh, TriangleMesh& mesh);
+PCL_PPSS_EXPORT bool fromPolygonMesh (const pcl::PolygonMesh& polygon_mesh, TriangleMesh& mesh);
 
 /** \brief The point of triangle (a, b, c) closest to p (exact, degenerate triangles included). */
-PCL_PPSS_EXPORT Eigen::Vector3d
-closestPointOnTriangle (const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+PCL_PPSS_EXPORT Eigen::Vector3d closestPointOnTriangle (const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                                        const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
 /** \brief Exact unsigned distance from points to a triangle mesh (the nearest triangle is found
  * with a kd-tree over triangle centroids and a radius that guarantees exactness). Thread-safe.
@@ -60,12 +59,11 @@ private:
 };
 
 /** \brief \a count points uniformly distributed over the mesh's area, from a seeded std::mt19937_64. */
-PCL_PPSS_EXPORT std::vector<Eigen::Vector3d>
-sampleSurface (const TriangleMesh& mesh, std::size_t count, std::uint64_t seed);
+PCL_PPSS_EXPORT std::vector<Eigen::Vector3d> sampleSurface (const TriangleMesh& mesh, std::size_t count,
+                                                            std::uint64_t seed);
 
 /** \brief Diagonal of the mesh's vertex bounding box. */
-PCL_PPSS_EXPORT double
-boundingBoxDiagonal (const TriangleMesh& mesh);
+PCL_PPSS_EXPORT double boundingBoxDiagonal (const TriangleMesh& mesh);
 
 } // namespace eval
 } // namespace pcl_ppss

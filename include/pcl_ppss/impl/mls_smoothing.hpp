@@ -85,7 +85,7 @@ pcl_ppss::MLSSmoothing<PointInT, PointOutT>::initSurface (MLSSurface<PointInT>& 
 template <typename PointInT, typename PointOutT>
 void
 pcl_ppss::MLSSmoothing<PointInT, PointOutT>::collectQueries (std::vector<Eigen::Vector3d>& queries,
-                                                              pcl::Indices& query_indices)
+                                                             pcl::Indices& query_indices)
 {
   queries.reserve (indices_->size ());
   query_indices.reserve (indices_->size ());
@@ -105,7 +105,7 @@ pcl_ppss::MLSSmoothing<PointInT, PointOutT>::collectQueries (std::vector<Eigen::
 template <typename PointInT, typename PointOutT>
 void
 pcl_ppss::MLSSmoothing<PointInT, PointOutT>::keepValid (const std::vector<mls::ProjectionStatus>& statuses,
-                                                         const pcl::Indices& query_indices, PointCloudOut& output)
+                                                        const pcl::Indices& query_indices, PointCloudOut& output)
 {
   std::size_t kept = 0;
   for (std::size_t i = 0; i < statuses.size (); ++i)

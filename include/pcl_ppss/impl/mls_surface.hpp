@@ -40,7 +40,8 @@ pcl_ppss::MLSSurface<PointT>::initCompute ()
     setError ("initCompute", "No input cloud was given.");
     return false;
   }
-  const auto finite = std::count_if (input_->begin (), input_->end (), [] (const PointT& p) { return pcl::isFinite (p); });
+  const auto finite =
+    std::count_if (input_->begin (), input_->end (), [] (const PointT& p) { return pcl::isFinite (p); });
   if (finite < 3)
   {
     setError ("initCompute",
@@ -79,11 +80,9 @@ pcl_ppss::MLSSurface<PointT>::gather (const Eigen::Vector3d& x, mls::Neighbourho
 
 template <typename PointT>
 pcl_ppss::mls::MLSResult
-pcl_ppss::MLSSurface<PointT>::project (const Eigen::Vector3d& x,
-                                        double displacement,
-                                        const Eigen::Vector3d& orientation_hint,
-                                        mls::Neighbourhood& neighbours,
-                                        mls::SearchScratch& scratch) const
+pcl_ppss::MLSSurface<PointT>::project (const Eigen::Vector3d& x, double displacement,
+                                       const Eigen::Vector3d& orientation_hint, mls::Neighbourhood& neighbours,
+                                       mls::SearchScratch& scratch) const
 {
   if (!x.allFinite ())
   {
@@ -124,10 +123,8 @@ pcl_ppss::MLSSurface<PointT>::project (const Eigen::Vector3d& x) const
 
 template <typename PointT>
 bool
-pcl_ppss::MLSSurface<PointT>::projectAll (const std::vector<Eigen::Vector3d>& queries,
-                                           const ResultSink& sink,
-                                           const HintFunction& hint_of,
-                                           const ProgressCallback& progress) const
+pcl_ppss::MLSSurface<PointT>::projectAll (const std::vector<Eigen::Vector3d>& queries, const ResultSink& sink,
+                                          const HintFunction& hint_of, const ProgressCallback& progress) const
 {
   if (!initialized_)
   {

@@ -22,5 +22,5 @@ pcl_ppss::estimatePointSpacing (const pcl::PointCloud<PointT>& cloud)
   }
 }
 
-#define PCL_PPSS_INSTANTIATE_estimatePointSpacing(T)                                                    \
+#define PCL_PPSS_INSTANTIATE_estimatePointSpacing(T)                                                                   \
   template double pcl_ppss::estimatePointSpacing<T> (const pcl::PointCloud<T>&);

@@ -60,11 +60,11 @@ private:
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero ();
   std::vector<Eigen::Vector3f> positions_; ///< sorted by cell, input order within a cell
   std::vector<std::uint32_t> indices_;     ///< input index of each sorted position
-  std::int64_t extent_[3] = {0, 0, 0};    ///< cells per axis of the box (dense layout)
+  std::int64_t extent_[3] = {0, 0, 0};     ///< cells per axis of the box (dense layout)
   /** \brief Dense layout (boxes of at most 16 cells per point): the first sorted position of every
    * cell, x fastest, and one past the end; empty: the hash table below is used. */
   std::vector<std::uint32_t> starts_;
-  std::vector<Slot> table_;                ///< power-of-two size, at most half full
+  std::vector<Slot> table_; ///< power-of-two size, at most half full
   std::uint64_t mask_ = 0;
 };
 

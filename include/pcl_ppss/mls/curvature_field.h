@@ -25,13 +25,13 @@ curvatureOf (const MLSResult& result, CurvatureField field)
 {
   switch (field)
   {
-    case CurvatureField::MeanCurvature:
-      return result.geometry.meanCurvature ();
-    case CurvatureField::GaussianCurvature:
-      return result.geometry.gaussianCurvature ();
-    case CurvatureField::SurfaceVariation:
-    default:
-      return result.plane.surface_variation;
+  case CurvatureField::MeanCurvature:
+    return result.geometry.meanCurvature ();
+  case CurvatureField::GaussianCurvature:
+    return result.geometry.gaussianCurvature ();
+  case CurvatureField::SurfaceVariation:
+  default:
+    return result.plane.surface_variation;
   }
 }
 

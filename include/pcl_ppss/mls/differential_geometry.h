@@ -22,9 +22,9 @@ namespace mls {
  */
 struct SurfaceGeometry
 {
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ ();   ///< unit surface normal, same side as the frame's n
-  double k1 = 0.0;                                      ///< maximum principal curvature
-  double k2 = 0.0;                                      ///< minimum principal curvature
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ ();     ///< unit surface normal, same side as the frame's n
+  double k1 = 0.0;                                        ///< maximum principal curvature
+  double k2 = 0.0;                                        ///< minimum principal curvature
   Eigen::Vector3d direction1 = Eigen::Vector3d::UnitX (); ///< unit principal direction of k1
   Eigen::Vector3d direction2 = Eigen::Vector3d::UnitY (); ///< unit principal direction of k2
   double meanCurvature () const { return 0.5 * (k1 + k2); }
@@ -35,8 +35,7 @@ struct SurfaceGeometry
  * \param[in] frame the frame the polynomial lives in
  * \param[in] polynomial g (scaled coordinates, with its scale h)
  */
-PCL_PPSS_EXPORT SurfaceGeometry
-computeSurfaceGeometry (const LocalFrame& frame, const LocalPolynomial& polynomial);
+PCL_PPSS_EXPORT SurfaceGeometry computeSurfaceGeometry (const LocalFrame& frame, const LocalPolynomial& polynomial);
 
 } // namespace mls
 } // namespace pcl_ppss

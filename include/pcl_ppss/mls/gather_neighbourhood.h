@@ -34,11 +34,8 @@ struct SearchScratch
  */
 template <typename PointT>
 std::size_t
-gatherNeighbourhood (const pcl::search::Search<PointT>& search,
-                     const Eigen::Vector3d& x,
-                     double radius,
-                     Neighbourhood& out,
-                     SearchScratch& scratch)
+gatherNeighbourhood (const pcl::search::Search<PointT>& search, const Eigen::Vector3d& x, double radius,
+                     Neighbourhood& out, SearchScratch& scratch)
 {
   out.clear ();
   PointT query;

@@ -31,8 +31,7 @@ struct LocalFrame
  * Encoder and decoder both call this function; it is continuous except across n.z = 0.
  * \param[in] n unit normal
  */
-PCL_PPSS_EXPORT LocalFrame
-makeLocalFrame (const Eigen::Vector3d& n);
+PCL_PPSS_EXPORT LocalFrame makeLocalFrame (const Eigen::Vector3d& n);
 
 } // namespace mls
 } // namespace pcl_ppss

@@ -24,9 +24,9 @@ struct LocalPolynomial
   static constexpr int max_degree = 4;
   static constexpr int max_coefficients = 15;
 
-  int degree = 0;                                       ///< degree actually fitted (after fallbacks)
+  int degree = 0; ///< degree actually fitted (after fallbacks)
   Eigen::Matrix<double, max_coefficients, 1> coefficients = Eigen::Matrix<double, max_coefficients, 1>::Zero ();
-  double scale = 1.0;                                   ///< h: world length = scale * local length
+  double scale = 1.0; ///< h: world length = scale * local length
 
   /** \brief g(x, y) in scaled units. */
   PCL_PPSS_EXPORT double evaluate (double x, double y) const;
@@ -41,9 +41,9 @@ struct LocalPolynomial
 /** \brief Outcome of a polynomial fit. */
 enum class FitStatus
 {
-  Ok,               ///< fitted with the requested degree
-  ReducedDegree,    ///< too few neighbours or an ill-conditioned system: a lower degree was fitted
-  NoNeighbours,     ///< nothing to fit: the polynomial is zero
+  Ok,            ///< fitted with the requested degree
+  ReducedDegree, ///< too few neighbours or an ill-conditioned system: a lower degree was fitted
+  NoNeighbours,  ///< nothing to fit: the polynomial is zero
 };
 
 /** \brief Result of fitLocalPolynomial. */
@@ -62,8 +62,8 @@ struct PolynomialFit
  * \param[in] neighbours the points to fit (any point set: P or R, on the same plane)
  * \param[in] params h and order
  */
-PCL_PPSS_EXPORT PolynomialFit
-fitLocalPolynomial (const ReferencePlane& plane, const Neighbourhood& neighbours, const MLSParameters& params);
+PCL_PPSS_EXPORT PolynomialFit fitLocalPolynomial (const ReferencePlane& plane, const Neighbourhood& neighbours,
+                                                  const MLSParameters& params);
 
 } // namespace mls
 } // namespace pcl_ppss

@@ -59,8 +59,8 @@ struct MLSParameters
   /** \brief True when every field is in its allowed range. */
   bool valid () const
   {
-    return std::isfinite (h) && h > 0.0 && std::isfinite (cutoff) && cutoff > 0.0 && order >= 1 &&
-           order <= 4 && max_rounds >= 0 && t_tolerance > 0.0 && normal_tolerance > 0.0 && max_settle_steps >= 0 &&
+    return std::isfinite (h) && h > 0.0 && std::isfinite (cutoff) && cutoff > 0.0 && order >= 1 && order <= 4 &&
+           max_rounds >= 0 && t_tolerance > 0.0 && normal_tolerance > 0.0 && max_settle_steps >= 0 &&
            settle_tolerance >= 0.0;
   }
 };

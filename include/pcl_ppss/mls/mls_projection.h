@@ -20,22 +20,22 @@ namespace mls {
 /** \brief Overall status of a projection, worst first. */
 enum class ProjectionStatus
 {
-  Ok,            ///< plane converged, polynomial of the requested degree
-  ReducedDegree, ///< valid; the polynomial fell back to a lower degree
-  NotConverged,  ///< valid; the plane hit the round cap (the best plane found was used)
+  Ok,               ///< plane converged, polynomial of the requested degree
+  ReducedDegree,    ///< valid; the polynomial fell back to a lower degree
+  NotConverged,     ///< valid; the plane hit the round cap (the best plane found was used)
   TooFewNeighbours, ///< fewer than 3 neighbours: no projection, point left where it was
-  Degenerate,    ///< neighbours coincident or collinear: no projection, point left where it was
+  Degenerate,       ///< neighbours coincident or collinear: no projection, point left where it was
 };
 
 /** \brief True when the projection produced a surface point. */
-inline bool isValid (ProjectionStatus s)
+inline bool
+isValid (ProjectionStatus s)
 {
   return s == ProjectionStatus::Ok || s == ProjectionStatus::ReducedDegree || s == ProjectionStatus::NotConverged;
 }
 
 /** \brief Short lower-case name of a status, for messages. */
-PCL_PPSS_EXPORT const char*
-toString (ProjectionStatus s);
+PCL_PPSS_EXPORT const char* toString (ProjectionStatus s);
 
 /** \brief Everything one projection computes; a value, cheap to copy. */
 struct MLSResult
@@ -75,13 +75,10 @@ mlsPoint (const Eigen::Vector3d& from, double height, const Eigen::Vector3d& n)
  * \param[in] orientation_hint a direction the normal should agree with, or zero
  * \param[in] initial_normal warm start of the plane search (see computeReferencePlane), or zero
  */
-PCL_PPSS_EXPORT MLSResult
-projectPoint (const Eigen::Vector3d& r,
-              const Neighbourhood& neighbours,
-              const MLSParameters& params,
-              double displacement = 0.0,
-              const Eigen::Vector3d& orientation_hint = Eigen::Vector3d::Zero (),
-              const Eigen::Vector3d& initial_normal = Eigen::Vector3d::Zero ());
+PCL_PPSS_EXPORT MLSResult projectPoint (const Eigen::Vector3d& r, const Neighbourhood& neighbours,
+                                        const MLSParameters& params, double displacement = 0.0,
+                                        const Eigen::Vector3d& orientation_hint = Eigen::Vector3d::Zero (),
+                                        const Eigen::Vector3d& initial_normal = Eigen::Vector3d::Zero ());
 
 } // namespace mls
 } // namespace pcl_ppss

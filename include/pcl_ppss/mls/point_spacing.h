@@ -19,8 +19,7 @@ namespace mls {
  * finite points of d_8 / sqrt(8 / pi). Deterministic; non-finite points are skipped.
  * \return s, or 0 when the cloud has fewer than 9 finite points or no extent
  */
-PCL_PPSS_EXPORT double
-estimatePointSpacing (const pcl::PointCloud<pcl::PointXYZ>& cloud);
+PCL_PPSS_EXPORT double estimatePointSpacing (const pcl::PointCloud<pcl::PointXYZ>& cloud);
 
 /** \brief The default Gaussian width h of the projection operator: twice the mean point spacing,
  * so that the Gaussian weight covers about 12 points (pi h^2 / s^2), enough for a quadratic fit. */

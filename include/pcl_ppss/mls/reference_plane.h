@@ -37,7 +37,7 @@ struct ReferencePlane
    * (weights about r): PCL's "surface variation", what PCL's normal estimation and MLS store in the
    * curvature field. */
   double surface_variation = 0.0;
-  int rounds = 0;                               ///< Newton rounds done
+  int rounds = 0; ///< Newton rounds done
   PlaneStatus status = PlaneStatus::Degenerate;
 
   const Eigen::Vector3d& normal () const { return frame.n; }
@@ -53,13 +53,8 @@ struct ReferencePlane
  * \param[in] h Gaussian width
  * \param[in] kernel the weight theta (the Gaussian above, or the compact one: weight_kernel.h)
  */
-PCL_PPSS_EXPORT double
-planeEnergy (const Eigen::Vector3d& r,
-             const Neighbourhood& neighbours,
-             const Eigen::Vector3d& n,
-             double t,
-             double h,
-             WeightKernel kernel = WeightKernel::Compact);
+PCL_PPSS_EXPORT double planeEnergy (const Eigen::Vector3d& r, const Neighbourhood& neighbours, const Eigen::Vector3d& n,
+                                    double t, double h, WeightKernel kernel = WeightKernel::Compact);
 
 /** \brief The local minimum of Eq. (1) near \a r.
  *  - start: n = smallest eigenvector of the weighted covariance about the weighted centroid
@@ -86,13 +81,10 @@ planeEnergy (const Eigen::Vector3d& r,
  * \param[in] initial_normal if non-zero, the start normal instead of the covariance's (a warm start
  * from a nearby plane, e.g. the previous projection's); ignored when params.max_rounds is 0
  */
-PCL_PPSS_EXPORT ReferencePlane
-computeReferencePlane (const Eigen::Vector3d& r,
-                       const Neighbourhood& neighbours,
-                       const MLSParameters& params,
-                       const Eigen::Vector3d& orientation_hint = Eigen::Vector3d::Zero (),
-                       std::vector<double>* energy_trace = nullptr,
-                       const Eigen::Vector3d& initial_normal = Eigen::Vector3d::Zero ());
+PCL_PPSS_EXPORT ReferencePlane computeReferencePlane (
+  const Eigen::Vector3d& r, const Neighbourhood& neighbours, const MLSParameters& params,
+  const Eigen::Vector3d& orientation_hint = Eigen::Vector3d::Zero (), std::vector<double>* energy_trace = nullptr,
+  const Eigen::Vector3d& initial_normal = Eigen::Vector3d::Zero ());
 
 } // namespace mls
 } // namespace pcl_ppss

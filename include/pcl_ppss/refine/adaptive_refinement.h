@@ -30,8 +30,8 @@ struct AdaptiveOptions
   std::size_t max_points = 0;
   /** \brief (rho, h) of the extra steps; empty: the hierarchy's last step halved again at each step. */
   std::vector<LevelParameters> schedule;
-  mls::MLSParameters mls;       ///< degree, cutoff, plane rounds (h: each step's own)
-  double final_width = 0.0;     ///< width of the output normals' and curvatures' surface; 0: none
+  mls::MLSParameters mls;   ///< degree, cutoff, plane rounds (h: each step's own)
+  double final_width = 0.0; ///< width of the output normals' and curvatures' surface; 0: none
   CurvatureField curvature_field = CurvatureField::SurfaceVariation;
   unsigned int threads = 0;
   ProgressCallback progress;
@@ -46,8 +46,8 @@ struct AdaptiveOptions
  * the viewer chooses. Decoding fewer coded levels (a coarser, cheaper P_k) and refining adaptively
  * beyond is how a stream is decoded to a view or a point budget.
  * \return false (\a error set) on a malformed hierarchy or schedule, or when cancelled */
-PCL_PPSS_EXPORT bool
-refineAdaptively (const Hierarchy& in, const AdaptiveOptions& options, Hierarchy& out, std::string& error);
+PCL_PPSS_EXPORT bool refineAdaptively (const Hierarchy& in, const AdaptiveOptions& options, Hierarchy& out,
+                                       std::string& error);
 
 } // namespace refine
 } // namespace pcl_ppss

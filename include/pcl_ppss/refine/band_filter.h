@@ -27,7 +27,7 @@ struct BandFilterOptions
   std::vector<double> gains;
   /** \brief Degree, cutoff and plane rounds of the projections (h: each level's own). */
   mls::MLSParameters mls;
-  double final_width = 0.0;  ///< width of the output normals' and curvatures' surface; 0: none
+  double final_width = 0.0; ///< width of the output normals' and curvatures' surface; 0: none
   CurvatureField curvature_field = CurvatureField::SurfaceVariation;
   unsigned int threads = 0;  ///< 0: OpenMP's default; results never depend on it
   ProgressCallback progress; ///< thousandths of the whole filtering; false cancels
@@ -45,16 +45,14 @@ struct BandFilterOptions
  * next level, so a refiner with a reference measures the next displacements against the edited surface
  * and undoes the edit, and a decoder could no longer follow the coded symbols.
  * \return false (\a error set) on a malformed hierarchy or non-finite gain, or when cancelled */
-PCL_PPSS_EXPORT bool
-filterHierarchy (const Hierarchy& in, const BandFilterOptions& options, Hierarchy& out, std::string& error);
+PCL_PPSS_EXPORT bool filterHierarchy (const Hierarchy& in, const BandFilterOptions& options, Hierarchy& out,
+                                      std::string& error);
 
 /** \brief True when every gain is finite (what filterHierarchy accepts). */
-PCL_PPSS_EXPORT bool
-areFiniteGains (const std::vector<double>& gains);
+PCL_PPSS_EXPORT bool areFiniteGains (const std::vector<double>& gains);
 
 /** \brief True when \a gains leaves a hierarchy unchanged (every entry 1, or none). */
-PCL_PPSS_EXPORT bool
-isIdentityGains (const std::vector<double>& gains);
+PCL_PPSS_EXPORT bool isIdentityGains (const std::vector<double>& gains);
 
 } // namespace refine
 } // namespace pcl_ppss

@@ -75,8 +75,8 @@ struct BaseSelectionOptions
   bool coverage_pass = true;          ///< admit what the selection pass left farther than h from P_0
   double cutoff = 3.0;                ///< planes use the points within cutoff * h (> 1)
   mls::WeightKernel kernel = mls::WeightKernel::Compact;
-  unsigned int threads = 0;           ///< 0: OpenMP's default; the result never depends on it
-  ProgressCallback progress;          ///< (visited, |R|) after every batch; false cancels
+  unsigned int threads = 0;  ///< 0: OpenMP's default; the result never depends on it
+  ProgressCallback progress; ///< (visited, |R|) after every batch; false cancels
 };
 
 /** \brief What one selection did. The counts do not depend on the number of threads. */
@@ -118,17 +118,14 @@ enum class BaseSelectionStatus : std::uint8_t
  * \param[out] statistics the counts (h is 0 unless Ok)
  * \param[out] error what is wrong, unless Ok
  */
-PCL_PPSS_EXPORT BaseSelectionStatus
-selectBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference,
-               const BaseSelectionOptions& options,
-               std::vector<std::size_t>& selection,
-               BaseSelectionStatistics& statistics,
-               std::string& error);
+PCL_PPSS_EXPORT BaseSelectionStatus selectBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference,
+                                                   const BaseSelectionOptions& options,
+                                                   std::vector<std::size_t>& selection,
+                                                   BaseSelectionStatistics& statistics, std::string& error);
 
 /** \brief Empty when \a options are in range, else why not (what selectBaseSet reports as
  * InvalidOptions). */
-PCL_PPSS_EXPORT std::string
-checkBaseSelectionOptions (const BaseSelectionOptions& options);
+PCL_PPSS_EXPORT std::string checkBaseSelectionOptions (const BaseSelectionOptions& options);
 
 } // namespace refine
 } // namespace pcl_ppss

@@ -31,8 +31,8 @@ struct Candidate
  * \param[in] extent radius of the sampled disc (the local neighbourhood: h)
  * \param[out] out the candidates (cleared first)
  */
-PCL_PPSS_EXPORT void
-generateCandidates (const mls::MLSResult& projection, double rho, double extent, std::vector<Candidate>& out);
+PCL_PPSS_EXPORT void generateCandidates (const mls::MLSResult& projection, double rho, double extent,
+                                         std::vector<Candidate>& out);
 
 } // namespace refine
 } // namespace pcl_ppss

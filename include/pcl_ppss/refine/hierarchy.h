@@ -26,14 +26,14 @@ namespace refine {
  * depends only on P_i (never on the reference R), so a decoder sees the same values. */
 struct InsertionContext
 {
-  int level = 0;               ///< i: the point joins P_{i+1}
-  std::size_t index = 0;       ///< position among this level's insertions (acceptance order)
-  std::size_t count = 0;       ///< candidates accepted at this level: a bound on its insertions and on index
-  std::size_t parent = 0;      ///< the point of P_i whose plane produced the candidate
+  int level = 0;          ///< i: the point joins P_{i+1}
+  std::size_t index = 0;  ///< position among this level's insertions (acceptance order)
+  std::size_t count = 0;  ///< candidates accepted at this level: a bound on its insertions and on index
+  std::size_t parent = 0; ///< the point of P_i whose plane produced the candidate
   Eigen::Vector3d candidate = Eigen::Vector3d::Zero ();  ///< a_j, lifted onto g_P(parent)
   Eigen::Vector3d on_surface = Eigen::Vector3d::Zero (); ///< projection of a_j onto S_{P_i} (Eq. 3)
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ ();    ///< n of H_P(a_j): the displacement direction
-  double mean_curvature = 0.0; ///< of S_{P_i} at on_surface, against \c normal
+  double mean_curvature = 0.0;                           ///< of S_{P_i} at on_surface, against \c normal
 };
 
 /** \brief Called once per accepted candidate, sequentially in acceptance order, level by level, with
@@ -49,24 +49,24 @@ using DisplacementHook = std::function<double (const InsertionContext& context, 
 /** \brief What happened in one step P_i -> P_{i+1}. */
 struct LevelStatistics
 {
-  LevelParameters parameters;            ///< rho_i, h_i
-  double reference_width = 0.0;          ///< width of the fits g_R (0 without a reference)
-  std::size_t source_points = 0;         ///< |P_i|
+  LevelParameters parameters;                 ///< rho_i, h_i
+  double reference_width = 0.0;               ///< width of the fits g_R (0 without a reference)
+  std::size_t source_points = 0;              ///< |P_i|
   std::size_t source_projection_failures = 0; ///< points of P_i whose projection failed (no candidates)
-  std::size_t candidates = 0;            ///< grid points generated
-  std::size_t rejected_distance = 0;     ///< criterion 1: a point of P_i or an accepted one closer than rho
-  std::size_t rejected_hull = 0;         ///< criterion 2: outside the convex hull of the h-neighbourhood
-  std::size_t rejected_lift = 0;         ///< lifted farther than (cutoff - 1) h from its point (runaway g)
-  std::size_t rejected_density = 0;      ///< where the target spacing asks for no refinement (adaptive)
-  std::size_t settled_points = 0;        ///< points of P_i not projected (BuildOptions::settled_ratio)
-  std::size_t rejected_budget = 0;       ///< accepted, but beyond the point budget (BuildOptions::max_points)
-  std::size_t accepted = 0;              ///< passed both criteria (and, with a budget, kept by it)
-  std::size_t projection_failures = 0;   ///< accepted, but H_P(a_j) failed: not inserted
-  std::size_t rejected_reference = 0;    ///< not inserted: no surface of R there (see DisplacementHook)
-  std::size_t inserted = 0;              ///< |P_{i+1}| - |P_i|
-  double mean_abs_displacement = 0.0;    ///< of the displacements placed
+  std::size_t candidates = 0;                 ///< grid points generated
+  std::size_t rejected_distance = 0;          ///< criterion 1: a point of P_i or an accepted one closer than rho
+  std::size_t rejected_hull = 0;              ///< criterion 2: outside the convex hull of the h-neighbourhood
+  std::size_t rejected_lift = 0;              ///< lifted farther than (cutoff - 1) h from its point (runaway g)
+  std::size_t rejected_density = 0;           ///< where the target spacing asks for no refinement (adaptive)
+  std::size_t settled_points = 0;             ///< points of P_i not projected (BuildOptions::settled_ratio)
+  std::size_t rejected_budget = 0;            ///< accepted, but beyond the point budget (BuildOptions::max_points)
+  std::size_t accepted = 0;                   ///< passed both criteria (and, with a budget, kept by it)
+  std::size_t projection_failures = 0;        ///< accepted, but H_P(a_j) failed: not inserted
+  std::size_t rejected_reference = 0;         ///< not inserted: no surface of R there (see DisplacementHook)
+  std::size_t inserted = 0;                   ///< |P_{i+1}| - |P_i|
+  double mean_abs_displacement = 0.0;         ///< of the displacements placed
   double max_abs_displacement = 0.0;
-  double seconds = 0.0;                  ///< wall time of the step
+  double seconds = 0.0; ///< wall time of the step
 };
 
 /** \brief The points of all levels, ordered by level: level 0 (the base set) first, then the points
@@ -89,7 +89,7 @@ struct Hierarchy
   std::vector<Eigen::Vector3f> insertion_normals;
   /** \brief Curvature of the final surface at each point (empty when it was not computed). */
   std::vector<float> curvatures;
-  std::vector<LevelStatistics> statistics; ///< one entry per refinement step
+  std::vector<LevelStatistics> statistics;   ///< one entry per refinement step
   std::size_t final_projection_failures = 0; ///< points whose final projection failed (normal kept, curvature 0)
 
   /** \brief Number of levels including the base set (steps + 1), 0 when empty. */
@@ -104,8 +104,7 @@ struct Hierarchy
 /** \brief Appends the levels of \a continuation, a hierarchy built with all of \a out's points as its
  * base set, to \a out: their points, displacements, parents (which index the same points) and
  * statistics; normals and curvatures become \a continuation's (its final surface covers every point). */
-PCL_PPSS_EXPORT void
-appendContinuation (Hierarchy& out, Hierarchy&& continuation);
+PCL_PPSS_EXPORT void appendContinuation (Hierarchy& out, Hierarchy&& continuation);
 
 } // namespace refine
 } // namespace pcl_ppss

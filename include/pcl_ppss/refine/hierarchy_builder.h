@@ -46,7 +46,7 @@ struct BuildOptions
    * point, positions unchanged); 0 skips it (normals are then the reference planes'). */
   double final_width = 0.0;
   CurvatureField curvature_field = CurvatureField::SurfaceVariation;
-  unsigned int threads = 0; ///< 0: OpenMP's default; results never depend on it
+  unsigned int threads = 0;           ///< 0: OpenMP's default; results never depend on it
   DisplacementHook displacement_hook; ///< empty: place each point with Delta itself
   /** \brief Adaptive refinement: a step of interval rho keeps only the candidates where the target
    * spacing asks for it (refinesAt, see TargetSpacing); empty (the default): every candidate. */
@@ -72,7 +72,7 @@ struct BuildOptions
    * finer target's; without a target, a uniform thinning), the steps after it add nothing. 0 (the
    * default): none. Not with a codec's hook: a decoder would not know which points were dropped. */
   std::size_t max_points = 0;
-  ProgressCallback progress;          ///< (done, total) in thousandths of the whole build
+  ProgressCallback progress; ///< (done, total) in thousandths of the whole build
 };
 
 /** \brief Build the hierarchy from \a base, displacing towards \a reference when given.
@@ -106,13 +106,10 @@ struct BuildOptions
  * \param[out] error why it failed, when it returns false
  * \return false on invalid options or input, or when cancelled
  */
-PCL_PPSS_EXPORT bool
-buildHierarchy (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base,
-                const std::vector<Eigen::Vector3f>& base_orientation,
-                const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference,
-                const BuildOptions& options,
-                Hierarchy& out,
-                std::string& error);
+PCL_PPSS_EXPORT bool buildHierarchy (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base,
+                                     const std::vector<Eigen::Vector3f>& base_orientation,
+                                     const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference,
+                                     const BuildOptions& options, Hierarchy& out, std::string& error);
 
 } // namespace refine
 } // namespace pcl_ppss

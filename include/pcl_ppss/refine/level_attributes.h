@@ -35,9 +35,9 @@ struct AttributeTable
  * \a hierarchy). A codec calls it level by level, replacing the predicted rows by decoded ones before
  * the next step, so that encoder and decoder predict from the same values.
  * \pre step < hierarchy.statistics.size (), table.size () == hierarchy.points.size () */
-PCL_PPSS_EXPORT void
-predictLevelAttributes (const Hierarchy& hierarchy, std::size_t step, const mls::MLSParameters& params,
-                        unsigned int threads, AttributeTable& table);
+PCL_PPSS_EXPORT void predictLevelAttributes (const Hierarchy& hierarchy, std::size_t step,
+                                             const mls::MLSParameters& params, unsigned int threads,
+                                             AttributeTable& table);
 
 /** \brief The attributes of every point of \a hierarchy, from those of its base set.
  *
@@ -57,9 +57,9 @@ predictLevelAttributes (const Hierarchy& hierarchy, std::size_t step, const mls:
  * \param[out] out one row per point of \a hierarchy
  * \param[out] error why it failed
  * \return false (and \a error set) on a table that does not fit the hierarchy */
-PCL_PPSS_EXPORT bool
-interpolateLevelAttributes (const Hierarchy& hierarchy, const AttributeTable& base, const mls::MLSParameters& params,
-                            unsigned int threads, AttributeTable& out, std::string& error);
+PCL_PPSS_EXPORT bool interpolateLevelAttributes (const Hierarchy& hierarchy, const AttributeTable& base,
+                                                 const mls::MLSParameters& params, unsigned int threads,
+                                                 AttributeTable& out, std::string& error);
 
 } // namespace refine
 } // namespace pcl_ppss

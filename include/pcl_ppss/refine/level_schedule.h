@@ -23,13 +23,11 @@ struct LevelParameters
 
 /** \brief The paper's default: "if rho is halved in every step, so is h": rho_i = rho_0 / 2^i,
  * h_i = h_0 / 2^i, for i = 0 .. levels - 1. */
-PCL_PPSS_EXPORT std::vector<LevelParameters>
-halvingSchedule (int levels, double rho0, double h0);
+PCL_PPSS_EXPORT std::vector<LevelParameters> halvingSchedule (int levels, double rho0, double h0);
 
 /** \brief Empty when every rho and h is finite and positive and rho < h (so that a point's disc holds
  * candidates other than its own foot); otherwise a message naming the first bad level. */
-PCL_PPSS_EXPORT std::string
-checkSchedule (const std::vector<LevelParameters>& schedule);
+PCL_PPSS_EXPORT std::string checkSchedule (const std::vector<LevelParameters>& schedule);
 
 } // namespace refine
 } // namespace pcl_ppss

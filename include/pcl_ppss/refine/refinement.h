@@ -32,24 +32,24 @@ namespace refine {
 /** \brief What a refiner is asked for (PPSSRefiner's setters, same defaults and meanings). */
 struct RefinementSettings
 {
-  int levels = 3;                         ///< refinement steps L, when \c schedule is empty
-  double h0 = 0.0;                        ///< h_0; 0 derives it: default_h_over_spacing x the base set's spacing
-  double rho0 = 0.0;                      ///< rho_0; 0: h_0 / 4
-  std::vector<LevelParameters> schedule;  ///< explicit (rho_i, h_i); empty: halving from (rho_0, h_0)
-  double reference_width = 0.0;           ///< h of S_R; 0 derives it: default_h_over_spacing x R's spacing
+  int levels = 3;                        ///< refinement steps L, when \c schedule is empty
+  double h0 = 0.0;                       ///< h_0; 0 derives it: default_h_over_spacing x the base set's spacing
+  double rho0 = 0.0;                     ///< rho_0; 0: h_0 / 4
+  std::vector<LevelParameters> schedule; ///< explicit (rho_i, h_i); empty: halving from (rho_0, h_0)
+  double reference_width = 0.0;          ///< h of S_R; 0 derives it: default_h_over_spacing x R's spacing
   /** \brief Degree, cutoff, kernel and plane rounds of every projection (its h is ignored). */
   mls::MLSParameters mls;
-  bool final_geometry = true;             ///< one more projection onto S_{P_L} for normals and curvature
-  double final_width = 0.0;               ///< width of S_{P_L}; 0: 2 rho_{L-1}
+  bool final_geometry = true; ///< one more projection onto S_{P_L} for normals and curvature
+  double final_width = 0.0;   ///< width of S_{P_L}; 0: 2 rho_{L-1}
   CurvatureField curvature_field = CurvatureField::SurfaceVariation;
-  unsigned int threads = 0;               ///< 0: OpenMP's default; the result never depends on it
-  ProgressCallback progress;              ///< the whole refinement (build, then filter); false cancels
-  DisplacementHook hook;                  ///< see BuildOptions::displacement_hook
-  std::vector<double> gains;              ///< level gains of the band filter (filterHierarchy)
-  TargetSpacing target_spacing;           ///< see BuildOptions
-  double settled_ratio = 0.0;             ///< see BuildOptions
-  bool thin_after_packing = false;        ///< see BuildOptions
-  bool local_widths = false;              ///< see BuildOptions
+  unsigned int threads = 0;        ///< 0: OpenMP's default; the result never depends on it
+  ProgressCallback progress;       ///< the whole refinement (build, then filter); false cancels
+  DisplacementHook hook;           ///< see BuildOptions::displacement_hook
+  std::vector<double> gains;       ///< level gains of the band filter (filterHierarchy)
+  TargetSpacing target_spacing;    ///< see BuildOptions
+  double settled_ratio = 0.0;      ///< see BuildOptions
+  bool thin_after_packing = false; ///< see BuildOptions
+  bool local_widths = false;       ///< see BuildOptions
   std::function<double (const Eigen::Vector3d&)> reference_width_at; ///< see BuildOptions
 };
 
@@ -65,19 +65,18 @@ struct RefinementRun
 /** \brief The schedule of \a settings: its explicit one, or halving from (rho_0, h_0) with h_0 derived
  * from the base set's spacing \a base_spacing when not given.
  * \return false (\a error set) for a negative level count or an h_0 that cannot be derived */
-PCL_PPSS_EXPORT bool
-makeRefinementSchedule (const RefinementSettings& settings, std::size_t base_size, double base_spacing,
-                        RefinementRun& run, std::string& error);
+PCL_PPSS_EXPORT bool makeRefinementSchedule (const RefinementSettings& settings, std::size_t base_size,
+                                             double base_spacing, RefinementRun& run, std::string& error);
 
 /** \brief The width of S_{P_L}: settings.final_width, or 2 rho_{L-1} (h_0 without steps). */
-PCL_PPSS_EXPORT double
-finalWidth (const RefinementSettings& settings, const std::vector<LevelParameters>& schedule, double h0);
+PCL_PPSS_EXPORT double finalWidth (const RefinementSettings& settings, const std::vector<LevelParameters>& schedule,
+                                   double h0);
 
 /** \brief The band filter's options for a hierarchy built with \a mls (its fits) and the final width
  * \a final_width (0: no final pass). */
-PCL_PPSS_EXPORT BandFilterOptions
-bandFilterOptionsFor (const std::vector<double>& gains, const mls::MLSParameters& mls, double final_width,
-                      CurvatureField curvature_field, unsigned int threads);
+PCL_PPSS_EXPORT BandFilterOptions bandFilterOptionsFor (const std::vector<double>& gains, const mls::MLSParameters& mls,
+                                                        double final_width, CurvatureField curvature_field,
+                                                        unsigned int threads);
 
 /** \brief Refine \a base towards \a reference (or upsample it without one) as \a settings ask:
  * R's width, at least 3 base points, the schedule, finite gains (checked in this order), then
@@ -91,10 +90,11 @@ bandFilterOptionsFor (const std::vector<double>& gains, const mls::MLSParameters
  * \param[out] out the hierarchy (cleared on failure)
  * \param[out] error why it failed
  * \return false on invalid settings or input, or when cancelled */
-PCL_PPSS_EXPORT bool
-refineBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base, const std::vector<Eigen::Vector3f>& orientation,
-               pcl::PointCloud<pcl::PointXYZ>::ConstPtr reference, const RefinementSettings& settings,
-               RefinementRun& run, Hierarchy& out, std::string& error);
+PCL_PPSS_EXPORT bool refineBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base,
+                                    const std::vector<Eigen::Vector3f>& orientation,
+                                    pcl::PointCloud<pcl::PointXYZ>::ConstPtr reference,
+                                    const RefinementSettings& settings, RefinementRun& run, Hierarchy& out,
+                                    std::string& error);
 
 } // namespace refine
 } // namespace pcl_ppss

@@ -27,9 +27,8 @@ constexpr int local_spacing_neighbours = 16;
 /** \brief sqrt(pi d^2 / k), d the distance from \a x to its k-th nearest point of \a neighbours: the
  * side of the square each point covers on a flat sample of that density; 0 when \a neighbours holds
  * fewer than k points. \a distances is scratch. */
-PCL_PPSS_EXPORT double
-spacingOfNeighbours (const mls::Neighbourhood& neighbours, const Eigen::Vector3d& x, int k,
-                     std::vector<double>& distances);
+PCL_PPSS_EXPORT double spacingOfNeighbours (const mls::Neighbourhood& neighbours, const Eigen::Vector3d& x, int k,
+                                            std::vector<double>& distances);
 
 /** \brief The local spacing of the surface sample \a points at each of \a sites: sqrt(pi r^2 / k), r
  * the distance from the site to its k-th nearest point of \a points (the site itself counts when it is
@@ -41,8 +40,8 @@ spacingOfNeighbours (const mls::Neighbourhood& neighbours, const Eigen::Vector3d
  * \param[in] start_radius the first search radius (doubled until k points are found, at most 16 x;
  *            a site with fewer than k points within 16 x gets sqrt(pi r^2 / n) of the n points there)
  * \return one spacing per site; 0 where the sample holds fewer than k points in all */
-PCL_PPSS_EXPORT std::vector<double>
-localSpacings (const mls::CellGrid& grid, const std::vector<Eigen::Vector3d>& sites, int k, double start_radius);
+PCL_PPSS_EXPORT std::vector<double> localSpacings (const mls::CellGrid& grid, const std::vector<Eigen::Vector3d>& sites,
+                                                   int k, double start_radius);
 
 /** \brief A spacing field over space from values at sites: on a lattice of step \a node_step, each node
  * within reach of a site holds the weighted geometric mean of the sites' values within 1.5 steps
@@ -87,7 +86,7 @@ private:
   {
     std::uint64_t map = 0; ///< the map's identity (0: none)
     std::int64_t base[3] = {0, 0, 0};
-    unsigned present = 0;  ///< bit c: corner c holds a node
+    unsigned present = 0; ///< bit c: corner c holds a node
     double value[8] = {};
   };
   void fillCell (const std::int64_t base[3], Cell& cell) const;

@@ -21,8 +21,8 @@ struct SpacingQuery
 {
   Eigen::Vector3d position = Eigen::Vector3d::Zero (); ///< the candidate a_j
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ ();  ///< n of the plane of the point that produced it
-  double mean_curvature = 0.0; ///< of S_{P_i} at that point (1 / length)
-  int level = 0;               ///< i: the candidate would join P_{i+1}
+  double mean_curvature = 0.0;                         ///< of S_{P_i} at that point (1 / length)
+  int level = 0;                                       ///< i: the candidate would join P_{i+1}
 };
 
 /** \brief The point spacing wanted at a place (length units; +infinity: no refinement there). A step
@@ -41,24 +41,21 @@ using TargetSpacing = std::function<double (const SpacingQuery& query)>;
 /** \brief View-dependent level of detail: spacing = \a angle x distance to \a eye, so that points are
  * about \a angle apart as seen from \a eye (e.g. one pixel: field of view / image height, in radians);
  * never below \a min_spacing. */
-PCL_PPSS_EXPORT TargetSpacing
-viewDistanceSpacing (const Eigen::Vector3d& eye, double angle, double min_spacing = 0.0);
+PCL_PPSS_EXPORT TargetSpacing viewDistanceSpacing (const Eigen::Vector3d& eye, double angle, double min_spacing = 0.0);
 
 /** \brief Detail where the surface bends: spacing = \a flat_spacing / (1 + |H| x \a curvature_scale),
  * H the mean curvature (\a curvature_scale a length: 1 / the curvature that halves the spacing). */
-PCL_PPSS_EXPORT TargetSpacing
-curvatureSpacing (double flat_spacing, double curvature_scale);
+PCL_PPSS_EXPORT TargetSpacing curvatureSpacing (double flat_spacing, double curvature_scale);
 
 /** \brief A region of interest: \a inside_spacing within the box [\a min, \a max], growing by
  * \a grade per unit of distance outside it (graded: see TargetSpacing); \a grade <= 0: +infinity
  * outside, nothing there is refined, and the box's faces are a seam. */
-PCL_PPSS_EXPORT TargetSpacing
-boxSpacing (const Eigen::Vector3d& min, const Eigen::Vector3d& max, double inside_spacing, double grade = 0.1);
+PCL_PPSS_EXPORT TargetSpacing boxSpacing (const Eigen::Vector3d& min, const Eigen::Vector3d& max, double inside_spacing,
+                                          double grade = 0.1);
 
 /** \brief The u of TargetSpacing for a candidate at \a position of a step with interval \a rho: a hash
  * of the position on a grid of rho / 8, uniform in [0, 1), the same on every run and thread. */
-PCL_PPSS_EXPORT double
-candidateDither (const Eigen::Vector3d& position, double rho);
+PCL_PPSS_EXPORT double candidateDither (const Eigen::Vector3d& position, double rho);
 
 /** \brief True when a step of interval \a rho inserts a candidate of target spacing \a target and
  * dither \a u (candidateDither). */

@@ -28,12 +28,10 @@ constexpr std::uint32_t max_stream_base_points = 1u << 24;
 
 /** \brief Field ranges a header must satisfy (docs/FORMAT.md, "Validation"): empty when it does, else
  * what is wrong. readHeader applies it; the encoder checks its parameters with it before coding. */
-PCL_PPSS_EXPORT std::string
-checkHeaderFields (const StreamHeader& header);
+PCL_PPSS_EXPORT std::string checkHeaderFields (const StreamHeader& header);
 
 /** \brief Appends the header (with its own CRC-32). */
-PCL_PPSS_EXPORT void
-writeHeader (const StreamHeader& header, std::vector<std::uint8_t>& out);
+PCL_PPSS_EXPORT void writeHeader (const StreamHeader& header, std::vector<std::uint8_t>& out);
 
 /** \brief A level chunk's payload: how many symbols it codes (insertions and left-out candidates),
  * how many points it inserts, then the range coder's bytes. */
@@ -50,12 +48,12 @@ constexpr std::size_t level_payload_prefix = 8;
 
 /** \brief Splits a level chunk's payload; false when it is shorter than its two counts or they disagree
  * (more points than symbols). */
-PCL_PPSS_EXPORT bool
-parseLevelPayload (const std::uint8_t* payload, std::size_t size, LevelPayload& level, std::string& error);
+PCL_PPSS_EXPORT bool parseLevelPayload (const std::uint8_t* payload, std::size_t size, LevelPayload& level,
+                                        std::string& error);
 
 /** \brief Appends a chunk: tag, byte length, CRC-32 of the payload, payload. */
-PCL_PPSS_EXPORT void
-writeChunk (std::uint8_t tag, const std::vector<std::uint8_t>& payload, std::vector<std::uint8_t>& out);
+PCL_PPSS_EXPORT void writeChunk (std::uint8_t tag, const std::vector<std::uint8_t>& payload,
+                                 std::vector<std::uint8_t>& out);
 
 constexpr std::uint8_t base_chunk_tag = 'B';
 constexpr std::uint8_t level_chunk_tag = 'L';
@@ -73,21 +71,19 @@ enum class ReadStatus
 };
 
 /** \brief Reads and validates the header; \a header_bytes is its size on success. */
-PCL_PPSS_EXPORT ReadStatus
-readHeader (const std::uint8_t* data, std::size_t size, StreamHeader& header, std::size_t& header_bytes,
-            std::string& error);
+PCL_PPSS_EXPORT ReadStatus readHeader (const std::uint8_t* data, std::size_t size, StreamHeader& header,
+                                       std::size_t& header_bytes, std::string& error);
 
 /** \brief Reads the chunk at the reader's position: checks the tag, the length against what is left
  * and the CRC; \a payload points into the data. */
-PCL_PPSS_EXPORT ReadStatus
-readChunk (const std::uint8_t* data, std::size_t size, std::size_t& position, std::uint8_t expected_tag,
-           const std::uint8_t*& payload, std::size_t& payload_size, std::string& error);
+PCL_PPSS_EXPORT ReadStatus readChunk (const std::uint8_t* data, std::size_t size, std::size_t& position,
+                                      std::uint8_t expected_tag, const std::uint8_t*& payload,
+                                      std::size_t& payload_size, std::string& error);
 
 /** \brief Moves the reader past the chunk at its position by the chunk's length, checking the tag and
  * the length against what is left but not the CRC (a decoder that does not want the chunk). */
-PCL_PPSS_EXPORT ReadStatus
-skipChunk (const std::uint8_t* data, std::size_t size, std::size_t& position, std::uint8_t expected_tag,
-           std::string& error);
+PCL_PPSS_EXPORT ReadStatus skipChunk (const std::uint8_t* data, std::size_t size, std::size_t& position,
+                                      std::uint8_t expected_tag, std::string& error);
 
 } // namespace detail
 } // namespace codec

@@ -27,8 +27,7 @@ namespace detail {
  * \param[in] point the candidate's plane coordinates
  * \param[in] points the neighbours' plane coordinates
  */
-PCL_PPSS_EXPORT bool
-insideConvexHull (const Eigen::Vector2d& point, const std::vector<Eigen::Vector2d>& points);
+PCL_PPSS_EXPORT bool insideConvexHull (const Eigen::Vector2d& point, const std::vector<Eigen::Vector2d>& points);
 
 } // namespace detail
 } // namespace refine

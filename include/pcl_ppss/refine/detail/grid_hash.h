@@ -58,10 +58,10 @@ private:
   double inverse_cell_size_;
   std::size_t size_ = 0;
   std::size_t cells_ = 0;
-  std::vector<Slot> slots_;               ///< power-of-two size, at most half full
+  std::vector<Slot> slots_; ///< power-of-two size, at most half full
   std::size_t mask_;
-  std::vector<Eigen::Vector3d> points_;   ///< in insertion order
-  std::vector<std::int64_t> next_;        ///< the cell's previous point, -1 at its first
+  std::vector<Eigen::Vector3d> points_; ///< in insertion order
+  std::vector<std::int64_t> next_;      ///< the cell's previous point, -1 at its first
 };
 
 } // namespace detail
