@@ -34,8 +34,10 @@ namespace pcl_ppss {
  * levels it holds (getStatistics().levels.size() says how many). Corrupt, foreign, wrong-version or
  * header-truncated input is rejected with getErrorMessage() set (and one PCL_ERROR printed).
  *
- * Only xyz are coded: the decoded points carry xyz, and normal and curvature of the decoded surface
- * where PointOutT has them.
+ * xyz are coded, and the colour (rgb/rgba) or intensity of a PointT that has one (format 4; see
+ * setColorError, setIntensityError, setCodeAttributes): the decoded points carry xyz, normal and
+ * curvature of the decoded surface, and the decoded colour or intensity, where PointOutT has them.
+ * Other fields (e.g. label) are not coded.
  */
 template <typename PointT>
 class PPSSCodec
@@ -101,6 +103,20 @@ public:
     encoder_.progress = progress;
     decoder_.progress = progress;
   }
+  /** \brief Colour bounds of encode() for a PointT with rgb/rgba, in 8-bit levels (integers 0..127): on
+   * the luma Y and on the chroma Co, Cg of every decoded colour (YCoCg-R; 0 and 0: lossless). Default 2
+   * and 4 (about 3 bits per point of colour on an RGB-D frame, docs/RESULTS.md). */
+  void setColorError (int luma, int chroma)
+  {
+    encoder_.color_error = luma;
+    encoder_.chroma_error = chroma;
+  }
+  /** \brief Bound on every decoded intensity (PointT with intensity), in its units; 0 (default):
+   * 1/1000 of the input's intensity range (at least 1e-6). */
+  void setIntensityError (double e) { intensity_error_ = e; }
+  /** \brief Whether encode() codes the colour or intensity of a PointT that has one (format 4; default
+   * true); false codes the geometry only. Colour wins when PointT has both. */
+  void setCodeAttributes (bool code) { code_attributes_ = code; }
   /** \brief decode() refuses streams announcing more points (default 2^26): a guard for untrusted input. */
   void setMaxDecodedPoints (std::size_t points) { decoder_.max_points = points; }
   std::size_t getMaxDecodedPoints () const { return decoder_.max_points; }
@@ -151,9 +167,18 @@ protected:
   std::string getClassName () const { return "PPSSCodec"; }
   /** \brief Prefixes error_ (the reason) with the class and \a method, and prints it with PCL_ERROR. */
   void reportError (const char* method);
+  /** \brief The encoder's attribute rows (and kind, bound) from the finite points of \a cloud. */
+  void collectAttributes (const PointCloud& cloud, codec::EncoderOptions& options) const;
 
 private:
-  codec::EncoderOptions encoder_;
+  codec::EncoderOptions encoder_ = [] {
+    codec::EncoderOptions o;
+    o.color_error = 2;
+    o.chroma_error = 4;
+    return o;
+  }();
+  double intensity_error_ = 0.0;
+  bool code_attributes_ = true;
   codec::DecoderOptions decoder_;
   codec::CodecStatistics statistics_;
   refine::Hierarchy hierarchy_;
@@ -166,6 +191,11 @@ private:
 template <typename PointOutT>
 void hierarchyToCloud (const refine::Hierarchy& hierarchy, pcl::PointCloud<PointOutT>& out,
                        std::size_t count = std::numeric_limits<std::size_t>::max ());
+
+/** \brief A format-4 stream's decoded colour (r, g, b; alpha 255) or intensity into the points of
+ * \a out that have rows, where PointOutT has the field; nothing for another kind. */
+template <typename PointOutT>
+void writeDecodedAttributes (const codec::DecodedAttributes& attributes, pcl::PointCloud<PointOutT>& out);
 
 } // namespace pcl_ppss
 

@@ -344,3 +344,69 @@ TEST (PPSSCodec, OtherPointTypesAndBadInput)
 }
 
 } // namespace
+
+TEST (PPSSCodec, ColouredAndIntensityCloudsKeepTheirAttributes)
+{
+  // A jittered sphere with a colour and an intensity ramp, through PPSSCodec<PointXYZRGB> and
+  // <PointXYZI>: decoded values follow the ramp within the bounds plus the ramp's change between a
+  // decoded point and its nearest input point, and a geometry-only decode gives the same points.
+  std::mt19937_64 rng (5);
+  std::normal_distribution<double> normal (0.0, 1.0);
+  pcl::PointCloud<pcl::PointXYZRGB> colored;
+  pcl::PointCloud<pcl::PointXYZI> intense;
+  for (int k = 0; k < 6000; ++k)
+  {
+    Eigen::Vector3d d (normal (rng), normal (rng), normal (rng));
+    d.normalize ();
+    pcl::PointXYZRGB p;
+    p.x = float (d.x ()), p.y = float (d.y ()), p.z = float (d.z ());
+    p.r = std::uint8_t (std::lround (127.5 * (1.0 + d.z ())));
+    p.g = 40;
+    p.b = std::uint8_t (255 - p.r);
+    colored.push_back (p);
+    pcl::PointXYZI q;
+    q.x = p.x, q.y = p.y, q.z = p.z;
+    q.intensity = float (500.0 + 100.0 * d.x ());
+    intense.push_back (q);
+  }
+  PPSSCodec<pcl::PointXYZRGB> color_codec;
+  color_codec.setErrorBound (1e-3);
+  std::vector<std::uint8_t> stream;
+  ASSERT_TRUE (color_codec.encode (colored, stream)) << color_codec.getErrorMessage ();
+  EXPECT_GT (color_codec.getStatistics ().attribute_bytes, 0u);
+  pcl::PointCloud<pcl::PointXYZRGB> decoded;
+  ASSERT_TRUE (color_codec.decode (stream.data (), stream.size (), decoded)) << color_codec.getErrorMessage ();
+  ASSERT_GT (decoded.size (), 1000u);
+  double worst = 0.0;
+  for (const auto& p : decoded)
+  {
+    worst = std::max (worst, std::abs (p.r - 127.5 * (1.0 + p.z)));
+    ASSERT_NEAR (p.g, 40, 6) << "green: the chroma bound 4 and the luma bound 2";
+  }
+  // Bounds 2 (Y) and 4 (Co, Cg) allow about 6 levels in r; the ramp moves up to ~4 levels between
+  // neighbouring input points (6,000 points on the unit sphere: spacing about 0.05).
+  EXPECT_LT (worst, 14.0);
+  pcl::PointCloud<pcl::PointXYZ> geometry;
+  ASSERT_TRUE (color_codec.decode (stream.data (), stream.size (), geometry));
+  ASSERT_EQ (geometry.size (), decoded.size ());
+  for (std::size_t k = 0; k < geometry.size (); ++k)
+    ASSERT_EQ (geometry[k].getVector3fMap (), decoded[k].getVector3fMap ()) << k;
+
+  PPSSCodec<pcl::PointXYZI> intensity_codec;
+  intensity_codec.setErrorBound (1e-3);
+  intensity_codec.setIntensityError (0.5);
+  ASSERT_TRUE (intensity_codec.encode (intense, stream)) << intensity_codec.getErrorMessage ();
+  pcl::PointCloud<pcl::PointXYZI> decoded_intensity;
+  ASSERT_TRUE (intensity_codec.decode (stream.data (), stream.size (), decoded_intensity));
+  worst = 0.0;
+  for (const auto& p : decoded_intensity)
+    worst = std::max (worst, std::abs (p.intensity - (500.0 + 100.0 * p.x)));
+  EXPECT_LT (worst, 8.0); // the bound 0.5, plus 100 per unit over the nearest input point's offset
+
+  // Geometry only, on request: no attribute chunk.
+  PPSSCodec<pcl::PointXYZRGB> plain;
+  plain.setErrorBound (1e-3);
+  plain.setCodeAttributes (false);
+  ASSERT_TRUE (plain.encode (colored, stream)) << plain.getErrorMessage ();
+  EXPECT_EQ (plain.getStatistics ().attribute_bytes, 0u);
+}

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <pcl_ppss/impl/point_fields.hpp>
 #include <pcl_ppss/ppss_codec.h>
 
 #include <pcl/common/point_tests.h>
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <istream>
 #include <iterator>
+#include <limits>
 #include <ostream>
 #include <vector>
 
@@ -38,13 +40,47 @@ pcl_ppss::PPSSCodec<PointT>::encode (const PointCloud& cloud, std::vector<std::u
     else
       ++skipped_non_finite_;
   }
-  if (!codec::encodePointSet (points, encoder_, stream, hierarchy_, statistics_, error_))
+  codec::EncoderOptions options = encoder_;
+  collectAttributes (cloud, options);
+  if (!codec::encodePointSet (points, options, stream, hierarchy_, statistics_, error_))
   {
     stream.clear ();
     reportError ("encode");
     return false;
   }
   return true;
+}
+
+template <typename PointT>
+void
+pcl_ppss::PPSSCodec<PointT>::collectAttributes (const PointCloud& cloud, codec::EncoderOptions& options) const
+{
+  constexpr bool color = pcl::traits::has_color_v<PointT>;
+  constexpr bool intensity = pcl::traits::has_intensity_v<PointT>;
+  if constexpr (color || intensity)
+  {
+    if (!code_attributes_)
+      return;
+    options.attribute_kind = color ? codec::AttributeKind::Color : codec::AttributeKind::Intensity;
+    options.attributes.channels = color ? 3 : 1;
+    float low = std::numeric_limits<float>::max (), high = std::numeric_limits<float>::lowest ();
+    for (const auto& p : cloud)
+    {
+      if (!pcl::isFinite (p))
+        continue;
+      if constexpr (color)
+        options.attributes.values.insert (options.attributes.values.end (), {float (p.r), float (p.g), float (p.b)});
+      else
+      {
+        options.attributes.values.push_back (p.intensity);
+        low = std::min (low, p.intensity);
+        high = std::max (high, p.intensity);
+      }
+    }
+    if (!color)
+      options.intensity_error =
+        intensity_error_ > 0.0 ? intensity_error_ : std::max (1e-6, 1e-3 * (double (high) - double (low)));
+  }
 }
 
 template <typename PointT>
@@ -98,14 +134,46 @@ pcl_ppss::PPSSCodec<PointT>::decode (const std::uint8_t* data, std::size_t size,
   }
   codec::DecoderOptions options = decoder_;
   options.max_level = max_level;
-  if (!codec::decodePointSet (data, size, options, hierarchy_, statistics_, error_))
+  constexpr bool wants_attributes = detail::attributeChannels<PointOutT> () > 0;
+  options.geometry_only = options.geometry_only || !wants_attributes;
+  codec::DecodedAttributes attributes;
+  if (!codec::decodePointSet (data, size, options, hierarchy_, attributes, statistics_, error_))
   {
     reportError ("decode");
     hierarchy_.clear ();
     return false;
   }
   hierarchyToCloud (hierarchy_, out);
+  if constexpr (wants_attributes)
+    writeDecodedAttributes (attributes, out);
   return true;
+}
+
+template <typename PointOutT>
+void
+pcl_ppss::writeDecodedAttributes (const codec::DecodedAttributes& attributes, pcl::PointCloud<PointOutT>& out)
+{
+  // The decoded rows (r, g, b or an intensity) into the fields PointOutT has for them; points beyond
+  // the rows (a stream cut inside an attribute chunk) keep zeros.
+  const bool color = attributes.kind == codec::AttributeKind::Color && pcl::traits::has_color_v<PointOutT>;
+  const bool intensity = attributes.kind == codec::AttributeKind::Intensity && pcl::traits::has_intensity_v<PointOutT>;
+  const std::size_t rows = std::min (out.size (), attributes.values.size ());
+  for (std::size_t k = 0; k < rows; ++k)
+  {
+    const float* row = attributes.values.row (k);
+    if constexpr (pcl::traits::has_color_v<PointOutT>)
+      if (color)
+      {
+        out[k].r = detail::colorChannel (row[0]);
+        out[k].g = detail::colorChannel (row[1]);
+        out[k].b = detail::colorChannel (row[2]);
+        if constexpr (pcl::traits::has_field<PointOutT, pcl::fields::rgba>::value)
+          out[k].a = 255;
+      }
+    if constexpr (pcl::traits::has_intensity_v<PointOutT>)
+      if (intensity)
+        out[k].intensity = row[0];
+  }
 }
 
 template <typename PointOutT>
