@@ -262,12 +262,16 @@ readHeader (const std::uint8_t* data, std::size_t size, StreamHeader& header, st
   return ReadStatus::Ok;
 }
 
+namespace {
+
+/** The framing of the chunk at \a position: its tag checked, its length and stored CRC read and its
+ * payload inside the data; the CRC is not checked. \a chunk_bytes: the whole chunk's size. */
 ReadStatus
-readChunk (const std::uint8_t* data, std::size_t size, std::size_t& position, std::uint8_t expected_tag,
-           const std::uint8_t*& payload, std::size_t& payload_size, std::string& error)
+readChunkFrame (const std::uint8_t* data, std::size_t size, std::size_t position, std::uint8_t expected_tag,
+                const std::uint8_t*& payload, std::uint32_t& length, std::uint32_t& stored_crc,
+                std::size_t& chunk_bytes, std::string& error)
 {
   payload = nullptr;
-  payload_size = 0;
   if (position > size)
   {
     error = "chunk position past the end";
@@ -275,7 +279,6 @@ readChunk (const std::uint8_t* data, std::size_t size, std::size_t& position, st
   }
   ByteReader r (data + position, size - position);
   std::uint8_t tag = 0;
-  std::uint32_t length = 0, stored_crc = 0;
   if (!r.u8 (tag))
   {
     error = "the stream ends before the chunk";
@@ -293,6 +296,23 @@ readChunk (const std::uint8_t* data, std::size_t size, std::size_t& position, st
     payload = nullptr;
     return ReadStatus::Truncated;
   }
+  chunk_bytes = r.position ();
+  return ReadStatus::Ok;
+}
+
+} // namespace
+
+ReadStatus
+readChunk (const std::uint8_t* data, std::size_t size, std::size_t& position, std::uint8_t expected_tag,
+           const std::uint8_t*& payload, std::size_t& payload_size, std::string& error)
+{
+  payload_size = 0;
+  std::uint32_t length = 0, stored_crc = 0;
+  std::size_t chunk_bytes = 0;
+  const ReadStatus status =
+    readChunkFrame (data, size, position, expected_tag, payload, length, stored_crc, chunk_bytes, error);
+  if (status != ReadStatus::Ok)
+    return status;
   if (crc32 (payload, length) != stored_crc)
   {
     error = "the chunk is corrupt (CRC-32 mismatch)";
@@ -300,7 +320,7 @@ readChunk (const std::uint8_t* data, std::size_t size, std::size_t& position, st
     return ReadStatus::Invalid;
   }
   payload_size = length;
-  position += r.position ();
+  position += chunk_bytes;
   return ReadStatus::Ok;
 }
 
@@ -308,33 +328,14 @@ ReadStatus
 skipChunk (const std::uint8_t* data, std::size_t size, std::size_t& position, std::uint8_t expected_tag,
            std::string& error)
 {
-  if (position > size)
-  {
-    error = "chunk position past the end";
-    return ReadStatus::Invalid;
-  }
-  ByteReader r (data + position, size - position);
-  std::uint8_t tag = 0;
-  std::uint32_t length = 0, stored_crc = 0;
   const std::uint8_t* payload = nullptr;
-  if (!r.u8 (tag))
-  {
-    error = "the stream ends before the chunk";
-    return ReadStatus::Truncated;
-  }
-  if (tag != expected_tag)
-  {
-    error =
-      std::string ("expected a '") + static_cast<char> (expected_tag) + "' chunk, found tag " + std::to_string (tag);
-    return ReadStatus::Invalid;
-  }
-  if (!r.u32 (length) || !r.u32 (stored_crc) || !r.span (length, payload))
-  {
-    error = "the stream ends inside the chunk";
-    return ReadStatus::Truncated;
-  }
-  position += r.position ();
-  return ReadStatus::Ok;
+  std::uint32_t length = 0, stored_crc = 0;
+  std::size_t chunk_bytes = 0;
+  const ReadStatus status =
+    readChunkFrame (data, size, position, expected_tag, payload, length, stored_crc, chunk_bytes, error);
+  if (status == ReadStatus::Ok)
+    position += chunk_bytes;
+  return status;
 }
 
 bool
