@@ -3,14 +3,9 @@
 
 #include "tool_common.h"
 
-#include <pcl/console/print.h>
-#include <pcl/io/pcd_io.h>
-#include <pcl/io/ply_io.h>
-
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <exception>
 
 namespace pcl_ppss {
 namespace tools {
@@ -73,31 +68,6 @@ attributesOf (const pcl::PCLPointCloud2& blob)
   if (intensity)
     out.intensity.positions = std::move (positions);
   return out;
-}
-
-bool
-loadAttributes (const std::string& path, CloudAttributes& attributes)
-{
-  pcl::PCLPointCloud2 blob;
-  int status = -1;
-  {
-    const ScopedQuietConsole quiet;
-    try
-    {
-      status = extensionOf (path) == ".pcd" ? pcl::io::loadPCDFile (path, blob) : pcl::io::loadPLYFile (path, blob);
-    }
-    catch (const std::exception&)
-    {
-      status = -1;
-    }
-  }
-  if (status < 0)
-  {
-    pcl::console::print_error ("%s: could not be read again for its attributes.\n", path.c_str ());
-    return false;
-  }
-  attributes = attributesOf (blob);
-  return true;
 }
 
 } // namespace tools

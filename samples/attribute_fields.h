@@ -10,8 +10,6 @@
 
 #include <pcl/PCLPointCloud2.h>
 
-#include <string>
-
 namespace pcl_ppss {
 namespace tools {
 
@@ -24,13 +22,9 @@ struct CloudAttributes
   eval::AttributedPoints intensity; ///< one channel
 };
 
-/** \brief The rgb/rgba and intensity fields of \a blob, at its points with finite x, y, z (any
- * numeric coordinate type; rgb packed in 4 bytes, as PCL writes it). */
+/** \brief The rgb/rgba and intensity fields of \a blob (as loadCloud read it, its blob_out), at its
+ * points with finite x, y, z (any numeric coordinate type; rgb packed in 4 bytes, as PCL writes it). */
 CloudAttributes attributesOf (const pcl::PCLPointCloud2& blob);
-
-/** \brief Read \a path (already accepted by loadCloud) and return attributesOf its points; false
- * (error printed) when it cannot be read again. */
-bool loadAttributes (const std::string& path, CloudAttributes& attributes);
 
 } // namespace tools
 } // namespace pcl_ppss

@@ -129,12 +129,15 @@ parseCommandLine (int argc, char** argv, Options& options)
 }
 
 bool
-loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::size_t& non_finite)
+loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::size_t& non_finite,
+           pcl_ppss::tools::CloudAttributes& attributes)
 {
   pcl::console::TicToc tt;
   tt.tic ();
-  if (!pcl_ppss::tools::loadCloud (path, cloud, non_finite))
+  pcl::PCLPointCloud2 blob;
+  if (!pcl_ppss::tools::loadCloud (path, cloud, non_finite, &blob))
     return false;
+  attributes = pcl_ppss::tools::attributesOf (blob);
   print_info (stderr, "> Loaded %s [%g ms : %zu points, %zu non-finite skipped]\n", path.c_str (), tt.toc (),
               cloud.size (), non_finite);
   return true;
@@ -195,13 +198,10 @@ gaussianWidth (const pcl::PointCloud<pcl::PointXYZ>& cloud, double given, const 
 
 /** \brief The colour and intensity PSNR of TEST against REF, for the attributes both carry. */
 template <typename Add>
-bool
-addAttributeMeasures (const Options& options, Add&& add)
+void
+addAttributeMeasures (const pcl_ppss::tools::CloudAttributes& test, const pcl_ppss::tools::CloudAttributes& ref,
+                      Add&& add)
 {
-  pcl_ppss::tools::CloudAttributes test, ref;
-  if (!pcl_ppss::tools::loadAttributes (options.test_path, test) ||
-      !pcl_ppss::tools::loadAttributes (options.ref_path, ref))
-    return false;
   if (test.has_color && ref.has_color)
   {
     const auto psnr = pcl_ppss::eval::attributePsnr (test.color, ref.color, 255.0);
@@ -219,7 +219,6 @@ addAttributeMeasures (const Options& options, Add&& add)
       add ("intensity_peak", "%.9g", peak);
     }
   }
-  return true;
 }
 
 } // namespace
@@ -243,7 +242,9 @@ main (int argc, char** argv)
   auto ref = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
   std::size_t test_non_finite = 0;
   std::size_t ref_non_finite = 0;
-  if (!loadCloud (options.test_path, *test, test_non_finite) || !loadCloud (options.ref_path, *ref, ref_non_finite))
+  pcl_ppss::tools::CloudAttributes test_attributes, ref_attributes;
+  if (!loadCloud (options.test_path, *test, test_non_finite, test_attributes) ||
+      !loadCloud (options.ref_path, *ref, ref_non_finite, ref_attributes))
     return EXIT_FAILURE;
   pcl_ppss::eval::TriangleMesh mesh;
   if (!options.mesh_path.empty () && !loadMesh (options.mesh_path, mesh))
@@ -306,8 +307,7 @@ main (int argc, char** argv)
     add ("coverage_mean", "%.6g", relative (coverage.mean));
     add ("coverage_max", "%.6g", relative (coverage.max));
   }
-  if (!addAttributeMeasures (options, add))
-    return EXIT_FAILURE;
+  addAttributeMeasures (test_attributes, ref_attributes, add);
   add ("test_points", "%zu", test->size ());
   add ("ref_points", "%zu", ref->size ());
   add ("non_finite_skipped", "%zu", test_non_finite + ref_non_finite);

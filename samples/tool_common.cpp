@@ -183,7 +183,8 @@ checkCoordinateRange (const std::string& path, const pcl::PointCloud<pcl::PointX
 } // namespace
 
 bool
-loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::size_t& non_finite)
+loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::size_t& non_finite,
+           pcl::PCLPointCloud2* blob_out)
 {
   non_finite = 0;
   cloud.clear ();
@@ -225,6 +226,8 @@ loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::
   }
   if (blob.width * blob.height > 0 && !coordinatesOf (path, blob, cloud))
     return false;
+  if (blob_out)
+    *blob_out = std::move (blob); // cloud holds the coordinates now: blob is not read again here
   const std::size_t before = cloud.size ();
   cloud.erase (
     std::remove_if (cloud.begin (), cloud.end (), [] (const pcl::PointXYZ& p) { return !pcl::isFinite (p); }),

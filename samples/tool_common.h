@@ -68,8 +68,10 @@ bool hasPcdDataLine (const std::string& path);
 
 /** \brief Load a PCD or PLY file's xyz into \a cloud and drop non-finite points.
  * Prints one clear error and returns false on a missing, unreadable or empty file.
- * \param[out] non_finite number of NaN/Inf points dropped */
-bool loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::size_t& non_finite);
+ * \param[out] non_finite number of NaN/Inf points dropped
+ * \param[out] blob_out when given, the file's fields as read (e.g. for its colour, attribute_fields.h) */
+bool loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::size_t& non_finite,
+                pcl::PCLPointCloud2* blob_out = nullptr);
 
 /** \brief \a path is a regular, readable file (not a directory, device, FIFO or socket, which would
  * make a reader fail, read forever or block); prints one error and returns false otherwise.
