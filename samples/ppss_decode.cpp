@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // ppss_decode: decode a .ppss stream (ppss_encode's output), or any prefix of one, to a point cloud.
 // The report goes to stderr; stdout gets one line of key=value pairs (for scripts).
+#include "attribute_fields.h"
 #include "stage_options.h"
 #include "tool_common.h"
 
@@ -25,7 +26,8 @@ printHelp (const char* name)
   print_info ("Usage: %s IN.ppss OUT [options]\n"
               "  Decodes the stream IN.ppss to the point cloud OUT (.pcd or .ply) with normals, curvature\n"
               "  and the fields level (0 = base set) and displacement. A stream cut short decodes to the\n"
-              "  complete levels it holds (the report says how many).\n"
+              "  complete levels it holds (the report says how many). A stream with colour or intensity\n"
+              "  (ppss_encode of a cloud with rgb/rgba or intensity) adds the field rgb or intensity.\n"
               "Options:\n"
               "  -level k      decode levels 0..k only (default: all)\n"
               "  -gains g0,g1,...  the band filter's level gains: scale the displacements of level i + 1 by g_i\n"
@@ -39,9 +41,11 @@ printHelp (const char* name)
               "  -plane_normals  skip the final pass (one more projection of every point onto the\n"
               "                decoded surface, about a third of the decoding): normals are then each\n"
               "                point's insertion plane's, curvature 0; positions are the same\n"
+              "  -geometry_only  skip the stream's colour or intensity (not decoded, not checked)\n"
               "  -threads n    worker threads, 0 = all cores (default 0); the output does not depend on it\n"
               "  -h, --help    this text\n"
-              "stdout: levels_decoded levels_in_stream truncated adaptive_levels points bytes_read decode_seconds\n",
+              "stdout: levels_decoded levels_in_stream truncated adaptive_levels points bytes_read attribute\n"
+              "  attribute_levels decode_seconds\n",
               name, pcl_ppss::tools::targetSpacingHelp ());
 }
 
@@ -75,7 +79,8 @@ main (int argc, char** argv)
   std::vector<std::string> flags = {"-level", "-threads", "-gains", "-adaptive", "-max_points"};
   flags.insert (flags.end (), pcl_ppss::tools::targetSpacingFlags ().begin (),
                 pcl_ppss::tools::targetSpacingFlags ().end ());
-  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, flags, {"-plane_normals"}, in_path, out_path))
+  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, flags, {"-plane_normals", "-geometry_only"}, in_path,
+                                             out_path))
     return EXIT_FAILURE;
   int level = -1, threads = 0, adaptive = -1;
   double max_points = 0.0;
@@ -96,6 +101,7 @@ main (int argc, char** argv)
   codec.setProgressCallback (pcl_ppss::tools::makeProgressPrinter ("ppss_decode"));
   codec.setLevelGains (gains);
   codec.setComputeNormals (find_switch (argc, argv, "-plane_normals") == 0);
+  codec.setKeepAttributes (find_switch (argc, argv, "-geometry_only") == 0);
   if (max_points > 0.0 && std::floor (max_points) != max_points)
   {
     print_error ("-max_points %g: expected a whole number.\n", max_points);
@@ -120,8 +126,17 @@ main (int argc, char** argv)
   if (s.truncated)
     print_warn (stderr, "%s is cut short: it holds %zu of its %d levels completely; decoded those.\n", in_path.c_str (),
                 s.levels.size (), s.levels_in_stream);
-  if (!pcl_ppss::tools::saveCloudAtomically (out_path, pcl_ppss::tools::levelCloud (hierarchy, cloud.size ())))
-    return EXIT_FAILURE;
+  const auto& attributes = codec.getDecodedAttributes ();
+  if (attributes.kind != pcl_ppss::codec::AttributeKind::None && attributes.values.size () < cloud.size ())
+    print_warn (stderr, "%s is cut inside an attribute chunk: %s for the first %zu points (levels 0..%d), 0 after.\n",
+                in_path.c_str (), pcl_ppss::tools::attributeKindName (attributes.kind), attributes.values.size (),
+                attributes.levels);
+  {
+    auto out = pcl_ppss::tools::levelCloud (hierarchy, cloud.size ());
+    if (!pcl_ppss::tools::appendDecodedAttributes (out, attributes) ||
+        !pcl_ppss::tools::saveCloudAtomically (out_path, out))
+      return EXIT_FAILURE;
+  }
   const std::size_t coded_levels = s.levels.size ();
   for (std::size_t i = coded_levels; i < hierarchy.statistics.size (); ++i)
   {
@@ -136,8 +151,8 @@ main (int argc, char** argv)
               adaptive > 0 ? (" + " + std::to_string (adaptive) + " adaptive").c_str () : "", cloud.size (),
               s.base_points, s.seconds, out_path.c_str ());
   std::printf ("levels_decoded=%zu levels_in_stream=%d truncated=%d adaptive_levels=%d points=%zu bytes_read=%zu "
-               "decode_seconds=%.3f\n",
+               "attribute=%s attribute_levels=%d decode_seconds=%.3f\n",
                coded_levels, s.levels_in_stream, s.truncated ? 1 : 0, adaptive, cloud.size (), s.total_bytes,
-               s.seconds);
+               pcl_ppss::tools::attributeKindName (attributes.kind), attributes.levels, s.seconds);
   return EXIT_SUCCESS;
 }

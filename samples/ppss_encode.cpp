@@ -2,6 +2,8 @@
 // ppss_encode: compress a point cloud into a progressive point set surface stream (.ppss):
 // a coded base set plus one quantized, entropy-coded displacement per inserted point (Sec. 5).
 // The report goes to stderr; stdout gets one line of key=value pairs (for scripts).
+#include "attribute_fields.h"
+#include "stage_options.h"
 #include "tool_common.h"
 
 #include <pcl_ppss/point_spacing.h>
@@ -10,6 +12,7 @@
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -44,14 +47,24 @@ printHelp (const char* name)
               "                  level, as in the paper)\n"
               "  -kernel k       weight of every fit: compact (default; format 3 or 2) or gaussian (the\n"
               "                  paper's; format 1, what release 0.1 wrote; uniform schedule only)\n"
+              "  -color_error y[,c]  colour bounds in 8-bit levels, whole numbers 0..127: luma, then chroma\n"
+              "                  (default %d,%d; c defaults to 2 y; 0,0 is lossless). IN's rgb or rgba is coded\n"
+              "                  (alpha is not); else its intensity\n"
+              "  -intensity_error e  bound on every decoded intensity, in its units (default 1/1000 of IN's\n"
+              "                  intensity range)\n"
+              "  -geometry_only  code xyz only\n"
               "  -threads n      worker threads, 0 = all cores (default 0); the stream does not depend on it\n"
               "  -h, --help      this text\n"
               "stdout: input_points output_points bytes header_bytes base_points base_bytes levels\n"
               "  level_points level_bytes bits_per_displacement (lists, one entry per level)\n"
               "  mean_bits_per_displacement bits_per_input_point bits_per_output_point error_bound\n"
               "  error_bound_abs base_error_abs displacement_step schedule spacing_bytes reference_width\n"
-              "  relative_noise rho0 width0 encode_seconds\n",
-              name, pcl_ppss::codec::default_base_width_over_spacing, pcl_ppss::codec::default_rho0_over_spacing);
+              "  relative_noise rho0 width0 attribute (color, intensity or none) attribute_bytes\n"
+              "  attribute_bits_per_input_point color_error intensity_error encode_seconds\n"
+              "Fields of IN other than x, y, z and the coded attribute are dropped, with a note on stderr.\n",
+              name, pcl_ppss::codec::default_base_width_over_spacing, pcl_ppss::codec::default_rho0_over_spacing,
+              pcl_ppss::PPSSCodec<pcl::PointXYZRGBA> ().getLumaError (),
+              pcl_ppss::PPSSCodec<pcl::PointXYZRGBA> ().getChromaError ());
 }
 
 template <typename F>
@@ -84,70 +97,111 @@ uniformLevelsFit (const pcl::PointCloud<pcl::PointXYZ>& cloud, int levels, doubl
     "-levels", levels, [&] (int l) { return n + scale * n * std::pow (4.0, l - 3) * 4.0 / 3.0; }, 300.0);
 }
 
-} // namespace
-
-int
-main (int argc, char** argv)
+/** \brief Everything the command line sets. */
+struct EncodeSettings
 {
-  if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
-    return exit_code;
   std::string in_path, out_path;
+  double error = 1e-4, base_error = 0.0, base_width = 0.0, rho = 0.0, reference_width = 0.0;
+  int levels = -1, order = 2, threads = 0;
+  std::string contexts = "neighbourhood", schedule;
+  pcl_ppss::mls::WeightKernel kernel = pcl_ppss::mls::WeightKernel::Compact;
+  int luma_error = 0, chroma_error = 0;
+  bool color_given = false, intensity_given = false, geometry_only = false;
+  double intensity_error = 0.0;
+};
+
+bool
+parseSettings (int argc, char** argv, EncodeSettings& o)
+{
   if (!pcl_ppss::tools::acceptRenamedFlags (argc, argv, {{"-radius", "-base_width"}}) ||
       !pcl_ppss::tools::inputAndOutputPaths (argc, argv,
                                              {"-error", "-base_error", "-levels", "-base_width", "-rho",
                                               "-reference_width", "-order", "-contexts", "-kernel", "-schedule",
-                                              "-threads"},
-                                             {}, in_path, out_path, ".ppss"))
-    return EXIT_FAILURE;
-  double error = 1e-4, base_error = 0.0, base_width = 0.0, rho = 0.0, reference_width = 0.0;
-  int levels = -1, order = 2, threads = 0;
-  if (!pcl_ppss::tools::parseDoubleOption (argc, argv, "-error", error, 1e-9, 0.5) ||
-      !pcl_ppss::tools::parseDoubleOption (argc, argv, "-base_error", base_error, 0.0, 0.5) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-levels", levels, 0, 16) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-order", order, 1, 4) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024) ||
-      !pcl_ppss::tools::parseWidthOption (argc, argv, "-base_width", base_width) ||
-      !pcl_ppss::tools::parseWidthOption (argc, argv, "-rho", rho) ||
-      !pcl_ppss::tools::parseWidthOption (argc, argv, "-reference_width", reference_width))
-    return EXIT_FAILURE;
-  std::string contexts = "neighbourhood";
-  pcl_ppss::mls::WeightKernel kernel = pcl_ppss::mls::WeightKernel::Compact;
-  if (!pcl_ppss::tools::parseChoiceOption (argc, argv, "-contexts", {"neighbourhood", "level"}, contexts) ||
-      !pcl_ppss::tools::parseKernelOption (argc, argv, kernel))
-    return EXIT_FAILURE;
+                                              "-threads", "-color_error", "-intensity_error"},
+                                             {"-geometry_only"}, o.in_path, o.out_path, ".ppss"))
+    return false;
+  if (!pcl_ppss::tools::parseDoubleOption (argc, argv, "-error", o.error, 1e-9, 0.5) ||
+      !pcl_ppss::tools::parseDoubleOption (argc, argv, "-base_error", o.base_error, 0.0, 0.5) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-levels", o.levels, 0, 16) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-order", o.order, 1, 4) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", o.threads, 0, 1024) ||
+      !pcl_ppss::tools::parseWidthOption (argc, argv, "-base_width", o.base_width) ||
+      !pcl_ppss::tools::parseWidthOption (argc, argv, "-rho", o.rho) ||
+      !pcl_ppss::tools::parseWidthOption (argc, argv, "-reference_width", o.reference_width) ||
+      !pcl_ppss::tools::parseChoiceOption (argc, argv, "-contexts", {"neighbourhood", "level"}, o.contexts) ||
+      !pcl_ppss::tools::parseKernelOption (argc, argv, o.kernel) ||
+      !pcl_ppss::tools::parseAttributeErrorOptions (argc, argv, o.luma_error, o.chroma_error, o.color_given,
+                                                    o.intensity_error, o.intensity_given))
+    return false;
+  o.geometry_only = find_switch (argc, argv, "-geometry_only") != 0;
   // The Gaussian kernel writes format 1, which has only the uniform schedule.
-  std::string schedule = kernel == pcl_ppss::mls::WeightKernel::Compact ? "local" : "uniform";
-  if (!pcl_ppss::tools::parseChoiceOption (argc, argv, "-schedule", {"local", "uniform"}, schedule))
-    return EXIT_FAILURE;
-  if (schedule == "local" && kernel != pcl_ppss::mls::WeightKernel::Compact)
+  o.schedule = o.kernel == pcl_ppss::mls::WeightKernel::Compact ? "local" : "uniform";
+  if (!pcl_ppss::tools::parseChoiceOption (argc, argv, "-schedule", {"local", "uniform"}, o.schedule))
+    return false;
+  if (o.schedule == "local" && o.kernel != pcl_ppss::mls::WeightKernel::Compact)
   {
     print_error ("-schedule local needs -kernel compact (format 1, the Gaussian's, has only the uniform schedule).\n");
-    return EXIT_FAILURE;
+    return false;
   }
+  return true;
+}
 
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  std::size_t non_finite = 0;
-  if (!pcl_ppss::tools::loadCloud (in_path, cloud, non_finite))
-    return EXIT_FAILURE;
+template <typename PointT>
+void
+configure (pcl_ppss::PPSSCodec<PointT>& codec, const EncodeSettings& o)
+{
+  codec.setErrorBound (o.error);
+  codec.setBaseErrorBound (o.base_error);
+  codec.setNumberOfLevels (o.levels);
+  codec.setBaseGaussianWidth (o.base_width);
+  codec.setSamplingInterval (o.rho);
+  codec.setReferenceGaussianWidth (o.reference_width);
+  codec.setPolynomialOrder (o.order);
+  codec.setWeightKernel (o.kernel);
+  codec.setLevelSchedule (o.schedule == "local" ? pcl_ppss::codec::LevelSchedule::Local
+                                                : pcl_ppss::codec::LevelSchedule::Uniform);
+  codec.setContextMode (o.contexts == "level" ? pcl_ppss::codec::ContextMode::PerLevel
+                                              : pcl_ppss::codec::ContextMode::Neighbourhood);
+  codec.setNumberOfThreads (static_cast<unsigned int> (o.threads));
+  if (o.color_given)
+    codec.setColorError (o.luma_error, o.chroma_error);
+  if (o.intensity_given)
+    codec.setIntensityError (o.intensity_error);
+}
 
-  if (schedule == "uniform" && !uniformLevelsFit (cloud, levels < 0 ? 3 : levels, rho))
-    return EXIT_FAILURE;
-  print_info (stderr, "Loaded %s: %zu points (%zu non-finite skipped).\n", in_path.c_str (), cloud.size (), non_finite);
+/** \brief \a xyz with the attribute \a rows (one per point: r, g, b or the intensity) in PointT's fields. */
+template <typename PointT>
+pcl::PointCloud<PointT>
+withAttributes (const pcl::PointCloud<pcl::PointXYZ>& xyz, const pcl_ppss::refine::AttributeTable& rows)
+{
+  pcl::PointCloud<PointT> out;
+  out.resize (xyz.size ());
+  for (std::size_t i = 0; i < xyz.size (); ++i)
+  {
+    out[i].x = xyz[i].x;
+    out[i].y = xyz[i].y;
+    out[i].z = xyz[i].z;
+    if constexpr (pcl::traits::has_color_v<PointT>)
+    {
+      out[i].r = static_cast<std::uint8_t> (rows.row (i)[0]);
+      out[i].g = static_cast<std::uint8_t> (rows.row (i)[1]);
+      out[i].b = static_cast<std::uint8_t> (rows.row (i)[2]);
+      out[i].a = 255;
+    }
+    if constexpr (pcl::traits::has_intensity_v<PointT>)
+      out[i].intensity = rows.row (i)[0];
+  }
+  return out;
+}
 
-  pcl_ppss::PPSSCodec<pcl::PointXYZ> codec;
-  codec.setErrorBound (error);
-  codec.setBaseErrorBound (base_error);
-  codec.setNumberOfLevels (levels);
-  codec.setBaseGaussianWidth (base_width);
-  codec.setSamplingInterval (rho);
-  codec.setReferenceGaussianWidth (reference_width);
-  codec.setPolynomialOrder (order);
-  codec.setWeightKernel (kernel);
-  codec.setLevelSchedule (schedule == "local" ? pcl_ppss::codec::LevelSchedule::Local
-                                              : pcl_ppss::codec::LevelSchedule::Uniform);
-  codec.setContextMode (contexts == "level" ? pcl_ppss::codec::ContextMode::PerLevel
-                                            : pcl_ppss::codec::ContextMode::Neighbourhood);
-  codec.setNumberOfThreads (static_cast<unsigned int> (threads));
+/** \brief Encodes \a cloud with PPSSCodec<PointT> into \a bytes; prints the error and returns false on failure. */
+template <typename PointT>
+bool
+encodeCloud (const EncodeSettings& o, const pcl::PointCloud<PointT>& cloud, std::string& bytes,
+             pcl_ppss::codec::CodecStatistics& statistics)
+{
+  pcl_ppss::PPSSCodec<PointT> codec;
+  configure (codec, o);
   const pcl_ppss::tools::ProgressPrinter progress ("ppss_encode");
   codec.setProgressCallback (progress.callback ());
   std::ostringstream stream;
@@ -158,17 +212,60 @@ main (int argc, char** argv)
   }
   if (!ok)
   {
-    print_error ("%s: %s.\n", in_path.c_str (), pcl_ppss::tools::withoutClassTag (codec.getErrorMessage ()).c_str ());
-    return EXIT_FAILURE;
+    print_error ("%s: %s.\n", o.in_path.c_str (), pcl_ppss::tools::withoutClassTag (codec.getErrorMessage ()).c_str ());
+    return false;
   }
-  const std::string bytes = stream.str ();
-  if (!pcl_ppss::tools::saveBytesAtomically (out_path, std::vector<std::uint8_t> (bytes.begin (), bytes.end ())))
-    return EXIT_FAILURE;
+  bytes = stream.str ();
+  statistics = codec.getStatistics ();
+  return true;
+}
 
-  const auto& s = codec.getStatistics ();
+/** \brief The attribute to code (none with -geometry_only), with one stderr line for every field the
+ * stream loses: never dropped silently. */
+pcl_ppss::codec::AttributeKind
+chooseAttribute (const EncodeSettings& o, const pcl::PCLPointCloud2& blob)
+{
+  const auto kind = o.geometry_only ? pcl_ppss::codec::AttributeKind::None : pcl_ppss::tools::codedAttributeOf (blob);
+  const auto lost = pcl_ppss::tools::uncodedFields (blob, kind);
+  std::string names;
+  for (const auto& name : lost)
+    names += (names.empty () ? "" : ", ") + name;
+  const bool normals = std::find (lost.begin (), lost.end (), "normal_x") != lost.end ();
+  if (!lost.empty ())
+    print_warn (stderr, "%s: fields not coded, dropped from the stream: %s%s.\n", o.in_path.c_str (), names.c_str (),
+                normals ? " (a decoder computes normals and curvature of its own)" : "");
+  if (kind == pcl_ppss::codec::AttributeKind::Color && pcl_ppss::tools::hasTranslucentPoints (blob))
+    print_warn (stderr, "%s: alpha is not coded: decoded points are opaque (alpha 255).\n", o.in_path.c_str ());
+  return kind;
+}
+
+/** \brief Encodes \a cloud with the attribute \a kind of \a blob, through PPSSCodec of the point type
+ * that holds it. */
+bool
+encodeWithAttribute (const EncodeSettings& o, const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                     const pcl::PCLPointCloud2& blob, pcl_ppss::codec::AttributeKind kind, std::string& bytes,
+                     pcl_ppss::codec::CodecStatistics& statistics)
+{
+  using pcl_ppss::codec::AttributeKind;
+  if (kind == AttributeKind::None)
+    return encodeCloud (o, cloud, bytes, statistics);
+  const auto rows = pcl_ppss::tools::attributeRowsOf (blob, kind);
+  if (rows.size () != cloud.size ())
+  {
+    print_error ("%s: %zu attribute rows for %zu finite points.\n", o.in_path.c_str (), rows.size (), cloud.size ());
+    return false;
+  }
+  if (kind == AttributeKind::Color)
+    return encodeCloud (o, withAttributes<pcl::PointXYZRGBA> (cloud, rows), bytes, statistics);
+  return encodeCloud (o, withAttributes<pcl::PointXYZI> (cloud, rows), bytes, statistics);
+}
+
+void
+printReport (const EncodeSettings& o, const std::string& bytes, const pcl_ppss::codec::CodecStatistics& s)
+{
   print_info (stderr,
               "Wrote %s: %zu bytes, %.3f bits per input point, %zu points decoded (%zu in the base set), %.2f s.\n",
-              out_path.c_str (), s.total_bytes, s.bits_per_input_point, s.output_points, s.base_points, s.seconds);
+              o.out_path.c_str (), s.total_bytes, s.bits_per_input_point, s.output_points, s.base_points, s.seconds);
   print_info (stderr, "  error bound %g x D = %g (step %g); base grid step %g\n", s.error_bound, s.guaranteed_error,
               s.displacement_step, s.grid_step);
   print_info (stderr, "  level  points    bytes     bits/displacement\n");
@@ -177,12 +274,26 @@ main (int argc, char** argv)
   for (std::size_t i = 0; i < s.levels.size (); ++i)
     print_info (stderr, "  %-6zu %-9zu %-9zu %.3f\n", i + 1, s.levels[i].points, s.levels[i].bytes,
                 s.levels[i].bits_per_displacement);
+  pcl_ppss::codec::StreamHeader header;
+  pcl_ppss::codec::CodecStatistics described;
+  std::string error;
+  const auto* data = reinterpret_cast<const std::uint8_t*> (bytes.data ());
+  pcl_ppss::codec::describeStream (data, bytes.size (), header, described, error);
+  const auto kind = static_cast<pcl_ppss::codec::AttributeKind> (header.flags);
+  const double attribute_bits = 8.0 * static_cast<double> (s.attribute_bytes) / static_cast<double> (s.input_points);
+  if (kind == pcl_ppss::codec::AttributeKind::Color)
+    print_info (stderr, "  colour: %zu bytes, %.3f bits per input point (luma within %u, chroma within %u levels)\n",
+                s.attribute_bytes, attribute_bits, header.luma_error, header.chroma_error);
+  else if (kind == pcl_ppss::codec::AttributeKind::Intensity)
+    print_info (stderr, "  intensity: %zu bytes, %.3f bits per input point (within %g)\n", s.attribute_bytes,
+                attribute_bits, header.intensity_error);
   std::printf (
     "input_points=%zu output_points=%zu bytes=%zu header_bytes=%zu base_points=%zu base_bytes=%zu levels=%zu "
     "level_points=%s level_bytes=%s bits_per_displacement=%s mean_bits_per_displacement=%.4f "
     "bits_per_input_point=%.4f bits_per_output_point=%.4f error_bound=%g error_bound_abs=%.9g "
     "base_error_abs=%.9g displacement_step=%.9g schedule=%s spacing_bytes=%zu reference_width=%.9g relative_noise=%.4f "
-    "rho0=%.9g width0=%.9g encode_seconds=%.3f\n",
+    "rho0=%.9g width0=%.9g attribute=%s attribute_bytes=%zu attribute_bits_per_input_point=%.4f color_error=%u,%u "
+    "intensity_error=%g encode_seconds=%.3f\n",
     s.input_points, s.output_points, s.total_bytes, s.header_bytes, s.base_points, s.base_bytes, s.levels.size (),
     joined (s, [] (const auto& l) { return std::to_string (l.points); }).c_str (),
     joined (s, [] (const auto& l) { return std::to_string (l.bytes); }).c_str (),
@@ -196,6 +307,37 @@ main (int argc, char** argv)
     s.mean_bits_per_displacement, s.bits_per_input_point, s.bits_per_output_point, s.error_bound, s.guaranteed_error,
     s.base_guaranteed_error, s.displacement_step, s.local_schedule ? "local" : "uniform", s.spacing_bytes,
     s.reference_width, s.relative_noise, s.levels.empty () ? 0.0 : s.levels.front ().rho,
-    s.levels.empty () ? 0.0 : s.levels.front ().h, s.seconds);
+    s.levels.empty () ? 0.0 : s.levels.front ().h, pcl_ppss::tools::attributeKindName (kind), s.attribute_bytes,
+    attribute_bits, header.luma_error, header.chroma_error, header.intensity_error, s.seconds);
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
+    return exit_code;
+  EncodeSettings o;
+  if (!parseSettings (argc, argv, o))
+    return EXIT_FAILURE;
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  pcl::PCLPointCloud2 blob;
+  std::size_t non_finite = 0;
+  if (!pcl_ppss::tools::loadCloud (o.in_path, cloud, non_finite, &blob))
+    return EXIT_FAILURE;
+  if (o.schedule == "uniform" && !uniformLevelsFit (cloud, o.levels < 0 ? 3 : o.levels, o.rho))
+    return EXIT_FAILURE;
+  print_info (stderr, "Loaded %s: %zu points (%zu non-finite skipped).\n", o.in_path.c_str (), cloud.size (),
+              non_finite);
+  const auto kind = chooseAttribute (o, blob);
+  std::string bytes;
+  pcl_ppss::codec::CodecStatistics statistics;
+  if (!encodeWithAttribute (o, cloud, blob, kind, bytes, statistics))
+    return EXIT_FAILURE;
+  blob = {};
+  if (!pcl_ppss::tools::saveBytesAtomically (o.out_path, std::vector<std::uint8_t> (bytes.begin (), bytes.end ())))
+    return EXIT_FAILURE;
+  printReport (o, bytes, statistics);
   return EXIT_SUCCESS;
 }

@@ -59,18 +59,38 @@ main (int argc, char** argv)
                  s.spacing_bytes);
   else
     std::printf ("  level schedule     uniform\n");
-  std::printf ("\n  level  points     bytes      bits/displacement  step        rho         h\n");
-  std::printf ("  0      %-10zu %-10zu %-18s -           -           -\n", s.base_points, s.base_bytes,
+  const auto kind = static_cast<pcl_ppss::codec::AttributeKind> (header.flags);
+  if (kind == pcl_ppss::codec::AttributeKind::Color)
+    std::printf ("  colour             YCoCg-R, luma within %u, chroma within %u levels: %zu bytes (%zu in the base "
+                 "set's chunk), %.3f bits per input point\n",
+                 header.luma_error, header.chroma_error, s.attribute_bytes, s.base_attribute_bytes,
+                 8.0 * static_cast<double> (s.attribute_bytes) /
+                   static_cast<double> (std::max<std::uint64_t> (header.input_points, 1)));
+  else if (kind == pcl_ppss::codec::AttributeKind::Intensity)
+    std::printf ("  intensity          within %g: %zu bytes (%zu in the base set's chunk), %.3f bits per input point\n",
+                 header.intensity_error, s.attribute_bytes, s.base_attribute_bytes,
+                 8.0 * static_cast<double> (s.attribute_bytes) /
+                   static_cast<double> (std::max<std::uint64_t> (header.input_points, 1)));
+  const bool attributes = kind != pcl_ppss::codec::AttributeKind::None;
+  std::printf ("\n  level  points     bytes      bits/displacement  step        rho         h%s\n",
+               attributes ? "           attribute bytes" : "");
+  const auto attribute_column = [attributes] (std::size_t bytes) {
+    return attributes ? " " + std::to_string (bytes) : std::string ();
+  };
+  std::printf ("  0      %-10zu %-10zu %-18s -           -           -%s%s\n", s.base_points, s.base_bytes,
                (std::to_string (8.0 * static_cast<double> (s.base_bytes) /
                                 static_cast<double> (std::max<std::size_t> (s.base_points, 1)))
                   .substr (0, 6) +
                 " /base pt")
-                 .c_str ());
+                 .c_str (),
+               attributes ? "          " : "", attribute_column (s.base_attribute_bytes).c_str ());
   for (std::size_t i = 0; i < s.levels.size (); ++i)
   {
     const auto& l = s.levels[i];
-    std::printf ("  %-6zu %-10zu %-10zu %-18.3f %-11.4g %-11.4g %.4g\n", i + 1, l.points, l.bytes,
-                 l.bits_per_displacement, header.displacement_step, l.rho, l.h);
+    std::printf (attributes ? "  %-6zu %-10zu %-10zu %-18.3f %-11.4g %-11.4g %-11.4g%s\n"
+                            : "  %-6zu %-10zu %-10zu %-18.3f %-11.4g %-11.4g %.4g%s\n",
+                 i + 1, l.points, l.bytes, l.bits_per_displacement, header.displacement_step, l.rho, l.h,
+                 attribute_column (l.attribute_bytes).c_str ());
   }
   std::printf ("\n  total: %zu points in %zu bytes: %.3f bits per input point, %.3f per point, %.3f per displacement\n",
                s.output_points, s.total_bytes, s.bits_per_input_point, s.bits_per_output_point,

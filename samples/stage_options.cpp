@@ -167,5 +167,36 @@ parseTargetSpacingOptions (int argc, char** argv, refine::TargetSpacing& target,
   return true;
 }
 
+bool
+parseAttributeErrorOptions (int argc, char** argv, int& luma, int& chroma, bool& color_given, double& intensity,
+                            bool& intensity_given)
+{
+  std::vector<double> bounds;
+  bool present = false;
+  if (!parseNumberList (argc, argv, "-color_error", 0, bounds, present))
+    return false;
+  if (present)
+  {
+    const bool whole = std::all_of (bounds.begin (), bounds.end (),
+                                    [] (double b) { return b >= 0.0 && b <= 127.0 && std::floor (b) == b; });
+    if (bounds.size () > 2 || !whole)
+    {
+      pcl::console::print_error ("-color_error: expected y or y,c, whole numbers of 8-bit levels in 0..127 (the "
+                                 "luma bound, then the chroma bound; 0,0 is lossless).\n");
+      return false;
+    }
+    luma = static_cast<int> (bounds[0]);
+    chroma = bounds.size () == 2 ? static_cast<int> (bounds[1]) : std::min (127, 2 * luma);
+    color_given = true;
+  }
+  if (pcl::console::find_argument (argc, argv, "-intensity_error") >= 0)
+  {
+    if (!parseDoubleOption (argc, argv, "-intensity_error", intensity, 1e-12, 1e20))
+      return false;
+    intensity_given = true;
+  }
+  return true;
+}
+
 } // namespace tools
 } // namespace pcl_ppss

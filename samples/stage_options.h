@@ -2,7 +2,8 @@
 /**
  * \file stage_options.h
  * \brief The command-line options of the refinement stages shared by ppss_refine, ppss_decode and
- * ppss_filter: the level gains (the band filter) and target spacings (adaptive refinement).
+ * ppss_filter: the level gains (the band filter) and target spacings (adaptive refinement); and
+ * ppss_encode's attribute bounds.
  */
 #pragma once
 
@@ -31,6 +32,13 @@ bool parseGainsOption (int argc, char** argv, std::vector<double>& gains);
  * Several: the finest at each place. \a target stays empty when none is given; \a description says
  * what was chosen. \return false (after printing an error) on a malformed or inconsistent option */
 bool parseTargetSpacingOptions (int argc, char** argv, refine::TargetSpacing& target, std::string& description);
+
+/** \brief ppss_encode's attribute bounds: -color_error y[,c] (integers 0..127, 8-bit levels: the luma
+ * bound, then the chroma bound, which defaults to 2 y) and -intensity_error e (> 0, in the
+ * intensity's units). Absent options leave their values (and \a *_given) unchanged.
+ * \return false (after printing an error) on a malformed value */
+bool parseAttributeErrorOptions (int argc, char** argv, int& luma, int& chroma, bool& color_given, double& intensity,
+                                 bool& intensity_given);
 
 } // namespace tools
 } // namespace pcl_ppss

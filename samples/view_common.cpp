@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "view_common.h"
 
+#include "attribute_fields.h"
+
 #include <pcl_ppss/ppss_codec.h>
 
 #include "tool_common.h"
@@ -125,13 +127,16 @@ loadForView (const std::string& path, const ViewLoadOptions& options)
   if (ext == ".ppss")
   {
     PPSSCodec<pcl::PointXYZ> codec;
+    codec.setKeepAttributes (true); // a colour stream's rgb, for -color rgb
     pcl::PointCloud<pcl::PointNormal> decoded;
     if (!decodeStreamFile (file, codec, decoded, level))
       return nullptr;
     if (codec.getStatistics ().truncated)
       pcl::console::print_warn ("%s is cut short: showing its %zu complete levels.\n", file.c_str (),
                                 codec.getStatistics ().levels.size ());
-    return pcl::make_shared<pcl::PCLPointCloud2> (levelCloud (codec.getHierarchy (), decoded.size ()));
+    auto cloud = pcl::make_shared<pcl::PCLPointCloud2> (levelCloud (codec.getHierarchy (), decoded.size ()));
+    appendDecodedAttributes (*cloud, codec.getDecodedAttributes ());
+    return cloud;
   }
   if (ext != ".pcd" && ext != ".ply")
   {

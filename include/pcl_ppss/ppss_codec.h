@@ -117,6 +117,16 @@ public:
   /** \brief Whether encode() codes the colour or intensity of a PointT that has one (format 4; default
    * true); false codes the geometry only. Colour wins when PointT has both. */
   void setCodeAttributes (bool code) { code_attributes_ = code; }
+  /** \brief Colour bounds of encode() (setColorError): luma, then chroma. */
+  int getLumaError () const { return static_cast<int> (encoder_.color_error); }
+  int getChromaError () const { return static_cast<int> (encoder_.chroma_error); }
+  /** \brief The intensity bound of encode() (setIntensityError; 0: derived from the input's range). */
+  double getIntensityError () const { return intensity_error_; }
+  /** \brief Whether decode() also decodes a stream's colour or intensity when PointOutT has no field for
+   * it (default false: the attribute chunks are then skipped), into getDecodedAttributes(); for callers
+   * that write the fields themselves, as the tools do into a pcl::PCLPointCloud2. */
+  void setKeepAttributes (bool keep) { keep_attributes_ = keep; }
+  bool getKeepAttributes () const { return keep_attributes_; }
   /** \brief decode() refuses streams announcing more points (default 2^26): a guard for untrusted input. */
   void setMaxDecodedPoints (std::size_t points) { decoder_.max_points = points; }
   std::size_t getMaxDecodedPoints () const { return decoder_.max_points; }
@@ -160,6 +170,10 @@ public:
   /** \brief Why the last encode() or decode() failed, "[pcl_ppss::PPSSCodec::decode] ..." (empty after a
    * success). */
   const std::string& getErrorMessage () const { return error_; }
+  /** \brief The colour or intensity rows of the last decode() (kind None when the stream has none, or
+   * when they were skipped: PointOutT without the field and setKeepAttributes (false)), or the
+   * encoder's reconstruction of them after encode(). */
+  const codec::DecodedAttributes& getDecodedAttributes () const { return attributes_; }
   /** \brief Non-finite points of the last encode()'s input, left out. */
   std::size_t getSkippedNonFiniteCount () const { return skipped_non_finite_; }
 
@@ -179,6 +193,8 @@ private:
   }();
   double intensity_error_ = 0.0;
   bool code_attributes_ = true;
+  bool keep_attributes_ = false;
+  codec::DecodedAttributes attributes_;
   codec::DecoderOptions decoder_;
   codec::CodecStatistics statistics_;
   refine::Hierarchy hierarchy_;

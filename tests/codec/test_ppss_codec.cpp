@@ -410,3 +410,102 @@ TEST (PPSSCodec, ColouredAndIntensityCloudsKeepTheirAttributes)
   ASSERT_TRUE (plain.encode (colored, stream)) << plain.getErrorMessage ();
   EXPECT_EQ (plain.getStatistics ().attribute_bytes, 0u);
 }
+
+namespace {
+
+/** \brief \a n jittered points on the unit sphere with a colour ramp in z (alpha \a alpha where the
+ * type has one) or an intensity ramp in x. */
+template <typename PointT>
+pcl::PointCloud<PointT>
+attributedSphere (int n, std::uint8_t alpha = 255)
+{
+  std::mt19937_64 rng (11);
+  std::normal_distribution<double> normal (0.0, 1.0);
+  pcl::PointCloud<PointT> cloud;
+  for (int k = 0; k < n; ++k)
+  {
+    Eigen::Vector3d d (normal (rng), normal (rng), normal (rng));
+    d.normalize ();
+    PointT p;
+    p.x = float (d.x ()), p.y = float (d.y ()), p.z = float (d.z ());
+    if constexpr (pcl::traits::has_color_v<PointT>)
+    {
+      p.r = std::uint8_t (std::lround (127.5 * (1.0 + d.z ())));
+      p.g = 40;
+      p.b = std::uint8_t (255 - p.r);
+      p.a = alpha;
+    }
+    if constexpr (pcl::traits::has_intensity_v<PointT>)
+      p.intensity = float (500.0 + 100.0 * d.x ());
+    cloud.push_back (p);
+  }
+  return cloud;
+}
+
+} // namespace
+
+TEST (PPSSCodec, KeptAttributesAreTheEncodersReconstructionInEveryPointType)
+{
+  // PointXYZRGBA in (alpha not coded), then PointNormal (without and with setKeepAttributes),
+  // PointXYZRGBA and PointXYZRGBNormal out: every decode gives the encoder's rows, in its fields.
+  const auto colored = attributedSphere<pcl::PointXYZRGBA> (4000, 7);
+  PPSSCodec<pcl::PointXYZRGBA> codec;
+  codec.setErrorBound (1e-3);
+  std::vector<std::uint8_t> stream;
+  ASSERT_TRUE (codec.encode (colored, stream)) << codec.getErrorMessage ();
+  const codec::DecodedAttributes reconstruction = codec.getDecodedAttributes ();
+  ASSERT_EQ (reconstruction.kind, codec::AttributeKind::Color);
+  ASSERT_EQ (reconstruction.values.size (), codec.getHierarchy ().points.size ());
+
+  pcl::PointCloud<pcl::PointNormal> plain;
+  ASSERT_TRUE (codec.decode (stream.data (), stream.size (), plain));
+  EXPECT_EQ (codec.getDecodedAttributes ().kind, codec::AttributeKind::None) << "skipped without a field";
+  codec.setKeepAttributes (true);
+  ASSERT_TRUE (codec.decode (stream.data (), stream.size (), plain));
+  EXPECT_EQ (codec.getDecodedAttributes ().kind, codec::AttributeKind::Color);
+  EXPECT_EQ (codec.getDecodedAttributes ().values.values, reconstruction.values.values);
+
+  pcl::PointCloud<pcl::PointXYZRGBA> rgba;
+  pcl::PointCloud<pcl::PointXYZRGBNormal> rgb_normal;
+  ASSERT_TRUE (codec.decode (stream.data (), stream.size (), rgba));
+  ASSERT_TRUE (codec.decode (stream.data (), stream.size (), rgb_normal));
+  ASSERT_EQ (rgba.size (), reconstruction.values.size ());
+  ASSERT_EQ (rgb_normal.size (), rgba.size ());
+  for (std::size_t k = 0; k < rgba.size (); ++k)
+  {
+    const float* row = reconstruction.values.row (k);
+    ASSERT_EQ (rgba[k].r, detail::colorChannel (row[0])) << k;
+    ASSERT_EQ (rgba[k].g, detail::colorChannel (row[1])) << k;
+    ASSERT_EQ (rgba[k].b, detail::colorChannel (row[2])) << k;
+    ASSERT_EQ (rgba[k].a, 255) << "alpha is not coded: decoded opaque";
+    ASSERT_EQ (rgb_normal[k].rgba & 0xffffffu, rgba[k].rgba & 0xffffffu) << k;
+    ASSERT_EQ (rgb_normal[k].getVector3fMap (), rgba[k].getVector3fMap ()) << k;
+  }
+}
+
+TEST (PPSSCodec, IntensityThroughPointXYZINormalAndPointXYZI)
+{
+  const auto intense = attributedSphere<pcl::PointXYZINormal> (4000);
+  PPSSCodec<pcl::PointXYZINormal> codec;
+  codec.setErrorBound (1e-3);
+  codec.setIntensityError (0.5);
+  EXPECT_EQ (codec.getIntensityError (), 0.5);
+  std::vector<std::uint8_t> stream;
+  ASSERT_TRUE (codec.encode (intense, stream)) << codec.getErrorMessage ();
+  const codec::DecodedAttributes reconstruction = codec.getDecodedAttributes ();
+  ASSERT_EQ (reconstruction.kind, codec::AttributeKind::Intensity);
+  pcl::PointCloud<pcl::PointXYZINormal> with_normals;
+  pcl::PointCloud<pcl::PointXYZI> without;
+  ASSERT_TRUE (codec.decode (stream.data (), stream.size (), with_normals));
+  ASSERT_TRUE (codec.decode (stream.data (), stream.size (), without));
+  ASSERT_EQ (with_normals.size (), reconstruction.values.size ());
+  ASSERT_EQ (without.size (), with_normals.size ());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < without.size (); ++k)
+  {
+    ASSERT_EQ (with_normals[k].intensity, reconstruction.values.row (k)[0]) << k;
+    ASSERT_EQ (without[k].intensity, with_normals[k].intensity) << k;
+    worst = std::max (worst, std::abs (without[k].intensity - (500.0 + 100.0 * without[k].x)));
+  }
+  EXPECT_LT (worst, 8.0); // the bound 0.5, plus 100 per unit over the nearest input point's offset
+}

@@ -64,6 +64,14 @@ foreach(case help missing_input garbage_input bad_output_extension bad_options m
   set_tests_properties(tools.ppss_codec.${case} PROPERTIES TIMEOUT 300 LABELS tools)
 endforeach()
 
+foreach(case color_roundtrip translucent ply_color intensity_roundtrip geometry_only info cut_and_corrupt
+             bad_attribute_options)
+  add_test(NAME tools.ppss_attributes.${case}
+    COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/ppss_attribute_cases.sh ${case}
+            $<TARGET_FILE:ppss_encode> $<TARGET_FILE:ppss_decode> $<TARGET_FILE:ppss_info>)
+  set_tests_properties(tools.ppss_attributes.${case} PROPERTIES TIMEOUT 300 LABELS tools)
+endforeach()
+
 foreach(case help bad_options stream_gains cloud_input decode_adaptive refine_adaptive)
   add_test(NAME tools.stages.${case}
     COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/ppss_filter_cases.sh ${case}

@@ -42,7 +42,8 @@ pcl_ppss::PPSSCodec<PointT>::encode (const PointCloud& cloud, std::vector<std::u
   }
   codec::EncoderOptions options = encoder_;
   collectAttributes (cloud, options);
-  if (!codec::encodePointSet (points, options, stream, hierarchy_, statistics_, error_))
+  attributes_ = codec::DecodedAttributes ();
+  if (!codec::encodePointSet (points, options, stream, hierarchy_, attributes_, statistics_, error_))
   {
     stream.clear ();
     reportError ("encode");
@@ -110,6 +111,7 @@ pcl_ppss::PPSSCodec<PointT>::decode (std::istream& in, pcl::PointCloud<PointOutT
   {
     error_ = "reading the stream failed";
     hierarchy_.clear ();
+    attributes_ = codec::DecodedAttributes ();
     out.clear ();
     reportError ("decode");
     return false;
@@ -125,6 +127,7 @@ pcl_ppss::PPSSCodec<PointT>::decode (const std::uint8_t* data, std::size_t size,
 {
   error_.clear ();
   hierarchy_.clear ();
+  attributes_ = codec::DecodedAttributes ();
   out.clear ();
   if (data == nullptr && size > 0)
   {
@@ -135,17 +138,17 @@ pcl_ppss::PPSSCodec<PointT>::decode (const std::uint8_t* data, std::size_t size,
   codec::DecoderOptions options = decoder_;
   options.max_level = max_level;
   constexpr bool wants_attributes = detail::attributeChannels<PointOutT> () > 0;
-  options.geometry_only = options.geometry_only || !wants_attributes;
-  codec::DecodedAttributes attributes;
-  if (!codec::decodePointSet (data, size, options, hierarchy_, attributes, statistics_, error_))
+  options.geometry_only = options.geometry_only || !(wants_attributes || keep_attributes_);
+  if (!codec::decodePointSet (data, size, options, hierarchy_, attributes_, statistics_, error_))
   {
     reportError ("decode");
     hierarchy_.clear ();
+    attributes_ = codec::DecodedAttributes ();
     return false;
   }
   hierarchyToCloud (hierarchy_, out);
   if constexpr (wants_attributes)
-    writeDecodedAttributes (attributes, out);
+    writeDecodedAttributes (attributes_, out);
   return true;
 }
 
