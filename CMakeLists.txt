@@ -18,6 +18,7 @@ include(CMakePackageConfigHelpers)
 option(BUILD_SHARED_LIBS "Build pcl_ppss as a shared library" ON)
 option(PCL_PPSS_BUILD_SAMPLES "Build the command-line tools under samples/" ON)
 option(PCL_PPSS_BUILD_BENCH "Build the benchmarks under bench/" ON)
+option(PCL_PPSS_BUILD_PYTHON "Build the Python package under python/ (needs pybind11-dev)" ON)
 set(PCL_PPSS_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data" CACHE PATH "Bundled models used by tests and benchmarks")
 
 # Components the library links (kept in one list: the package config repeats it for users). No
@@ -109,6 +110,9 @@ if(BUILD_TESTING)
 endif()
 if(PCL_PPSS_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(PCL_PPSS_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # ---------------------------------------------------------------------------------------------- install

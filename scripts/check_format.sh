@@ -37,7 +37,7 @@ if [[ ! -f "$root/.clang-format" ]]; then
 fi
 
 dirs=()
-for d in include src samples tests fuzz bench; do
+for d in include src samples tests fuzz bench python; do
   [[ -d "$root/$d" ]] && dirs+=("$d")
 done
 mapfile -d '' files < <(cd "$root" && find "${dirs[@]}" \

@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Find functions over the house's size limits.
 
-Every function defined in include/ and src/ may have at most 80 lines, every tool main in samples/
+Every function defined in include/, src/ and python/src/ may have at most 80 lines, every tool main in samples/
 at most 120. A function's lines are counted as clang-tidy's readability-function-size counts them:
 the line of the closing brace of its body minus the line of the opening brace (blank lines and
 comments included).
@@ -27,7 +27,7 @@ import os
 import re
 import sys
 
-LIBRARY_DIRS = ("include", "src")
+LIBRARY_DIRS = ("include", "src", "python/src")
 TOOL_DIRS = ("samples",)
 LIBRARY_LIMIT = 80
 TOOL_MAIN_LIMIT = 120

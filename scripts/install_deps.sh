@@ -34,6 +34,10 @@ PACKAGES=(
   python3-matplotlib
   # the layout check of the C++ sources (scripts/check_format.sh: the test style.clang_format)
   clang-format
+  # the Python package (python/): pybind11, the interpreter's headers, and pytest for its tests
+  pybind11-dev
+  python3-dev
+  python3-pytest
   # tests and benchmarks
   libgtest-dev
   libgmock-dev

@@ -4,8 +4,9 @@
 # The pictures of README.md and docs/RESULTS.md, from the bunny: its PPSS stream decoded level by level (the paper's Fig. 7),
 # the displacement magnitudes of the last level (Fig. 4), the stream filtered by level gains (fine
 # bands removed / kept / doubled, coloured by mean curvature) and decoded with two view-dependent
-# levels for an eye in front of its face (coloured by level), rendered off-screen by ppss_view (under
-# xvfb-run when there is no display). Writes docs/images/*.png; the stream and clouds go to out/.
+# levels for an eye in front of its face (coloured by level); and the two RGB-D frames of data/ decoded
+# at levels 1, 2 and 3 in their coded colour. Rendered off-screen by ppss_view (under xvfb-run when
+# there is no display). Writes docs/images/*.png; the streams and clouds go to out/.
 #
 #   bash scripts/make_pictures.sh      (after scripts/build.sh)
 set -euo pipefail
@@ -38,5 +39,12 @@ view out/bunny_smoothed.pcd out/bunny_plain.pcd out/bunny_enhanced.pcd -color cu
   >/dev/null
 view out/bunny_view.pcd -color level -screenshot docs/images/bunny_adaptive.png -size 900x640 \
   -camera 0,10,1.2 -point_size 1
+# The RGB-D frames, seen from just behind the sensor (at the origin, looking along +z, y down).
+for frame in kinect_table_scene rgbd_learn10; do
+  "$BUILD/samples/ppss_encode" "data/$frame.pcd" "out/$frame.ppss" >/dev/null
+  view "out/$frame.ppss@1" "out/$frame.ppss@2" "out/$frame.ppss@3" -color rgb \
+    -screenshot "docs/images/${frame}_color_levels.png" -size 1500x420 \
+    -camera "0.01,100/0.13,-0.17,1.6/0.13,-0.17,-0.1/0,-1,0/0.75" -point_size 2
+done
 echo "[make_pictures] wrote docs/images/bunny_levels.png, bunny_displacement.png, bunny_filtered.png," \
-  "bunny_adaptive.png"
+  "bunny_adaptive.png, kinect_table_scene_color_levels.png, rgbd_learn10_color_levels.png"

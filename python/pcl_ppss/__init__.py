@@ -1,0 +1,17 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Progressive point set surfaces (Fleishman, Cohen-Or, Alexa, Silva 2003) on numpy arrays.
+
+    import numpy as np, pcl_ppss
+    points = np.loadtxt("cloud.xyz", dtype=np.float32)           # (N, 3)
+    stream = pcl_ppss.encode(points, error=1e-4)                  # bytes
+    print(pcl_ppss.stream_info(stream)["levels"])                 # per-level sizes
+    coarse = pcl_ppss.decode(stream, max_level=1)["points"]       # levels 0..1
+
+Every function takes keyword options, releases the GIL during its work, calls progress(done, total)
+now and then when given one (returning False cancels), and raises ValueError on malformed arrays and
+RuntimeError with the library's message when the work fails.
+"""
+from ._pcl_ppss import decode, encode, refine, sample_base, smooth, stream_info
+
+__all__ = ["smooth", "sample_base", "refine", "encode", "decode", "stream_info"]
+__version__ = "@PROJECT_VERSION@"

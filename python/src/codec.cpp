@@ -1,0 +1,157 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// encode, decode and stream_info of the Python module: PPSSCodec and codec::describeStream.
+#include "progress.h"
+#include "stages.h"
+
+#include <pcl_ppss/ppss_codec.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace pcl_ppss {
+namespace python {
+
+namespace {
+
+/** \a xyz with the rows of \a table (r, g, b or an intensity) in PointT's fields. */
+template <typename PointT>
+pcl::PointCloud<PointT>
+attributedCloud (const pcl::PointCloud<pcl::PointXYZ>& xyz, const refine::AttributeTable& table)
+{
+  pcl::PointCloud<PointT> out;
+  out.resize (xyz.size ());
+  for (std::size_t i = 0; i < xyz.size (); ++i)
+  {
+    out[i].x = xyz[i].x, out[i].y = xyz[i].y, out[i].z = xyz[i].z;
+    if constexpr (pcl::traits::has_color_v<PointT>)
+    {
+      out[i].r = detail::colorChannel (table.row (i)[0]);
+      out[i].g = detail::colorChannel (table.row (i)[1]);
+      out[i].b = detail::colorChannel (table.row (i)[2]);
+      out[i].a = 255;
+    }
+    if constexpr (pcl::traits::has_intensity_v<PointT>)
+      out[i].intensity = table.row (i)[0];
+  }
+  return out;
+}
+
+template <typename PointT>
+py::bytes
+encodeCloud (const pcl::PointCloud<PointT>& cloud, const EncodeOptions& options, py::object progress)
+{
+  PythonProgress report (std::move (progress));
+  PPSSCodec<PointT> codec;
+  codec.setErrorBound (options.error);
+  codec.setNumberOfLevels (options.levels);
+  codec.setColorError (options.luma_error, options.chroma_error);
+  codec.setIntensityError (options.intensity_error);
+  codec.setNumberOfThreads (options.threads);
+  codec.setProgressCallback (report.callback ());
+  std::vector<std::uint8_t> stream;
+  bool ok;
+  {
+    py::gil_scoped_release release;
+    const QuietConsole quiet;
+    ok = codec.encode (cloud, stream);
+  }
+  report.rethrow ();
+  if (report.cancelled ())
+    throw std::runtime_error ("cancelled by the progress callback");
+  if (!ok)
+    throw std::runtime_error (codec.getErrorMessage ());
+  return py::bytes (reinterpret_cast<const char*> (stream.data ()), stream.size ());
+}
+
+} // namespace
+
+py::bytes
+encode (const PointArray& points, const std::optional<py::array>& colors, const std::optional<py::array>& intensity,
+        const EncodeOptions& options, py::object progress)
+{
+  const auto cloud = toCloud (points, "points");
+  if (colors && intensity)
+    throw py::value_error ("a stream holds one attribute: give colors or intensity, not both");
+  if (colors)
+    return encodeCloud (attributedCloud<pcl::PointXYZRGBA> (*cloud, colorRows (*colors, cloud->size ())), options,
+                        std::move (progress));
+  if (intensity)
+    return encodeCloud (attributedCloud<pcl::PointXYZI> (*cloud, intensityRows (*intensity, cloud->size ())), options,
+                        std::move (progress));
+  return encodeCloud (*cloud, options, std::move (progress));
+}
+
+py::dict
+decode (const py::bytes& data, int max_level, const std::vector<double>& gains, bool geometry_only,
+        unsigned int threads, py::object progress)
+{
+  const std::string_view bytes = data; // the bytes object's own buffer (kept alive by the caller)
+  PythonProgress report (std::move (progress));
+  PPSSCodec<pcl::PointXYZ> codec;
+  codec.setLevelGains (gains);
+  codec.setKeepAttributes (!geometry_only);
+  codec.setNumberOfThreads (threads);
+  codec.setProgressCallback (report.callback ());
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  bool ok;
+  {
+    py::gil_scoped_release release;
+    const QuietConsole quiet;
+    ok = codec.decode (reinterpret_cast<const std::uint8_t*> (bytes.data ()), bytes.size (), cloud, max_level);
+  }
+  report.rethrow ();
+  if (report.cancelled ())
+    throw std::runtime_error ("cancelled by the progress callback");
+  if (!ok)
+    throw std::runtime_error (codec.getErrorMessage ());
+  py::dict result = hierarchyArrays (codec.getHierarchy (), cloud.size ());
+  addAttributeArrays (codec.getDecodedAttributes (), result);
+  const auto& s = codec.getStatistics ();
+  result["levels_decoded"] = s.levels.size ();
+  result["levels_in_stream"] = s.levels_in_stream;
+  result["truncated"] = s.truncated;
+  return result;
+}
+
+py::dict
+streamInfo (const py::bytes& data)
+{
+  const std::string_view bytes = data;
+  codec::StreamHeader header;
+  codec::CodecStatistics s;
+  std::string error;
+  if (!codec::describeStream (reinterpret_cast<const std::uint8_t*> (bytes.data ()), bytes.size (), header, s, error))
+    throw std::runtime_error (error);
+  py::list levels;
+  for (const auto& l : s.levels)
+  {
+    py::dict level;
+    level["points"] = l.points;
+    level["bytes"] = l.bytes;
+    level["attribute_bytes"] = l.attribute_bytes;
+    level["rho"] = l.rho;
+    level["h"] = l.h;
+    levels.append (level);
+  }
+  const auto kind = static_cast<codec::AttributeKind> (header.flags);
+  py::dict info;
+  info["version"] = header.version;
+  info["input_points"] = header.input_points;
+  info["bytes"] = bytes.size ();
+  info["diagonal"] = header.diagonal ();
+  info["error_bound"] = header.error_bound;
+  info["base_points"] = s.base_points;
+  info["base_bytes"] = s.base_bytes;
+  info["attribute"] = kind == codec::AttributeKind::Color       ? "color"
+                      : kind == codec::AttributeKind::Intensity ? "intensity"
+                                                                : "none";
+  info["attribute_bytes"] = s.attribute_bytes;
+  info["levels"] = levels;
+  info["levels_in_stream"] = s.levels_in_stream;
+  info["truncated"] = s.truncated;
+  info["output_points"] = s.output_points;
+  return info;
+}
+
+} // namespace python
+} // namespace pcl_ppss

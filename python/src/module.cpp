@@ -1,0 +1,84 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The pcl_ppss Python module (_pcl_ppss): numpy arrays in and out of pcl_ppss's PCL stages. Errors
+// are exceptions with the C++ message; long work runs without the GIL; progress(done, total) is
+// called now and then, and returning False cancels.
+#include "stages.h"
+
+#include <pybind11/stl.h>
+
+namespace py = pybind11;
+using namespace pcl_ppss::python;
+
+namespace {
+
+void
+defineStages (py::module_& m)
+{
+  m.def ("smooth", &smooth, py::arg ("points"), py::kw_only (), py::arg ("width") = 0.0, py::arg ("order") = 2,
+         py::arg ("threads") = 0u, py::arg ("progress") = py::none (),
+         "Projects every point onto the cloud's own MLS surface (MLSSmoothing). width: the Gaussian width h "
+         "(0: twice the mean spacing). Returns a dict of points, normals, curvature, indices (of the input "
+         "point of each output point) and the width used.");
+  m.def ("sample_base", &sampleBase, py::arg ("points"), py::kw_only (), py::arg ("width") = 0.0,
+         py::arg ("max_normal_deviation") = 0.01, py::arg ("seed") = std::uint64_t{0x5eed}, py::arg ("threads") = 0u,
+         py::arg ("progress") = py::none (),
+         "The base point set of the cloud (PPSSBaseSampler, Sec. 4.2): the indices of the chosen points, in the "
+         "order they were chosen.");
+  m.def (
+    "refine",
+    [] (const PointArray& base, std::optional<PointArray> reference, int levels, double rho, double width,
+        double reference_width, std::vector<double> gains, double target_spacing,
+        std::optional<std::array<double, 3>> view_point, double view_angle, unsigned int threads, py::object progress) {
+      RefineOptions o;
+      o.levels = levels, o.rho = rho, o.width = width, o.reference_width = reference_width;
+      o.gains = std::move (gains), o.target_spacing = target_spacing, o.view_point = view_point;
+      o.view_angle = view_angle, o.threads = threads;
+      return refine (base, reference, o, std::move (progress));
+    },
+    py::arg ("base"), py::arg ("reference") = py::none (), py::kw_only (), py::arg ("levels") = 3,
+    py::arg ("rho") = 0.0, py::arg ("width") = 0.0, py::arg ("reference_width") = 0.0,
+    py::arg ("gains") = std::vector<double> (), py::arg ("target_spacing") = 0.0, py::arg ("view_point") = py::none (),
+    py::arg ("view_angle") = 0.002, py::arg ("threads") = 0u, py::arg ("progress") = py::none (),
+    "Levels of points inserted on the base set's MLS surface (PPSSRefiner), each displaced towards the "
+    "reference's MLS surface when one is given. gains: the band filter's level gains. target_spacing > 0: "
+    "refine only where the levels are coarser than it; view_point (x, y, z): only where the spacing is above "
+    "view_angle x the distance to it. Returns a dict of points, normals, curvature, levels and displacements.");
+}
+
+void
+defineCodec (py::module_& m)
+{
+  m.def (
+    "encode",
+    [] (const PointArray& points, std::optional<py::array> colors, std::optional<py::array> intensity, double error,
+        int levels, std::array<int, 2> color_error, double intensity_error, unsigned int threads, py::object progress) {
+      EncodeOptions o;
+      o.error = error, o.levels = levels, o.luma_error = color_error[0], o.chroma_error = color_error[1];
+      o.intensity_error = intensity_error, o.threads = threads;
+      return encode (points, colors, intensity, o, std::move (progress));
+    },
+    py::arg ("points"), py::kw_only (), py::arg ("colors") = py::none (), py::arg ("intensity") = py::none (),
+    py::arg ("error") = 1e-4, py::arg ("levels") = -1, py::arg ("color_error") = std::array<int, 2>{2, 4},
+    py::arg ("intensity_error") = 0.0, py::arg ("threads") = 0u, py::arg ("progress") = py::none (),
+    "A .ppss stream of the points (PPSSCodec), as bytes. error: the displacement bound, a fraction of the "
+    "bounding-box diagonal. colors (N, 3) of 0..255 or intensity (N): coded with the points (format 4) within "
+    "color_error (luma, chroma) 8-bit levels or intensity_error (0: 1/1000 of the range).");
+  m.def ("decode", &decode, py::arg ("data"), py::kw_only (), py::arg ("max_level") = -1,
+         py::arg ("gains") = std::vector<double> (), py::arg ("geometry_only") = false, py::arg ("threads") = 0u,
+         py::arg ("progress") = py::none (),
+         "Levels 0..max_level (-1: all) of a stream, or of a prefix of one: a dict of points, normals, curvature, "
+         "levels and displacements, with colors (N, 3) uint8 or intensity (N) when the stream has them (and "
+         "geometry_only is False), and levels_decoded, levels_in_stream, truncated.");
+  m.def ("stream_info", &streamInfo, py::arg ("data"),
+         "The header and the per-level sizes of a stream, without decoding it (what ppss_info prints).");
+}
+
+} // namespace
+
+PYBIND11_MODULE (_pcl_ppss, m)
+{
+  m.doc () = "Progressive point set surfaces (Fleishman et al. 2003) on numpy arrays: MLS smoothing, the "
+             "base set, refinement levels, and the .ppss codec.";
+  defineStages (m);
+  defineCodec (m);
+}

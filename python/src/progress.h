@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * \file progress.h
+ * \brief A Python progress callback as a pcl_ppss::ProgressCallback that may be called from any thread
+ * while the GIL is released: it takes the GIL, calls fn(done, total), and cancels the work when the
+ * callable returns False or raises (the exception is kept and raised again when the work returns).
+ */
+#pragma once
+
+#include <pcl_ppss/common/progress.h>
+
+#include <pybind11/pybind11.h>
+
+#include <memory>
+
+namespace pcl_ppss {
+namespace python {
+
+namespace py = pybind11;
+
+class PythonProgress
+{
+public:
+  /** \brief \a callable: None, or fn(done, total) -> bool or None (None goes on). */
+  explicit PythonProgress (py::object callable);
+  /** \brief The callback for the C++ side (empty when the callable is None). */
+  ProgressCallback callback ();
+  /** \brief Raises the callable's exception, if it raised one (call with the GIL held). */
+  void rethrow ();
+  /** \brief Whether the callable asked to cancel (returned False). */
+  bool cancelled () const;
+
+private:
+  struct State;
+  std::shared_ptr<State> state_;
+};
+
+} // namespace python
+} // namespace pcl_ppss
