@@ -78,6 +78,8 @@ add_library(pcl_ppss
   src/codec/attribute_coder.cpp
   src/codec/stream_format.cpp
   src/codec/stream_codec.cpp
+  src/codec/tiling.cpp
+  src/codec/tile_container.cpp
 )
 add_library(pcl_ppss::pcl_ppss ALIAS pcl_ppss)
 generate_export_header(pcl_ppss

@@ -3,7 +3,8 @@ add_library(pcl_ppss_tool_common STATIC tool_common.cpp tool_files.cpp stage_opt
 target_link_libraries(pcl_ppss_tool_common PUBLIC pcl_ppss pcl_io)
 target_include_directories(pcl_ppss_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-foreach(tool ppss_smooth ppss_error ppss_base ppss_refine ppss_encode ppss_decode ppss_info ppss_filter)
+foreach(tool ppss_smooth ppss_error ppss_base ppss_refine ppss_encode ppss_decode ppss_info ppss_filter
+             ppss_tile_encode ppss_tile_decode)
   add_executable(${tool} ${tool}.cpp)
   target_link_libraries(${tool} PRIVATE pcl_ppss_tool_common)
   install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -3,39 +3,30 @@
 #include "tool_common.h"
 
 #include <pcl_ppss/codec/stream_codec.h>
+#include <pcl_ppss/codec/tile_container.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
 
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <string>
 
 using namespace pcl::console;
 
-int
-main (int argc, char** argv)
+namespace {
+
+/** \brief The stream's header lines; false (error printed) when describeStream refuses it. */
+bool
+printStreamHeader (const std::string& path, const std::vector<std::uint8_t>& bytes,
+                   pcl_ppss::codec::StreamHeader& header, pcl_ppss::codec::CodecStatistics& s)
 {
-  if (argc != 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
-  {
-    print_info ("Usage: %s IN.ppss\n"
-                "  Prints the header of the stream IN.ppss and a table of its levels: points, bytes, bits\n"
-                "  per displacement, sampling interval rho and width h. Checks every chunk's CRC-32; does\n"
-                "  not decode.\n",
-                argv[0]);
-    return argc == 2 ? EXIT_SUCCESS : EXIT_FAILURE;
-  }
-  const std::string path = argv[1];
-  std::vector<std::uint8_t> bytes;
-  if (!pcl_ppss::tools::readFileBytes (path, bytes))
-    return EXIT_FAILURE;
-  pcl_ppss::codec::StreamHeader header;
-  pcl_ppss::codec::CodecStatistics s;
   std::string error;
   if (!pcl_ppss::codec::describeStream (bytes.data (), bytes.size (), header, s, error))
   {
     print_error ("%s: %s.\n", path.c_str (), error.c_str ());
-    return EXIT_FAILURE;
+    return false;
   }
   const double d = header.diagonal ();
   std::printf ("%s: ppss stream, format version %u, %zu bytes\n", path.c_str (), header.version, bytes.size ());
@@ -59,6 +50,13 @@ main (int argc, char** argv)
                  s.spacing_bytes);
   else
     std::printf ("  level schedule     uniform\n");
+  return true;
+}
+
+/** \brief The attribute line and the level table of a described stream. */
+void
+printStreamLevels (const pcl_ppss::codec::StreamHeader& header, const pcl_ppss::codec::CodecStatistics& s)
+{
   const auto kind = static_cast<pcl_ppss::codec::AttributeKind> (header.flags);
   if (kind == pcl_ppss::codec::AttributeKind::Color)
     std::printf ("  colour             YCoCg-R, luma within %u, chroma within %u levels: %zu bytes (%zu in the base "
@@ -98,5 +96,75 @@ main (int argc, char** argv)
   if (s.truncated)
     std::printf ("  the stream is cut short: %zu of its %d levels are complete\n", s.levels.size (),
                  s.levels_in_stream);
+}
+
+/** \brief A tiled container's header and a table of its tiles (the index's CRC checked, the streams
+ * not read). */
+bool
+printContainer (const std::string& path, const std::vector<std::uint8_t>& bytes)
+{
+  pcl_ppss::codec::ContainerIndex index;
+  std::string error;
+  if (!pcl_ppss::codec::readContainerHeader (bytes.data (), bytes.size (), index, error) ||
+      !pcl_ppss::codec::readContainerIndex (
+        bytes.data () + pcl_ppss::codec::container_header_bytes,
+        std::min<std::size_t> (index.index_bytes, bytes.size () - pcl_ppss::codec::container_header_bytes),
+        bytes.size (), index, error))
+  {
+    print_error ("%s: %s.\n", path.c_str (), error.c_str ());
+    return false;
+  }
+  std::printf ("%s: tiled ppss container, version %u, %zu bytes, %zu tiles\n", path.c_str (), index.version,
+               bytes.size (), index.tiles.size ());
+  std::printf ("  input points       %llu\n", static_cast<unsigned long long> (index.input_points));
+  std::printf ("  bounding box       [%g %g %g] .. [%g %g %g], diagonal D = %g\n", index.box_min.x (),
+               index.box_min.y (), index.box_min.z (), index.box_max.x (), index.box_max.y (), index.box_max.z (),
+               index.diagonal);
+  std::printf ("  error bound        %g x D; halo %g\n", index.error_bound, index.halo);
+  std::printf ("  header and index   %zu bytes\n", pcl_ppss::codec::container_header_bytes + index.index_bytes);
+  std::printf ("\n  tile  box (x, y)                              points     halo       levels  bytes      "
+               "bytes by level\n");
+  for (std::size_t t = 0; t < index.tiles.size (); ++t)
+  {
+    const auto& e = index.tiles[t];
+    std::string prefixes;
+    for (const auto& l : e.levels)
+      prefixes += (prefixes.empty () ? "" : ",") + std::to_string (l.prefix_bytes);
+    char box[96];
+    std::snprintf (box, sizeof box, "[%.9g %.9g]..[%.9g %.9g]", e.box.min.x (), e.box.min.y (), e.box.max.x (),
+                   e.box.max.y ());
+    std::printf ("  %-5zu %-41s %-10llu %-10llu %-7zu %-10llu %s\n", t, box,
+                 static_cast<unsigned long long> (e.input_points), static_cast<unsigned long long> (e.halo_points),
+                 e.levels.size () - 1, static_cast<unsigned long long> (e.size), prefixes.c_str ());
+  }
+  return true;
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  if (argc != 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
+  {
+    print_info ("Usage: %s IN.ppss | IN.ppsst\n"
+                "  Prints the header of the stream IN.ppss and a table of its levels: points, bytes, bits\n"
+                "  per displacement, sampling interval rho and width h. Checks every chunk's CRC-32; does\n"
+                "  not decode. For a tiled container (ppss_tile_encode), its header and a table of its\n"
+                "  tiles: box, points, halo points, levels and the bytes of each level's stream prefix.\n",
+                argv[0]);
+    return argc == 2 ? EXIT_SUCCESS : EXIT_FAILURE;
+  }
+  const std::string path = argv[1];
+  std::vector<std::uint8_t> bytes;
+  if (!pcl_ppss::tools::readFileBytes (path, bytes))
+    return EXIT_FAILURE;
+  if (bytes.size () >= 4 && std::memcmp (bytes.data (), "PPST", 4) == 0)
+    return printContainer (path, bytes) ? EXIT_SUCCESS : EXIT_FAILURE;
+  pcl_ppss::codec::StreamHeader header;
+  pcl_ppss::codec::CodecStatistics s;
+  if (!printStreamHeader (path, bytes, header, s))
+    return EXIT_FAILURE;
+  printStreamLevels (header, s);
   return EXIT_SUCCESS;
 }

@@ -168,6 +168,13 @@ parseTargetSpacingOptions (int argc, char** argv, refine::TargetSpacing& target,
 }
 
 bool
+parseNumberListOption (int argc, char** argv, const char* flag, std::size_t count, std::vector<double>& values,
+                       bool& present)
+{
+  return parseNumberList (argc, argv, flag, count, values, present);
+}
+
+bool
 parseAttributeErrorOptions (int argc, char** argv, int& luma, int& chroma, bool& color_given, double& intensity,
                             bool& intensity_given)
 {

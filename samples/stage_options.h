@@ -33,6 +33,11 @@ bool parseGainsOption (int argc, char** argv, std::vector<double>& gains);
  * what was chosen. \return false (after printing an error) on a malformed or inconsistent option */
 bool parseTargetSpacingOptions (int argc, char** argv, refine::TargetSpacing& target, std::string& description);
 
+/** \brief \a flag's comma-separated finite numbers (exactly \a count of them; 0: any count >= 1);
+ * \a present says whether the flag was given. \return false (after printing an error) when malformed */
+bool parseNumberListOption (int argc, char** argv, const char* flag, std::size_t count, std::vector<double>& values,
+                            bool& present);
+
 /** \brief ppss_encode's attribute bounds: -color_error y[,c] (integers 0..127, 8-bit levels: the luma
  * bound, then the chroma bound, which defaults to 2 y) and -intensity_error e (> 0, in the
  * intensity's units). Absent options leave their values (and \a *_given) unchanged.

@@ -64,6 +64,9 @@ pcl_ppss_add_test(test_codec_parts
 pcl_ppss_add_test(test_attribute_codec
   codec/test_attribute_codec.cpp
   test_main.cpp)
+pcl_ppss_add_test(test_tiles
+  codec/test_tiles.cpp
+  test_main.cpp)
 pcl_ppss_add_test(test_ppss_codec
   codec/test_ppss_codec.cpp
   codec/test_codec_stages.cpp

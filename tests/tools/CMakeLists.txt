@@ -72,6 +72,13 @@ foreach(case color_roundtrip translucent ply_color intensity_roundtrip geometry_
   set_tests_properties(tools.ppss_attributes.${case} PROPERTIES TIMEOUT 300 LABELS tools)
 endforeach()
 
+foreach(case help roundtrip deterministic region bad_input)
+  add_test(NAME tools.ppss_tiles.${case}
+    COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/ppss_tile_cases.sh ${case}
+            $<TARGET_FILE:ppss_tile_encode> $<TARGET_FILE:ppss_tile_decode> $<TARGET_FILE:ppss_info>)
+  set_tests_properties(tools.ppss_tiles.${case} PROPERTIES TIMEOUT 300 LABELS tools)
+endforeach()
+
 foreach(case help bad_options stream_gains cloud_input decode_adaptive refine_adaptive)
   add_test(NAME tools.stages.${case}
     COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/ppss_filter_cases.sh ${case}

@@ -1,0 +1,98 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * \file tile_container.h
+ * \brief The tiled container (.ppsst, docs/FORMAT.md "Tiled container"): a header, an index with each
+ * tile's box, its own points' z range, and per level the points it owns and the byte length of the
+ * stream prefix that holds that level; then every tile's .ppss stream. Each tile is encoded with its
+ * halo (codec/tiling.h) and decodes to the points it owns, so a reader fetches only the tiles and the
+ * levels that a region or a view needs.
+ */
+#pragma once
+
+#include <pcl_ppss/codec/stream_codec.h>
+#include <pcl_ppss/codec/tiling.h>
+#include <pcl_ppss/pcl_ppss_export.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace pcl_ppss {
+namespace codec {
+
+/** \brief The container's format version. */
+constexpr std::uint16_t container_version = 1;
+/** \brief Bytes of the container's header, CRC included. */
+constexpr std::size_t container_header_bytes = 104;
+
+/** \brief One level of a tile: what a decoder of the prefix [0, prefix_bytes) of its stream keeps. */
+struct TileLevel
+{
+  std::uint64_t prefix_bytes = 0; ///< the stream's bytes up to and with this level's chunks
+  std::uint64_t points = 0;       ///< the tile's own points of P_level (decoded, cumulative)
+  double spacing = 0.0;           ///< about the points' spacing at this level (1.6 rho_0, then 0.8 rho_k)
+};
+
+/** \brief A tile of the index. */
+struct TileEntry
+{
+  TileBox box;
+  double z_min = 0.0, z_max = 0.0; ///< of its own input points
+  std::uint64_t input_points = 0;  ///< its own input points (not its halo's)
+  std::uint64_t halo_points = 0;
+  std::uint64_t offset = 0; ///< of its stream, from the container's first byte
+  std::uint64_t size = 0;   ///< of its stream
+  std::vector<TileLevel> levels;
+};
+
+/** \brief The header and the index of a container. */
+struct ContainerIndex
+{
+  std::uint16_t version = container_version;
+  double error_bound = 0.0; ///< e: every tile's displacements within e D (D: the whole cloud's diagonal)
+  double diagonal = 0.0;
+  double halo = 0.0;
+  Eigen::Vector3d box_min = Eigen::Vector3d::Zero (), box_max = Eigen::Vector3d::Zero ();
+  std::uint64_t input_points = 0;
+  std::vector<TileEntry> tiles;
+  std::uint64_t index_bytes = 0; ///< of the index (read from the header)
+
+  /** \brief The plan the tiles were cut by (boxes, halo and neighbours), for ownerOf. */
+  TilePlan plan () const;
+};
+
+/** \brief A tile encoded: its entry (offset not yet set) and its stream. */
+struct EncodedTile
+{
+  TileEntry entry;
+  std::vector<std::uint8_t> stream;
+};
+
+/** \brief Encodes tile \a t of \a plan: its own points \a own and its halo \a halo (indices into
+ * \a cloud) as one stream, \a options.error_bound taken relative to \a diagonal (the whole cloud's).
+ * False (\a error set) when the codec fails. */
+PCL_PPSS_EXPORT bool encodeTile (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TilePlan& plan, std::uint32_t t,
+                                 const std::vector<std::uint32_t>& own, const std::vector<std::uint32_t>& halo,
+                                 double diagonal, const EncoderOptions& options, EncodedTile& tile, std::string& error);
+
+/** \brief The container of \a tiles (in plan order): header, index, streams. */
+PCL_PPSS_EXPORT std::vector<std::uint8_t> writeContainer (const ContainerIndex& header,
+                                                          const std::vector<EncodedTile>& tiles);
+
+/** \brief Bytes of the index that the header \a data (container_header_bytes) announces; false (\a error
+ * set) when it is not a container header or is corrupt. */
+PCL_PPSS_EXPORT bool readContainerHeader (const std::uint8_t* data, std::size_t size, ContainerIndex& index,
+                                          std::string& error);
+
+/** \brief The index that follows the header (its index_bytes bytes at \a data), into \a index;
+ * false (\a error set) when it is corrupt or does not fit a container of \a container_size bytes. */
+PCL_PPSS_EXPORT bool readContainerIndex (const std::uint8_t* data, std::size_t size, std::size_t container_size,
+                                         ContainerIndex& index, std::string& error);
+
+/** \brief The points of a decoded tile stream (\a hierarchy, P_level of tile \a t) that the tile owns. */
+PCL_PPSS_EXPORT std::vector<std::uint32_t> ownedPoints (const TilePlan& plan, std::uint32_t t,
+                                                        const refine::Hierarchy& hierarchy, std::size_t count);
+
+} // namespace codec
+} // namespace pcl_ppss

@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * \file tiling.h
+ * \brief Cutting a cloud into tiles for a tiled container (docs/FORMAT.md, "Tiled container"): boxes
+ * in x and y, either a grid of a fixed size or a median split to a point budget; each tile's points
+ * with a halo of its neighbours' (so that its surface continues past its border); and the rule that
+ * gives every place of the plane exactly one owning tile, so that decoded neighbouring tiles neither
+ * gap nor overlap at their seam.
+ */
+#pragma once
+
+#include <pcl_ppss/pcl_ppss_export.h>
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace pcl_ppss {
+namespace codec {
+
+/** \brief A tile's box in x and y: [min, max) on each axis. */
+struct TileBox
+{
+  Eigen::Vector2d min = Eigen::Vector2d::Zero ();
+  Eigen::Vector2d max = Eigen::Vector2d::Zero ();
+
+  /** \brief Distance in x and y from (x, y) to the box (0 inside). */
+  double distance (double x, double y) const;
+};
+
+/** \brief How a cloud is cut: by a fixed size, or by a budget of points per tile (one of the two). */
+struct TilingOptions
+{
+  double tile_size = 0.0;      ///< > 0: square cells of this side in x and y, from the cloud's box corner
+  std::size_t tile_points = 0; ///< > 0: median splits (of the longer side) until no tile holds more
+  /** \brief Width of every tile's halo, in x and y; 0: halo_over_spacing x the cloud's spacing. */
+  double halo = 0.0;
+};
+
+/** \brief A default halo, in units of the point spacing: about the support of the first level's fits
+ * (sqrt(6) h_0, with h_0 twice the base set's spacing of about 3.2 spacings). */
+constexpr double halo_over_spacing = 16.0;
+
+/** \brief The tiles of a cloud: their boxes (tiles without points left out), in order of their lower
+ * corner (y, then x), with each tile's neighbours (the tiles whose boxes lie within 2 halo of it). */
+struct TilePlan
+{
+  std::vector<TileBox> boxes;
+  std::vector<std::vector<std::uint32_t>> neighbours;
+  double halo = 0.0;
+};
+
+/** \brief The plan of \a cloud (finite points); false (\a error set) on an empty cloud or options that
+ * are not exactly one of the two. */
+PCL_PPSS_EXPORT bool planTiles (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TilingOptions& options,
+                                TilePlan& plan, std::string& error);
+
+/** \brief Fills plan.neighbours from its boxes and halo (planTiles does; a reader of a container's
+ * index too, and gets the same lists). */
+PCL_PPSS_EXPORT void linkNeighbours (TilePlan& plan);
+
+/** \brief The tile that owns (x, y): the nearest box (0 inside it), ties to the lower index; among
+ * tile \a t and its neighbours, which contain the owner of every place within the halo of t's box.
+ * The same answer from every tile that asks (the decoders of neighbouring tiles agree). */
+PCL_PPSS_EXPORT std::uint32_t ownerOf (const TilePlan& plan, std::uint32_t t, double x, double y);
+
+/** \brief For every tile, the indices of \a cloud's points in its box (its own, \a own) and then those
+ * within the halo of it (sorted indices each). */
+PCL_PPSS_EXPORT void tileMembers (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TilePlan& plan,
+                                  std::vector<std::vector<std::uint32_t>>& own,
+                                  std::vector<std::vector<std::uint32_t>>& halo);
+
+} // namespace codec
+} // namespace pcl_ppss

@@ -1,0 +1,290 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/codec/detail/byte_io.h>
+#include <pcl_ppss/codec/tile_container.h>
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
+
+namespace pcl_ppss {
+namespace codec {
+
+namespace {
+
+constexpr char container_signature[4] = {'P', 'P', 'S', 'T'};
+/** Bytes of a tile's entry before its levels, and of each level. */
+constexpr std::size_t entry_bytes = 4 * 8 + 2 * 8 + 4 * 8 + 1;
+constexpr std::size_t level_entry_bytes = 3 * 8;
+
+/** The 3D box diagonal of \a cloud. */
+double
+diagonalOf (const pcl::PointCloud<pcl::PointXYZ>& cloud)
+{
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant (std::numeric_limits<double>::max ());
+  Eigen::Vector3d hi = -lo;
+  for (const auto& p : cloud)
+  {
+    lo = lo.cwiseMin (p.getVector3fMap ().cast<double> ());
+    hi = hi.cwiseMax (p.getVector3fMap ().cast<double> ());
+  }
+  return (hi - lo).norm ();
+}
+
+/** The level table of an encoded tile: prefix bytes, own points and spacing of every level. */
+std::vector<TileLevel>
+levelTable (const TilePlan& plan, std::uint32_t t, const refine::Hierarchy& reconstruction, const CodecStatistics& s)
+{
+  std::vector<TileLevel> levels (s.levels.size () + 1);
+  levels[0].prefix_bytes = s.header_bytes + s.base_bytes + s.spacing_bytes + s.base_attribute_bytes;
+  for (std::size_t k = 1; k < levels.size (); ++k)
+    levels[k].prefix_bytes = levels[k - 1].prefix_bytes + s.levels[k - 1].bytes + s.levels[k - 1].attribute_bytes;
+  const auto owned = ownedPoints (plan, t, reconstruction, reconstruction.points.size ());
+  for (std::size_t k = 0; k < levels.size (); ++k)
+  {
+    const std::size_t end = reconstruction.prefixSize (static_cast<int> (k));
+    levels[k].points =
+      static_cast<std::uint64_t> (std::lower_bound (owned.begin (), owned.end (), end) - owned.begin ());
+    levels[k].spacing = s.levels.empty () ? 0.0 : k == 0 ? 1.6 * s.levels[0].rho : 0.8 * s.levels[k - 1].rho;
+  }
+  return levels;
+}
+
+} // namespace
+
+TilePlan
+ContainerIndex::plan () const
+{
+  TilePlan p;
+  p.halo = halo;
+  for (const auto& tile : tiles)
+    p.boxes.push_back (tile.box);
+  linkNeighbours (p);
+  return p;
+}
+
+std::vector<std::uint32_t>
+ownedPoints (const TilePlan& plan, std::uint32_t t, const refine::Hierarchy& hierarchy, std::size_t count)
+{
+  std::vector<std::uint32_t> owned;
+  const std::size_t n = std::min (count, hierarchy.points.size ());
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const auto& p = hierarchy.points[i];
+    if (plan.boxes[t].distance (p.x, p.y) <= plan.halo && ownerOf (plan, t, p.x, p.y) == t)
+      owned.push_back (static_cast<std::uint32_t> (i));
+  }
+  return owned;
+}
+
+bool
+encodeTile (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TilePlan& plan, std::uint32_t t,
+            const std::vector<std::uint32_t>& own, const std::vector<std::uint32_t>& halo, double diagonal,
+            const EncoderOptions& options, EncodedTile& tile, std::string& error)
+{
+  auto points = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  points->reserve (own.size () + halo.size ());
+  tile.entry = TileEntry ();
+  tile.entry.box = plan.boxes[t];
+  tile.entry.z_min = std::numeric_limits<double>::max ();
+  tile.entry.z_max = std::numeric_limits<double>::lowest ();
+  for (const std::uint32_t i : own)
+  {
+    points->push_back (cloud[i]);
+    tile.entry.z_min = std::min (tile.entry.z_min, double (cloud[i].z));
+    tile.entry.z_max = std::max (tile.entry.z_max, double (cloud[i].z));
+  }
+  for (const std::uint32_t i : halo)
+    points->push_back (cloud[i]);
+  tile.entry.input_points = own.size ();
+  tile.entry.halo_points = halo.size ();
+  // One absolute bound for every tile: e relative to the whole cloud's diagonal.
+  EncoderOptions o = options;
+  const double scale = diagonal / std::max (diagonalOf (*points), 1e-300);
+  o.error_bound = std::min (0.5, options.error_bound * scale);
+  o.base_error_bound = std::min (0.5, options.base_error_bound * scale);
+  refine::Hierarchy reconstruction;
+  CodecStatistics statistics;
+  if (!encodePointSet (points, o, tile.stream, reconstruction, statistics, error))
+  {
+    error = "tile " + std::to_string (t) + ": " + error;
+    return false;
+  }
+  tile.entry.size = tile.stream.size ();
+  tile.entry.levels = levelTable (plan, t, reconstruction, statistics);
+  return true;
+}
+
+namespace {
+
+/** The index of \a tiles, their streams starting right after it, with its CRC. */
+std::vector<std::uint8_t>
+writeIndex (const std::vector<EncodedTile>& tiles)
+{
+  std::size_t index_bytes = 4;
+  for (const auto& tile : tiles)
+    index_bytes += entry_bytes + level_entry_bytes * tile.entry.levels.size ();
+  std::vector<std::uint8_t> index;
+  index.reserve (index_bytes);
+  detail::ByteWriter w (index);
+  std::uint64_t offset = container_header_bytes + index_bytes;
+  for (const auto& tile : tiles)
+  {
+    const TileEntry& e = tile.entry;
+    for (const double v : {e.box.min.x (), e.box.min.y (), e.box.max.x (), e.box.max.y (), e.z_min, e.z_max})
+      w.f64 (v);
+    w.u64 (e.input_points);
+    w.u64 (e.halo_points);
+    w.u64 (offset);
+    w.u64 (tile.stream.size ());
+    w.u8 (static_cast<std::uint8_t> (e.levels.size ()));
+    for (const auto& l : e.levels)
+    {
+      w.u64 (l.prefix_bytes);
+      w.u64 (l.points);
+      w.f64 (l.spacing);
+    }
+    offset += tile.stream.size ();
+  }
+  w.u32 (detail::crc32 (index.data (), index.size ()));
+  return index;
+}
+
+} // namespace
+
+std::vector<std::uint8_t>
+writeContainer (const ContainerIndex& header, const std::vector<EncodedTile>& tiles)
+{
+  const std::vector<std::uint8_t> index = writeIndex (tiles);
+  std::vector<std::uint8_t> out;
+  out.reserve (container_header_bytes + index.size ());
+  detail::ByteWriter h (out);
+  for (const char c : container_signature)
+    h.u8 (static_cast<std::uint8_t> (c));
+  h.u16 (container_version);
+  h.u16 (0);
+  h.u32 (static_cast<std::uint32_t> (tiles.size ()));
+  h.u64 (index.size ());
+  h.u64 (header.input_points);
+  for (const double v : {header.error_bound, header.diagonal, header.halo})
+    h.f64 (v);
+  for (int a = 0; a < 3; ++a)
+    h.f64 (header.box_min[a]);
+  for (int a = 0; a < 3; ++a)
+    h.f64 (header.box_max[a]);
+  h.u32 (detail::crc32 (out.data (), out.size ()));
+  out.insert (out.end (), index.begin (), index.end ());
+  for (const auto& tile : tiles)
+    out.insert (out.end (), tile.stream.begin (), tile.stream.end ());
+  return out;
+}
+
+bool
+readContainerHeader (const std::uint8_t* data, std::size_t size, ContainerIndex& index, std::string& error)
+{
+  index = ContainerIndex ();
+  if (size < container_header_bytes)
+  {
+    error = "truncated container: the file ends inside its header";
+    return false;
+  }
+  if (std::memcmp (data, container_signature, 4) != 0)
+  {
+    error = "not a ppss container (no 'PPST' signature)";
+    return false;
+  }
+  detail::ByteReader r (data + 4, container_header_bytes - 4);
+  std::uint16_t flags = 0;
+  std::uint32_t tiles = 0, crc = 0;
+  r.u16 (index.version);
+  r.u16 (flags);
+  r.u32 (tiles);
+  r.u64 (index.index_bytes);
+  r.u64 (index.input_points);
+  r.f64 (index.error_bound);
+  r.f64 (index.diagonal);
+  r.f64 (index.halo);
+  for (int a = 0; a < 3; ++a)
+    r.f64 (index.box_min[a]);
+  for (int a = 0; a < 3; ++a)
+    r.f64 (index.box_max[a]);
+  r.u32 (crc);
+  if (crc != detail::crc32 (data, container_header_bytes - 4))
+  {
+    error = "the container's header is corrupt (CRC-32 mismatch)";
+    return false;
+  }
+  if (index.version != container_version)
+  {
+    error = "container version " + std::to_string (index.version) + " is not supported (this build reads version " +
+            std::to_string (container_version) + ")";
+    return false;
+  }
+  index.tiles.resize (tiles);
+  return true;
+}
+
+namespace {
+
+bool
+readEntry (detail::ByteReader& r, std::size_t container_size, TileEntry& e, std::string& error)
+{
+  double v[6];
+  for (double& x : v)
+    r.f64 (x);
+  e.box.min = Eigen::Vector2d (v[0], v[1]);
+  e.box.max = Eigen::Vector2d (v[2], v[3]);
+  e.z_min = v[4];
+  e.z_max = v[5];
+  std::uint8_t levels = 0;
+  r.u64 (e.input_points);
+  r.u64 (e.halo_points);
+  r.u64 (e.offset);
+  r.u64 (e.size);
+  r.u8 (levels);
+  e.levels.resize (levels);
+  for (auto& l : e.levels)
+  {
+    r.u64 (l.prefix_bytes);
+    r.u64 (l.points);
+    r.f64 (l.spacing);
+  }
+  const bool fits =
+    e.offset <= container_size && e.size <= container_size - e.offset &&
+    std::all_of (e.levels.begin (), e.levels.end (), [&] (const TileLevel& l) { return l.prefix_bytes <= e.size; });
+  if (!r.failed () && !fits)
+    error = "the container's index names bytes beyond its end";
+  return !r.failed () && fits;
+}
+
+} // namespace
+
+bool
+readContainerIndex (const std::uint8_t* data, std::size_t size, std::size_t container_size, ContainerIndex& index,
+                    std::string& error)
+{
+  if (size < 4 || size != index.index_bytes)
+  {
+    error = "truncated container: the file ends inside its index";
+    return false;
+  }
+  std::uint32_t crc = 0;
+  detail::ByteReader tail (data + size - 4, 4);
+  tail.u32 (crc);
+  if (crc != detail::crc32 (data, size - 4))
+  {
+    error = "the container's index is corrupt (CRC-32 mismatch)";
+    return false;
+  }
+  detail::ByteReader r (data, size - 4);
+  for (auto& tile : index.tiles)
+    if (!readEntry (r, container_size, tile, error))
+    {
+      if (error.empty ())
+        error = "the container's index is shorter than its tiles";
+      return false;
+    }
+  return true;
+}
+
+} // namespace codec
+} // namespace pcl_ppss

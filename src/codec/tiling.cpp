@@ -1,0 +1,239 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/codec/tiling.h>
+#include <pcl_ppss/mls/point_spacing.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <unordered_map>
+
+namespace pcl_ppss {
+namespace codec {
+
+double
+TileBox::distance (double x, double y) const
+{
+  const double dx = std::max ({0.0, min.x () - x, x - max.x ()});
+  const double dy = std::max ({0.0, min.y () - y, y - max.y ()});
+  return std::hypot (dx, dy);
+}
+
+namespace {
+
+/** The cloud's box in x and y. */
+TileBox
+boxOf (const pcl::PointCloud<pcl::PointXYZ>& cloud)
+{
+  TileBox box;
+  box.min = Eigen::Vector2d::Constant (std::numeric_limits<double>::max ());
+  box.max = Eigen::Vector2d::Constant (std::numeric_limits<double>::lowest ());
+  for (const auto& p : cloud)
+  {
+    box.min = box.min.cwiseMin (Eigen::Vector2d (p.x, p.y));
+    box.max = box.max.cwiseMax (Eigen::Vector2d (p.x, p.y));
+  }
+  return box;
+}
+
+/** The non-empty cells of a grid of side \a size from the box corner, in order of (row, column). */
+bool
+gridBoxes (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TileBox& box, double size, std::vector<TileBox>& boxes,
+           std::string& error)
+{
+  const Eigen::Vector2d extent = box.max - box.min;
+  const double cols = std::max (1.0, std::ceil (extent.x () / size));
+  const double rows = std::max (1.0, std::ceil (extent.y () / size));
+  if (cols * rows > 1e7)
+  {
+    error = "tile size " + std::to_string (size) + " makes more than 10^7 cells; give a larger one";
+    return false;
+  }
+  const auto ncols = static_cast<std::uint64_t> (cols);
+  std::vector<std::uint64_t> cells;
+  cells.reserve (cloud.size ());
+  for (const auto& p : cloud)
+  {
+    const auto i = std::min<std::uint64_t> (ncols - 1, static_cast<std::uint64_t> ((p.x - box.min.x ()) / size));
+    const auto j = std::min<std::uint64_t> (static_cast<std::uint64_t> (rows) - 1,
+                                            static_cast<std::uint64_t> ((p.y - box.min.y ()) / size));
+    cells.push_back (j * ncols + i);
+  }
+  std::sort (cells.begin (), cells.end ());
+  cells.erase (std::unique (cells.begin (), cells.end ()), cells.end ());
+  for (const std::uint64_t c : cells)
+  {
+    TileBox cell;
+    cell.min = box.min + size * Eigen::Vector2d (static_cast<double> (c % ncols), static_cast<double> (c / ncols));
+    cell.max = cell.min + Eigen::Vector2d::Constant (size);
+    boxes.push_back (cell);
+  }
+  return true;
+}
+
+/** Median splits of the longer side (ties by index) until no box holds more than \a budget points;
+ * the boxes in order of their lower corner. */
+std::vector<TileBox>
+budgetBoxes (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TileBox& box, std::size_t budget)
+{
+  struct Node
+  {
+    TileBox box;
+    std::vector<std::uint32_t> points;
+  };
+  std::vector<Node> stack (1);
+  stack[0].box = box;
+  stack[0].points.resize (cloud.size ());
+  std::iota (stack[0].points.begin (), stack[0].points.end (), 0u);
+  std::vector<TileBox> leaves;
+  while (!stack.empty ())
+  {
+    Node node = std::move (stack.back ());
+    stack.pop_back ();
+    const Eigen::Vector2d extent = node.box.max - node.box.min;
+    const int axis = extent.y () > extent.x () ? 1 : 0;
+    const auto coord = [&] (std::uint32_t i) { return axis == 0 ? cloud[i].x : cloud[i].y; };
+    std::sort (node.points.begin (), node.points.end (), [&] (std::uint32_t a, std::uint32_t b) {
+      return coord (a) < coord (b) || (coord (a) == coord (b) && a < b);
+    });
+    const auto first_above =
+      std::upper_bound (node.points.begin (), node.points.end (), node.points.front (),
+                        [&] (std::uint32_t a, std::uint32_t b) { return coord (a) < coord (b); });
+    if (node.points.size () <= budget || first_above == node.points.end ())
+    {
+      leaves.push_back (node.box);
+      continue;
+    }
+    // The split: the median's coordinate, or the first one above the smallest when they are equal.
+    auto middle = node.points.begin () + static_cast<std::ptrdiff_t> (node.points.size () / 2);
+    const float split = coord (*middle) > coord (node.points.front ()) ? coord (*middle) : coord (*first_above);
+    middle = std::lower_bound (node.points.begin (), node.points.end (), split,
+                               [&] (std::uint32_t a, float v) { return coord (a) < v; });
+    Node low, high;
+    low.box = high.box = node.box;
+    low.box.max[axis] = high.box.min[axis] = split;
+    low.points.assign (node.points.begin (), middle);
+    high.points.assign (middle, node.points.end ());
+    stack.push_back (std::move (high));
+    stack.push_back (std::move (low));
+  }
+  std::sort (leaves.begin (), leaves.end (), [] (const TileBox& a, const TileBox& b) {
+    return a.min.y () < b.min.y () || (a.min.y () == b.min.y () && a.min.x () < b.min.x ());
+  });
+  return leaves;
+}
+
+double
+boxDistance (const TileBox& a, const TileBox& b)
+{
+  const double dx = std::max ({0.0, a.min.x () - b.max.x (), b.min.x () - a.max.x ()});
+  const double dy = std::max ({0.0, a.min.y () - b.max.y (), b.min.y () - a.max.y ()});
+  return std::hypot (dx, dy);
+}
+
+/** A hash of x-y cells of side \a side over points (or boxes), for the neighbour queries. */
+struct CellIndex
+{
+  double side = 1.0;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
+
+  static std::uint64_t key (std::int64_t i, std::int64_t j)
+  {
+    return (static_cast<std::uint64_t> (i) << 32) ^ static_cast<std::uint64_t> (j & 0xffffffff);
+  }
+  std::int64_t cell (double v) const { return static_cast<std::int64_t> (std::floor (v / side)); }
+  /** Calls \a visit (id) for every entry in the cells that meet [lo, hi]. */
+  template <typename Visit>
+  void visit (const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, Visit visit) const
+  {
+    for (std::int64_t j = cell (lo.y ()); j <= cell (hi.y ()); ++j)
+      for (std::int64_t i = cell (lo.x ()); i <= cell (hi.x ()); ++i)
+        if (const auto it = cells.find (key (i, j)); it != cells.end ())
+          for (const std::uint32_t id : it->second)
+            visit (id);
+  }
+};
+
+} // namespace
+
+bool
+planTiles (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TilingOptions& options, TilePlan& plan,
+           std::string& error)
+{
+  plan = TilePlan ();
+  if (cloud.empty ())
+  {
+    error = "the cloud is empty";
+    return false;
+  }
+  if ((options.tile_size > 0.0) == (options.tile_points > 0) || !(options.halo >= 0.0) ||
+      !std::isfinite (options.tile_size))
+  {
+    error = "give exactly one of a tile size (> 0) and a point budget (> 0), and a halo >= 0";
+    return false;
+  }
+  const TileBox box = boxOf (cloud);
+  if (options.tile_size > 0.0 && !gridBoxes (cloud, box, options.tile_size, plan.boxes, error))
+    return false;
+  if (options.tile_points > 0)
+    plan.boxes = budgetBoxes (cloud, box, options.tile_points);
+  plan.halo = options.halo > 0.0 ? options.halo : halo_over_spacing * mls::estimatePointSpacing (cloud);
+  linkNeighbours (plan);
+  return true;
+}
+
+void
+linkNeighbours (TilePlan& plan)
+{
+  plan.neighbours.assign (plan.boxes.size (), {});
+  for (std::size_t a = 0; a < plan.boxes.size (); ++a)
+    for (std::size_t b = 0; b < plan.boxes.size (); ++b)
+      if (a != b && boxDistance (plan.boxes[a], plan.boxes[b]) <= 2.0 * plan.halo)
+        plan.neighbours[a].push_back (static_cast<std::uint32_t> (b));
+}
+
+std::uint32_t
+ownerOf (const TilePlan& plan, std::uint32_t t, double x, double y)
+{
+  std::uint32_t best = t;
+  double best_distance = plan.boxes[t].distance (x, y);
+  for (const std::uint32_t n : plan.neighbours[t])
+  {
+    const double d = plan.boxes[n].distance (x, y);
+    if (d < best_distance || (d == best_distance && n < best))
+    {
+      best = n;
+      best_distance = d;
+    }
+  }
+  return best;
+}
+
+void
+tileMembers (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TilePlan& plan,
+             std::vector<std::vector<std::uint32_t>>& own, std::vector<std::vector<std::uint32_t>>& halo)
+{
+  own.assign (plan.boxes.size (), {});
+  halo.assign (plan.boxes.size (), {});
+  CellIndex index;
+  index.side = std::max (plan.halo, 1e-9);
+  for (std::uint32_t i = 0; i < cloud.size (); ++i)
+    index.cells[CellIndex::key (index.cell (cloud[i].x), index.cell (cloud[i].y))].push_back (i);
+  for (std::uint32_t t = 0; t < plan.boxes.size (); ++t)
+  {
+    const TileBox& box = plan.boxes[t];
+    const Eigen::Vector2d margin = Eigen::Vector2d::Constant (plan.halo);
+    index.visit (box.min - margin, box.max + margin, [&] (std::uint32_t i) {
+      const double d = box.distance (cloud[i].x, cloud[i].y);
+      if (d == 0.0 && ownerOf (plan, t, cloud[i].x, cloud[i].y) == t)
+        own[t].push_back (i);
+      else if (d <= plan.halo)
+        halo[t].push_back (i);
+    });
+    std::sort (own[t].begin (), own[t].end ());
+    std::sort (halo[t].begin (), halo[t].end ());
+  }
+}
+
+} // namespace codec
+} // namespace pcl_ppss

@@ -1,0 +1,267 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Tiles and the tiled container (codec/tiling.h, codec/tile_container.h): plans that partition the
+// points, one owner for every place, seams without gap or overlap, prefixes that hold exactly their
+// levels, and an index that round-trips and refuses damage.
+#include <pcl_ppss/codec/tile_container.h>
+
+#include <pcl/kdtree/kdtree_flann.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+using namespace pcl_ppss;
+using namespace pcl_ppss::codec;
+
+namespace {
+
+/** A jittered grid of spacing \a step over [0, size]^2 on a gentle wave. */
+pcl::PointCloud<pcl::PointXYZ>
+wavyPlane (double size, double step, unsigned seed = 3)
+{
+  std::mt19937 rng (seed);
+  std::uniform_real_distribution<double> jitter (-0.3 * step, 0.3 * step);
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  for (double y = 0.0; y <= size; y += step)
+    for (double x = 0.0; x <= size; x += step)
+    {
+      const double px = x + jitter (rng), py = y + jitter (rng);
+      cloud.push_back (pcl::PointXYZ (float (px), float (py), float (0.05 * size * std::sin (3.0 * px / size))));
+    }
+  return cloud;
+}
+
+/** The owner of (x, y) over all tiles: the nearest box, ties to the lower index. */
+std::uint32_t
+globalOwner (const TilePlan& plan, double x, double y)
+{
+  std::uint32_t best = 0;
+  for (std::uint32_t t = 1; t < plan.boxes.size (); ++t)
+    if (plan.boxes[t].distance (x, y) < plan.boxes[best].distance (x, y))
+      best = t;
+  return best;
+}
+
+/** Every index in exactly one of \a own's lists. */
+void
+expectPartition (const std::vector<std::vector<std::uint32_t>>& own, std::size_t points)
+{
+  std::vector<int> count (points, 0);
+  for (const auto& list : own)
+    for (const auto i : list)
+      ++count[i];
+  EXPECT_TRUE (std::all_of (count.begin (), count.end (), [] (int c) { return c == 1; }));
+}
+
+} // namespace
+
+TEST (Tiling, GridAndBudgetPlansPartitionThePoints)
+{
+  const auto cloud = wavyPlane (10.0, 0.1);
+  TilePlan grid, budget;
+  std::string error;
+  TilingOptions by_size;
+  by_size.tile_size = 3.0;
+  ASSERT_TRUE (planTiles (cloud, by_size, grid, error)) << error;
+  EXPECT_EQ (grid.boxes.size (), 16u); // ceil (10.x / 3) = 4 in x and in y
+  TilingOptions by_count;
+  by_count.tile_points = 2000;
+  ASSERT_TRUE (planTiles (cloud, by_count, budget, error)) << error;
+  for (const TilePlan* plan : {&grid, &budget})
+  {
+    std::vector<std::vector<std::uint32_t>> own, halo;
+    tileMembers (cloud, *plan, own, halo);
+    expectPartition (own, cloud.size ());
+    for (std::size_t t = 0; t < own.size (); ++t)
+      for (const auto i : halo[t])
+      {
+        ASSERT_LE (plan->boxes[t].distance (cloud[i].x, cloud[i].y), plan->halo);
+        ASSERT_NE (globalOwner (*plan, cloud[i].x, cloud[i].y), t);
+      }
+  }
+  std::vector<std::vector<std::uint32_t>> own, halo;
+  tileMembers (cloud, budget, own, halo);
+  for (const auto& list : own)
+    EXPECT_LE (list.size (), 2000u);
+  EXPECT_GE (budget.boxes.size (), cloud.size () / 2000);
+}
+
+TEST (Tiling, EveryTileNamesTheSameOwnerForEveryPlaceWithinItsHalo)
+{
+  const auto cloud = wavyPlane (10.0, 0.2);
+  TilingOptions options;
+  options.tile_points = 700;
+  TilePlan plan;
+  std::string error;
+  ASSERT_TRUE (planTiles (cloud, options, plan, error)) << error;
+  std::mt19937 rng (1);
+  std::uniform_real_distribution<double> u (-1.0, 11.0);
+  for (int k = 0; k < 20000; ++k)
+  {
+    const double x = u (rng), y = u (rng);
+    const std::uint32_t owner = globalOwner (plan, x, y);
+    for (std::uint32_t t = 0; t < plan.boxes.size (); ++t)
+      if (plan.boxes[t].distance (x, y) <= plan.halo)
+        ASSERT_EQ (ownerOf (plan, t, x, y), owner) << x << " " << y << " from tile " << t;
+  }
+}
+
+TEST (Tiling, BadOptionsAreRefused)
+{
+  const auto cloud = wavyPlane (1.0, 0.1);
+  TilePlan plan;
+  std::string error;
+  TilingOptions both;
+  both.tile_size = 1.0;
+  both.tile_points = 10;
+  EXPECT_FALSE (planTiles (cloud, both, plan, error));
+  EXPECT_FALSE (planTiles (cloud, TilingOptions (), plan, error));
+  TilingOptions tiny;
+  tiny.tile_size = 1e-9;
+  EXPECT_FALSE (planTiles (cloud, tiny, plan, error));
+  EXPECT_NE (error.find ("10^7"), std::string::npos) << error;
+  EXPECT_FALSE (planTiles (pcl::PointCloud<pcl::PointXYZ> (), both, plan, error));
+}
+
+namespace {
+
+struct TiledPlane
+{
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  TilePlan plan;
+  ContainerIndex header;
+  std::vector<EncodedTile> tiles;
+};
+
+/** A 2 x 2 grid of tiles over a wavy plane, encoded. */
+const TiledPlane&
+tiledPlane ()
+{
+  static const TiledPlane tiled = [] {
+    TiledPlane t;
+    t.cloud = wavyPlane (4.0, 0.04);
+    TilingOptions options;
+    options.tile_size = 2.0001;
+    std::string error;
+    EXPECT_TRUE (planTiles (t.cloud, options, t.plan, error)) << error;
+    std::vector<std::vector<std::uint32_t>> own, halo;
+    tileMembers (t.cloud, t.plan, own, halo);
+    t.header.diagonal = std::sqrt (32.0);
+    t.header.error_bound = 1e-4;
+    t.header.halo = t.plan.halo;
+    t.header.input_points = t.cloud.size ();
+    EncoderOptions encoder;
+    t.tiles.resize (t.plan.boxes.size ());
+    for (std::uint32_t k = 0; k < t.tiles.size (); ++k)
+      EXPECT_TRUE (encodeTile (t.cloud, t.plan, k, own[k], halo[k], t.header.diagonal, encoder, t.tiles[k], error))
+        << error;
+    return t;
+  }();
+  return tiled;
+}
+
+} // namespace
+
+TEST (TileContainer, PrefixesHoldTheirLevelsAndOwnedCounts)
+{
+  const auto& tiled = tiledPlane ();
+  ASSERT_EQ (tiled.tiles.size (), 4u);
+  for (std::uint32_t t = 0; t < tiled.tiles.size (); ++t)
+  {
+    const auto& tile = tiled.tiles[t];
+    ASSERT_GE (tile.entry.levels.size (), 2u);
+    EXPECT_EQ (tile.entry.levels.back ().prefix_bytes, tile.stream.size ());
+    for (std::size_t k = 0; k < tile.entry.levels.size (); ++k)
+    {
+      DecoderOptions options;
+      refine::Hierarchy hierarchy;
+      CodecStatistics statistics;
+      std::string error;
+      const std::size_t prefix = tile.entry.levels[k].prefix_bytes;
+      ASSERT_TRUE (decodePointSet (tile.stream.data (), prefix, options, hierarchy, statistics, error)) << error;
+      EXPECT_EQ (statistics.levels.size (), k) << "tile " << t;
+      EXPECT_EQ (ownedPoints (tiled.plan, t, hierarchy, hierarchy.points.size ()).size (), tile.entry.levels[k].points);
+      if (k > 0)
+        EXPECT_LT (tile.entry.levels[k].spacing, tile.entry.levels[k - 1].spacing);
+    }
+  }
+}
+
+TEST (TileContainer, DecodedTilesMeetAtTheirSeamsWithoutGapOrOverlap)
+{
+  // The owned points of all tiles, at full depth: around the seams (x = 2, y = 2) as dense as away
+  // from them, and no place of the plane far from every point.
+  const auto& tiled = tiledPlane ();
+  pcl::PointCloud<pcl::PointXYZ>::Ptr decoded (new pcl::PointCloud<pcl::PointXYZ>);
+  for (std::uint32_t t = 0; t < tiled.tiles.size (); ++t)
+  {
+    refine::Hierarchy hierarchy;
+    CodecStatistics statistics;
+    std::string error;
+    ASSERT_TRUE (decodePointSet (tiled.tiles[t].stream.data (), tiled.tiles[t].stream.size (), DecoderOptions (),
+                                 hierarchy, statistics, error));
+    for (const auto i : ownedPoints (tiled.plan, t, hierarchy, hierarchy.points.size ()))
+      decoded->push_back (hierarchy.points[i]);
+  }
+  const auto count = [&] (double x0, double x1) {
+    return std::count_if (decoded->begin (), decoded->end (),
+                          [&] (const pcl::PointXYZ& p) { return p.x >= x0 && p.x < x1 && p.y > 0.5 && p.y < 3.5; });
+  };
+  const double seam = double (count (1.9, 2.1)), away = 0.5 * double (count (0.7, 0.8) + count (3.2, 3.3)) * 2.0;
+  EXPECT_NEAR (seam / away, 1.0, 0.15) << seam << " points at the seam x = 2, " << away << " away from it";
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud (decoded);
+  double worst = 0.0;
+  for (double y = 0.2; y < 3.8; y += 0.013)
+    for (double x = 1.8; x < 2.2; x += 0.013)
+    {
+      pcl::Indices k (1);
+      std::vector<float> d2 (1);
+      const float z = float (0.05 * 4.0 * std::sin (3.0 * x / 4.0));
+      tree.nearestKSearch (pcl::PointXYZ (float (x), float (y), z), 1, k, d2);
+      worst = std::max (worst, std::sqrt (double (d2[0])));
+    }
+  EXPECT_LT (worst, 1.5 * 0.04) << "a gap along the seam";
+}
+
+TEST (TileContainer, IndexRoundTripsAndRefusesDamage)
+{
+  const auto& tiled = tiledPlane ();
+  const auto bytes = writeContainer (tiled.header, tiled.tiles);
+  ContainerIndex index;
+  std::string error;
+  ASSERT_TRUE (readContainerHeader (bytes.data (), bytes.size (), index, error)) << error;
+  ASSERT_EQ (index.tiles.size (), tiled.tiles.size ());
+  ASSERT_TRUE (
+    readContainerIndex (bytes.data () + container_header_bytes, index.index_bytes, bytes.size (), index, error))
+    << error;
+  EXPECT_EQ (index.halo, tiled.plan.halo);
+  EXPECT_EQ (index.input_points, tiled.cloud.size ());
+  for (std::size_t t = 0; t < index.tiles.size (); ++t)
+  {
+    const auto& e = index.tiles[t];
+    EXPECT_EQ (e.box.min, tiled.plan.boxes[t].min);
+    EXPECT_EQ (e.levels.size (), tiled.tiles[t].entry.levels.size ());
+    ASSERT_LE (e.offset + e.size, bytes.size ());
+    EXPECT_TRUE (std::equal (tiled.tiles[t].stream.begin (), tiled.tiles[t].stream.end (), bytes.begin () + e.offset));
+  }
+  EXPECT_EQ (index.plan ().neighbours, tiled.plan.neighbours);
+  auto damaged = bytes;
+  damaged[20] ^= 1;
+  EXPECT_FALSE (readContainerHeader (damaged.data (), damaged.size (), index, error));
+  EXPECT_NE (error.find ("corrupt"), std::string::npos);
+  damaged = bytes;
+  damaged[container_header_bytes + 10] ^= 1;
+  ASSERT_TRUE (readContainerHeader (damaged.data (), damaged.size (), index, error));
+  EXPECT_FALSE (
+    readContainerIndex (damaged.data () + container_header_bytes, index.index_bytes, damaged.size (), index, error));
+  EXPECT_FALSE (readContainerHeader (bytes.data (), 50, index, error));
+  EXPECT_NE (error.find ("truncated"), std::string::npos);
+  const std::uint8_t stream_bytes[] = {'P', 'P', 'S', 'S', 0, 0, 0, 0};
+  EXPECT_FALSE (readContainerHeader (stream_bytes, sizeof stream_bytes, index, error));
+  ASSERT_TRUE (readContainerHeader (bytes.data (), bytes.size (), index, error));
+  EXPECT_FALSE (readContainerIndex (bytes.data () + container_header_bytes, index.index_bytes, 500, index, error))
+    << "offsets beyond a 500-byte file";
+}

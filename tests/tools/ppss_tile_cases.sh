@@ -1,0 +1,215 @@
+#!/bin/bash
+# SPDX-License-Identifier: BSD-3-Clause
+# The tiled container tools: ppss_tile_encode IN... OUT.ppsst [-tile_size s | -tile_points n]
+# [-halo w] [-error e] [-levels L] [-jobs n], ppss_tile_decode IN.ppsst OUT [-level k] [-roi ...]
+# [-view_point ...] and ppss_info on a container. The fixture is a jittered wavy plane written by
+# Debian's python3; the index is read back with struct (docs/FORMAT.md, "Tiled container").
+# Usage: ppss_tile_cases.sh CASE PPSS_TILE_ENCODE PPSS_TILE_DECODE PPSS_INFO
+CASE=$1
+ENCODE=$2
+DECODE=$3
+INFO=$4
+source "$(dirname "$0")/tool_test_lib.sh"
+
+PYTHON=/usr/bin/python3
+[ -x "$PYTHON" ] || fail "$PYTHON is missing (Debian package python3)"
+
+cat >"$WORK/tiles.py" <<'EOF2'
+import math, os, random, struct, sys
+
+sys.path.insert(0, os.environ['PCD_TOOL_DIR'])  # tests/tools: pcd_tool.py
+from pcd_tool import emit, load_pcd, column
+
+def write_pcd(path, rows):
+    head = ('# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n'
+            'COUNT 1 1 1\nWIDTH %d\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS %d\nDATA binary\n' % (len(rows), len(rows)))
+    with open(path, 'wb') as f:
+        f.write(head.encode('ascii'))
+        for r in rows:
+            f.write(struct.pack('<fff', *r))
+
+def plane():
+    """A jittered 120 x 120 grid of spacing 0.05 on a wave, offset like a UTM tile."""
+    rng = random.Random(5)
+    rows = []
+    for j in range(120):
+        for i in range(120):
+            x = 0.05 * (i + rng.uniform(-0.3, 0.3))
+            y = 0.05 * (j + rng.uniform(-0.3, 0.3))
+            rows.append((1000.0 + x, 2000.0 + y, 10.0 + 0.3 * math.sin(2 * x)))
+    return rows
+
+def cloud(path):
+    write_pcd(path, plane())
+
+def halves(a, b):
+    rows = plane()
+    write_pcd(a, rows[:len(rows) // 2])
+    write_pcd(b, rows[len(rows) // 2:])
+
+def index(path):
+    """Tiles of a container: box, z range, offsets, the prefix bytes of every level."""
+    blob = open(path, 'rb').read()
+    assert blob[:4] == b'PPST'
+    tiles, index_bytes = struct.unpack_from('<IQ', blob, 8)
+    halo = struct.unpack_from('<d', blob, 44)[0]
+    pos, out = 104, []
+    for _ in range(tiles):
+        box = struct.unpack_from('<6d', blob, pos)
+        own, halo_points, offset, size, levels = struct.unpack_from('<4QB', blob, pos + 48)
+        pos += 81
+        prefixes = [struct.unpack_from('<QQd', blob, pos + 24 * k)[0] for k in range(levels)]
+        pos += 24 * levels
+        out.append((box, offset, size, prefixes))
+    return out, index_bytes, halo
+
+def roi_bytes(path, x0, y0, z0, x1, y1, z1):
+    """Bytes a reader of the box needs: header, index and the whole stream of every tile it reaches."""
+    tiles, index_bytes, halo = index(path)
+    total, reached = 104 + index_bytes, 0
+    for (bx0, by0, bx1, by1, zmin, zmax), offset, size, prefixes in tiles:
+        apart = (bx1 + halo < float(x0) or bx0 - halo > float(x1) or by1 + halo < float(y0) or
+                 by0 - halo > float(y1) or zmax + halo < float(z0) or zmin - halo > float(z1))
+        if not apart:
+            total += prefixes[-1]
+            reached += 1
+    emit([('bytes', total), ('tiles', reached), ('all', len(tiles))])
+
+def inside(path, x0, y0, z0, x1, y1, z1):
+    names, records = load_pcd(path)
+    pts = list(zip(*(column(names, records, c) for c in 'xyz')))
+    ok = all(float(x0) <= x <= float(x1) and float(y0) <= y <= float(y1) and float(z0) <= z <= float(z1)
+             for x, y, z in pts)
+    emit([('points', len(pts)), ('inside', int(ok))])
+
+def summary(path):
+    names, records = load_pcd(path)
+    levels = column(names, records, 'level')
+    tiles = column(names, records, 'tile')
+    emit([('points', len(records)), ('fields', ','.join(names)), ('max_level', int(max(levels))),
+          ('tiles', len(set(tiles)))])
+
+def flip(src, dst, offset):
+    blob = bytearray(open(src, 'rb').read())
+    blob[int(offset)] ^= 0x40
+    open(dst, 'wb').write(bytes(blob))
+
+def cut(src, dst, size):
+    open(dst, 'wb').write(open(src, 'rb').read()[:int(size)])
+
+globals()[sys.argv[1]](*sys.argv[2:])
+EOF2
+
+py ()
+{
+  PCD_TOOL_DIR="$(dirname "$0")" "$PYTHON" "$WORK/tiles.py" "$@" >"$WORK/info" 2>"$WORK/info.err" ||
+    fail "tiles.py $* failed: $(cat "$WORK/info" "$WORK/info.err")"
+  echo "  $*: $(cat "$WORK/info")" >&2
+}
+info () { value "$1" "$WORK/info" || fail "tiles.py gave no $1: $(cat "$WORK/info")"; }
+key () { value "$1" "$2" || fail "$2 has no $1"; }
+
+# tool TOOL ARGS...: runs it, expects success and one stdout line, kept in OUT/last.out.
+tool ()
+{
+  run "$@"
+  expect_success
+  [ "$(grep -c . "$LOG/stdout")" -eq 1 ] || fail "expected one line on stdout"
+  cp "$LOG/stdout" "$WORK/last.out"
+}
+last () { key "$1" "$WORK/last.out"; }
+
+py cloud "$IN/plane.pcd"
+case "$CASE" in
+  help)
+    run "$ENCODE" -h
+    expect_success
+    grep -q -- '-tile_points' "$LOG/stdout" "$LOG/stderr" || fail "help does not mention -tile_points"
+    run "$DECODE" --help
+    expect_success
+    grep -q -- '-view_point' "$LOG/stdout" "$LOG/stderr" || fail "help does not mention -view_point"
+    ;;
+  roundtrip)
+    tool "$ENCODE" "$IN/plane.pcd" "$OUT/p.ppsst" -tile_size 2
+    [ "$(last tiles)" = 9 ] || fail "a 6 x 6 plane in tiles of 2 is not 9 tiles"
+    [ "$(last input_points)" = 14400 ] || fail "input_points is not 14400"
+    tool "$DECODE" "$OUT/p.ppsst" "$OUT/all.pcd"
+    [ "$(last tiles_read)" = 9 ] || fail "a full decode did not read every tile"
+    [ "$(last bytes_read)" = "$(last container_bytes)" ] || fail "a full decode did not read every byte"
+    py summary "$OUT/all.pcd"
+    [ "$(info tiles)" = 9 ] || fail "the decoded points come from $(info tiles) tiles"
+    n=$(info points)
+    [ "$n" -gt 12960 ] && [ "$n" -lt 16560 ] || fail "$n decoded points for 14400 input points"
+    run "$INFO" "$OUT/p.ppsst"
+    expect_success
+    grep -q 'tiled ppss container, version 1' "$LOG/stdout" || fail "ppss_info does not describe the container"
+    [ "$(grep -c '^  [0-9]' "$LOG/stdout")" = 9 ] || fail "ppss_info does not list 9 tiles"
+    tool "$DECODE" "$OUT/p.ppsst" "$OUT/l0.pcd" -level 0
+    py summary "$OUT/l0.pcd"
+    [ "$(info max_level)" = 0 ] || fail "-level 0 decoded level $(info max_level)"
+    [ "$(last bytes_read)" -lt "$(last container_bytes)" ] || fail "-level 0 read the whole container"
+    ;;
+  deterministic)
+    tool "$ENCODE" "$IN/plane.pcd" "$OUT/a.ppsst" -tile_points 3000 -jobs 1
+    tool "$ENCODE" "$IN/plane.pcd" "$OUT/b.ppsst" -tile_points 3000 -jobs 3
+    cmp "$OUT/a.ppsst" "$OUT/b.ppsst" >&2 || fail "-jobs 3 wrote another container"
+    py halves "$IN/h1.pcd" "$IN/h2.pcd"
+    tool "$ENCODE" "$IN/h1.pcd" "$IN/h2.pcd" "$OUT/c.ppsst" -tile_points 3000
+    cmp "$OUT/a.ppsst" "$OUT/c.ppsst" >&2 || fail "two files of one cloud wrote another container"
+    ;;
+  region)
+    tool "$ENCODE" "$IN/plane.pcd" "$OUT/p.ppsst" -tile_size 2
+    roi="1000,2000,0,1001.5,2001.5,100"
+    tool "$DECODE" "$OUT/p.ppsst" "$OUT/roi.pcd" -roi "$roi"
+    py roi_bytes "$OUT/p.ppsst" ${roi//,/ }
+    [ "$(last bytes_read)" = "$(info bytes)" ] || fail "read $(last bytes_read) bytes, the region needs $(info bytes)"
+    [ "$(last tiles_read)" = "$(info tiles)" ] || fail "read $(last tiles_read) tiles, the region reaches $(info tiles)"
+    [ "$(info tiles)" -lt "$(info all)" ] || fail "the region reaches every tile"
+    py inside "$OUT/roi.pcd" ${roi//,/ }
+    [ "$(info inside)" = 1 ] || fail "a decoded point is outside the region"
+    [ "$(info points)" -gt 800 ] || fail "only $(info points) points in a quarter of the plane"
+    # A view from far away reads coarser levels than a full decode.
+    tool "$DECODE" "$OUT/p.ppsst" "$OUT/far.pcd" -view_point 1003,2003,500 -view_angle 0.0005
+    far=$(last bytes_read)
+    tool "$DECODE" "$OUT/p.ppsst" "$OUT/near.pcd" -view_point 1003,2003,10.5 -view_angle 0.0005
+    near=$(last bytes_read)
+    [ "$far" -lt "$near" ] || fail "a far view read $far bytes, a near one $near"
+    ;;
+  bad_input)
+    run "$ENCODE" "$IN/plane.pcd" "$OUT/p.ppsst"
+    expect_clean_failure
+    run "$ENCODE" "$IN/plane.pcd" "$OUT/p.ppsst" -tile_size 2 -tile_points 3000
+    expect_clean_failure
+    run "$ENCODE" "$IN/plane.pcd" "$OUT/p.ppss" -tile_size 2
+    expect_clean_failure
+    run "$ENCODE" "$IN/plane.pcd" "$IN/missing.pcd" "$OUT/p.ppsst" -tile_size 2
+    expect_clean_failure
+    tool "$ENCODE" "$IN/plane.pcd" "$IN/p.ppsst" -tile_size 2
+    py flip "$IN/p.ppsst" "$IN/bad_header.ppsst" 30
+    run "$DECODE" "$IN/bad_header.ppsst" "$OUT/x.pcd"
+    expect_clean_failure
+    grep -q 'corrupt' "$LOG/stderr" || fail "a damaged header is not called corrupt"
+    py flip "$IN/p.ppsst" "$IN/bad_index.ppsst" 150
+    run "$DECODE" "$IN/bad_index.ppsst" "$OUT/x.pcd"
+    expect_clean_failure
+    run "$INFO" "$IN/bad_index.ppsst"
+    expect_clean_failure
+    py cut "$IN/p.ppsst" "$IN/cut.ppsst" 3000
+    run "$DECODE" "$IN/cut.ppsst" "$OUT/x.pcd"
+    expect_clean_failure
+    py cut "$IN/p.ppsst" "$IN/cut_index.ppsst" 120
+    run "$DECODE" "$IN/cut_index.ppsst" "$OUT/x.pcd"
+    expect_clean_failure
+    run "$DECODE" "$IN/plane.pcd" "$OUT/x.pcd"
+    expect_clean_failure
+    grep -q 'not a ppss container' "$LOG/stderr" || fail "a PCD is not refused as not a container"
+    run "$DECODE" "$IN/p.ppsst" "$OUT/x.pcd" -roi 1,2,3
+    expect_clean_failure
+    run "$DECODE" "$IN/p.ppsst" "$OUT/x.pcd" -level 1 -view_point 0,0,0
+    expect_clean_failure
+    ;;
+  *)
+    fail "unknown case $CASE"
+    ;;
+esac
+echo "PASS: $CASE"
