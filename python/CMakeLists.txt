@@ -7,8 +7,9 @@ set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the package i
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.10 REQUIRED CONFIG)
 
-pybind11_add_module(_pcl_ppss NO_EXTRAS src/module.cpp src/arrays.cpp src/progress.cpp src/stages.cpp src/codec.cpp)
-target_link_libraries(_pcl_ppss PRIVATE pcl_ppss)
+pybind11_add_module(_pcl_ppss NO_EXTRAS src/module.cpp src/arrays.cpp src/progress.cpp src/stages.cpp src/codec.cpp
+  src/tiles.cpp)
+target_link_libraries(_pcl_ppss PRIVATE pcl_ppss pcl_io)
 set(PCL_PPSS_PYTHON_DIR "${CMAKE_BINARY_DIR}/python/pcl_ppss")
 # Debian's layout: /usr/lib/python3/dist-packages is on /usr/bin/python3's path.
 set(PCL_PPSS_PYTHON_INSTALL_DIR "lib/python3/dist-packages"
@@ -19,14 +20,16 @@ set_target_properties(_pcl_ppss PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY "${PCL_PPSS_PYTHON_DIR}"
   INSTALL_RPATH "$ORIGIN/${PCL_PPSS_PYTHON_TO_LIB}")
 configure_file(pcl_ppss/__init__.py "${PCL_PPSS_PYTHON_DIR}/__init__.py" @ONLY)
+configure_file(pcl_ppss/tiles.py "${PCL_PPSS_PYTHON_DIR}/tiles.py" COPYONLY)
 install(TARGETS _pcl_ppss LIBRARY DESTINATION "${PCL_PPSS_PYTHON_INSTALL_DIR}/pcl_ppss")
-install(FILES "${PCL_PPSS_PYTHON_DIR}/__init__.py" DESTINATION "${PCL_PPSS_PYTHON_INSTALL_DIR}/pcl_ppss")
+install(FILES "${PCL_PPSS_PYTHON_DIR}/__init__.py" "${PCL_PPSS_PYTHON_DIR}/tiles.py" DESTINATION "${PCL_PPSS_PYTHON_INSTALL_DIR}/pcl_ppss")
 
 if(BUILD_TESTING)
   set(PCL_PPSS_PYTHON_TEST_ENV "PYTHONPATH=${CMAKE_BINARY_DIR}/python" "PCL_PPSS_DATA_DIR=${PCL_PPSS_DATA_DIR}")
   if(TARGET ppss_encode)
     # One test compares the package's stream with the tool's, byte for byte.
-    list(APPEND PCL_PPSS_PYTHON_TEST_ENV "PCL_PPSS_ENCODE=$<TARGET_FILE:ppss_encode>")
+    list(APPEND PCL_PPSS_PYTHON_TEST_ENV "PCL_PPSS_ENCODE=$<TARGET_FILE:ppss_encode>"
+         "PCL_PPSS_TILE_ENCODE=$<TARGET_FILE:ppss_tile_encode>")
   endif()
   add_test(NAME python.pytest
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)

@@ -34,10 +34,13 @@ PACKAGES=(
   python3-matplotlib
   # the layout check of the C++ sources (scripts/check_format.sh: the test style.clang_format)
   clang-format
-  # the Python package (python/): pybind11, the interpreter's headers, and pytest for its tests
+  # the Python package (python/): pybind11, the interpreter's headers, pytest for its tests, and Dask
+  # (its distributed scheduler runs pcl_ppss.tiles)
   pybind11-dev
   python3-dev
   python3-pytest
+  python3-dask
+  python3-distributed
   # tests and benchmarks
   libgtest-dev
   libgmock-dev

@@ -3,6 +3,7 @@
 // are exceptions with the C++ message; long work runs without the GIL; progress(done, total) is
 // called now and then, and returning False cancels.
 #include "stages.h"
+#include "tiles.h"
 
 #include <pybind11/stl.h>
 
@@ -81,4 +82,5 @@ PYBIND11_MODULE (_pcl_ppss, m)
              "base set, refinement levels, and the .ppss codec.";
   defineStages (m);
   defineCodec (m);
+  defineTiles (m);
 }

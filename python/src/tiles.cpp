@@ -1,0 +1,245 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "tiles.h"
+
+#include "stages.h"
+
+#include <pcl_ppss/codec/tile_container.h>
+
+#include <pcl/common/common.h>
+#include <pcl/common/point_tests.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+
+#include <pybind11/stl.h>
+
+#include <numeric>
+#include <stdexcept>
+
+namespace pcl_ppss {
+namespace python {
+
+namespace {
+
+codec::TilePlan
+planOf (const py::array_t<double>& boxes, double halo)
+{
+  if (boxes.ndim () != 2 || boxes.shape (1) != 4)
+    throw py::value_error ("boxes: expected a (T, 4) array of min x, min y, max x, max y");
+  codec::TilePlan plan;
+  plan.halo = halo;
+  const auto view = boxes.unchecked<2> ();
+  for (py::ssize_t t = 0; t < boxes.shape (0); ++t)
+  {
+    codec::TileBox box;
+    box.min = Eigen::Vector2d (view (t, 0), view (t, 1));
+    box.max = Eigen::Vector2d (view (t, 2), view (t, 3));
+    plan.boxes.push_back (box);
+  }
+  codec::linkNeighbours (plan);
+  return plan;
+}
+
+py::array_t<std::int64_t>
+indexArray (const std::vector<std::uint32_t>& indices)
+{
+  py::array_t<std::int64_t> out (static_cast<py::ssize_t> (indices.size ()));
+  for (std::size_t k = 0; k < indices.size (); ++k)
+    out.mutable_at (static_cast<py::ssize_t> (k)) = indices[k];
+  return out;
+}
+
+py::dict
+entryDict (const codec::TileEntry& e)
+{
+  py::list levels;
+  for (const auto& l : e.levels)
+    levels.append (py::make_tuple (l.prefix_bytes, l.points, l.spacing));
+  py::dict d;
+  d["box"] = py::make_tuple (e.box.min.x (), e.box.min.y (), e.box.max.x (), e.box.max.y ());
+  d["z_range"] = py::make_tuple (e.z_min, e.z_max);
+  d["input_points"] = e.input_points;
+  d["halo_points"] = e.halo_points;
+  d["levels"] = levels;
+  return d;
+}
+
+codec::EncodedTile
+tileOf (const py::handle& item)
+{
+  const auto pair = item.cast<py::tuple> ();
+  const auto d = pair[0].cast<py::dict> ();
+  codec::EncodedTile tile;
+  const auto box = d["box"].cast<std::array<double, 4>> ();
+  const auto z = d["z_range"].cast<std::array<double, 2>> ();
+  tile.entry.box.min = Eigen::Vector2d (box[0], box[1]);
+  tile.entry.box.max = Eigen::Vector2d (box[2], box[3]);
+  tile.entry.z_min = z[0];
+  tile.entry.z_max = z[1];
+  tile.entry.input_points = d["input_points"].cast<std::uint64_t> ();
+  tile.entry.halo_points = d["halo_points"].cast<std::uint64_t> ();
+  for (const auto& level : d["levels"].cast<py::list> ())
+  {
+    const auto l = level.cast<std::tuple<std::uint64_t, std::uint64_t, double>> ();
+    tile.entry.levels.push_back ({std::get<0> (l), std::get<1> (l), std::get<2> (l)});
+  }
+  const std::string_view stream = pair[1].cast<py::bytes> ();
+  tile.stream.assign (stream.begin (), stream.end ());
+  tile.entry.size = tile.stream.size ();
+  return tile;
+}
+
+} // namespace
+
+py::array_t<float>
+readCloud (const std::string& path)
+{
+  pcl::PCLPointCloud2 blob;
+  int status = -1;
+  {
+    const QuietConsole quiet;
+    const bool ply = path.size () >= 4 && path.compare (path.size () - 4, 4, ".ply") == 0;
+    status = ply ? pcl::io::loadPLYFile (path, blob) : pcl::io::loadPCDFile (path, blob);
+  }
+  if (status < 0)
+    throw std::runtime_error (path + ": not a readable pcd or ply file");
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  pcl::fromPCLPointCloud2 (blob, cloud);
+  std::vector<std::size_t> finite;
+  for (std::size_t i = 0; i < cloud.size (); ++i)
+    if (pcl::isFinite (cloud[i]))
+      finite.push_back (i);
+  py::array_t<float> out ({static_cast<py::ssize_t> (finite.size ()), py::ssize_t{3}});
+  auto view = out.mutable_unchecked<2> ();
+  for (std::size_t k = 0; k < finite.size (); ++k)
+    for (int a = 0; a < 3; ++a)
+      view (static_cast<py::ssize_t> (k), a) = cloud[finite[k]].data[a];
+  return out;
+}
+
+py::dict
+tilePlan (const PointArray& points, double tile_size, std::size_t tile_points, double halo)
+{
+  const auto cloud = toCloud (points, "points");
+  codec::TilingOptions options;
+  options.tile_size = tile_size;
+  options.tile_points = tile_points;
+  options.halo = halo;
+  codec::TilePlan plan;
+  std::string error;
+  if (!codec::planTiles (*cloud, options, plan, error))
+    throw py::value_error (error);
+  py::array_t<double> boxes ({static_cast<py::ssize_t> (plan.boxes.size ()), py::ssize_t{4}});
+  auto view = boxes.mutable_unchecked<2> ();
+  for (std::size_t t = 0; t < plan.boxes.size (); ++t)
+  {
+    const auto k = static_cast<py::ssize_t> (t);
+    view (k, 0) = plan.boxes[t].min.x (), view (k, 1) = plan.boxes[t].min.y ();
+    view (k, 2) = plan.boxes[t].max.x (), view (k, 3) = plan.boxes[t].max.y ();
+  }
+  py::dict out;
+  out["boxes"] = boxes;
+  out["halo"] = plan.halo;
+  return out;
+}
+
+py::list
+tileMembers (const PointArray& points, const py::array_t<double>& boxes, double halo)
+{
+  const auto cloud = toCloud (points, "points");
+  const codec::TilePlan plan = planOf (boxes, halo);
+  std::vector<std::vector<std::uint32_t>> own, halos;
+  codec::tileMembers (*cloud, plan, own, halos);
+  py::list out;
+  for (std::size_t t = 0; t < own.size (); ++t)
+    out.append (py::make_tuple (indexArray (own[t]), indexArray (halos[t])));
+  return out;
+}
+
+py::tuple
+encodeTile (const PointArray& points, std::size_t own_count, const py::array_t<double>& boxes, double halo,
+            std::uint32_t tile, double diagonal, double error, int levels, unsigned int threads)
+{
+  const auto cloud = toCloud (points, "points");
+  const codec::TilePlan plan = planOf (boxes, halo);
+  if (tile >= plan.boxes.size () || own_count > cloud->size ())
+    throw py::value_error ("tile or own_count out of range");
+  std::vector<std::uint32_t> own (own_count), halo_indices (cloud->size () - own_count);
+  std::iota (own.begin (), own.end (), 0u);
+  std::iota (halo_indices.begin (), halo_indices.end (), static_cast<std::uint32_t> (own_count));
+  codec::EncoderOptions options;
+  options.error_bound = error;
+  options.levels = levels;
+  options.threads = threads;
+  codec::EncodedTile encoded;
+  std::string message;
+  bool ok;
+  {
+    py::gil_scoped_release release;
+    ok = codec::encodeTile (*cloud, plan, tile, own, halo_indices, diagonal, options, encoded, message);
+  }
+  if (!ok)
+    throw std::runtime_error (message);
+  return py::make_tuple (entryDict (encoded.entry),
+                         py::bytes (reinterpret_cast<const char*> (encoded.stream.data ()), encoded.stream.size ()));
+}
+
+py::dict
+containerHeader (const PointArray& points, double error, double halo)
+{
+  const auto cloud = toCloud (points, "points");
+  if (cloud->empty ())
+    throw py::value_error ("points: the cloud is empty");
+  Eigen::Vector4f lo, hi;
+  pcl::getMinMax3D (*cloud, lo, hi);
+  const Eigen::Vector3d box_min = lo.head<3> ().cast<double> (), box_max = hi.head<3> ().cast<double> ();
+  py::dict header;
+  header["box_min"] = py::make_tuple (box_min.x (), box_min.y (), box_min.z ());
+  header["box_max"] = py::make_tuple (box_max.x (), box_max.y (), box_max.z ());
+  header["diagonal"] = (box_max - box_min).norm ();
+  header["error_bound"] = error;
+  header["halo"] = halo;
+  header["input_points"] = cloud->size ();
+  return header;
+}
+
+py::bytes
+writeContainer (const py::dict& header, const py::list& tiles)
+{
+  codec::ContainerIndex index;
+  const auto lo = header["box_min"].cast<std::array<double, 3>> ();
+  const auto hi = header["box_max"].cast<std::array<double, 3>> ();
+  index.box_min = Eigen::Vector3d (lo[0], lo[1], lo[2]);
+  index.box_max = Eigen::Vector3d (hi[0], hi[1], hi[2]);
+  index.diagonal = (index.box_max - index.box_min).norm ();
+  index.error_bound = header["error_bound"].cast<double> ();
+  index.halo = header["halo"].cast<double> ();
+  index.input_points = header["input_points"].cast<std::uint64_t> ();
+  std::vector<codec::EncodedTile> encoded;
+  for (const auto& item : tiles)
+    encoded.push_back (tileOf (item));
+  const auto bytes = codec::writeContainer (index, encoded);
+  return py::bytes (reinterpret_cast<const char*> (bytes.data ()), bytes.size ());
+}
+
+void
+defineTiles (py::module_& m)
+{
+  m.def ("read_cloud", &readCloud, py::arg ("path"), "The finite x, y, z of a .pcd or .ply file: (N, 3) float32.");
+  m.def ("tile_plan", &tilePlan, py::arg ("points"), py::kw_only (), py::arg ("tile_size") = 0.0,
+         py::arg ("tile_points") = std::size_t{0}, py::arg ("halo") = 0.0,
+         "Tiles in x and y (one of tile_size and tile_points): a dict of boxes (T, 4) and halo.");
+  m.def ("tile_members", &tileMembers, py::arg ("points"), py::arg ("boxes"), py::arg ("halo"),
+         "For every tile of a plan, (own, halo): index arrays into points.");
+  m.def ("encode_tile", &encodeTile, py::arg ("points"), py::arg ("own_count"), py::arg ("boxes"), py::arg ("halo"),
+         py::arg ("tile"), py::arg ("diagonal"), py::kw_only (), py::arg ("error") = 1e-4, py::arg ("levels") = -1,
+         py::arg ("threads") = 0u,
+         "One tile's stream: points holds its own points, then its halo's; (entry dict, stream bytes).");
+  m.def ("container_header", &containerHeader, py::arg ("points"), py::arg ("error"), py::arg ("halo"),
+         "The header of a container of points (box, diagonal, error bound, halo, point count), as a dict.");
+  m.def ("write_container", &writeContainer, py::arg ("header"), py::arg ("tiles"),
+         "A .ppsst container: header (box_min, box_max, error_bound, halo, input_points) and encode_tile's "
+         "results in plan order.");
+}
+
+} // namespace python
+} // namespace pcl_ppss
