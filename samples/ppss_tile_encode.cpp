@@ -2,8 +2,10 @@
 // ppss_tile_encode: cut a cloud (one or several files) into tiles and encode each, with a halo of its
 // neighbours' points, as an independent progressive stream of a tiled container (.ppsst).
 // The report goes to stderr; stdout gets one line of key=value pairs (for scripts).
+#include "cloud_chunks.h"
 #include "tool_common.h"
 
+#include <pcl_ppss/codec/tile_binning.h>
 #include <pcl_ppss/codec/tile_container.h>
 
 #include <pcl/console/parse.h>
@@ -12,12 +14,16 @@
 #include <pcl/console/time.h>
 
 #include <atomic>
+#include <functional>
+#include <numeric>
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <unistd.h>
 
 using namespace pcl::console;
 
@@ -40,9 +46,13 @@ printHelp (const char* name)
               "  -jobs n         tiles encoded at once (default 1; each then uses one thread); the\n"
               "                  container does not depend on it\n"
               "  -threads n      worker threads of each tile with -jobs 1, 0 = all cores (default 0)\n"
+              "  -scratch DIR    with -tile_size, the inputs are read in chunks and binned into one scratch\n"
+              "                  file per tile in DIR (default: a new directory beside OUT, removed after):\n"
+              "                  memory follows the tile size, not the cloud's\n"
+              "  -in_memory      with -tile_size, load the whole cloud instead (the same container)\n"
               "  -h, --help      this text\n"
               "stdout: tiles input_points halo_points bytes index_bytes bits_per_input_point halo_fraction\n"
-              "  encode_seconds\n",
+              "  out_of_core encode_seconds\n",
               name, pcl_ppss::codec::halo_over_spacing);
 }
 
@@ -53,16 +63,21 @@ struct TileSettings
   pcl_ppss::codec::TilingOptions tiling;
   pcl_ppss::codec::EncoderOptions encoder;
   int jobs = 1;
+  bool in_memory = false;
+  std::string scratch;
 };
 
 bool
 parseSettings (int argc, char** argv, TileSettings& o)
 {
   std::vector<std::string> positional;
-  const std::vector<std::string> flags = {"-tile_size", "-tile_points", "-halo",   "-error",
-                                          "-levels",    "-jobs",        "-threads"};
-  if (!pcl_ppss::tools::splitArguments (argc, argv, flags, {}, positional))
+  const std::vector<std::string> flags = {"-tile_size", "-tile_points", "-halo",    "-error",
+                                          "-levels",    "-jobs",        "-threads", "-scratch"};
+  if (!pcl_ppss::tools::splitArguments (argc, argv, flags, {"-in_memory"}, positional))
     return false;
+  o.in_memory = find_switch (argc, argv, "-in_memory") != 0;
+  if (const int at = find_argument (argc, argv, "-scratch"); at >= 0 && at + 1 < argc)
+    o.scratch = argv[at + 1];
   if (positional.size () < 2 || pcl_ppss::tools::extensionOf (positional.back ()) != ".ppsst")
   {
     print_error ("expected IN [IN2 ...] OUT.ppsst (the output's extension .ppsst).\n");
@@ -96,9 +111,6 @@ parseSettings (int argc, char** argv, TileSettings& o)
 bool
 loadInputs (const std::vector<std::string>& inputs, pcl::PointCloud<pcl::PointXYZ>& cloud)
 {
-  for (const auto& path : inputs) // every file readable before any is read
-    if (!pcl_ppss::tools::checkInputFile (path))
-      return false;
   for (const auto& path : inputs)
   {
     pcl::PointCloud<pcl::PointXYZ> part;
@@ -111,33 +123,32 @@ loadInputs (const std::vector<std::string>& inputs, pcl::PointCloud<pcl::PointXY
   return true;
 }
 
-/** \brief Every tile encoded, \a jobs at a time; false (the first failure printed) on an error. */
+/** \brief Runs \a encode (t, tile, error) for every tile, \a jobs at a time; false (the first failure
+ * printed) on an error. */
 bool
-encodeTiles (const pcl::PointCloud<pcl::PointXYZ>& cloud, const pcl_ppss::codec::TilePlan& plan, const TileSettings& o,
-             double diagonal, std::vector<pcl_ppss::codec::EncodedTile>& tiles)
+encodeTiles (std::size_t count, int jobs,
+             const std::function<bool (std::uint32_t, pcl_ppss::codec::EncodedTile&, std::string&)>& encode,
+             std::vector<pcl_ppss::codec::EncodedTile>& tiles)
 {
-  std::vector<std::vector<std::uint32_t>> own, halo;
-  pcl_ppss::codec::tileMembers (cloud, plan, own, halo);
-  tiles.assign (plan.boxes.size (), {});
+  tiles.assign (count, {});
   std::atomic<std::size_t> next{0}, done{0};
   std::mutex mutex;
   std::string first_error;
   const pcl_ppss::tools::ProgressPrinter progress ("ppss_tile_encode");
   const auto report = progress.callback ();
   const auto work = [&] {
-    for (std::size_t t; (t = next++) < tiles.size ();)
+    for (std::size_t t; (t = next++) < count;)
     {
       std::string error;
-      const bool ok = pcl_ppss::codec::encodeTile (cloud, plan, static_cast<std::uint32_t> (t), own[t], halo[t],
-                                                   diagonal, o.encoder, tiles[t], error);
+      const bool ok = encode (static_cast<std::uint32_t> (t), tiles[t], error);
       const std::lock_guard<std::mutex> lock (mutex);
       if (!ok && first_error.empty ())
         first_error = error;
-      report (++done, tiles.size ());
+      report (++done, count);
     }
   };
   std::vector<std::thread> workers;
-  for (int j = 1; j < o.jobs; ++j)
+  for (int j = 1; j < jobs; ++j)
     workers.emplace_back (work);
   work ();
   for (auto& w : workers)
@@ -145,6 +156,90 @@ encodeTiles (const pcl::PointCloud<pcl::PointXYZ>& cloud, const pcl_ppss::codec:
   if (!first_error.empty ())
     print_error ("%s.\n", first_error.c_str ());
   return first_error.empty ();
+}
+
+/** \brief The whole cloud in memory: planTiles, tileMembers, then every tile. */
+bool
+encodeInMemory (const TileSettings& o, pcl_ppss::codec::ContainerIndex& header,
+                std::vector<pcl_ppss::codec::EncodedTile>& tiles)
+{
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  pcl_ppss::codec::TilePlan plan;
+  std::string error;
+  if (!loadInputs (o.inputs, cloud))
+    return false;
+  if (!pcl_ppss::codec::planTiles (cloud, o.tiling, plan, error))
+  {
+    print_error ("%s.\n", error.c_str ());
+    return false;
+  }
+  Eigen::Vector4f lo, hi;
+  pcl::getMinMax3D (cloud, lo, hi);
+  header.box_min = lo.head<3> ().cast<double> ();
+  header.box_max = hi.head<3> ().cast<double> ();
+  header.halo = plan.halo;
+  header.input_points = cloud.size ();
+  header.diagonal = (header.box_max - header.box_min).norm ();
+  print_info (stderr, "%zu tiles, halo %g.\n", plan.boxes.size (), plan.halo);
+  std::vector<std::vector<std::uint32_t>> own, halo;
+  pcl_ppss::codec::tileMembers (cloud, plan, own, halo);
+  return encodeTiles (
+    plan.boxes.size (), o.jobs,
+    [&] (std::uint32_t t, pcl_ppss::codec::EncodedTile& tile, std::string& message) {
+      return pcl_ppss::codec::encodeTile (cloud, plan, t, own[t], halo[t], header.diagonal, o.encoder, tile, message);
+    },
+    tiles);
+}
+
+/** \brief Out of core: the inputs binned into scratch files (three passes in chunks), then every tile
+ * read back with its halo. */
+bool
+encodeOutOfCore (const TileSettings& o, pcl_ppss::codec::ContainerIndex& header,
+                 std::vector<pcl_ppss::codec::EncodedTile>& tiles)
+{
+  pcl_ppss::tools::FileChunks chunks (o.inputs);
+  std::string directory = o.scratch.empty () ? o.out_path + ".scratch.XXXXXX" : o.scratch;
+  if (o.scratch.empty () && !mkdtemp (directory.data ()))
+  {
+    print_error ("%s: cannot make a scratch directory.\n", directory.c_str ());
+    return false;
+  }
+  pcl_ppss::codec::BinnedTiles binned;
+  std::string error;
+  const bool binned_ok =
+    pcl_ppss::codec::binTiles (chunks, o.tiling.tile_size, o.tiling.halo, directory, binned, error);
+  bool ok = binned_ok;
+  if (ok)
+  {
+    header.box_min = binned.box_min;
+    header.box_max = binned.box_max;
+    header.halo = binned.plan.halo;
+    header.input_points = binned.points;
+    header.diagonal = (header.box_max - header.box_min).norm ();
+    print_info (stderr, "Read %llu points in chunks%s; %zu tiles, halo %g, scratch files in %s.\n",
+                static_cast<unsigned long long> (binned.points), chunks.streamed () ? "" : " (some files whole)",
+                binned.plan.boxes.size (), binned.plan.halo, directory.c_str ());
+    ok = encodeTiles (
+      binned.plan.boxes.size (), o.jobs,
+      [&] (std::uint32_t t, pcl_ppss::codec::EncodedTile& tile, std::string& message) {
+        pcl::PointCloud<pcl::PointXYZ> points;
+        std::size_t own_count = 0;
+        if (!pcl_ppss::codec::loadTile (binned, t, points, own_count, message))
+          return false;
+        std::vector<std::uint32_t> own (own_count), halo (points.size () - own_count);
+        std::iota (own.begin (), own.end (), 0u);
+        std::iota (halo.begin (), halo.end (), static_cast<std::uint32_t> (own_count));
+        return pcl_ppss::codec::encodeTile (points, binned.plan, t, own, halo, header.diagonal, o.encoder, tile,
+                                            message);
+      },
+      tiles);
+  }
+  else
+    print_error ("%s.\n", error.c_str ());
+  pcl_ppss::codec::removeTileFiles (binned);
+  if (o.scratch.empty ())
+    rmdir (directory.c_str ());
+  return ok;
 }
 
 } // namespace
@@ -155,30 +250,18 @@ main (int argc, char** argv)
   if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
     return exit_code;
   TileSettings o;
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  if (!parseSettings (argc, argv, o) || !loadInputs (o.inputs, cloud))
+  if (!parseSettings (argc, argv, o))
     return EXIT_FAILURE;
+  for (const auto& path : o.inputs) // every file readable before any is read
+    if (!pcl_ppss::tools::checkInputFile (path))
+      return EXIT_FAILURE;
   TicToc timer;
   timer.tic ();
-  pcl_ppss::codec::TilePlan plan;
-  std::string error;
-  if (!pcl_ppss::codec::planTiles (cloud, o.tiling, plan, error))
-  {
-    print_error ("%s.\n", error.c_str ());
-    return EXIT_FAILURE;
-  }
   pcl_ppss::codec::ContainerIndex header;
-  Eigen::Vector4f lo, hi;
-  pcl::getMinMax3D (cloud, lo, hi);
-  header.box_min = lo.head<3> ().cast<double> ();
-  header.box_max = hi.head<3> ().cast<double> ();
-  header.diagonal = (header.box_max - header.box_min).norm ();
   header.error_bound = o.encoder.error_bound;
-  header.halo = plan.halo;
-  header.input_points = cloud.size ();
-  print_info (stderr, "%zu tiles, halo %g.\n", plan.boxes.size (), plan.halo);
   std::vector<pcl_ppss::codec::EncodedTile> tiles;
-  if (!encodeTiles (cloud, plan, o, header.diagonal, tiles))
+  const bool out_of_core = o.tiling.tile_size > 0.0 && !o.in_memory;
+  if (!(out_of_core ? encodeOutOfCore (o, header, tiles) : encodeInMemory (o, header, tiles)))
     return EXIT_FAILURE;
   const std::vector<std::uint8_t> bytes = pcl_ppss::codec::writeContainer (header, tiles);
   if (!pcl_ppss::tools::saveBytesAtomically (o.out_path, bytes))
@@ -187,15 +270,15 @@ main (int argc, char** argv)
   for (const auto& t : tiles)
     halo_points += t.entry.halo_points, stream_bytes += t.stream.size ();
   const double seconds = timer.toc () / 1000.0;
-  const double bits = 8.0 * static_cast<double> (bytes.size ()) / static_cast<double> (cloud.size ());
-  print_info (stderr,
-              "Wrote %s: %zu tiles, %zu bytes, %.3f bits per input point, halos %.1f%% of the points, %.2f s.\n",
-              o.out_path.c_str (), tiles.size (), bytes.size (), bits,
-              100.0 * static_cast<double> (halo_points) / static_cast<double> (cloud.size ()), seconds);
-  std::printf ("tiles=%zu input_points=%zu halo_points=%zu bytes=%zu index_bytes=%zu bits_per_input_point=%.4f "
-               "halo_fraction=%.4f encode_seconds=%.3f\n",
-               tiles.size (), cloud.size (), halo_points, bytes.size (),
+  const double n = static_cast<double> (header.input_points);
+  const double bits = 8.0 * static_cast<double> (bytes.size ()) / n;
+  print_info (
+    stderr, "Wrote %s: %zu tiles, %zu bytes, %.3f bits per input point, halos %.1f%% of the points, %.2f s.\n",
+    o.out_path.c_str (), tiles.size (), bytes.size (), bits, 100.0 * static_cast<double> (halo_points) / n, seconds);
+  std::printf ("tiles=%zu input_points=%llu halo_points=%zu bytes=%zu index_bytes=%zu bits_per_input_point=%.4f "
+               "halo_fraction=%.4f out_of_core=%d encode_seconds=%.3f\n",
+               tiles.size (), static_cast<unsigned long long> (header.input_points), halo_points, bytes.size (),
                bytes.size () - stream_bytes - pcl_ppss::codec::container_header_bytes, bits,
-               static_cast<double> (halo_points) / static_cast<double> (cloud.size ()), seconds);
+               static_cast<double> (halo_points) / n, out_of_core ? 1 : 0, seconds);
   return EXIT_SUCCESS;
 }

@@ -41,33 +41,17 @@ bool
 gridBoxes (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TileBox& box, double size, std::vector<TileBox>& boxes,
            std::string& error)
 {
-  const Eigen::Vector2d extent = box.max - box.min;
-  const double cols = std::max (1.0, std::ceil (extent.x () / size));
-  const double rows = std::max (1.0, std::ceil (extent.y () / size));
-  if (cols * rows > 1e7)
-  {
-    error = "tile size " + std::to_string (size) + " makes more than 10^7 cells; give a larger one";
+  TileGrid grid;
+  if (!tileGrid (box.min, box.max, size, grid, error))
     return false;
-  }
-  const auto ncols = static_cast<std::uint64_t> (cols);
   std::vector<std::uint64_t> cells;
   cells.reserve (cloud.size ());
   for (const auto& p : cloud)
-  {
-    const auto i = std::min<std::uint64_t> (ncols - 1, static_cast<std::uint64_t> ((p.x - box.min.x ()) / size));
-    const auto j = std::min<std::uint64_t> (static_cast<std::uint64_t> (rows) - 1,
-                                            static_cast<std::uint64_t> ((p.y - box.min.y ()) / size));
-    cells.push_back (j * ncols + i);
-  }
+    cells.push_back (grid.cellOf (p.x, p.y));
   std::sort (cells.begin (), cells.end ());
   cells.erase (std::unique (cells.begin (), cells.end ()), cells.end ());
   for (const std::uint64_t c : cells)
-  {
-    TileBox cell;
-    cell.min = box.min + size * Eigen::Vector2d (static_cast<double> (c % ncols), static_cast<double> (c / ncols));
-    cell.max = cell.min + Eigen::Vector2d::Constant (size);
-    boxes.push_back (cell);
-  }
+    boxes.push_back (grid.boxOf (c));
   return true;
 }
 
@@ -156,6 +140,47 @@ struct CellIndex
 
 } // namespace
 
+std::uint64_t
+TileGrid::cellOf (double x, double y) const
+{
+  const auto i = std::min<std::uint64_t> (columns - 1, static_cast<std::uint64_t> ((x - origin.x ()) / size));
+  const auto j = std::min<std::uint64_t> (rows - 1, static_cast<std::uint64_t> ((y - origin.y ()) / size));
+  return j * columns + i;
+}
+
+TileBox
+TileGrid::boxOf (std::uint64_t c) const
+{
+  TileBox cell;
+  cell.min = origin + size * Eigen::Vector2d (static_cast<double> (c % columns), static_cast<double> (c / columns));
+  cell.max = cell.min + Eigen::Vector2d::Constant (size);
+  return cell;
+}
+
+bool
+tileGrid (const Eigen::Vector2d& min, const Eigen::Vector2d& max, double size, TileGrid& grid, std::string& error)
+{
+  const Eigen::Vector2d extent = max - min;
+  const double cols = std::max (1.0, std::ceil (extent.x () / size));
+  const double rows = std::max (1.0, std::ceil (extent.y () / size));
+  if (cols * rows > 1e7)
+  {
+    error = "tile size " + std::to_string (size) + " makes more than 10^7 cells; give a larger one";
+    return false;
+  }
+  grid.origin = min;
+  grid.size = size;
+  grid.columns = static_cast<std::uint64_t> (cols);
+  grid.rows = static_cast<std::uint64_t> (rows);
+  return true;
+}
+
+double
+defaultHalo (const pcl::PointCloud<pcl::PointXYZ>& fullest)
+{
+  return halo_over_spacing * mls::estimatePointSpacing (fullest);
+}
+
 bool
 planTiles (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TilingOptions& options, TilePlan& plan,
            std::string& error)
@@ -177,7 +202,20 @@ planTiles (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TilingOptions& opt
     return false;
   if (options.tile_points > 0)
     plan.boxes = budgetBoxes (cloud, box, options.tile_points);
-  plan.halo = options.halo > 0.0 ? options.halo : halo_over_spacing * mls::estimatePointSpacing (cloud);
+  plan.halo = options.halo;
+  if (plan.halo == 0.0)
+  {
+    // The fullest tile's own points (owners among touching boxes need no halo) set the halo.
+    linkNeighbours (plan);
+    std::vector<std::vector<std::uint32_t>> own, halo;
+    tileMembers (cloud, plan, own, halo);
+    const auto fullest =
+      std::max_element (own.begin (), own.end (), [] (const auto& a, const auto& b) { return a.size () < b.size (); });
+    pcl::PointCloud<pcl::PointXYZ> points;
+    for (const std::uint32_t i : *fullest)
+      points.push_back (cloud[i]);
+    plan.halo = defaultHalo (points);
+  }
   linkNeighbours (plan);
   return true;
 }
@@ -216,7 +254,12 @@ tileMembers (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TilePlan& plan,
   own.assign (plan.boxes.size (), {});
   halo.assign (plan.boxes.size (), {});
   CellIndex index;
-  index.side = std::max (plan.halo, 1e-9);
+  // Cells about the halo's width (at least a quarter of a mean tile's side, so that a tile spans
+  // few of them even with a tiny or zero halo).
+  double mean_side = 0.0;
+  for (const auto& box : plan.boxes)
+    mean_side += (box.max - box.min).maxCoeff () / static_cast<double> (plan.boxes.size ());
+  index.side = std::max ({plan.halo, 0.25 * mean_side, 1e-9});
   for (std::uint32_t i = 0; i < cloud.size (); ++i)
     index.cells[CellIndex::key (index.cell (cloud[i].x), index.cell (cloud[i].y))].push_back (i);
   for (std::uint32_t t = 0; t < plan.boxes.size (); ++t)

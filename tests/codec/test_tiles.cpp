@@ -2,6 +2,7 @@
 // Tiles and the tiled container (codec/tiling.h, codec/tile_container.h): plans that partition the
 // points, one owner for every place, seams without gap or overlap, prefixes that hold exactly their
 // levels, and an index that round-trips and refuses damage.
+#include <pcl_ppss/codec/tile_binning.h>
 #include <pcl_ppss/codec/tile_container.h>
 
 #include <pcl/kdtree/kdtree_flann.h>
@@ -11,6 +12,8 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+
+#include <unistd.h>
 
 using namespace pcl_ppss;
 using namespace pcl_ppss::codec;
@@ -264,4 +267,75 @@ TEST (TileContainer, IndexRoundTripsAndRefusesDamage)
   ASSERT_TRUE (readContainerHeader (bytes.data (), bytes.size (), index, error));
   EXPECT_FALSE (readContainerIndex (bytes.data () + container_header_bytes, index.index_bytes, 500, index, error))
     << "offsets beyond a 500-byte file";
+}
+
+namespace {
+
+/** A cloud served in chunks of \a size points. */
+class MemoryChunks : public PointChunks
+{
+public:
+  MemoryChunks (const pcl::PointCloud<pcl::PointXYZ>& cloud, std::size_t size) : cloud_ (cloud), size_ (size) {}
+  bool rewind (std::string&) override
+  {
+    next_ = 0;
+    ++passes;
+    return true;
+  }
+  bool next (pcl::PointCloud<pcl::PointXYZ>& chunk, std::string&) override
+  {
+    chunk.clear ();
+    for (; next_ < cloud_.size () && chunk.size () < size_; ++next_)
+      chunk.push_back (cloud_[next_]);
+    return !chunk.empty ();
+  }
+  int passes = 0;
+
+private:
+  const pcl::PointCloud<pcl::PointXYZ>& cloud_;
+  std::size_t size_, next_ = 0;
+};
+
+} // namespace
+
+TEST (TileBinning, ScratchFilesHoldWhatTileMembersSelectsInTheSameOrder)
+{
+  const auto cloud = wavyPlane (10.0, 0.1, 8);
+  TilingOptions options;
+  options.tile_size = 3.0;
+  TilePlan plan;
+  std::string error;
+  ASSERT_TRUE (planTiles (cloud, options, plan, error)) << error;
+  std::vector<std::vector<std::uint32_t>> own, halo;
+  tileMembers (cloud, plan, own, halo);
+
+  char directory[] = "/tmp/ppss_binning_XXXXXX";
+  ASSERT_NE (mkdtemp (directory), nullptr);
+  MemoryChunks chunks (cloud, 777);
+  BinnedTiles binned;
+  ASSERT_TRUE (binTiles (chunks, options.tile_size, 0.0, directory, binned, error)) << error;
+  EXPECT_EQ (chunks.passes, 3);
+  EXPECT_EQ (binned.points, cloud.size ());
+  EXPECT_EQ (binned.plan.halo, plan.halo) << "the same derived halo";
+  ASSERT_EQ (binned.plan.boxes.size (), plan.boxes.size ());
+  EXPECT_EQ (binned.plan.neighbours, plan.neighbours);
+  for (std::uint32_t t = 0; t < plan.boxes.size (); ++t)
+  {
+    EXPECT_EQ (binned.plan.boxes[t].min, plan.boxes[t].min);
+    pcl::PointCloud<pcl::PointXYZ> points;
+    std::size_t own_count = 0;
+    ASSERT_TRUE (loadTile (binned, t, points, own_count, error)) << error;
+    ASSERT_EQ (own_count, own[t].size ());
+    ASSERT_EQ (points.size (), own[t].size () + halo[t].size ());
+    for (std::size_t k = 0; k < points.size (); ++k)
+    {
+      const auto i = k < own_count ? own[t][k] : halo[t][k - own_count];
+      ASSERT_EQ (points[k].getVector3fMap (), cloud[i].getVector3fMap ()) << "tile " << t << ", point " << k;
+    }
+  }
+  removeTileFiles (binned);
+  EXPECT_EQ (rmdir (directory), 0) << "scratch files left behind";
+  const pcl::PointCloud<pcl::PointXYZ> nothing;
+  MemoryChunks empty (nothing, 10);
+  EXPECT_FALSE (binTiles (empty, 1.0, 0.0, "/tmp", binned, error));
 }

@@ -72,7 +72,7 @@ foreach(case color_roundtrip translucent ply_color intensity_roundtrip geometry_
   set_tests_properties(tools.ppss_attributes.${case} PROPERTIES TIMEOUT 300 LABELS tools)
 endforeach()
 
-foreach(case help roundtrip deterministic region bad_input)
+foreach(case help roundtrip deterministic out_of_core region bad_input)
   add_test(NAME tools.ppss_tiles.${case}
     COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/ppss_tile_cases.sh ${case}
             $<TARGET_FILE:ppss_tile_encode> $<TARGET_FILE:ppss_tile_decode> $<TARGET_FILE:ppss_info>)

@@ -89,6 +89,26 @@ def summary(path):
     emit([('points', len(records)), ('fields', ','.join(names)), ('max_level', int(max(levels))),
           ('tiles', len(set(tiles)))])
 
+def ascii_pcd(path):
+    rows = plane()
+    with open(path, 'w') as f:
+        f.write('# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH %d\nHEIGHT 1\n'
+                'VIEWPOINT 0 0 0 1 0 0 0\nPOINTS %d\nDATA ascii\n' % (len(rows), len(rows)))
+        for r in rows:
+            f.write('%r %r %r\n' % tuple(struct.unpack('<fff', struct.pack('<fff', *r))))
+
+def binary_ply(path):
+    """A binary little-endian PLY: an intensity before x, y, z as doubles, colour after, then faces."""
+    rows = plane()
+    with open(path, 'wb') as f:
+        f.write(('ply\nformat binary_little_endian 1.0\nelement vertex %d\nproperty float intensity\n'
+                 'property double x\nproperty double y\nproperty double z\nproperty uchar red\n'
+                 'property uchar green\nproperty uchar blue\nelement face 0\nproperty list uchar int vertex_indices\n'
+                 'end_header\n' % len(rows)).encode('ascii'))
+        for x, y, z in rows:
+            x, y, z = struct.unpack('<fff', struct.pack('<fff', x, y, z))
+            f.write(struct.pack('<fdddBBB', 1.0, x, y, z, 10, 20, 30))
+
 def flip(src, dst, offset):
     blob = bytearray(open(src, 'rb').read())
     blob[int(offset)] ^= 0x40
@@ -156,6 +176,27 @@ case "$CASE" in
     py halves "$IN/h1.pcd" "$IN/h2.pcd"
     tool "$ENCODE" "$IN/h1.pcd" "$IN/h2.pcd" "$OUT/c.ppsst" -tile_points 3000
     cmp "$OUT/a.ppsst" "$OUT/c.ppsst" >&2 || fail "two files of one cloud wrote another container"
+    ;;
+  out_of_core)
+    # -tile_size reads the inputs in chunks into scratch files: the container is the in-memory one.
+    py ascii_pcd "$IN/ascii.pcd"
+    py binary_ply "$IN/plane.ply"
+    for input in plane.pcd ascii.pcd plane.ply; do
+      tool "$ENCODE" "$IN/$input" "$OUT/chunked.ppsst" -tile_size 2
+      [ "$(last out_of_core)" = 1 ] || fail "$input: -tile_size did not bin out of core"
+      tool "$ENCODE" "$IN/$input" "$OUT/memory.ppsst" -tile_size 2 -in_memory
+      [ "$(last out_of_core)" = 0 ] || fail "$input: -in_memory binned out of core"
+      cmp "$OUT/chunked.ppsst" "$OUT/memory.ppsst" >&2 || fail "$input: out of core and in memory differ"
+      [ "$(ls -A "$OUT" | grep -c scratch)" = 0 ] || fail "$input: a scratch directory is left in out/"
+      mv "$OUT/chunked.ppsst" "$IN/$input.ppsst"
+      rm -f "$OUT/memory.ppsst"
+    done
+    cmp "$IN/plane.pcd.ppsst" "$IN/plane.ply.ppsst" >&2 || fail "the PLY and the PCD of one cloud differ"
+    cmp "$IN/plane.pcd.ppsst" "$IN/ascii.pcd.ppsst" >&2 || fail "the ascii and the binary PCD of one cloud differ"
+    mkdir "$WORK/scratch"
+    tool "$ENCODE" "$IN/plane.pcd" "$OUT/s.ppsst" -tile_size 2 -scratch "$WORK/scratch"
+    cmp "$OUT/s.ppsst" "$IN/plane.pcd.ppsst" >&2 || fail "-scratch changed the container"
+    [ -d "$WORK/scratch" ] && [ -z "$(ls -A "$WORK/scratch")" ] || fail "-scratch DIR is not left empty"
     ;;
   region)
     tool "$ENCODE" "$IN/plane.pcd" "$OUT/p.ppsst" -tile_size 2

@@ -39,7 +39,7 @@ struct TilingOptions
 {
   double tile_size = 0.0;      ///< > 0: square cells of this side in x and y, from the cloud's box corner
   std::size_t tile_points = 0; ///< > 0: median splits (of the longer side) until no tile holds more
-  /** \brief Width of every tile's halo, in x and y; 0: halo_over_spacing x the cloud's spacing. */
+  /** \brief Width of every tile's halo, in x and y; 0: defaultHalo (from the fullest tile's spacing). */
   double halo = 0.0;
 };
 
@@ -60,6 +60,27 @@ struct TilePlan
  * are not exactly one of the two. */
 PCL_PPSS_EXPORT bool planTiles (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TilingOptions& options,
                                 TilePlan& plan, std::string& error);
+
+/** \brief A grid of square cells of side \a size from \a origin, \a columns x \a rows of them. */
+struct TileGrid
+{
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero ();
+  double size = 1.0;
+  std::uint64_t columns = 1, rows = 1;
+
+  /** \brief The cell of (x, y) (row x columns + column), clamped to the grid. */
+  std::uint64_t cellOf (double x, double y) const;
+  /** \brief The box of cell \a c. */
+  TileBox boxOf (std::uint64_t c) const;
+};
+
+/** \brief The grid of side \a size over the box [\a min, \a max]; false (\a error set) beyond 10^7 cells. */
+PCL_PPSS_EXPORT bool tileGrid (const Eigen::Vector2d& min, const Eigen::Vector2d& max, double size, TileGrid& grid,
+                               std::string& error);
+
+/** \brief The default halo: halo_over_spacing x the spacing (mls::estimatePointSpacing) of the own points
+ * of the tile that has the most (the first of them on a tie); \a fullest is that tile's points. */
+PCL_PPSS_EXPORT double defaultHalo (const pcl::PointCloud<pcl::PointXYZ>& fullest);
 
 /** \brief Fills plan.neighbours from its boxes and halo (planTiles does; a reader of a container's
  * index too, and gets the same lists). */
