@@ -41,7 +41,8 @@ PACKAGES=(
   python3-pytest
   python3-dask
   python3-distributed
-  # tests and benchmarks
+  # tests and benchmarks (GNU time: the benches' peak-memory figures)
+  time
   libgtest-dev
   libgmock-dev
   libbenchmark-dev
