@@ -214,6 +214,24 @@ TEST (TileContainer, DecodedTilesMeetAtTheirSeamsWithoutGapOrOverlap)
   };
   const double seam = double (count (1.9, 2.1)), away = 0.5 * double (count (0.7, 0.8) + count (3.2, 3.3)) * 2.0;
   EXPECT_NEAR (seam / away, 1.0, 0.15) << seam << " points at the seam x = 2, " << away << " away from it";
+  // Accuracy: the mean height error against the wave, within two halo widths of the seams (x = 2 or
+  // y = 2) and away from them (and from the cloud's outer border).
+  double near_sum = 0.0, far_sum = 0.0;
+  std::size_t near_count = 0, far_count = 0;
+  const double halo = tiled.plan.halo;
+  for (const auto& p : *decoded)
+  {
+    if (p.x < 0.3 || p.x > 3.7 || p.y < 0.3 || p.y > 3.7)
+      continue;
+    const double error = std::abs (p.z - 0.05 * 4.0 * std::sin (3.0 * p.x / 4.0));
+    const bool near = std::abs (p.x - 2.0) < 2.0 * halo || std::abs (p.y - 2.0) < 2.0 * halo;
+    (near ? near_sum : far_sum) += error;
+    ++(near ? near_count : far_count);
+  }
+  ASSERT_GT (far_count, 300u);
+  EXPECT_LE (near_sum / double (near_count), 1.1 * far_sum / double (far_count) + 1e-5)
+    << "mean error " << near_sum / double (near_count) << " near the seams, " << far_sum / double (far_count)
+    << " away from them";
   pcl::KdTreeFLANN<pcl::PointXYZ> tree;
   tree.setInputCloud (decoded);
   double worst = 0.0;

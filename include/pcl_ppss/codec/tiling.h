@@ -43,9 +43,11 @@ struct TilingOptions
   double halo = 0.0;
 };
 
-/** \brief A default halo, in units of the point spacing: about the support of the first level's fits
- * (sqrt(6) h_0, with h_0 twice the base set's spacing of about 3.2 spacings). */
-constexpr double halo_over_spacing = 16.0;
+/** \brief A default halo, in units of the point spacing: 2.5 rho_0 (rho_0 = 3.2 spacings), half the
+ * support of the first level's fits. Measured (tests/codec/test_tiles.cpp, the seam test): seams keep
+ * the interior's density, coverage and accuracy from 6 spacings on, and open below 1; the halo's
+ * points cost bits (docs/DESIGN.md 5.2), so this keeps a margin and no more. */
+constexpr double halo_over_spacing = 8.0;
 
 /** \brief The tiles of a cloud: their boxes (tiles without points left out), in order of their lower
  * corner (y, then x), with each tile's neighbours (the tiles whose boxes lie within 2 halo of it). */
