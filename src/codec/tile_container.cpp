@@ -219,7 +219,7 @@ readContainerHeader (const std::uint8_t* data, std::size_t size, ContainerIndex&
             std::to_string (container_version) + ")";
     return false;
   }
-  index.tiles.resize (tiles);
+  index.tile_count = tiles;
   return true;
 }
 
@@ -275,6 +275,13 @@ readContainerIndex (const std::uint8_t* data, std::size_t size, std::size_t cont
     error = "the container's index is corrupt (CRC-32 mismatch)";
     return false;
   }
+  // Every entry has at least entry_bytes: a forged tile count cannot allocate beyond the index read.
+  if (static_cast<std::uint64_t> (index.tile_count) * entry_bytes > size - 4)
+  {
+    error = "the container's index is shorter than its tiles";
+    return false;
+  }
+  index.tiles.assign (index.tile_count, TileEntry ());
   detail::ByteReader r (data, size - 4);
   for (auto& tile : index.tiles)
     if (!readEntry (r, container_size, tile, error))

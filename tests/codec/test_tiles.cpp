@@ -2,6 +2,7 @@
 // Tiles and the tiled container (codec/tiling.h, codec/tile_container.h): plans that partition the
 // points, one owner for every place, seams without gap or overlap, prefixes that hold exactly their
 // levels, and an index that round-trips and refuses damage.
+#include <pcl_ppss/codec/detail/byte_io.h>
 #include <pcl_ppss/codec/tile_binning.h>
 #include <pcl_ppss/codec/tile_container.h>
 
@@ -11,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include <unistd.h>
@@ -254,7 +256,7 @@ TEST (TileContainer, IndexRoundTripsAndRefusesDamage)
   ContainerIndex index;
   std::string error;
   ASSERT_TRUE (readContainerHeader (bytes.data (), bytes.size (), index, error)) << error;
-  ASSERT_EQ (index.tiles.size (), tiled.tiles.size ());
+  ASSERT_EQ (index.tile_count, tiled.tiles.size ());
   ASSERT_TRUE (
     readContainerIndex (bytes.data () + container_header_bytes, index.index_bytes, bytes.size (), index, error))
     << error;
@@ -280,6 +282,16 @@ TEST (TileContainer, IndexRoundTripsAndRefusesDamage)
     readContainerIndex (damaged.data () + container_header_bytes, index.index_bytes, damaged.size (), index, error));
   EXPECT_FALSE (readContainerHeader (bytes.data (), 50, index, error));
   EXPECT_NE (error.find ("truncated"), std::string::npos);
+  // A forged tile count (with a valid header CRC) is refused before anything is allocated for it.
+  auto forged = bytes;
+  const std::uint32_t many = 0x7fffffffu;
+  std::memcpy (forged.data () + 8, &many, 4);
+  const std::uint32_t crc = detail::crc32 (forged.data (), container_header_bytes - 4);
+  std::memcpy (forged.data () + container_header_bytes - 4, &crc, 4);
+  ASSERT_TRUE (readContainerHeader (forged.data (), forged.size (), index, error)) << error;
+  EXPECT_FALSE (
+    readContainerIndex (forged.data () + container_header_bytes, index.index_bytes, forged.size (), index, error));
+  EXPECT_TRUE (index.tiles.empty ());
   const std::uint8_t stream_bytes[] = {'P', 'P', 'S', 'S', 0, 0, 0, 0};
   EXPECT_FALSE (readContainerHeader (stream_bytes, sizeof stream_bytes, index, error));
   ASSERT_TRUE (readContainerHeader (bytes.data (), bytes.size (), index, error));

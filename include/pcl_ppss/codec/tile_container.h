@@ -57,6 +57,7 @@ struct ContainerIndex
   std::uint64_t input_points = 0;
   std::vector<TileEntry> tiles;
   std::uint64_t index_bytes = 0; ///< of the index (read from the header)
+  std::uint32_t tile_count = 0;  ///< tiles the header announces (tiles is filled by readContainerIndex)
 
   /** \brief The plan the tiles were cut by (boxes, halo and neighbours), for ownerOf. */
   TilePlan plan () const;
