@@ -21,9 +21,13 @@ namespace {
 constexpr unsigned int max_residual_bits = 40;
 /** \brief The largest quantization index a decoded row may hold. */
 constexpr std::int64_t max_attribute_index = std::int64_t{1} << 40;
+/** \brief Classes of a row's spread (refine::predictLevelAttributes) over its channel's step: below
+ * 1/2, 1, 2, and above (a base row, which has none: 0). */
+constexpr std::size_t spread_classes = 4;
 /** \brief Contexts of a residual: the previous row's magnitude class in the same channel (0, 1, more)
- * x whether the row's first channel (Y) had a non-zero residual (chroma channels only). */
-constexpr std::size_t residual_contexts = 6;
+ * x whether the row's first channel (Y) had a non-zero residual (chroma channels only) x the row's
+ * spread class. */
+constexpr std::size_t residual_contexts = 6 * spread_classes;
 
 /** \brief The adaptive models of one channel. */
 struct ChannelModels
@@ -42,11 +46,29 @@ bitLength (std::uint64_t m)
   return b;
 }
 
+/** \brief The spread class of a value \a spread of a channel with step \a step. */
 std::size_t
-contextOf (std::size_t channel, std::int64_t previous, std::int64_t first)
+spreadClass (double spread, double step)
+{
+  std::size_t k = 0;
+  for (double limit = 0.5 * step; k + 1 < spread_classes && spread >= limit; limit *= 2.0)
+    ++k;
+  return k;
+}
+
+std::size_t
+contextOf (std::size_t channel, std::int64_t previous, std::int64_t first, std::size_t spread)
 {
   const std::size_t magnitude = previous == 0 ? 0 : (previous == 1 || previous == -1 ? 1 : 2);
-  return magnitude + (channel > 0 && first != 0 ? 3 : 0);
+  return magnitude + (channel > 0 && first != 0 ? 3 : 0) + 6 * spread;
+}
+
+/** \brief The spread class of channel \a c of row \a k (0 without a spread table). */
+std::size_t
+rowSpreadClass (const refine::AttributeTable* spread, const std::vector<ChannelQuantizer>& quantizers,
+                std::size_t begin, std::size_t k, std::size_t c)
+{
+  return spread ? spreadClass (spread->row (k - begin)[c], quantizers[c].step) : 0;
 }
 
 void
@@ -192,7 +214,8 @@ fromCodedChannels (AttributeKind kind, const refine::AttributeTable& coded)
 
 std::vector<std::uint8_t>
 encodeAttributeRows (const refine::AttributeTable& targets, const std::vector<ChannelQuantizer>& quantizers,
-                     RowPrediction prediction, std::size_t begin, std::size_t end, refine::AttributeTable& table)
+                     RowPrediction prediction, std::size_t begin, std::size_t end, refine::AttributeTable& table,
+                     const refine::AttributeTable* spread)
 {
   std::vector<std::uint8_t> payload;
   detail::ByteWriter (payload).u32 (static_cast<std::uint32_t> (end - begin));
@@ -207,7 +230,9 @@ encodeAttributeRows (const refine::AttributeTable& targets, const std::vector<Ch
       const std::int64_t predicted = quantizers[c].index (predictionOf (table, prediction, begin, k, c));
       const std::int64_t q = quantizers[c].index (targets.row (k)[c]);
       const std::int64_t r = q - predicted;
-      encodeResidual (encoder, models[c], contextOf (c, previous[c], previous[0]), r);
+      const std::size_t context =
+        contextOf (c, previous[c], previous[0], rowSpreadClass (spread, quantizers, begin, k, c));
+      encodeResidual (encoder, models[c], context, r);
       previous[c] = r;
       table.row (k)[c] = static_cast<float> (quantizers[c].value (q));
     }
@@ -219,7 +244,7 @@ encodeAttributeRows (const refine::AttributeTable& targets, const std::vector<Ch
 bool
 decodeAttributeRows (const std::uint8_t* payload, std::size_t size, const std::vector<ChannelQuantizer>& quantizers,
                      RowPrediction prediction, std::size_t begin, std::size_t end, refine::AttributeTable& table,
-                     std::string& error)
+                     const refine::AttributeTable* spread, std::string& error)
 {
   detail::ByteReader reader (payload, size);
   std::uint32_t rows = 0;
@@ -236,7 +261,9 @@ decodeAttributeRows (const std::uint8_t* payload, std::size_t size, const std::v
     for (std::size_t c = 0; c < channels; ++c)
     {
       const std::int64_t predicted = quantizers[c].index (predictionOf (table, prediction, begin, k, c));
-      const std::int64_t r = decodeResidual (decoder, models[c], contextOf (c, previous[c], previous[0]));
+      const std::size_t context =
+        contextOf (c, previous[c], previous[0], rowSpreadClass (spread, quantizers, begin, k, c));
+      const std::int64_t r = decodeResidual (decoder, models[c], context);
       const std::int64_t q = predicted + r;
       if (decoder.overrun () > 0 || q > max_attribute_index || q < -max_attribute_index)
       {

@@ -799,9 +799,10 @@ encodeAttributes (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, con
   const mls::MLSParameters fits = refinementSettingsOf (header, 0, options.threads).mls;
   for (std::size_t step = 0; step < reconstruction.statistics.size (); ++step)
   {
-    refine::predictLevelAttributes (reconstruction, step, fits, options.threads, table);
-    payloads.levels.push_back (
-      encodeAttributeRows (targets, quantizers, RowPrediction::InPlace, offsets[step + 1], offsets[step + 2], table));
+    refine::AttributeTable spread;
+    refine::predictLevelAttributes (reconstruction, step, fits, options.threads, table, &spread);
+    payloads.levels.push_back (encodeAttributeRows (targets, quantizers, RowPrediction::InPlace, offsets[step + 1],
+                                                    offsets[step + 2], table, &spread));
   }
   decoded.kind = kind;
   decoded.values = fromCodedChannels (kind, table);
@@ -1030,7 +1031,7 @@ decodeAttributes (const refine::Hierarchy& decoded, const StreamHeader& header, 
   table.values.assign (table.channels * decoded.points.size (), 0.0f);
   const auto& offsets = decoded.level_offsets;
   if (!decodeAttributeRows (chunks.base.data, chunks.base.size, quantizers, RowPrediction::Previous, 0, offsets[1],
-                            table, error))
+                            table, nullptr, error))
   {
     error = "base set attributes: " + error;
     return false;
@@ -1039,10 +1040,11 @@ decodeAttributes (const refine::Hierarchy& decoded, const StreamHeader& header, 
   std::size_t levels = 0;
   for (; levels < chunks.levels.size () && levels < decoded.statistics.size (); ++levels)
   {
-    refine::predictLevelAttributes (decoded, levels, fits, threads, table);
+    refine::AttributeTable spread;
+    refine::predictLevelAttributes (decoded, levels, fits, threads, table, &spread);
     const ChunkView& chunk = chunks.levels[levels];
     if (!decodeAttributeRows (chunk.data, chunk.size, quantizers, RowPrediction::InPlace, offsets[levels + 1],
-                              offsets[levels + 2], table, error))
+                              offsets[levels + 2], table, &spread, error))
     {
       error = "level " + std::to_string (levels + 1) + " attributes: " + error;
       return false;

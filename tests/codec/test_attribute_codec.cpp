@@ -73,18 +73,52 @@ TEST (AttributeCoder, RowsRoundTripWithBothPredictions)
     decoded.values = encoded.values;
     const auto payload = encodeAttributeRows (targets, quantizers, prediction, 100, 3000, encoded);
     std::string error;
-    ASSERT_TRUE (
-      decodeAttributeRows (payload.data (), payload.size (), quantizers, prediction, 100, 3000, decoded, error))
+    ASSERT_TRUE (decodeAttributeRows (payload.data (), payload.size (), quantizers, prediction, 100, 3000, decoded,
+                                      nullptr, error))
       << error;
     EXPECT_EQ (encoded.values, decoded.values);
     for (std::size_t k = 100; k < 3000; ++k)
       for (std::size_t c = 0; c < 3; ++c)
         ASSERT_LE (std::abs (decoded.row (k)[c] - targets.row (k)[c]), c == 0 ? 1.0f : 3.0f);
-    EXPECT_FALSE (
-      decodeAttributeRows (payload.data (), payload.size () / 2, quantizers, prediction, 100, 3000, decoded, error));
-    EXPECT_FALSE (
-      decodeAttributeRows (payload.data (), payload.size (), quantizers, prediction, 100, 2999, decoded, error));
+    EXPECT_FALSE (decodeAttributeRows (payload.data (), payload.size () / 2, quantizers, prediction, 100, 3000, decoded,
+                                       nullptr, error));
+    EXPECT_FALSE (decodeAttributeRows (payload.data (), payload.size (), quantizers, prediction, 100, 2999, decoded,
+                                       nullptr, error));
   }
+}
+
+TEST (AttributeCoder, TheSpreadSelectsTheModelsOnBothSides)
+{
+  // Rows whose residuals are large exactly where the spread says so: with the spread as a context the
+  // payload is smaller, the decoder given the same spread decodes the rows, and one given none does not.
+  std::mt19937 rng (5);
+  refine::AttributeTable targets, prediction, spread;
+  targets.channels = prediction.channels = spread.channels = 1;
+  for (int k = 0; k < 4000; ++k)
+  {
+    const bool textured = (k / 50) % 2 == 1;
+    const float base = static_cast<float> (rng () % 200);
+    const float residual = textured ? static_cast<float> (static_cast<int> (rng () % 61) - 30) : 0.0f;
+    prediction.values.push_back (base);
+    targets.values.push_back (base + residual);
+    spread.values.push_back (textured ? 20.0f : 0.0f);
+  }
+  const auto quantizers = channelQuantizers (AttributeKind::Color, 1, 1, 0.0);
+  refine::AttributeTable with = prediction, without = prediction;
+  const auto payload = encodeAttributeRows (targets, quantizers, RowPrediction::InPlace, 0, 4000, with, &spread);
+  const auto plain = encodeAttributeRows (targets, quantizers, RowPrediction::InPlace, 0, 4000, without, nullptr);
+  EXPECT_EQ (with.values, without.values);
+  EXPECT_LT (payload.size (), plain.size ());
+  refine::AttributeTable decoded = prediction;
+  std::string error;
+  ASSERT_TRUE (decodeAttributeRows (payload.data (), payload.size (), quantizers, RowPrediction::InPlace, 0, 4000,
+                                    decoded, &spread, error))
+    << error;
+  EXPECT_EQ (decoded.values, with.values);
+  decoded = prediction;
+  const bool ok = decodeAttributeRows (payload.data (), payload.size (), quantizers, RowPrediction::InPlace, 0, 4000,
+                                       decoded, nullptr, error);
+  EXPECT_TRUE (!ok || decoded.values != with.values);
 }
 
 /** A sphere of radius 1 (Fibonacci points) with a colour ramp over its height and around it. */
@@ -363,6 +397,23 @@ TEST (AttributeStream, TheSameStreamForOneAndTwoThreads)
   const Encoded one = encode (options);
   EXPECT_EQ (one.stream, two.stream);
   EXPECT_EQ (one.attributes.values.values, two.attributes.values.values);
+}
+
+TEST (AttributeStream, TheSameDecodedColoursForOneAndTwoThreads)
+{
+  const Encoded coloured = encode (optionsFor (AttributeKind::Color, 3, 8, 0));
+  DecoderOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  refine::Hierarchy a, b;
+  DecodedAttributes colours_a, colours_b;
+  CodecStatistics statistics;
+  std::string error;
+  ASSERT_TRUE (decode (coloured.stream, one, a, colours_a, statistics, error)) << error;
+  ASSERT_TRUE (decode (coloured.stream, two, b, colours_b, statistics, error)) << error;
+  expectSameGeometry (a, b);
+  EXPECT_EQ (colours_a.values.values, colours_b.values.values);
+  EXPECT_EQ (colours_a.values.values, coloured.attributes.values.values);
 }
 
 TEST (AttributeStream, TheVersion4HeaderAndItsFlags)

@@ -157,3 +157,43 @@ TEST (LevelAttributes, LevelByLevelPredictionIsTheWholeInterpolation)
   ASSERT_EQ (whole.values.size (), stepped.values.size ());
   EXPECT_EQ (std::memcmp (whole.values.data (), stepped.values.data (), whole.values.size () * sizeof (float)), 0);
 }
+
+namespace {
+
+TEST (LevelAttributes, TheSpreadIsTheNeighboursDeviationFromThePrediction)
+{
+  // g is constant: no spread. r and b vary along x: a spread of about the ramp's change over the
+  // support (h of the step times the slope), more in b's units than in r's per unit of slope.
+  const refine::Hierarchy& h = rampHierarchy ();
+  refine::AttributeTable table = baseRamp (h), spread, spread_one_thread, plain = baseRamp (h);
+  table.values.resize (3 * h.points.size (), -1.0f);
+  plain.values = table.values;
+  refine::predictLevelAttributes (h, 0, mls::MLSParameters (), 2, table, &spread);
+  refine::AttributeTable again = baseRamp (h);
+  again.values.resize (3 * h.points.size (), -1.0f);
+  refine::predictLevelAttributes (h, 0, mls::MLSParameters (), 1, again, &spread_one_thread);
+  refine::predictLevelAttributes (h, 0, mls::MLSParameters (), 1, plain);
+  EXPECT_EQ (table.values, plain.values) << "the spread must not change the prediction";
+  EXPECT_EQ (table.values, again.values);
+  EXPECT_EQ (spread.values, spread_one_thread.values) << "the spread must not depend on the thread count";
+  const std::size_t rows = h.level_offsets[2] - h.level_offsets[1];
+  ASSERT_EQ (spread.channels, 3u);
+  ASSERT_EQ (spread.size (), rows);
+  const double width = h.statistics[0].parameters.h;
+  std::size_t spread_rows = 0;
+  for (std::size_t i = 0; i < rows; ++i)
+  {
+    const float* d = spread.row (i);
+    EXPECT_NEAR (d[1], 0.0f, 1e-4f) << i;
+    ASSERT_GE (d[0], 0.0f);
+    ASSERT_LE (d[0], 50.0 * 3.0 * width) << i; // |r(p) - r(x)| <= 50 |p.x - x.x| <= 50 x support
+    spread_rows += d[0] > 0.0f ? 1 : 0;
+    if (d[0] > 0.01f)
+    {
+      EXPECT_NEAR (d[2] / d[0], 40.0 / 50.0, 1e-3) << i; // the same weights: proportional to the slope
+    }
+  }
+  EXPECT_GT (spread_rows, rows / 2);
+}
+
+} // namespace

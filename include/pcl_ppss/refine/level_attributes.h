@@ -33,11 +33,14 @@ struct AttributeTable
 /** \brief One step of interpolateLevelAttributes: the rows of the points that step \a step inserted
  * (level step + 1), from the rows of P_step already in \a table (which has one row per point of
  * \a hierarchy). A codec calls it level by level, replacing the predicted rows by decoded ones before
- * the next step, so that encoder and decoder predict from the same values.
+ * the next step, so that encoder and decoder predict from the same values. With \a spread, also how
+ * far the neighbours' values lie from each prediction: one row per point of the level (row i for
+ * point level_offsets[step + 1] + i), per channel sum theta |a(p) - a(x)| / sum theta over the same
+ * neighbours and weights (0 for a row taken from its parent): a coder's context (codec/attribute_coder.h).
  * \pre step < hierarchy.statistics.size (), table.size () == hierarchy.points.size () */
 PCL_PPSS_EXPORT void predictLevelAttributes (const Hierarchy& hierarchy, std::size_t step,
                                              const mls::MLSParameters& params, unsigned int threads,
-                                             AttributeTable& table);
+                                             AttributeTable& table, AttributeTable* spread = nullptr);
 
 /** \brief The attributes of every point of \a hierarchy, from those of its base set.
  *
