@@ -114,6 +114,10 @@ public:
   /** \brief Bound on every decoded intensity (PointT with intensity), in its units; 0 (default):
    * 1/1000 of the input's intensity range (at least 1e-6). */
   void setIntensityError (double e) { intensity_error_ = e; }
+  /** \brief Whether the colour or intensity bounds are measured from a blend of the input's values near
+   * each decoded point instead of its nearest input point's (codec::EncoderOptions::blend_attribute_targets;
+   * default false). */
+  void setBlendAttributeTargets (bool blend) { encoder_.blend_attribute_targets = blend; }
   /** \brief Whether encode() codes the colour or intensity of a PointT that has one (format 4; default
    * true); false codes the geometry only. Colour wins when PointT has both. */
   void setCodeAttributes (bool code) { code_attributes_ = code; }

@@ -763,28 +763,20 @@ quantizersOf (const StreamHeader& header)
   return channelQuantizers (attributeKindOf (header), header.luma_error, header.chroma_error, header.intensity_error);
 }
 
-/** \brief The encoder's attribute chunks: every point of the (moved back) reconstruction takes as its
- * target R's attribute at its nearest point of R; the base rows are coded in order from the previous
- * one, each level's from P_i's decoded rows (refine::predictLevelAttributes), as the decoder will. */
-bool
-encodeAttributes (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
-                  const StreamHeader& header, const refine::Hierarchy& reconstruction, AttributePayloads& payloads,
-                  DecodedAttributes& decoded, std::string& error)
+/** \brief The encoder's target of every point of the (moved back) reconstruction, in coded channels:
+ * R's row at its nearest point of R; with \a blended, the mean of that row and the rows of the points
+ * of R whose nearest reconstructed point it is (recolouring, EncoderOptions::blend_attribute_targets).
+ * Both searches run point by point in order: the targets do not depend on the thread count. */
+refine::AttributeTable
+attributeTargets (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const refine::AttributeTable& input,
+                  const refine::Hierarchy& reconstruction, bool blended)
 {
-  const AttributeKind kind = attributeKindOf (header);
-  const std::size_t channels = attributeChannels (kind);
-  if (reconstruction.statistics.size () != header.schedule.size ())
-  {
-    error = "the reconstruction does not hold every level of the schedule";
-    return false;
-  }
-  const refine::AttributeTable input = toCodedChannels (kind, options.attributes);
+  const std::size_t channels = input.channels;
   pcl::KdTreeFLANN<pcl::PointXYZ> tree;
   tree.setInputCloud (reference);
-  refine::AttributeTable targets, table;
-  targets.channels = table.channels = channels;
+  refine::AttributeTable targets;
+  targets.channels = channels;
   targets.values.resize (channels * reconstruction.points.size ());
-  table.values.assign (targets.values.size (), 0.0f);
   pcl::Indices nearest (1);
   std::vector<float> distances (1);
   for (std::size_t k = 0; k < reconstruction.points.size (); ++k)
@@ -793,6 +785,45 @@ encodeAttributes (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, con
     const float* row = input.row (static_cast<std::size_t> (nearest[0]));
     std::copy (row, row + channels, targets.row (k));
   }
+  if (!blended || reconstruction.points.empty ())
+    return targets;
+  std::vector<double> sums (targets.values.begin (), targets.values.end ());
+  std::vector<double> counts (reconstruction.points.size (), 1.0);
+  pcl::KdTreeFLANN<pcl::PointXYZ> decoded;
+  decoded.setInputCloud (pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> (reconstruction.points));
+  for (std::size_t i = 0; i < reference->size (); ++i)
+  {
+    decoded.nearestKSearch ((*reference)[i], 1, nearest, distances);
+    const auto k = static_cast<std::size_t> (nearest[0]);
+    counts[k] += 1.0;
+    for (std::size_t c = 0; c < channels; ++c)
+      sums[k * channels + c] += static_cast<double> (input.row (i)[c]);
+  }
+  for (std::size_t k = 0; k < counts.size (); ++k)
+    for (std::size_t c = 0; c < channels; ++c)
+      targets.row (k)[c] = static_cast<float> (sums[k * channels + c] / counts[k]);
+  return targets;
+}
+
+/** \brief The encoder's attribute chunks towards attributeTargets: the base rows are coded in order
+ * from the previous one, each level's from P_i's decoded rows (refine::predictLevelAttributes), as the
+ * decoder will. */
+bool
+encodeAttributes (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
+                  const StreamHeader& header, const refine::Hierarchy& reconstruction, AttributePayloads& payloads,
+                  DecodedAttributes& decoded, std::string& error)
+{
+  const AttributeKind kind = attributeKindOf (header);
+  if (reconstruction.statistics.size () != header.schedule.size ())
+  {
+    error = "the reconstruction does not hold every level of the schedule";
+    return false;
+  }
+  const refine::AttributeTable targets = attributeTargets (reference, toCodedChannels (kind, options.attributes),
+                                                           reconstruction, options.blend_attribute_targets);
+  refine::AttributeTable table;
+  table.channels = targets.channels;
+  table.values.assign (targets.values.size (), 0.0f);
   const std::vector<ChannelQuantizer> quantizers = quantizersOf (header);
   const auto& offsets = reconstruction.level_offsets;
   payloads.base = encodeAttributeRows (targets, quantizers, RowPrediction::Previous, 0, offsets[1], table);

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -307,6 +308,76 @@ TEST (AttributeStream, ColourWithinItsBoundsAndTheGeometryChunksUnchanged)
       EXPECT_EQ (exact, decoded.points.size ());
     }
   }
+}
+
+/** The blended target of every reconstructed point: the mean of its nearest input point's row and the
+ * rows of the input points whose nearest reconstructed point it is (in YCoCg-R for a colour). */
+std::vector<std::array<double, 3>>
+blendedTargetsOf (const refine::Hierarchy& hierarchy, const refine::AttributeTable& input)
+{
+  std::vector<std::array<double, 3>> sums;
+  std::vector<double> counts (hierarchy.points.size (), 1.0);
+  const auto coded = [&] (std::size_t i) {
+    const float* c = input.row (i);
+    const YCoCg y = rgbToYCoCg (static_cast<int> (c[0]), static_cast<int> (c[1]), static_cast<int> (c[2]));
+    return std::array<double, 3>{double (y.y), double (y.co), double (y.cg)};
+  };
+  pcl::KdTreeFLANN<pcl::PointXYZ> to_input, to_decoded;
+  to_input.setInputCloud (theSphere ().cloud);
+  to_decoded.setInputCloud (pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> (hierarchy.points));
+  pcl::Indices index (1);
+  std::vector<float> d2 (1);
+  for (const auto& p : hierarchy.points)
+  {
+    to_input.nearestKSearch (p, 1, index, d2);
+    sums.push_back (coded (static_cast<std::size_t> (index[0])));
+  }
+  for (std::size_t i = 0; i < theSphere ().cloud->size (); ++i)
+  {
+    to_decoded.nearestKSearch ((*theSphere ().cloud)[i], 1, index, d2);
+    const auto c = coded (i);
+    for (int j = 0; j < 3; ++j)
+      sums[static_cast<std::size_t> (index[0])][j] += c[j];
+    counts[static_cast<std::size_t> (index[0])] += 1.0;
+  }
+  for (std::size_t k = 0; k < sums.size (); ++k)
+    for (int j = 0; j < 3; ++j)
+      sums[k][j] /= counts[k];
+  return sums;
+}
+
+TEST (AttributeStream, BlendedTargetsBoundTheColoursAndKeepTheGeometry)
+{
+  EncoderOptions options = optionsFor (AttributeKind::Color, 2, 5, 0);
+  const Encoded nearest = encode (options);
+  options.blend_attribute_targets = true;
+  const Encoded blended = encode (options);
+  expectSameGeometry (blended.reconstruction, nearest.reconstruction);
+  EXPECT_NE (blended.attributes.values.values, nearest.attributes.values.values);
+  refine::Hierarchy decoded;
+  DecodedAttributes attributes;
+  CodecStatistics statistics;
+  std::string error;
+  ASSERT_TRUE (decode (blended.stream, DecoderOptions (), decoded, attributes, statistics, error)) << error;
+  EXPECT_EQ (attributes.values.values, blended.attributes.values.values);
+  const auto targets = blendedTargetsOf (decoded, theSphere ().colour);
+  ASSERT_EQ (attributes.values.size (), targets.size ());
+  std::size_t blends = 0;
+  for (std::size_t k = 0; k < targets.size (); ++k)
+  {
+    const float* a = attributes.values.row (k);
+    const YCoCg c = rgbToYCoCg (static_cast<int> (a[0]), static_cast<int> (a[1]), static_cast<int> (a[2]));
+    // Within the bound of the target rounded to an integer (the quantizer's first step), and the
+    // decoded rgb clamped to 0..255 (none is near the cube's faces here).
+    ASSERT_LE (std::abs (c.y - std::floor (targets[k][0] + 0.5)), 2.0) << k;
+    ASSERT_LE (std::abs (c.co - std::floor (targets[k][1] + 0.5)), 5.0) << k;
+    ASSERT_LE (std::abs (c.cg - std::floor (targets[k][2] + 0.5)), 5.0) << k;
+    blends += targets[k][0] != std::floor (targets[k][0]) ? 1 : 0;
+  }
+  EXPECT_GT (blends, targets.size () / 10); // the targets are blends, not input colours
+  // The same stream for one and two threads.
+  options.threads = 1;
+  EXPECT_EQ (encode (options).stream, blended.stream);
 }
 
 TEST (AttributeStream, GeometryOnlyDecodeSkipsTheAttributes)

@@ -106,6 +106,12 @@ struct EncoderOptions
   double color_error = 0.0;     ///< bound on the luma Y of every decoded colour, in levels: an integer 0..127
   double chroma_error = 0.0;    ///< bound on Co and Cg, in levels: an integer 0..127 (0 and 0: lossless colour)
   double intensity_error = 0.0; ///< bound on every decoded intensity, in its units: (0, 1e20] for an intensity
+  /** \brief What the bounds are measured from. false: every decoded row is within them of the row of
+   * its nearest point of R (0 and 0: R's colours exactly). true: of the mean of that row and the rows
+   * of the points of R whose nearest decoded point it is (recolouring, as MPEG's point-cloud codecs do):
+   * a smoother field, closer to R's colours in the symmetric measure (eval::attributePsnr) and cheaper
+   * to code, but no longer R's own values. The decoder does not depend on it. */
+  bool blend_attribute_targets = false;
 };
 
 /** \brief Everything the decoder can be told. */
