@@ -104,8 +104,9 @@ public:
     decoder_.progress = progress;
   }
   /** \brief Colour bounds of encode() for a PointT with rgb/rgba, in 8-bit levels (integers 0..127): on
-   * the luma Y and on the chroma Co, Cg of every decoded colour (YCoCg-R; 0 and 0: lossless). Default 2
-   * and 4 (about 3 bits per point of colour on an RGB-D frame, docs/RESULTS.md). */
+   * the luma Y and on the chroma Co, Cg of every decoded colour (YCoCg-R; 0 and 0: lossless). Default 3
+   * and 8 (2.8 bits per input point of colour on an RGB-D frame, 0.8 dB of luma PSNR below what the
+   * decoded positions allow: docs/RESULTS.md). */
   void setColorError (int luma, int chroma)
   {
     encoder_.color_error = luma;
@@ -177,8 +178,8 @@ protected:
 private:
   codec::EncoderOptions encoder_ = [] {
     codec::EncoderOptions o;
-    o.color_error = 2;
-    o.chroma_error = 4;
+    o.color_error = 3;
+    o.chroma_error = 8;
     return o;
   }();
   double intensity_error_ = 0.0;

@@ -372,6 +372,17 @@ TEST (PPSSCodec, ColouredAndIntensityCloudsKeepTheirAttributes)
   PPSSCodec<pcl::PointXYZRGB> color_codec;
   color_codec.setErrorBound (1e-3);
   std::vector<std::uint8_t> stream;
+  {
+    // The default bounds: 3 (Y) and 8 (Co, Cg).
+    ASSERT_TRUE (color_codec.encode (colored, stream)) << color_codec.getErrorMessage ();
+    codec::StreamHeader header;
+    codec::CodecStatistics described;
+    std::string error;
+    ASSERT_TRUE (codec::describeStream (stream.data (), stream.size (), header, described, error)) << error;
+    EXPECT_EQ (header.luma_error, 3);
+    EXPECT_EQ (header.chroma_error, 8);
+  }
+  color_codec.setColorError (2, 4);
   ASSERT_TRUE (color_codec.encode (colored, stream)) << color_codec.getErrorMessage ();
   EXPECT_GT (color_codec.getStatistics ().attribute_bytes, 0u);
   pcl::PointCloud<pcl::PointXYZRGB> decoded;
