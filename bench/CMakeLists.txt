@@ -45,7 +45,11 @@ if(TARGET pcl_ppss_tool_common)
   target_link_libraries(spacing_compare PRIVATE pcl_ppss_tool_common)
 endif()
 
-# Colour in the stream (format 4): bits per point and luma PSNR at a few bounds, and the ceiling.
+# Colour and intensity in the stream (format 4): PPSS at several bounds against the ceiling, Draco
+# and PCL's octree colour coding, a stress case, an intensity cloud and the decode time (one run).
 add_executable(attribute_bench attribute_bench.cpp)
-target_link_libraries(attribute_bench PRIVATE pcl_ppss pcl_io)
-target_compile_definitions(attribute_bench PRIVATE "PCL_PPSS_BENCH_DATA_DIR=\"${PCL_PPSS_DATA_DIR}\"")
+target_include_directories(attribute_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(attribute_bench PRIVATE pcl_ppss pcl_io pcl_octree pcl_kdtree pcl_common)
+target_compile_definitions(attribute_bench PRIVATE ${PCL_DEFINITIONS}
+  "PCL_PPSS_BENCH_DATA_DIR=\"${PCL_PPSS_DATA_DIR}\""
+  "PCL_PPSS_BENCH_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
