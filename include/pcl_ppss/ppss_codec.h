@@ -104,8 +104,9 @@ public:
     decoder_.progress = progress;
   }
   /** \brief Colour bounds of encode() for a PointT with rgb/rgba, in 8-bit levels (integers 0..127): on
-   * the luma Y and on the chroma Co, Cg of every decoded colour (YCoCg-R; 0 and 0: lossless). Default 2
-   * and 4 (about 3 bits per point of colour on an RGB-D frame, docs/RESULTS.md). */
+   * the luma Y and on the chroma Co, Cg of every decoded colour (YCoCg-R; 0 and 0: lossless). Default 3
+   * and 8 (2.8 bits per input point of colour on an RGB-D frame, 0.8 dB of luma PSNR below what the
+   * decoded positions allow: docs/RESULTS.md). */
   void setColorError (int luma, int chroma)
   {
     encoder_.color_error = luma;
@@ -114,6 +115,10 @@ public:
   /** \brief Bound on every decoded intensity (PointT with intensity), in its units; 0 (default):
    * 1/1000 of the input's intensity range (at least 1e-6). */
   void setIntensityError (double e) { intensity_error_ = e; }
+  /** \brief Whether the colour or intensity bounds are measured from a blend of the input's values near
+   * each decoded point instead of its nearest input point's (codec::EncoderOptions::blend_attribute_targets;
+   * default false). */
+  void setBlendAttributeTargets (bool blend) { encoder_.blend_attribute_targets = blend; }
   /** \brief Whether encode() codes the colour or intensity of a PointT that has one (format 4; default
    * true); false codes the geometry only. Colour wins when PointT has both. */
   void setCodeAttributes (bool code) { code_attributes_ = code; }
@@ -187,8 +192,8 @@ protected:
 private:
   codec::EncoderOptions encoder_ = [] {
     codec::EncoderOptions o;
-    o.color_error = 2;
-    o.chroma_error = 4;
+    o.color_error = 3;
+    o.chroma_error = 8;
     return o;
   }();
   double intensity_error_ = 0.0;

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -73,18 +74,52 @@ TEST (AttributeCoder, RowsRoundTripWithBothPredictions)
     decoded.values = encoded.values;
     const auto payload = encodeAttributeRows (targets, quantizers, prediction, 100, 3000, encoded);
     std::string error;
-    ASSERT_TRUE (
-      decodeAttributeRows (payload.data (), payload.size (), quantizers, prediction, 100, 3000, decoded, error))
+    ASSERT_TRUE (decodeAttributeRows (payload.data (), payload.size (), quantizers, prediction, 100, 3000, decoded,
+                                      nullptr, error))
       << error;
     EXPECT_EQ (encoded.values, decoded.values);
     for (std::size_t k = 100; k < 3000; ++k)
       for (std::size_t c = 0; c < 3; ++c)
         ASSERT_LE (std::abs (decoded.row (k)[c] - targets.row (k)[c]), c == 0 ? 1.0f : 3.0f);
-    EXPECT_FALSE (
-      decodeAttributeRows (payload.data (), payload.size () / 2, quantizers, prediction, 100, 3000, decoded, error));
-    EXPECT_FALSE (
-      decodeAttributeRows (payload.data (), payload.size (), quantizers, prediction, 100, 2999, decoded, error));
+    EXPECT_FALSE (decodeAttributeRows (payload.data (), payload.size () / 2, quantizers, prediction, 100, 3000, decoded,
+                                       nullptr, error));
+    EXPECT_FALSE (decodeAttributeRows (payload.data (), payload.size (), quantizers, prediction, 100, 2999, decoded,
+                                       nullptr, error));
   }
+}
+
+TEST (AttributeCoder, TheSpreadSelectsTheModelsOnBothSides)
+{
+  // Rows whose residuals are large exactly where the spread says so: with the spread as a context the
+  // payload is smaller, the decoder given the same spread decodes the rows, and one given none does not.
+  std::mt19937 rng (5);
+  refine::AttributeTable targets, prediction, spread;
+  targets.channels = prediction.channels = spread.channels = 1;
+  for (int k = 0; k < 4000; ++k)
+  {
+    const bool textured = (k / 50) % 2 == 1;
+    const float base = static_cast<float> (rng () % 200);
+    const float residual = textured ? static_cast<float> (static_cast<int> (rng () % 61) - 30) : 0.0f;
+    prediction.values.push_back (base);
+    targets.values.push_back (base + residual);
+    spread.values.push_back (textured ? 20.0f : 0.0f);
+  }
+  const auto quantizers = channelQuantizers (AttributeKind::Color, 1, 1, 0.0);
+  refine::AttributeTable with = prediction, without = prediction;
+  const auto payload = encodeAttributeRows (targets, quantizers, RowPrediction::InPlace, 0, 4000, with, &spread);
+  const auto plain = encodeAttributeRows (targets, quantizers, RowPrediction::InPlace, 0, 4000, without, nullptr);
+  EXPECT_EQ (with.values, without.values);
+  EXPECT_LT (payload.size (), plain.size ());
+  refine::AttributeTable decoded = prediction;
+  std::string error;
+  ASSERT_TRUE (decodeAttributeRows (payload.data (), payload.size (), quantizers, RowPrediction::InPlace, 0, 4000,
+                                    decoded, &spread, error))
+    << error;
+  EXPECT_EQ (decoded.values, with.values);
+  decoded = prediction;
+  const bool ok = decodeAttributeRows (payload.data (), payload.size (), quantizers, RowPrediction::InPlace, 0, 4000,
+                                       decoded, nullptr, error);
+  EXPECT_TRUE (!ok || decoded.values != with.values);
 }
 
 /** A sphere of radius 1 (Fibonacci points) with a colour ramp over its height and around it. */
@@ -275,6 +310,76 @@ TEST (AttributeStream, ColourWithinItsBoundsAndTheGeometryChunksUnchanged)
   }
 }
 
+/** The blended target of every reconstructed point: the mean of its nearest input point's row and the
+ * rows of the input points whose nearest reconstructed point it is (in YCoCg-R for a colour). */
+std::vector<std::array<double, 3>>
+blendedTargetsOf (const refine::Hierarchy& hierarchy, const refine::AttributeTable& input)
+{
+  std::vector<std::array<double, 3>> sums;
+  std::vector<double> counts (hierarchy.points.size (), 1.0);
+  const auto coded = [&] (std::size_t i) {
+    const float* c = input.row (i);
+    const YCoCg y = rgbToYCoCg (static_cast<int> (c[0]), static_cast<int> (c[1]), static_cast<int> (c[2]));
+    return std::array<double, 3>{double (y.y), double (y.co), double (y.cg)};
+  };
+  pcl::KdTreeFLANN<pcl::PointXYZ> to_input, to_decoded;
+  to_input.setInputCloud (theSphere ().cloud);
+  to_decoded.setInputCloud (pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> (hierarchy.points));
+  pcl::Indices index (1);
+  std::vector<float> d2 (1);
+  for (const auto& p : hierarchy.points)
+  {
+    to_input.nearestKSearch (p, 1, index, d2);
+    sums.push_back (coded (static_cast<std::size_t> (index[0])));
+  }
+  for (std::size_t i = 0; i < theSphere ().cloud->size (); ++i)
+  {
+    to_decoded.nearestKSearch ((*theSphere ().cloud)[i], 1, index, d2);
+    const auto c = coded (i);
+    for (int j = 0; j < 3; ++j)
+      sums[static_cast<std::size_t> (index[0])][j] += c[j];
+    counts[static_cast<std::size_t> (index[0])] += 1.0;
+  }
+  for (std::size_t k = 0; k < sums.size (); ++k)
+    for (int j = 0; j < 3; ++j)
+      sums[k][j] /= counts[k];
+  return sums;
+}
+
+TEST (AttributeStream, BlendedTargetsBoundTheColoursAndKeepTheGeometry)
+{
+  EncoderOptions options = optionsFor (AttributeKind::Color, 2, 5, 0);
+  const Encoded nearest = encode (options);
+  options.blend_attribute_targets = true;
+  const Encoded blended = encode (options);
+  expectSameGeometry (blended.reconstruction, nearest.reconstruction);
+  EXPECT_NE (blended.attributes.values.values, nearest.attributes.values.values);
+  refine::Hierarchy decoded;
+  DecodedAttributes attributes;
+  CodecStatistics statistics;
+  std::string error;
+  ASSERT_TRUE (decode (blended.stream, DecoderOptions (), decoded, attributes, statistics, error)) << error;
+  EXPECT_EQ (attributes.values.values, blended.attributes.values.values);
+  const auto targets = blendedTargetsOf (decoded, theSphere ().colour);
+  ASSERT_EQ (attributes.values.size (), targets.size ());
+  std::size_t blends = 0;
+  for (std::size_t k = 0; k < targets.size (); ++k)
+  {
+    const float* a = attributes.values.row (k);
+    const YCoCg c = rgbToYCoCg (static_cast<int> (a[0]), static_cast<int> (a[1]), static_cast<int> (a[2]));
+    // Within the bound of the target rounded to an integer (the quantizer's first step), and the
+    // decoded rgb clamped to 0..255 (none is near the cube's faces here).
+    ASSERT_LE (std::abs (c.y - std::floor (targets[k][0] + 0.5)), 2.0) << k;
+    ASSERT_LE (std::abs (c.co - std::floor (targets[k][1] + 0.5)), 5.0) << k;
+    ASSERT_LE (std::abs (c.cg - std::floor (targets[k][2] + 0.5)), 5.0) << k;
+    blends += targets[k][0] != std::floor (targets[k][0]) ? 1 : 0;
+  }
+  EXPECT_GT (blends, targets.size () / 10); // the targets are blends, not input colours
+  // The same stream for one and two threads.
+  options.threads = 1;
+  EXPECT_EQ (encode (options).stream, blended.stream);
+}
+
 TEST (AttributeStream, GeometryOnlyDecodeSkipsTheAttributes)
 {
   const Encoded coloured = encode (optionsFor (AttributeKind::Color, 1, 2, 0));
@@ -363,6 +468,23 @@ TEST (AttributeStream, TheSameStreamForOneAndTwoThreads)
   const Encoded one = encode (options);
   EXPECT_EQ (one.stream, two.stream);
   EXPECT_EQ (one.attributes.values.values, two.attributes.values.values);
+}
+
+TEST (AttributeStream, TheSameDecodedColoursForOneAndTwoThreads)
+{
+  const Encoded coloured = encode (optionsFor (AttributeKind::Color, 3, 8, 0));
+  DecoderOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  refine::Hierarchy a, b;
+  DecodedAttributes colours_a, colours_b;
+  CodecStatistics statistics;
+  std::string error;
+  ASSERT_TRUE (decode (coloured.stream, one, a, colours_a, statistics, error)) << error;
+  ASSERT_TRUE (decode (coloured.stream, two, b, colours_b, statistics, error)) << error;
+  expectSameGeometry (a, b);
+  EXPECT_EQ (colours_a.values.values, colours_b.values.values);
+  EXPECT_EQ (colours_a.values.values, coloured.attributes.values.values);
 }
 
 TEST (AttributeStream, TheVersion4HeaderAndItsFlags)
