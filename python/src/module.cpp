@@ -59,7 +59,7 @@ defineCodec (py::module_& m)
       return encode (points, colors, intensity, o, std::move (progress));
     },
     py::arg ("points"), py::kw_only (), py::arg ("colors") = py::none (), py::arg ("intensity") = py::none (),
-    py::arg ("error") = 1e-4, py::arg ("levels") = -1, py::arg ("color_error") = std::array<int, 2>{2, 4},
+    py::arg ("error") = 1e-4, py::arg ("levels") = -1, py::arg ("color_error") = std::array<int, 2>{3, 8},
     py::arg ("intensity_error") = 0.0, py::arg ("threads") = 0u, py::arg ("progress") = py::none (),
     "A .ppss stream of the points (PPSSCodec), as bytes. error: the displacement bound, a fraction of the "
     "bounding-box diagonal. colors (N, 3) of 0..255 or intensity (N): coded with the points (format 4) within "

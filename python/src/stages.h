@@ -57,7 +57,7 @@ struct EncodeOptions
 {
   double error = 1e-4;
   int levels = -1;
-  int luma_error = 2, chroma_error = 4;
+  int luma_error = 3, chroma_error = 8;
   double intensity_error = 0.0;
   unsigned int threads = 0;
 };

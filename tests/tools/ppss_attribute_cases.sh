@@ -186,11 +186,12 @@ case "$CASE" in
   color_roundtrip)
     py color_cloud "$IN/c.pcd"
     # Colour is coded; intensity (colour wins) and label are dropped, each named.
-    encode "$IN/c.pcd" "$OUT/c.ppss"
+    encode "$IN/c.pcd" "$OUT/d.ppss"
+    [ "$(key color_error "$OUT/d.ppss.out")" = 3,8 ] || fail "the default colour bounds are not 3,8"
+    encode "$IN/c.pcd" "$OUT/c.ppss" -color_error 2,4
     expect_dropped 'intensity, label'
     grep -q 'alpha' "$LOG/stderr" && fail "an opaque cloud got an alpha note"
     [ "$(key attribute "$OUT/c.ppss.out")" = color ] || fail "attribute is not color"
-    [ "$(key color_error "$OUT/c.ppss.out")" = 2,4 ] || fail "the default colour bounds are not 2,4"
     [ "$(key attribute_bytes "$OUT/c.ppss.out")" -gt 0 ] || fail "no attribute bytes"
     decode "$OUT/c.ppss" "$OUT/c.pcd"
     [ "$(key attribute "$OUT/c.pcd.out")" = color ] || fail "ppss_decode: attribute is not color"
@@ -207,7 +208,9 @@ case "$CASE" in
     py compare "$IN/c.pcd" "$OUT/l.pcd" color
     at_most 0.99 "$(info exact_fraction)" || fail "lossless colour: only $(info exact_fraction) exact"
     [ "$(key attribute_bytes "$OUT/l.ppss.out")" -gt "$(key attribute_bytes "$OUT/c.ppss.out")" ] ||
-      fail "lossless colour is not larger than the default"
+      fail "lossless colour is not larger than bounds 2,4"
+    [ "$(key attribute_bytes "$OUT/c.ppss.out")" -gt "$(key attribute_bytes "$OUT/d.ppss.out")" ] ||
+      fail "bounds 2,4 are not larger than the default 3,8"
     # Output to PLY keeps the colour as uchar red, green, blue.
     decode "$OUT/c.ppss" "$OUT/c.ply"
     grep -a -q 'property uchar red' "$OUT/c.ply" || fail "the decoded PLY has no red property"
