@@ -24,12 +24,17 @@ cd "$ROOT"
 BUILD_DIR="${SANITIZE_BUILD_DIR:-build-asan}"
 JOBS="${JOBS:-2}"
 
-# -O1: about half the time of -O0 under ASan, with stacks still exact enough (no inlining across
-# the frames that matter, frame pointers kept). -ffp-contract=off and -fno-fast-math come from
-# CMakeLists.txt as for every build. _GLIBCXX_ASSERTIONS adds libstdc++'s bounds checks of
+# -O2 (frame pointers kept, -g): Eigen's small fixed-size types and expression templates need the
+# inlining -O1 does not do; stacks stay exact enough to read. -ffp-contract=off and -fno-fast-math
+# come from CMakeLists.txt as for every build. _GLIBCXX_ASSERTIONS adds libstdc++'s bounds checks of
 # operator[] (within a vector's capacity, where ASan sees nothing).
+# -fno-sanitize-address-use-after-scope: GCC's use-after-scope instrumentation poisons and unpoisons
+# the shadow of every named temporary as its scope opens and closes, which keeps each Eigen value of
+# the MLS kernels (energyDerivatives, compactWeightDerivatives) in memory: ten times the run time of
+# ASan without it on the bunny tests. Heap and stack overflows, use after free and use after return
+# (detect_stack_use_after_return below) are still reported.
 SAN_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
-SAN_FLAGS+=" -O1 -g -DNDEBUG -D_GLIBCXX_ASSERTIONS"
+SAN_FLAGS+=" -fno-sanitize-address-use-after-scope -O2 -g -DNDEBUG -D_GLIBCXX_ASSERTIONS"
 # Eigen stops trusting malloc's 16-byte alignment under __SANITIZE_ADDRESS__ and then allocates with
 # an offset header, while Debian's (uninstrumented) PCL libraries allocate and free the same
 # aligned_allocator vectors with plain malloc/free: a cloud made in libpcl_filters and destroyed in
@@ -46,7 +51,7 @@ SAN_FLAGS+=" -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
 EXCLUDE='^packaging\.install_and_downstream$'
 
 start=$(date +%s)
-echo "[sanitizers] configure ${BUILD_DIR}/ (ASan + UBSan, -O1)"
+echo "[sanitizers] configure ${BUILD_DIR}/ (ASan + UBSan, -O2)"
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$SAN_FLAGS" -DCMAKE_C_FLAGS_RELWITHDEBINFO="$SAN_FLAGS" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
