@@ -2,12 +2,12 @@
 # SPDX-License-Identifier: BSD-3-Clause
 #
 # The whole test suite: install the dependencies, build, run CTest (unit, tool and packaging
-# tests), fuzz the decoder for 60 s, then build the project and a downstream package in a colcon
-# workspace.
+# tests), run the CTest suite again in an ASan + UBSan build, fuzz the decoder for 60 s, then build
+# the project and a downstream package in a colcon workspace.
 # Exits non-zero when any step fails.
 #
 # Environment: TEST_TIMEOUT (seconds per CTest test, default 900), CTEST_JOBS (default 2),
-# PPSS_RUN_SANITIZERS=1 (also run the suite in an ASan + UBSan build: scripts/run_sanitizers.sh).
+# PPSS_RUN_SANITIZERS (default 1: the sanitizer step, scripts/run_sanitizers.sh; 0 skips it).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -41,9 +41,9 @@ if [[ "$total" -eq 0 ]]; then
 fi
 passed=$(( total - failed ))
 
-# The whole suite again under AddressSanitizer, LeakSanitizer and UBSan (build-asan/), on request:
-# PPSS_RUN_SANITIZERS=1. Not yet a default step: its full run has not been timed on a quiet machine.
-if [[ "${PPSS_RUN_SANITIZERS:-0}" == "1" ]]; then
+# The whole suite again under AddressSanitizer, LeakSanitizer and UBSan (build-asan/, built from
+# scratch: its flags are not the normal build's). A default step; PPSS_RUN_SANITIZERS=0 skips it.
+if [[ "${PPSS_RUN_SANITIZERS:-1}" == "1" ]]; then
   echo "[run_tests] sanitizer suite (ASan + UBSan)"
   san_start=$(date +%s)
   if bash scripts/run_sanitizers.sh; then
