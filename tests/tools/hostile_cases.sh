@@ -133,7 +133,14 @@ open(d + '/big_compressed.pcd', 'wb').write((head % (2000000000, 2000000000, 'bi
                                             struct.pack('<II', 100, 24000000000 % 2**32) + b'\0' * 100)
 open(d + '/wide.pcd', 'wb').write((head % (100000, 100000, 'binary')).replace('WIDTH 100000\nHEIGHT 1', 'WIDTH 100000\nHEIGHT 100000').encode() + b'\0' * 600)
 EOF
-    ulimit -v 4000000
+    # The limit: ulimit -v for plain tools. An AddressSanitizer build's tool (scripts/run_sanitizers.sh)
+    # cannot start under one (its shadow memory alone reserves terabytes of address space): there
+    # ASan's own limit on any one allocation, past which the tool aborts, which fails the case.
+    if ldd "$SMOOTH" 2>/dev/null | grep -q libasan; then
+      export ASAN_OPTIONS="${ASAN_OPTIONS:+${ASAN_OPTIONS}:}max_allocation_size_mb=4000"
+    else
+      ulimit -v 4000000
+    fi
     for f in big_ascii.ply big_binary.ply faces.ply big_ascii.pcd big_binary.pcd big_compressed.pcd wide.pcd; do
       refused "declares|cut short" "$SMOOTH" "$IN/$f" "$OUT/o.pcd"
     done
