@@ -43,6 +43,7 @@ passed=$(( total - failed ))
 
 # The whole suite again under AddressSanitizer, LeakSanitizer and UBSan (build-asan/, built from
 # scratch: its flags are not the normal build's). A default step; PPSS_RUN_SANITIZERS=0 skips it.
+# About 27 min on 2 busy cores without ccache (build 19 min, tests 8 min).
 if [[ "${PPSS_RUN_SANITIZERS:-1}" == "1" ]]; then
   echo "[run_tests] sanitizer suite (ASan + UBSan)"
   san_start=$(date +%s)
