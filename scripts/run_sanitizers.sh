@@ -48,6 +48,10 @@ SAN_FLAGS+=" -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
 #   at once ("ASan runtime does not come first in initial library list"). What it checks (the
 #   installed package) is not what the sanitizers check; scripts/run_tests.sh runs it in the
 #   normal build.
+# - python.pytest is not built: the Python package is a module that Debian's uninstrumented
+#   interpreter loads, which stops at once for the same reason. The library code it calls runs
+#   under the sanitizers in the C++ tests and the tools' cases; scripts/run_tests.sh runs the
+#   Python tests in the normal build.
 EXCLUDE='^packaging\.install_and_downstream$'
 
 start=$(date +%s)
@@ -56,7 +60,7 @@ cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$SAN_FLAGS" -DCMAKE_C_FLAGS_RELWITHDEBINFO="$SAN_FLAGS" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" \
-  -DPCL_PPSS_BUILD_BENCH=OFF "$@"
+  -DPCL_PPSS_BUILD_BENCH=OFF -DPCL_PPSS_BUILD_PYTHON=OFF "$@"
 echo "[sanitizers] build with ${JOBS} jobs"
 cmake --build "$BUILD_DIR" --parallel "$JOBS"
 built=$(date +%s)
