@@ -138,6 +138,12 @@ parseSettings (int argc, char** argv, EncodeSettings& o)
   o.schedule = o.kernel == pcl_ppss::mls::WeightKernel::Compact ? "local" : "uniform";
   if (!pcl_ppss::tools::parseChoiceOption (argc, argv, "-schedule", {"local", "uniform"}, o.schedule))
     return false;
+  if ((o.color_given || o.intensity_given) &&
+      (o.schedule != "local" || o.kernel != pcl_ppss::mls::WeightKernel::Compact))
+  {
+    print_error ("-color_error and -intensity_error need the local schedule and the compact kernel (format 4).\n");
+    return false;
+  }
   if (o.schedule == "local" && o.kernel != pcl_ppss::mls::WeightKernel::Compact)
   {
     print_error ("-schedule local needs -kernel compact (format 1, the Gaussian's, has only the uniform schedule).\n");
@@ -225,7 +231,15 @@ encodeCloud (const EncodeSettings& o, const pcl::PointCloud<PointT>& cloud, std:
 pcl_ppss::codec::AttributeKind
 chooseAttribute (const EncodeSettings& o, const pcl::PCLPointCloud2& blob)
 {
-  const auto kind = o.geometry_only ? pcl_ppss::codec::AttributeKind::None : pcl_ppss::tools::codedAttributeOf (blob);
+  auto kind = o.geometry_only ? pcl_ppss::codec::AttributeKind::None : pcl_ppss::tools::codedAttributeOf (blob);
+  // Attributes need format 4: the local schedule and the compact kernel.
+  if (kind != pcl_ppss::codec::AttributeKind::None &&
+      (o.schedule != "local" || o.kernel != pcl_ppss::mls::WeightKernel::Compact))
+  {
+    print_warn (stderr, "%s: %s is coded with the local schedule and the compact kernel only: coding xyz.\n",
+                o.in_path.c_str (), pcl_ppss::tools::attributeKindName (kind));
+    kind = pcl_ppss::codec::AttributeKind::None;
+  }
   const auto lost = pcl_ppss::tools::uncodedFields (blob, kind);
   std::string names;
   for (const auto& name : lost)

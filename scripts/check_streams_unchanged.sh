@@ -29,13 +29,13 @@ mkdir -p "$dir"
 scratch="$(mktemp -d)"
 trap 'rm -rf "$scratch"' EXIT
 
-# name | input | options
+# name | input | options (-geometry_only: the geometry streams; attribute coding changes on purpose)
 cases=()
 for model in bunny_small fandisk bunny horse kinect_table_scene rgbd_learn10 terrain_fsite8; do
   for e in 1e-3 3e-4 1e-4; do
-    cases+=("${model}_local_${e}|${model}.pcd|-error ${e}")
+    cases+=("${model}_local_${e}|${model}.pcd|-error ${e} -geometry_only")
   done
-  cases+=("${model}_uniform_3e-4|${model}.pcd|-error 3e-4 -schedule uniform")
+  cases+=("${model}_uniform_3e-4|${model}.pcd|-error 3e-4 -schedule uniform -geometry_only")
 done
 for model in bunny_small fandisk bunny; do
   cases+=("${model}_gaussian_3e-4|${model}.pcd|-error 3e-4 -kernel gaussian")

@@ -109,6 +109,7 @@ CellGrid::CellGrid (const std::vector<Eigen::Vector3f>& points, double cell_size
     while (table_[slot].begin != table_[slot].end)
       slot = (slot + 1) & mask_;
     table_[slot] = {key, static_cast<std::uint32_t> (begin), static_cast<std::uint32_t> (end)};
+    cells_.push_back (table_[slot]);
     begin = end;
   }
 }
@@ -165,6 +166,22 @@ CellGrid::visit (const Eigen::Vector3d& x, double radius, Visit&& visit_point) c
         for (std::uint32_t n = starts_[row + static_cast<std::size_t> (lo[0])]; n < end; ++n)
           test (n);
       }
+    return;
+  }
+  // A query box of more cells than the grid holds (a radius far beyond the cell size) walks the
+  // occupied cells instead, in key order: (k, j, i) ascending, the order of the loops below.
+  const double span = double (hi[0] - lo[0] + 1) * double (hi[1] - lo[1] + 1) * double (hi[2] - lo[2] + 1);
+  if (span > double (cells_.size ()))
+  {
+    for (const Slot& cell : cells_)
+    {
+      const auto i = static_cast<std::int64_t> (cell.key & 0x1fffff),
+                 j = static_cast<std::int64_t> ((cell.key >> 21) & 0x1fffff),
+                 k = static_cast<std::int64_t> (cell.key >> 42);
+      if (i >= lo[0] && i <= hi[0] && j >= lo[1] && j <= hi[1] && k >= lo[2] && k <= hi[2])
+        for (std::uint32_t n = cell.begin; n < cell.end; ++n)
+          test (n);
+    }
     return;
   }
   for (std::int64_t k = lo[2]; k <= hi[2]; ++k)

@@ -154,3 +154,35 @@ TEST (CellGrid, NonFinitePointsAreNeverFoundAndDoNotDisturbTheOthers)
   nan_grid.gatherIndices (Eigen::Vector3d::Zero (), 1.0, found);
   EXPECT_TRUE (found.empty ());
 }
+
+TEST (CellGrid, AQueryFarWiderThanTheCellsWalksTheOccupiedCellsInTheSameOrder)
+{
+  // A sparse hashed grid (two clusters far apart) queried with radii of 1e3 to 1e6 cells: the answer
+  // is every point within the radius, in the grid's order (the order of a narrower query over the
+  // same points), and it comes at once (a walk over the query box's 10^18 cells would not).
+  std::vector<Eigen::Vector3f> points;
+  std::mt19937 rng (4);
+  std::uniform_real_distribution<float> u (0.0f, 1.0f);
+  for (int k = 0; k < 200; ++k)
+    points.emplace_back (u (rng), u (rng), u (rng));
+  for (int k = 0; k < 200; ++k)
+    points.emplace_back (500.0f + u (rng), 500.0f + u (rng), 500.0f + u (rng));
+  const mls::CellGrid grid (points, 0.01);
+  std::vector<std::uint32_t> wide, narrow;
+  for (const double radius : {10.0, 1e3, 1e4})
+  {
+    grid.gatherIndices (Eigen::Vector3d (0.5, 0.5, 0.5), radius, wide);
+    ASSERT_EQ (wide.size (), radius >= 1e3 ? 400u : 200u) << radius;
+  }
+  // A narrow query (7^3 cells: the box walk) lists its points in the order the wide one (the
+  // occupied-cell walk) lists them.
+  const Eigen::Vector3d centre = points[7].cast<double> ();
+  grid.gatherIndices (centre, 0.03, narrow);
+  ASSERT_FALSE (narrow.empty ());
+  grid.gatherIndices (centre, 1e4, wide);
+  std::vector<std::uint32_t> within;
+  for (const auto i : wide)
+    if ((points[i].cast<double> () - centre).squaredNorm () <= 0.03 * 0.03)
+      within.push_back (i);
+  EXPECT_EQ (within, narrow);
+}

@@ -65,7 +65,7 @@ foreach(case help missing_input garbage_input bad_output_extension bad_options m
 endforeach()
 
 foreach(case color_roundtrip translucent ply_color intensity_roundtrip geometry_only info cut_and_corrupt
-             bad_attribute_options)
+             uniform_schedule bad_attribute_options)
   add_test(NAME tools.ppss_attributes.${case}
     COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/ppss_attribute_cases.sh ${case}
             $<TARGET_FILE:ppss_encode> $<TARGET_FILE:ppss_decode> $<TARGET_FILE:ppss_info>)

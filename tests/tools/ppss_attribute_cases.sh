@@ -309,6 +309,18 @@ case "$CASE" in
     py same_xyz "$IN/full.pcd" "$OUT/geo.pcd"
     [ "$(info same)" = 1 ] || fail "a corrupt attribute chunk changed the geometry"
     ;;
+  uniform_schedule)
+    # Format 4 needs the local schedule: a uniform one codes xyz, and says so; explicit bounds refuse.
+    py color_cloud "$IN/c.pcd"
+    encode "$IN/c.pcd" "$OUT/u.ppss" -schedule uniform
+    [ "$(key attribute "$OUT/u.ppss.out")" = none ] || fail "a uniform schedule coded the colour"
+    grep -q 'color is coded with the local schedule and the compact kernel only: coding xyz' "$LOG/stderr" ||
+      fail "no note that the colour is not coded"
+    expect_dropped 'rgba, intensity, label'
+    rm -f "$OUT"/*
+    run "$ENCODE" "$IN/c.pcd" "$OUT/u.ppss" -schedule uniform -color_error 2
+    expect_clean_failure
+    ;;
   bad_attribute_options)
     py color_cloud "$IN/c.pcd"
     for bad in "-color_error 1.5" "-color_error 200" "-color_error 1,2,3" "-color_error -1" "-color_error x" \

@@ -65,6 +65,7 @@ private:
    * cell, x fastest, and one past the end; empty: the hash table below is used. */
   std::vector<std::uint32_t> starts_;
   std::vector<Slot> table_; ///< power-of-two size, at most half full
+  std::vector<Slot> cells_; ///< the hash's occupied cells in key order (for queries wider than the grid)
   std::uint64_t mask_ = 0;
 };
 
