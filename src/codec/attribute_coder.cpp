@@ -200,10 +200,15 @@ fromCodedChannels (AttributeKind kind, const refine::AttributeTable& coded)
   for (std::size_t k = 0; k < coded.size (); ++k)
   {
     const float* in = coded.row (k);
+    // A valid stream's values are within YCoCg-R's ranges (Y 0..255, Co and Cg -255..255); a corrupt
+    // one's can be anything, so they are bounded before the conversion to int (NaN: 0).
+    const auto bounded = [] (float v) {
+      return static_cast<std::int32_t> (std::isfinite (v) ? std::clamp (v, -1024.0f, 1024.0f) : 0.0f);
+    };
     YCoCg c;
-    c.y = static_cast<std::int32_t> (in[0]);
-    c.co = static_cast<std::int32_t> (in[1]);
-    c.cg = static_cast<std::int32_t> (in[2]);
+    c.y = bounded (in[0]);
+    c.co = bounded (in[1]);
+    c.cg = bounded (in[2]);
     std::int32_t rgb[3];
     yCoCgToRgb (c, rgb);
     for (int i = 0; i < 3; ++i)

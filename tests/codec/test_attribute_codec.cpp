@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <cstring>
 #include <map>
 #include <random>
@@ -39,6 +40,26 @@ TEST (ColorTransform, YCoCgRRoundTripOfEveryColour)
   EXPECT_EQ (floorHalf (-3), -2);
   EXPECT_EQ (floorHalf (-1), -1);
   EXPECT_EQ (floorHalf (3), 1);
+}
+
+TEST (ColorTransform, CorruptCodedValuesGiveColoursInRange)
+{
+  // Values a corrupt stream can decode to (far beyond int, infinite, NaN) become colours in 0..255;
+  // valid ones convert as before.
+  refine::AttributeTable coded;
+  coded.channels = 3;
+  const float inf = std::numeric_limits<float>::infinity (), nan = std::numeric_limits<float>::quiet_NaN ();
+  coded.values = {-1.09951e12f, 3e9f, -3e9f, inf, -inf, nan, 100.0f, 20.0f, -10.0f};
+  const auto rgb = codec::fromCodedChannels (codec::AttributeKind::Color, coded);
+  for (const float v : rgb.values)
+    EXPECT_TRUE (v >= 0.0f && v <= 255.0f) << v;
+  refine::AttributeTable valid;
+  valid.channels = 3;
+  valid.values = {100.0f, 20.0f, -10.0f};
+  const auto row = codec::fromCodedChannels (codec::AttributeKind::Color, valid);
+  EXPECT_EQ (std::vector<float> (rgb.values.end () - 3, rgb.values.end ()), row.values);
+  const auto back = codec::toCodedChannels (codec::AttributeKind::Color, row);
+  EXPECT_EQ (back.values, valid.values);
 }
 
 TEST (AttributeQuantizer, EveryIntegerWithinItsBound)
