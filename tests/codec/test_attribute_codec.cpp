@@ -125,7 +125,8 @@ TEST (AttributeCoder, TheSpreadSelectsTheModelsOnBothSides)
     targets.values.push_back (base + residual);
     spread.values.push_back (textured ? 20.0f : 0.0f);
   }
-  const auto quantizers = channelQuantizers (AttributeKind::Color, 1, 1, 0.0);
+  // One channel, so one quantizer (the luma's).
+  const std::vector<ChannelQuantizer> quantizers{channelQuantizers (AttributeKind::Color, 1, 1, 0.0)[0]};
   refine::AttributeTable with = prediction, without = prediction;
   const auto payload = encodeAttributeRows (targets, quantizers, RowPrediction::InPlace, 0, 4000, with, &spread);
   const auto plain = encodeAttributeRows (targets, quantizers, RowPrediction::InPlace, 0, 4000, without, nullptr);
