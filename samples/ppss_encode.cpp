@@ -6,6 +6,7 @@
 #include "stage_options.h"
 #include "tool_common.h"
 
+#include <pcl_ppss/impl/point_fields.hpp>
 #include <pcl_ppss/point_spacing.h>
 #include <pcl_ppss/ppss_codec.h>
 
@@ -175,7 +176,8 @@ configure (pcl_ppss::PPSSCodec<PointT>& codec, const EncodeSettings& o)
     codec.setIntensityError (o.intensity_error);
 }
 
-/** \brief \a xyz with the attribute \a rows (one per point: r, g, b or the intensity) in PointT's fields. */
+/** \brief \a xyz with the attribute \a rows (one per point: r, g, b or the intensity) in PointT's fields
+ * (alpha: PCL's default, 255). */
 template <typename PointT>
 pcl::PointCloud<PointT>
 withAttributes (const pcl::PointCloud<pcl::PointXYZ>& xyz, const pcl_ppss::refine::AttributeTable& rows)
@@ -184,18 +186,8 @@ withAttributes (const pcl::PointCloud<pcl::PointXYZ>& xyz, const pcl_ppss::refin
   out.resize (xyz.size ());
   for (std::size_t i = 0; i < xyz.size (); ++i)
   {
-    out[i].x = xyz[i].x;
-    out[i].y = xyz[i].y;
-    out[i].z = xyz[i].z;
-    if constexpr (pcl::traits::has_color_v<PointT>)
-    {
-      out[i].r = static_cast<std::uint8_t> (rows.row (i)[0]);
-      out[i].g = static_cast<std::uint8_t> (rows.row (i)[1]);
-      out[i].b = static_cast<std::uint8_t> (rows.row (i)[2]);
-      out[i].a = 255;
-    }
-    if constexpr (pcl::traits::has_intensity_v<PointT>)
-      out[i].intensity = rows.row (i)[0];
+    out[i].getVector3fMap () = xyz[i].getVector3fMap ();
+    pcl_ppss::detail::writeAttributes (rows.row (i), out[i]);
   }
   return out;
 }

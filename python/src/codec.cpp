@@ -3,6 +3,7 @@
 #include "progress.h"
 #include "stages.h"
 
+#include <pcl_ppss/impl/point_fields.hpp>
 #include <pcl_ppss/ppss_codec.h>
 
 #include <stdexcept>
@@ -13,7 +14,7 @@ namespace python {
 
 namespace {
 
-/** \a xyz with the rows of \a table (r, g, b or an intensity) in PointT's fields. */
+/** \a xyz with the rows of \a table (r, g, b or an intensity) in PointT's fields (alpha: PCL's default, 255). */
 template <typename PointT>
 pcl::PointCloud<PointT>
 attributedCloud (const pcl::PointCloud<pcl::PointXYZ>& xyz, const refine::AttributeTable& table)
@@ -22,16 +23,8 @@ attributedCloud (const pcl::PointCloud<pcl::PointXYZ>& xyz, const refine::Attrib
   out.resize (xyz.size ());
   for (std::size_t i = 0; i < xyz.size (); ++i)
   {
-    out[i].x = xyz[i].x, out[i].y = xyz[i].y, out[i].z = xyz[i].z;
-    if constexpr (pcl::traits::has_color_v<PointT>)
-    {
-      out[i].r = detail::colorChannel (table.row (i)[0]);
-      out[i].g = detail::colorChannel (table.row (i)[1]);
-      out[i].b = detail::colorChannel (table.row (i)[2]);
-      out[i].a = 255;
-    }
-    if constexpr (pcl::traits::has_intensity_v<PointT>)
-      out[i].intensity = table.row (i)[0];
+    out[i].getVector3fMap () = xyz[i].getVector3fMap ();
+    detail::writeAttributes (table.row (i), out[i]);
   }
   return out;
 }
