@@ -226,10 +226,7 @@ encodeOutOfCore (const TileSettings& o, pcl_ppss::codec::ContainerIndex& header,
         std::size_t own_count = 0;
         if (!pcl_ppss::codec::loadTile (binned, t, points, own_count, message))
           return false;
-        std::vector<std::uint32_t> own (own_count), halo (points.size () - own_count);
-        std::iota (own.begin (), own.end (), 0u);
-        std::iota (halo.begin (), halo.end (), static_cast<std::uint32_t> (own_count));
-        return pcl_ppss::codec::encodeTile (points, binned.plan, t, own, halo, header.diagonal, o.encoder, tile,
+        return pcl_ppss::codec::encodeTile (points, own_count, binned.plan, t, header.diagonal, o.encoder, tile,
                                             message);
       },
       tiles);

@@ -163,9 +163,6 @@ encodeTile (const PointArray& points, std::size_t own_count, const py::array_t<d
   const codec::TilePlan plan = planOf (boxes, halo);
   if (tile >= plan.boxes.size () || own_count > cloud->size ())
     throw py::value_error ("tile or own_count out of range");
-  std::vector<std::uint32_t> own (own_count), halo_indices (cloud->size () - own_count);
-  std::iota (own.begin (), own.end (), 0u);
-  std::iota (halo_indices.begin (), halo_indices.end (), static_cast<std::uint32_t> (own_count));
   codec::EncoderOptions options;
   options.error_bound = error;
   options.levels = levels;
@@ -175,7 +172,7 @@ encodeTile (const PointArray& points, std::size_t own_count, const py::array_t<d
   bool ok;
   {
     py::gil_scoped_release release;
-    ok = codec::encodeTile (*cloud, plan, tile, own, halo_indices, diagonal, options, encoded, message);
+    ok = codec::encodeTile (*cloud, own_count, plan, tile, diagonal, options, encoded, message);
   }
   if (!ok)
     throw std::runtime_error (message);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstring>
 #include <limits>
+#include <numeric>
 
 namespace pcl_ppss {
 namespace codec {
@@ -112,6 +113,16 @@ encodeTile (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TilePlan& plan, s
   tile.entry.size = tile.stream.size ();
   tile.entry.levels = levelTable (plan, t, reconstruction, statistics);
   return true;
+}
+
+bool
+encodeTile (const pcl::PointCloud<pcl::PointXYZ>& points, std::size_t own_count, const TilePlan& plan, std::uint32_t t,
+            double diagonal, const EncoderOptions& options, EncodedTile& tile, std::string& error)
+{
+  std::vector<std::uint32_t> own (std::min (own_count, points.size ())), halo (points.size () - own.size ());
+  std::iota (own.begin (), own.end (), 0u);
+  std::iota (halo.begin (), halo.end (), static_cast<std::uint32_t> (own.size ()));
+  return encodeTile (points, plan, t, own, halo, diagonal, options, tile, error);
 }
 
 namespace {

@@ -77,6 +77,12 @@ PCL_PPSS_EXPORT bool encodeTile (const pcl::PointCloud<pcl::PointXYZ>& cloud, co
                                  const std::vector<std::uint32_t>& own, const std::vector<std::uint32_t>& halo,
                                  double diagonal, const EncoderOptions& options, EncodedTile& tile, std::string& error);
 
+/** \brief encodeTile of a tile whose \a points are its own \a own_count points, then its halo's (as
+ * loadTile reads them, or a scheduler's worker receives them). */
+PCL_PPSS_EXPORT bool encodeTile (const pcl::PointCloud<pcl::PointXYZ>& points, std::size_t own_count,
+                                 const TilePlan& plan, std::uint32_t t, double diagonal, const EncoderOptions& options,
+                                 EncodedTile& tile, std::string& error);
+
 /** \brief The container of \a tiles (in plan order): header, index, streams. */
 PCL_PPSS_EXPORT std::vector<std::uint8_t> writeContainer (const ContainerIndex& header,
                                                           const std::vector<EncodedTile>& tiles);
