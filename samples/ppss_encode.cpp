@@ -37,7 +37,7 @@ printHelp (const char* name)
               "  -base_error e   every base point within e D of its input point (default: -error)\n"
               "  -levels L       refinement levels, 0..16 (default: derived; 3 with -schedule uniform)\n"
               "  -schedule s     local (default): each region stops refining at IN's own local density\n"
-              "                  (format 3); uniform: every level everywhere (format 2)\n"
+              "                  (format 5); uniform: every level everywhere (format 2)\n"
               "  -reference_width w  h of IN's MLS surface, the one the levels are displaced towards\n"
               "                  (default: derived from -error and IN's spacing, see docs/DESIGN.md)\n"
               "  -base_width h   Gaussian width h of the base-set sampler (default %.1f x IN's point\n"
@@ -46,7 +46,7 @@ printHelp (const char* name)
               "  -order m        degree of the local polynomials, 1..4 (default 2)\n"
               "  -contexts c     entropy-coder contexts: neighbourhood (default) or level (one model per\n"
               "                  level, as in the paper)\n"
-              "  -kernel k       weight of every fit: compact (default; format 3 or 2) or gaussian (the\n"
+              "  -kernel k       weight of every fit: compact (default; format 5 or 2) or gaussian (the\n"
               "                  paper's; format 1, what release 0.1 wrote; uniform schedule only)\n"
               "  -color_error y[,c]  colour bounds in 8-bit levels, whole numbers 0..127: luma, then chroma\n"
               "                  (default %d,%d; c defaults to 2 y; 0,0 is lossless). IN's rgb or rgba is coded\n"
@@ -142,7 +142,7 @@ parseSettings (int argc, char** argv, EncodeSettings& o)
   if ((o.color_given || o.intensity_given) &&
       (o.schedule != "local" || o.kernel != pcl_ppss::mls::WeightKernel::Compact))
   {
-    print_error ("-color_error and -intensity_error need the local schedule and the compact kernel (format 4).\n");
+    print_error ("-color_error and -intensity_error need the local schedule and the compact kernel (format 5).\n");
     return false;
   }
   if (o.schedule == "local" && o.kernel != pcl_ppss::mls::WeightKernel::Compact)
@@ -224,7 +224,7 @@ pcl_ppss::codec::AttributeKind
 chooseAttribute (const EncodeSettings& o, const pcl::PCLPointCloud2& blob)
 {
   auto kind = o.geometry_only ? pcl_ppss::codec::AttributeKind::None : pcl_ppss::tools::codedAttributeOf (blob);
-  // Attributes need format 4: the local schedule and the compact kernel.
+  // Attributes need format 5: the local schedule and the compact kernel.
   if (kind != pcl_ppss::codec::AttributeKind::None &&
       (o.schedule != "local" || o.kernel != pcl_ppss::mls::WeightKernel::Compact))
   {

@@ -32,6 +32,14 @@ constexpr std::size_t residual_contexts = 6 * spread_classes;
 /** \brief The adaptive models of one channel. */
 struct ChannelModels
 {
+  explicit ChannelModels (detail::ModelAdaptation adaptation)
+    : zero (detail::adaptiveBits<residual_contexts> (adaptation)),
+      sign (detail::adaptiveBits<residual_contexts> (adaptation)),
+      below (detail::adaptiveBits<max_residual_bits + 1> (adaptation))
+  {
+    length.fill (detail::adaptiveBits<max_residual_bits + 1> (adaptation));
+  }
+
   std::array<AdaptiveBit, residual_contexts> zero, sign;
   std::array<std::array<AdaptiveBit, max_residual_bits + 1>, residual_contexts> length;
   std::array<AdaptiveBit, max_residual_bits + 1> below; ///< the bit below the leading one, per length
@@ -220,14 +228,14 @@ fromCodedChannels (AttributeKind kind, const refine::AttributeTable& coded)
 std::vector<std::uint8_t>
 encodeAttributeRows (const refine::AttributeTable& targets, const std::vector<ChannelQuantizer>& quantizers,
                      RowPrediction prediction, std::size_t begin, std::size_t end, refine::AttributeTable& table,
-                     const refine::AttributeTable* spread)
+                     const refine::AttributeTable* spread, detail::ModelAdaptation adaptation)
 {
   std::vector<std::uint8_t> payload;
   detail::ByteWriter (payload).u32 (static_cast<std::uint32_t> (end - begin));
   std::vector<std::uint8_t> coded;
   RangeEncoder encoder (coded);
   const std::size_t channels = quantizers.size ();
-  std::vector<ChannelModels> models (channels);
+  std::vector<ChannelModels> models (channels, ChannelModels (adaptation));
   std::vector<std::int64_t> previous (channels, 0);
   for (std::size_t k = begin; k < end; ++k)
     for (std::size_t c = 0; c < channels; ++c)
@@ -249,7 +257,7 @@ encodeAttributeRows (const refine::AttributeTable& targets, const std::vector<Ch
 bool
 decodeAttributeRows (const std::uint8_t* payload, std::size_t size, const std::vector<ChannelQuantizer>& quantizers,
                      RowPrediction prediction, std::size_t begin, std::size_t end, refine::AttributeTable& table,
-                     const refine::AttributeTable* spread, std::string& error)
+                     const refine::AttributeTable* spread, std::string& error, detail::ModelAdaptation adaptation)
 {
   detail::ByteReader reader (payload, size);
   std::uint32_t rows = 0;
@@ -260,7 +268,7 @@ decodeAttributeRows (const std::uint8_t* payload, std::size_t size, const std::v
   }
   RangeDecoder decoder (payload + reader.position (), reader.remaining ());
   const std::size_t channels = quantizers.size ();
-  std::vector<ChannelModels> models (channels);
+  std::vector<ChannelModels> models (channels, ChannelModels (adaptation));
   std::vector<std::int64_t> previous (channels, 0);
   for (std::size_t k = begin; k < end; ++k)
     for (std::size_t c = 0; c < channels; ++c)

@@ -19,7 +19,9 @@ namespace {
 class OccupancyModels
 {
 public:
-  explicit OccupancyModels (unsigned int depth) : models_ (3 * std::max (depth, 1u), BitTreeModel (8)) {}
+  OccupancyModels (unsigned int depth, detail::ModelAdaptation adaptation)
+    : models_ (3 * std::max (depth, 1u), BitTreeModel (8, adaptation))
+  {}
   BitTreeModel& at (unsigned int level, unsigned int parent_children)
   {
     const unsigned int bucket = parent_children <= 1 ? 0 : (parent_children <= 4 ? 1 : 2);
@@ -106,11 +108,11 @@ quantizeToCells (const std::vector<Eigen::Vector3d>& points, const QuantizationG
 }
 
 std::vector<std::uint8_t>
-encodeCells (const std::vector<std::uint64_t>& codes, unsigned int depth)
+encodeCells (const std::vector<std::uint64_t>& codes, unsigned int depth, detail::ModelAdaptation adaptation)
 {
   std::vector<std::uint8_t> out;
   RangeEncoder encoder (out);
-  OccupancyModels models (depth);
+  OccupancyModels models (depth, adaptation);
   // Level by level: the nodes of a level are the distinct prefixes of the sorted codes, in order.
   std::vector<unsigned int> parent_children (1, 1); // the root is treated as a single child
   for (unsigned int level = 0; level < depth; ++level)
@@ -141,7 +143,7 @@ encodeCells (const std::vector<std::uint64_t>& codes, unsigned int depth)
 
 bool
 decodeCells (const std::uint8_t* data, std::size_t size, unsigned int depth, std::size_t count,
-             std::vector<std::uint64_t>& codes, std::string& error)
+             std::vector<std::uint64_t>& codes, std::string& error, detail::ModelAdaptation adaptation)
 {
   codes.clear ();
   if (depth == 0 || depth > max_grid_depth)
@@ -150,7 +152,7 @@ decodeCells (const std::uint8_t* data, std::size_t size, unsigned int depth, std
     return false;
   }
   RangeDecoder decoder (data, size);
-  OccupancyModels models (depth);
+  OccupancyModels models (depth, adaptation);
   std::vector<std::uint64_t> nodes (1, 0);
   std::vector<unsigned int> parent_children (1, 1);
   for (unsigned int level = 0; level < depth; ++level)

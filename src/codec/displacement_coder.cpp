@@ -54,6 +54,14 @@ makeDisplacementContext (ContextMode mode, double mean_curvature_times_h)
   return context;
 }
 
+DisplacementModels::DisplacementModels (detail::ModelAdaptation adaptation)
+  : skip_ (detail::adaptiveBits<2> (adaptation)),
+    zero_ (detail::adaptiveBits<activity_classes * curvature_classes> (adaptation)),
+    sign_ (detail::adaptiveBits<3 * 3> (adaptation)),
+    magnitude_class_ (detail::adaptiveBits<activity_classes * magnitude_classes> (adaptation)),
+    mantissa_top_ (detail::adaptiveBits<magnitude_classes * 2> (adaptation))
+{}
+
 void
 DisplacementModels::encode (RangeEncoder& encoder, const DisplacementContext& context, const CodedDisplacement& symbol)
 {

@@ -12,7 +12,7 @@ constexpr std::uint32_t top_value = 1u << 24; ///< renormalize when the range fa
 void
 RangeEncoder::encode (AdaptiveBit& model, bool bit)
 {
-  const std::uint32_t bound = (range_ >> AdaptiveBit::precision_bits) * model.probability_of_zero;
+  const std::uint32_t bound = (range_ >> AdaptiveBit::precision_bits) * model.probabilityOfZero ();
   if (bit)
   {
     low_ += bound;
@@ -101,7 +101,7 @@ RangeDecoder::normalize ()
 bool
 RangeDecoder::decode (AdaptiveBit& model)
 {
-  const std::uint32_t bound = (range_ >> AdaptiveBit::precision_bits) * model.probability_of_zero;
+  const std::uint32_t bound = (range_ >> AdaptiveBit::precision_bits) * model.probabilityOfZero ();
   bool bit;
   if (code_ < bound)
   {
@@ -138,7 +138,9 @@ RangeDecoder::decodeRaw (unsigned int count)
   return value;
 }
 
-BitTreeModel::BitTreeModel (unsigned int bits) : bits_ (bits), nodes_ (std::size_t{1} << bits) {}
+BitTreeModel::BitTreeModel (unsigned int bits, ModelAdaptation adaptation)
+  : bits_ (bits), nodes_ (std::size_t{1} << bits, AdaptiveBit (adaptation))
+{}
 
 void
 BitTreeModel::encode (RangeEncoder& encoder, std::uint32_t symbol)

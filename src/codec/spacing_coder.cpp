@@ -53,13 +53,13 @@ spacingValues (const SpacingCodes& codes)
 }
 
 std::vector<std::uint8_t>
-encodeSpacingCodes (const SpacingCodes& codes)
+encodeSpacingCodes (const SpacingCodes& codes, detail::ModelAdaptation adaptation)
 {
   std::vector<std::uint8_t> payload;
   ByteWriter (payload).f64 (codes.unit);
   std::vector<std::uint8_t> coded;
   RangeEncoder encoder (coded);
-  BitTreeModel differences (spacing_step_bits);
+  BitTreeModel differences (spacing_step_bits, adaptation);
   std::uint32_t previous = 0;
   for (const std::uint8_t step : codes.steps)
   {
@@ -73,7 +73,7 @@ encodeSpacingCodes (const SpacingCodes& codes)
 
 bool
 decodeSpacingCodes (const std::uint8_t* payload, std::size_t size, std::size_t count, SpacingCodes& codes,
-                    std::string& error)
+                    std::string& error, detail::ModelAdaptation adaptation)
 {
   codes = SpacingCodes ();
   ByteReader reader (payload, size);
@@ -84,7 +84,7 @@ decodeSpacingCodes (const std::uint8_t* payload, std::size_t size, std::size_t c
   }
   constexpr std::size_t unit_bytes = 8;
   RangeDecoder decoder (payload + unit_bytes, size - unit_bytes);
-  BitTreeModel differences (spacing_step_bits);
+  BitTreeModel differences (spacing_step_bits, adaptation);
   codes.steps.resize (count);
   std::uint32_t previous = 0;
   for (std::size_t k = 0; k < count; ++k)

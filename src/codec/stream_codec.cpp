@@ -551,7 +551,7 @@ startHeader (const pcl::PointCloud<pcl::PointXYZ>& reference, const EncoderOptio
   header.final_h = 0.0;
   if (options.attribute_kind != AttributeKind::None)
   {
-    header.version = attribute_stream_version;
+    header.version = stream_version; // attributes come with the local schedule and the compact kernel
     header.flags = static_cast<std::uint16_t> (options.attribute_kind);
     if (options.attribute_kind == AttributeKind::Color)
     {
@@ -654,8 +654,8 @@ struct LevelEncoders
 {
   LevelEncoders (const StreamHeader& header)
     : quantizer{header.displacement_step}, predictor (header.context_mode, header.schedule),
-      coded (header.schedule.size ()), models (header.schedule.size ()), symbols (header.schedule.size (), 0),
-      points (header.schedule.size (), 0)
+      coded (header.schedule.size ()), models (header.schedule.size (), DisplacementModels (header.adaptation ())),
+      symbols (header.schedule.size (), 0), points (header.schedule.size (), 0)
   {
     for (auto& bytes : coded)
       encoders.push_back (std::make_unique<RangeEncoder> (bytes));
@@ -826,14 +826,15 @@ encodeAttributes (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, con
   table.values.assign (targets.values.size (), 0.0f);
   const std::vector<ChannelQuantizer> quantizers = quantizersOf (header);
   const auto& offsets = reconstruction.level_offsets;
-  payloads.base = encodeAttributeRows (targets, quantizers, RowPrediction::Previous, 0, offsets[1], table);
+  payloads.base = encodeAttributeRows (targets, quantizers, RowPrediction::Previous, 0, offsets[1], table, nullptr,
+                                       header.adaptation ());
   const mls::MLSParameters fits = refinementSettingsOf (header, 0, options.threads).mls;
   for (std::size_t step = 0; step < reconstruction.statistics.size (); ++step)
   {
     refine::AttributeTable spread;
     refine::predictLevelAttributes (reconstruction, step, fits, options.threads, table, &spread);
     payloads.levels.push_back (encodeAttributeRows (targets, quantizers, RowPrediction::InPlace, offsets[step + 1],
-                                                    offsets[step + 2], table, &spread));
+                                                    offsets[step + 2], table, &spread, header.adaptation ()));
   }
   decoded.kind = kind;
   decoded.values = fromCodedChannels (kind, table);
@@ -850,7 +851,7 @@ writeStream (const StreamHeader& header, const std::vector<std::uint64_t>& cells
 {
   writeHeader (header, stream);
   statistics.header_bytes = stream.size ();
-  writeChunk (base_chunk_tag, encodeCells (cells, header.grid_depth), stream);
+  writeChunk (base_chunk_tag, encodeCells (cells, header.grid_depth, header.adaptation ()), stream);
   statistics.base_bytes = stream.size () - statistics.header_bytes;
   if (attributes)
   {
@@ -861,7 +862,7 @@ writeStream (const StreamHeader& header, const std::vector<std::uint64_t>& cells
   if (spacing_codes)
   {
     const std::size_t before = stream.size ();
-    writeChunk (spacing_chunk_tag, encodeSpacingCodes (*spacing_codes), stream);
+    writeChunk (spacing_chunk_tag, encodeSpacingCodes (*spacing_codes, header.adaptation ()), stream);
     statistics.spacing_bytes = stream.size () - before;
   }
   for (std::size_t level = 0; level < header.schedule.size (); ++level)
@@ -902,7 +903,8 @@ struct LevelDecoders
 {
   LevelDecoders (const StreamHeader& header, const std::vector<LevelPayload>& payloads)
     : quantizer{header.displacement_step}, predictor (header.context_mode, header.schedule), levels (payloads),
-      models (payloads.size ()), symbols (payloads.size (), 0), points (payloads.size (), 0)
+      models (payloads.size (), DisplacementModels (header.adaptation ())), symbols (payloads.size (), 0),
+      points (payloads.size (), 0)
   {
     for (const auto& level : levels)
       decoders.push_back (std::make_unique<RangeDecoder> (level.coded, level.coded_size));
@@ -977,7 +979,7 @@ decodeBaseSet (const StreamHeader& header, const std::uint8_t* base_payload, std
                refine::SpacingMap& spacing_map, std::string& error)
 {
   std::vector<std::uint64_t> cells;
-  if (!decodeCells (base_payload, base_size, header.grid_depth, header.base_points, cells, error))
+  if (!decodeCells (base_payload, base_size, header.grid_depth, header.base_points, cells, error, header.adaptation ()))
     return false;
   QuantizationGrid grid = header.grid ();
   if (header.localSchedule ())
@@ -986,7 +988,8 @@ decodeBaseSet (const StreamHeader& header, const std::uint8_t* base_payload, std
   if (!header.localSchedule ())
     return true;
   SpacingCodes spacing_codes;
-  if (!decodeSpacingCodes (spacing_chunk.data, spacing_chunk.size, base->size (), spacing_codes, error))
+  if (!decodeSpacingCodes (spacing_chunk.data, spacing_chunk.size, base->size (), spacing_codes, error,
+                           header.adaptation ()))
     return false;
   spacing_map = spacingMapOf (*base, spacing_codes, header);
   return true;
@@ -1062,7 +1065,7 @@ decodeAttributes (const refine::Hierarchy& decoded, const StreamHeader& header, 
   table.values.assign (table.channels * decoded.points.size (), 0.0f);
   const auto& offsets = decoded.level_offsets;
   if (!decodeAttributeRows (chunks.base.data, chunks.base.size, quantizers, RowPrediction::Previous, 0, offsets[1],
-                            table, nullptr, error))
+                            table, nullptr, error, header.adaptation ()))
   {
     error = "base set attributes: " + error;
     return false;
@@ -1075,7 +1078,7 @@ decodeAttributes (const refine::Hierarchy& decoded, const StreamHeader& header, 
     refine::predictLevelAttributes (decoded, levels, fits, threads, table, &spread);
     const ChunkView& chunk = chunks.levels[levels];
     if (!decodeAttributeRows (chunk.data, chunk.size, quantizers, RowPrediction::InPlace, offsets[levels + 1],
-                              offsets[levels + 2], table, &spread, error))
+                              offsets[levels + 2], table, &spread, error, header.adaptation ()))
     {
       error = "level " + std::to_string (levels + 1) + " attributes: " + error;
       return false;

@@ -19,16 +19,23 @@ finitePositive (double v)
   return std::isfinite (v) && v > 0.0;
 }
 
-/** The flags and attribute bounds: none before version 4, exactly one attribute in version 4. */
+/** The flags and attribute bounds: none before version 4, exactly one attribute in version 4, none
+ * or one in version 5. */
 std::string
 checkAttributeFields (const StreamHeader& h)
 {
   if (!h.hasAttributes ())
-    return h.flags == 0 ? std::string ()
-                        : "flags " + std::to_string (h.flags) + " in a version " + std::to_string (h.version) +
-                            " stream (reserved, 0)";
+  {
+    if (h.flags != 0)
+      return "flags " + std::to_string (h.flags) + " in a version " + std::to_string (h.version) +
+             " stream (reserved, 0)";
+    if (h.luma_error != 0 || h.chroma_error != 0 || h.intensity_error != 0.0)
+      return "attribute bounds in a stream without attributes";
+    return {};
+  }
   if (h.flags != 1 && h.flags != 2)
-    return "flags " + std::to_string (h.flags) + ": a version-4 stream holds colour (1) or intensity (2)";
+    return "flags " + std::to_string (h.flags) + ": a version-" + std::to_string (h.version) +
+           " stream holds colour (1) or intensity (2)";
   if (h.luma_error > 127 || h.chroma_error > 127)
     return "a colour bound is above 127 levels";
   if (h.flags == 2 && !(std::isfinite (h.intensity_error) && h.intensity_error > 0.0 && h.intensity_error <= 1e20))
@@ -123,7 +130,7 @@ writeHeader (const StreamHeader& header, std::vector<std::uint8_t>& out)
     w.f64 (level.rho);
     w.f64 (level.h);
   }
-  if (header.hasAttributes ())
+  if (header.hasAttributeFields ())
   {
     w.u8 (header.luma_error);
     w.u8 (header.chroma_error);
@@ -170,10 +177,10 @@ readHeaderFrame (const std::uint8_t* data, std::size_t size, StreamHeader& heade
     error = "the stream ends inside its header";
     return ReadStatus::Truncated;
   }
-  if (header.version < oldest_stream_version || header.version > attribute_stream_version)
+  if (header.version < oldest_stream_version || header.version > stream_version)
   {
     error = "ppss format version " + std::to_string (header.version) + "; this decoder reads versions " +
-            std::to_string (oldest_stream_version) + " to " + std::to_string (attribute_stream_version);
+            std::to_string (oldest_stream_version) + " to " + std::to_string (stream_version);
     return ReadStatus::Invalid;
   }
   if (declared_size < r.position () + 4 || declared_size > max_header_bytes)
@@ -225,7 +232,7 @@ readHeaderFields (ByteReader& fields, StreamHeader& header, std::string& error)
     ok = fields.f64 (level.rho) && fields.f64 (level.h);
     header.schedule.push_back (level);
   }
-  if (ok && header.hasAttributes ())
+  if (ok && header.hasAttributeFields ())
     ok = fields.u8 (header.luma_error) && fields.u8 (header.chroma_error) && fields.f64 (header.intensity_error);
   if (!ok || fields.remaining () != 0)
   {

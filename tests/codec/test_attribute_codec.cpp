@@ -284,7 +284,7 @@ TEST (AttributeStream, ColourWithinItsBoundsAndTheGeometryChunksUnchanged)
   for (const auto& [luma, chroma] : std::vector<std::pair<int, int>>{{0, 0}, {2, 5}})
   {
     const Encoded coloured = encode (optionsFor (AttributeKind::Color, luma, chroma, 0));
-    ASSERT_EQ (coloured.stream[4], attribute_stream_version);
+    ASSERT_EQ (coloured.stream[4], stream_version);
     ASSERT_EQ (plain.stream[4], stream_version);
     // The same chunks but the attribute ones, byte for byte.
     std::vector<Chunk> geometry;
@@ -509,7 +509,7 @@ TEST (AttributeStream, TheSameDecodedColoursForOneAndTwoThreads)
   EXPECT_EQ (colours_a.values.values, coloured.attributes.values.values);
 }
 
-TEST (AttributeStream, TheVersion4HeaderAndItsFlags)
+TEST (AttributeStream, TheVersion5HeaderAndItsFlags)
 {
   const Encoded coloured = encode (optionsFor (AttributeKind::Color, 3, 5, 0));
   StreamHeader header, read;
@@ -517,7 +517,7 @@ TEST (AttributeStream, TheVersion4HeaderAndItsFlags)
   std::string error;
   ASSERT_EQ (detail::readHeader (coloured.stream.data (), coloured.stream.size (), header, size, error),
              detail::ReadStatus::Ok);
-  EXPECT_EQ (header.version, attribute_stream_version);
+  EXPECT_EQ (header.version, stream_version);
   EXPECT_EQ (header.flags, 1);
   EXPECT_EQ (header.luma_error, 3);
   EXPECT_EQ (header.chroma_error, 5);
@@ -528,7 +528,7 @@ TEST (AttributeStream, TheVersion4HeaderAndItsFlags)
     return detail::readHeader (bytes.data (), bytes.size (), read, size, error);
   };
   StreamHeader h = header;
-  h.flags = 3; // colour and intensity: not in version 4
+  h.flags = 3; // colour and intensity: not in version 5
   EXPECT_EQ (rewritten (h), detail::ReadStatus::Invalid);
   h = header;
   h.luma_error = 128;
@@ -539,6 +539,20 @@ TEST (AttributeStream, TheVersion4HeaderAndItsFlags)
   h.intensity_error = 0.5;
   h.luma_error = h.chroma_error = 0;
   EXPECT_EQ (rewritten (h), detail::ReadStatus::Ok) << error;
+  h = header;
+  h.flags = 0; // version 5 without attributes: its bounds must be 0 too
+  EXPECT_EQ (rewritten (h), detail::ReadStatus::Invalid);
+  h.luma_error = h.chroma_error = 0;
+  EXPECT_EQ (rewritten (h), detail::ReadStatus::Ok) << error;
+  EXPECT_FALSE (read.hasAttributes ());
+  EXPECT_EQ (size, 131 + 16 * header.schedule.size ());
+  h.version = attribute_stream_version; // version 4 always holds one attribute
+  EXPECT_EQ (rewritten (h), detail::ReadStatus::Invalid);
+  h = header;
+  h.version = attribute_stream_version;
+  EXPECT_EQ (rewritten (h), detail::ReadStatus::Ok) << error;
+  EXPECT_TRUE (read.hasAttributes ());
+  EXPECT_EQ (read.adaptation (), detail::ModelAdaptation::Fixed);
   h = header;
   h.version = 3; // flags are reserved before version 4
   EXPECT_EQ (rewritten (h), detail::ReadStatus::Invalid);

@@ -98,6 +98,84 @@ TEST (RangeCoder, DecoderOfEmptyOrShortDataCountsOverrun)
   EXPECT_GT (empty.overrun (), 0u);
 }
 
+TEST (AdaptiveBit, FixedMovesAThirtySecondAndWarmUpFollowsTheCount)
+{
+  // Fixed (versions 1-4): every step 1/32 of the way (1024 -> 1056 -> 1087 on two zeros).
+  AdaptiveBit fixed (ModelAdaptation::Fixed);
+  fixed.update (false);
+  EXPECT_EQ (fixed.probabilityOfZero (), 1056u);
+  fixed.update (false);
+  EXPECT_EQ (fixed.probabilityOfZero (), 1087u);
+  // WarmUp (version 5): 1/2, then 1/4 (1024 -> 1536 -> 1664), about the count (n0 + 1/2) / (n + 1).
+  AdaptiveBit warm (ModelAdaptation::WarmUp);
+  warm.update (false);
+  EXPECT_EQ (warm.probabilityOfZero (), 1536u);
+  warm.update (false);
+  EXPECT_EQ (warm.probabilityOfZero (), 1664u);
+  // After the 15 warm-up decisions both move 1/32 of the way; a one then a zero never reach 0 or 1.
+  AdaptiveBit run (ModelAdaptation::WarmUp);
+  for (int i = 0; i < 15; ++i)
+    run.update (true);
+  const std::uint32_t before = run.probabilityOfZero ();
+  EXPECT_GT (before, 0u);
+  run.update (false);
+  EXPECT_EQ (run.probabilityOfZero (), before + ((AdaptiveBit::one - before) >> 5));
+  for (int i = 0; i < 10000; ++i)
+    run.update (true);
+  EXPECT_GT (run.probabilityOfZero (), 0u);
+  EXPECT_LT (run.probabilityOfZero (), AdaptiveBit::one);
+}
+
+TEST (AdaptiveBit, WarmUpSavesTheLearningBitsOfShortSkewedRuns)
+{
+  // 64 models of 40 decisions each, p(one) = 0.05: the fixed rate spends far more than the entropy
+  // learning; the warm-up less. Both round trip with their own decoder.
+  std::mt19937 rng (11);
+  std::vector<bool> bits;
+  for (int i = 0; i < 64 * 40; ++i)
+    bits.push_back (rng () % 100 < 5);
+  std::size_t sizes[2] = {0, 0};
+  for (const auto adaptation : {ModelAdaptation::Fixed, ModelAdaptation::WarmUp})
+  {
+    std::vector<std::uint8_t> bytes;
+    RangeEncoder encoder (bytes);
+    std::vector<AdaptiveBit> models (64, AdaptiveBit (adaptation));
+    for (std::size_t i = 0; i < bits.size (); ++i)
+      encoder.encode (models[i / 40], bits[i]);
+    encoder.finish ();
+    RangeDecoder decoder (bytes.data (), bytes.size ());
+    std::vector<AdaptiveBit> decoding (64, AdaptiveBit (adaptation));
+    for (std::size_t i = 0; i < bits.size (); ++i)
+      ASSERT_EQ (decoder.decode (decoding[i / 40]), bits[i]) << i;
+    EXPECT_EQ (decoder.overrun (), 0u);
+    sizes[adaptation == ModelAdaptation::WarmUp] = bytes.size ();
+  }
+  EXPECT_LT (static_cast<double> (sizes[1]), 0.8 * static_cast<double> (sizes[0]));
+}
+
+TEST (BitTree, ModelsOfTheOtherAdaptationDoNotDecodeTheSymbols)
+{
+  std::vector<std::uint8_t> bytes;
+  std::vector<std::uint32_t> symbols;
+  std::mt19937 rng (5);
+  {
+    RangeEncoder encoder (bytes);
+    BitTreeModel model (8, ModelAdaptation::WarmUp);
+    for (int i = 0; i < 2000; ++i)
+    {
+      symbols.push_back ((rng () % 10 < 8) ? 0x11u : rng () % 256);
+      model.encode (encoder, symbols.back ());
+    }
+    encoder.finish ();
+  }
+  RangeDecoder decoder (bytes.data (), bytes.size ());
+  BitTreeModel wrong (8, ModelAdaptation::Fixed);
+  std::size_t mismatches = 0;
+  for (const auto s : symbols)
+    mismatches += wrong.decode (decoder) != s;
+  EXPECT_GT (mismatches, 100u);
+}
+
 TEST (BitTree, LearnsAnyDistributionOverItsSymbols)
 {
   std::vector<std::uint8_t> bytes;
@@ -452,9 +530,9 @@ TEST (StreamFormat, HeaderRoundTripAndValidation)
     EXPECT_NE (readHeader (flipped.data (), flipped.size (), read, size, error), ReadStatus::Ok) << at;
   }
   auto version = bytes;
-  version[4] = 5; // one past the newest version
+  version[4] = 6; // one past the newest version
   EXPECT_EQ (readHeader (version.data (), version.size (), read, size, error), ReadStatus::Invalid);
-  EXPECT_NE (error.find ("version 5"), std::string::npos) << error;
+  EXPECT_NE (error.find ("version 6"), std::string::npos) << error;
   version[4] = 0; // before the oldest
   EXPECT_EQ (readHeader (version.data (), version.size (), read, size, error), ReadStatus::Invalid);
   EXPECT_NE (error.find ("version 0"), std::string::npos) << error;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Format versions: version 2 (compact kernel, cell-grid neighbourhoods) is written by default;
-// version-1 streams (the Gaussian, kd-tree order) still decode exactly as the decoder of version 1 did.
+// Format versions: version 5 (compact kernel, cell-grid neighbourhoods, local schedule, warm-up models)
+// is written by default; version 1 (the Gaussian, kd-tree order), 3 (fixed-rate models) and 4
+// (attributes, fixed-rate models) streams still decode exactly as the decoders of those versions did.
 #include <pcl_ppss/codec/detail/stream_format.h>
 #include <pcl_ppss/ppss_codec.h>
 
@@ -8,10 +9,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <sstream>
+#include <string>
+#include <vector>
 
 using namespace pcl_ppss;
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
@@ -39,7 +43,71 @@ readFile (const std::string& path)
   return {std::istreambuf_iterator<char> (in), std::istreambuf_iterator<char> ()};
 }
 
+/** The xyz, normal and (with colour) r, g, b hashes of a decoded cloud, in order. */
+struct DecodedHashes
+{
+  std::uint64_t xyz = 0, normals = 0, rgb = 0;
+};
+
+DecodedHashes
+hashesOf (const pcl::PointCloud<pcl::PointXYZRGBNormal>& decoded)
+{
+  std::vector<float> xyz, normals;
+  std::vector<std::uint8_t> rgb;
+  for (const auto& p : decoded)
+  {
+    xyz.insert (xyz.end (), {p.x, p.y, p.z});
+    normals.insert (normals.end (), {p.normal_x, p.normal_y, p.normal_z});
+    rgb.insert (rgb.end (), {p.r, p.g, p.b});
+  }
+  return {hashOf (xyz.data (), xyz.size () * sizeof (float)),
+          hashOf (normals.data (), normals.size () * sizeof (float)), hashOf (rgb.data (), rgb.size ())};
+}
+
+/** The stream in data/ \a name, its version checked, decoded with 2 threads. */
+pcl::PointCloud<pcl::PointXYZRGBNormal>
+decodeFixture (const std::string& name, std::size_t bytes, std::uint16_t version)
+{
+  const std::string stream = readFile (test::dataPath (name));
+  EXPECT_EQ (stream.size (), bytes);
+  codec::StreamHeader header;
+  std::size_t header_bytes = 0;
+  std::string error;
+  EXPECT_EQ (codec::detail::readHeader (reinterpret_cast<const std::uint8_t*> (stream.data ()), stream.size (), header,
+                                        header_bytes, error),
+             codec::detail::ReadStatus::Ok)
+    << error;
+  EXPECT_EQ (header.version, version);
+  EXPECT_EQ (header.adaptation (), codec::detail::ModelAdaptation::Fixed);
+  PPSSCodec<pcl::PointXYZRGBNormal> codec;
+  codec.setNumberOfThreads (2);
+  std::istringstream in (stream);
+  pcl::PointCloud<pcl::PointXYZRGBNormal> decoded;
+  EXPECT_TRUE (codec.decode (in, decoded)) << codec.getErrorMessage ();
+  return decoded;
+}
+
 } // namespace
+
+TEST (StreamVersions, FormatThreeAndFourStreamsDecodeAsTheirDecodersDid)
+{
+  // data/fandisk_format3.ppss is `ppss_encode data/fandisk.pcd -error 1e-3` of the release before
+  // format 5, and data/fandisk_color_format4.ppss the same of fandisk with a colour made from the
+  // position (data/README.md): models of a fixed rate. That release's ppss_decode gave 5,892 points
+  // whose xyz, normals and r, g, b hash (FNV-1a, in order) to the values below; the geometry of the
+  // two is the same. A decoder whose models warmed up would lose sync with the coded decisions.
+  PCL_PPSS_REQUIRE_DATA ();
+  const auto three = decodeFixture ("fandisk_format3.ppss", 3019u, 3);
+  const auto four = decodeFixture ("fandisk_color_format4.ppss", 7338u, 4);
+  ASSERT_EQ (three.size (), 5892u);
+  ASSERT_EQ (four.size (), 5892u);
+  const DecodedHashes a = hashesOf (three), b = hashesOf (four);
+  EXPECT_EQ (a.xyz, 0x40c28b2a815afa61ull);
+  EXPECT_EQ (a.normals, 0x5d55c741b5b36adbull);
+  EXPECT_EQ (b.xyz, a.xyz);
+  EXPECT_EQ (b.normals, a.normals);
+  EXPECT_EQ (b.rgb, 0xcb6e8fc8eb881b17ull);
+}
 
 TEST (StreamVersions, AFormatOneStreamDecodesAsTheFormatOneDecoderDid)
 {
@@ -83,7 +151,7 @@ TEST (StreamVersions, TheKernelChoosesTheVersionAndBothRoundTrip)
   ASSERT_FALSE (cloud->empty ());
   std::string streams[3];
   int slot = 0;
-  // (kernel, schedule) -> version: Gaussian 1 (the schedule is uniform), compact uniform 2, compact local 3.
+  // (kernel, schedule) -> version: Gaussian 1 (the schedule is uniform), compact uniform 2, compact local 5.
   const std::pair<mls::WeightKernel, codec::LevelSchedule> cases[] = {
     {mls::WeightKernel::Gaussian, codec::LevelSchedule::Local},
     {mls::WeightKernel::Compact, codec::LevelSchedule::Uniform},
@@ -104,8 +172,9 @@ TEST (StreamVersions, TheKernelChoosesTheVersionAndBothRoundTrip)
     ASSERT_EQ (codec::detail::readHeader (reinterpret_cast<const std::uint8_t*> (stream.data ()), stream.size (),
                                           header, bytes, error),
                codec::detail::ReadStatus::Ok);
-    EXPECT_EQ (header.version, slot);
+    EXPECT_EQ (header.version, slot == 3 ? codec::stream_version : slot);
     EXPECT_EQ (header.localSchedule (), slot == 3);
+    EXPECT_EQ (header.adaptation () == codec::detail::ModelAdaptation::WarmUp, slot == 3);
     EXPECT_EQ (encoder.getStatistics ().local_schedule, slot == 3);
     EXPECT_EQ (header.kernel (), kernel);
     PPSSCodec<pcl::PointXYZ> decoder;
@@ -126,12 +195,12 @@ TEST (StreamVersions, AnUnknownVersionIsRefusedWithItsNumber)
   PCL_PPSS_REQUIRE_DATA ();
   std::string stream = readFile (test::dataPath ("bunny_format1.ppss"));
   ASSERT_GT (stream.size (), 8u);
-  stream[4] = 5; // the version field (u16, little endian) after the 4-byte signature
+  stream[4] = 6; // the version field (u16, little endian) after the 4-byte signature
   stream[5] = 0;
   PPSSCodec<pcl::PointXYZ> codec;
   std::istringstream in (stream);
   Cloud decoded;
   EXPECT_FALSE (codec.decode (in, decoded));
-  EXPECT_NE (codec.getErrorMessage ().find ("version 5"), std::string::npos) << codec.getErrorMessage ();
-  EXPECT_NE (codec.getErrorMessage ().find ("versions 1 to 4"), std::string::npos) << codec.getErrorMessage ();
+  EXPECT_NE (codec.getErrorMessage ().find ("version 6"), std::string::npos) << codec.getErrorMessage ();
+  EXPECT_NE (codec.getErrorMessage ().find ("versions 1 to 5"), std::string::npos) << codec.getErrorMessage ();
 }

@@ -8,6 +8,7 @@
  */
 #pragma once
 
+#include <pcl_ppss/codec/detail/range_coder.h>
 #include <pcl_ppss/pcl_ppss_export.h>
 #include <pcl_ppss/refine/level_attributes.h>
 
@@ -68,18 +69,19 @@ enum class RowPrediction
  * row of \a table) and replaces them by the decoded values (the closed loop); returns the payload.
  * \a spread (rows end - begin, or null: none) is the rows' spread of refine::predictLevelAttributes,
  * a context of their residuals; the decoder must be given the same. */
-PCL_PPSS_EXPORT std::vector<std::uint8_t> encodeAttributeRows (const refine::AttributeTable& targets,
-                                                               const std::vector<ChannelQuantizer>& quantizers,
-                                                               RowPrediction prediction, std::size_t begin,
-                                                               std::size_t end, refine::AttributeTable& table,
-                                                               const refine::AttributeTable* spread = nullptr);
+PCL_PPSS_EXPORT std::vector<std::uint8_t>
+encodeAttributeRows (const refine::AttributeTable& targets, const std::vector<ChannelQuantizer>& quantizers,
+                     RowPrediction prediction, std::size_t begin, std::size_t end, refine::AttributeTable& table,
+                     const refine::AttributeTable* spread = nullptr,
+                     detail::ModelAdaptation adaptation = detail::ModelAdaptation::WarmUp);
 
 /** \brief Decodes a payload of encodeAttributeRows into the rows [\a begin, \a end) of \a table; false
  * (\a error set) when its row count is not end - begin, or it is corrupt or reads past its end. */
 PCL_PPSS_EXPORT bool decodeAttributeRows (const std::uint8_t* payload, std::size_t size,
                                           const std::vector<ChannelQuantizer>& quantizers, RowPrediction prediction,
                                           std::size_t begin, std::size_t end, refine::AttributeTable& table,
-                                          const refine::AttributeTable* spread, std::string& error);
+                                          const refine::AttributeTable* spread, std::string& error,
+                                          detail::ModelAdaptation adaptation = detail::ModelAdaptation::WarmUp);
 
 } // namespace codec
 } // namespace pcl_ppss

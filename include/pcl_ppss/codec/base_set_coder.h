@@ -7,6 +7,8 @@
  */
 #pragma once
 
+#include <pcl_ppss/codec/detail/range_coder.h>
+
 #include <pcl_ppss/pcl_ppss_export.h>
 
 #include <Eigen/Core>
@@ -51,14 +53,18 @@ PCL_PPSS_EXPORT Eigen::Vector3i mortonCell (std::uint64_t code, unsigned int dep
 PCL_PPSS_EXPORT std::vector<std::uint64_t> quantizeToCells (const std::vector<Eigen::Vector3d>& points,
                                                             const QuantizationGrid& grid);
 
-/** \brief Codes distinct Morton codes in increasing order (as quantizeToCells gives them). */
-PCL_PPSS_EXPORT std::vector<std::uint8_t> encodeCells (const std::vector<std::uint64_t>& codes, unsigned int depth);
+/** \brief Codes distinct Morton codes in increasing order (as quantizeToCells gives them); the models
+ * adapt as \a adaptation says (the stream version's, StreamHeader::adaptation). */
+PCL_PPSS_EXPORT std::vector<std::uint8_t>
+encodeCells (const std::vector<std::uint64_t>& codes, unsigned int depth,
+             detail::ModelAdaptation adaptation = detail::ModelAdaptation::WarmUp);
 
 /** \brief Decodes exactly \a count codes (increasing Morton order) of a grid of \a depth bits from
  * \a size bytes. Fails with a message when the data describe more or fewer cells, an empty node,
  * or need bytes past their end; never holds more than \a count nodes of a level. */
 PCL_PPSS_EXPORT bool decodeCells (const std::uint8_t* data, std::size_t size, unsigned int depth, std::size_t count,
-                                  std::vector<std::uint64_t>& codes, std::string& error);
+                                  std::vector<std::uint64_t>& codes, std::string& error,
+                                  detail::ModelAdaptation adaptation = detail::ModelAdaptation::WarmUp);
 
 } // namespace codec
 } // namespace pcl_ppss

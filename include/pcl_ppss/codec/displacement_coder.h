@@ -67,16 +67,18 @@ public:
   static constexpr unsigned int curvature_classes = 5;
   static constexpr unsigned int magnitude_classes = 31; ///< bit lengths 1..30 of |k| (31: invalid)
 
+  explicit DisplacementModels (detail::ModelAdaptation adaptation = detail::ModelAdaptation::WarmUp);
+
   void encode (detail::RangeEncoder& encoder, const DisplacementContext& context, const CodedDisplacement& symbol);
   /** \brief Fails (returns false) only on a magnitude class outside the format. */
   bool decode (detail::RangeDecoder& decoder, const DisplacementContext& context, CodedDisplacement& symbol);
 
 private:
-  std::array<detail::AdaptiveBit, 2> skip_{};
-  std::array<detail::AdaptiveBit, activity_classes * curvature_classes> zero_{};
-  std::array<detail::AdaptiveBit, 3 * 3> sign_{};
-  std::array<detail::AdaptiveBit, activity_classes * magnitude_classes> magnitude_class_{};
-  std::array<detail::AdaptiveBit, magnitude_classes * 2> mantissa_top_{};
+  std::array<detail::AdaptiveBit, 2> skip_;
+  std::array<detail::AdaptiveBit, activity_classes * curvature_classes> zero_;
+  std::array<detail::AdaptiveBit, 3 * 3> sign_;
+  std::array<detail::AdaptiveBit, activity_classes * magnitude_classes> magnitude_class_;
+  std::array<detail::AdaptiveBit, magnitude_classes * 2> mantissa_top_;
   int previous_sign_ = 1; ///< 0 negative, 1 none yet / zero, 2 positive
 };
 

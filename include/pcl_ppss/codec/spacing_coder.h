@@ -7,6 +7,8 @@
  */
 #pragma once
 
+#include <pcl_ppss/codec/detail/range_coder.h>
+
 #include <pcl_ppss/pcl_ppss_export.h>
 
 #include <cstddef>
@@ -37,12 +39,14 @@ PCL_PPSS_EXPORT SpacingCodes quantizeSpacings (const std::vector<double>& spacin
 PCL_PPSS_EXPORT std::vector<double> spacingValues (const SpacingCodes& codes);
 
 /** \brief The chunk's payload: the unit (f64), then the range-coded step differences. */
-PCL_PPSS_EXPORT std::vector<std::uint8_t> encodeSpacingCodes (const SpacingCodes& codes);
+PCL_PPSS_EXPORT std::vector<std::uint8_t>
+encodeSpacingCodes (const SpacingCodes& codes, detail::ModelAdaptation adaptation = detail::ModelAdaptation::WarmUp);
 
 /** \brief Reads \a count codes; false (\a error set) when the payload is short, the unit is not a finite
  * positive number or the coder reads past the end. */
 PCL_PPSS_EXPORT bool decodeSpacingCodes (const std::uint8_t* payload, std::size_t size, std::size_t count,
-                                         SpacingCodes& codes, std::string& error);
+                                         SpacingCodes& codes, std::string& error,
+                                         detail::ModelAdaptation adaptation = detail::ModelAdaptation::WarmUp);
 
 } // namespace codec
 } // namespace pcl_ppss

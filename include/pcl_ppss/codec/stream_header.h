@@ -8,6 +8,7 @@
 #pragma once
 
 #include <pcl_ppss/codec/base_set_coder.h>
+#include <pcl_ppss/codec/detail/range_coder.h>
 #include <pcl_ppss/codec/displacement_coder.h>
 #include <pcl_ppss/mls/weight_kernel.h>
 #include <pcl_ppss/refine/level_schedule.h>
@@ -20,14 +21,19 @@
 namespace pcl_ppss {
 namespace codec {
 
-/** \brief The version this encoder writes by default: 3, version 2 (fits weighted by the compact
- * kernel, neighbourhoods from a cell grid: mls::WeightKernel::Compact) with a spacing chunk after the
- * base chunk, the local level schedule (codec/spacing_coder.h). The encoder writes version 2 for the
- * uniform schedule, 1 for the Gaussian kernel. */
-constexpr std::uint16_t stream_version = 3;
-/** \brief The version of a stream with attributes: 4, version 3 with an attribute chunk after the base
- * chunk and after every level chunk (codec/attribute_coder.h); the newest version this decoder reads. */
+/** \brief Version 3: version 2 (fits weighted by the compact kernel, neighbourhoods from a cell grid:
+ * mls::WeightKernel::Compact) with a spacing chunk after the base chunk, the local level schedule
+ * (codec/spacing_coder.h). The encoder writes version 2 for the uniform schedule, 1 for the Gaussian
+ * kernel. */
+constexpr std::uint16_t local_schedule_stream_version = 3;
+/** \brief Version 4: version 3 with an attribute chunk after the base chunk and after every level
+ * chunk (codec/attribute_coder.h). */
 constexpr std::uint16_t attribute_stream_version = 4;
+/** \brief The version this encoder writes by default, with or without attributes: 5, version 4 whose
+ * flags may also be 0 (no attribute chunks), and whose adaptive models warm up (detail::AdaptiveBit:
+ * the first decisions move an estimate 1/2, 1/4, ... of the way); the newest version this decoder
+ * reads. */
+constexpr std::uint16_t stream_version = 5;
 /** \brief The oldest version this decoder reads: 1, fits weighted by the Gaussian cut at the header's
  * cutoff, neighbourhoods in PCL's kd-tree order. A version selects the surface the displacements refer to. */
 constexpr std::uint16_t oldest_stream_version = 1;
@@ -39,7 +45,7 @@ struct StreamHeader
 {
   std::uint16_t version = stream_version;
   /** \brief Versions 1-3: 0. Version 4: the attribute it holds (AttributeKind: bit 0 colour, bit 1
-   * intensity; exactly one). */
+   * intensity; exactly one). Version 5: 0 (geometry only) or as version 4. */
   std::uint16_t flags = 0;
   std::uint64_t input_points = 0; ///< |R| (finite points), for statistics
   Eigen::Vector3d box_min = Eigen::Vector3d::Zero ();
@@ -63,9 +69,16 @@ struct StreamHeader
   /** \brief The weight of every fit, by the version (1: Gaussian, 2: compact). */
   mls::WeightKernel kernel () const { return version >= 2 ? mls::WeightKernel::Compact : mls::WeightKernel::Gaussian; }
   /** \brief A spacing chunk follows the base chunk and schedules the levels locally (version 3). */
-  bool localSchedule () const { return version >= 3; }
-  /** \brief Attribute chunks follow the base chunk and every level chunk (version 4). */
-  bool hasAttributes () const { return version >= attribute_stream_version; }
+  bool localSchedule () const { return version >= local_schedule_stream_version; }
+  /** \brief The header holds the attribute bounds (version 4 on). */
+  bool hasAttributeFields () const { return version >= attribute_stream_version; }
+  /** \brief Attribute chunks follow the base chunk and every level chunk (version 4; version 5 with flags). */
+  bool hasAttributes () const { return hasAttributeFields () && (version == attribute_stream_version || flags != 0); }
+  /** \brief How the range coder's models adapt (version 5: they warm up; before: a fixed rate). */
+  detail::ModelAdaptation adaptation () const
+  {
+    return version >= stream_version ? detail::ModelAdaptation::WarmUp : detail::ModelAdaptation::Fixed;
+  }
   QuantizationGrid grid () const
   {
     QuantizationGrid g;

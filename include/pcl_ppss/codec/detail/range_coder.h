@@ -11,6 +11,7 @@
 
 #include <pcl_ppss/pcl_ppss_export.h>
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -19,25 +20,63 @@ namespace pcl_ppss {
 namespace codec {
 namespace detail {
 
+/** \brief How an AdaptiveBit's estimate moves: always 1/2^5 of the way to each outcome (Fixed, stream
+ * versions 1-4), or first 1/2, then 1/4 (twice), 1/8 (four times), 1/16 (eight times) and then 1/2^5
+ * (WarmUp, version 5): about a count-based estimate at the start, which saves the bits a model spends
+ * learning, the most in small streams. */
+enum class ModelAdaptation : std::uint8_t
+{
+  Fixed,
+  WarmUp
+};
+
 /** \brief Probability that the next decision is 0, in units of 2^-11, adapted after every decision. */
 class AdaptiveBit
 {
 public:
   static constexpr unsigned int precision_bits = 11;
   static constexpr std::uint32_t one = 1u << precision_bits;
-  /** \brief Adaptation speed: the estimate moves 1/2^adaptation_shift of the way to each outcome. */
+  /** \brief Adaptation speed after the warm-up: the estimate moves 1/2^adaptation_shift of the way. */
   static constexpr unsigned int adaptation_shift = 5;
+  /** \brief Decisions of the warm-up (shifts 1, 2, 2, 3 x 4, 4 x 8). */
+  static constexpr std::uint8_t warm_up_decisions = 15;
 
-  std::uint32_t probability_of_zero = one / 2;
+  AdaptiveBit () = default;
+  explicit AdaptiveBit (ModelAdaptation adaptation)
+    : decisions_ (adaptation == ModelAdaptation::WarmUp ? 0 : warm_up_decisions)
+  {}
+
+  std::uint32_t probabilityOfZero () const { return probability_of_zero_; }
 
   void update (bool bit)
   {
+    unsigned int shift = adaptation_shift;
+    if (decisions_ < warm_up_decisions)
+    {
+      shift = decisions_ < 1 ? 1 : (decisions_ < 3 ? 2 : (decisions_ < 7 ? 3 : 4)); // floor(log2(n + 1)) + 1
+      ++decisions_;
+    }
     if (bit)
-      probability_of_zero -= probability_of_zero >> adaptation_shift;
+      probability_of_zero_ = static_cast<std::uint16_t> (probability_of_zero_ - (probability_of_zero_ >> shift));
     else
-      probability_of_zero += (one - probability_of_zero) >> adaptation_shift;
+      probability_of_zero_ =
+        static_cast<std::uint16_t> (probability_of_zero_ + ((one - probability_of_zero_) >> shift));
   }
+
+private:
+  std::uint16_t probability_of_zero_ = one / 2;
+  std::uint8_t decisions_ = 0;
 };
+
+/** \brief \a count models, each adapting as \a adaptation says. */
+template <std::size_t count>
+std::array<AdaptiveBit, count>
+adaptiveBits (ModelAdaptation adaptation)
+{
+  std::array<AdaptiveBit, count> bits;
+  bits.fill (AdaptiveBit (adaptation));
+  return bits;
+}
 
 /** \brief Writes decisions into a byte vector. finish() must be called once, at the end. */
 class PCL_PPSS_EXPORT RangeEncoder
@@ -93,7 +132,7 @@ private:
 class PCL_PPSS_EXPORT BitTreeModel
 {
 public:
-  explicit BitTreeModel (unsigned int bits = 8);
+  explicit BitTreeModel (unsigned int bits = 8, ModelAdaptation adaptation = ModelAdaptation::WarmUp);
 
   void encode (RangeEncoder& encoder, std::uint32_t symbol);
   std::uint32_t decode (RangeDecoder& decoder);
