@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "cloud_chunks.h"
 
+#include "cloud_header.h"
 #include "tool_common.h"
 
 #include <pcl/common/point_tests.h>
@@ -8,8 +9,6 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <limits>
-#include <sstream>
 
 namespace pcl_ppss {
 namespace tools {
@@ -20,7 +19,8 @@ using Layout = FileChunks::Layout;
 
 /** Sets the offset of field \a name (one of x, y, z) when its type is a float or a double. */
 void
-placeCoordinate (const std::string& name, std::size_t offset, std::size_t size, char type, Layout& layout, int& found)
+placeCoordinate (const std::string& name, std::uint64_t offset, std::uint64_t size, char type, Layout& layout,
+                 int& found)
 {
   const int axis = name == "x" ? 0 : name == "y" ? 1 : name == "z" ? 2 : -1;
   if (axis < 0 || type != 'F' || (size != 4 && size != 8))
@@ -30,113 +30,30 @@ placeCoordinate (const std::string& name, std::size_t offset, std::size_t size, 
   found |= 1 << axis;
 }
 
-/** The layout of a binary PCD file (binary false for any other kind). */
+/** The layout of a file of \a file_bytes whose \a header declares fixed-size binary records in the
+ * host's order, x, y, z among them, and which holds them all: a binary PCD file that PCL reads, or a
+ * binary little-endian PLY file whose first element is the vertices, with no list property. binary
+ * false for any other (which is then loaded whole, and refused there if it is not readable). */
 Layout
-pcdLayout (std::istream& in)
+layoutOf (const CloudHeader& header, std::uint64_t file_bytes)
 {
+  if (header.data != CloudData::binary || !header.consistent || header.elements.empty ())
+    return Layout ();
+  const CloudElement& points = header.elements[0];
+  if ((header.ply && points.name != "vertex") || points.hasList () || header.header_bytes > file_bytes ||
+      static_cast<long double> (points.records) * static_cast<long double> (points.record_bytes) >
+        static_cast<long double> (file_bytes - header.header_bytes))
+    return Layout ();
   Layout layout;
-  std::vector<std::string> fields, sizes, types, counts;
-  std::size_t width = 0, height = 1, points = 0;
-  std::string line;
-  for (int lines = 0; lines < 64 && std::getline (in, line); ++lines)
-  {
-    layout.header_bytes += line.size () + 1;
-    std::istringstream words (line);
-    std::string key, word;
-    words >> key;
-    std::vector<std::string> rest;
-    while (words >> word)
-      rest.push_back (word);
-    if (key == "FIELDS")
-      fields = rest;
-    else if (key == "SIZE")
-      sizes = rest;
-    else if (key == "TYPE")
-      types = rest;
-    else if (key == "COUNT")
-      counts = rest;
-    else if (key == "WIDTH" && rest.size () == 1)
-      width = std::stoull (rest[0]);
-    else if (key == "HEIGHT" && rest.size () == 1)
-      height = std::stoull (rest[0]);
-    else if (key == "POINTS" && rest.size () == 1)
-      points = std::stoull (rest[0]);
-    else if (key == "DATA")
-    {
-      if (rest.empty () || rest[0] != "binary" || sizes.size () != fields.size () || types.size () != fields.size ())
-        return Layout ();
-      int found = 0;
-      for (std::size_t f = 0; f < fields.size (); ++f)
-      {
-        const std::size_t size = std::stoull (sizes[f]), count = f < counts.size () ? std::stoull (counts[f]) : 1;
-        if (count == 1)
-          placeCoordinate (fields[f], layout.record_bytes, size, types[f].empty () ? '?' : types[f][0], layout, found);
-        layout.record_bytes += size * count;
-      }
-      layout.records = points > 0 ? points : width * height;
-      layout.binary = found == 7;
-      return layout;
-    }
-  }
-  return Layout ();
-}
-
-/** Bytes of a PLY scalar type (4 for an unknown one, which the caller's checks then refuse). */
-std::size_t
-plyTypeBytes (const std::string& type)
-{
-  if (type == "char" || type == "uchar" || type == "int8" || type == "uint8")
-    return 1;
-  if (type == "short" || type == "ushort" || type == "int16" || type == "uint16")
-    return 2;
-  if (type == "double" || type == "float64")
-    return 8;
-  return 4;
-}
-
-/** The layout of a binary little-endian PLY file whose first element is the vertices (with no list
- * property); binary false otherwise. */
-Layout
-plyLayout (std::istream& in)
-{
-  Layout layout;
-  std::string line;
-  bool little = false, in_vertex = false, vertex_done = false;
   int found = 0;
-  for (int lines = 0; lines < 4096 && std::getline (in, line); ++lines)
-  {
-    layout.header_bytes += line.size () + 1;
-    if (!line.empty () && line.back () == '\r')
-      line.pop_back ();
-    std::istringstream words (line);
-    std::string key, a, b;
-    words >> key >> a >> b;
-    if (key == "format")
-      little = a == "binary_little_endian";
-    else if (key == "element")
-    {
-      vertex_done = vertex_done || in_vertex;
-      in_vertex = !vertex_done && a == "vertex";
-      if (in_vertex)
-        layout.records = std::stoull (b);
-      else if (!vertex_done)
-        return Layout (); // an element before the vertices
-    }
-    else if (key == "property" && in_vertex)
-    {
-      if (a == "list")
-        return Layout ();
-      const bool floating = a == "double" || a == "float64" || a == "float" || a == "float32";
-      placeCoordinate (b, layout.record_bytes, plyTypeBytes (a), floating ? 'F' : '?', layout, found);
-      layout.record_bytes += plyTypeBytes (a);
-    }
-    else if (key == "end_header")
-    {
-      layout.binary = little && found == 7;
-      return layout;
-    }
-  }
-  return Layout ();
+  for (const auto& f : points.fields)
+    if (f.count == 1)
+      placeCoordinate (f.name, f.offset, f.size, f.type, layout, found);
+  layout.header_bytes = header.header_bytes;
+  layout.record_bytes = points.record_bytes;
+  layout.records = points.records;
+  layout.binary = found == 7;
+  return layout;
 }
 
 double
@@ -161,7 +78,13 @@ FileChunks::FileChunks (std::vector<std::string> paths, std::size_t chunk_points
   for (const auto& path : paths_)
   {
     std::ifstream in (path, std::ios::binary);
-    layouts_.push_back (extensionOf (path) == ".pcd" ? pcdLayout (in) : plyLayout (in));
+    CloudHeader header;
+    std::string error; // a file whose header is not readable is loaded whole, and refused there
+    const bool read = readCloudHeader (in, extensionOf (path) != ".pcd", header, error);
+    in.clear ();
+    in.seekg (0, std::ios::end);
+    const std::streamoff bytes = in.tellg ();
+    layouts_.push_back (read && bytes >= 0 ? layoutOf (header, static_cast<std::uint64_t> (bytes)) : Layout ());
   }
 }
 

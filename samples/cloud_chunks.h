@@ -3,7 +3,8 @@
  * \file cloud_chunks.h
  * \brief Clouds read in chunks, for ppss_tile_encode's out-of-core binning (codec/tile_binning.h):
  * binary PCD files and binary little-endian PLY files (x, y, z of float or double, the vertex element
- * first) are read a chunk at a time; any other file is loaded whole (tools::loadCloud) and served in
+ * first) that hold the records their header (cloud_header.h) declares are read a chunk at a time; any
+ * other file is loaded whole (tools::loadCloud, which refuses a file it cannot read) and served in
  * chunks from memory. The points are those loadCloud keeps (finite), in the same order.
  */
 #pragma once

@@ -2,6 +2,7 @@
 // The tools' file handling: inputs checked (a regular, readable file whose header does not promise
 // more than it holds), outputs checked before any work (a writable directory, not an input), and
 // every write through a temporary file beside the output, checked to the last byte and renamed.
+#include "cloud_header.h"
 #include "tool_common.h"
 
 #include <pcl/common/io.h>
@@ -32,156 +33,31 @@ directoryOf (const std::string& path)
   return slash == 0 ? "/" : path.substr (0, slash);
 }
 
-/** \brief A PCD or PLY header's promise: \a records of at least \a min_record_bytes (binary) or
- * \a values_per_record values (ascii, at least 2 bytes each: a digit and a separator). */
+/** \brief A PCD or PLY header's promise: \a records of at least \a min_bytes (binary) or \a values
+ * values (ascii, at least 2 bytes each: a digit and a separator). Long double: a hostile header's
+ * products may pass 2^64. */
 struct DeclaredData
 {
-  bool ascii = false;
-  bool compressed = false;
   long double min_bytes = 0; ///< binary: bytes the records need at least
   long double values = 0;    ///< ascii: values the records hold at least
   long double records = 0;
 };
 
-bool
-parseCount (const std::string& word, long double& value)
+DeclaredData
+declaredData (const CloudHeader& header)
 {
-  char* end = nullptr;
-  errno = 0;
-  const unsigned long long v = std::strtoull (word.c_str (), &end, 10);
-  if (word.empty () || word[0] == '-' || *end != '\0' || errno == ERANGE)
-    return false;
-  value = static_cast<long double> (v);
-  return true;
-}
-
-/** \brief The header of a PCD file: its size in bytes and what its DATA needs; false with \a error on a
- * header that PCL would misread. */
-bool
-readPcdHeader (std::istream& in, std::size_t& header_bytes, DeclaredData& data, std::string& error)
-{
-  std::string line;
-  std::vector<std::string> sizes, counts;
-  long double width = 0, height = 1, points = -1;
-  header_bytes = 0;
-  for (int lines = 0; lines < 64 && std::getline (in, line); ++lines)
+  DeclaredData data;
+  for (const auto& element : header.elements)
   {
-    header_bytes += line.size () + 1;
-    std::istringstream words (line);
-    std::string key, word;
-    words >> key;
-    std::vector<std::string> rest;
-    while (words >> word)
-      rest.push_back (word);
-    if (key == "SIZE")
-      sizes = rest;
-    else if (key == "COUNT")
-      counts = rest;
-    else if ((key == "WIDTH" || key == "HEIGHT" || key == "POINTS") && rest.size () == 1)
-    {
-      long double v = 0;
-      if (!parseCount (rest[0], v))
-      {
-        error = "the header's " + key + " is not a count";
-        return false;
-      }
-      (key == "WIDTH" ? width : key == "HEIGHT" ? height : points) = v;
-    }
-    else if (key == "DATA")
-    {
-      const std::string kind = rest.empty () ? "" : rest[0];
-      data.ascii = kind == "ascii";
-      data.compressed = kind == "binary_compressed";
-      data.records = std::max (points < 0 ? 0 : points, width * height);
-      long double record_bytes = 0, values = 0;
-      for (std::size_t f = 0; f < sizes.size (); ++f)
-      {
-        long double size = 0, count = 1;
-        if (!parseCount (sizes[f], size) || (f < counts.size () && !parseCount (counts[f], count)))
-        {
-          error = "the header's SIZE or COUNT is not a list of counts";
-          return false;
-        }
-        record_bytes += size * count;
-        values += count;
-      }
-      data.min_bytes = data.records * record_bytes;
-      data.values = data.records * values;
-      return true;
-    }
+    const auto records = static_cast<long double> (element.records);
+    long double values = 0;
+    for (const auto& f : element.fields)
+      values += static_cast<long double> (f.count);
+    data.records += records;
+    data.min_bytes += records * static_cast<long double> (element.record_bytes);
+    data.values += records * values;
   }
-  error = "no PCD header (no DATA line)";
-  return false;
-}
-
-std::size_t
-plyTypeSize (const std::string& type)
-{
-  if (type == "char" || type == "uchar" || type == "int8" || type == "uint8")
-    return 1;
-  if (type == "short" || type == "ushort" || type == "int16" || type == "uint16")
-    return 2;
-  if (type == "int" || type == "uint" || type == "float" || type == "int32" || type == "uint32" || type == "float32")
-    return 4;
-  if (type == "double" || type == "float64")
-    return 8;
-  return 0;
-}
-
-/** \brief The header of a PLY file, as readPcdHeader. */
-bool
-readPlyHeader (std::istream& in, std::size_t& header_bytes, DeclaredData& data, std::string& error)
-{
-  std::string line;
-  header_bytes = 0;
-  long double count = 0, record_bytes = 0, values = 0;
-  const auto close_element = [&] {
-    data.min_bytes += count * record_bytes;
-    data.values += count * values;
-    data.records += count;
-    count = record_bytes = values = 0;
-  };
-  for (int lines = 0; lines < 4096 && std::getline (in, line); ++lines)
-  {
-    header_bytes += line.size () + 1;
-    if (!line.empty () && line.back () == '\r')
-      line.pop_back ();
-    if (lines == 0 && line != "ply")
-      break;
-    std::istringstream words (line);
-    std::string key, a, b, c;
-    words >> key >> a >> b >> c;
-    if (key == "format")
-      data.ascii = a == "ascii";
-    else if (key == "element")
-    {
-      close_element ();
-      if (!parseCount (b, count))
-      {
-        error = "the header's element " + a + " has no count";
-        return false;
-      }
-    }
-    else if (key == "property")
-    {
-      // A list holds at least its count (a list of 0 items).
-      const std::size_t size = plyTypeSize (a == "list" ? b : a);
-      if (size == 0)
-      {
-        error = "the header has a property of unknown type '" + (a == "list" ? b : a) + "'";
-        return false;
-      }
-      record_bytes += static_cast<long double> (size);
-      values += 1;
-    }
-    else if (key == "end_header")
-    {
-      close_element ();
-      return true;
-    }
-  }
-  error = "no PLY header (the file does not start with 'ply' and a header ending in end_header)";
-  return false;
+  return data;
 }
 
 } // namespace
@@ -224,18 +100,19 @@ checkDeclaredSize (const std::string& path)
     return false;
   std::ifstream in (path, std::ios::binary);
   const bool pcd = extensionOf (path) == ".pcd";
-  std::size_t header_bytes = 0;
-  DeclaredData data;
+  CloudHeader header;
   std::string error;
-  if (!(pcd ? readPcdHeader (in, header_bytes, data, error) : readPlyHeader (in, header_bytes, data, error)))
+  if (!readCloudHeader (in, !pcd, header, error))
   {
     pcl::console::print_error ("%s: not a readable %s file (%s).\n", path.c_str (), pcd ? "pcd" : "ply",
                                error.c_str ());
     return false;
   }
+  const DeclaredData data = declaredData (header);
+  const std::size_t header_bytes = header.header_bytes;
   const long double held = file_size > header_bytes ? static_cast<long double> (file_size - header_bytes) : 0;
-  long double needed = data.ascii ? 2 * data.values - 1 : data.min_bytes;
-  if (data.compressed)
+  long double needed = header.data == CloudData::ascii ? 2 * data.values - 1 : data.min_bytes;
+  if (header.data == CloudData::binary_compressed)
   {
     // binary_compressed: two u32 sizes, then LZF data, which shrinks at most about 90 times.
     std::uint32_t sizes[2] = {0, 0};
