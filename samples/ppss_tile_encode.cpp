@@ -10,7 +10,6 @@
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
-#include <pcl/common/common.h>
 #include <pcl/console/time.h>
 
 #include <atomic>
@@ -173,13 +172,10 @@ encodeInMemory (const TileSettings& o, pcl_ppss::codec::ContainerIndex& header,
     print_error ("%s.\n", error.c_str ());
     return false;
   }
-  Eigen::Vector4f lo, hi;
-  pcl::getMinMax3D (cloud, lo, hi);
-  header.box_min = lo.head<3> ().cast<double> ();
-  header.box_max = hi.head<3> ().cast<double> ();
+  pcl_ppss::codec::CloudExtent extent;
+  extent.add (cloud);
+  pcl_ppss::codec::setExtent (header, extent);
   header.halo = plan.halo;
-  header.input_points = cloud.size ();
-  header.diagonal = (header.box_max - header.box_min).norm ();
   print_info (stderr, "%zu tiles, halo %g.\n", plan.boxes.size (), plan.halo);
   std::vector<std::vector<std::uint32_t>> own, halo;
   pcl_ppss::codec::tileMembers (cloud, plan, own, halo);
@@ -211,11 +207,8 @@ encodeOutOfCore (const TileSettings& o, pcl_ppss::codec::ContainerIndex& header,
   bool ok = binned_ok;
   if (ok)
   {
-    header.box_min = binned.box_min;
-    header.box_max = binned.box_max;
+    pcl_ppss::codec::setExtent (header, binned.box_min, binned.box_max, binned.points);
     header.halo = binned.plan.halo;
-    header.input_points = binned.points;
-    header.diagonal = (header.box_max - header.box_min).norm ();
     print_info (stderr, "Read %llu points in chunks%s; %zu tiles, halo %g, scratch files in %s.\n",
                 static_cast<unsigned long long> (binned.points), chunks.streamed () ? "" : " (some files whole)",
                 binned.plan.boxes.size (), binned.plan.halo, directory.c_str ());

@@ -5,7 +5,6 @@
 
 #include <pcl_ppss/codec/tile_container.h>
 
-#include <pcl/common/common.h>
 #include <pcl/common/point_tests.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
@@ -186,13 +185,14 @@ containerHeader (const PointArray& points, double error, double halo)
   const auto cloud = toCloud (points, "points");
   if (cloud->empty ())
     throw py::value_error ("points: the cloud is empty");
-  Eigen::Vector4f lo, hi;
-  pcl::getMinMax3D (*cloud, lo, hi);
-  const Eigen::Vector3d box_min = lo.head<3> ().cast<double> (), box_max = hi.head<3> ().cast<double> ();
+  codec::CloudExtent extent;
+  extent.add (*cloud);
+  codec::ContainerIndex index;
+  codec::setExtent (index, extent);
   py::dict header;
-  header["box_min"] = py::make_tuple (box_min.x (), box_min.y (), box_min.z ());
-  header["box_max"] = py::make_tuple (box_max.x (), box_max.y (), box_max.z ());
-  header["diagonal"] = (box_max - box_min).norm ();
+  header["box_min"] = py::make_tuple (index.box_min.x (), index.box_min.y (), index.box_min.z ());
+  header["box_max"] = py::make_tuple (index.box_max.x (), index.box_max.y (), index.box_max.z ());
+  header["diagonal"] = index.diagonal;
   header["error_bound"] = error;
   header["halo"] = halo;
   header["input_points"] = cloud->size ();
@@ -205,12 +205,10 @@ writeContainer (const py::dict& header, const py::list& tiles)
   codec::ContainerIndex index;
   const auto lo = header["box_min"].cast<std::array<double, 3>> ();
   const auto hi = header["box_max"].cast<std::array<double, 3>> ();
-  index.box_min = Eigen::Vector3d (lo[0], lo[1], lo[2]);
-  index.box_max = Eigen::Vector3d (hi[0], hi[1], hi[2]);
-  index.diagonal = (index.box_max - index.box_min).norm ();
+  codec::setExtent (index, Eigen::Vector3d (lo[0], lo[1], lo[2]), Eigen::Vector3d (hi[0], hi[1], hi[2]),
+                    header["input_points"].cast<std::uint64_t> ());
   index.error_bound = header["error_bound"].cast<double> ();
   index.halo = header["halo"].cast<double> ();
-  index.input_points = header["input_points"].cast<std::uint64_t> ();
   std::vector<codec::EncodedTile> encoded;
   for (const auto& item : tiles)
     encoded.push_back (tileOf (item));

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pcl_ppss/codec/tile_binning.h>
+#include <pcl_ppss/codec/tile_container.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -74,24 +75,20 @@ readRecords (const std::string& path, std::vector<Record>& records, std::string&
 bool
 measure (PointChunks& source, BinnedTiles& binned, std::string& error)
 {
-  Eigen::Vector3f lo = Eigen::Vector3f::Constant (std::numeric_limits<float>::max ()), hi = -lo;
+  CloudExtent extent;
   pcl::PointCloud<pcl::PointXYZ> chunk;
   binned.points = 0;
   if (!source.rewind (error))
     return false;
   while (source.next (chunk, error))
-    for (const auto& p : chunk)
-    {
-      lo = lo.cwiseMin (p.getVector3fMap ());
-      hi = hi.cwiseMax (p.getVector3fMap ());
-      ++binned.points;
-    }
+    extent.add (chunk);
   if (!error.empty ())
     return false;
-  if (binned.points == 0)
+  if (extent.points == 0)
     return (error = "the cloud is empty", false);
-  binned.box_min = lo.cast<double> ();
-  binned.box_max = hi.cast<double> ();
+  binned.box_min = extent.min.cast<double> ();
+  binned.box_max = extent.max.cast<double> ();
+  binned.points = extent.points;
   return true;
 }
 

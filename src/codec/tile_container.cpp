@@ -3,6 +3,7 @@
 #include <pcl_ppss/codec/tile_container.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <numeric>
@@ -51,6 +52,37 @@ levelTable (const TilePlan& plan, std::uint32_t t, const refine::Hierarchy& reco
 }
 
 } // namespace
+
+void
+CloudExtent::add (const pcl::PointCloud<pcl::PointXYZ>& chunk)
+{
+  for (const auto& p : chunk)
+    if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
+    {
+      min = min.cwiseMin (p.getVector3fMap ());
+      max = max.cwiseMax (p.getVector3fMap ());
+    }
+  points += chunk.size ();
+}
+
+void
+setExtent (ContainerIndex& header, const Eigen::Vector3d& box_min, const Eigen::Vector3d& box_max,
+           std::uint64_t input_points)
+{
+  header.box_min = box_min;
+  header.box_max = box_max;
+  header.diagonal = (box_max - box_min).norm ();
+  header.input_points = input_points;
+}
+
+void
+setExtent (ContainerIndex& header, const CloudExtent& extent)
+{
+  if ((extent.min.array () > extent.max.array ()).any ())
+    setExtent (header, Eigen::Vector3d::Zero (), Eigen::Vector3d::Zero (), extent.points);
+  else
+    setExtent (header, extent.min.cast<double> (), extent.max.cast<double> (), extent.points);
+}
 
 TilePlan
 ContainerIndex::plan () const

@@ -6,6 +6,7 @@
 #include <pcl_ppss/codec/tile_binning.h>
 #include <pcl_ppss/codec/tile_container.h>
 
+#include <pcl/common/common.h>
 #include <pcl/kdtree/kdtree_flann.h>
 
 #include <gtest/gtest.h>
@@ -247,6 +248,40 @@ TEST (TileContainer, DecodedTilesMeetAtTheirSeamsWithoutGapOrOverlap)
       worst = std::max (worst, std::sqrt (double (d2[0])));
     }
   EXPECT_LT (worst, 1.5 * 0.04) << "a gap along the seam";
+}
+
+TEST (TileContainer, ExtentIsTheBoxOfTheFinitePointsWholeOrInChunks)
+{
+  const auto cloud = wavyPlane (4.0, 0.1, 5);
+  Eigen::Vector4f lo, hi;
+  pcl::getMinMax3D (cloud, lo, hi);
+  CloudExtent whole, chunked;
+  whole.add (cloud);
+  for (std::size_t start = 0; start < cloud.size (); start += 333)
+  {
+    pcl::PointCloud<pcl::PointXYZ> chunk;
+    for (std::size_t i = start; i < std::min (cloud.size (), start + 333); ++i)
+      chunk.push_back (cloud[i]);
+    chunked.add (chunk);
+  }
+  pcl::PointCloud<pcl::PointXYZ> odd;
+  odd.push_back (pcl::PointXYZ (std::nanf (""), 1e30f, 0.0f));
+  chunked.add (odd);
+  ContainerIndex a, b;
+  setExtent (a, whole);
+  setExtent (b, chunked);
+  EXPECT_EQ (a.box_min, lo.head<3> ().cast<double> ());
+  EXPECT_EQ (a.box_max, hi.head<3> ().cast<double> ());
+  EXPECT_EQ (a.diagonal, (a.box_max - a.box_min).norm ());
+  EXPECT_EQ (a.input_points, cloud.size ());
+  EXPECT_EQ (b.box_min, a.box_min) << "a non-finite point does not widen the box";
+  EXPECT_EQ (b.box_max, a.box_max);
+  EXPECT_EQ (b.diagonal, a.diagonal);
+  EXPECT_EQ (b.input_points, cloud.size () + 1) << "but is counted";
+  ContainerIndex none;
+  setExtent (none, CloudExtent ());
+  EXPECT_EQ (none.box_min, Eigen::Vector3d::Zero ());
+  EXPECT_EQ (none.diagonal, 0.0);
 }
 
 TEST (TileContainer, IndexRoundTripsAndRefusesDamage)

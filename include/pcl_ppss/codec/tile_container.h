@@ -15,6 +15,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,27 @@ struct ContainerIndex
   /** \brief The plan the tiles were cut by (boxes, halo and neighbours), for ownerOf. */
   TilePlan plan () const;
 };
+
+/** \brief What the container's header records of the whole cloud, gathered chunk by chunk (binTiles'
+ * first pass) or from the cloud at once: the box of its points (their float coordinates' min and
+ * max, as pcl::getMinMax3D) and their count. A non-finite point is counted but does not widen the box. */
+struct PCL_PPSS_EXPORT CloudExtent
+{
+  Eigen::Vector3f min = Eigen::Vector3f::Constant (std::numeric_limits<float>::max ());
+  Eigen::Vector3f max = Eigen::Vector3f::Constant (std::numeric_limits<float>::lowest ());
+  std::uint64_t points = 0;
+
+  /** \brief Widens the box by the points of \a chunk and counts them. */
+  void add (const pcl::PointCloud<pcl::PointXYZ>& chunk);
+};
+
+/** \brief Sets \a header's box_min, box_max, input_points, and diagonal (the box's), from a box and a
+ * count (of a cloud binned out of core: BinnedTiles). */
+PCL_PPSS_EXPORT void setExtent (ContainerIndex& header, const Eigen::Vector3d& box_min, const Eigen::Vector3d& box_max,
+                                std::uint64_t input_points);
+
+/** \brief setExtent of the box and count of \a extent (a zero box when it holds no finite point). */
+PCL_PPSS_EXPORT void setExtent (ContainerIndex& header, const CloudExtent& extent);
 
 /** \brief A tile encoded: its entry (offset not yet set) and its stream. */
 struct EncodedTile
