@@ -14,6 +14,7 @@ source "$(dirname "$0")/tool_test_lib.sh"
 
 PYTHON=/usr/bin/python3
 [ -x "$PYTHON" ] || fail "$PYTHON is missing (Debian package python3)"
+PY_HELPER="$WORK/attr.py"
 
 cat >"$WORK/attr.py" <<'EOF'
 import math, os, random, struct, sys
@@ -143,34 +144,8 @@ def flip(src, dst, offset):
 globals()[sys.argv[1]](*sys.argv[2:])
 EOF
 
-py ()
-{
-  PCD_TOOL_DIR="$(dirname "$0")" "$PYTHON" "$WORK/attr.py" "$@" >"$WORK/info" 2>"$WORK/info.err" ||
-    fail "attr.py $* failed: $(cat "$WORK/info" "$WORK/info.err")"
-  echo "  $*: $(cat "$WORK/info")" >&2
-}
-info () { value "$1" "$WORK/info" || fail "attr.py gave no $1: $(cat "$WORK/info")"; }
-key () { value "$1" "$2" || fail "$2 has no $1"; }
 # at_most A B: A <= B (numbers).
 at_most () { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a <= b) }'; }
-
-encode ()
-{
-  run "$ENCODE" "$@"
-  expect_success
-  [ -s "$2" ] || fail "ppss_encode wrote no $2"
-  [ "$(grep -c . "$LOG/stdout")" -eq 1 ] || fail "expected one line on stdout"
-  cp "$LOG/stdout" "$2.out"
-}
-
-decode ()
-{
-  run "$DECODE" "$@"
-  expect_success
-  [ -s "$2" ] || fail "ppss_decode wrote no $2"
-  [ "$(grep -c . "$LOG/stdout")" -eq 1 ] || fail "expected one line on stdout"
-  cp "$LOG/stdout" "$2.out"
-}
 
 # The one stderr line of the fields a stream loses: it names exactly $1 (comma-separated).
 expect_dropped ()

@@ -17,6 +17,7 @@ source "$(dirname "$0")/tool_test_lib.sh"
 
 PYTHON=/usr/bin/python3
 [ -x "$PYTHON" ] || fail "$PYTHON is missing (Debian package python3)"
+PY_HELPER="$WORK/codec.py"
 
 # Each command prints one line of key=value pairs (see value); a few write a file.
 cat >"$WORK/codec.py" <<'EOF'
@@ -121,20 +122,6 @@ if __name__ == '__main__':
     commands[sys.argv[1]](*sys.argv[2:])
 EOF
 
-# py COMMAND ARGS...: the helper's key=value line, in $WORK/info.
-py ()
-{
-  PCD_TOOL_DIR="$(dirname "$0")" "$PYTHON" "$WORK/codec.py" "$@" >"$WORK/info" 2>"$WORK/info.err" ||
-    fail "codec.py $* failed: $(cat "$WORK/info" "$WORK/info.err")"
-  echo "  $*: $(cat "$WORK/info")" >&2
-}
-
-# info KEY: a value of the last py.
-info ()
-{
-  value "$1" "$WORK/info" || fail "codec.py gave no $1: $(cat "$WORK/info")"
-}
-
 # same_number A B [TOLERANCE]: |A - B| <= TOLERANCE x max(|A|, |B|) (default 1e-6).
 same_number ()
 {
@@ -183,32 +170,6 @@ expect_usage ()
   cat "$LOG/stdout" "$LOG/stderr" >"$LOG/all"
   grep -q 'Usage' "$LOG/all" || fail "no usage text"
   grep -q -- "$1" "$LOG/all" || fail "the usage text does not name $1"
-}
-
-# encode IN OUT.ppss ARGS...: a successful ppss_encode, its key=value line kept in OUT.ppss.out.
-encode ()
-{
-  run "$ENCODE" "$@"
-  expect_success
-  [ -s "$2" ] || fail "ppss_encode wrote no $2"
-  [ "$(grep -c . "$LOG/stdout")" -eq 1 ] || fail "expected one line on stdout"
-  cp "$LOG/stdout" "$2.out"
-}
-
-# decode IN.ppss OUT ARGS...: a successful ppss_decode, its key=value line kept in OUT.out.
-decode ()
-{
-  run "$DECODE" "$@"
-  expect_success
-  [ -s "$2" ] || fail "ppss_decode wrote no $2"
-  [ "$(grep -c . "$LOG/stdout")" -eq 1 ] || fail "expected one line on stdout"
-  cp "$LOG/stdout" "$2.out"
-}
-
-# key KEY FILE.out: a value of a kept key=value line.
-key ()
-{
-  value "$1" "$2" || fail "$2 has no $1"
 }
 
 # A small stream of bunny_small for the option cases, in in/ (outputs go to out/).

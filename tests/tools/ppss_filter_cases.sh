@@ -16,6 +16,7 @@ source "$(dirname "$0")/tool_test_lib.sh"
 
 PYTHON=/usr/bin/python3
 [ -x "$PYTHON" ] || fail "$PYTHON is missing (Debian package python3)"
+PY_HELPER="$WORK/stages.py"
 
 cat >"$WORK/stages.py" <<'PY'
 import os, sys
@@ -41,14 +42,6 @@ def inside(path, x0, y0, z0, x1, y1, z1, first, margin):
 
 {'xyz_prefix': xyz_prefix, 'near': near, 'inside': inside}[sys.argv[1]](*sys.argv[2:])
 PY
-py ()
-{
-  PCD_TOOL_DIR="$(dirname "$0")" "$PYTHON" "$WORK/stages.py" "$@" >"$WORK/info" 2>"$WORK/info.err" ||
-    fail "stages.py $* failed: $(cat "$WORK/info" "$WORK/info.err")"
-}
-info () { value "$1" "$WORK/info" || fail "stages.py gave no $1: $(cat "$WORK/info")"; }
-key () { value "$1" "$2" || fail "$2 has no $1"; }
-
 # ok TOOL ARGS...: runs it, expects success, keeps its stdout as OUT's last argument... in $LOG/stdout.
 ok () { run "$@"; expect_success; }
 

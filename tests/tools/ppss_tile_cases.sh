@@ -13,6 +13,7 @@ source "$(dirname "$0")/tool_test_lib.sh"
 
 PYTHON=/usr/bin/python3
 [ -x "$PYTHON" ] || fail "$PYTHON is missing (Debian package python3)"
+PY_HELPER="$WORK/tiles.py"
 
 cat >"$WORK/tiles.py" <<'EOF2'
 import math, os, random, struct, sys
@@ -119,15 +120,6 @@ def cut(src, dst, size):
 
 globals()[sys.argv[1]](*sys.argv[2:])
 EOF2
-
-py ()
-{
-  PCD_TOOL_DIR="$(dirname "$0")" "$PYTHON" "$WORK/tiles.py" "$@" >"$WORK/info" 2>"$WORK/info.err" ||
-    fail "tiles.py $* failed: $(cat "$WORK/info" "$WORK/info.err")"
-  echo "  $*: $(cat "$WORK/info")" >&2
-}
-info () { value "$1" "$WORK/info" || fail "tiles.py gave no $1: $(cat "$WORK/info")"; }
-key () { value "$1" "$2" || fail "$2 has no $1"; }
 
 # tool TOOL ARGS...: runs it, expects success and one stdout line, kept in OUT/last.out.
 tool ()

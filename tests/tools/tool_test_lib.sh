@@ -127,3 +127,48 @@ less_than ()
 {
   awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 < b + 0) }'
 }
+
+# ---- A case script's python3 helper and the codec tools (ppss_encode, ppss_decode) ----------------
+# A script that writes a python3 helper (struct only, importing pcd_tool.py from this directory) sets
+# PYTHON and PY_HELPER (the helper's path in $WORK); one that runs ppss_encode and ppss_decode sets
+# ENCODE and DECODE.
+
+# py COMMAND ARGS...: the helper's key=value line, in $WORK/info.
+py ()
+{
+  PCD_TOOL_DIR="$(dirname "$0")" "$PYTHON" "$PY_HELPER" "$@" >"$WORK/info" 2>"$WORK/info.err" ||
+    fail "$(basename "$PY_HELPER") $* failed: $(cat "$WORK/info" "$WORK/info.err")"
+  echo "  $*: $(cat "$WORK/info")" >&2
+}
+
+# info KEY: a value of the last py.
+info ()
+{
+  value "$1" "$WORK/info" || fail "$(basename "$PY_HELPER") gave no $1: $(cat "$WORK/info")"
+}
+
+# key KEY FILE.out: a value of a kept key=value line.
+key ()
+{
+  value "$1" "$2" || fail "$2 has no $1"
+}
+
+# encode IN OUT.ppss ARGS...: a successful ppss_encode, its key=value line kept in OUT.ppss.out.
+encode ()
+{
+  run "$ENCODE" "$@"
+  expect_success
+  [ -s "$2" ] || fail "ppss_encode wrote no $2"
+  [ "$(grep -c . "$LOG/stdout")" -eq 1 ] || fail "expected one line on stdout"
+  cp "$LOG/stdout" "$2.out"
+}
+
+# decode IN.ppss OUT ARGS...: a successful ppss_decode, its key=value line kept in OUT.out.
+decode ()
+{
+  run "$DECODE" "$@"
+  expect_success
+  [ -s "$2" ] || fail "ppss_decode wrote no $2"
+  [ "$(grep -c . "$LOG/stdout")" -eq 1 ] || fail "expected one line on stdout"
+  cp "$LOG/stdout" "$2.out"
+}
