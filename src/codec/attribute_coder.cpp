@@ -121,6 +121,29 @@ decodeResidual (RangeDecoder& decoder, ChannelModels& models, std::size_t contex
   return negative ? -value : value;
 }
 
+/** \brief Whether the rows [\a begin, \a end) of \a table (and \a targets, and the rows 0 .. end - begin
+ * of \a spread, when given) exist, each with one channel per quantizer; false with \a error if not. */
+bool
+rowsFit (const std::vector<ChannelQuantizer>& quantizers, std::size_t begin, std::size_t end,
+         const refine::AttributeTable& table, const refine::AttributeTable* targets,
+         const refine::AttributeTable* spread, std::string& error)
+{
+  for (const refine::AttributeTable* t : {&table, targets, spread})
+    if (t && t->channels != quantizers.size ())
+    {
+      error = std::to_string (quantizers.size ()) + " attribute quantizers for a table of " +
+              std::to_string (t->channels) + " channels (one quantizer per channel)";
+      return false;
+    }
+  if (!quantizers.empty () && (begin > end || end > table.size () || (targets && end > targets->size ()) ||
+                               (spread && end - begin > spread->size ())))
+  {
+    error = "attribute rows [" + std::to_string (begin) + ", " + std::to_string (end) + ") beyond a table's rows";
+    return false;
+  }
+  return true;
+}
+
 /** \brief The prediction of channel \a c of row \a k. */
 double
 predictionOf (const refine::AttributeTable& table, RowPrediction prediction, std::size_t begin, std::size_t k,
@@ -217,12 +240,14 @@ fromCodedChannels (AttributeKind kind, const refine::AttributeTable& coded)
   return table;
 }
 
-std::vector<std::uint8_t>
+bool
 encodeAttributeRows (const refine::AttributeTable& targets, const std::vector<ChannelQuantizer>& quantizers,
                      RowPrediction prediction, std::size_t begin, std::size_t end, refine::AttributeTable& table,
-                     const refine::AttributeTable* spread)
+                     const refine::AttributeTable* spread, std::vector<std::uint8_t>& payload, std::string& error)
 {
-  std::vector<std::uint8_t> payload;
+  payload.clear ();
+  if (!rowsFit (quantizers, begin, end, table, &targets, spread, error))
+    return false;
   detail::ByteWriter (payload).u32 (static_cast<std::uint32_t> (end - begin));
   std::vector<std::uint8_t> coded;
   RangeEncoder encoder (coded);
@@ -243,7 +268,7 @@ encodeAttributeRows (const refine::AttributeTable& targets, const std::vector<Ch
     }
   encoder.finish ();
   payload.insert (payload.end (), coded.begin (), coded.end ());
-  return payload;
+  return true;
 }
 
 bool
@@ -251,6 +276,8 @@ decodeAttributeRows (const std::uint8_t* payload, std::size_t size, const std::v
                      RowPrediction prediction, std::size_t begin, std::size_t end, refine::AttributeTable& table,
                      const refine::AttributeTable* spread, std::string& error)
 {
+  if (!rowsFit (quantizers, begin, end, table, nullptr, spread, error))
+    return false;
   detail::ByteReader reader (payload, size);
   std::uint32_t rows = 0;
   if (!reader.u32 (rows) || rows != end - begin)

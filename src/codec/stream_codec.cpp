@@ -826,14 +826,18 @@ encodeAttributes (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, con
   table.values.assign (targets.values.size (), 0.0f);
   const std::vector<ChannelQuantizer> quantizers = quantizersOf (header);
   const auto& offsets = reconstruction.level_offsets;
-  payloads.base = encodeAttributeRows (targets, quantizers, RowPrediction::Previous, 0, offsets[1], table);
+  if (!encodeAttributeRows (targets, quantizers, RowPrediction::Previous, 0, offsets[1], table, nullptr, payloads.base,
+                            error))
+    return false;
   const mls::MLSParameters fits = refinementSettingsOf (header, 0, options.threads).mls;
+  payloads.levels.resize (reconstruction.statistics.size ());
   for (std::size_t step = 0; step < reconstruction.statistics.size (); ++step)
   {
     refine::AttributeTable spread;
     refine::predictLevelAttributes (reconstruction, step, fits, options.threads, table, &spread);
-    payloads.levels.push_back (encodeAttributeRows (targets, quantizers, RowPrediction::InPlace, offsets[step + 1],
-                                                    offsets[step + 2], table, &spread));
+    if (!encodeAttributeRows (targets, quantizers, RowPrediction::InPlace, offsets[step + 1], offsets[step + 2], table,
+                              &spread, payloads.levels[step], error))
+      return false;
   }
   decoded.kind = kind;
   decoded.values = fromCodedChannels (kind, table);

@@ -16,6 +16,7 @@
 #include <cstring>
 #include <map>
 #include <random>
+#include <utility>
 
 using namespace pcl_ppss;
 using namespace pcl_ppss::codec;
@@ -93,8 +94,10 @@ TEST (AttributeCoder, RowsRoundTripWithBothPredictions)
     for (float& v : encoded.values)
       v = std::floor (v * 0.5f); // an in-place prediction (ignored by Previous)
     decoded.values = encoded.values;
-    const auto payload = encodeAttributeRows (targets, quantizers, prediction, 100, 3000, encoded);
+    std::vector<std::uint8_t> payload;
     std::string error;
+    ASSERT_TRUE (encodeAttributeRows (targets, quantizers, prediction, 100, 3000, encoded, nullptr, payload, error))
+      << error;
     ASSERT_TRUE (decodeAttributeRows (payload.data (), payload.size (), quantizers, prediction, 100, 3000, decoded,
                                       nullptr, error))
       << error;
@@ -128,12 +131,17 @@ TEST (AttributeCoder, TheSpreadSelectsTheModelsOnBothSides)
   // One channel, so one quantizer (the luma's).
   const std::vector<ChannelQuantizer> quantizers{channelQuantizers (AttributeKind::Color, 1, 1, 0.0)[0]};
   refine::AttributeTable with = prediction, without = prediction;
-  const auto payload = encodeAttributeRows (targets, quantizers, RowPrediction::InPlace, 0, 4000, with, &spread);
-  const auto plain = encodeAttributeRows (targets, quantizers, RowPrediction::InPlace, 0, 4000, without, nullptr);
+  std::vector<std::uint8_t> payload, plain;
+  std::string error;
+  ASSERT_TRUE (
+    encodeAttributeRows (targets, quantizers, RowPrediction::InPlace, 0, 4000, with, &spread, payload, error))
+    << error;
+  ASSERT_TRUE (
+    encodeAttributeRows (targets, quantizers, RowPrediction::InPlace, 0, 4000, without, nullptr, plain, error))
+    << error;
   EXPECT_EQ (with.values, without.values);
   EXPECT_LT (payload.size (), plain.size ());
   refine::AttributeTable decoded = prediction;
-  std::string error;
   ASSERT_TRUE (decodeAttributeRows (payload.data (), payload.size (), quantizers, RowPrediction::InPlace, 0, 4000,
                                     decoded, &spread, error))
     << error;
@@ -142,6 +150,46 @@ TEST (AttributeCoder, TheSpreadSelectsTheModelsOnBothSides)
   const bool ok = decodeAttributeRows (payload.data (), payload.size (), quantizers, RowPrediction::InPlace, 0, 4000,
                                        decoded, nullptr, error);
   EXPECT_TRUE (!ok || decoded.values != with.values);
+}
+
+TEST (AttributeCoder, QuantizersThatDoNotMatchTheChannelsAreRefused)
+{
+  // One intensity channel given the three colour quantizers, and three colour channels given one:
+  // both coders refuse them (they would read past the rows) and leave the table as it was.
+  refine::AttributeTable one, three;
+  one.channels = 1;
+  one.values.assign (50, 7.0f);
+  three.channels = 3;
+  three.values.assign (150, 7.0f);
+  const auto colour = channelQuantizers (AttributeKind::Color, 1, 1, 0.0);
+  const auto intensity = channelQuantizers (AttributeKind::Intensity, 0, 0, 0.5);
+  for (const auto& [table, quantizers] : {std::make_pair (one, colour), std::make_pair (three, intensity)})
+  {
+    refine::AttributeTable rows = table;
+    std::vector<std::uint8_t> payload{1, 2, 3};
+    std::string error;
+    EXPECT_FALSE (
+      encodeAttributeRows (table, quantizers, RowPrediction::Previous, 0, 50, rows, nullptr, payload, error));
+    EXPECT_NE (error.find ("quantizers for a table of " + std::to_string (table.channels) + " channels"),
+               std::string::npos)
+      << error;
+    EXPECT_TRUE (payload.empty ());
+    EXPECT_EQ (rows.values, table.values);
+    // A payload that is valid for the table's own quantizers.
+    const auto own = table.channels == 1 ? intensity : colour;
+    ASSERT_TRUE (encodeAttributeRows (table, own, RowPrediction::Previous, 0, 50, rows, nullptr, payload, error))
+      << error;
+    error.clear ();
+    EXPECT_FALSE (decodeAttributeRows (payload.data (), payload.size (), quantizers, RowPrediction::Previous, 0, 50,
+                                       rows, nullptr, error));
+    EXPECT_NE (error.find ("channels (one quantizer per channel)"), std::string::npos) << error;
+  }
+  // Rows beyond the table are refused too.
+  refine::AttributeTable rows = one;
+  std::vector<std::uint8_t> payload;
+  std::string error;
+  EXPECT_FALSE (encodeAttributeRows (one, intensity, RowPrediction::Previous, 40, 51, rows, nullptr, payload, error));
+  EXPECT_NE (error.find ("beyond"), std::string::npos) << error;
 }
 
 /** A sphere of radius 1 (Fibonacci points) with a colour ramp over its height and around it. */

@@ -65,17 +65,20 @@ enum class RowPrediction
 };
 
 /** \brief Codes the rows [\a begin, \a end) of \a table towards \a targets (coded channels, one row per
- * row of \a table) and replaces them by the decoded values (the closed loop); returns the payload.
+ * row of \a table) and replaces them by the decoded values (the closed loop), into \a payload.
  * \a spread (rows end - begin, or null: none) is the rows' spread of refine::predictLevelAttributes,
- * a context of their residuals; the decoder must be given the same. */
-PCL_PPSS_EXPORT std::vector<std::uint8_t> encodeAttributeRows (const refine::AttributeTable& targets,
-                                                               const std::vector<ChannelQuantizer>& quantizers,
-                                                               RowPrediction prediction, std::size_t begin,
-                                                               std::size_t end, refine::AttributeTable& table,
-                                                               const refine::AttributeTable* spread = nullptr);
+ * a context of their residuals; the decoder must be given the same. False (\a error set, \a payload
+ * empty) when \a quantizers does not hold one quantizer per channel of \a table (and \a targets and
+ * \a spread have other channels), or a table has too few rows. */
+PCL_PPSS_EXPORT bool encodeAttributeRows (const refine::AttributeTable& targets,
+                                          const std::vector<ChannelQuantizer>& quantizers, RowPrediction prediction,
+                                          std::size_t begin, std::size_t end, refine::AttributeTable& table,
+                                          const refine::AttributeTable* spread, std::vector<std::uint8_t>& payload,
+                                          std::string& error);
 
 /** \brief Decodes a payload of encodeAttributeRows into the rows [\a begin, \a end) of \a table; false
- * (\a error set) when its row count is not end - begin, or it is corrupt or reads past its end. */
+ * (\a error set) when \a quantizers, \a table and \a spread do not fit as for encodeAttributeRows, or
+ * when the payload's row count is not end - begin, or it is corrupt or reads past its end. */
 PCL_PPSS_EXPORT bool decodeAttributeRows (const std::uint8_t* payload, std::size_t size,
                                           const std::vector<ChannelQuantizer>& quantizers, RowPrediction prediction,
                                           std::size_t begin, std::size_t end, refine::AttributeTable& table,
