@@ -285,7 +285,7 @@ printReport (const EncodeSettings& o, const std::string& bytes, const pcl_ppss::
   std::string error;
   const auto* data = reinterpret_cast<const std::uint8_t*> (bytes.data ());
   pcl_ppss::codec::describeStream (data, bytes.size (), header, described, error);
-  const auto kind = static_cast<pcl_ppss::codec::AttributeKind> (header.flags);
+  const auto kind = static_cast<pcl_ppss::codec::AttributeKind> (header.attributeFlags ());
   const double attribute_bits = 8.0 * static_cast<double> (s.attribute_bytes) / static_cast<double> (s.input_points);
   if (kind == pcl_ppss::codec::AttributeKind::Color)
     print_info (stderr, "  colour: %zu bytes, %.3f bits per input point (luma within %u, chroma within %u levels)\n",

@@ -57,7 +57,7 @@ printStreamHeader (const std::string& path, const std::vector<std::uint8_t>& byt
 void
 printStreamLevels (const pcl_ppss::codec::StreamHeader& header, const pcl_ppss::codec::CodecStatistics& s)
 {
-  const auto kind = static_cast<pcl_ppss::codec::AttributeKind> (header.flags);
+  const auto kind = static_cast<pcl_ppss::codec::AttributeKind> (header.attributeFlags ());
   if (kind == pcl_ppss::codec::AttributeKind::Color)
     std::printf ("  colour             YCoCg-R, luma within %u, chroma within %u levels: %zu bytes (%zu in the base "
                  "set's chunk), %.3f bits per input point\n",

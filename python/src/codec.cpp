@@ -126,7 +126,7 @@ streamInfo (const py::bytes& data)
     level["h"] = l.h;
     levels.append (level);
   }
-  const auto kind = static_cast<codec::AttributeKind> (header.flags);
+  const auto kind = static_cast<codec::AttributeKind> (header.attributeFlags ());
   py::dict info;
   info["version"] = header.version;
   info["input_points"] = header.input_points;

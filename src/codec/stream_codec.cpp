@@ -298,12 +298,34 @@ localLevelCount (double rho0, const SpacingCodes& codes)
   return levels;
 }
 
-/** \brief The refinement's schedule-dependent settings on both sides: the map as the target, settled
- * points not projected, thinning after packing. */
+/** \brief The map's target within the header's refine region, +infinity beyond: a step of interval
+ * rho_j adds no point, and projects none, farther than margin x rho_j from the region's box in x or y
+ * (positions relative to the box's corner, as the levels are built). */
+refine::TargetSpacing
+targetWithinRegion (refine::TargetSpacing inside, const StreamHeader& header)
+{
+  const Eigen::Vector2d corner = header.box_min.head<2> ();
+  const Eigen::Vector2d lo = header.region.min - corner, hi = header.region.max - corner;
+  std::vector<double> margins;
+  for (const auto& level : header.schedule)
+    margins.push_back (header.region.margin * level.rho);
+  return [inside = std::move (inside), lo, hi, margins] (const refine::SpacingQuery& q) {
+    const double margin = margins[q.level < 0 ? 0 : std::min<std::size_t> (q.level, margins.size () - 1)];
+    for (int k = 0; k < 2; ++k)
+      if (lo[k] - q.position[k] > margin || q.position[k] - hi[k] > margin)
+        return std::numeric_limits<double>::infinity ();
+    return inside (q);
+  };
+}
+
+/** \brief The refinement's schedule-dependent settings on both sides: the map as the target (within
+ * the refine region, when the header has one), settled points not projected, thinning after packing. */
 void
-setLocalSchedule (refine::RefinementSettings& settings, const refine::SpacingMap& map)
+setLocalSchedule (refine::RefinementSettings& settings, const refine::SpacingMap& map, const StreamHeader& header)
 {
   settings.target_spacing = map.target ();
+  if (header.hasRefineRegion () && !header.schedule.empty ())
+    settings.target_spacing = targetWithinRegion (settings.target_spacing, header);
   settings.settled_ratio = settled_ratio;
   settings.thin_after_packing = true;
   settings.local_widths = true;
@@ -518,6 +540,14 @@ checkEncoderInput (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, co
            std::to_string (options.error_bound);
   if (options.levels < -1 || options.levels > static_cast<int> (max_stream_levels))
     return "the number of levels must be in 0.." + std::to_string (max_stream_levels) + " (or -1: derived)";
+  if (const auto& r = options.refine_region)
+  {
+    if (options.schedule != LevelSchedule::Local || options.kernel != mls::WeightKernel::Compact)
+      return "a refine region needs the local schedule and the compact kernel (format 5)";
+    if (!(r->min.allFinite () && r->max.allFinite () && r->min.x () < r->max.x () && r->min.y () < r->max.y () &&
+          r->margin >= 0.0 && r->margin <= 64.0))
+      return "the refine region must be a finite, non-empty box with a margin in [0, 64] rho";
+  }
   return checkAttributeInput (*reference, options);
 }
 
@@ -560,6 +590,11 @@ startHeader (const pcl::PointCloud<pcl::PointXYZ>& reference, const EncoderOptio
     }
     else
       header.intensity_error = options.intensity_error;
+  }
+  if (options.refine_region)
+  {
+    header.flags |= refine_region_flag;
+    header.region = *options.refine_region;
   }
   return true;
 }
@@ -721,7 +756,7 @@ encodeLevels (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base,
   settings.reference_width = statistics.reference_width;
   if (local)
   {
-    setLocalSchedule (settings, spacing_map);
+    setLocalSchedule (settings, spacing_map, header);
     if (!(options.reference_width > 0.0))
     { // S_R as wide as R's own spacing there asks (the map holds it x rho_over_level_spacing)
       settings.reference_width_at = [spacing_map, error_abs, noise] (const Eigen::Vector3d& x) {
@@ -754,7 +789,7 @@ struct AttributePayloads
 AttributeKind
 attributeKindOf (const StreamHeader& header)
 {
-  return header.hasAttributes () ? static_cast<AttributeKind> (header.flags) : AttributeKind::None;
+  return header.hasAttributes () ? static_cast<AttributeKind> (header.attributeFlags ()) : AttributeKind::None;
 }
 
 std::vector<ChannelQuantizer>
@@ -1017,7 +1052,7 @@ decodeLevels (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base, const refine
   settings.final_geometry = options.final_geometry && !plan.adaptive && !plan.filter_after;
   settings.curvature_field = options.curvature_field;
   if (header.localSchedule ())
-    setLocalSchedule (settings, spacing_map);
+    setLocalSchedule (settings, spacing_map, header);
   LevelDecoders coders (header, levels);
   settings.hook = [&coders] (const refine::InsertionContext& insertion, double) { return coders.place (insertion); };
   if (!plan.filter_after)

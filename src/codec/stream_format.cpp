@@ -19,30 +19,50 @@ finitePositive (double v)
   return std::isfinite (v) && v > 0.0;
 }
 
+/** The refine region: finite, not empty, a margin in [0, 64] rho. */
+std::string
+checkRefineRegion (const StreamHeader& h)
+{
+  const RefineRegion& r = h.region;
+  if (!(r.min.allFinite () && r.max.allFinite () && std::isfinite (r.margin)))
+    return "the refine region is not finite";
+  if (!(r.min.x () < r.max.x () && r.min.y () < r.max.y ()))
+    return "the refine region is empty";
+  if (!(r.margin >= 0.0 && r.margin <= 64.0))
+    return "the refine region's margin is outside [0, 64] rho";
+  return {};
+}
+
 /** The flags and attribute bounds: none before version 4, exactly one attribute in version 4, none
- * or one in version 5. */
+ * or one in version 5 (whose bit 2 is the refine region). */
 std::string
 checkAttributeFields (const StreamHeader& h)
 {
+  if (h.version >= stream_version && (h.flags & ~(attribute_flag_mask | refine_region_flag)) != 0)
+    return "flags " + std::to_string (h.flags) + ": a version-5 stream uses bits 0-2 only";
+  if (h.hasRefineRegion ())
+    if (const std::string region = checkRefineRegion (h); !region.empty ())
+      return region;
   if (!h.hasAttributes ())
   {
-    if (h.flags != 0)
+    if (h.attributeFlags () != 0 || (h.flags != 0 && !h.hasRefineRegion ()))
       return "flags " + std::to_string (h.flags) + " in a version " + std::to_string (h.version) +
              " stream (reserved, 0)";
     if (h.luma_error != 0 || h.chroma_error != 0 || h.intensity_error != 0.0)
       return "attribute bounds in a stream without attributes";
     return {};
   }
-  if (h.flags != 1 && h.flags != 2)
+  if ((h.attributeFlags () != 1 && h.attributeFlags () != 2) || (h.version < stream_version && h.flags > 2))
     return "flags " + std::to_string (h.flags) + ": a version-" + std::to_string (h.version) +
            " stream holds colour (1) or intensity (2)";
   if (h.luma_error > 127 || h.chroma_error > 127)
     return "a colour bound is above 127 levels";
-  if (h.flags == 2 && !(std::isfinite (h.intensity_error) && h.intensity_error > 0.0 && h.intensity_error <= 1e20))
+  if (h.attributeFlags () == 2 &&
+      !(std::isfinite (h.intensity_error) && h.intensity_error > 0.0 && h.intensity_error <= 1e20))
     return "the intensity bound is not in (0, 1e20]";
-  if (h.flags == 2 && (h.luma_error != 0 || h.chroma_error != 0))
+  if (h.attributeFlags () == 2 && (h.luma_error != 0 || h.chroma_error != 0))
     return "colour bounds in an intensity stream";
-  if (h.flags == 1 && h.intensity_error != 0.0)
+  if (h.attributeFlags () == 1 && h.intensity_error != 0.0)
     return "an intensity bound in a colour stream";
   return {};
 }
@@ -135,6 +155,12 @@ writeHeader (const StreamHeader& header, std::vector<std::uint8_t>& out)
     w.u8 (header.luma_error);
     w.u8 (header.chroma_error);
     w.f64 (header.intensity_error);
+  }
+  if (header.hasRefineRegion ())
+  {
+    for (const double v : {header.region.min.x (), header.region.min.y (), header.region.max.x (),
+                           header.region.max.y (), header.region.margin})
+      w.f64 (v);
   }
   const auto size = static_cast<std::uint32_t> (out.size () - start + 4);
   for (int k = 0; k < 4; ++k)
@@ -234,6 +260,10 @@ readHeaderFields (ByteReader& fields, StreamHeader& header, std::string& error)
   }
   if (ok && header.hasAttributeFields ())
     ok = fields.u8 (header.luma_error) && fields.u8 (header.chroma_error) && fields.f64 (header.intensity_error);
+  if (ok && header.hasRefineRegion ())
+    ok = fields.f64 (header.region.min.x ()) && fields.f64 (header.region.min.y ()) &&
+         fields.f64 (header.region.max.x ()) && fields.f64 (header.region.max.y ()) &&
+         fields.f64 (header.region.margin);
   if (!ok || fields.remaining () != 0)
   {
     error = "the header's fields do not fill its declared size";

@@ -132,6 +132,7 @@ encodeTile (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TilePlan& plan, s
   tile.entry.halo_points = halo.size ();
   // One absolute bound for every tile: e relative to the whole cloud's diagonal.
   EncoderOptions o = options;
+  o.refine_region = RefineRegion{plan.boxes[t].min, plan.boxes[t].max, region_margin_over_rho};
   const double scale = diagonal / std::max (diagonalOf (*points), 1e-300);
   o.error_bound = std::min (0.5, options.error_bound * scale);
   o.base_error_bound = std::min (0.5, options.base_error_bound * scale);

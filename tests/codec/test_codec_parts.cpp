@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <set>
 
@@ -492,6 +493,58 @@ TEST (DisplacementPredictor, ResetsAtEveryLevelAndPredictsNothingWithoutNeighbou
   c.level = 1;
   c.on_surface = Eigen::Vector3d (0.01, 0, 0);
   EXPECT_EQ (predictor.predict (c).value, 0) << "the previous level's points must not predict";
+}
+
+TEST (StreamFormat, RefineRegionRoundTripsAndIsChecked)
+{
+  StreamHeader h;
+  h.input_points = 1234;
+  h.box_min = Eigen::Vector3d (-1, -1, -1);
+  h.box_max = Eigen::Vector3d (1, 2, 3);
+  h.error_bound = 1e-4;
+  h.displacement_step = 2e-4 * h.diagonal ();
+  h.grid_step = 1e-4;
+  h.grid_depth = 16;
+  h.base_points = 100;
+  h.schedule = {{0.1, 0.4}, {0.05, 0.2}};
+  h.flags = refine_region_flag;
+  h.region = RefineRegion{Eigen::Vector2d (-0.5, 0.0), Eigen::Vector2d (0.5, 1.5), 2.0};
+  StreamHeader read;
+  std::size_t size = 0;
+  std::string error;
+  const auto rewritten = [&] (const StreamHeader& header) {
+    std::vector<std::uint8_t> bytes;
+    writeHeader (header, bytes);
+    return readHeader (bytes.data (), bytes.size (), read, size, error);
+  };
+  ASSERT_EQ (rewritten (h), ReadStatus::Ok) << error;
+  EXPECT_EQ (size, 131u + 40u + 16u * 2u);
+  EXPECT_TRUE (read.hasRefineRegion ());
+  EXPECT_FALSE (read.hasAttributes ());
+  EXPECT_EQ (read.region.min, h.region.min);
+  EXPECT_EQ (read.region.max, h.region.max);
+  EXPECT_EQ (read.region.margin, 2.0);
+  StreamHeader bad = h;
+  bad.region.max.x () = bad.region.min.x (); // empty
+  EXPECT_EQ (rewritten (bad), ReadStatus::Invalid);
+  EXPECT_NE (error.find ("refine region"), std::string::npos) << error;
+  bad = h;
+  bad.region.margin = 65.0;
+  EXPECT_EQ (rewritten (bad), ReadStatus::Invalid);
+  bad = h;
+  bad.region.min.y () = std::numeric_limits<double>::quiet_NaN ();
+  EXPECT_EQ (rewritten (bad), ReadStatus::Invalid);
+  bad = h;
+  bad.flags = 8; // not a version-5 bit
+  EXPECT_EQ (rewritten (bad), ReadStatus::Invalid);
+  bad = h;
+  bad.version = attribute_stream_version; // version 4: no region bit
+  bad.flags = 1 | refine_region_flag;
+  bad.luma_error = 1;
+  EXPECT_EQ (rewritten (bad), ReadStatus::Invalid);
+  bad.flags = 1;
+  EXPECT_EQ (rewritten (bad), ReadStatus::Ok) << error;
+  EXPECT_FALSE (read.hasRefineRegion ());
 }
 
 TEST (StreamFormat, HeaderRoundTripAndValidation)

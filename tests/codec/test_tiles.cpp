@@ -3,6 +3,7 @@
 // points, one owner for every place, seams without gap or overlap, prefixes that hold exactly their
 // levels, and an index that round-trips and refuses damage.
 #include <pcl_ppss/codec/detail/byte_io.h>
+#include <pcl_ppss/codec/detail/stream_format.h>
 #include <pcl_ppss/codec/tile_binning.h>
 #include <pcl_ppss/codec/tile_container.h>
 
@@ -248,6 +249,85 @@ TEST (TileContainer, DecodedTilesMeetAtTheirSeamsWithoutGapOrOverlap)
       worst = std::max (worst, std::sqrt (double (d2[0])));
     }
   EXPECT_LT (worst, 1.5 * 0.04) << "a gap along the seam";
+}
+
+namespace {
+
+/** The points of \a h at level >= 1 farther than \a margin from [lo, hi] in x or y, per level. */
+std::vector<std::size_t>
+pointsBeyond (const refine::Hierarchy& h, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
+              const std::vector<double>& margins)
+{
+  std::vector<std::size_t> beyond (margins.size (), 0);
+  for (std::size_t level = 1; level + 1 < h.level_offsets.size (); ++level)
+    for (std::size_t k = h.level_offsets[level]; k < h.level_offsets[level + 1]; ++k)
+    {
+      const auto& p = h.points[k];
+      const double m = margins[level - 1];
+      if (lo.x () - p.x > m || p.x - hi.x () > m || lo.y () - p.y > m || p.y - hi.y () > m)
+        ++beyond[level - 1];
+    }
+  return beyond;
+}
+
+std::size_t
+pointsWithin (const refine::Hierarchy& h, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi)
+{
+  std::size_t n = 0;
+  for (const auto& p : h.points)
+    n += p.x >= lo.x () && p.x <= hi.x () && p.y >= lo.y () && p.y <= hi.y ();
+  return n;
+}
+
+} // namespace
+
+TEST (TileContainer, ARefineRegionAddsLevelsOnlyNearItsBox)
+{
+  // The left half of a wavy plane as the region, margin 2 rho: no level point beyond 2 rho of the step
+  // that added it (with a float's rounding), the same points as without the region well inside it,
+  // fewer points in all, and the decoder repeats the encoder's reconstruction exactly.
+  const auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> (wavyPlane (2.0, 0.02));
+  EncoderOptions options;
+  std::vector<std::uint8_t> plain, regional;
+  refine::Hierarchy everywhere, within;
+  CodecStatistics statistics;
+  std::string error;
+  ASSERT_TRUE (encodePointSet (cloud, options, plain, everywhere, statistics, error)) << error;
+  const Eigen::Vector2d lo (0.0, 0.0), hi (1.0, 2.0);
+  options.refine_region = RefineRegion{lo, hi, 2.0};
+  ASSERT_TRUE (encodePointSet (cloud, options, regional, within, statistics, error)) << error;
+  StreamHeader header;
+  std::size_t header_bytes = 0;
+  ASSERT_EQ (detail::readHeader (regional.data (), regional.size (), header, header_bytes, error),
+             detail::ReadStatus::Ok);
+  ASSERT_TRUE (header.hasRefineRegion ());
+  ASSERT_GE (header.schedule.size (), 2u);
+  std::vector<double> margins;
+  for (const auto& level : header.schedule)
+    margins.push_back (2.0 * level.rho + 1e-6);
+  for (const std::size_t n : pointsBeyond (within, lo, hi, margins))
+    EXPECT_EQ (n, 0u);
+  EXPECT_GT (pointsBeyond (everywhere, lo, hi, margins).back (), 1000u) << "the plain stream refines there";
+  const Eigen::Vector2d inner_lo (0.0, 0.0), inner_hi (1.0 - 2.0 * header.schedule.front ().rho, 2.0);
+  const double inside_plain = double (pointsWithin (everywhere, inner_lo, inner_hi));
+  EXPECT_NEAR (double (pointsWithin (within, inner_lo, inner_hi)), inside_plain, 0.01 * inside_plain);
+  EXPECT_LT (within.points.size (), 0.7 * everywhere.points.size ());
+  refine::Hierarchy decoded;
+  ASSERT_TRUE (decodePointSet (regional.data (), regional.size (), DecoderOptions (), decoded, statistics, error))
+    << error;
+  ASSERT_EQ (decoded.points.size (), within.points.size ());
+  EXPECT_EQ (
+    std::memcmp (decoded.points.data (), within.points.data (), decoded.points.size () * sizeof (pcl::PointXYZ)), 0);
+  // Refused: an empty box, a margin beyond 64 rho, the uniform schedule.
+  std::vector<std::uint8_t> stream;
+  options.refine_region = RefineRegion{hi, lo, 2.0};
+  EXPECT_FALSE (encodePointSet (cloud, options, stream, within, statistics, error));
+  EXPECT_NE (error.find ("refine region"), std::string::npos) << error;
+  options.refine_region = RefineRegion{lo, hi, 65.0};
+  EXPECT_FALSE (encodePointSet (cloud, options, stream, within, statistics, error));
+  options.refine_region = RefineRegion{lo, hi, 2.0};
+  options.schedule = LevelSchedule::Uniform;
+  EXPECT_FALSE (encodePointSet (cloud, options, stream, within, statistics, error));
 }
 
 TEST (TileContainer, ExtentIsTheBoxOfTheFinitePointsWholeOrInChunks)

@@ -26,6 +26,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -112,6 +113,9 @@ struct EncoderOptions
    * a smoother field, closer to R's colours in the symmetric measure (eval::attributePsnr) and cheaper
    * to code, but no longer R's own values. The decoder does not depend on it. */
   bool blend_attribute_targets = false;
+  /** \brief Refine only within this region (format 5; a tile's own box): the levels' points beyond
+   * it, farther than its margin x rho, are neither added nor projected. Empty: everywhere. */
+  std::optional<RefineRegion> refine_region;
 };
 
 /** \brief Everything the decoder can be told. */

@@ -34,11 +34,25 @@ constexpr std::uint16_t attribute_stream_version = 4;
  * the first decisions move an estimate 1/2, 1/4, ... of the way); the newest version this decoder
  * reads. */
 constexpr std::uint16_t stream_version = 5;
+/** \brief The bits of the flags that name the attribute (versions 4, 5). */
+constexpr std::uint16_t attribute_flag_mask = 3;
+/** \brief Bit 2 of a version-5 header's flags: a refine region follows the attribute fields. */
+constexpr std::uint16_t refine_region_flag = 4;
 /** \brief The oldest version this decoder reads: 1, fits weighted by the Gaussian cut at the header's
  * cutoff, neighbourhoods in PCL's kd-tree order. A version selects the surface the displacements refer to. */
 constexpr std::uint16_t oldest_stream_version = 1;
 /** \brief The most levels a stream may hold (above the base set). */
 constexpr unsigned int max_stream_levels = 16;
+
+/** \brief Where a stream's levels refine (a tile's own box, docs/DESIGN.md 5.2): a step of interval rho
+ * adds points only within margin x rho of the box in x and y (+infinity as the target spacing beyond),
+ * and does not project the points of P_i beyond it. Absolute coordinates, as the header's box. */
+struct RefineRegion
+{
+  Eigen::Vector2d min = Eigen::Vector2d::Zero ();
+  Eigen::Vector2d max = Eigen::Vector2d::Zero ();
+  double margin = 0.0; ///< in units of each step's rho
+};
 
 /** \brief Everything the decoder needs before the chunks (docs/FORMAT.md, "Header"). */
 struct StreamHeader
@@ -64,6 +78,7 @@ struct StreamHeader
   std::uint8_t luma_error = 0;                   ///< version 4, colour: bound on Y, in levels (0..127)
   std::uint8_t chroma_error = 0;                 ///< version 4, colour: bound on Co and Cg, in levels (0..127)
   double intensity_error = 0.0;                  ///< version 4, intensity: bound in intensity units (> 0)
+  RefineRegion region;                           ///< version 5 with refine_region_flag
 
   double diagonal () const { return (box_max - box_min).norm (); }
   /** \brief The weight of every fit, by the version (1: Gaussian, 2: compact). */
@@ -73,7 +88,14 @@ struct StreamHeader
   /** \brief The header holds the attribute bounds (version 4 on). */
   bool hasAttributeFields () const { return version >= attribute_stream_version; }
   /** \brief Attribute chunks follow the base chunk and every level chunk (version 4; version 5 with flags). */
-  bool hasAttributes () const { return hasAttributeFields () && (version == attribute_stream_version || flags != 0); }
+  bool hasAttributes () const
+  {
+    return hasAttributeFields () && (version == attribute_stream_version || attributeFlags () != 0);
+  }
+  /** \brief The attribute bits of the flags (AttributeKind's values). */
+  std::uint16_t attributeFlags () const { return flags & attribute_flag_mask; }
+  /** \brief The levels refine only within \c region (version 5 with refine_region_flag). */
+  bool hasRefineRegion () const { return version >= stream_version && (flags & refine_region_flag) != 0; }
   /** \brief How the range coder's models adapt (version 5: they warm up; before: a fixed rate). */
   detail::ModelAdaptation adaptation () const
   {

@@ -48,6 +48,11 @@ struct TilingOptions
  * the interior's density, coverage and accuracy from 6 spacings on, and open below 1; the halo's
  * points cost bits (docs/DESIGN.md 5.2), so this keeps a margin and no more. */
 constexpr double halo_over_spacing = 8.0;
+/** \brief The refine region of a tile's stream (EncoderOptions::refine_region): its own box, widened
+ * at each step by this x the step's rho. The halo's points beyond it are in the base set and the
+ * coarse levels only, where the fits near the border need them, so they are not coded again at the
+ * fine levels. */
+constexpr double region_margin_over_rho = 2.0;
 
 /** \brief The tiles of a cloud: their boxes (tiles without points left out), in order of their lower
  * corner (y, then x), with each tile's neighbours (the tiles whose boxes lie within 2 halo of it). */
