@@ -3,7 +3,8 @@
 """Dask workers against one: the wall time of python3 -m pcl_ppss.tiles encode on a LocalCluster of 1
 and of 2 workers (medians of R runs, alternating), the same container each time (checked).
 
-    PYTHONPATH=build/python /usr/bin/python3 bench/dask_bench.py CLOUD.pcd [-tile_points N] [-repeats R]
+    PYTHONPATH=build/python /usr/bin/python3 bench/dask_bench.py CLOUD.pcd [-tile_points N | -tile_size S]
+        [-repeats R]
 """
 import argparse
 import os
@@ -18,9 +19,14 @@ from pcl_ppss import tiles
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("cloud")
-    parser.add_argument("-tile_points", type=int, default=100000)
+    parser.add_argument("-tile_points", type=int, default=0)
+    parser.add_argument("-tile_size", type=float, default=0.0)
     parser.add_argument("-repeats", type=int, default=3)
     args = parser.parse_args()
+    if args.tile_points > 0 and args.tile_size > 0.0:
+        parser.error("give one of -tile_points and -tile_size")
+    if args.tile_size <= 0.0:
+        args.tile_points = args.tile_points or 100000
     seconds = {1: [], 2: []}
     containers = set()
     with tempfile.TemporaryDirectory() as tmp:
@@ -28,7 +34,8 @@ def main():
         for _ in range(args.repeats):
             for workers in (1, 2):
                 start = time.perf_counter()
-                result = tiles.encode_tiles([args.cloud], out, tile_points=args.tile_points, workers=workers)
+                result = tiles.encode_tiles([args.cloud], out, tile_size=args.tile_size, tile_points=args.tile_points,
+                                            workers=workers)
                 seconds[workers].append(time.perf_counter() - start)
                 containers.add(open(out, "rb").read())
     one, two = statistics.median(seconds[1]), statistics.median(seconds[2])

@@ -4,6 +4,7 @@
 
     /usr/bin/python3 scripts/make_survey.py OUT.pcd [--points N] [--extent E] [--seed S]
         [--mesh OUT.ply]
+    /usr/bin/python3 scripts/make_survey.py --self-test      # exit 0 (pass) or 1
 
 The scene covers [0, E] x [0, E] metres (E = 1000 by default):
 
@@ -245,7 +246,45 @@ def write_ply(path, vertices, triangles):
         f.write(faces.tobytes())
 
 
+def self_test():
+    """Seeded (the same bytes twice, others for another seed), area-uniform, and a hole in the roofs
+    of kind 2 (no sample inside the opening at roof height)."""
+    failures = []
+    (vertices, triangles), counts = survey_mesh(200.0, 3)
+    a = sample_mesh(vertices, triangles, 50000, np.random.default_rng(4))[0]
+    b = sample_mesh(vertices, triangles, 50000, np.random.default_rng(4))[0]
+    c = sample_mesh(*survey_mesh(200.0, 5)[0], 50000, np.random.default_rng(4))[0]
+    if not np.array_equal(a, b) or np.array_equal(a, c):
+        failures.append("the samples do not follow the seed")
+    if counts["buildings"] != 8 or counts["trees"] == 0:
+        failures.append("unexpected object counts %s" % counts)
+    # Area-uniform: the share of the samples left of x = 100 is the share of the area there.
+    big = sample_mesh(vertices, triangles, 400000, np.random.default_rng(6))[0]
+    area = triangle_areas(vertices, triangles)
+    share = area[vertices[triangles].mean(1)[:, 0] < 100.0].sum() / area.sum()
+    left = np.count_nonzero(big[:, 0] < 100.0) / len(big)
+    if abs(left - share) > 0.01:
+        failures.append("the samples are not area-uniform: %.4f of them left, %.4f of the area" % (left, share))
+    # A kind-2 building: roof samples (at the roof's height) in the footprint, none in the opening.
+    mesh = MeshBuilder()
+    corners = add_building(mesh, np.random.default_rng(9), 50.0, 50.0, 0.0, 2)
+    samples = sample_mesh(*mesh.join(), 200000, np.random.default_rng(8))[0]
+    at_roof = samples[np.abs(samples[:, 2] - samples[:, 2].max()) < 1e-9]
+    centre = corners.mean(0)
+    opening = (corners - centre) * 0.399 + centre
+    if len(at_roof) < 1000 or inside_any(at_roof[:, 0], at_roof[:, 1], [opening]).any():
+        failures.append("the kind-2 roof has no opening")
+    if not inside_any(at_roof[:, 0], at_roof[:, 1], [(corners - centre) * 1.001 + centre]).all():
+        failures.append("roof samples outside the footprint")
+    for f in failures:
+        print("make_survey self-test: " + f, file=sys.stderr)
+    print("make_survey self-test: %s" % ("FAIL" if failures else "pass"))
+    return 1 if failures else 0
+
+
 def main():
+    if sys.argv[1:] == ["--self-test"]:
+        return self_test()
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("out")
     parser.add_argument("--points", type=int, default=20000000)

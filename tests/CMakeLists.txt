@@ -106,6 +106,11 @@ add_test(NAME doc_links.self_test
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_doc_links.py --self-test)
 set_tests_properties(doc_links doc_links.self_test PROPERTIES TIMEOUT 60 LABELS docs)
 
+# The synthetic survey of bench/run_survey_bench.sh: seeded, area-uniform, a roof with a hole.
+add_test(NAME scripts.make_survey.self_test
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/make_survey.py --self-test)
+set_tests_properties(scripts.make_survey.self_test PROPERTIES TIMEOUT 120 LABELS scripts)
+
 # No library function over 80 lines, no tool main over 120, but those the allowlist still holds;
 # an entry whose function is no longer over its limit fails too (the list only shrinks).
 find_program(PCL_PPSS_PYTHON3 python3)
