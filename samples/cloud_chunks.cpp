@@ -168,10 +168,10 @@ FileChunks::next (pcl::PointCloud<pcl::PointXYZ>& chunk, std::string& error)
         std::fclose (stream_);
       stream_ = nullptr;
       loaded_.clear ();
-      if (file_ + 1 < paths_.size () && !open (file_ + 1, error))
-        return false;
       if (file_ + 1 >= paths_.size ())
-        file_ = paths_.size ();
+        file_ = paths_.size (); // the last file: the end
+      else if (!open (file_ + 1, error))
+        return false;
     }
     else if (done)
       break;

@@ -185,6 +185,11 @@ case "$CASE" in
     done
     cmp "$IN/plane.pcd.ppsst" "$IN/plane.ply.ppsst" >&2 || fail "the PLY and the PCD of one cloud differ"
     cmp "$IN/plane.pcd.ppsst" "$IN/ascii.pcd.ppsst" >&2 || fail "the ascii and the binary PCD of one cloud differ"
+    # Several files are one cloud out of core too (every file read, in order).
+    py halves "$IN/h1.pcd" "$IN/h2.pcd"
+    tool "$ENCODE" "$IN/h1.pcd" "$IN/h2.pcd" "$OUT/halves.ppsst" -tile_size 2
+    cmp "$OUT/halves.ppsst" "$IN/plane.pcd.ppsst" >&2 || fail "two files of one cloud out of core wrote another container"
+    rm -f "$OUT/halves.ppsst"
     mkdir "$WORK/scratch"
     tool "$ENCODE" "$IN/plane.pcd" "$OUT/s.ppsst" -tile_size 2 -scratch "$WORK/scratch"
     cmp "$OUT/s.ppsst" "$IN/plane.pcd.ppsst" >&2 || fail "-scratch changed the container"
