@@ -6,10 +6,15 @@
 set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the package is built for")
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.10 REQUIRED CONFIG)
+if(NOT TARGET pcl_ppss_tool_common)
+  message(FATAL_ERROR "The Python package needs the tools' common library: configure with PCL_PPSS_BUILD_SAMPLES=ON "
+                      "or PCL_PPSS_BUILD_PYTHON=OFF")
+endif()
 
 pybind11_add_module(_pcl_ppss NO_EXTRAS src/module.cpp src/arrays.cpp src/progress.cpp src/stages.cpp src/codec.cpp
   src/tiles.cpp)
-target_link_libraries(_pcl_ppss PRIVATE pcl_ppss pcl_io)
+# The tools' chunked PCD/PLY reader (samples/cloud_chunks.h) feeds bin_tiles.
+target_link_libraries(_pcl_ppss PRIVATE pcl_ppss pcl_ppss_tool_common pcl_io)
 set(PCL_PPSS_PYTHON_DIR "${CMAKE_BINARY_DIR}/python/pcl_ppss")
 # Debian's layout: /usr/lib/python3/dist-packages is on /usr/bin/python3's path.
 set(PCL_PPSS_PYTHON_INSTALL_DIR "lib/python3/dist-packages"

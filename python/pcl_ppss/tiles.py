@@ -3,12 +3,16 @@
 
     python3 -m pcl_ppss.tiles encode IN [IN ...] OUT.ppsst (--tile-size S | --tile-points N)
         [--halo W] [--error E] [--levels L] [--scheduler ADDRESS] [--workers N] [--scratch DIR]
+        [--in-memory]
 
-The driver reads the inputs (one cloud), plans the tiles and writes every tile's points (its own,
-then its halo's) to a scratch file in DIR (a directory the workers share; default a temporary
-one). Each tile is one task: a worker reads its scratch file and encodes it. The driver then writes
-the container in tile order. The result is the same container as ppss_tile_encode's, byte for byte.
-Without --scheduler, a LocalCluster of --workers processes (default 2) runs the tasks.
+With --tile-size the driver reads the inputs (binary PCD or PLY) in chunks and bins their points into
+one scratch file per tile in DIR (a directory the workers share; default a temporary one), as
+ppss_tile_encode does out of core: its memory follows a chunk, not the cloud. With --tile-points (or
+--in-memory) it loads the cloud, plans the tiles and writes every tile's points (its own, then its
+halo's) to a scratch file. Each tile is one task: a worker reads its tile's points from the scratch
+files and encodes them. The driver then writes the container in tile order. The result is the same
+container as ppss_tile_encode's, byte for byte. Without --scheduler, a LocalCluster of --workers
+processes (default 2) runs the tasks.
 """
 import argparse
 import os
@@ -44,39 +48,68 @@ def encode_tile_file(path, own_count, boxes, halo, tile, diagonal, error, levels
                             threads=1)
 
 
-def encode_tiles(paths, out, tile_size=0.0, tile_points=0, halo=0.0, error=1e-4, levels=-1, scheduler=None,
-                 workers=2, scratch=None):
-    """Encodes the clouds at paths (one cloud) into the container out, on a Dask cluster."""
-    from distributed import Client, LocalCluster
+def encode_binned_tile(binned, tile, diagonal, error, levels):
+    """A worker's task out of core: tile's own and halo points from bin_tiles's scratch files, encoded."""
+    points, own_count = core.load_tile(binned, tile)
+    return core.encode_tile(points, own_count, binned["boxes"], binned["halo"], tile, diagonal, error=error,
+                            levels=levels, threads=1)
 
+
+def prepare_in_memory(paths, tile_size, tile_points, halo, error, directory):
+    """The whole cloud read, planned and written per tile (.npy): (header, tasks, cleanup)."""
     points = np.concatenate([core.read_cloud(p) for p in paths])
     plan, members = plan_tiles(points, tile_size, tile_points, halo)
     header = core.container_header(points, error, plan["halo"])
+    tasks = [(encode_tile_file, (path, own, plan["boxes"], plan["halo"], t, header["diagonal"]))
+             for t, (path, own) in enumerate(write_scratch(points, members, directory))]
+    return header, tasks, lambda: None
+
+
+def prepare_out_of_core(paths, tile_size, halo, error, directory):
+    """The files read in chunks and binned (core.bin_tiles): (header, tasks, cleanup)."""
+    binned = core.bin_tiles(paths, tile_size, halo, directory)
+    header = {key: binned[key] for key in ("box_min", "box_max", "diagonal", "input_points", "halo")}
+    header["error_bound"] = error
+    tasks = [(encode_binned_tile, (binned, t, header["diagonal"])) for t in range(len(binned["own_count"]))]
+    return header, tasks, lambda: core.remove_tile_files(binned)
+
+
+def encode_tiles(paths, out, tile_size=0.0, tile_points=0, halo=0.0, error=1e-4, levels=-1, scheduler=None,
+                 workers=2, scratch=None, in_memory=False):
+    """Encodes the clouds at paths (one cloud) into the container out, on a Dask cluster. With
+    tile_size (and not in_memory) the driver reads the files in chunks and bins them into per-tile
+    scratch files, as ppss_tile_encode does: its memory follows a chunk, not the cloud."""
+    from distributed import Client, LocalCluster
+
     own_scratch = scratch is None
     directory = tempfile.mkdtemp(prefix="ppss_tiles_") if own_scratch else scratch
     cluster = None
+    cleanup = lambda: None  # noqa: E731
+    out_of_core = tile_size > 0.0 and not in_memory
     try:
-        tasks = write_scratch(points, members, directory)
-        del points
+        if out_of_core:
+            header, tasks, cleanup = prepare_out_of_core(paths, tile_size, halo, error, directory)
+        else:
+            header, tasks, cleanup = prepare_in_memory(paths, tile_size, tile_points, halo, error, directory)
         if scheduler:
             client = Client(scheduler)
         else:
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
             client = Client(cluster)
         with client:
-            futures = [client.submit(encode_tile_file, path, own, plan["boxes"], plan["halo"], t,
-                                     header["diagonal"], error, levels, pure=False)
-                       for t, (path, own) in enumerate(tasks)]
+            futures = [client.submit(task, *arguments, error, levels, pure=False) for task, arguments in tasks]
             tiles = client.gather(futures)
         container = core.write_container(header, tiles)
         temporary = out + ".part"
         with open(temporary, "wb") as f:
             f.write(container)
         os.replace(temporary, out)
-        return {"tiles": len(tiles), "input_points": header["input_points"], "bytes": len(container)}
+        return {"tiles": len(tiles), "input_points": header["input_points"], "bytes": len(container),
+                "out_of_core": int(out_of_core)}
     finally:
         if cluster is not None:
             cluster.close()
+        cleanup()
         if own_scratch:
             shutil.rmtree(directory, ignore_errors=True)
 
@@ -95,12 +128,14 @@ def main(argv=None):
     enc.add_argument("--scheduler", default=None, help="a Dask scheduler's address (default: a LocalCluster)")
     enc.add_argument("--workers", type=int, default=2, help="workers of the LocalCluster (default 2)")
     enc.add_argument("--scratch", default=None, help="a directory every worker can read (default: a temporary one)")
+    enc.add_argument("--in-memory", action="store_true",
+                     help="with --tile-size, load the whole cloud instead of binning it in chunks (the same container)")
     args = parser.parse_args(argv)
     if len(args.paths) < 2 or not args.paths[-1].endswith(".ppsst"):
         parser.error("expected IN [IN ...] OUT.ppsst")
     try:
         result = encode_tiles(args.paths[:-1], args.paths[-1], args.tile_size, args.tile_points, args.halo,
-                              args.error, args.levels, args.scheduler, args.workers, args.scratch)
+                              args.error, args.levels, args.scheduler, args.workers, args.scratch, args.in_memory)
     except (RuntimeError, ValueError, OSError) as e:
         print("pcl_ppss.tiles: %s" % e, file=sys.stderr)
         return 1

@@ -3,7 +3,10 @@
 
 #include "stages.h"
 
+#include <pcl_ppss/codec/tile_binning.h>
 #include <pcl_ppss/codec/tile_container.h>
+
+#include "cloud_chunks.h"
 
 #include <pcl/common/point_tests.h>
 #include <pcl/io/pcd_io.h>
@@ -36,6 +39,44 @@ planOf (const py::array_t<double>& boxes, double halo)
   }
   codec::linkNeighbours (plan);
   return plan;
+}
+
+py::array_t<double>
+boxesArray (const codec::TilePlan& plan)
+{
+  py::array_t<double> boxes ({static_cast<py::ssize_t> (plan.boxes.size ()), py::ssize_t{4}});
+  auto view = boxes.mutable_unchecked<2> ();
+  for (std::size_t t = 0; t < plan.boxes.size (); ++t)
+  {
+    const auto k = static_cast<py::ssize_t> (t);
+    view (k, 0) = plan.boxes[t].min.x (), view (k, 1) = plan.boxes[t].min.y ();
+    view (k, 2) = plan.boxes[t].max.x (), view (k, 3) = plan.boxes[t].max.y ();
+  }
+  return boxes;
+}
+
+py::array_t<float>
+pointsArray (const pcl::PointCloud<pcl::PointXYZ>& cloud)
+{
+  py::array_t<float> out ({static_cast<py::ssize_t> (cloud.size ()), py::ssize_t{3}});
+  auto view = out.mutable_unchecked<2> ();
+  for (std::size_t k = 0; k < cloud.size (); ++k)
+    for (int a = 0; a < 3; ++a)
+      view (static_cast<py::ssize_t> (k), a) = cloud[k].data[a];
+  return out;
+}
+
+/** The BinnedTiles that loadTile needs (the plan and the directory) from bin_tiles's dict. */
+codec::BinnedTiles
+binnedOf (const py::dict& binned)
+{
+  codec::BinnedTiles b;
+  b.plan = planOf (binned["boxes"].cast<py::array_t<double>> (), binned["halo"].cast<double> ());
+  b.directory = binned["directory"].cast<std::string> ();
+  b.own_count = binned["own_count"].cast<std::vector<std::uint64_t>> ();
+  if (b.own_count.size () != b.plan.boxes.size ())
+    throw py::value_error ("binned: own_count and boxes differ in length");
+  return b;
 }
 
 py::array_t<std::int64_t>
@@ -127,18 +168,66 @@ tilePlan (const PointArray& points, double tile_size, std::size_t tile_points, d
   std::string error;
   if (!codec::planTiles (*cloud, options, plan, error))
     throw py::value_error (error);
-  py::array_t<double> boxes ({static_cast<py::ssize_t> (plan.boxes.size ()), py::ssize_t{4}});
-  auto view = boxes.mutable_unchecked<2> ();
-  for (std::size_t t = 0; t < plan.boxes.size (); ++t)
-  {
-    const auto k = static_cast<py::ssize_t> (t);
-    view (k, 0) = plan.boxes[t].min.x (), view (k, 1) = plan.boxes[t].min.y ();
-    view (k, 2) = plan.boxes[t].max.x (), view (k, 3) = plan.boxes[t].max.y ();
-  }
   py::dict out;
-  out["boxes"] = boxes;
+  out["boxes"] = boxesArray (plan);
   out["halo"] = plan.halo;
   return out;
+}
+
+py::dict
+binTiles (const std::vector<std::string>& paths, double tile_size, double halo, const std::string& directory)
+{
+  if (paths.empty () || !(tile_size > 0.0))
+    throw py::value_error ("bin_tiles: needs input paths and a tile size > 0");
+  tools::FileChunks chunks (paths);
+  codec::BinnedTiles binned;
+  std::string error;
+  bool ok;
+  {
+    py::gil_scoped_release release;
+    const QuietConsole quiet;
+    ok = codec::binTiles (chunks, tile_size, halo, directory, binned, error);
+  }
+  if (!ok)
+    throw std::runtime_error (error);
+  codec::ContainerIndex index;
+  codec::setExtent (index, binned.box_min, binned.box_max, binned.points);
+  py::dict out;
+  out["boxes"] = boxesArray (binned.plan);
+  out["halo"] = binned.plan.halo;
+  out["own_count"] = binned.own_count;
+  out["directory"] = binned.directory;
+  out["box_min"] = py::make_tuple (index.box_min.x (), index.box_min.y (), index.box_min.z ());
+  out["box_max"] = py::make_tuple (index.box_max.x (), index.box_max.y (), index.box_max.z ());
+  out["diagonal"] = index.diagonal;
+  out["input_points"] = binned.points;
+  out["streamed"] = chunks.streamed ();
+  return out;
+}
+
+py::tuple
+loadTile (const py::dict& binned, std::uint32_t tile)
+{
+  const codec::BinnedTiles b = binnedOf (binned);
+  if (tile >= b.plan.boxes.size ())
+    throw py::value_error ("tile out of range");
+  pcl::PointCloud<pcl::PointXYZ> points;
+  std::size_t own_count = 0;
+  std::string error;
+  bool ok;
+  {
+    py::gil_scoped_release release;
+    ok = codec::loadTile (b, tile, points, own_count, error);
+  }
+  if (!ok)
+    throw std::runtime_error (error);
+  return py::make_tuple (pointsArray (points), own_count);
+}
+
+void
+removeTileFiles (const py::dict& binned)
+{
+  codec::removeTileFiles (binnedOf (binned));
 }
 
 py::list
@@ -229,6 +318,15 @@ defineTiles (py::module_& m)
          py::arg ("tile"), py::arg ("diagonal"), py::kw_only (), py::arg ("error") = 1e-4, py::arg ("levels") = -1,
          py::arg ("threads") = 0u,
          "One tile's stream: points holds its own points, then its halo's; (entry dict, stream bytes).");
+  m.def ("bin_tiles", &binTiles, py::arg ("paths"), py::arg ("tile_size"), py::arg ("halo") = 0.0,
+         py::arg ("directory"),
+         "Out of core: the binary PCD/PLY files at paths (one cloud), read in chunks and binned into one scratch "
+         "file per square tile of side tile_size in directory (which must exist); halo 0 derives it. Returns "
+         "boxes, halo, own_count, directory, box_min, box_max, diagonal, input_points and streamed.");
+  m.def ("load_tile", &loadTile, py::arg ("binned"), py::arg ("tile"),
+         "Tile tile's own points, then its halo's, from bin_tiles's scratch files: (points (N, 3) float32, "
+         "own_count), as tile_members selects them.");
+  m.def ("remove_tile_files", &removeTileFiles, py::arg ("binned"), "Removes bin_tiles's scratch files.");
   m.def ("container_header", &containerHeader, py::arg ("points"), py::arg ("error"), py::arg ("halo"),
          "The header of a container of points (box, diagonal, error bound, halo, point count), as a dict.");
   m.def ("write_container", &writeContainer, py::arg ("header"), py::arg ("tiles"),

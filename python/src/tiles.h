@@ -13,6 +13,7 @@
 #include <pybind11/pybind11.h>
 
 #include <string>
+#include <vector>
 
 namespace pcl_ppss {
 namespace python {
@@ -30,6 +31,17 @@ py::list tileMembers (const PointArray& points, const py::array_t<double>& boxes
  * halo's: (entry dict, stream bytes). */
 py::tuple encodeTile (const PointArray& points, std::size_t own_count, const py::array_t<double>& boxes, double halo,
                       std::uint32_t tile, double diagonal, double error, int levels, unsigned int threads);
+
+/** \brief codec::binTiles of the files at \a paths (tools::FileChunks) into \a directory: a dict of the
+ * plan (boxes, halo), own_count, directory, the container's box_min, box_max, diagonal, input_points, and
+ * whether every file was read in chunks (streamed). */
+py::dict binTiles (const std::vector<std::string>& paths, double tile_size, double halo, const std::string& directory);
+
+/** \brief codec::loadTile of a binTiles dict: (points (N, 3) float32: own, then halo; own_count). */
+py::tuple loadTile (const py::dict& binned, std::uint32_t tile);
+
+/** \brief codec::removeTileFiles of a binTiles dict. */
+void removeTileFiles (const py::dict& binned);
 
 /** \brief The container header of \a points: box_min, box_max, diagonal (as ppss_tile_encode computes
  * them), error_bound, halo, input_points. */

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""Tiles from Python: plans that partition the points, and the Dask path (a LocalCluster of 2
-workers) writing the same container as ppss_tile_encode, byte for byte."""
+"""Tiles from Python: plans that partition the points, the out-of-core binning, and the Dask path (a
+LocalCluster of 2 workers) writing the same container as ppss_tile_encode, byte for byte, in memory
+and out of core."""
 import os
 import subprocess
 import sys
@@ -71,3 +72,48 @@ def test_dask_writes_the_tools_container_byte_for_byte():
         bad = subprocess.run([sys.executable, "-m", "pcl_ppss.tiles", "encode", a, os.path.join(tmp, "x.ppsst"),
                               "--tile-size", "1e-9"], capture_output=True, text=True, timeout=300)
         assert bad.returncode == 1 and "10^7" in bad.stderr
+
+
+def test_binned_tiles_hold_what_tile_members_selects():
+    points = wavy_plane()
+    with tempfile.TemporaryDirectory() as tmp:
+        a, b = os.path.join(tmp, "a.pcd"), os.path.join(tmp, "b.pcd")
+        write_pcd(a, points[:3000])
+        write_pcd(b, points[3000:])
+        binned = core.bin_tiles([a, b], 1.5, 0.0, tmp)
+        plan, members = tiles.plan_tiles(points, tile_size=1.5)
+        assert np.array_equal(binned["boxes"], plan["boxes"]) and binned["halo"] == plan["halo"]
+        assert binned["input_points"] == len(points) and binned["streamed"]
+        assert binned["diagonal"] == core.container_header(points, 1e-4, plan["halo"])["diagonal"]
+        for t, (own, halo) in enumerate(members):
+            loaded, own_count = core.load_tile(binned, t)
+            assert own_count == len(own) == binned["own_count"][t]
+            assert np.array_equal(loaded, points[np.concatenate([own, halo])])
+        core.remove_tile_files(binned)
+        assert sorted(os.listdir(tmp)) == ["a.pcd", "b.pcd"]
+        with pytest.raises(RuntimeError):
+            core.bin_tiles([os.path.join(tmp, "missing.pcd")], 1.5, 0.0, tmp)
+        with pytest.raises(ValueError):
+            core.load_tile(binned, len(members))
+
+
+def test_dask_out_of_core_writes_the_tools_container_byte_for_byte():
+    tool = os.environ.get("PCL_PPSS_TILE_ENCODE")
+    if not tool:
+        pytest.skip("PCL_PPSS_TILE_ENCODE (the ppss_tile_encode tool) not given")
+    pytest.importorskip("distributed")
+    points = wavy_plane()
+    with tempfile.TemporaryDirectory() as tmp:
+        a, b = os.path.join(tmp, "a.pcd"), os.path.join(tmp, "b.pcd")
+        write_pcd(a, points[:4000])
+        write_pcd(b, points[4000:])
+        expected, got = os.path.join(tmp, "tool.ppsst"), os.path.join(tmp, "dask.ppsst")
+        subprocess.run([tool, a, b, expected, "-tile_size", "1.5"], check=True, capture_output=True)
+        scratch = os.path.join(tmp, "scratch")
+        os.mkdir(scratch)
+        run = subprocess.run([sys.executable, "-m", "pcl_ppss.tiles", "encode", a, b, got, "--tile-size", "1.5",
+                              "--workers", "2", "--scratch", scratch], capture_output=True, text=True, timeout=300)
+        assert run.returncode == 0, run.stderr
+        assert "out_of_core=1" in run.stdout
+        assert os.listdir(scratch) == []  # the binned files are removed after the container is written
+        assert open(got, "rb").read() == open(expected, "rb").read()
