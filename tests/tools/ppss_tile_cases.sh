@@ -64,6 +64,12 @@ def index(path):
         out.append((box, offset, size, prefixes))
     return out, index_bytes, halo
 
+def extract(path, tile, out):
+    """Tile tile's stream of a container, as a .ppss file."""
+    tiles = index(path)[0]
+    _, offset, size, _ = tiles[int(tile)]
+    open(out, 'wb').write(open(path, 'rb').read()[offset:offset + size])
+
 def roi_bytes(path, x0, y0, z0, x1, y1, z1):
     """Bytes a reader of the box needs: header, index and the whole stream of every tile it reaches."""
     tiles, index_bytes, halo = index(path)
@@ -156,6 +162,12 @@ case "$CASE" in
     expect_success
     grep -q 'tiled ppss container, version 1' "$LOG/stdout" || fail "ppss_info does not describe the container"
     [ "$(grep -c '^  [0-9]' "$LOG/stdout")" = 9 ] || fail "ppss_info does not list 9 tiles"
+    # A tile's stream refines only near its own box (format 5's refine region), and ppss_info says so.
+    py extract "$OUT/p.ppsst" 4 "$OUT/t4.ppss"
+    run "$INFO" "$OUT/t4.ppss"
+    expect_success
+    grep -q 'format version 5' "$LOG/stdout" || fail "a tile's stream is not format 5"
+    grep -q 'refine region .* within 2 rho' "$LOG/stdout" || fail "ppss_info does not show the tile's refine region"
     tool "$DECODE" "$OUT/p.ppsst" "$OUT/l0.pcd" -level 0
     py summary "$OUT/l0.pcd"
     [ "$(info max_level)" = 0 ] || fail "-level 0 decoded level $(info max_level)"
