@@ -51,9 +51,10 @@ printStreamHeader (const std::string& path, const std::vector<std::uint8_t>& byt
   else
     std::printf ("  level schedule     uniform\n");
   if (header.hasRefineRegion ())
-    std::printf ("  refine region      [%g %g] .. [%g %g] in x and y, each step within %g rho of it (a tile's own box)\n",
-                 header.region.min.x (), header.region.min.y (), header.region.max.x (), header.region.max.y (),
-                 header.region.margin);
+    std::printf (
+      "  refine region      [%g %g] .. [%g %g] in x and y, each step within %g rho of it (a tile's own box)\n",
+      header.region.min.x (), header.region.min.y (), header.region.max.x (), header.region.max.y (),
+      header.region.margin);
   return true;
 }
 
