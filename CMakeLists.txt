@@ -104,7 +104,8 @@ set_target_properties(pcl_ppss PROPERTIES
   POSITION_INDEPENDENT_CODE ON)
 
 # ---------------------------------------------------------------------------------------------- tools
-if(PCL_PPSS_BUILD_SAMPLES)
+# samples/ defines the tools' common library even without the tools: the Python package links it.
+if(PCL_PPSS_BUILD_SAMPLES OR PCL_PPSS_BUILD_PYTHON)
   add_subdirectory(samples)
 endif()
 if(BUILD_TESTING)

@@ -6,10 +6,6 @@
 set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the package is built for")
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.10 REQUIRED CONFIG)
-if(NOT TARGET pcl_ppss_tool_common)
-  message(FATAL_ERROR "The Python package needs the tools' common library: configure with PCL_PPSS_BUILD_SAMPLES=ON "
-                      "or PCL_PPSS_BUILD_PYTHON=OFF")
-endif()
 
 pybind11_add_module(_pcl_ppss NO_EXTRAS src/module.cpp src/arrays.cpp src/progress.cpp src/stages.cpp src/codec.cpp
   src/tiles.cpp)

@@ -5,6 +5,11 @@ target_link_libraries(pcl_ppss_tool_common PUBLIC pcl_ppss pcl_io)
 target_include_directories(pcl_ppss_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The Python module links it too (its chunked reader feeds bin_tiles).
 set_target_properties(pcl_ppss_tool_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(NOT PCL_PPSS_BUILD_SAMPLES)
+  # Only the library, and only when the Python package needs it.
+  set_target_properties(pcl_ppss_tool_common PROPERTIES EXCLUDE_FROM_ALL ON)
+  return()
+endif()
 
 foreach(tool ppss_smooth ppss_error ppss_base ppss_refine ppss_encode ppss_decode ppss_info ppss_filter
              ppss_tile_encode ppss_tile_decode)
