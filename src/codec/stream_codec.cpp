@@ -544,9 +544,8 @@ checkEncoderInput (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, co
   {
     if (options.schedule != LevelSchedule::Local || options.kernel != mls::WeightKernel::Compact)
       return "a refine region needs the local schedule and the compact kernel (format 5)";
-    if (!(r->min.allFinite () && r->max.allFinite () && r->min.x () < r->max.x () && r->min.y () < r->max.y () &&
-          r->margin >= 0.0 && r->margin <= 64.0))
-      return "the refine region must be a finite, non-empty box with a margin in [0, 64] rho";
+    if (const std::string region = detail::checkRefineRegion (*r); !region.empty ())
+      return region;
   }
   return checkAttributeInput (*reference, options);
 }

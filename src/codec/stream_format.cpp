@@ -19,20 +19,6 @@ finitePositive (double v)
   return std::isfinite (v) && v > 0.0;
 }
 
-/** The refine region: finite, not empty, a margin in [0, 64] rho. */
-std::string
-checkRefineRegion (const StreamHeader& h)
-{
-  const RefineRegion& r = h.region;
-  if (!(r.min.allFinite () && r.max.allFinite () && std::isfinite (r.margin)))
-    return "the refine region is not finite";
-  if (!(r.min.x () < r.max.x () && r.min.y () < r.max.y ()))
-    return "the refine region is empty";
-  if (!(r.margin >= 0.0 && r.margin <= 64.0))
-    return "the refine region's margin is outside [0, 64] rho";
-  return {};
-}
-
 /** The flags and attribute bounds: none before version 4, exactly one attribute in version 4, none
  * or one in version 5 (whose bit 2 is the refine region). */
 std::string
@@ -41,7 +27,7 @@ checkAttributeFields (const StreamHeader& h)
   if (h.version >= stream_version && (h.flags & ~(attribute_flag_mask | refine_region_flag)) != 0)
     return "flags " + std::to_string (h.flags) + ": a version-5 stream uses bits 0-2 only";
   if (h.hasRefineRegion ())
-    if (const std::string region = checkRefineRegion (h); !region.empty ())
+    if (const std::string region = checkRefineRegion (h.region); !region.empty ())
       return region;
   if (!h.hasAttributes ())
   {
@@ -68,6 +54,18 @@ checkAttributeFields (const StreamHeader& h)
 }
 
 } // namespace
+
+std::string
+checkRefineRegion (const RefineRegion& r)
+{
+  if (!(r.min.allFinite () && r.max.allFinite () && std::isfinite (r.margin)))
+    return "the refine region is not finite";
+  if (!(r.min.x () < r.max.x () && r.min.y () < r.max.y ()))
+    return "the refine region is empty";
+  if (!(r.margin >= 0.0 && r.margin <= 64.0))
+    return "the refine region's margin is outside [0, 64] rho";
+  return {};
+}
 
 std::string
 checkHeaderFields (const StreamHeader& h)

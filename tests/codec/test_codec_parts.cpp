@@ -495,7 +495,9 @@ TEST (DisplacementPredictor, ResetsAtEveryLevelAndPredictsNothingWithoutNeighbou
   EXPECT_EQ (predictor.predict (c).value, 0) << "the previous level's points must not predict";
 }
 
-TEST (StreamFormat, RefineRegionRoundTripsAndIsChecked)
+/** A valid header of two levels (format 5, no attribute), the base of the header tests. */
+StreamHeader
+twoLevelHeader ()
 {
   StreamHeader h;
   h.input_points = 1234;
@@ -507,6 +509,12 @@ TEST (StreamFormat, RefineRegionRoundTripsAndIsChecked)
   h.grid_depth = 16;
   h.base_points = 100;
   h.schedule = {{0.1, 0.4}, {0.05, 0.2}};
+  return h;
+}
+
+TEST (StreamFormat, RefineRegionRoundTripsAndIsChecked)
+{
+  StreamHeader h = twoLevelHeader ();
   h.flags = refine_region_flag;
   h.region = RefineRegion{Eigen::Vector2d (-0.5, 0.0), Eigen::Vector2d (0.5, 1.5), 2.0};
   StreamHeader read;
@@ -549,16 +557,7 @@ TEST (StreamFormat, RefineRegionRoundTripsAndIsChecked)
 
 TEST (StreamFormat, HeaderRoundTripAndValidation)
 {
-  StreamHeader h;
-  h.input_points = 1234;
-  h.box_min = Eigen::Vector3d (-1, -1, -1);
-  h.box_max = Eigen::Vector3d (1, 2, 3);
-  h.error_bound = 1e-4;
-  h.displacement_step = 2e-4 * h.diagonal ();
-  h.grid_step = 1e-4;
-  h.grid_depth = 16;
-  h.base_points = 100;
-  h.schedule = {{0.1, 0.4}, {0.05, 0.2}};
+  StreamHeader h = twoLevelHeader ();
   std::vector<std::uint8_t> bytes;
   writeHeader (h, bytes);
   StreamHeader read;

@@ -30,6 +30,10 @@ constexpr std::uint32_t max_stream_base_points = 1u << 24;
  * what is wrong. readHeader applies it; the encoder checks its parameters with it before coding. */
 PCL_PPSS_EXPORT std::string checkHeaderFields (const StreamHeader& header);
 
+/** \brief Empty when \a region is a finite, non-empty box with a margin in [0, 64] rho, else why not
+ * (the header's check, and the encoder's of EncoderOptions::refine_region). */
+PCL_PPSS_EXPORT std::string checkRefineRegion (const RefineRegion& region);
+
 /** \brief Appends the header (with its own CRC-32). */
 PCL_PPSS_EXPORT void writeHeader (const StreamHeader& header, std::vector<std::uint8_t>& out);
 
