@@ -80,6 +80,7 @@ add_library(pcl_ppss
   src/codec/stream_codec.cpp
   src/codec/tiling.cpp
   src/codec/tile_container.cpp
+  src/codec/container_reader.cpp
   src/codec/tile_binning.cpp
 )
 add_library(pcl_ppss::pcl_ppss ALIAS pcl_ppss)

@@ -3,7 +3,7 @@
 #include "tool_common.h"
 
 #include <pcl_ppss/codec/stream_codec.h>
-#include <pcl_ppss/codec/tile_container.h>
+#include <pcl_ppss/codec/container_reader.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
@@ -108,17 +108,16 @@ printStreamLevels (const pcl_ppss::codec::StreamHeader& header, const pcl_ppss::
 bool
 printContainer (const std::string& path, const std::vector<std::uint8_t>& bytes)
 {
-  pcl_ppss::codec::ContainerIndex index;
+  pcl_ppss::codec::ContainerReader reader;
   std::string error;
-  if (!pcl_ppss::codec::readContainerHeader (bytes.data (), bytes.size (), index, error) ||
-      !pcl_ppss::codec::readContainerIndex (
-        bytes.data () + pcl_ppss::codec::container_header_bytes,
-        std::min<std::size_t> (index.index_bytes, bytes.size () - pcl_ppss::codec::container_header_bytes),
-        bytes.size (), index, error))
+  if (!reader.open (pcl_ppss::codec::bufferBytes (bytes), bytes.size (), error) || !reader.readEntries (error))
   {
     print_error ("%s: %s.\n", path.c_str (), error.c_str ());
     return false;
   }
+  const auto& index = reader.index ();
+  const std::uint64_t index_end =
+    index.version == 1 ? pcl_ppss::codec::container_header_bytes + index.index_bytes : index.entry_offsets.back ();
   std::printf ("%s: tiled ppss container, version %u, %zu bytes, %zu tiles\n", path.c_str (), index.version,
                bytes.size (), index.tiles.size ());
   std::printf ("  input points       %llu\n", static_cast<unsigned long long> (index.input_points));
@@ -126,7 +125,11 @@ printContainer (const std::string& path, const std::vector<std::uint8_t>& bytes)
                index.box_min.y (), index.box_min.z (), index.box_max.x (), index.box_max.y (), index.box_max.z (),
                index.diagonal);
   std::printf ("  error bound        %g x D; halo %g\n", index.error_bound, index.halo);
-  std::printf ("  header and index   %zu bytes\n", pcl_ppss::codec::container_header_bytes + index.index_bytes);
+  std::printf ("  header and index   %llu bytes", static_cast<unsigned long long> (index_end));
+  if (index.version > 1)
+    std::printf (" (directory %llu, entries %llu)", static_cast<unsigned long long> (index.index_bytes),
+                 static_cast<unsigned long long> (index.entry_offsets.back () - index.entry_offsets.front ()));
+  std::printf ("\n");
   std::printf ("\n  tile  box (x, y)                              points     halo       levels  bytes      "
                "bytes by level\n");
   for (std::size_t t = 0; t < index.tiles.size (); ++t)

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // ppss_tile_decode: decode a tiled container (ppss_tile_encode's output), all of it, a box region or
-// a view, reading only the index and the stream prefixes of the tiles and levels it needs.
+// a view, reading only the directory, and the entries and stream prefixes of the tiles and levels it needs.
 // The report goes to stderr; stdout gets one line of key=value pairs (for scripts).
 #include "stage_options.h"
 #include "tool_common.h"
 
-#include <pcl_ppss/codec/tile_container.h>
+#include <pcl_ppss/codec/container_reader.h>
 
 #include <pcl/common/io.h>
 #include <pcl/console/parse.h>
@@ -28,8 +28,8 @@ printHelp (const char* name)
 {
   print_info ("Usage: %s IN.ppsst OUT [options]\n"
               "  Decodes the tiled container IN.ppsst to the point cloud OUT (.pcd or .ply) with normals,\n"
-              "  curvature and the fields level and tile. Reads the index, then of every tile it needs only\n"
-              "  the stream prefix that holds the level it needs.\n"
+              "  curvature and the fields level and tile. Reads the header and the tiles' directory, then of\n"
+              "  every tile it needs its entry and the stream prefix that holds the level it needs.\n"
               "Options:\n"
               "  -level k        levels 0..k of every tile (default: all)\n"
               "  -roi x0,y0,z0,x1,y1,z1  only the points in this box (and only the tiles that reach it)\n"
@@ -78,58 +78,54 @@ parseSettings (int argc, char** argv, DecodeSettings& o)
   return true;
 }
 
-/** \brief Reads \a size bytes at \a offset of \a in into \a out, counting them in \a bytes_read. */
-bool
-readRange (std::ifstream& in, std::uint64_t offset, std::uint64_t size, std::vector<std::uint8_t>& out,
-           std::uint64_t& bytes_read)
+/** \brief The byte ranges of the file \a in, counted in \a bytes_read. */
+pcl_ppss::codec::ContainerReader::ReadBytes
+countedFileBytes (std::ifstream& in, std::uint64_t& bytes_read)
 {
-  out.resize (size);
-  in.seekg (static_cast<std::streamoff> (offset));
-  in.read (reinterpret_cast<char*> (out.data ()), static_cast<std::streamsize> (size));
-  bytes_read += size;
-  return static_cast<std::uint64_t> (in.gcount ()) == size;
+  return [&in, &bytes_read] (std::uint64_t offset, std::uint64_t size, std::vector<std::uint8_t>& out) {
+    out.resize (size);
+    in.clear ();
+    in.seekg (static_cast<std::streamoff> (offset));
+    in.read (reinterpret_cast<char*> (out.data ()), static_cast<std::streamsize> (size));
+    bytes_read += size;
+    return static_cast<std::uint64_t> (in.gcount ()) == size;
+  };
 }
 
-/** \brief The container's header and index, read from the start of \a in. */
+/** \brief The level to decode of tile \a t (-1: not needed); false (\a error set) when its entry
+ * cannot be read. A region reads the entries of the tiles that own part of it; a view, every entry. */
 bool
-readIndex (std::ifstream& in, std::size_t file_size, pcl_ppss::codec::ContainerIndex& index, std::uint64_t& bytes_read,
-           std::string& error)
+levelOf (pcl_ppss::codec::ContainerReader& reader, std::uint32_t t, const DecodeSettings& o, int& level,
+         std::string& error)
 {
-  std::vector<std::uint8_t> bytes;
-  if (!readRange (in, 0, std::min<std::size_t> (file_size, pcl_ppss::codec::container_header_bytes), bytes,
-                  bytes_read) ||
-      !pcl_ppss::codec::readContainerHeader (bytes.data (), bytes.size (), index, error))
-    return error.empty () ? (error = "the container cannot be read", false) : false;
-  const std::uint64_t available = file_size - pcl_ppss::codec::container_header_bytes;
-  readRange (in, pcl_ppss::codec::container_header_bytes, std::min<std::uint64_t> (index.index_bytes, available), bytes,
-             bytes_read);
-  in.clear ();
-  return pcl_ppss::codec::readContainerIndex (bytes.data (), bytes.size (), file_size, index, error);
-}
-
-/** \brief The level to decode of \a tile (-1: not needed). */
-int
-levelOf (const pcl_ppss::codec::TileEntry& tile, double halo, const DecodeSettings& o)
-{
-  const int last = static_cast<int> (tile.levels.size ()) - 1;
+  level = -1;
   if (o.has_roi)
   {
-    const bool apart = tile.box.max.x () + halo < o.roi[0] || tile.box.min.x () - halo > o.roi[3] ||
-                       tile.box.max.y () + halo < o.roi[1] || tile.box.min.y () - halo > o.roi[4] ||
-                       tile.z_max + halo < o.roi[2] || tile.z_min - halo > o.roi[5];
-    if (apart)
-      return -1;
+    bool reached = false;
+    if (!reader.reaches (t, Eigen::Vector3d (o.roi[0], o.roi[1], o.roi[2]),
+                         Eigen::Vector3d (o.roi[3], o.roi[4], o.roi[5]), reached, error))
+      return false;
+    if (!reached)
+      return true;
   }
+  if (!reader.readEntry (t, error))
+    return false;
+  const auto& tile = reader.index ().tiles[t];
+  const int last = static_cast<int> (tile.levels.size ()) - 1;
   if (!o.has_eye)
-    return o.level < 0 ? last : std::min (o.level, last);
+  {
+    level = o.level < 0 ? last : std::min (o.level, last);
+    return true;
+  }
   const double dx = std::max ({0.0, tile.box.min.x () - o.eye[0], o.eye[0] - tile.box.max.x ()});
   const double dy = std::max ({0.0, tile.box.min.y () - o.eye[1], o.eye[1] - tile.box.max.y ()});
   const double dz = std::max ({0.0, tile.z_min - o.eye[2], o.eye[2] - tile.z_max});
   const double wanted = o.view_angle * std::sqrt (dx * dx + dy * dy + dz * dz);
-  for (int k = 0; k < last; ++k)
+  level = last;
+  for (int k = 0; k < last && level == last; ++k)
     if (tile.levels[static_cast<std::size_t> (k)].spacing <= wanted)
-      return k;
-  return last;
+      level = k;
+  return true;
 }
 
 struct Decoded
@@ -140,14 +136,13 @@ struct Decoded
 
 /** \brief Tile \a t's owned points of levels 0..\a level (within the ROI, when given) into \a out. */
 bool
-decodeTile (std::ifstream& in, const pcl_ppss::codec::ContainerIndex& index, const pcl_ppss::codec::TilePlan& plan,
-            std::uint32_t t, int level, const DecodeSettings& o, Decoded& out, std::uint64_t& bytes_read)
+decodeTile (pcl_ppss::codec::ContainerReader& reader, std::uint32_t t, int level, const DecodeSettings& o, Decoded& out)
 {
-  const auto& entry = index.tiles[t];
   std::vector<std::uint8_t> stream;
-  if (!readRange (in, entry.offset, entry.levels[static_cast<std::size_t> (level)].prefix_bytes, stream, bytes_read))
+  std::string error;
+  if (!reader.readPrefix (t, static_cast<std::size_t> (level), stream, error))
   {
-    print_error ("%s: tile %u is cut short.\n", o.in_path.c_str (), t);
+    print_error ("%s: %s.\n", o.in_path.c_str (), error.c_str ());
     return false;
   }
   pcl_ppss::codec::DecoderOptions options;
@@ -155,7 +150,6 @@ decodeTile (std::ifstream& in, const pcl_ppss::codec::ContainerIndex& index, con
   options.threads = o.threads;
   pcl_ppss::refine::Hierarchy hierarchy;
   pcl_ppss::codec::CodecStatistics statistics;
-  std::string error;
   if (!pcl_ppss::codec::decodePointSet (stream.data (), stream.size (), options, hierarchy, statistics, error))
   {
     print_error ("%s: tile %u: %s.\n", o.in_path.c_str (), t, error.c_str ());
@@ -163,7 +157,7 @@ decodeTile (std::ifstream& in, const pcl_ppss::codec::ContainerIndex& index, con
   }
   pcl::PointCloud<pcl::PointNormal> decoded;
   pcl_ppss::hierarchyToCloud (hierarchy, decoded);
-  for (const std::uint32_t i : pcl_ppss::codec::ownedPoints (plan, t, hierarchy, decoded.size ()))
+  for (const std::uint32_t i : pcl_ppss::codec::ownedPoints (reader.plan (), t, hierarchy, decoded.size ()))
   {
     const auto& p = decoded[i];
     if (o.has_roi && !(p.x >= o.roi[0] && p.x <= o.roi[3] && p.y >= o.roi[1] && p.y <= o.roi[4] && p.z >= o.roi[2] &&
@@ -190,24 +184,31 @@ main (int argc, char** argv)
   TicToc timer;
   timer.tic ();
   std::ifstream in (o.in_path, std::ios::binary);
-  pcl_ppss::codec::ContainerIndex index;
   std::uint64_t bytes_read = 0;
+  pcl_ppss::codec::ContainerReader reader;
   std::string error;
-  if (!readIndex (in, file_size, index, bytes_read, error))
+  if (!reader.open (countedFileBytes (in, bytes_read), file_size, error))
   {
     print_error ("%s: %s.\n", o.in_path.c_str (), error.c_str ());
     return EXIT_FAILURE;
   }
-  const pcl_ppss::codec::TilePlan plan = index.plan ();
+  const auto& index = reader.index ();
   Decoded out;
   std::size_t tiles_read = 0;
   for (std::uint32_t t = 0; t < index.tiles.size (); ++t)
-    if (const int level = levelOf (index.tiles[t], index.halo, o); level >= 0)
+  {
+    int level = -1;
+    if (!levelOf (reader, t, o, level, error))
     {
-      if (!decodeTile (in, index, plan, t, level, o, out, bytes_read))
-        return EXIT_FAILURE;
-      ++tiles_read;
+      print_error ("%s: %s.\n", o.in_path.c_str (), error.c_str ());
+      return EXIT_FAILURE;
     }
+    if (level < 0)
+      continue;
+    if (!decodeTile (reader, t, level, o, out))
+      return EXIT_FAILURE;
+    ++tiles_read;
+  }
   pcl::PCLPointCloud2 cloud;
   out.points.width = static_cast<std::uint32_t> (out.points.size ());
   out.points.height = 1;

@@ -230,6 +230,62 @@ linkNeighbours (TilePlan& plan)
         plan.neighbours[a].push_back (static_cast<std::uint32_t> (b));
 }
 
+namespace {
+
+/** Places that stand for every part of [lo, hi] split at \a cuts: each cut within it, its ends, and
+ * the middle between two neighbouring ones. */
+std::vector<double>
+axisSamples (double lo, double hi, std::vector<double> cuts)
+{
+  cuts.push_back (lo);
+  cuts.push_back (hi);
+  cuts.erase (std::remove_if (cuts.begin (), cuts.end (), [&] (double c) { return c < lo || c > hi; }), cuts.end ());
+  std::sort (cuts.begin (), cuts.end ());
+  cuts.erase (std::unique (cuts.begin (), cuts.end ()), cuts.end ());
+  std::vector<double> samples;
+  for (std::size_t i = 0; i < cuts.size (); ++i)
+  {
+    samples.push_back (cuts[i]);
+    if (i + 1 < cuts.size ())
+      samples.push_back (0.5 * (cuts[i] + cuts[i + 1]));
+  }
+  return samples;
+}
+
+} // namespace
+
+bool
+ownsPartOf (const TilePlan& plan, std::uint32_t t, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi)
+{
+  const TileBox& own = plan.boxes[t];
+  const Eigen::Vector2d a = lo.cwiseMax ((own.min.array () - plan.halo).matrix ());
+  const Eigen::Vector2d b = hi.cwiseMin ((own.max.array () + plan.halo).matrix ());
+  if ((a.array () > b.array ()).any ())
+    return false;
+  std::vector<std::uint32_t> near = plan.neighbours[t];
+  near.push_back (t);
+  // The boxes' edges cut [a, b] into parts (open cells, open edges, corners) that each lie wholly
+  // inside or outside every box: one place stands for each.
+  std::vector<double> cuts[2];
+  for (const std::uint32_t n : near)
+    for (int axis = 0; axis < 2; ++axis)
+    {
+      cuts[axis].push_back (plan.boxes[n].min[axis]);
+      cuts[axis].push_back (plan.boxes[n].max[axis]);
+    }
+  for (const double x : axisSamples (a.x (), b.x (), cuts[0]))
+    for (const double y : axisSamples (a.y (), b.y (), cuts[1]))
+    {
+      std::uint32_t owner = std::numeric_limits<std::uint32_t>::max ();
+      for (const std::uint32_t n : near)
+        if (plan.boxes[n].distance (x, y) == 0.0)
+          owner = std::min (owner, n);
+      if (owner == t || owner == std::numeric_limits<std::uint32_t>::max ())
+        return true;
+    }
+  return false;
+}
+
 std::uint32_t
 ownerOf (const TilePlan& plan, std::uint32_t t, double x, double y)
 {

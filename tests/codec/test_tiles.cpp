@@ -4,6 +4,7 @@
 // levels, and an index that round-trips and refuses damage.
 #include <pcl_ppss/codec/detail/byte_io.h>
 #include <pcl_ppss/codec/detail/stream_format.h>
+#include <pcl_ppss/codec/container_reader.h>
 #include <pcl_ppss/codec/tile_binning.h>
 #include <pcl_ppss/codec/tile_container.h>
 
@@ -13,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -364,54 +366,285 @@ TEST (TileContainer, ExtentIsTheBoxOfTheFinitePointsWholeOrInChunks)
   EXPECT_EQ (none.diagonal, 0.0);
 }
 
-TEST (TileContainer, IndexRoundTripsAndRefusesDamage)
+namespace {
+
+/** The container of \a tiles in version 1 (docs/FORMAT.md, "Version 1"): the header, one index of
+ * whole entries under one CRC, the streams. Written here from the format's table, as the previous
+ * release wrote it. */
+std::vector<std::uint8_t>
+versionOneContainer (const ContainerIndex& header, const std::vector<EncodedTile>& tiles)
+{
+  std::size_t index_bytes = 4;
+  for (const auto& tile : tiles)
+    index_bytes += 81 + 24 * tile.entry.levels.size ();
+  std::vector<std::uint8_t> index;
+  detail::ByteWriter w (index);
+  std::uint64_t offset = container_header_bytes + index_bytes;
+  for (const auto& tile : tiles)
+  {
+    const TileEntry& e = tile.entry;
+    for (const double v : {e.box.min.x (), e.box.min.y (), e.box.max.x (), e.box.max.y (), e.z_min, e.z_max})
+      w.f64 (v);
+    for (const std::uint64_t v : {e.input_points, e.halo_points, offset, std::uint64_t (tile.stream.size ())})
+      w.u64 (v);
+    w.u8 (static_cast<std::uint8_t> (e.levels.size ()));
+    for (const auto& l : e.levels)
+    {
+      w.u64 (l.prefix_bytes);
+      w.u64 (l.points);
+      w.f64 (l.spacing);
+    }
+    offset += tile.stream.size ();
+  }
+  w.u32 (detail::crc32 (index.data (), index.size ()));
+  std::vector<std::uint8_t> out = writeContainer (header, tiles);
+  out.resize (container_header_bytes);
+  const std::uint16_t version = 1;
+  const std::uint64_t size = index.size ();
+  std::memcpy (out.data () + 4, &version, 2);
+  std::memcpy (out.data () + 12, &size, 8);
+  const std::uint32_t crc = detail::crc32 (out.data (), container_header_bytes - 4);
+  std::memcpy (out.data () + container_header_bytes - 4, &crc, 4);
+  out.insert (out.end (), index.begin (), index.end ());
+  for (const auto& tile : tiles)
+    out.insert (out.end (), tile.stream.begin (), tile.stream.end ());
+  return out;
+}
+
+/** bufferBytes of \a bytes that adds the bytes it gives to \a count. */
+ContainerReader::ReadBytes
+countedBytes (const std::vector<std::uint8_t>& bytes, std::uint64_t& count)
+{
+  const auto inner = bufferBytes (bytes);
+  return [inner, &count] (std::uint64_t offset, std::uint64_t size, std::vector<std::uint8_t>& out) {
+    count += size;
+    return inner (offset, size, out);
+  };
+}
+
+/** \a read's fields past its byte range equal \a written's. */
+void
+expectSameEntry (const TileEntry& read, const TileEntry& written)
+{
+  EXPECT_EQ (read.box.min, written.box.min);
+  EXPECT_EQ (read.box.max, written.box.max);
+  EXPECT_EQ (read.z_min, written.z_min);
+  EXPECT_EQ (read.z_max, written.z_max);
+  EXPECT_EQ (read.input_points, written.input_points);
+  EXPECT_EQ (read.halo_points, written.halo_points);
+  ASSERT_EQ (read.levels.size (), written.levels.size ());
+  for (std::size_t k = 0; k < read.levels.size (); ++k)
+  {
+    EXPECT_EQ (read.levels[k].prefix_bytes, written.levels[k].prefix_bytes);
+    EXPECT_EQ (read.levels[k].points, written.levels[k].points);
+    EXPECT_EQ (read.levels[k].spacing, written.levels[k].spacing);
+  }
+}
+
+/** Whether a ContainerReader of \a bytes opens and reads every entry. */
+bool
+readsWhole (const std::vector<std::uint8_t>& bytes, std::size_t size, std::string& error)
+{
+  ContainerReader reader;
+  return reader.open (bufferBytes (bytes), size, error) && reader.readEntries (error);
+}
+
+/** \a bytes with the header's tile count set to \a tiles (its CRC made right again). */
+std::vector<std::uint8_t>
+withTileCount (std::vector<std::uint8_t> bytes, std::uint32_t tiles)
+{
+  std::memcpy (bytes.data () + 8, &tiles, 4);
+  const std::uint32_t crc = detail::crc32 (bytes.data (), container_header_bytes - 4);
+  std::memcpy (bytes.data () + container_header_bytes - 4, &crc, 4);
+  return bytes;
+}
+
+} // namespace
+
+TEST (TileContainer, DirectoryAndEntriesRoundTrip)
 {
   const auto& tiled = tiledPlane ();
   const auto bytes = writeContainer (tiled.header, tiled.tiles);
-  ContainerIndex index;
+  ContainerReader reader;
   std::string error;
-  ASSERT_TRUE (readContainerHeader (bytes.data (), bytes.size (), index, error)) << error;
-  ASSERT_EQ (index.tile_count, tiled.tiles.size ());
-  ASSERT_TRUE (
-    readContainerIndex (bytes.data () + container_header_bytes, index.index_bytes, bytes.size (), index, error))
-    << error;
+  ASSERT_TRUE (reader.open (bufferBytes (bytes), bytes.size (), error)) << error;
+  const ContainerIndex& index = reader.index ();
+  EXPECT_EQ (index.version, container_version);
+  ASSERT_EQ (index.tiles.size (), tiled.tiles.size ());
   EXPECT_EQ (index.halo, tiled.plan.halo);
   EXPECT_EQ (index.input_points, tiled.cloud.size ());
+  EXPECT_EQ (reader.plan ().neighbours, tiled.plan.neighbours);
+  for (std::size_t t = 0; t < index.tiles.size (); ++t)
+  {
+    EXPECT_FALSE (index.tiles[t].loaded) << "open reads the directory only";
+    EXPECT_EQ (index.tiles[t].box.min, tiled.plan.boxes[t].min);
+    EXPECT_EQ (index.tiles[t].box.max, tiled.plan.boxes[t].max);
+  }
+  ASSERT_TRUE (reader.readEntries (error)) << error;
   for (std::size_t t = 0; t < index.tiles.size (); ++t)
   {
     const auto& e = index.tiles[t];
-    EXPECT_EQ (e.box.min, tiled.plan.boxes[t].min);
-    EXPECT_EQ (e.levels.size (), tiled.tiles[t].entry.levels.size ());
+    expectSameEntry (e, tiled.tiles[t].entry);
     ASSERT_LE (e.offset + e.size, bytes.size ());
+    EXPECT_EQ (e.size, tiled.tiles[t].stream.size ());
     EXPECT_TRUE (std::equal (tiled.tiles[t].stream.begin (), tiled.tiles[t].stream.end (), bytes.begin () + e.offset));
   }
-  EXPECT_EQ (index.plan ().neighbours, tiled.plan.neighbours);
-  auto damaged = bytes;
-  damaged[20] ^= 1;
-  EXPECT_FALSE (readContainerHeader (damaged.data (), damaged.size (), index, error));
-  EXPECT_NE (error.find ("corrupt"), std::string::npos);
-  damaged = bytes;
-  damaged[container_header_bytes + 10] ^= 1;
-  ASSERT_TRUE (readContainerHeader (damaged.data (), damaged.size (), index, error));
-  EXPECT_FALSE (
-    readContainerIndex (damaged.data () + container_header_bytes, index.index_bytes, damaged.size (), index, error));
-  EXPECT_FALSE (readContainerHeader (bytes.data (), 50, index, error));
-  EXPECT_NE (error.find ("truncated"), std::string::npos);
+  EXPECT_EQ (index.entry_offsets.back (), index.tiles[0].offset) << "the streams follow the entries";
+}
+
+TEST (TileContainer, DamagedOrForgedIndexesAreRefused)
+{
+  const auto& tiled = tiledPlane ();
+  const auto bytes = writeContainer (tiled.header, tiled.tiles);
+  std::string error;
+  ContainerReader probe;
+  ASSERT_TRUE (probe.open (bufferBytes (bytes), bytes.size (), error)) << error;
+  const std::uint64_t directory_end = probe.index ().entry_offsets.front ();
+  const std::uint64_t second_entry = probe.index ().entry_offsets[1];
+  const std::pair<std::uint64_t, const char*> flips[] = {{20, "corrupt"},
+                                                         {container_header_bytes + 10, "corrupt"},
+                                                         {directory_end + 5, "corrupt"},
+                                                         {second_entry + 30, "corrupt"}};
+  for (const auto& [at, word] : flips)
+  {
+    auto damaged = bytes;
+    damaged[at] ^= 1;
+    EXPECT_FALSE (readsWhole (damaged, damaged.size (), error)) << "a flip at byte " << at;
+    EXPECT_NE (error.find (word), std::string::npos) << error;
+  }
+  // Every byte before the streams is under a CRC: any flip there is refused, never read as valid.
+  for (std::uint64_t at = 0; at < probe.index ().entry_offsets.back (); ++at)
+  {
+    auto damaged = bytes;
+    damaged[at] ^= 0x10;
+    ASSERT_FALSE (readsWhole (damaged, damaged.size (), error)) << "a flip at byte " << at;
+  }
+  EXPECT_FALSE (readsWhole (bytes, 50, error));
+  EXPECT_NE (error.find ("truncated"), std::string::npos) << error;
+  EXPECT_FALSE (readsWhole (bytes, directory_end + 3, error)) << "cut inside the entries";
+  EXPECT_FALSE (readsWhole (bytes, 500, error)) << "offsets beyond a 500-byte file";
   // A forged tile count (with a valid header CRC) is refused before anything is allocated for it.
-  auto forged = bytes;
-  const std::uint32_t many = 0x7fffffffu;
-  std::memcpy (forged.data () + 8, &many, 4);
-  const std::uint32_t crc = detail::crc32 (forged.data (), container_header_bytes - 4);
-  std::memcpy (forged.data () + container_header_bytes - 4, &crc, 4);
-  ASSERT_TRUE (readContainerHeader (forged.data (), forged.size (), index, error)) << error;
-  EXPECT_FALSE (
-    readContainerIndex (forged.data () + container_header_bytes, index.index_bytes, forged.size (), index, error));
-  EXPECT_TRUE (index.tiles.empty ());
-  const std::uint8_t stream_bytes[] = {'P', 'P', 'S', 'S', 0, 0, 0, 0};
-  EXPECT_FALSE (readContainerHeader (stream_bytes, sizeof stream_bytes, index, error));
-  ASSERT_TRUE (readContainerHeader (bytes.data (), bytes.size (), index, error));
-  EXPECT_FALSE (readContainerIndex (bytes.data () + container_header_bytes, index.index_bytes, 500, index, error))
-    << "offsets beyond a 500-byte file";
+  ContainerReader forged;
+  const auto many = withTileCount (bytes, 0x7fffffffu);
+  EXPECT_FALSE (forged.open (bufferBytes (many), many.size (), error));
+  EXPECT_TRUE (forged.index ().tiles.empty ());
+  const auto fewer = withTileCount (bytes, std::uint32_t (tiled.tiles.size () - 1));
+  EXPECT_FALSE (readsWhole (fewer, fewer.size (), error));
+  std::vector<std::uint8_t> stream_bytes (200, 0);
+  std::memcpy (stream_bytes.data (), "PPSS", 4);
+  EXPECT_FALSE (readsWhole (stream_bytes, stream_bytes.size (), error));
+  EXPECT_NE (error.find ("not a ppss container"), std::string::npos) << error;
+}
+
+TEST (TileContainer, VersionOneContainersReadAsVersionTwo)
+{
+  const auto& tiled = tiledPlane ();
+  const auto old_bytes = versionOneContainer (tiled.header, tiled.tiles);
+  const auto bytes = writeContainer (tiled.header, tiled.tiles);
+  ContainerReader old_reader, reader;
+  std::string error;
+  ASSERT_TRUE (old_reader.open (bufferBytes (old_bytes), old_bytes.size (), error)) << error;
+  ASSERT_TRUE (reader.open (bufferBytes (bytes), bytes.size (), error) && reader.readEntries (error)) << error;
+  EXPECT_EQ (old_reader.index ().version, 1);
+  ASSERT_EQ (old_reader.index ().tiles.size (), tiled.tiles.size ());
+  EXPECT_EQ (old_reader.plan ().neighbours, reader.plan ().neighbours);
+  for (std::uint32_t t = 0; t < tiled.tiles.size (); ++t)
+  {
+    const auto& e = old_reader.index ().tiles[t];
+    EXPECT_TRUE (e.loaded) << "version 1 reads every entry at once";
+    expectSameEntry (e, reader.index ().tiles[t]);
+    std::vector<std::uint8_t> old_prefix, prefix;
+    const std::size_t last = e.levels.size () - 1;
+    ASSERT_TRUE (old_reader.readPrefix (t, last, old_prefix, error) && reader.readPrefix (t, last, prefix, error))
+      << error;
+    EXPECT_EQ (old_prefix, prefix);
+  }
+  auto damaged = old_bytes;
+  damaged[container_header_bytes + 10] ^= 1;
+  EXPECT_FALSE (readsWhole (damaged, damaged.size (), error));
+  EXPECT_NE (error.find ("corrupt"), std::string::npos) << error;
+}
+
+TEST (TileContainer, ARegionReadsTheDirectoryAndOnlyTheEntriesAndPrefixesItNeeds)
+{
+  const auto& tiled = tiledPlane ();
+  const auto bytes = writeContainer (tiled.header, tiled.tiles);
+  std::uint64_t count = 0;
+  ContainerReader reader;
+  std::string error;
+  ASSERT_TRUE (reader.open (countedBytes (bytes, count), bytes.size (), error)) << error;
+  const ContainerIndex& index = reader.index ();
+  EXPECT_EQ (count, container_header_bytes + index.index_bytes);
+  // Inside tile 0, within the halo of its neighbours (the seams at 2.0001) but owned by tile 0 alone.
+  const double near_seam = 2.0001 - 0.5 * tiled.plan.halo;
+  const Eigen::Vector3d lo (0.5, 0.5, -10.0), hi (near_seam, near_seam, 10.0);
+  std::uint64_t expected = count;
+  for (std::uint32_t t = 0; t < index.tiles.size (); ++t)
+  {
+    bool reached = false;
+    ASSERT_TRUE (reader.reaches (t, lo, hi, reached, error)) << error;
+    EXPECT_EQ (reached, t == 0) << "tile " << t;
+    if (!reached)
+      continue;
+    std::vector<std::uint8_t> prefix;
+    ASSERT_TRUE (reader.readPrefix (t, index.tiles[t].levels.size () - 1, prefix, error)) << error;
+    expected += index.entry_offsets[t + 1] - index.entry_offsets[t] + prefix.size ();
+  }
+  EXPECT_EQ (count, expected);
+  for (std::uint32_t t = 1; t < index.tiles.size (); ++t)
+    EXPECT_FALSE (index.tiles[t].loaded) << "tile " << t << "'s entry was not needed";
+  bool reached = true;
+  ASSERT_TRUE (reader.reaches (0, Eigen::Vector3d (0.5, 0.5, 50.0), Eigen::Vector3d (1.0, 1.0, 60.0), reached, error));
+  EXPECT_FALSE (reached) << "far above the tile's z range";
+}
+
+TEST (Tiling, ATileOwnsPartOfARegionExactlyWhenOneOfItsPlacesThereIsItsOwn)
+{
+  // Boxes on a lattice of 1/8, so that places on a lattice of 1/16 stand for every open cell, edge
+  // and corner that the boxes' edges cut a region into: a grid of 4 x 4 unit cells, and an uneven
+  // plan of boxes of other sizes.
+  TilePlan grid, uneven;
+  grid.halo = uneven.halo = 0.25;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i)
+      grid.boxes.push_back (TileBox{Eigen::Vector2d (i, j), Eigen::Vector2d (i + 1, j + 1)});
+  for (const auto& [x0, y0, x1, y1] : std::vector<std::array<double, 4>>{
+         {0, 0, 1.5, 1.25}, {1.5, 0, 4, 1.25}, {0, 1.25, 2.25, 4}, {2.25, 1.25, 3.125, 4}, {3.125, 1.25, 4, 4}})
+    uneven.boxes.push_back (TileBox{Eigen::Vector2d (x0, y0), Eigen::Vector2d (x1, y1)});
+  linkNeighbours (grid);
+  linkNeighbours (uneven);
+  std::mt19937 rng (7);
+  std::uniform_int_distribution<int> corner (0, 32);
+  for (const TilePlan* plan : {&grid, &uneven})
+    for (int q = 0; q < 300; ++q)
+    {
+      int a[2], b[2];
+      for (int axis = 0; axis < 2; ++axis)
+      {
+        a[axis] = corner (rng);
+        b[axis] = std::min (32, a[axis] + corner (rng) / 4);
+      }
+      const Eigen::Vector2d lo (a[0] / 8.0, a[1] / 8.0), hi (b[0] / 8.0, b[1] / 8.0);
+      for (std::uint32_t t = 0; t < plan->boxes.size (); ++t)
+      {
+        bool owns = false;
+        for (int y = 2 * a[1]; y <= 2 * b[1] && !owns; ++y)
+          for (int x = 2 * a[0]; x <= 2 * b[0] && !owns; ++x)
+            owns = plan->boxes[t].distance (x / 16.0, y / 16.0) <= plan->halo &&
+                   globalOwner (*plan, x / 16.0, y / 16.0) == t;
+        ASSERT_EQ (ownsPartOf (*plan, t, lo, hi), owns)
+          << "tile " << t << ", region " << lo.transpose () << " .. " << hi.transpose ();
+      }
+    }
+  // A square of 2 x 2 cells aligned with the grid: its 4 cells, and the 5 lower-index tiles that own
+  // the places on its lower and left edges (ties go to the lower index); not the 16 within the halo.
+  std::size_t read = 0;
+  for (std::uint32_t t = 0; t < grid.boxes.size (); ++t)
+    read += ownsPartOf (grid, t, Eigen::Vector2d (1, 1), Eigen::Vector2d (3, 3));
+  EXPECT_EQ (read, 9u);
+  EXPECT_TRUE (ownsPartOf (grid, 0, Eigen::Vector2d (-2, -2), Eigen::Vector2d (-0.1, -0.1)))
+    << "places outside every box go to the nearest";
+  EXPECT_FALSE (ownsPartOf (grid, 0, Eigen::Vector2d (-2, -2), Eigen::Vector2d (-0.3, -0.3))) << "beyond the halo";
 }
 
 namespace {

@@ -3,7 +3,8 @@
 # The tiled container tools: ppss_tile_encode IN... OUT.ppsst [-tile_size s | -tile_points n]
 # [-halo w] [-error e] [-levels L] [-jobs n], ppss_tile_decode IN.ppsst OUT [-level k] [-roi ...]
 # [-view_point ...] and ppss_info on a container. The fixture is a jittered wavy plane written by
-# Debian's python3; the index is read back with struct (docs/FORMAT.md, "Tiled container").
+# Debian's python3; the directory and entries are read back with struct (docs/FORMAT.md, "Tiled
+# container"), and the bytes a region needs are counted by the format's rule.
 # Usage: ppss_tile_cases.sh CASE PPSS_TILE_ENCODE PPSS_TILE_DECODE PPSS_INFO
 CASE=$1
 ENCODE=$2
@@ -49,37 +50,71 @@ def halves(a, b):
     write_pcd(b, rows[len(rows) // 2:])
 
 def index(path):
-    """Tiles of a container: box, z range, offsets, the prefix bytes of every level."""
+    """Tiles of a version-2 container: box and z range, stream offset and size, the prefix bytes of
+    every level, and the bytes of its entry; the directory's bytes; the halo."""
     blob = open(path, 'rb').read()
-    assert blob[:4] == b'PPST'
-    tiles, index_bytes = struct.unpack_from('<IQ', blob, 8)
+    assert blob[:4] == b'PPST' and struct.unpack_from('<H', blob, 4)[0] == 2
+    tiles, directory_bytes = struct.unpack_from('<IQ', blob, 8)
     halo = struct.unpack_from('<d', blob, 44)[0]
-    pos, out = 104, []
+    nx, ny, width = struct.unpack_from('<IIB', blob, 104)
+    pos = 113
+    xs = struct.unpack_from('<%dd' % nx, blob, pos)
+    ys = struct.unpack_from('<%dd' % ny, blob, pos + 8 * nx)
+    pos += 8 * (nx + ny)
+    directory = []
     for _ in range(tiles):
-        box = struct.unpack_from('<6d', blob, pos)
-        own, halo_points, offset, size, levels = struct.unpack_from('<4QB', blob, pos + 48)
-        pos += 81
-        prefixes = [struct.unpack_from('<QQd', blob, pos + 24 * k)[0] for k in range(levels)]
-        pos += 24 * levels
-        out.append((box, offset, size, prefixes))
-    return out, index_bytes, halo
+        i0, j0, i1, j1 = struct.unpack_from('<4H' if width == 2 else '<4I', blob, pos)
+        directory.append(((xs[i0], ys[j0], xs[i1], ys[j1]), blob[pos + 4 * width]))
+        pos += 4 * width + 1
+    assert pos + 4 == 104 + directory_bytes
+    pos += 4
+    out = []
+    for box, levels in directory:
+        zmin, zmax, own, halo_points, offset, size = struct.unpack_from('<2d4Q', blob, pos)
+        prefixes = [struct.unpack_from('<QQd', blob, pos + 48 + 24 * k)[0] for k in range(levels)]
+        entry = 48 + 24 * levels + 4
+        out.append((box + (zmin, zmax), offset, size, prefixes, entry))
+        pos += entry
+    return out, directory_bytes, halo
 
 def extract(path, tile, out):
     """Tile tile's stream of a container, as a .ppss file."""
     tiles = index(path)[0]
-    _, offset, size, _ = tiles[int(tile)]
+    _, offset, size, _, _ = tiles[int(tile)]
     open(out, 'wb').write(open(path, 'rb').read()[offset:offset + size])
 
+def owns_part(boxes, halo, t, x0, y0, x1, y1):
+    """docs/FORMAT.md, "Reading": whether tile t owns a place of the region within its halo. The
+    boxes' edges cut the region into parts that lie inside or outside each box; a place stands for
+    each, and the lowest index of the boxes that hold it owns it (the nearest box, where none does)."""
+    bx0, by0, bx1, by1 = boxes[t]
+    a = (max(x0, bx0 - halo), max(y0, by0 - halo))
+    b = (min(x1, bx1 + halo), min(y1, by1 + halo))
+    if a[0] > b[0] or a[1] > b[1]:
+        return False
+    def places(lo, hi, k):
+        cuts = sorted(set([lo, hi] + [box[j] for box in boxes for j in (k, k + 2) if lo <= box[j] <= hi]))
+        return cuts + [(p + q) / 2 for p, q in zip(cuts, cuts[1:])]
+    for x in places(a[0], b[0], 0):
+        for y in places(a[1], b[1], 1):
+            holders = [n for n, (p0, q0, p1, q1) in enumerate(boxes) if p0 <= x <= p1 and q0 <= y <= q1]
+            if not holders or min(holders) == t:
+                return True
+    return False
+
 def roi_bytes(path, x0, y0, z0, x1, y1, z1):
-    """Bytes a reader of the box needs: header, index and the whole stream of every tile it reaches."""
-    tiles, index_bytes, halo = index(path)
-    total, reached = 104 + index_bytes, 0
-    for (bx0, by0, bx1, by1, zmin, zmax), offset, size, prefixes in tiles:
-        apart = (bx1 + halo < float(x0) or bx0 - halo > float(x1) or by1 + halo < float(y0) or
-                 by0 - halo > float(y1) or zmax + halo < float(z0) or zmin - halo > float(z1))
-        if not apart:
-            total += prefixes[-1]
-            reached += 1
+    """Bytes a reader of the box needs: header and directory, the entry of every tile that owns part
+    of it in x and y, and the whole stream of those whose z range, grown by the halo, meets it."""
+    tiles, directory_bytes, halo = index(path)
+    x0, y0, z0, x1, y1, z1 = map(float, (x0, y0, z0, x1, y1, z1))
+    boxes = [box[:4] for box, _, _, _, _ in tiles]
+    total, reached = 104 + directory_bytes, 0
+    for t, (box, offset, size, prefixes, entry) in enumerate(tiles):
+        if owns_part(boxes, halo, t, x0, y0, x1, y1):
+            total += entry
+            if box[5] + halo >= z0 and box[4] - halo <= z1:
+                total += prefixes[-1]
+                reached += 1
     emit([('bytes', total), ('tiles', reached), ('all', len(tiles))])
 
 def inside(path, x0, y0, z0, x1, y1, z1):
@@ -160,7 +195,7 @@ case "$CASE" in
     [ "$n" -gt 12960 ] && [ "$n" -lt 16560 ] || fail "$n decoded points for 14400 input points"
     run "$INFO" "$OUT/p.ppsst"
     expect_success
-    grep -q 'tiled ppss container, version 1' "$LOG/stdout" || fail "ppss_info does not describe the container"
+    grep -q 'tiled ppss container, version 2' "$LOG/stdout" || fail "ppss_info does not describe the container"
     [ "$(grep -c '^  [0-9]' "$LOG/stdout")" = 9 ] || fail "ppss_info does not list 9 tiles"
     # A tile's stream refines only near its own box (format 5's refine region), and ppss_info says so.
     py extract "$OUT/p.ppsst" 4 "$OUT/t4.ppss"

@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * \file tile_container.h
- * \brief The tiled container (.ppsst, docs/FORMAT.md "Tiled container"): a header, an index with each
- * tile's box, its own points' z range, and per level the points it owns and the byte length of the
- * stream prefix that holds that level; then every tile's .ppss stream. Each tile is encoded with its
- * halo (codec/tiling.h) and decodes to the points it owns, so a reader fetches only the tiles and the
- * levels that a region or a view needs.
+ * \brief The tiled container (.ppsst, docs/FORMAT.md "Tiled container"): a header; a directory of the
+ * tiles' boxes; one entry per tile with its own points' z range, its stream's byte range, and per level
+ * the points it owns and the byte length of the stream prefix that holds that level; then every tile's
+ * .ppss stream. Each tile is encoded with its halo (codec/tiling.h) and decodes to the points it owns,
+ * so a reader fetches only the directory, and the entries, tiles and levels that a region or a view
+ * needs (codec/container_reader.h).
  */
 #pragma once
 
@@ -22,8 +23,9 @@
 namespace pcl_ppss {
 namespace codec {
 
-/** \brief The container's format version. */
-constexpr std::uint16_t container_version = 1;
+/** \brief The container's format version that writeContainer writes (2: a directory, then per-tile
+ * entries); readers also read version 1 (one index of whole entries). */
+constexpr std::uint16_t container_version = 2;
 /** \brief Bytes of the container's header, CRC included. */
 constexpr std::size_t container_header_bytes = 104;
 
@@ -45,6 +47,9 @@ struct TileEntry
   std::uint64_t offset = 0; ///< of its stream, from the container's first byte
   std::uint64_t size = 0;   ///< of its stream
   std::vector<TileLevel> levels;
+  /** \brief Whether the fields past the box and the level count are read (version 2 reads an entry
+   * only when it is needed; version 1 reads all at once). */
+  bool loaded = false;
 };
 
 /** \brief The header and the index of a container. */
@@ -57,8 +62,12 @@ struct ContainerIndex
   Eigen::Vector3d box_min = Eigen::Vector3d::Zero (), box_max = Eigen::Vector3d::Zero ();
   std::uint64_t input_points = 0;
   std::vector<TileEntry> tiles;
-  std::uint64_t index_bytes = 0; ///< of the index (read from the header)
-  std::uint32_t tile_count = 0;  ///< tiles the header announces (tiles is filled by readContainerIndex)
+  /** \brief Of the index (version 1) or of the directory (version 2), with its CRC (from the header). */
+  std::uint64_t index_bytes = 0;
+  std::uint32_t tile_count = 0; ///< tiles the header announces (tiles is filled by the index or directory)
+  /** \brief Version 2: where every tile's entry starts, from the container's first byte; one more
+   * for the end of the last. */
+  std::vector<std::uint64_t> entry_offsets;
 
   /** \brief The plan the tiles were cut by (boxes, halo and neighbours), for ownerOf. */
   TilePlan plan () const;
@@ -109,15 +118,28 @@ PCL_PPSS_EXPORT bool encodeTile (const pcl::PointCloud<pcl::PointXYZ>& points, s
 PCL_PPSS_EXPORT std::vector<std::uint8_t> writeContainer (const ContainerIndex& header,
                                                           const std::vector<EncodedTile>& tiles);
 
-/** \brief Bytes of the index that the header \a data (container_header_bytes) announces; false (\a error
- * set) when it is not a container header or is corrupt. */
+/** \brief The header at \a data (container_header_bytes) into \a index: version, tile count and the
+ * bytes of the index (version 1) or directory (version 2) that follows; false (\a error set) when it is
+ * not a container header, is corrupt or of a version this build does not read. */
 PCL_PPSS_EXPORT bool readContainerHeader (const std::uint8_t* data, std::size_t size, ContainerIndex& index,
                                           std::string& error);
 
-/** \brief The index that follows the header (its index_bytes bytes at \a data), into \a index;
- * false (\a error set) when it is corrupt or does not fit a container of \a container_size bytes. */
+/** \brief Version 1: the index that follows the header (its index_bytes bytes at \a data), every entry
+ * whole, into \a index; false (\a error set) when it is corrupt or does not fit a container of
+ * \a container_size bytes. */
 PCL_PPSS_EXPORT bool readContainerIndex (const std::uint8_t* data, std::size_t size, std::size_t container_size,
                                          ContainerIndex& index, std::string& error);
+
+/** \brief Version 2: the directory that follows the header (its index_bytes bytes at \a data): every
+ * tile's box and level count, and where its entry lies (index.entry_offsets); false (\a error set)
+ * when it is corrupt or its entries do not fit a container of \a container_size bytes. */
+PCL_PPSS_EXPORT bool readContainerDirectory (const std::uint8_t* data, std::size_t size, std::size_t container_size,
+                                             ContainerIndex& index, std::string& error);
+
+/** \brief Version 2: tile \a t's entry (the bytes [entry_offsets[t], entry_offsets[t + 1]) at \a data)
+ * into index.tiles[t]; false (\a error set) when it is corrupt or names bytes beyond the container. */
+PCL_PPSS_EXPORT bool readTileEntry (const std::uint8_t* data, std::size_t size, std::size_t container_size,
+                                    std::uint32_t t, ContainerIndex& index, std::string& error);
 
 /** \brief The points of a decoded tile stream (\a hierarchy, P_level of tile \a t) that the tile owns. */
 PCL_PPSS_EXPORT std::vector<std::uint32_t> ownedPoints (const TilePlan& plan, std::uint32_t t,

@@ -98,6 +98,13 @@ PCL_PPSS_EXPORT void linkNeighbours (TilePlan& plan);
  * The same answer from every tile that asks (the decoders of neighbouring tiles agree). */
 PCL_PPSS_EXPORT std::uint32_t ownerOf (const TilePlan& plan, std::uint32_t t, double x, double y);
 
+/** \brief Whether tile \a t owns a place of the closed box [\a lo, \a hi] (in x and y) within its halo,
+ * that is, whether a decoded point of its stream may belong to the cloud there. Exact where a box of
+ * t or of its neighbours holds the place (the lowest index of those that hold it owns it); true where
+ * none does (ownership by distance, outside the plan's boxes). A region reader reads only these tiles. */
+PCL_PPSS_EXPORT bool ownsPartOf (const TilePlan& plan, std::uint32_t t, const Eigen::Vector2d& lo,
+                                 const Eigen::Vector2d& hi);
+
 /** \brief For every tile, the indices of \a cloud's points in its box (its own, \a own) and then those
  * within the halo of it (sorted indices each). */
 PCL_PPSS_EXPORT void tileMembers (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TilePlan& plan,
