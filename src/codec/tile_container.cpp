@@ -327,6 +327,11 @@ readContainerHeader (const std::uint8_t* data, std::size_t size, ContainerIndex&
             " is not supported (this build reads versions 1 to " + std::to_string (container_version) + ")";
     return false;
   }
+  if (!std::isfinite (index.halo) || !(index.halo >= 0.0))
+  {
+    error = "the container's halo is not a width (" + std::to_string (index.halo) + ")";
+    return false;
+  }
   index.tile_count = tiles;
   return true;
 }

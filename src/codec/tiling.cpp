@@ -223,11 +223,31 @@ planTiles (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TilingOptions& opt
 void
 linkNeighbours (TilePlan& plan)
 {
-  plan.neighbours.assign (plan.boxes.size (), {});
-  for (std::size_t a = 0; a < plan.boxes.size (); ++a)
-    for (std::size_t b = 0; b < plan.boxes.size (); ++b)
-      if (a != b && boxDistance (plan.boxes[a], plan.boxes[b]) <= 2.0 * plan.halo)
-        plan.neighbours[a].push_back (static_cast<std::uint32_t> (b));
+  const std::size_t n = plan.boxes.size ();
+  plan.neighbours.assign (n, {});
+  // Boxes in order of their min x: a box within 2 halo of box a starts at most the widest box's
+  // width (and 2 halo) before a's min x, so each tile compares a band of boxes, not all of them.
+  std::vector<std::uint32_t> order (n);
+  std::iota (order.begin (), order.end (), 0u);
+  const auto min_x = [&] (std::uint32_t i) { return plan.boxes[i].min.x (); };
+  std::stable_sort (order.begin (), order.end (),
+                    [&] (std::uint32_t a, std::uint32_t b) { return min_x (a) < min_x (b); });
+  double widest = 0.0;
+  for (const auto& box : plan.boxes)
+    widest = std::max (widest, box.max.x () - box.min.x ());
+  const double reach = 2.0 * plan.halo;
+  for (std::size_t a = 0; a < n; ++a)
+  {
+    const TileBox& box = plan.boxes[a];
+    const double from = box.min.x () - reach - widest;
+    const double slack = 1e-9 * (std::abs (from) + widest + reach); // rounding of the widths: compare a few more
+    auto b = std::lower_bound (order.begin (), order.end (), from - slack,
+                               [&] (std::uint32_t i, double v) { return min_x (i) < v; });
+    for (; b != order.end () && min_x (*b) <= box.max.x () + reach + slack; ++b)
+      if (*b != a && boxDistance (box, plan.boxes[*b]) <= reach)
+        plan.neighbours[a].push_back (*b);
+    std::sort (plan.neighbours[a].begin (), plan.neighbours[a].end ());
+  }
 }
 
 namespace {

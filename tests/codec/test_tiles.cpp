@@ -117,6 +117,40 @@ TEST (Tiling, EveryTileNamesTheSameOwnerForEveryPlaceWithinItsHalo)
   }
 }
 
+TEST (Tiling, NeighboursAreExactlyTheBoxesWithinTwoHalos)
+{
+  // Boxes of a budget plan (uneven widths) and random boxes of every width, some far apart.
+  const auto cloud = wavyPlane (10.0, 0.2);
+  TilingOptions options;
+  options.tile_points = 300;
+  TilePlan budget, random;
+  std::string error;
+  ASSERT_TRUE (planTiles (cloud, options, budget, error)) << error;
+  std::mt19937 rng (11);
+  std::uniform_real_distribution<double> place (-50.0, 50.0), width (0.0, 8.0);
+  for (int k = 0; k < 300; ++k)
+  {
+    const Eigen::Vector2d lo (place (rng), place (rng));
+    random.boxes.push_back (TileBox{lo, lo + Eigen::Vector2d (width (rng), width (rng))});
+  }
+  random.halo = 1.5;
+  linkNeighbours (random);
+  for (const TilePlan* plan : {&budget, &random})
+    for (std::uint32_t a = 0; a < plan->boxes.size (); ++a)
+    {
+      std::vector<std::uint32_t> expected;
+      for (std::uint32_t b = 0; b < plan->boxes.size (); ++b)
+      {
+        const TileBox &p = plan->boxes[a], &q = plan->boxes[b];
+        const double dx = std::max ({0.0, p.min.x () - q.max.x (), q.min.x () - p.max.x ()});
+        const double dy = std::max ({0.0, p.min.y () - q.max.y (), q.min.y () - p.max.y ()});
+        if (a != b && std::hypot (dx, dy) <= 2.0 * plan->halo)
+          expected.push_back (b);
+      }
+      ASSERT_EQ (plan->neighbours[a], expected) << "tile " << a;
+    }
+}
+
 TEST (Tiling, BadOptionsAreRefused)
 {
   const auto cloud = wavyPlane (1.0, 0.1);
