@@ -92,3 +92,9 @@ add_executable(fuzz_decoder fuzz_decoder.cpp)
 target_compile_options(fuzz_decoder PRIVATE ${PCL_PPSS_FUZZ_FLAGS})
 target_link_options(fuzz_decoder PRIVATE ${PCL_PPSS_FUZZ_FLAGS})
 target_link_libraries(fuzz_decoder PRIVATE pcl_ppss_fuzzlib)
+
+# The tiled container's reader (fuzz_container.cpp): scripts/fuzz_decoder.sh runs it after the decoder.
+add_executable(fuzz_container fuzz_container.cpp)
+target_compile_options(fuzz_container PRIVATE ${PCL_PPSS_FUZZ_FLAGS})
+target_link_options(fuzz_container PRIVATE ${PCL_PPSS_FUZZ_FLAGS})
+target_link_libraries(fuzz_container PRIVATE pcl_ppss_fuzzlib)

@@ -56,8 +56,9 @@ if [[ "${PPSS_RUN_SANITIZERS:-1}" == "1" ]]; then
   echo "[run_tests] sanitizer suite took $(( $(date +%s) - san_start )) s"
 fi
 
-# The decoder's fuzz target, for a bounded time (scripts/fuzz_decoder.sh; longer runs: see fuzz/README.md).
-echo "[run_tests] decoder fuzzing (60 s)"
+# The decoder's fuzz target, then the container reader's, for a bounded time (scripts/fuzz_decoder.sh;
+# longer runs: see fuzz/README.md).
+echo "[run_tests] decoder and container-reader fuzzing (60 s + 15 s)"
 if bash scripts/fuzz_decoder.sh 60; then
   passed=$(( passed + 1 ))
 else

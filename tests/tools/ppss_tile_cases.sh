@@ -83,6 +83,27 @@ def extract(path, tile, out):
     _, offset, size, _, _ = tiles[int(tile)]
     open(out, 'wb').write(open(path, 'rb').read()[offset:offset + size])
 
+def version_one(src, dst):
+    """The container src rewritten as version 1 (docs/FORMAT.md): one index of whole entries (the
+    box first, the level count before the levels, no entry CRC) under one CRC, the streams after it."""
+    import zlib
+    blob = open(src, 'rb').read()
+    tiles = index(src)[0]
+    pos = 104 + struct.unpack_from('<Q', blob, 12)[0]
+    entries = b''
+    body = 4 + sum(81 + 24 * len(prefixes) for _, _, _, prefixes, _ in tiles)
+    shift = 104 + body - tiles[0][1]
+    for box, offset, size, prefixes, entry in tiles:
+        z0, z1, own, halo_points = struct.unpack_from('<2d2Q', blob, pos)
+        entries += struct.pack('<6d4QB', *box[:4], z0, z1, own, halo_points, offset + shift, size, len(prefixes))
+        entries += blob[pos + 48:pos + entry - 4]
+        pos += entry
+    entries += struct.pack('<I', zlib.crc32(entries))
+    header = bytearray(blob[:104])
+    struct.pack_into('<HHIQ', header, 4, 1, 0, len(tiles), len(entries))
+    struct.pack_into('<I', header, 100, zlib.crc32(bytes(header[:100])))
+    open(dst, 'wb').write(bytes(header) + entries + blob[tiles[0][1]:])
+
 def owns_part(boxes, halo, t, x0, y0, x1, y1):
     """docs/FORMAT.md, "Reading": whether tile t owns a place of the region within its halo. The
     boxes' edges cut the region into parts that lie inside or outside each box; a place stands for
@@ -203,6 +224,13 @@ case "$CASE" in
     expect_success
     grep -q 'format version 5' "$LOG/stdout" || fail "a tile's stream is not format 5"
     grep -q 'refine region .* within 2 rho' "$LOG/stdout" || fail "ppss_info does not show the tile's refine region"
+    # A version-1 container (the same tiles, one index of whole entries) decodes to the same points.
+    py version_one "$OUT/p.ppsst" "$OUT/v1.ppsst"
+    tool "$DECODE" "$OUT/v1.ppsst" "$OUT/v1.pcd"
+    cmp "$OUT/v1.pcd" "$OUT/all.pcd" >&2 || fail "the version-1 container decodes to other points"
+    run "$INFO" "$OUT/v1.ppsst"
+    expect_success
+    grep -q 'tiled ppss container, version 1' "$LOG/stdout" || fail "ppss_info does not read version 1"
     tool "$DECODE" "$OUT/p.ppsst" "$OUT/l0.pcd" -level 0
     py summary "$OUT/l0.pcd"
     [ "$(info max_level)" = 0 ] || fail "-level 0 decoded level $(info max_level)"
