@@ -626,6 +626,38 @@ sampleBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const Enco
   return true;
 }
 
+/** \brief rho_0 of the encoder's schedule: the option, or default_rho0_over_spacing x R's spacing. */
+double
+firstInterval (const EncoderOptions& options, double spacing)
+{
+  return options.sampling_interval > 0.0 ? options.sampling_interval : default_rho0_over_spacing * spacing;
+}
+
+/** \brief With a refine region, the base points within its margin x rho_0 of its box in x and y (as
+ * targetWithinRegion, positions relative to \a origin): the first step adds no point beyond, so no
+ * point of the stream lies there; the base points beyond would only be coded to support the fits of
+ * the halo's level points. All of them when fewer than 3 are within. */
+void
+keepBaseWithinRegion (const pcl::PointCloud<pcl::PointXYZ>& cloud, const EncoderOptions& options, double spacing,
+                      const Eigen::Vector3d& origin, std::vector<std::size_t>& base_indices)
+{
+  if (!options.refine_region)
+    return;
+  const RefineRegion& region = *options.refine_region;
+  const double reach = region.margin * firstInterval (options, spacing);
+  const Eigen::Vector2d lo = region.min - origin.head<2> (), hi = region.max - origin.head<2> ();
+  std::vector<std::size_t> kept;
+  kept.reserve (base_indices.size ());
+  for (const auto index : base_indices)
+  {
+    const Eigen::Vector2d p (cloud[index].x, cloud[index].y);
+    if ((lo - p).maxCoeff () <= reach && (p - hi).maxCoeff () <= reach)
+      kept.push_back (index);
+  }
+  if (kept.size () >= 3)
+    base_indices.swap (kept);
+}
+
 /** \brief The base set's grid cells, and in \a base its decoded form (the only one used from here on). */
 bool
 quantizeBaseSet (const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<std::size_t>& base_indices,
@@ -661,7 +693,7 @@ fixSchedule (const pcl::PointCloud<pcl::PointXYZ>& base, const mls::CellGrid* re
 {
   const double h0 = options.gaussian_width > 0.0 ? options.gaussian_width
                                                  : mls::default_h_over_spacing * mls::estimatePointSpacing (base);
-  const double rho0 = options.sampling_interval > 0.0 ? options.sampling_interval : default_rho0_over_spacing * spacing;
+  const double rho0 = firstInterval (options, spacing);
   int levels = options.levels;
   if (local)
   {
@@ -1208,8 +1240,10 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   std::vector<std::size_t> base_indices;
   std::vector<std::uint64_t> cells;
   pcl::PointCloud<pcl::PointXYZ>::Ptr base;
-  if (!sampleBaseSet (cloud, options, spacing, base_indices, error) ||
-      !quantizeBaseSet (*cloud, base_indices, origin, header, cells, base, error))
+  if (!sampleBaseSet (cloud, options, spacing, base_indices, error))
+    return false;
+  keepBaseWithinRegion (*cloud, options, spacing, origin, base_indices);
+  if (!quantizeBaseSet (*cloud, base_indices, origin, header, cells, base, error))
     return false;
   SpacingCodes spacing_codes;
   refine::SpacingMap spacing_map;

@@ -366,6 +366,34 @@ TEST (TileContainer, ARefineRegionAddsLevelsOnlyNearItsBox)
   EXPECT_FALSE (encodePointSet (cloud, options, stream, within, statistics, error));
 }
 
+TEST (TileContainer, ARefineRegionKeepsTheBaseSetWithinTheFirstStepsMargin)
+{
+  // The base set stops where the first step stops adding points (margin x rho_0, with the grid's
+  // rounding), and still reaches past the box: the plain stream's base set goes on beyond.
+  const auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> (wavyPlane (2.0, 0.02));
+  EncoderOptions options;
+  std::vector<std::uint8_t> plain, regional;
+  refine::Hierarchy everywhere, within;
+  CodecStatistics statistics;
+  std::string error;
+  ASSERT_TRUE (encodePointSet (cloud, options, plain, everywhere, statistics, error)) << error;
+  const Eigen::Vector2d lo (0.0, 0.0), hi (1.0, 2.0);
+  options.refine_region = RefineRegion{lo, hi, 2.0};
+  ASSERT_TRUE (encodePointSet (cloud, options, regional, within, statistics, error)) << error;
+  const double rho0 = statistics.levels.front ().rho;
+  const auto base_beyond = [&] (const refine::Hierarchy& h, double margin) {
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < h.prefixSize (0); ++k)
+      n += h.points[k].x - hi.x () > margin;
+    return n;
+  };
+  const double rounding = statistics.grid_step;
+  EXPECT_EQ (base_beyond (within, 2.0 * rho0 + rounding), 0u);
+  EXPECT_GT (base_beyond (within, 0.0), 0u) << "no base point past the box's border";
+  EXPECT_GT (base_beyond (everywhere, 2.0 * rho0 + rounding), 100u) << "the plain stream's base set goes on";
+  EXPECT_LT (statistics.base_points, everywhere.prefixSize (0));
+}
+
 TEST (TileContainer, ExtentIsTheBoxOfTheFinitePointsWholeOrInChunks)
 {
   const auto cloud = wavyPlane (4.0, 0.1, 5);

@@ -49,9 +49,9 @@ struct TilingOptions
  * points cost bits (docs/DESIGN.md 5.2), so this keeps a margin and no more. */
 constexpr double halo_over_spacing = 8.0;
 /** \brief The refine region of a tile's stream (EncoderOptions::refine_region): its own box, widened
- * at each step by this x the step's rho. The halo's points beyond it are in the base set and the
- * coarse levels only, where the fits near the border need them, so they are not coded again at the
- * fine levels. */
+ * at each step by this x the step's rho. The fine levels, which hold most of the points, stop at the
+ * margin; the base set keeps only its points within this x rho_0 (where the first step adds points),
+ * so that no point of the stream lies farther; the halo's points beyond are R only, for the fits. */
 constexpr double region_margin_over_rho = 2.0;
 
 /** \brief The tiles of a cloud: their boxes (tiles without points left out), in order of their lower
