@@ -223,7 +223,7 @@ case "$CASE" in
     run "$INFO" "$OUT/t4.ppss"
     expect_success
     grep -q 'format version 5' "$LOG/stdout" || fail "a tile's stream is not format 5"
-    grep -q 'refine region .* within 2 rho' "$LOG/stdout" || fail "ppss_info does not show the tile's refine region"
+    grep -q 'refine region .* within 1.5 rho' "$LOG/stdout" || fail "ppss_info does not show the tile's refine region"
     # A version-1 container (the same tiles, one index of whole entries) decodes to the same points.
     py version_one "$OUT/p.ppsst" "$OUT/v1.ppsst"
     tool "$DECODE" "$OUT/v1.ppsst" "$OUT/v1.pcd"

@@ -51,8 +51,11 @@ constexpr double halo_over_spacing = 8.0;
 /** \brief The refine region of a tile's stream (EncoderOptions::refine_region): its own box, widened
  * at each step by this x the step's rho. The fine levels, which hold most of the points, stop at the
  * margin; the base set keeps only its points within this x rho_0 (where the first step adds points),
- * so that no point of the stream lies farther; the halo's points beyond are R only, for the fits. */
-constexpr double region_margin_over_rho = 2.0;
+ * so that no point of the stream lies farther; the halo's points beyond are R only, for the fits.
+ * About the width of the next step's fits: h_{i+1} = h_i / 2 = 1.4 rho_i with the default schedule
+ * (h_0 = 2 base spacings, rho_0 = 3.2 spacings of R: 1.38 on the horse, 1.40 on the LiDAR tile), so
+ * that step i's points reach one such width past the box. The seam test holds down to 1. */
+constexpr double region_margin_over_rho = 1.5;
 
 /** \brief The tiles of a cloud: their boxes (tiles without points left out), in order of their lower
  * corner (y, then x), with each tile's neighbours (the tiles whose boxes lie within 2 halo of it). */
