@@ -14,6 +14,8 @@
  * not overlap, prefixes of the size their entry gives; a broken promise aborts with
  * "fuzz_container: check failed". The tiles' streams are the decoder's target (fuzz_decoder.cpp).
  */
+#include "fuzz_check.h"
+
 #include <pcl_ppss/codec/container_reader.h>
 #include <pcl_ppss/codec/detail/byte_io.h>
 
@@ -28,20 +30,8 @@ namespace {
 
 using namespace pcl_ppss::codec;
 
-[[noreturn]] void
-checkFailed (const char* condition, int line)
-{
-  std::fprintf (stderr, "fuzz_container: check failed (fuzz_container.cpp:%d): %s\n", line, condition);
-  std::fflush (stderr);
-  std::abort ();
-}
-
-#define FUZZ_CHECK(condition)                                                                                          \
-  do                                                                                                                   \
-  {                                                                                                                    \
-    if (!(condition))                                                                                                  \
-      checkFailed (#condition, __LINE__);                                                                              \
-  } while (false)
+/** \brief The name FUZZ_CHECK reports (fuzz_check.h). */
+constexpr char fuzz_target_name[] = "fuzz_container";
 
 std::uint64_t
 load (const std::vector<std::uint8_t>& s, std::size_t at, int bytes)

@@ -16,6 +16,8 @@
  * stream respects max_points, a decoded octree round-trips through the encoder, ...); a broken promise
  * aborts with "fuzz_decoder: check failed".
  */
+#include "fuzz_check.h"
+
 #include <pcl_ppss/codec/base_set_coder.h>
 #include <pcl_ppss/codec/detail/byte_io.h>
 #include <pcl_ppss/codec/detail/range_coder.h>
@@ -40,20 +42,8 @@ namespace {
 using namespace pcl_ppss::codec;
 using namespace pcl_ppss::codec::detail;
 
-[[noreturn]] void
-checkFailed (const char* condition, int line)
-{
-  std::fprintf (stderr, "fuzz_decoder: check failed (fuzz_decoder.cpp:%d): %s\n", line, condition);
-  std::fflush (stderr);
-  std::abort ();
-}
-
-#define FUZZ_CHECK(condition)                                                                                          \
-  do                                                                                                                   \
-  {                                                                                                                    \
-    if (!(condition))                                                                                                  \
-      checkFailed (#condition, __LINE__);                                                                              \
-  } while (false)
+/** \brief The name FUZZ_CHECK reports (fuzz_check.h). */
+constexpr char fuzz_target_name[] = "fuzz_decoder";
 
 /** \brief FUZZ_DECODER_VERBOSE set (to anything): each target prints its outcome to stderr (for
  * reproducing a report, and for checking that the seeds decode). */
