@@ -315,6 +315,30 @@ pointsWithin (const refine::Hierarchy& h, const Eigen::Vector2d& lo, const Eigen
   return n;
 }
 
+/** The wavy plane of the refine-region tests, coded plainly and with its left half as the refine
+ * region (margin 2 rho). */
+struct LeftHalfRegion
+{
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> (wavyPlane (2.0, 0.02));
+  Eigen::Vector2d lo = Eigen::Vector2d (0.0, 0.0), hi = Eigen::Vector2d (1.0, 2.0);
+  EncoderOptions options; ///< the defaults, with the region once coded
+  std::vector<std::uint8_t> regional;
+  refine::Hierarchy everywhere, within; ///< the encoders' reconstructions, without and with the region
+  CodecStatistics statistics;           ///< of the regional stream
+};
+
+/** Codes \a e's plane without and then with its region. */
+bool
+encodeLeftHalf (LeftHalfRegion& e, std::string& error)
+{
+  std::vector<std::uint8_t> plain;
+  CodecStatistics plain_statistics;
+  if (!encodePointSet (e.cloud, e.options, plain, e.everywhere, plain_statistics, error))
+    return false;
+  e.options.refine_region = RefineRegion{e.lo, e.hi, 2.0};
+  return encodePointSet (e.cloud, e.options, e.regional, e.within, e.statistics, error);
+}
+
 } // namespace
 
 TEST (TileContainer, ARefineRegionAddsLevelsOnlyNearItsBox)
@@ -322,76 +346,62 @@ TEST (TileContainer, ARefineRegionAddsLevelsOnlyNearItsBox)
   // The left half of a wavy plane as the region, margin 2 rho: no level point beyond 2 rho of the step
   // that added it (with a float's rounding), the same points as without the region well inside it,
   // fewer points in all, and the decoder repeats the encoder's reconstruction exactly.
-  const auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> (wavyPlane (2.0, 0.02));
-  EncoderOptions options;
-  std::vector<std::uint8_t> plain, regional;
-  refine::Hierarchy everywhere, within;
-  CodecStatistics statistics;
+  LeftHalfRegion e;
   std::string error;
-  ASSERT_TRUE (encodePointSet (cloud, options, plain, everywhere, statistics, error)) << error;
-  const Eigen::Vector2d lo (0.0, 0.0), hi (1.0, 2.0);
-  options.refine_region = RefineRegion{lo, hi, 2.0};
-  ASSERT_TRUE (encodePointSet (cloud, options, regional, within, statistics, error)) << error;
+  ASSERT_TRUE (encodeLeftHalf (e, error)) << error;
   StreamHeader header;
   std::size_t header_bytes = 0;
-  ASSERT_EQ (detail::readHeader (regional.data (), regional.size (), header, header_bytes, error),
+  ASSERT_EQ (detail::readHeader (e.regional.data (), e.regional.size (), header, header_bytes, error),
              detail::ReadStatus::Ok);
   ASSERT_TRUE (header.hasRefineRegion ());
   ASSERT_GE (header.schedule.size (), 2u);
   std::vector<double> margins;
   for (const auto& level : header.schedule)
     margins.push_back (2.0 * level.rho + 1e-6);
-  for (const std::size_t n : pointsBeyond (within, lo, hi, margins))
+  for (const std::size_t n : pointsBeyond (e.within, e.lo, e.hi, margins))
     EXPECT_EQ (n, 0u);
-  EXPECT_GT (pointsBeyond (everywhere, lo, hi, margins).back (), 1000u) << "the plain stream refines there";
+  EXPECT_GT (pointsBeyond (e.everywhere, e.lo, e.hi, margins).back (), 1000u) << "the plain stream refines there";
   const Eigen::Vector2d inner_lo (0.0, 0.0), inner_hi (1.0 - 2.0 * header.schedule.front ().rho, 2.0);
-  const double inside_plain = double (pointsWithin (everywhere, inner_lo, inner_hi));
-  EXPECT_NEAR (double (pointsWithin (within, inner_lo, inner_hi)), inside_plain, 0.01 * inside_plain);
-  EXPECT_LT (within.points.size (), 0.7 * everywhere.points.size ());
+  const double inside_plain = double (pointsWithin (e.everywhere, inner_lo, inner_hi));
+  EXPECT_NEAR (double (pointsWithin (e.within, inner_lo, inner_hi)), inside_plain, 0.01 * inside_plain);
+  EXPECT_LT (e.within.points.size (), 0.7 * e.everywhere.points.size ());
   refine::Hierarchy decoded;
-  ASSERT_TRUE (decodePointSet (regional.data (), regional.size (), DecoderOptions (), decoded, statistics, error))
+  ASSERT_TRUE (decodePointSet (e.regional.data (), e.regional.size (), DecoderOptions (), decoded, e.statistics, error))
     << error;
-  ASSERT_EQ (decoded.points.size (), within.points.size ());
+  ASSERT_EQ (decoded.points.size (), e.within.points.size ());
   EXPECT_EQ (
-    std::memcmp (decoded.points.data (), within.points.data (), decoded.points.size () * sizeof (pcl::PointXYZ)), 0);
+    std::memcmp (decoded.points.data (), e.within.points.data (), decoded.points.size () * sizeof (pcl::PointXYZ)), 0);
   // Refused: an empty box, a margin beyond 64 rho, the uniform schedule.
   std::vector<std::uint8_t> stream;
-  options.refine_region = RefineRegion{hi, lo, 2.0};
-  EXPECT_FALSE (encodePointSet (cloud, options, stream, within, statistics, error));
+  e.options.refine_region = RefineRegion{e.hi, e.lo, 2.0};
+  EXPECT_FALSE (encodePointSet (e.cloud, e.options, stream, e.within, e.statistics, error));
   EXPECT_NE (error.find ("refine region"), std::string::npos) << error;
-  options.refine_region = RefineRegion{lo, hi, 65.0};
-  EXPECT_FALSE (encodePointSet (cloud, options, stream, within, statistics, error));
-  options.refine_region = RefineRegion{lo, hi, 2.0};
-  options.schedule = LevelSchedule::Uniform;
-  EXPECT_FALSE (encodePointSet (cloud, options, stream, within, statistics, error));
+  e.options.refine_region = RefineRegion{e.lo, e.hi, 65.0};
+  EXPECT_FALSE (encodePointSet (e.cloud, e.options, stream, e.within, e.statistics, error));
+  e.options.refine_region = RefineRegion{e.lo, e.hi, 2.0};
+  e.options.schedule = LevelSchedule::Uniform;
+  EXPECT_FALSE (encodePointSet (e.cloud, e.options, stream, e.within, e.statistics, error));
 }
 
 TEST (TileContainer, ARefineRegionKeepsTheBaseSetWithinTheFirstStepsMargin)
 {
   // The base set stops where the first step stops adding points (margin x rho_0, with the grid's
   // rounding), and still reaches past the box: the plain stream's base set goes on beyond.
-  const auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> (wavyPlane (2.0, 0.02));
-  EncoderOptions options;
-  std::vector<std::uint8_t> plain, regional;
-  refine::Hierarchy everywhere, within;
-  CodecStatistics statistics;
+  LeftHalfRegion e;
   std::string error;
-  ASSERT_TRUE (encodePointSet (cloud, options, plain, everywhere, statistics, error)) << error;
-  const Eigen::Vector2d lo (0.0, 0.0), hi (1.0, 2.0);
-  options.refine_region = RefineRegion{lo, hi, 2.0};
-  ASSERT_TRUE (encodePointSet (cloud, options, regional, within, statistics, error)) << error;
-  const double rho0 = statistics.levels.front ().rho;
+  ASSERT_TRUE (encodeLeftHalf (e, error)) << error;
+  const double rho0 = e.statistics.levels.front ().rho;
   const auto base_beyond = [&] (const refine::Hierarchy& h, double margin) {
     std::size_t n = 0;
     for (std::size_t k = 0; k < h.prefixSize (0); ++k)
-      n += h.points[k].x - hi.x () > margin;
+      n += h.points[k].x - e.hi.x () > margin;
     return n;
   };
-  const double rounding = statistics.grid_step;
-  EXPECT_EQ (base_beyond (within, 2.0 * rho0 + rounding), 0u);
-  EXPECT_GT (base_beyond (within, 0.0), 0u) << "no base point past the box's border";
-  EXPECT_GT (base_beyond (everywhere, 2.0 * rho0 + rounding), 100u) << "the plain stream's base set goes on";
-  EXPECT_LT (statistics.base_points, everywhere.prefixSize (0));
+  const double rounding = e.statistics.grid_step;
+  EXPECT_EQ (base_beyond (e.within, 2.0 * rho0 + rounding), 0u);
+  EXPECT_GT (base_beyond (e.within, 0.0), 0u) << "no base point past the box's border";
+  EXPECT_GT (base_beyond (e.everywhere, 2.0 * rho0 + rounding), 100u) << "the plain stream's base set goes on";
+  EXPECT_LT (e.statistics.base_points, e.everywhere.prefixSize (0));
 }
 
 TEST (TileContainer, ExtentIsTheBoxOfTheFinitePointsWholeOrInChunks)
