@@ -121,10 +121,9 @@ levelOf (pcl_ppss::codec::ContainerReader& reader, std::uint32_t t, const Decode
   const double dy = std::max ({0.0, tile.box.min.y () - o.eye[1], o.eye[1] - tile.box.max.y ()});
   const double dz = std::max ({0.0, tile.z_min - o.eye[2], o.eye[2] - tile.z_max});
   const double wanted = o.view_angle * std::sqrt (dx * dx + dy * dy + dz * dz);
-  level = last;
-  for (int k = 0; k < last && level == last; ++k)
-    if (tile.levels[static_cast<std::size_t> (k)].spacing <= wanted)
-      level = k;
+  level = 0;
+  while (level < last && tile.levels[static_cast<std::size_t> (level)].spacing > wanted)
+    ++level;
   return true;
 }
 
