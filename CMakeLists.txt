@@ -59,6 +59,7 @@ add_library(pcl_ppss
   src/refine/surface_geometry.cpp
   src/refine/target_spacing.cpp
   src/refine/spacing_map.cpp
+  src/refine/coverage.cpp
   src/refine/band_filter.cpp
   src/refine/adaptive_refinement.cpp
   src/refine/base_selection.cpp

@@ -43,6 +43,8 @@ printHelp (const char* name)
               "  -base_width h   Gaussian width h of the base-set sampler (default %.1f x IN's point\n"
               "                  spacing; old name -radius)\n"
               "  -rho r          rho_0, the first level's sampling interval (default %.1f x IN's spacing)\n"
+              "                  Derived ones are made up to 2/3 octave finer while the decoded levels\n"
+              "                  fall short of IN's points or leave holes (base_scale; docs/DESIGN.md)\n"
               "  -order m        degree of the local polynomials, 1..4 (default 2)\n"
               "  -contexts c     entropy-coder contexts: neighbourhood (default) or level (one model per\n"
               "                  level, as in the paper)\n"
@@ -61,7 +63,7 @@ printHelp (const char* name)
               "  mean_bits_per_displacement bits_per_input_point bits_per_output_point error_bound\n"
               "  error_bound_abs base_error_abs displacement_step schedule spacing_bytes reference_width\n"
               "  relative_noise rho0 width0 attribute (color, intensity or none) attribute_bytes\n"
-              "  attribute_bits_per_input_point color_error intensity_error encode_seconds\n"
+              "  attribute_bits_per_input_point color_error intensity_error base_scale encode_seconds\n"
               "Fields of IN other than x, y, z and the coded attribute are dropped, with a note on stderr.\n",
               name, pcl_ppss::codec::default_base_width_over_spacing, pcl_ppss::codec::default_rho0_over_spacing,
               pcl_ppss::PPSSCodec<pcl::PointXYZRGBA> ().getLumaError (),
@@ -299,7 +301,7 @@ printReport (const EncodeSettings& o, const std::string& bytes, const pcl_ppss::
     "bits_per_input_point=%.4f bits_per_output_point=%.4f error_bound=%g error_bound_abs=%.9g "
     "base_error_abs=%.9g displacement_step=%.9g schedule=%s spacing_bytes=%zu reference_width=%.9g relative_noise=%.4f "
     "rho0=%.9g width0=%.9g attribute=%s attribute_bytes=%zu attribute_bits_per_input_point=%.4f color_error=%u,%u "
-    "intensity_error=%g encode_seconds=%.3f\n",
+    "intensity_error=%g base_scale=%.4g encode_seconds=%.3f\n",
     s.input_points, s.output_points, s.total_bytes, s.header_bytes, s.base_points, s.base_bytes, s.levels.size (),
     joined (s, [] (const auto& l) { return std::to_string (l.points); }).c_str (),
     joined (s, [] (const auto& l) { return std::to_string (l.bytes); }).c_str (),
@@ -314,7 +316,7 @@ printReport (const EncodeSettings& o, const std::string& bytes, const pcl_ppss::
     s.base_guaranteed_error, s.displacement_step, s.local_schedule ? "local" : "uniform", s.spacing_bytes,
     s.reference_width, s.relative_noise, s.levels.empty () ? 0.0 : s.levels.front ().rho,
     s.levels.empty () ? 0.0 : s.levels.front ().h, pcl_ppss::tools::attributeKindName (kind), s.attribute_bytes,
-    attribute_bits, header.luma_error, header.chroma_error, header.intensity_error, s.seconds);
+    attribute_bits, header.luma_error, header.chroma_error, header.intensity_error, s.base_scale, s.seconds);
 }
 
 } // namespace

@@ -65,6 +65,10 @@ public:
   /** \brief rho_0; 0 (default): codec::default_rho0_over_spacing x spacing(R). */
   void setSamplingInterval (double rho0) { encoder_.sampling_interval = rho0; }
   double getSamplingInterval () const { return encoder_.sampling_interval; }
+  /** \brief The derived base width and rho_0 x \a scale; 0 (default): chosen by the encoder
+   * (codec::EncoderOptions::base_scale). */
+  void setBaseScale (double scale) { encoder_.base_scale = scale; }
+  double getBaseScale () const { return encoder_.base_scale; }
   /** \brief h_0; 0 (default): twice the decoded base set's spacing. */
   void setGaussianWidth (double h0) { encoder_.gaussian_width = h0; }
   double getGaussianWidth () const { return encoder_.gaussian_width; }

@@ -6,6 +6,7 @@
 #include <pcl_ppss/codec/displacement_predictor.h>
 #include <pcl_ppss/codec/spacing_coder.h>
 #include <pcl_ppss/codec/stream_codec.h>
+#include <pcl_ppss/refine/coverage.h>
 #include <pcl_ppss/mls/mls_projection.h>
 #include <pcl_ppss/mls/point_spacing.h>
 #include <pcl_ppss/refine/adaptive_refinement.h>
@@ -540,6 +541,8 @@ checkEncoderInput (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, co
            std::to_string (options.error_bound);
   if (options.levels < -1 || options.levels > static_cast<int> (max_stream_levels))
     return "the number of levels must be in 0.." + std::to_string (max_stream_levels) + " (or -1: derived)";
+  if (!(std::isfinite (options.base_scale) && options.base_scale >= 0.0 && options.base_scale <= 16.0))
+    return "the base scale must be in (0, 16] (or 0: chosen by the encoder)";
   if (const auto& r = options.refine_region)
   {
     if (options.schedule != LevelSchedule::Local || options.kernel != mls::WeightKernel::Compact)
@@ -598,13 +601,21 @@ startHeader (const pcl::PointCloud<pcl::PointXYZ>& reference, const EncoderOptio
   return true;
 }
 
+/** \brief EncoderOptions::base_scale as one encoding uses it: 1 when the encoder chooses. */
+double
+baseScaleOf (const EncoderOptions& options)
+{
+  return options.base_scale > 0.0 ? options.base_scale : 1.0;
+}
+
 /** \brief The indices of R's base set (refine::selectBaseSet), in increasing order. */
 bool
 sampleBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const EncoderOptions& options, double spacing,
                std::vector<std::size_t>& base_indices, std::string& error)
 {
   refine::BaseSelectionOptions sampler;
-  sampler.h = options.base_width > 0.0 ? options.base_width : default_base_width_over_spacing * spacing;
+  sampler.h =
+    options.base_width > 0.0 ? options.base_width : default_base_width_over_spacing * spacing * baseScaleOf (options);
   sampler.max_normal_deviation = options.max_normal_deviation;
   sampler.seed = options.seed;
   sampler.cutoff = options.cutoff;
@@ -630,7 +641,8 @@ sampleBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const Enco
 double
 firstInterval (const EncoderOptions& options, double spacing)
 {
-  return options.sampling_interval > 0.0 ? options.sampling_interval : default_rho0_over_spacing * spacing;
+  return options.sampling_interval > 0.0 ? options.sampling_interval
+                                         : default_rho0_over_spacing * spacing * baseScaleOf (options);
 }
 
 /** \brief With a refine region, the base points within its margin x rho_0 of its box in x and y (as
@@ -1202,10 +1214,13 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   return encodePointSet (reference, options, stream, reconstruction, attributes, statistics, error);
 }
 
+namespace {
+
+/** \brief One encoding at the base scale of \a options (encodePointSet). */
 bool
-encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
-                std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction,
-                DecodedAttributes& reconstruction_attributes, CodecStatistics& statistics, std::string& error)
+encodeAtScale (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
+               std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction,
+               DecodedAttributes& reconstruction_attributes, CodecStatistics& statistics, std::string& error)
 {
   const auto start = Clock::now ();
   stream.clear ();
@@ -1265,6 +1280,50 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   describeHeader (header, statistics);
   statistics.total_bytes = stream.size ();
   finishRates (statistics);
+  statistics.base_scale = baseScaleOf (options);
+  statistics.seconds = secondsSince (start);
+  return true;
+}
+
+/** \brief The encoder chooses the base scale (EncoderOptions::base_scale): the local schedule with
+ * its derived levels, no refine region, and a derived base width or rho_0. */
+bool
+choosesBaseScale (const EncoderOptions& options)
+{
+  return options.base_scale == 0.0 && options.schedule == LevelSchedule::Local &&
+         options.kernel == mls::WeightKernel::Compact && options.levels < 0 && !options.refine_region &&
+         (options.base_width == 0.0 || options.sampling_interval == 0.0);
+}
+
+/** \brief The reconstruction falls short of R (least_point_ratio, most_hole_share). */
+bool
+fallsShort (const pcl::PointCloud<pcl::PointXYZ>& reference, const refine::Hierarchy& reconstruction)
+{
+  const double spacing = mls::estimatePointSpacing (reference);
+  const refine::Coverage coverage = refine::measureCoverage (reference, reconstruction.points, spacing);
+  return coverage.point_ratio < least_point_ratio || coverage.hole_share > most_hole_share;
+}
+
+} // namespace
+
+bool
+encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
+                std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction,
+                DecodedAttributes& reconstruction_attributes, CodecStatistics& statistics, std::string& error)
+{
+  const auto start = Clock::now ();
+  if (!choosesBaseScale (options))
+    return encodeAtScale (reference, options, stream, reconstruction, reconstruction_attributes, statistics, error);
+  EncoderOptions at_scale = options;
+  at_scale.base_scale = 1.0;
+  for (int step = 0;; ++step)
+  {
+    if (!encodeAtScale (reference, at_scale, stream, reconstruction, reconstruction_attributes, statistics, error))
+      return false;
+    if (step == max_base_scale_steps || !fallsShort (*reference, reconstruction))
+      break;
+    at_scale.base_scale *= std::exp2 (-1.0 / 3.0);
+  }
   statistics.seconds = secondsSince (start);
   return true;
 }

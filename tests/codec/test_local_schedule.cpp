@@ -3,16 +3,22 @@
 // clouds whose density falls 10x across them. A uniform schedule ends at one density everywhere and
 // fails the same checks (asserted, so that the checks can fail).
 #include <pcl_ppss/codec/spacing_coder.h>
+#include <pcl_ppss/codec/stream_codec.h>
 #include <pcl_ppss/point_spacing.h>
 #include <pcl_ppss/ppss_codec.h>
+#include <pcl_ppss/refine/coverage.h>
 #include <pcl_ppss/refine/spacing_map.h>
 
+#include "test_data.h"
+
+#include <pcl/common/common.h>
 #include <pcl/kdtree/kdtree_flann.h>
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -306,5 +312,138 @@ TEST (ReferenceWidth, NoiseWidensRsNarrowestFit)
   {
     EXPECT_GE (codec::referenceWidthFor (e * s, s, 0.4), codec::referenceWidthFor (e * s, s, 0.05));
     EXPECT_LE (codec::referenceWidthFor (e * s, s, 0.4), codec::narrowestReferenceWidth (0.4) * s + 1e-15);
+  }
+}
+
+namespace {
+
+/** A jittered grid of step \a step over [0, 1]^2 at z = 0. Seeded. */
+Cloud
+jitteredSquare (double step)
+{
+  std::mt19937_64 rng (5);
+  std::uniform_real_distribution<double> unit (-0.3, 0.3);
+  Cloud cloud;
+  for (double x = 0.0; x <= 1.0; x += step)
+    for (double y = 0.0; y <= 1.0; y += step)
+      cloud.push_back (
+        pcl::PointXYZ (static_cast<float> (x + unit (rng) * step), static_cast<float> (y + unit (rng) * step), 0.0f));
+  return cloud;
+}
+
+std::string
+encodeWithScale (const Cloud& cloud, double scale, codec::CodecStatistics& statistics)
+{
+  PPSSCodec<pcl::PointXYZ> encoder;
+  encoder.setBaseScale (scale);
+  std::ostringstream out;
+  EXPECT_TRUE (encoder.encode (cloud, out)) << encoder.getErrorMessage ();
+  statistics = encoder.getStatistics ();
+  return out.str ();
+}
+
+Cloud
+decodeStream (const std::string& stream)
+{
+  PPSSCodec<pcl::PointXYZ> decoder;
+  std::istringstream in (stream);
+  Cloud decoded;
+  EXPECT_TRUE (decoder.decode (in, decoded)) << decoder.getErrorMessage ();
+  return decoded;
+}
+
+} // namespace
+
+TEST (Coverage, ACloudCoversItselfAndACutDiscIsItsHole)
+{
+  const double step = 0.01;
+  const Cloud square = jitteredSquare (step);
+  const double spacing = estimatePointSpacing (square);
+  const refine::Coverage itself = refine::measureCoverage (square, square, spacing);
+  EXPECT_DOUBLE_EQ (itself.point_ratio, 1.0);
+  EXPECT_EQ (itself.hole_share, 0.0);
+  EXPECT_EQ (itself.measured, square.size ());
+
+  // Without the points within 0.2 of the centre, a point of R is in a hole when it lies within
+  // 0.2 - 1.5 x its spacing of the centre, and not when it lies beyond 0.2.
+  Cloud cut;
+  for (const auto& p : square)
+    if ((p.getVector2fMap () - Eigen::Vector2f (0.5f, 0.5f)).norm () > 0.2f)
+      cut.push_back (p);
+  const refine::Coverage holed = refine::measureCoverage (square, cut, spacing);
+  const double inner = 0.2 - refine::hole_radius_over_spacing * 1.1 * step, outer = 0.2;
+  EXPECT_GT (holed.hole_share, EIGEN_PI * inner * inner * 0.97);
+  EXPECT_LT (holed.hole_share, EIGEN_PI * outer * outer);
+  EXPECT_NEAR (holed.point_ratio, 1.0 - EIGEN_PI * 0.04, 0.01);
+
+  const refine::Coverage none = refine::measureCoverage (square, Cloud (), spacing);
+  EXPECT_EQ (none.point_ratio, 0.0);
+  EXPECT_EQ (none.hole_share, 1.0);
+  // A stride: at most about the samples asked for, every one measured.
+  const refine::Coverage strided = refine::measureCoverage (square, square, spacing, 1000);
+  EXPECT_GE (strided.measured, 1000u);
+  EXPECT_LT (strided.measured, 2000u);
+  EXPECT_EQ (strided.hole_share, 0.0);
+}
+
+TEST (BaseScale, AShortReconstructionIsEncodedAgainFinerUntilItCoversR)
+{
+  // The fandisk's sharp creases leave the default base scale short of its points (asserted: else the
+  // search would not be exercised).
+  const auto fandisk = test::loadCloud ("fandisk.pcd");
+  const double spacing = estimatePointSpacing (*fandisk);
+  codec::CodecStatistics at_one, chosen, again;
+  const std::string one = encodeWithScale (*fandisk, 1.0, at_one);
+  EXPECT_EQ (at_one.base_scale, 1.0);
+  const refine::Coverage short_of_r = refine::measureCoverage (*fandisk, decodeStream (one), spacing);
+  ASSERT_TRUE (short_of_r.point_ratio < codec::least_point_ratio || short_of_r.hole_share > codec::most_hole_share);
+
+  const std::string stream = encodeWithScale (*fandisk, 0.0, chosen);
+  EXPECT_LT (chosen.base_scale, 1.0);
+  EXPECT_GE (chosen.base_scale, std::exp2 (-codec::max_base_scale_steps / 3.0) * 0.999);
+  const refine::Coverage covered = refine::measureCoverage (*fandisk, decodeStream (stream), spacing);
+  EXPECT_GE (covered.point_ratio, codec::least_point_ratio);
+  EXPECT_LE (covered.hole_share, codec::most_hole_share);
+  EXPECT_LT (covered.hole_share, short_of_r.hole_share);
+  // The choice is only the encoder's: the same scale given explicitly gives the same stream.
+  EXPECT_EQ (encodeWithScale (*fandisk, chosen.base_scale, again), stream);
+}
+
+TEST (BaseScale, AReconstructionThatCoversRKeepsTheDefaultScale)
+{
+  const Cloud square = jitteredSquare (0.01);
+  codec::CodecStatistics chosen, at_one;
+  const std::string stream = encodeWithScale (square, 0.0, chosen);
+  EXPECT_EQ (chosen.base_scale, 1.0);
+  EXPECT_EQ (encodeWithScale (square, 1.0, at_one), stream);
+}
+
+TEST (BaseScale, ATilesRefineRegionKeepsTheDefaultScale)
+{
+  // A tile's streams share one schedule with their neighbours (their seams): never rescaled alone.
+  const auto fandisk = test::loadCloud ("fandisk.pcd");
+  codec::EncoderOptions options;
+  Eigen::Vector4f lo, hi;
+  pcl::getMinMax3D (*fandisk, lo, hi);
+  options.refine_region = codec::RefineRegion{lo.head<2> ().cast<double> (), hi.head<2> ().cast<double> (), 1.5};
+  std::vector<std::uint8_t> stream;
+  refine::Hierarchy reconstruction;
+  codec::CodecStatistics statistics;
+  std::string error;
+  ASSERT_TRUE (codec::encodePointSet (fandisk, options, stream, reconstruction, statistics, error)) << error;
+  EXPECT_EQ (statistics.base_scale, 1.0);
+}
+
+TEST (BaseScale, AScaleOutOfRangeIsRefused)
+{
+  const Cloud square = jitteredSquare (0.05);
+  for (const double scale : {-1.0, 17.0, std::numeric_limits<double>::quiet_NaN ()})
+  {
+    PPSSCodec<pcl::PointXYZ> encoder;
+    encoder.setBaseScale (scale);
+    std::ostringstream out;
+    EXPECT_FALSE (encoder.encode (square, out)) << scale;
+    EXPECT_NE (encoder.getErrorMessage ().find ("base scale"), std::string::npos) << encoder.getErrorMessage ();
+    EXPECT_TRUE (out.str ().empty ());
   }
 }

@@ -76,6 +76,15 @@ PCL_PPSS_EXPORT double narrowestReferenceWidth (double noise);
  * dominates and a wider S_R costs fewer bits; log-linear in between. Lowering e never widens it. */
 PCL_PPSS_EXPORT double referenceWidthFor (double error_abs, double spacing, double noise = 0.0);
 
+/** \brief The encoder's own check of its reconstruction (EncoderOptions::base_scale): at least this
+ * share of R's points (the lower end of what the local schedule aims at)... */
+constexpr double least_point_ratio = 0.95;
+/** \brief ... and at most this share of R's points in a hole (refine::hole_radius_over_spacing; an
+ * evenly sampled scan's default encoding has about 0.5-1.2%). */
+constexpr double most_hole_share = 0.02;
+/** \brief At most this many finer base scales are tried, each 2^(-1/3) x the one before. */
+constexpr int max_base_scale_steps = 2;
+
 /** \brief Everything the encoder can be told; zeros derive a value (see each field). */
 struct EncoderOptions
 {
@@ -85,12 +94,19 @@ struct EncoderOptions
    * densest region needs (at most max_stream_levels). */
   int levels = -1;
   LevelSchedule schedule = LevelSchedule::Local; ///< with the Gaussian kernel (format 1): always uniform
-  double base_width = 0.0;            ///< Gaussian width h of the base sampler (Sec. 4.2); 0: 3.4 x spacing(R)
+  double base_width = 0.0; ///< Gaussian width h of the base sampler (Sec. 4.2); 0: 3.4 x spacing(R) x the base scale
   double max_normal_deviation = 0.01; ///< epsilon of the base sampler
   std::uint64_t seed = 0x5eed;        ///< the base sampler's seed
-  double sampling_interval = 0.0;     ///< rho_0; 0: 3.2 x spacing(R)
-  double gaussian_width = 0.0;        ///< h_0; 0: 2 x spacing of the decoded base set
-  double reference_width = 0.0;       ///< h of S_R; 0: referenceWidthFor (e D, R's local spacing, R's noise)
+  double sampling_interval = 0.0;     ///< rho_0; 0: 3.2 x spacing(R) x the base scale
+  /** \brief The derived base width and rho_0 (those left 0 above) are this x their defaults; 0: chosen
+   * by the encoder. With the local schedule, derived levels and no refine region it starts at 1 and,
+   * while its reconstruction falls short of R (refine::measureCoverage: fewer than
+   * least_point_ratio x R's points, or more than most_hole_share of R's points in a hole), encodes
+   * again a third of an octave finer, at most max_base_scale_steps times (where the base set was too
+   * coarse for R's thin or noisy parts; progress then starts again from 0); else 1. */
+  double base_scale = 0.0;
+  double gaussian_width = 0.0;  ///< h_0; 0: 2 x spacing of the decoded base set
+  double reference_width = 0.0; ///< h of S_R; 0: referenceWidthFor (e D, R's local spacing, R's noise)
   int polynomial_order = 2;
   /** \brief The weight of every fit: compact (format 2, the default) or Gaussian (format 1). */
   mls::WeightKernel kernel = mls::WeightKernel::Compact;
@@ -194,6 +210,7 @@ struct CodecStatistics
   double bits_per_input_point = 0.0;
   double bits_per_output_point = 0.0;
   double mean_bits_per_displacement = 0.0; ///< all level chunks' bits / inserted points
+  double base_scale = 1.0;                 ///< the base scale used (encoder only; EncoderOptions::base_scale)
   double seconds = 0.0;
 };
 

@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/mls/cell_grid.h>
+#include <pcl_ppss/refine/coverage.h>
+#include <pcl_ppss/refine/spacing_map.h>
+
+#include <pcl/common/point_tests.h>
+
+#include <algorithm>
+#include <vector>
+
+namespace pcl_ppss {
+namespace refine {
+
+namespace {
+
+std::vector<Eigen::Vector3f>
+positionsOf (const pcl::PointCloud<pcl::PointXYZ>& cloud)
+{
+  std::vector<Eigen::Vector3f> positions;
+  positions.reserve (cloud.size ());
+  for (const auto& p : cloud)
+    positions.emplace_back (p.x, p.y, p.z); // non-finite points are kept but never found
+  return positions;
+}
+
+/** Up to \a samples finite points of \a cloud, evenly strided. */
+std::vector<Eigen::Vector3d>
+stridedSites (const pcl::PointCloud<pcl::PointXYZ>& cloud, std::size_t finite, std::size_t samples)
+{
+  const std::size_t stride = std::max<std::size_t> (1, finite / std::max<std::size_t> (samples, 1));
+  std::vector<Eigen::Vector3d> sites;
+  std::size_t seen = 0;
+  for (const auto& p : cloud)
+    if (pcl::isFinite (p) && seen++ % stride == 0)
+      sites.emplace_back (p.x, p.y, p.z);
+  return sites;
+}
+
+} // namespace
+
+Coverage
+measureCoverage (const pcl::PointCloud<pcl::PointXYZ>& reference, const pcl::PointCloud<pcl::PointXYZ>& reconstruction,
+                 double spacing, std::size_t samples)
+{
+  Coverage coverage;
+  const auto finite = static_cast<std::size_t> (
+    std::count_if (reference.begin (), reference.end (), [] (const pcl::PointXYZ& p) { return pcl::isFinite (p); }));
+  if (finite == 0 || !(spacing > 0.0))
+    return coverage;
+  coverage.point_ratio = static_cast<double> (reconstruction.size ()) / static_cast<double> (finite);
+  const std::vector<Eigen::Vector3d> sites = stridedSites (reference, finite, samples);
+  const mls::CellGrid reference_grid (positionsOf (reference), 2.0 * spacing);
+  const std::vector<double> local = localSpacings (reference_grid, sites, local_spacing_neighbours, 2.0 * spacing);
+  const mls::CellGrid reconstruction_grid (positionsOf (reconstruction), 2.0 * spacing);
+  std::vector<std::uint32_t> found;
+  std::size_t holes = 0;
+  for (std::size_t s = 0; s < sites.size (); ++s)
+  {
+    const double radius = hole_radius_over_spacing * (local[s] > 0.0 ? local[s] : spacing);
+    reconstruction_grid.gatherIndices (sites[s], radius, found);
+    holes += found.empty () ? 1 : 0;
+  }
+  coverage.measured = sites.size ();
+  coverage.hole_share = sites.empty () ? 0.0 : static_cast<double> (holes) / static_cast<double> (sites.size ());
+  return coverage;
+}
+
+} // namespace refine
+} // namespace pcl_ppss
