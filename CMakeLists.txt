@@ -48,6 +48,7 @@ add_library(pcl_ppss
   src/mls/mls_projection.cpp
   src/mls/cell_grid.cpp
   src/mls/point_spacing.cpp
+  src/mls/linear_height.cpp
   src/mls_surface.cpp
   src/mls_smoothing.cpp
   src/point_spacing.cpp

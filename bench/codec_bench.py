@@ -49,6 +49,7 @@ QUICK = {
 METRO_TARGETS = [0.3, 0.5, 1.0, 2.0, 4.0]
 ACCURACY_TARGETS = [1.0, 2.0, 4.0]
 COVERAGE_TOLERANCE = 1.1  # accuracy comparison: coverage max no worse than 1.1 x Draco's
+DRACO_RATE_TARGET = 0.5   # against each Draco setting: at most this x its bits at no worse accuracy
 
 CODECS = ["PPSS", "Draco", "PCL octree"]
 
@@ -305,14 +306,15 @@ STEP_ON_STDERR = re.compile(r"\(step\s+([0-9.eE+-]+)\)")
 def ppss_runs(tools, model, args, tmp, failures):
     runs = []
     name = model["name"]
-    for e in args.errors:
-        tag = "%s_%g" % (name, e)
+    for surface, e in [(s, e) for s in args.reference_surfaces for e in args.errors]:
+        tag = "%s_%g_%s" % (name, e, surface)
         stream = os.path.join(tmp, tag + ".ppss")
         decoded = os.path.join(tmp, tag + ".pcd")
-        log("  PPSS -error %g" % e)
+        log("  PPSS -error %g -reference_surface %s" % (e, surface))
         try:
             enc_out, enc_err, enc_wall, enc_own = run_repeated(
-                [tools["ppss_encode"], model["pcd"], stream, "-error", "%g" % e, "-threads", str(args.threads)],
+                [tools["ppss_encode"], model["pcd"], stream, "-error", "%g" % e, "-reference_surface", surface,
+                 "-threads", str(args.threads)],
                 "ppss_encode " + tag, args.repeats, lambda o, _e: kv_float(parse_kv(o), "encode_seconds"))
             dec_out, _, dec_wall, dec_own = run_repeated(
                 [tools["ppss_decode"], stream, decoded, "-threads", str(args.threads)],
@@ -351,7 +353,7 @@ def ppss_runs(tools, model, args, tmp, failures):
                     entry = {"level": k}
                 prefix.append(entry)
         runs.append(new_run(
-            "PPSS", "e = %g" % e, model, size, (enc_wall, enc_own), (dec_wall, dec_own), error,
+            "PPSS", "e = %g" % e + ("" if surface == "mls" else ", points"), model, size, (enc_wall, enc_own), (dec_wall, dec_own), error,
             error_bound=e, step=step, error_bound_abs=kv_float(enc, "error_bound_abs"),
             input_points=kv_int(enc, "input_points"), output_points=kv_int(enc, "output_points"),
             header_bytes=kv_int(enc, "header_bytes"), base_points=kv_int(enc, "base_points"),
@@ -667,7 +669,35 @@ def model_report(model, runs, notes):
     lines += ["Coverage max at equal accuracy: interpolated like the rate, the bracketing runs' values in "
               "parentheses. The accuracy comparison only counts where PPSS's coverage max is at most %g x "
               "Draco's." % COVERAGE_TOLERANCE]
+    lines += [""] + draco_setting_lines(runs)
     return lines
+
+
+def cheapest_no_worse(runs, accuracy):
+    """The PPSS run with the fewest bits whose accuracy is at most `accuracy`, or None."""
+    fit = [r for r in runs if r["codec"] == "PPSS" and r.get("accuracy_mean") is not None
+           and r["accuracy_mean"] <= accuracy]
+    return min(fit, key=lambda r: r["bits_per_input_point"]) if fit else None
+
+
+def draco_setting_lines(runs):
+    """Each Draco run against the cheapest measured PPSS run of no worse accuracy (no interpolation)."""
+    rows = []
+    for d in sorted((r for r in runs if r["codec"] == "Draco" and r.get("accuracy_mean") is not None),
+                    key=lambda r: r["bits_per_input_point"]):
+        p = cheapest_no_worse(runs, d["accuracy_mean"])
+        ratio = p["bits_per_input_point"] / d["bits_per_input_point"] if p else None
+        rows.append([d["setting"], fmt(d["bits_per_input_point"]), fmt(d["accuracy_mean"]),
+                     p["setting"] if p else "none", fmt(p["bits_per_input_point"]) if p else "n/a",
+                     fmt(p["accuracy_mean"]) if p else "n/a",
+                     "%s %s" % (fmt(ratio), "ok" if ratio <= DRACO_RATE_TARGET else "MISS") if p else "MISS"])
+    if not rows:
+        return []
+    return ["### Against each Draco setting", "",
+            "The cheapest measured PPSS run whose accuracy mean is no worse than the Draco run's (target: at "
+            "most %g x Draco's bits)." % DRACO_RATE_TARGET, ""] + \
+        table(["Draco", "bits/input point", "accuracy mean", "PPSS", "bits/input point", "accuracy mean",
+               "PPSS / Draco bits"], rows) + [""]
 
 
 # --------------------------------------------------------------------------------------------- plot
@@ -830,6 +860,15 @@ def self_test():
             assert not [f for f in os.listdir(tmp) if f.startswith(".codec_rd_")]
     finally:
         shutil.rmtree(tmp)
+    # Against each Draco setting: the cheapest PPSS run of no worse accuracy, none when all are worse.
+    few = [{"codec": "PPSS", "setting": "a", "bits_per_input_point": 3.0, "accuracy_mean": 1.0},
+           {"codec": "PPSS", "setting": "b", "bits_per_input_point": 6.0, "accuracy_mean": 0.2},
+           {"codec": "Draco", "setting": "qp 9", "bits_per_input_point": 10.0, "accuracy_mean": 1.5},
+           {"codec": "Draco", "setting": "qp 12", "bits_per_input_point": 20.0, "accuracy_mean": 0.1}]
+    assert cheapest_no_worse(few, 1.5)["setting"] == "a" and cheapest_no_worse(few, 0.5)["setting"] == "b"
+    assert cheapest_no_worse(few, 0.1) is None
+    report = "\n".join(draco_setting_lines(few))
+    assert "| qp 9 | 10.0 | 1.50 | a | 3.00 | 1.00 | 0.300 ok |" in report and "| qp 12 | 20.0 | 0.100 | none |" in report, report
     print("codec_bench.py self-test: all checks passed")
     return 0
 
@@ -855,6 +894,9 @@ def main():
     parser.add_argument("--samples", type=int, default=0, help="ppss_error Metro samples (default: its own, 30000)")
     parser.add_argument("--threads", type=int, default=2, help="threads of the ppss tools (default 2)")
     parser.add_argument("--repeats", type=int, default=1, help="encode/decode repeats, median times (default 1)")
+    parser.add_argument("--reference-surfaces", default="mls",
+                        help="ppss_encode -reference_surface values, comma-separated (default mls; mls,points "
+                             "adds rows 'e = X, points')")
     parser.add_argument("--no-level-errors", dest="level_errors", action="store_false",
                         help="skip the Metro error of every PPSS prefix in Table II")
     parser.add_argument("--codecs", default="PPSS,Draco,octree", help="subset of PPSS,Draco,octree to run")
@@ -874,6 +916,9 @@ def main():
         raise SystemExit("--repeats must be >= 1, --threads and --samples >= 0")
     models_arg = [m.strip() for m in args.models.split(",") if m.strip()]
     args.errors = parse_float_list(args.errors, "errors")
+    args.reference_surfaces = [s for s in args.reference_surfaces.split(",") if s]
+    if not args.reference_surfaces or any(s not in ("mls", "points") for s in args.reference_surfaces):
+        parser.error("--reference-surfaces: mls and/or points")
     args.draco_qp = parse_float_list(args.draco_qp, "draco-qp")
     args.octree_point_rel = parse_float_list(args.octree_point_rel, "octree-point-rel")
     args.octree_voxel_rel = parse_float_list(args.octree_voxel_rel, "octree-voxel-rel")

@@ -40,6 +40,9 @@ printHelp (const char* name)
               "                  (format 5); uniform: every level everywhere (format 2)\n"
               "  -reference_width w  h of IN's MLS surface, the one the levels are displaced towards\n"
               "                  (default: derived from -error and IN's spacing, see docs/DESIGN.md)\n"
+              "  -reference_surface s  what the levels are displaced towards: mls (default: IN's MLS\n"
+              "                  surface, for a scan of a smooth surface) or points (IN's points, linearly\n"
+              "                  interpolated: for IN that is a mesh's vertices)\n"
               "  -base_width h   Gaussian width h of the base-set sampler (default %.1f x IN's point\n"
               "                  spacing; old name -radius)\n"
               "  -rho r          rho_0, the first level's sampling interval (default %.1f x IN's spacing)\n"
@@ -63,7 +66,8 @@ printHelp (const char* name)
               "  mean_bits_per_displacement bits_per_input_point bits_per_output_point error_bound\n"
               "  error_bound_abs base_error_abs displacement_step schedule spacing_bytes reference_width\n"
               "  relative_noise rho0 width0 attribute (color, intensity or none) attribute_bytes\n"
-              "  attribute_bits_per_input_point color_error intensity_error base_scale encode_seconds\n"
+              "  attribute_bits_per_input_point color_error intensity_error base_scale\n"
+              "  reference_surface encode_seconds\n"
               "Fields of IN other than x, y, z and the coded attribute are dropped, with a note on stderr.\n",
               name, pcl_ppss::codec::default_base_width_over_spacing, pcl_ppss::codec::default_rho0_over_spacing,
               pcl_ppss::PPSSCodec<pcl::PointXYZRGBA> ().getLumaError (),
@@ -106,7 +110,7 @@ struct EncodeSettings
   std::string in_path, out_path;
   double error = 1e-4, base_error = 0.0, base_width = 0.0, rho = 0.0, reference_width = 0.0;
   int levels = -1, order = 2, threads = 0;
-  std::string contexts = "neighbourhood", schedule;
+  std::string contexts = "neighbourhood", schedule, reference_surface = "mls";
   pcl_ppss::mls::WeightKernel kernel = pcl_ppss::mls::WeightKernel::Compact;
   int luma_error = 0, chroma_error = 0;
   bool color_given = false, intensity_given = false, geometry_only = false;
@@ -120,7 +124,7 @@ parseSettings (int argc, char** argv, EncodeSettings& o)
       !pcl_ppss::tools::inputAndOutputPaths (argc, argv,
                                              {"-error", "-base_error", "-levels", "-base_width", "-rho",
                                               "-reference_width", "-order", "-contexts", "-kernel", "-schedule",
-                                              "-threads", "-color_error", "-intensity_error"},
+                                              "-threads", "-color_error", "-intensity_error", "-reference_surface"},
                                              {"-geometry_only"}, o.in_path, o.out_path, ".ppss"))
     return false;
   if (!pcl_ppss::tools::parseDoubleOption (argc, argv, "-error", o.error, 1e-9, 0.5) ||
@@ -132,6 +136,7 @@ parseSettings (int argc, char** argv, EncodeSettings& o)
       !pcl_ppss::tools::parseWidthOption (argc, argv, "-rho", o.rho) ||
       !pcl_ppss::tools::parseWidthOption (argc, argv, "-reference_width", o.reference_width) ||
       !pcl_ppss::tools::parseChoiceOption (argc, argv, "-contexts", {"neighbourhood", "level"}, o.contexts) ||
+      !pcl_ppss::tools::parseChoiceOption (argc, argv, "-reference_surface", {"mls", "points"}, o.reference_surface) ||
       !pcl_ppss::tools::parseKernelOption (argc, argv, o.kernel) ||
       !pcl_ppss::tools::parseAttributeErrorOptions (argc, argv, o.luma_error, o.chroma_error, o.color_given,
                                                     o.intensity_error, o.intensity_given))
@@ -165,6 +170,8 @@ configure (pcl_ppss::PPSSCodec<PointT>& codec, const EncodeSettings& o)
   codec.setBaseGaussianWidth (o.base_width);
   codec.setSamplingInterval (o.rho);
   codec.setReferenceGaussianWidth (o.reference_width);
+  codec.setReferenceSurface (o.reference_surface == "points" ? pcl_ppss::codec::ReferenceSurface::Points
+                                                             : pcl_ppss::codec::ReferenceSurface::Mls);
   codec.setPolynomialOrder (o.order);
   codec.setWeightKernel (o.kernel);
   codec.setLevelSchedule (o.schedule == "local" ? pcl_ppss::codec::LevelSchedule::Local
@@ -301,7 +308,7 @@ printReport (const EncodeSettings& o, const std::string& bytes, const pcl_ppss::
     "bits_per_input_point=%.4f bits_per_output_point=%.4f error_bound=%g error_bound_abs=%.9g "
     "base_error_abs=%.9g displacement_step=%.9g schedule=%s spacing_bytes=%zu reference_width=%.9g relative_noise=%.4f "
     "rho0=%.9g width0=%.9g attribute=%s attribute_bytes=%zu attribute_bits_per_input_point=%.4f color_error=%u,%u "
-    "intensity_error=%g base_scale=%.4g encode_seconds=%.3f\n",
+    "intensity_error=%g base_scale=%.4g reference_surface=%s encode_seconds=%.3f\n",
     s.input_points, s.output_points, s.total_bytes, s.header_bytes, s.base_points, s.base_bytes, s.levels.size (),
     joined (s, [] (const auto& l) { return std::to_string (l.points); }).c_str (),
     joined (s, [] (const auto& l) { return std::to_string (l.bytes); }).c_str (),
@@ -316,7 +323,8 @@ printReport (const EncodeSettings& o, const std::string& bytes, const pcl_ppss::
     s.base_guaranteed_error, s.displacement_step, s.local_schedule ? "local" : "uniform", s.spacing_bytes,
     s.reference_width, s.relative_noise, s.levels.empty () ? 0.0 : s.levels.front ().rho,
     s.levels.empty () ? 0.0 : s.levels.front ().h, pcl_ppss::tools::attributeKindName (kind), s.attribute_bytes,
-    attribute_bits, header.luma_error, header.chroma_error, header.intensity_error, s.base_scale, s.seconds);
+    attribute_bits, header.luma_error, header.chroma_error, header.intensity_error, s.base_scale,
+    s.interpolated_reference ? "points" : "mls", s.seconds);
 }
 
 } // namespace

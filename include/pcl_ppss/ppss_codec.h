@@ -75,6 +75,9 @@ public:
   /** \brief Width of S_R; 0 (default): codec::referenceWidthFor the error bound (1-2 x R's spacing). */
   void setReferenceGaussianWidth (double h) { encoder_.reference_width = h; }
   double getReferenceGaussianWidth () const { return encoder_.reference_width; }
+  /** \brief What the levels are displaced toward (codec::ReferenceSurface; default Mls). */
+  void setReferenceSurface (codec::ReferenceSurface surface) { encoder_.reference_surface = surface; }
+  codec::ReferenceSurface getReferenceSurface () const { return encoder_.reference_surface; }
   /** \brief Degree m of every local polynomial (default 2). */
   void setPolynomialOrder (int order) { encoder_.polynomial_order = order; }
   int getPolynomialOrder () const { return encoder_.polynomial_order; }

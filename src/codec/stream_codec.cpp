@@ -797,6 +797,8 @@ encodeLevels (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base,
   statistics.reference_width =
     options.reference_width > 0.0 ? options.reference_width : referenceWidthFor (error_abs, spacing, noise);
   settings.reference_width = statistics.reference_width;
+  settings.interpolate_reference = options.reference_surface == ReferenceSurface::Points;
+  statistics.interpolated_reference = settings.interpolate_reference;
   if (local)
   {
     setLocalSchedule (settings, spacing_map, header);

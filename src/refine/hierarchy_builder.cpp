@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pcl_ppss/common/thread_count.h>
+#include <pcl_ppss/mls/linear_height.h>
 #include <pcl_ppss/mls/neighbour_index.h>
 #include <pcl_ppss/mls/mls_projection.h>
 #include <pcl_ppss/refine/candidates.h>
@@ -143,6 +144,7 @@ struct ReferenceFit
   mls::MLSParameters level;     ///< the level's fits (h_i)
   mls::MLSParameters reference; ///< the fits to R (reference_width)
   double coarse_radius = 0.0;   ///< R's neighbours of the centring fit
+  bool interpolate = false;     ///< BuildOptions::interpolate_reference
 };
 
 /** Where P_i counts as sparse (local widths): its spacing this many times the mean; below, h_i
@@ -239,6 +241,13 @@ displacementToReference (const mls::MLSResult& on_p, const Index& reference, con
     height = referenceHeight (on_p.plane, offset, reference, fit, s);
     if (std::isnan (height))
       return no_surface;
+  }
+  if (fit.interpolate)
+  { // R's own points: their interpolant where it covers the candidate and stays near g_R
+    const std::optional<double> linear =
+      mls::interpolatedHeight (on_p.plane.q, on_p.plane.frame, s.reference_neighbours);
+    if (linear && std::abs (*linear - height) < reference_width)
+      height = *linear;
   }
   const double delta = height - on_p.polynomial.heightAtOrigin ();
   // R has a surface here only if the displaced point is near R's points.
@@ -359,6 +368,7 @@ stepParameters (const BuildState& b, std::size_t step)
   st.fit_to_reference.level = st.params;
   st.fit_to_reference.reference = reference_params;
   st.fit_to_reference.coarse_radius = coarseRadius (st.params, reference_params);
+  st.fit_to_reference.interpolate = b.options.interpolate_reference;
   st.source_count = b.points->size ();
   return st;
 }

@@ -31,6 +31,7 @@ buildOptionsOf (const RefinementSettings& settings, const RefinementRun& run)
   options.thin_after_packing = settings.thin_after_packing;
   options.local_widths = settings.local_widths;
   options.reference_width_at = settings.reference_width_at;
+  options.interpolate_reference = settings.interpolate_reference;
   return options;
 }
 

@@ -447,3 +447,60 @@ TEST (BaseScale, AScaleOutOfRangeIsRefused)
     EXPECT_TRUE (out.str ().empty ());
   }
 }
+
+namespace {
+
+/** \a n points of a Fibonacci spiral on the unit sphere, jittered along it (seeded). */
+Cloud
+spiralSphere (std::size_t n)
+{
+  std::mt19937_64 rng (13);
+  std::normal_distribution<double> jitter (0.0, 0.1 / std::sqrt (static_cast<double> (n)));
+  Cloud cloud;
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    const double z = 1.0 - 2.0 * (static_cast<double> (k) + 0.5) / static_cast<double> (n);
+    const double phi = EIGEN_PI * (1.0 + std::sqrt (5.0)) * static_cast<double> (k);
+    Eigen::Vector3d p (std::cos (phi) * std::sqrt (1.0 - z * z), std::sin (phi) * std::sqrt (1.0 - z * z), z);
+    p = (p + Eigen::Vector3d (jitter (rng), jitter (rng), jitter (rng))).normalized ();
+    cloud.push_back (
+      pcl::PointXYZ (static_cast<float> (p.x ()), static_cast<float> (p.y ()), static_cast<float> (p.z ())));
+  }
+  return cloud;
+}
+
+/** The mean of |x| - 1 over the inserted points of \a decoded (those past the base set's). */
+double
+meanRadialOffset (const Cloud& decoded, std::size_t base_points)
+{
+  double sum = 0.0;
+  for (std::size_t k = base_points; k < decoded.size (); ++k)
+    sum += decoded[k].getVector3fMap ().cast<double> ().norm () - 1.0;
+  return sum / static_cast<double> (decoded.size () - base_points);
+}
+
+} // namespace
+
+TEST (ReferenceSurface, PointsFollowRsChordsAndMlsTheSmoothSurface)
+{
+  // On a sphere, R's linear interpolant lies inside it by about s^2 / 8 (the chords' sagitta); its
+  // MLS surface lies on it. Each option's inserted points must follow its own surface.
+  const Cloud sphere = spiralSphere (5000);
+  const double spacing = estimatePointSpacing (sphere), sagitta = spacing * spacing / 8.0;
+  double offset[2] = {0.0, 0.0};
+  const codec::ReferenceSurface surfaces[2] = {codec::ReferenceSurface::Mls, codec::ReferenceSurface::Points};
+  for (int k = 0; k < 2; ++k)
+  {
+    PPSSCodec<pcl::PointXYZ> encoder;
+    encoder.setErrorBound (3e-6);
+    encoder.setReferenceSurface (surfaces[k]);
+    std::ostringstream out;
+    ASSERT_TRUE (encoder.encode (sphere, out)) << encoder.getErrorMessage ();
+    EXPECT_EQ (encoder.getStatistics ().interpolated_reference, k == 1);
+    const Cloud decoded = decodeStream (out.str ());
+    offset[k] = meanRadialOffset (decoded, encoder.getStatistics ().base_points);
+  }
+  EXPECT_LT (std::abs (offset[0]), 0.2 * sagitta) << offset[0] << " " << sagitta;
+  EXPECT_LT (offset[1], -0.3 * sagitta) << offset[1] << " " << sagitta;
+  EXPECT_GT (offset[1], -2.0 * sagitta) << offset[1] << " " << sagitta;
+}

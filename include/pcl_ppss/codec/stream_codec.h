@@ -41,6 +41,18 @@ constexpr double default_base_width_over_spacing = 3.4;
 /** \brief rho_0 when unset: this times R's spacing (three levels then end near R's density). */
 constexpr double default_rho0_over_spacing = 3.2;
 
+/** \brief What the levels are displaced toward (EncoderOptions::reference_surface). */
+enum class ReferenceSurface
+{
+  /** \brief S_R, R's MLS surface at the ladder's width (the paper's; the default): the truth where R
+   * samples a smooth surface. */
+  Mls,
+  /** \brief R's points themselves, linearly interpolated (refine::BuildOptions::interpolate_reference):
+   * the truth where R's points are a mesh's vertices. On a smooth surface it adds the chords' error
+   * (docs/DESIGN.md 5.1). */
+  Points
+};
+
 /** \brief How the levels' density is scheduled. */
 enum class LevelSchedule
 {
@@ -107,6 +119,8 @@ struct EncoderOptions
   double base_scale = 0.0;
   double gaussian_width = 0.0;  ///< h_0; 0: 2 x spacing of the decoded base set
   double reference_width = 0.0; ///< h of S_R; 0: referenceWidthFor (e D, R's local spacing, R's noise)
+  /** \brief What the levels are displaced toward (encoder only; the decoder is the same). */
+  ReferenceSurface reference_surface = ReferenceSurface::Mls;
   int polynomial_order = 2;
   /** \brief The weight of every fit: compact (format 2, the default) or Gaussian (format 1). */
   mls::WeightKernel kernel = mls::WeightKernel::Compact;
@@ -211,6 +225,7 @@ struct CodecStatistics
   double bits_per_output_point = 0.0;
   double mean_bits_per_displacement = 0.0; ///< all level chunks' bits / inserted points
   double base_scale = 1.0;                 ///< the base scale used (encoder only; EncoderOptions::base_scale)
+  bool interpolated_reference = false;     ///< displaced toward R's points (encoder only; reference_surface)
   double seconds = 0.0;
 };
 

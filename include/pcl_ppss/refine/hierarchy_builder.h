@@ -42,6 +42,11 @@ struct BuildOptions
    * reference_width_at (x) instead of reference_width (where it returns a value > 0). Encoder side only (a
    * decoder has no R), so it may follow R's own density: a codec sets R's local spacing there. */
   std::function<double (const Eigen::Vector3d&)> reference_width_at;
+  /** \brief Displace toward R's points themselves: g_R(0,0) is replaced by the height of the
+   * piecewise-linear interpolant of R's points of the fit (mls::interpolatedHeight) where one covers
+   * the candidate and lies within the reference width of g_R(0,0). Encoder side only; the finest rung
+   * of a codec's rate-distortion ladder (docs/DESIGN.md 5.1). */
+  bool interpolate_reference = false;
   /** \brief Width of S_{P_L} for the output normals and curvatures (one more projection of every
    * point, positions unchanged); 0 skips it (normals are then the reference planes'). */
   double final_width = 0.0;

@@ -51,6 +51,7 @@ struct RefinementSettings
   bool thin_after_packing = false; ///< see BuildOptions
   bool local_widths = false;       ///< see BuildOptions
   std::function<double (const Eigen::Vector3d&)> reference_width_at; ///< see BuildOptions
+  bool interpolate_reference = false;                                ///< see BuildOptions
 };
 
 /** \brief The values a refinement used (given or derived); 0 / empty where it stopped before them. */
