@@ -715,13 +715,15 @@ def write_plot(path, models, runs):
         for col, (key, label) in enumerate((("metro_mean", "Metro mean error"),
                                             ("accuracy_mean", "accuracy mean (to the mesh)"))):
             ax = axes[row][col]
-            for codec in CODECS:
+            for codec, series in [(c, c) for c in CODECS] + [("PPSS", "PPSS, points")]:
+                # -reference_surface points is its own series (its settings end in ", points").
                 pts = sorted((r["bits_per_input_point"], r[key]) for r in runs
-                             if r["model"] == model["name"] and r["codec"] == codec and r.get(key))
+                             if r["model"] == model["name"] and r["codec"] == codec and r.get(key)
+                             and (codec != "PPSS" or r["setting"].endswith(", points") == (series != codec)))
                 if not pts:
                     continue
-                marker, line = styles[codec]
-                ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=marker, linestyle=line, label=codec)
+                marker, line = styles[codec] if series == codec else ("D", "-.")
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=marker, linestyle=line, label=series)
             ax.set_yscale("log")
             ax.set_xlabel("bits per input point")
             ax.set_ylabel("%s (1e-4 D)" % label.split(" (")[0])
