@@ -67,6 +67,8 @@ printHelp (const char* name)
               "  error_bound_abs base_error_abs displacement_step schedule spacing_bytes reference_width\n"
               "  relative_noise rho0 width0 attribute (color, intensity or none) attribute_bytes\n"
               "  attribute_bits_per_input_point color_error intensity_error base_scale\n"
+              "  hole_share (of IN's points, with no decoded point within 1.5 spacings; 0 when the\n"
+              "  base scale was given)\n"
               "  reference_surface encode_seconds\n"
               "Fields of IN other than x, y, z and the coded attribute are dropped, with a note on stderr.\n",
               name, pcl_ppss::codec::default_base_width_over_spacing, pcl_ppss::codec::default_rho0_over_spacing,
@@ -308,7 +310,7 @@ printReport (const EncodeSettings& o, const std::string& bytes, const pcl_ppss::
     "bits_per_input_point=%.4f bits_per_output_point=%.4f error_bound=%g error_bound_abs=%.9g "
     "base_error_abs=%.9g displacement_step=%.9g schedule=%s spacing_bytes=%zu reference_width=%.9g relative_noise=%.4f "
     "rho0=%.9g width0=%.9g attribute=%s attribute_bytes=%zu attribute_bits_per_input_point=%.4f color_error=%u,%u "
-    "intensity_error=%g base_scale=%.4g reference_surface=%s encode_seconds=%.3f\n",
+    "intensity_error=%g base_scale=%.4g hole_share=%.4f reference_surface=%s encode_seconds=%.3f\n",
     s.input_points, s.output_points, s.total_bytes, s.header_bytes, s.base_points, s.base_bytes, s.levels.size (),
     joined (s, [] (const auto& l) { return std::to_string (l.points); }).c_str (),
     joined (s, [] (const auto& l) { return std::to_string (l.bytes); }).c_str (),
@@ -323,7 +325,7 @@ printReport (const EncodeSettings& o, const std::string& bytes, const pcl_ppss::
     s.base_guaranteed_error, s.displacement_step, s.local_schedule ? "local" : "uniform", s.spacing_bytes,
     s.reference_width, s.relative_noise, s.levels.empty () ? 0.0 : s.levels.front ().rho,
     s.levels.empty () ? 0.0 : s.levels.front ().h, pcl_ppss::tools::attributeKindName (kind), s.attribute_bytes,
-    attribute_bits, header.luma_error, header.chroma_error, header.intensity_error, s.base_scale,
+    attribute_bits, header.luma_error, header.chroma_error, header.intensity_error, s.base_scale, s.hole_share,
     s.interpolated_reference ? "points" : "mls", s.seconds);
 }
 

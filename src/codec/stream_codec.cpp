@@ -1218,10 +1218,26 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
 
 namespace {
 
-/** \brief One encoding at the base scale of \a options (encodePointSet). */
+/** \brief R's points measureReconstruction samples: a hole share of 2% is then known within about
+ * +-0.14% (one standard error), in about 0.03 s on the bunny (20,000: 0.06 s). */
+constexpr std::size_t coverage_samples = 10000;
+
+/** \brief statistics.point_ratio and hole_share of the reconstruction over R (refine::measureCoverage),
+ * both relative to the box's corner. */
+void
+measureReconstruction (const pcl::PointCloud<pcl::PointXYZ>& cloud, const refine::Hierarchy& reconstruction,
+                       double spacing, CodecStatistics& statistics)
+{
+  const refine::Coverage coverage = refine::measureCoverage (cloud, reconstruction.points, spacing, coverage_samples);
+  statistics.point_ratio = coverage.point_ratio;
+  statistics.hole_share = coverage.hole_share;
+}
+
+/** \brief One encoding at the base scale of \a options (encodePointSet); with \a measure_coverage
+ * (the local schedule only), the reconstruction's coverage of R in \a statistics. */
 bool
 encodeAtScale (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
-               std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction,
+               bool measure_coverage, std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction,
                DecodedAttributes& reconstruction_attributes, CodecStatistics& statistics, std::string& error)
 {
   const auto start = Clock::now ();
@@ -1271,6 +1287,8 @@ encodeAtScale (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const 
   if (!encodeLevels (base, cloud, reference_grid.get (), spacing, spacing_map, options, local, header, coders,
                      reconstruction, statistics, error))
     return false;
+  if (measure_coverage && local)
+    measureReconstruction (*cloud, reconstruction, spacing, statistics);
   if (local)
     moveBack (reconstruction, origin);
   AttributePayloads attributes;
@@ -1297,13 +1315,11 @@ choosesBaseScale (const EncoderOptions& options)
          (options.base_width == 0.0 || options.sampling_interval == 0.0);
 }
 
-/** \brief The reconstruction falls short of R (least_point_ratio, most_hole_share). */
+/** \brief The measured reconstruction falls short of R (least_point_ratio, most_hole_share). */
 bool
-fallsShort (const pcl::PointCloud<pcl::PointXYZ>& reference, const refine::Hierarchy& reconstruction)
+fallsShort (const CodecStatistics& statistics)
 {
-  const double spacing = mls::estimatePointSpacing (reference);
-  const refine::Coverage coverage = refine::measureCoverage (reference, reconstruction.points, spacing);
-  return coverage.point_ratio < least_point_ratio || coverage.hole_share > most_hole_share;
+  return statistics.point_ratio < least_point_ratio || statistics.hole_share > most_hole_share;
 }
 
 } // namespace
@@ -1315,14 +1331,16 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
 {
   const auto start = Clock::now ();
   if (!choosesBaseScale (options))
-    return encodeAtScale (reference, options, stream, reconstruction, reconstruction_attributes, statistics, error);
+    return encodeAtScale (reference, options, false, stream, reconstruction, reconstruction_attributes, statistics,
+                          error);
   EncoderOptions at_scale = options;
   at_scale.base_scale = 1.0;
   for (int step = 0;; ++step)
   {
-    if (!encodeAtScale (reference, at_scale, stream, reconstruction, reconstruction_attributes, statistics, error))
+    if (!encodeAtScale (reference, at_scale, true, stream, reconstruction, reconstruction_attributes, statistics,
+                        error))
       return false;
-    if (step == max_base_scale_steps || !fallsShort (*reference, reconstruction))
+    if (step == max_base_scale_steps || !fallsShort (statistics))
       break;
     at_scale.base_scale *= std::exp2 (-1.0 / 3.0);
   }

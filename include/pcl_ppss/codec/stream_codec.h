@@ -92,7 +92,7 @@ PCL_PPSS_EXPORT double referenceWidthFor (double error_abs, double spacing, doub
  * share of R's points (the lower end of what the local schedule aims at)... */
 constexpr double least_point_ratio = 0.95;
 /** \brief ... and at most this share of R's points in a hole (refine::hole_radius_over_spacing; an
- * evenly sampled scan's default encoding has about 0.5-1.2%). */
+ * evenly sampled scan's default encoding has about 0.4-1.4%). */
 constexpr double most_hole_share = 0.02;
 /** \brief At most this many finer base scales are tried, each 2^(-1/3) x the one before. */
 constexpr int max_base_scale_steps = 2;
@@ -226,6 +226,9 @@ struct CodecStatistics
   double mean_bits_per_displacement = 0.0; ///< all level chunks' bits / inserted points
   double base_scale = 1.0;                 ///< the base scale used (encoder only; EncoderOptions::base_scale)
   bool interpolated_reference = false;     ///< displaced toward R's points (encoder only; reference_surface)
+  /** \brief How the reconstruction covers R (refine::measureCoverage, R's local spacing from the
+   * spacing map); encoder only, measured when it chooses the base scale, else zeros. */
+  double point_ratio = 0.0, hole_share = 0.0;
   double seconds = 0.0;
 };
 
