@@ -40,6 +40,8 @@ encodeCloud (const pcl::PointCloud<PointT>& cloud, const EncodeOptions& options,
   codec.setColorError (options.luma_error, options.chroma_error);
   codec.setIntensityError (options.intensity_error);
   codec.setNumberOfThreads (options.threads);
+  codec.setReferenceSurface (options.reference_surface == "points" ? codec::ReferenceSurface::Points
+                                                                   : codec::ReferenceSurface::Mls);
   codec.setProgressCallback (report.callback ());
   std::vector<std::uint8_t> stream;
   bool ok;
@@ -62,6 +64,9 @@ py::bytes
 encode (const PointArray& points, const std::optional<py::array>& colors, const std::optional<py::array>& intensity,
         const EncodeOptions& options, py::object progress)
 {
+  if (options.reference_surface != "mls" && options.reference_surface != "points")
+    throw py::value_error ("reference_surface: expected \"mls\" or \"points\", got \"" + options.reference_surface +
+                           "\"");
   const auto cloud = toCloud (points, "points");
   if (colors && intensity)
     throw py::value_error ("a stream holds one attribute: give colors or intensity, not both");

@@ -52,17 +52,21 @@ defineCodec (py::module_& m)
   m.def (
     "encode",
     [] (const PointArray& points, std::optional<py::array> colors, std::optional<py::array> intensity, double error,
-        int levels, std::array<int, 2> color_error, double intensity_error, unsigned int threads, py::object progress) {
+        int levels, std::array<int, 2> color_error, double intensity_error, unsigned int threads,
+        std::string reference_surface, py::object progress) {
       EncodeOptions o;
       o.error = error, o.levels = levels, o.luma_error = color_error[0], o.chroma_error = color_error[1];
-      o.intensity_error = intensity_error, o.threads = threads;
+      o.intensity_error = intensity_error, o.threads = threads, o.reference_surface = std::move (reference_surface);
       return encode (points, colors, intensity, o, std::move (progress));
     },
     py::arg ("points"), py::kw_only (), py::arg ("colors") = py::none (), py::arg ("intensity") = py::none (),
     py::arg ("error") = 1e-4, py::arg ("levels") = -1, py::arg ("color_error") = std::array<int, 2>{3, 8},
-    py::arg ("intensity_error") = 0.0, py::arg ("threads") = 0u, py::arg ("progress") = py::none (),
+    py::arg ("intensity_error") = 0.0, py::arg ("threads") = 0u, py::arg ("reference_surface") = "mls",
+    py::arg ("progress") = py::none (),
     "A .ppss stream of the points (PPSSCodec), as bytes. error: the displacement bound, a fraction of the "
-    "bounding-box diagonal. colors (N, 3) of 0..255 or intensity (N): coded with the points (format 4) within "
+    "bounding-box diagonal. reference_surface: \"mls\" (the input's MLS surface) or \"points\" (its points, "
+    "linearly interpolated: for a mesh's vertices). colors (N, 3) of 0..255 or intensity (N): coded with the points "
+    "(format 4) within "
     "color_error (luma, chroma) 8-bit levels or intensity_error (0: 1/1000 of the range).");
   m.def ("decode", &decode, py::arg ("data"), py::kw_only (), py::arg ("max_level") = -1,
          py::arg ("gains") = std::vector<double> (), py::arg ("geometry_only") = false, py::arg ("threads") = 0u,

@@ -11,6 +11,7 @@
 #include <pybind11/pybind11.h>
 
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace pcl_ppss {
@@ -60,6 +61,7 @@ struct EncodeOptions
   int luma_error = 3, chroma_error = 8;
   double intensity_error = 0.0;
   unsigned int threads = 0;
+  std::string reference_surface = "mls"; ///< "mls" or "points" (codec::ReferenceSurface)
 };
 
 /** \brief PPSSCodec::encode: the stream as bytes (with colour, intensity or neither). */

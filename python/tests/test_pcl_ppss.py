@@ -32,6 +32,22 @@ def test_encode_writes_the_tools_bytes(bunny, data_dir):
     assert pcl_ppss.encode(bunny, error=1e-4) == expected
 
 
+def test_reference_surface_points_writes_the_tools_bytes(bunny, data_dir):
+    tool = os.environ.get("PCL_PPSS_ENCODE")
+    if not tool:
+        pytest.skip("PCL_PPSS_ENCODE (the ppss_encode tool) not given")
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "b.ppss")
+        subprocess.run([tool, os.path.join(data_dir, "bunny.pcd"), out, "-error", "1e-5", "-reference_surface",
+                        "points"], check=True, capture_output=True)
+        expected = open(out, "rb").read()
+    stream = pcl_ppss.encode(bunny, error=1e-5, reference_surface="points")
+    assert stream == expected
+    assert stream != pcl_ppss.encode(bunny, error=1e-5)
+    with pytest.raises(ValueError, match="reference_surface"):
+        pcl_ppss.encode(bunny, reference_surface="mesh")
+
+
 def test_streams_do_not_depend_on_the_thread_count(unit_sphere):
     assert pcl_ppss.encode(unit_sphere, threads=1) == pcl_ppss.encode(unit_sphere, threads=2)
 
