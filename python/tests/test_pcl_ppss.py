@@ -20,27 +20,25 @@ def nearest(src, dst):
     return d.argmin(axis=1)
 
 
-def test_encode_writes_the_tools_bytes(bunny, data_dir):
+def tool_stream(data_dir, *flags):
+    """The bytes ppss_encode (PCL_PPSS_ENCODE) writes for data/bunny.pcd with `flags`; skips without it."""
     tool = os.environ.get("PCL_PPSS_ENCODE")
     if not tool:
         pytest.skip("PCL_PPSS_ENCODE (the ppss_encode tool) not given")
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "b.ppss")
-        subprocess.run([tool, os.path.join(data_dir, "bunny.pcd"), out, "-error", "1e-4"], check=True,
+        subprocess.run([tool, os.path.join(data_dir, "bunny.pcd"), out] + list(flags), check=True,
                        capture_output=True)
-        expected = open(out, "rb").read()
+        return open(out, "rb").read()
+
+
+def test_encode_writes_the_tools_bytes(bunny, data_dir):
+    expected = tool_stream(data_dir, "-error", "1e-4")
     assert pcl_ppss.encode(bunny, error=1e-4) == expected
 
 
 def test_reference_surface_points_writes_the_tools_bytes(bunny, data_dir):
-    tool = os.environ.get("PCL_PPSS_ENCODE")
-    if not tool:
-        pytest.skip("PCL_PPSS_ENCODE (the ppss_encode tool) not given")
-    with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp, "b.ppss")
-        subprocess.run([tool, os.path.join(data_dir, "bunny.pcd"), out, "-error", "1e-5", "-reference_surface",
-                        "points"], check=True, capture_output=True)
-        expected = open(out, "rb").read()
+    expected = tool_stream(data_dir, "-error", "1e-5", "-reference_surface", "points")
     stream = pcl_ppss.encode(bunny, error=1e-5, reference_surface="points")
     assert stream == expected
     assert stream != pcl_ppss.encode(bunny, error=1e-5)

@@ -226,8 +226,8 @@ struct CodecStatistics
   double mean_bits_per_displacement = 0.0; ///< all level chunks' bits / inserted points
   double base_scale = 1.0;                 ///< the base scale used (encoder only; EncoderOptions::base_scale)
   bool interpolated_reference = false;     ///< displaced toward R's points (encoder only; reference_surface)
-  /** \brief How the reconstruction covers R (refine::measureCoverage, R's local spacing from the
-   * spacing map); encoder only, measured when it chooses the base scale, else zeros. */
+  /** \brief How the reconstruction covers R (refine::measureCoverage of 10,000 of R's points); encoder
+   * only, measured when it chooses the base scale, else zeros. */
   double point_ratio = 0.0, hole_share = 0.0;
   double seconds = 0.0;
 };
