@@ -662,4 +662,44 @@ TEST (StreamFormat, LevelPayloadCounts)
   EXPECT_EQ (level.coded_size, 0u);
 }
 
+TEST (ByteIo, VarintsTakeSevenBitsAByteAndRefuseCutOrOverlongOnes)
+{
+  const std::uint64_t values[] = {0, 1, 127, 128, 16383, 16384, 0xffffffffu, ~std::uint64_t (0)};
+  const std::size_t lengths[] = {1, 1, 1, 2, 2, 3, 5, 10};
+  std::vector<std::uint8_t> bytes;
+  ByteWriter w (bytes);
+  std::size_t total = 0;
+  for (std::size_t k = 0; k < 8; ++k)
+  {
+    w.varint (values[k]);
+    total += lengths[k];
+    EXPECT_EQ (bytes.size (), total) << values[k];
+  }
+  w.f32 (0.1f);
+  ByteReader r (bytes.data (), bytes.size ());
+  for (const std::uint64_t v : values)
+  {
+    std::uint64_t read = 0;
+    ASSERT_TRUE (r.varint (read));
+    EXPECT_EQ (read, v);
+  }
+  float f = 0.0f;
+  ASSERT_TRUE (r.f32 (f));
+  EXPECT_EQ (f, 0.1f);
+  EXPECT_EQ (r.remaining (), 0u);
+  std::uint64_t v = 0;
+  const std::uint8_t cut[] = {0x80, 0x80};
+  ByteReader short_reader (cut, 2);
+  EXPECT_FALSE (short_reader.varint (v)) << "cut inside a varint";
+  EXPECT_TRUE (short_reader.failed ());
+  std::vector<std::uint8_t> overlong (10, 0xff);
+  overlong.push_back (0x01);
+  ByteReader long_reader (overlong.data (), overlong.size ());
+  EXPECT_FALSE (long_reader.varint (v)) << "eleven bytes";
+  std::vector<std::uint8_t> wide (9, 0xff);
+  wide.push_back (0x02); // bit 64 set
+  ByteReader wide_reader (wide.data (), wide.size ());
+  EXPECT_FALSE (wide_reader.varint (v)) << "beyond 64 bits";
+}
+
 } // namespace

@@ -533,41 +533,96 @@ withTileCount (std::vector<std::uint8_t> bytes, std::uint32_t tiles)
 
 } // namespace
 
-TEST (TileContainer, DirectoryAndEntriesRoundTrip)
+/** The container of \a tiled in format \a version. */
+std::vector<std::uint8_t>
+containerOfVersion (const TiledPlane& tiled, std::uint16_t version)
 {
-  const auto& tiled = tiledPlane ();
-  const auto bytes = writeContainer (tiled.header, tiled.tiles);
-  ContainerReader reader;
-  std::string error;
-  ASSERT_TRUE (reader.open (bufferBytes (bytes), bytes.size (), error)) << error;
-  const ContainerIndex& index = reader.index ();
-  EXPECT_EQ (index.version, container_version);
-  ASSERT_EQ (index.tiles.size (), tiled.tiles.size ());
-  EXPECT_EQ (index.halo, tiled.plan.halo);
-  EXPECT_EQ (index.input_points, tiled.cloud.size ());
-  EXPECT_EQ (reader.plan ().neighbours, tiled.plan.neighbours);
-  for (std::size_t t = 0; t < index.tiles.size (); ++t)
-  {
-    EXPECT_FALSE (index.tiles[t].loaded) << "open reads the directory only";
-    EXPECT_EQ (index.tiles[t].box.min, tiled.plan.boxes[t].min);
-    EXPECT_EQ (index.tiles[t].box.max, tiled.plan.boxes[t].max);
-  }
-  ASSERT_TRUE (reader.readEntries (error)) << error;
-  for (std::size_t t = 0; t < index.tiles.size (); ++t)
-  {
-    const auto& e = index.tiles[t];
-    expectSameEntry (e, tiled.tiles[t].entry);
-    ASSERT_LE (e.offset + e.size, bytes.size ());
-    EXPECT_EQ (e.size, tiled.tiles[t].stream.size ());
-    EXPECT_TRUE (std::equal (tiled.tiles[t].stream.begin (), tiled.tiles[t].stream.end (), bytes.begin () + e.offset));
-  }
-  EXPECT_EQ (index.entry_offsets.back (), index.tiles[0].offset) << "the streams follow the entries";
+  ContainerIndex header = tiled.header;
+  header.version = version;
+  return writeContainer (header, tiled.tiles);
 }
 
-TEST (TileContainer, DamagedOrForgedIndexesAreRefused)
+TEST (TileContainer, DirectoryAndEntriesRoundTripInVersionsTwoAndThree)
 {
   const auto& tiled = tiledPlane ();
-  const auto bytes = writeContainer (tiled.header, tiled.tiles);
+  for (const std::uint16_t version : {std::uint16_t (2), container_version})
+  {
+    SCOPED_TRACE (version);
+    const auto bytes = containerOfVersion (tiled, version);
+    ContainerReader reader;
+    std::string error;
+    ASSERT_TRUE (reader.open (bufferBytes (bytes), bytes.size (), error)) << error;
+    const ContainerIndex& index = reader.index ();
+    EXPECT_EQ (index.version, version);
+    ASSERT_EQ (index.tiles.size (), tiled.tiles.size ());
+    EXPECT_EQ (index.halo, tiled.plan.halo);
+    EXPECT_EQ (index.input_points, tiled.cloud.size ());
+    EXPECT_EQ (reader.plan ().neighbours, tiled.plan.neighbours);
+    for (std::size_t t = 0; t < index.tiles.size (); ++t)
+    {
+      EXPECT_FALSE (index.tiles[t].loaded) << "open reads the directory only";
+      EXPECT_EQ (index.tiles[t].box.min, tiled.plan.boxes[t].min);
+      EXPECT_EQ (index.tiles[t].box.max, tiled.plan.boxes[t].max);
+    }
+    ASSERT_TRUE (reader.readEntries (error)) << error;
+    for (std::size_t t = 0; t < index.tiles.size (); ++t)
+    {
+      const auto& e = index.tiles[t];
+      expectSameEntry (e, tiled.tiles[t].entry);
+      ASSERT_LE (e.offset + e.size, bytes.size ());
+      EXPECT_EQ (e.size, tiled.tiles[t].stream.size ());
+      EXPECT_TRUE (
+        std::equal (tiled.tiles[t].stream.begin (), tiled.tiles[t].stream.end (), bytes.begin () + e.offset));
+    }
+    EXPECT_EQ (index.entry_offsets.back (), index.tiles[0].offset) << "the streams follow the entries";
+  }
+}
+
+TEST (TileContainer, VersionThreeHoldsTheSameIndexInFewerBytes)
+{
+  const auto& tiled = tiledPlane ();
+  const auto v2 = containerOfVersion (tiled, 2), v3 = containerOfVersion (tiled, 3);
+  std::size_t streams = 0, levels = 0;
+  for (const auto& tile : tiled.tiles)
+  {
+    streams += tile.stream.size ();
+    levels += tile.entry.levels.size ();
+  }
+  const std::size_t index2 = v2.size () - streams, index3 = v3.size () - streams;
+  // Version 2 spends 52 + 24 K bytes on an entry and 9 on a tile of the directory; version 3's
+  // varints and binary32 take at most 40 + 14 K and 10 (the plane's counts are below 2^14).
+  EXPECT_LE (index3, container_header_bytes + 40 * tiled.tiles.size () + 14 * levels + 13 + 16 * 8);
+  EXPECT_LT (2 * (index3 - container_header_bytes), index2 - container_header_bytes)
+    << "version 3's directory and entries are under half of version 2's";
+  EXPECT_TRUE (std::equal (v3.end () - static_cast<std::ptrdiff_t> (streams), v3.end (),
+                           v2.end () - static_cast<std::ptrdiff_t> (streams)))
+    << "the same streams follow";
+  // A z range that is not a binary32 is widened outwards, never narrowed.
+  TiledPlane odd = tiled;
+  odd.tiles[0].entry.z_min = 0.1;
+  odd.tiles[0].entry.z_max = 0.3;
+  odd.header.version = 3;
+  const auto bytes = writeContainer (odd.header, odd.tiles);
+  ContainerReader reader;
+  std::string error;
+  ASSERT_TRUE (reader.open (bufferBytes (bytes), bytes.size (), error) && reader.readEntry (0, error)) << error;
+  const TileEntry& e = reader.index ().tiles[0];
+  EXPECT_LE (e.z_min, 0.1);
+  EXPECT_GE (e.z_max, 0.3);
+  EXPECT_LE (0.1 - e.z_min, std::ldexp (1.0, -27)) << "within a binary32 step of [1/16, 1/8)";
+  EXPECT_LE (e.z_max - 0.3, std::ldexp (1.0, -25)) << "within a binary32 step of [1/4, 1/2)";
+  // A level table that shrinks cannot be written.
+  odd.tiles[0].entry.levels[1].prefix_bytes = odd.tiles[0].entry.levels[0].prefix_bytes - 1;
+  EXPECT_THROW (writeContainer (odd.header, odd.tiles), std::invalid_argument);
+  odd.header.version = 1;
+  EXPECT_THROW (writeContainer (odd.header, tiled.tiles), std::invalid_argument) << "version 1 is read only";
+}
+
+/** Every way the directory or an entry of \a bytes (a container of \a tiled) may be damaged or forged
+ * is refused. */
+void
+expectDamageRefused (const TiledPlane& tiled, const std::vector<std::uint8_t>& bytes)
+{
   std::string error;
   ContainerReader probe;
   ASSERT_TRUE (probe.open (bufferBytes (bytes), bytes.size (), error)) << error;
@@ -608,7 +663,17 @@ TEST (TileContainer, DamagedOrForgedIndexesAreRefused)
   EXPECT_NE (error.find ("not a ppss container"), std::string::npos) << error;
 }
 
-TEST (TileContainer, VersionOneContainersReadAsVersionTwo)
+TEST (TileContainer, DamagedOrForgedIndexesAreRefused)
+{
+  const auto& tiled = tiledPlane ();
+  for (const std::uint16_t version : {std::uint16_t (2), container_version})
+  {
+    SCOPED_TRACE (version);
+    expectDamageRefused (tiled, containerOfVersion (tiled, version));
+  }
+}
+
+TEST (TileContainer, VersionOneContainersReadAsTheNewest)
 {
   const auto& tiled = tiledPlane ();
   const auto old_bytes = versionOneContainer (tiled.header, tiled.tiles);

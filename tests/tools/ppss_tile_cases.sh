@@ -49,38 +49,63 @@ def halves(a, b):
     write_pcd(a, rows[:len(rows) // 2])
     write_pcd(b, rows[len(rows) // 2:])
 
+def varint(blob, pos):
+    """The unsigned LEB128 varint at pos, and the position after it."""
+    value = shift = 0
+    while True:
+        byte = blob[pos]
+        pos += 1
+        value |= (byte & 0x7f) << shift
+        shift += 7
+        if byte < 0x80:
+            return value, pos
+
+def varints(blob, pos, count):
+    values = []
+    for _ in range(count):
+        value, pos = varint(blob, pos)
+        values.append(value)
+    return values, pos
+
 def index(path):
-    """Tiles of a version-2 container: box and z range, stream offset and size, the prefix bytes of
-    every level, and the bytes of its entry; the directory's bytes; the halo."""
+    """Tiles of a version-3 container (docs/FORMAT.md): box and z range, stream offset and size, every
+    level's (prefix bytes, own points, spacing), the bytes of its entry, and its own and halo points;
+    the directory's bytes; the halo."""
     blob = open(path, 'rb').read()
-    assert blob[:4] == b'PPST' and struct.unpack_from('<H', blob, 4)[0] == 2
+    assert blob[:4] == b'PPST' and struct.unpack_from('<H', blob, 4)[0] == 3
     tiles, directory_bytes = struct.unpack_from('<IQ', blob, 8)
     halo = struct.unpack_from('<d', blob, 44)[0]
-    nx, ny, width = struct.unpack_from('<IIB', blob, 104)
-    pos = 113
+    (nx, ny), pos = varints(blob, 104, 2)
     xs = struct.unpack_from('<%dd' % nx, blob, pos)
     ys = struct.unpack_from('<%dd' % ny, blob, pos + 8 * nx)
     pos += 8 * (nx + ny)
     directory = []
     for _ in range(tiles):
-        i0, j0, i1, j1 = struct.unpack_from('<4H' if width == 2 else '<4I', blob, pos)
-        directory.append(((xs[i0], ys[j0], xs[i1], ys[j1]), blob[pos + 4 * width]))
-        pos += 4 * width + 1
+        (i0, j0, di, dj, entry), pos = varints(blob, pos, 5)
+        directory.append(((xs[i0], ys[j0], xs[i0 + di], ys[j0 + dj]), entry))
     assert pos + 4 == 104 + directory_bytes
     pos += 4
+    streams = pos + sum(entry for _, entry in directory)
     out = []
-    for box, levels in directory:
-        zmin, zmax, own, halo_points, offset, size = struct.unpack_from('<2d4Q', blob, pos)
-        prefixes = [struct.unpack_from('<QQd', blob, pos + 48 + 24 * k)[0] for k in range(levels)]
-        entry = 48 + 24 * levels + 4
-        out.append((box + (zmin, zmax), offset, size, prefixes, entry))
+    for box, entry in directory:
+        zmin, zmax = struct.unpack_from('<2f', blob, pos)
+        (own, halo_points, offset, count), p = varints(blob, pos + 8, 4)
+        levels, prefix, points = [], 0, 0
+        for _ in range(count):
+            (level_bytes, level_points), p = varints(blob, p, 2)
+            prefix, points = prefix + level_bytes, points + level_points
+            levels.append((prefix, points, struct.unpack_from('<f', blob, p)[0]))
+            p += 4
+        trailing, p = varint(blob, p)
+        assert p + 4 == pos + entry
+        out.append((box + (zmin, zmax), streams + offset, prefix + trailing, levels, entry, (own, halo_points)))
         pos += entry
     return out, directory_bytes, halo
 
 def extract(path, tile, out):
     """Tile tile's stream of a container, as a .ppss file."""
     tiles = index(path)[0]
-    _, offset, size, _, _ = tiles[int(tile)]
+    _, offset, size, _, _, _ = tiles[int(tile)]
     open(out, 'wb').write(open(path, 'rb').read()[offset:offset + size])
 
 def version_one(src, dst):
@@ -89,15 +114,13 @@ def version_one(src, dst):
     import zlib
     blob = open(src, 'rb').read()
     tiles = index(src)[0]
-    pos = 104 + struct.unpack_from('<Q', blob, 12)[0]
-    entries = b''
-    body = 4 + sum(81 + 24 * len(prefixes) for _, _, _, prefixes, _ in tiles)
+    body = 4 + sum(81 + 24 * len(levels) for _, _, _, levels, _, _ in tiles)
     shift = 104 + body - tiles[0][1]
-    for box, offset, size, prefixes, entry in tiles:
-        z0, z1, own, halo_points = struct.unpack_from('<2d2Q', blob, pos)
-        entries += struct.pack('<6d4QB', *box[:4], z0, z1, own, halo_points, offset + shift, size, len(prefixes))
-        entries += blob[pos + 48:pos + entry - 4]
-        pos += entry
+    entries = b''
+    for box, offset, size, levels, _, (own, halo_points) in tiles:
+        entries += struct.pack('<6d4QB', *box, own, halo_points, offset + shift, size, len(levels))
+        for level in levels:
+            entries += struct.pack('<QQd', *level)
     entries += struct.pack('<I', zlib.crc32(entries))
     header = bytearray(blob[:104])
     struct.pack_into('<HHIQ', header, 4, 1, 0, len(tiles), len(entries))
@@ -128,13 +151,13 @@ def roi_bytes(path, x0, y0, z0, x1, y1, z1):
     of it in x and y, and the whole stream of those whose z range, grown by the halo, meets it."""
     tiles, directory_bytes, halo = index(path)
     x0, y0, z0, x1, y1, z1 = map(float, (x0, y0, z0, x1, y1, z1))
-    boxes = [box[:4] for box, _, _, _, _ in tiles]
+    boxes = [box[:4] for box, _, _, _, _, _ in tiles]
     total, reached = 104 + directory_bytes, 0
-    for t, (box, offset, size, prefixes, entry) in enumerate(tiles):
+    for t, (box, offset, size, levels, entry, _) in enumerate(tiles):
         if owns_part(boxes, halo, t, x0, y0, x1, y1):
             total += entry
             if box[5] + halo >= z0 and box[4] - halo <= z1:
-                total += prefixes[-1]
+                total += levels[-1][0]
                 reached += 1
     emit([('bytes', total), ('tiles', reached), ('all', len(tiles))])
 
@@ -216,7 +239,7 @@ case "$CASE" in
     [ "$n" -gt 12960 ] && [ "$n" -lt 16560 ] || fail "$n decoded points for 14400 input points"
     run "$INFO" "$OUT/p.ppsst"
     expect_success
-    grep -q 'tiled ppss container, version 2' "$LOG/stdout" || fail "ppss_info does not describe the container"
+    grep -q 'tiled ppss container, version 3' "$LOG/stdout" || fail "ppss_info does not describe the container"
     [ "$(grep -c '^  [0-9]' "$LOG/stdout")" = 9 ] || fail "ppss_info does not list 9 tiles"
     # A tile's stream refines only near its own box (format 5's refine region), and ppss_info says so.
     py extract "$OUT/p.ppsst" 4 "$OUT/t4.ppss"

@@ -29,7 +29,7 @@ public:
    * cannot give them all. */
   using ReadBytes = std::function<bool (std::uint64_t offset, std::uint64_t size, std::vector<std::uint8_t>& out)>;
 
-  /** \brief Reads the header and the directory (version 2) or the whole index (version 1) of the
+  /** \brief Reads the header and the directory (versions 2, 3) or the whole index (version 1) of the
    * container of \a container_size bytes that \a read gives; false (\a error set) when either is
    * corrupt, cut short or names bytes beyond the container. */
   bool open (ReadBytes read, std::uint64_t container_size, std::string& error);
@@ -43,7 +43,7 @@ public:
   /** \brief Reads tile \a t's entry unless it is read already. */
   bool readEntry (std::uint32_t t, std::string& error);
 
-  /** \brief Reads every tile's entry (version 2: in one range). */
+  /** \brief Reads every tile's entry (versions 2, 3: in one range). */
   bool readEntries (std::string& error);
 
   /** \brief Whether tile \a t may own decoded points in the box [\a lo, \a hi]: it owns a place of the

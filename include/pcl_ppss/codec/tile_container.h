@@ -23,9 +23,10 @@
 namespace pcl_ppss {
 namespace codec {
 
-/** \brief The container's format version that writeContainer writes (2: a directory, then per-tile
- * entries); readers also read version 1 (one index of whole entries). */
-constexpr std::uint16_t container_version = 2;
+/** \brief The container's format version that writeContainer writes by default (3: a directory, then
+ * per-tile entries, as varints); it also writes version 2 (the same fields at fixed widths), and
+ * readers also read version 1 (one index of whole entries). */
+constexpr std::uint16_t container_version = 3;
 /** \brief Bytes of the container's header, CRC included. */
 constexpr std::size_t container_header_bytes = 104;
 
@@ -47,25 +48,25 @@ struct TileEntry
   std::uint64_t offset = 0; ///< of its stream, from the container's first byte
   std::uint64_t size = 0;   ///< of its stream
   std::vector<TileLevel> levels;
-  /** \brief Whether the fields past the box and the level count are read (version 2 reads an entry
-   * only when it is needed; version 1 reads all at once). */
+  /** \brief Whether the fields past the box are read (versions 2 and 3 read an entry only when it is
+   * needed; version 1 reads all at once). */
   bool loaded = false;
 };
 
 /** \brief The header and the index of a container. */
 struct ContainerIndex
 {
-  std::uint16_t version = container_version;
+  std::uint16_t version = container_version; ///< read: the container's; written: the one to write
   double error_bound = 0.0; ///< e: every tile's displacements within e D (D: the whole cloud's diagonal)
   double diagonal = 0.0;
   double halo = 0.0;
   Eigen::Vector3d box_min = Eigen::Vector3d::Zero (), box_max = Eigen::Vector3d::Zero ();
   std::uint64_t input_points = 0;
   std::vector<TileEntry> tiles;
-  /** \brief Of the index (version 1) or of the directory (version 2), with its CRC (from the header). */
+  /** \brief Of the index (version 1) or of the directory (versions 2, 3), with its CRC (from the header). */
   std::uint64_t index_bytes = 0;
   std::uint32_t tile_count = 0; ///< tiles the header announces (tiles is filled by the index or directory)
-  /** \brief Version 2: where every tile's entry starts, from the container's first byte; one more
+  /** \brief Versions 2 and 3: where every tile's entry starts, from the container's first byte; one more
    * for the end of the last. */
   std::vector<std::uint64_t> entry_offsets;
 
@@ -114,12 +115,15 @@ PCL_PPSS_EXPORT bool encodeTile (const pcl::PointCloud<pcl::PointXYZ>& points, s
                                  const TilePlan& plan, std::uint32_t t, double diagonal, const EncoderOptions& options,
                                  EncodedTile& tile, std::string& error);
 
-/** \brief The container of \a tiles (in plan order): header, index, streams. */
+/** \brief The container of \a tiles (in plan order): header, index, streams, in format version
+ * header.version (2 or 3; container_version unless set). Throws std::invalid_argument for another
+ * version, and (version 3) for a tile whose level table shrinks from one level to the next or names
+ * bytes beyond its stream. */
 PCL_PPSS_EXPORT std::vector<std::uint8_t> writeContainer (const ContainerIndex& header,
                                                           const std::vector<EncodedTile>& tiles);
 
 /** \brief The header at \a data (container_header_bytes) into \a index: version, tile count and the
- * bytes of the index (version 1) or directory (version 2) that follows; false (\a error set) when it is
+ * bytes of the index (version 1) or directory (versions 2, 3) that follows; false (\a error set) when it is
  * not a container header, is corrupt or of a version this build does not read. */
 PCL_PPSS_EXPORT bool readContainerHeader (const std::uint8_t* data, std::size_t size, ContainerIndex& index,
                                           std::string& error);
@@ -130,13 +134,13 @@ PCL_PPSS_EXPORT bool readContainerHeader (const std::uint8_t* data, std::size_t 
 PCL_PPSS_EXPORT bool readContainerIndex (const std::uint8_t* data, std::size_t size, std::size_t container_size,
                                          ContainerIndex& index, std::string& error);
 
-/** \brief Version 2: the directory that follows the header (its index_bytes bytes at \a data): every
- * tile's box and level count, and where its entry lies (index.entry_offsets); false (\a error set)
+/** \brief Versions 2 and 3: the directory that follows the header (its index_bytes bytes at \a data):
+ * every tile's box (and, version 2, level count), and where its entry lies (index.entry_offsets); false (\a error set)
  * when it is corrupt or its entries do not fit a container of \a container_size bytes. */
 PCL_PPSS_EXPORT bool readContainerDirectory (const std::uint8_t* data, std::size_t size, std::size_t container_size,
                                              ContainerIndex& index, std::string& error);
 
-/** \brief Version 2: tile \a t's entry (the bytes [entry_offsets[t], entry_offsets[t + 1]) at \a data)
+/** \brief Versions 2 and 3: tile \a t's entry (the bytes [entry_offsets[t], entry_offsets[t + 1]) at \a data)
  * into index.tiles[t]; false (\a error set) when it is corrupt or names bytes beyond the container. */
 PCL_PPSS_EXPORT bool readTileEntry (const std::uint8_t* data, std::size_t size, std::size_t container_size,
                                     std::uint32_t t, ContainerIndex& index, std::string& error);

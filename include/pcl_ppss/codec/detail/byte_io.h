@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * \file byte_io.h
- * \brief Little-endian fixed-size fields in a byte vector, and a reader that never reads past its end,
- * plus the CRC-32 of the chunks (Boost.CRC's crc_32_type: the IEEE 802.3 / zlib polynomial).
+ * \brief Little-endian fixed-size fields and LEB128 varints in a byte vector, and a reader that never
+ * reads past its end, plus the CRC-32 of the chunks (Boost.CRC's crc_32_type: the IEEE 802.3 / zlib polynomial).
  * Internal to the codec, not API: not installed.
  */
 #pragma once
@@ -44,6 +44,21 @@ public:
     std::memcpy (&bits, &v, sizeof bits);
     u64 (bits);
   }
+  /** \brief An IEEE-754 binary32, as its bit pattern. */
+  void f32 (float v)
+  {
+    std::uint32_t bits;
+    std::memcpy (&bits, &v, sizeof bits);
+    u32 (bits);
+  }
+  /** \brief An unsigned LEB128 varint: 7 bits a byte, least significant first, bit 7 set on every
+   * byte but the last (1 byte below 128, at most 10). */
+  void varint (std::uint64_t v)
+  {
+    for (; v >= 0x80u; v >>= 7)
+      out_.push_back (static_cast<std::uint8_t> (v | 0x80u));
+    out_.push_back (static_cast<std::uint8_t> (v));
+  }
   void bytes (const std::uint8_t* data, std::size_t size) { out_.insert (out_.end (), data, data + size); }
   std::size_t size () const { return out_.size (); }
 
@@ -75,6 +90,35 @@ public:
       return false;
     std::memcpy (&v, &bits, sizeof v);
     return true;
+  }
+  bool f32 (float& v)
+  {
+    std::uint32_t bits = 0;
+    if (!u32 (bits))
+      return false;
+    std::memcpy (&v, &bits, sizeof v);
+    return true;
+  }
+  /** \brief A varint as ByteWriter::varint writes it; fails on one cut short, longer than 10 bytes
+   * or beyond 64 bits. */
+  bool varint (std::uint64_t& v)
+  {
+    std::uint64_t value = 0;
+    for (int shift = 0; shift < 64; shift += 7)
+    {
+      std::uint8_t byte = 0;
+      if (!u8 (byte))
+        return false;
+      if (shift == 63 && byte > 1)
+        return fail ();
+      value |= static_cast<std::uint64_t> (byte & 0x7fu) << shift;
+      if (!(byte & 0x80u))
+      {
+        v = value;
+        return true;
+      }
+    }
+    return fail ();
   }
   /** \brief Points \a data at the next \a size bytes and skips them. */
   bool span (std::size_t size, const std::uint8_t*& data)
