@@ -37,7 +37,7 @@ printHelp (const char* name)
               "  -base_error e   every base point within e D of its input point (default: -error)\n"
               "  -levels L       refinement levels, 0..16 (default: derived; 3 with -schedule uniform)\n"
               "  -schedule s     local (default): each region stops refining at IN's own local density\n"
-              "                  (format 5); uniform: every level everywhere (format 2)\n"
+              "                  (format 6); uniform: every level everywhere (format 2)\n"
               "  -reference_width w  h of IN's MLS surface, the one the levels are displaced towards\n"
               "                  (default: derived from -error and IN's spacing, see docs/DESIGN.md)\n"
               "  -reference_surface s  what the levels are displaced towards: mls (default: IN's MLS\n"
@@ -51,7 +51,7 @@ printHelp (const char* name)
               "  -order m        degree of the local polynomials, 1..4 (default 2)\n"
               "  -contexts c     entropy-coder contexts: neighbourhood (default) or level (one model per\n"
               "                  level, as in the paper)\n"
-              "  -kernel k       weight of every fit: compact (default; format 5 or 2) or gaussian (the\n"
+              "  -kernel k       weight of every fit: compact (default; format 6 or 2) or gaussian (the\n"
               "                  paper's; format 1, what release 0.1 wrote; uniform schedule only)\n"
               "  -color_error y[,c]  colour bounds in 8-bit levels, whole numbers 0..127: luma, then chroma\n"
               "                  (default %d,%d; c defaults to 2 y; 0,0 is lossless). IN's rgb or rgba is coded\n"
@@ -151,7 +151,7 @@ parseSettings (int argc, char** argv, EncodeSettings& o)
   if ((o.color_given || o.intensity_given) &&
       (o.schedule != "local" || o.kernel != pcl_ppss::mls::WeightKernel::Compact))
   {
-    print_error ("-color_error and -intensity_error need the local schedule and the compact kernel (format 5).\n");
+    print_error ("-color_error and -intensity_error need the local schedule and the compact kernel (format 6).\n");
     return false;
   }
   if (o.schedule == "local" && o.kernel != pcl_ppss::mls::WeightKernel::Compact)
@@ -235,7 +235,7 @@ pcl_ppss::codec::AttributeKind
 chooseAttribute (const EncodeSettings& o, const pcl::PCLPointCloud2& blob)
 {
   auto kind = o.geometry_only ? pcl_ppss::codec::AttributeKind::None : pcl_ppss::tools::codedAttributeOf (blob);
-  // Attributes need format 5: the local schedule and the compact kernel.
+  // Attributes need format 6: the local schedule and the compact kernel.
   if (kind != pcl_ppss::codec::AttributeKind::None &&
       (o.schedule != "local" || o.kernel != pcl_ppss::mls::WeightKernel::Compact))
   {

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pcl_ppss/codec/detail/byte_io.h>
 #include <pcl_ppss/codec/detail/stream_format.h>
+#include <pcl_ppss/refine/level_schedule.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -24,8 +26,9 @@ finitePositive (double v)
 std::string
 checkAttributeFields (const StreamHeader& h)
 {
-  if (h.version >= stream_version && (h.flags & ~(attribute_flag_mask | refine_region_flag)) != 0)
-    return "flags " + std::to_string (h.flags) + ": a version-5 stream uses bits 0-2 only";
+  if (h.version >= warm_up_stream_version && (h.flags & ~(attribute_flag_mask | refine_region_flag)) != 0)
+    return "flags " + std::to_string (h.flags) + ": a version-" + std::to_string (h.version) +
+           " stream uses bits 0-2 only";
   if (h.hasRefineRegion ())
     if (const std::string region = checkRefineRegion (h.region); !region.empty ())
       return region;
@@ -38,7 +41,7 @@ checkAttributeFields (const StreamHeader& h)
       return "attribute bounds in a stream without attributes";
     return {};
   }
-  if ((h.attributeFlags () != 1 && h.attributeFlags () != 2) || (h.version < stream_version && h.flags > 2))
+  if ((h.attributeFlags () != 1 && h.attributeFlags () != 2) || (h.version < warm_up_stream_version && h.flags > 2))
     return "flags " + std::to_string (h.flags) + ": a version-" + std::to_string (h.version) +
            " stream holds colour (1) or intensity (2)";
   if (h.luma_error > 127 || h.chroma_error > 127)
@@ -117,16 +120,30 @@ checkHeaderFields (const StreamHeader& h)
   return {};
 }
 
-void
-writeHeader (const StreamHeader& header, std::vector<std::uint8_t>& out)
+namespace {
+
+/** Bits of a version-6 header's layout byte: the final width follows; the schedule is rho_1, h_1
+ * halved at every later level (refine::halvingSchedule), so only they follow. */
+constexpr std::uint8_t final_width_field = 1;
+constexpr std::uint8_t halving_schedule_field = 2;
+
+/** Whether \a schedule is refine::halvingSchedule of its first level, bit for bit. */
+bool
+isHalving (const std::vector<refine::LevelParameters>& schedule)
 {
-  const std::size_t start = out.size ();
-  ByteWriter w (out);
-  w.bytes (stream_magic, 4);
-  w.u16 (header.version);
-  w.u16 (header.flags);
-  const std::size_t size_field = out.size ();
-  w.u32 (0); // header size, filled below
+  if (schedule.empty ())
+    return false;
+  const auto halving = refine::halvingSchedule (static_cast<int> (schedule.size ()), schedule[0].rho, schedule[0].h);
+  for (std::size_t k = 0; k < schedule.size (); ++k)
+    if (halving[k].rho != schedule[k].rho || halving[k].h != schedule[k].h)
+      return false;
+  return true;
+}
+
+/** The fields of a version 1-5 header, each at its fixed width. */
+void
+writeFixedHeaderFields (const StreamHeader& header, ByteWriter& w)
+{
   w.u64 (header.input_points);
   for (int k = 0; k < 3; ++k)
     w.f64 (header.box_min[k]);
@@ -154,6 +171,59 @@ writeHeader (const StreamHeader& header, std::vector<std::uint8_t>& out)
     w.u8 (header.chroma_error);
     w.f64 (header.intensity_error);
   }
+}
+
+/** The fields of a version-6 header: a layout byte, the counts as varints, no cutoff (the compact
+ * kernel has none), the final width only when it is not 0, the first level only of a halving
+ * schedule, and the attribute bounds only with an attribute. */
+void
+writeCompactHeaderFields (const StreamHeader& header, ByteWriter& w)
+{
+  const bool halving = isHalving (header.schedule);
+  w.u8 (static_cast<std::uint8_t> ((header.final_h != 0.0 ? final_width_field : 0) |
+                                   (halving ? halving_schedule_field : 0)));
+  w.varint (header.input_points);
+  for (const auto* corner : {&header.box_min, &header.box_max})
+    for (int k = 0; k < 3; ++k)
+      w.f64 ((*corner)[k]);
+  for (const double v : {header.error_bound, header.displacement_step, header.grid_step})
+    w.f64 (v);
+  for (const std::uint8_t v :
+       {header.grid_depth, header.polynomial_order, header.max_rounds, static_cast<std::uint8_t> (header.context_mode)})
+    w.u8 (v);
+  if (header.final_h != 0.0)
+    w.f64 (header.final_h);
+  w.varint (header.base_points);
+  w.u8 (static_cast<std::uint8_t> (header.schedule.size ()));
+  for (std::size_t k = 0; k < (halving ? std::size_t (1) : header.schedule.size ()); ++k)
+  {
+    w.f64 (header.schedule[k].rho);
+    w.f64 (header.schedule[k].h);
+  }
+  if (header.attributeFlags () != 0)
+  {
+    w.u8 (header.luma_error);
+    w.u8 (header.chroma_error);
+    w.f64 (header.intensity_error);
+  }
+}
+
+} // namespace
+
+void
+writeHeader (const StreamHeader& header, std::vector<std::uint8_t>& out)
+{
+  const std::size_t start = out.size ();
+  ByteWriter w (out);
+  w.bytes (stream_magic, 4);
+  w.u16 (header.version);
+  w.u16 (header.flags);
+  const std::size_t size_field = out.size ();
+  w.u32 (0); // header size, filled below
+  if (header.compactHeader ())
+    writeCompactHeaderFields (header, w);
+  else
+    writeFixedHeaderFields (header, w);
   if (header.hasRefineRegion ())
   {
     for (const double v : {header.region.min.x (), header.region.min.y (), header.region.max.x (),
@@ -229,12 +299,38 @@ readHeaderFrame (const std::uint8_t* data, std::size_t size, StreamHeader& heade
   return ReadStatus::Ok;
 }
 
-/** The header's fields, in writeHeader's order; false (\a error set) when they do not fill \a fields
- * exactly or announce too many levels. */
+/** The levels of a header: their count, then (rho, h) of each, or of the first only when \a halving
+ * (the rest halve it); false (\a error set) when there are more than max_stream_levels. */
 bool
-readHeaderFields (ByteReader& fields, StreamHeader& header, std::string& error)
+readSchedule (ByteReader& fields, bool halving, StreamHeader& header, std::string& error)
 {
-  std::uint8_t context_mode = 0, levels = 0;
+  std::uint8_t levels = 0;
+  if (!fields.u8 (levels))
+    return false;
+  if (levels > max_stream_levels)
+  {
+    error = "the header announces " + std::to_string (levels) + " levels (at most " +
+            std::to_string (max_stream_levels) + ")";
+    return false;
+  }
+  const unsigned int stored = halving ? std::min (1u, unsigned (levels)) : levels;
+  for (unsigned int k = 0; k < stored; ++k)
+  {
+    refine::LevelParameters level;
+    if (!fields.f64 (level.rho) || !fields.f64 (level.h))
+      return false;
+    header.schedule.push_back (level);
+  }
+  if (halving && levels > 0)
+    header.schedule = refine::halvingSchedule (levels, header.schedule[0].rho, header.schedule[0].h);
+  return true;
+}
+
+/** The fields of a version 1-5 header, in writeFixedHeaderFields' order, up to the refine region. */
+bool
+readFixedHeaderFields (ByteReader& fields, StreamHeader& header, std::string& error)
+{
+  std::uint8_t context_mode = 0;
   bool ok = fields.u64 (header.input_points);
   for (int k = 0; k < 3; ++k)
     ok = ok && fields.f64 (header.box_min[k]);
@@ -243,21 +339,55 @@ readHeaderFields (ByteReader& fields, StreamHeader& header, std::string& error)
   ok = ok && fields.f64 (header.error_bound) && fields.f64 (header.displacement_step) &&
        fields.f64 (header.grid_step) && fields.u8 (header.grid_depth) && fields.u8 (header.polynomial_order) &&
        fields.u8 (header.max_rounds) && fields.u8 (context_mode) && fields.f64 (header.cutoff) &&
-       fields.f64 (header.final_h) && fields.u32 (header.base_points) && fields.u8 (levels);
-  if (ok && levels > max_stream_levels)
+       fields.f64 (header.final_h) && fields.u32 (header.base_points);
+  header.context_mode = static_cast<ContextMode> (context_mode);
+  if (!ok || !readSchedule (fields, false, header, error))
+    return false;
+  if (header.hasAttributeFields ())
+    return fields.u8 (header.luma_error) && fields.u8 (header.chroma_error) && fields.f64 (header.intensity_error);
+  return true;
+}
+
+/** The fields of a version-6 header, in writeCompactHeaderFields' order, up to the refine region. */
+bool
+readCompactHeaderFields (ByteReader& fields, StreamHeader& header, std::string& error)
+{
+  std::uint8_t layout = 0, context_mode = 0;
+  std::uint64_t base_points = 0;
+  bool ok = fields.u8 (layout) && fields.varint (header.input_points);
+  if (ok && (layout & ~(final_width_field | halving_schedule_field)) != 0)
   {
-    error = "the header announces " + std::to_string (levels) + " levels (at most " +
-            std::to_string (max_stream_levels) + ")";
+    error = "the header's layout byte " + std::to_string (layout) + " uses bits other than 0 and 1";
     return false;
   }
-  for (unsigned int k = 0; ok && k < levels; ++k)
-  {
-    refine::LevelParameters level;
-    ok = fields.f64 (level.rho) && fields.f64 (level.h);
-    header.schedule.push_back (level);
-  }
-  if (ok && header.hasAttributeFields ())
-    ok = fields.u8 (header.luma_error) && fields.u8 (header.chroma_error) && fields.f64 (header.intensity_error);
+  for (auto* corner : {&header.box_min, &header.box_max})
+    for (int k = 0; k < 3; ++k)
+      ok = ok && fields.f64 ((*corner)[k]);
+  ok = ok && fields.f64 (header.error_bound) && fields.f64 (header.displacement_step) &&
+       fields.f64 (header.grid_step) && fields.u8 (header.grid_depth) && fields.u8 (header.polynomial_order) &&
+       fields.u8 (header.max_rounds) && fields.u8 (context_mode);
+  header.context_mode = static_cast<ContextMode> (context_mode);
+  if (ok && (layout & final_width_field))
+    ok = fields.f64 (header.final_h) && header.final_h != 0.0; // 0 is written by leaving it out
+  ok = ok && fields.varint (base_points);
+  header.base_points = static_cast<std::uint32_t> (std::min<std::uint64_t> (base_points, 0xffffffffu));
+  if (!ok || !readSchedule (fields, (layout & halving_schedule_field) != 0, header, error))
+    return false;
+  if (header.attributeFlags () != 0)
+    return fields.u8 (header.luma_error) && fields.u8 (header.chroma_error) && fields.f64 (header.intensity_error);
+  return true;
+}
+
+/** The header's fields, in writeHeader's order; false (\a error set) when they do not fill \a fields
+ * exactly or announce too many levels. */
+bool
+readHeaderFields (ByteReader& fields, StreamHeader& header, std::string& error)
+{
+  error.clear (); // set below only by a field that is read but refused
+  bool ok = header.compactHeader () ? readCompactHeaderFields (fields, header, error)
+                                    : readFixedHeaderFields (fields, header, error);
+  if (!error.empty ())
+    return false;
   if (ok && header.hasRefineRegion ())
     ok = fields.f64 (header.region.min.x ()) && fields.f64 (header.region.min.y ()) &&
          fields.f64 (header.region.max.x ()) && fields.f64 (header.region.max.y ()) &&
@@ -267,7 +397,6 @@ readHeaderFields (ByteReader& fields, StreamHeader& header, std::string& error)
     error = "the header's fields do not fill its declared size";
     return false;
   }
-  header.context_mode = static_cast<ContextMode> (context_mode);
   return true;
 }
 

@@ -557,7 +557,7 @@ TEST (AttributeStream, TheSameDecodedColoursForOneAndTwoThreads)
   EXPECT_EQ (colours_a.values.values, coloured.attributes.values.values);
 }
 
-TEST (AttributeStream, TheVersion5HeaderAndItsFlags)
+TEST (AttributeStream, TheHeaderAndItsFlags)
 {
   const Encoded coloured = encode (optionsFor (AttributeKind::Color, 3, 5, 0));
   StreamHeader header, read;
@@ -569,7 +569,12 @@ TEST (AttributeStream, TheVersion5HeaderAndItsFlags)
   EXPECT_EQ (header.flags, 1);
   EXPECT_EQ (header.luma_error, 3);
   EXPECT_EQ (header.chroma_error, 5);
-  EXPECT_EQ (size, 131 + 16 * header.schedule.size ());
+  // Version 6 (docs/FORMAT.md): the frame, the layout byte, the varint point count, 76 bytes of box,
+  // bounds, steps and small fields, the varint base count, the level count, one (rho, h) of the
+  // halving schedule, the colour bounds (10) and the CRC.
+  const auto varint_bytes = [] (std::uint64_t v) { return v < 128 ? 1 : v < 16384 ? 2 : v < 2097152 ? 3 : 4; };
+  EXPECT_EQ (size,
+             12 + 1 + varint_bytes (header.input_points) + 76 + varint_bytes (header.base_points) + 1 + 16 + 10 + 4);
   const auto rewritten = [&] (const StreamHeader& h) {
     std::vector<std::uint8_t> bytes;
     detail::writeHeader (h, bytes);
@@ -588,7 +593,11 @@ TEST (AttributeStream, TheVersion5HeaderAndItsFlags)
   h.luma_error = h.chroma_error = 0;
   EXPECT_EQ (rewritten (h), detail::ReadStatus::Ok) << error;
   h = header;
-  h.flags = 0; // version 5 without attributes: its bounds must be 0 too
+  h.flags = 0; // version 6 without attributes holds no bounds
+  EXPECT_EQ (rewritten (h), detail::ReadStatus::Ok) << error;
+  EXPECT_FALSE (read.hasAttributes ());
+  EXPECT_EQ (read.luma_error, 0);
+  h.version = warm_up_stream_version; // version 5 without attributes: its bounds must be 0 too
   EXPECT_EQ (rewritten (h), detail::ReadStatus::Invalid);
   h.luma_error = h.chroma_error = 0;
   EXPECT_EQ (rewritten (h), detail::ReadStatus::Ok) << error;

@@ -495,7 +495,25 @@ TEST (DisplacementPredictor, ResetsAtEveryLevelAndPredictsNothingWithoutNeighbou
   EXPECT_EQ (predictor.predict (c).value, 0) << "the previous level's points must not predict";
 }
 
-/** A valid header of two levels (format 5, no attribute), the base of the header tests. */
+/** The bytes of the version-6 header \a h, from docs/FORMAT.md's table: the frame (12), the layout
+ * byte, the varint point count, the box, e, the two steps, four bytes, the final width unless 0, the
+ * varint base count, the level count and one (rho, h) of a halving schedule or one per level, the
+ * attribute bounds with an attribute, the refine region, the CRC. */
+std::size_t
+compactHeaderBytes (const StreamHeader& h, bool halving)
+{
+  const auto varint_bytes = [] (std::uint64_t v) {
+    std::size_t n = 1;
+    for (; v >= 0x80u; v >>= 7)
+      ++n;
+    return n;
+  };
+  return 12 + 1 + varint_bytes (h.input_points) + 48 + 24 + 4 + (h.final_h != 0.0 ? 8 : 0) +
+         varint_bytes (h.base_points) + 1 + 16 * (halving ? 1 : h.schedule.size ()) +
+         (h.attributeFlags () != 0 ? 10 : 0) + (h.hasRefineRegion () ? 40 : 0) + 4;
+}
+
+/** A valid header of two levels (format 6, no attribute), the base of the header tests. */
 StreamHeader
 twoLevelHeader ()
 {
@@ -526,12 +544,17 @@ TEST (StreamFormat, RefineRegionRoundTripsAndIsChecked)
     return readHeader (bytes.data (), bytes.size (), read, size, error);
   };
   ASSERT_EQ (rewritten (h), ReadStatus::Ok) << error;
-  EXPECT_EQ (size, 131u + 40u + 16u * 2u);
+  EXPECT_EQ (size, compactHeaderBytes (h, true));
   EXPECT_TRUE (read.hasRefineRegion ());
   EXPECT_FALSE (read.hasAttributes ());
   EXPECT_EQ (read.region.min, h.region.min);
   EXPECT_EQ (read.region.max, h.region.max);
   EXPECT_EQ (read.region.margin, 2.0);
+  StreamHeader five = h;
+  five.version = warm_up_stream_version; // version 5: every field at its fixed width
+  ASSERT_EQ (rewritten (five), ReadStatus::Ok) << error;
+  EXPECT_EQ (size, 131u + 40u + 16u * 2u);
+  EXPECT_EQ (read.region.max, h.region.max);
   StreamHeader bad = h;
   bad.region.max.x () = bad.region.min.x (); // empty
   EXPECT_EQ (rewritten (bad), ReadStatus::Invalid);
@@ -543,7 +566,7 @@ TEST (StreamFormat, RefineRegionRoundTripsAndIsChecked)
   bad.region.min.y () = std::numeric_limits<double>::quiet_NaN ();
   EXPECT_EQ (rewritten (bad), ReadStatus::Invalid);
   bad = h;
-  bad.flags = 8; // not a version-5 bit
+  bad.flags = 8; // not a version-5 or 6 bit
   EXPECT_EQ (rewritten (bad), ReadStatus::Invalid);
   bad = h;
   bad.version = attribute_stream_version; // version 4: no region bit
@@ -570,6 +593,31 @@ TEST (StreamFormat, HeaderRoundTripAndValidation)
   EXPECT_EQ (read.schedule.size (), 2u);
   EXPECT_EQ (read.schedule[1].h, 0.2);
   EXPECT_EQ (read.grid_depth, 16);
+  EXPECT_EQ (size, compactHeaderBytes (h, true)) << "a halving schedule holds its first level only";
+
+  // Version 6 with what it leaves out when it can: a schedule that does not halve, a final width,
+  // an attribute; and version 5, every field at its width. Both read back every field.
+  StreamHeader full = h;
+  full.schedule = {{0.1, 0.4}, {0.06, 0.2}};
+  full.final_h = 0.25;
+  full.flags = 2;
+  full.intensity_error = 0.5;
+  full.input_points = 5000000000ull;
+  for (const std::uint16_t version : {stream_version, warm_up_stream_version})
+  {
+    full.version = version;
+    std::vector<std::uint8_t> b;
+    writeHeader (full, b);
+    ASSERT_EQ (readHeader (b.data (), b.size (), read, size, error), ReadStatus::Ok) << error;
+    EXPECT_EQ (size, version == stream_version ? compactHeaderBytes (full, false) : 131 + 16 * 2u);
+    EXPECT_EQ (read.input_points, full.input_points);
+    EXPECT_EQ (read.final_h, 0.25);
+    EXPECT_EQ (read.intensity_error, 0.5);
+    EXPECT_EQ (read.base_points, full.base_points);
+    ASSERT_EQ (read.schedule.size (), 2u);
+    EXPECT_EQ (read.schedule[1].rho, 0.06);
+    EXPECT_EQ (read.schedule[1].h, 0.2);
+  }
 
   // Every proper prefix is "truncated" (or, under 4 bytes, still a possible signature).
   for (std::size_t cut = 0; cut < bytes.size (); ++cut)
@@ -582,9 +630,9 @@ TEST (StreamFormat, HeaderRoundTripAndValidation)
     EXPECT_NE (readHeader (flipped.data (), flipped.size (), read, size, error), ReadStatus::Ok) << at;
   }
   auto version = bytes;
-  version[4] = 6; // one past the newest version
+  version[4] = stream_version + 1; // one past the newest version
   EXPECT_EQ (readHeader (version.data (), version.size (), read, size, error), ReadStatus::Invalid);
-  EXPECT_NE (error.find ("version 6"), std::string::npos) << error;
+  EXPECT_NE (error.find ("version " + std::to_string (stream_version + 1)), std::string::npos) << error;
   version[4] = 0; // before the oldest
   EXPECT_EQ (readHeader (version.data (), version.size (), read, size, error), ReadStatus::Invalid);
   EXPECT_NE (error.find ("version 0"), std::string::npos) << error;

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Format versions: version 5 (compact kernel, cell-grid neighbourhoods, local schedule, warm-up models)
-// is written by default; version 1 (the Gaussian, kd-tree order), 3 (fixed-rate models) and 4
-// (attributes, fixed-rate models) streams still decode exactly as the decoders of those versions did.
+// Format versions: version 6 (compact kernel, cell-grid neighbourhoods, local schedule, warm-up models,
+// a compact header) is written by default; version 1 (the Gaussian, kd-tree order), 3 (fixed-rate
+// models), 4 (attributes, fixed-rate models) and 5 (the fixed-width header) streams still decode
+// exactly as the decoders of those versions did.
 #include <pcl_ppss/codec/detail/stream_format.h>
 #include <pcl_ppss/ppss_codec.h>
 
@@ -78,7 +79,8 @@ decodeFixture (const std::string& name, std::size_t bytes, std::uint16_t version
              codec::detail::ReadStatus::Ok)
     << error;
   EXPECT_EQ (header.version, version);
-  EXPECT_EQ (header.adaptation (), codec::detail::ModelAdaptation::Fixed);
+  EXPECT_EQ (header.adaptation (), version >= codec::warm_up_stream_version ? codec::detail::ModelAdaptation::WarmUp
+                                                                            : codec::detail::ModelAdaptation::Fixed);
   PPSSCodec<pcl::PointXYZRGBNormal> codec;
   codec.setNumberOfThreads (2);
   std::istringstream in (stream);
@@ -107,6 +109,44 @@ TEST (StreamVersions, FormatThreeAndFourStreamsDecodeAsTheirDecodersDid)
   EXPECT_EQ (b.xyz, a.xyz);
   EXPECT_EQ (b.normals, a.normals);
   EXPECT_EQ (b.rgb, 0xcb6e8fc8eb881b17ull);
+}
+
+TEST (StreamVersions, AFormatFiveStreamDecodesAsItsDecoderDidAndFormatSixOnlyShortensTheHeader)
+{
+  // data/fandisk_format5.ppss is `ppss_encode data/fandisk.pcd -error 1e-3` of the release before
+  // format 6. That release's ppss_decode gave 6,533 points whose xyz and normals hash (FNV-1a, in
+  // order) to the values below.
+  PCL_PPSS_REQUIRE_DATA ();
+  const auto five = decodeFixture ("fandisk_format5.ppss", 3058u, 5);
+  ASSERT_EQ (five.size (), 6533u);
+  const DecodedHashes hashes = hashesOf (five);
+  EXPECT_EQ (hashes.xyz, 0x106e75e07d09e02eull);
+  EXPECT_EQ (hashes.normals, 0x7e83cc376b9fa484ull);
+  // Today's stream of the same command: format 6, whose chunks are those of the format-5 stream.
+  const auto cloud = test::loadCloud ("fandisk.pcd");
+  PPSSCodec<pcl::PointXYZ> encoder;
+  encoder.setErrorBound (1e-3);
+  std::ostringstream out;
+  ASSERT_TRUE (encoder.encode (*cloud, out)) << encoder.getErrorMessage ();
+  const std::string six = out.str (), old = readFile (test::dataPath ("fandisk_format5.ppss"));
+  const auto headerBytes = [] (const std::string& stream, std::uint16_t version) {
+    codec::StreamHeader header;
+    std::size_t bytes = 0;
+    std::string error;
+    EXPECT_EQ (codec::detail::readHeader (reinterpret_cast<const std::uint8_t*> (stream.data ()), stream.size (),
+                                          header, bytes, error),
+               codec::detail::ReadStatus::Ok)
+      << error;
+    EXPECT_EQ (header.version, version);
+    return bytes;
+  };
+  const std::size_t six_header = headerBytes (six, codec::stream_version), old_header = headerBytes (old, 5);
+  // Version 5's 131 + 16 L bytes: the point count's 8 become a 2-byte varint (6,475) and the base
+  // count's 4 another (552); the cutoff and the final width (16), the levels after the first of the
+  // halving schedule (16 x 2) and the attribute bounds (10) are left out; a layout byte is added.
+  EXPECT_EQ (old_header, 131u + 16u * 3u);
+  EXPECT_EQ (six_header, old_header - 6 - 2 - 16 - 32 - 10 + 1);
+  EXPECT_EQ (six.substr (six_header), old.substr (old_header)) << "the same chunks follow the header";
 }
 
 TEST (StreamVersions, AFormatOneStreamDecodesAsTheFormatOneDecoderDid)
@@ -195,12 +235,12 @@ TEST (StreamVersions, AnUnknownVersionIsRefusedWithItsNumber)
   PCL_PPSS_REQUIRE_DATA ();
   std::string stream = readFile (test::dataPath ("bunny_format1.ppss"));
   ASSERT_GT (stream.size (), 8u);
-  stream[4] = 6; // the version field (u16, little endian) after the 4-byte signature
+  stream[4] = 7; // the version field (u16, little endian) after the 4-byte signature
   stream[5] = 0;
   PPSSCodec<pcl::PointXYZ> codec;
   std::istringstream in (stream);
   Cloud decoded;
   EXPECT_FALSE (codec.decode (in, decoded));
-  EXPECT_NE (codec.getErrorMessage ().find ("version 6"), std::string::npos) << codec.getErrorMessage ();
-  EXPECT_NE (codec.getErrorMessage ().find ("versions 1 to 5"), std::string::npos) << codec.getErrorMessage ();
+  EXPECT_NE (codec.getErrorMessage ().find ("version 7"), std::string::npos) << codec.getErrorMessage ();
+  EXPECT_NE (codec.getErrorMessage ().find ("versions 1 to 6"), std::string::npos) << codec.getErrorMessage ();
 }

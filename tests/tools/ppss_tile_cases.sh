@@ -241,11 +241,11 @@ case "$CASE" in
     expect_success
     grep -q 'tiled ppss container, version 3' "$LOG/stdout" || fail "ppss_info does not describe the container"
     [ "$(grep -c '^  [0-9]' "$LOG/stdout")" = 9 ] || fail "ppss_info does not list 9 tiles"
-    # A tile's stream refines only near its own box (format 5's refine region), and ppss_info says so.
+    # A tile's stream refines only near its own box (the refine region of formats 5 and 6), and ppss_info says so.
     py extract "$OUT/p.ppsst" 4 "$OUT/t4.ppss"
     run "$INFO" "$OUT/t4.ppss"
     expect_success
-    grep -q 'format version 5' "$LOG/stdout" || fail "a tile's stream is not format 5"
+    grep -q 'format version 6' "$LOG/stdout" || fail "a tile's stream is not format 6"
     grep -q 'refine region .* within 1.5 rho' "$LOG/stdout" || fail "ppss_info does not show the tile's refine region"
     # A version-1 container (the same tiles, one index of whole entries) decodes to the same points.
     py version_one "$OUT/p.ppsst" "$OUT/v1.ppsst"

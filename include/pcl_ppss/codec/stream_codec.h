@@ -143,7 +143,7 @@ struct EncoderOptions
    * a smoother field, closer to R's colours in the symmetric measure (eval::attributePsnr) and cheaper
    * to code, but no longer R's own values. The decoder does not depend on it. */
   bool blend_attribute_targets = false;
-  /** \brief Refine only within this region (format 5; a tile's own box): the levels' points beyond
+  /** \brief Refine only within this region (formats 5, 6; a tile's own box): the levels' points beyond
    * it, farther than its margin x rho, are neither added nor projected, and the base set keeps only
    * its points within margin x rho_0 (the encoder's choice; all of them when fewer than 3 are).
    * Empty: everywhere. */

@@ -29,14 +29,16 @@ constexpr std::uint16_t local_schedule_stream_version = 3;
 /** \brief Version 4: version 3 with an attribute chunk after the base chunk and after every level
  * chunk (codec/attribute_coder.h). */
 constexpr std::uint16_t attribute_stream_version = 4;
-/** \brief The version this encoder writes by default, with or without attributes: 5, version 4 whose
- * flags may also be 0 (no attribute chunks), and whose adaptive models warm up (detail::AdaptiveBit:
- * the first decisions move an estimate 1/2, 1/4, ... of the way); the newest version this decoder
- * reads. */
-constexpr std::uint16_t stream_version = 5;
+/** \brief Version 5: version 4 whose flags may also be 0 (no attribute chunks), and whose adaptive
+ * models warm up (detail::AdaptiveBit: the first decisions move an estimate 1/2, 1/4, ... of the way). */
+constexpr std::uint16_t warm_up_stream_version = 5;
+/** \brief The version this encoder writes by default, with or without attributes: 6, version 5 with a
+ * compact header (varint counts; no cutoff; the final width, a halving schedule's later levels and
+ * the attribute bounds only where they say something); the newest version this decoder reads. */
+constexpr std::uint16_t stream_version = 6;
 /** \brief The bits of the flags that name the attribute (versions 4, 5). */
 constexpr std::uint16_t attribute_flag_mask = 3;
-/** \brief Bit 2 of a version-5 header's flags: a refine region follows the attribute fields. */
+/** \brief Bit 2 of a version-5 or 6 header's flags: a refine region follows the attribute fields. */
 constexpr std::uint16_t refine_region_flag = 4;
 /** \brief The oldest version this decoder reads: 1, fits weighted by the Gaussian cut at the header's
  * cutoff, neighbourhoods in PCL's kd-tree order. A version selects the surface the displacements refer to. */
@@ -78,7 +80,7 @@ struct StreamHeader
   std::uint8_t luma_error = 0;                   ///< version 4, colour: bound on Y, in levels (0..127)
   std::uint8_t chroma_error = 0;                 ///< version 4, colour: bound on Co and Cg, in levels (0..127)
   double intensity_error = 0.0;                  ///< version 4, intensity: bound in intensity units (> 0)
-  RefineRegion region;                           ///< version 5 with refine_region_flag
+  RefineRegion region;                           ///< versions 5, 6 with refine_region_flag
 
   double diagonal () const { return (box_max - box_min).norm (); }
   /** \brief The weight of every fit, by the version (1: Gaussian, 2: compact). */
@@ -87,20 +89,22 @@ struct StreamHeader
   bool localSchedule () const { return version >= local_schedule_stream_version; }
   /** \brief The header holds the attribute bounds (version 4 on). */
   bool hasAttributeFields () const { return version >= attribute_stream_version; }
-  /** \brief Attribute chunks follow the base chunk and every level chunk (version 4; version 5 with flags). */
+  /** \brief Attribute chunks follow the base chunk and every level chunk (version 4; versions 5, 6 with flags). */
   bool hasAttributes () const
   {
     return hasAttributeFields () && (version == attribute_stream_version || attributeFlags () != 0);
   }
   /** \brief The attribute bits of the flags (AttributeKind's values). */
   std::uint16_t attributeFlags () const { return flags & attribute_flag_mask; }
-  /** \brief The levels refine only within \c region (version 5 with refine_region_flag). */
-  bool hasRefineRegion () const { return version >= stream_version && (flags & refine_region_flag) != 0; }
-  /** \brief How the range coder's models adapt (version 5: they warm up; before: a fixed rate). */
+  /** \brief The levels refine only within \c region (versions 5, 6 with refine_region_flag). */
+  bool hasRefineRegion () const { return version >= warm_up_stream_version && (flags & refine_region_flag) != 0; }
+  /** \brief How the range coder's models adapt (versions 5, 6: they warm up; before: a fixed rate). */
   detail::ModelAdaptation adaptation () const
   {
-    return version >= stream_version ? detail::ModelAdaptation::WarmUp : detail::ModelAdaptation::Fixed;
+    return version >= warm_up_stream_version ? detail::ModelAdaptation::WarmUp : detail::ModelAdaptation::Fixed;
   }
+  /** \brief The header's fields are packed (version 6, docs/FORMAT.md "Header"). */
+  bool compactHeader () const { return version >= stream_version; }
   QuantizationGrid grid () const
   {
     QuantizationGrid g;
