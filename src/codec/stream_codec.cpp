@@ -7,6 +7,7 @@
 #include <pcl_ppss/codec/spacing_coder.h>
 #include <pcl_ppss/codec/stream_codec.h>
 #include <pcl_ppss/refine/coverage.h>
+#include <pcl_ppss/mls/cloud_positions.h>
 #include <pcl_ppss/mls/mls_projection.h>
 #include <pcl_ppss/mls/point_spacing.h>
 #include <pcl_ppss/refine/adaptive_refinement.h>
@@ -193,11 +194,7 @@ noiseFit (double spacing)
 mls::CellGrid
 referenceGridOf (const pcl::PointCloud<pcl::PointXYZ>& reference, double spacing)
 {
-  std::vector<Eigen::Vector3f> positions;
-  positions.reserve (reference.size ());
-  for (const auto& p : reference)
-    positions.emplace_back (p.x, p.y, p.z);
-  return mls::CellGrid (positions, noiseFit (spacing).searchRadius ());
+  return mls::CellGrid (mls::positionsOf (reference), noiseFit (spacing).searchRadius ());
 }
 
 /** \brief The local schedule of a format-3 stream, as the decoder will read it: at each decoded base

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pcl_ppss/common/thread_count.h>
 #include <pcl_ppss/mls/cell_grid.h>
+#include <pcl_ppss/mls/cloud_positions.h>
 #include <pcl_ppss/mls/gather_neighbourhood.h>
 #include <pcl_ppss/mls/mls_parameters.h>
 #include <pcl_ppss/mls/point_spacing.h>
@@ -45,12 +46,8 @@ public:
     : cloud_ (cloud)
   {
     if (params.kernel == mls::WeightKernel::Compact)
-    {
-      std::vector<Eigen::Vector3f> positions;
-      positions.reserve (cloud->size ());
-      for (const auto& p : *cloud)
-        positions.emplace_back (p.x, p.y, p.z);
-      grid_ = std::make_unique<mls::CellGrid> (positions, params.searchRadius ());
+    { // every point, non-finite ones too: forEachWithin's indices are into R
+      grid_ = std::make_unique<mls::CellGrid> (mls::positionsOf (*cloud), params.searchRadius ());
       return;
     }
     tree_ = std::make_unique<pcl::search::KdTree<pcl::PointXYZ>> (false); // unsorted: one order, no sort cost

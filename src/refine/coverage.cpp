@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pcl_ppss/mls/cell_grid.h>
+#include <pcl_ppss/mls/cloud_positions.h>
 #include <pcl_ppss/refine/coverage.h>
 #include <pcl_ppss/refine/spacing_map.h>
 
@@ -12,16 +13,6 @@ namespace pcl_ppss {
 namespace refine {
 
 namespace {
-
-std::vector<Eigen::Vector3f>
-positionsOf (const pcl::PointCloud<pcl::PointXYZ>& cloud)
-{
-  std::vector<Eigen::Vector3f> positions;
-  positions.reserve (cloud.size ());
-  for (const auto& p : cloud)
-    positions.emplace_back (p.x, p.y, p.z); // non-finite points are kept but never found
-  return positions;
-}
 
 /** Up to \a samples finite points of \a cloud, evenly strided. */
 std::vector<Eigen::Vector3d>
@@ -49,9 +40,10 @@ measureCoverage (const pcl::PointCloud<pcl::PointXYZ>& reference, const pcl::Poi
     return coverage;
   coverage.point_ratio = static_cast<double> (reconstruction.size ()) / static_cast<double> (finite);
   const std::vector<Eigen::Vector3d> sites = stridedSites (reference, finite, samples);
-  const mls::CellGrid reference_grid (positionsOf (reference), 2.0 * spacing);
+  // Non-finite points are kept in both grids but never found.
+  const mls::CellGrid reference_grid (mls::positionsOf (reference), 2.0 * spacing);
   const std::vector<double> local = localSpacings (reference_grid, sites, local_spacing_neighbours, 2.0 * spacing);
-  const mls::CellGrid reconstruction_grid (positionsOf (reconstruction), 2.0 * spacing);
+  const mls::CellGrid reconstruction_grid (mls::positionsOf (reconstruction), 2.0 * spacing);
   std::vector<std::uint32_t> found;
   std::size_t holes = 0;
   for (std::size_t s = 0; s < sites.size (); ++s)

@@ -4,6 +4,7 @@
 // fails the same checks (asserted, so that the checks can fail).
 #include <pcl_ppss/codec/spacing_coder.h>
 #include <pcl_ppss/codec/stream_codec.h>
+#include <pcl_ppss/mls/cloud_positions.h>
 #include <pcl_ppss/point_spacing.h>
 #include <pcl_ppss/ppss_codec.h>
 #include <pcl_ppss/refine/coverage.h>
@@ -107,15 +108,11 @@ binRatios (const Cloud& input, const Cloud& decoded, int axis, double lo, double
 double
 worstHole (const Cloud& input, const Cloud& decoded, double spacing)
 {
-  std::vector<Eigen::Vector3f> positions;
   std::vector<Eigen::Vector3d> sites;
   for (const auto& p : input)
-  {
-    positions.push_back (p.getVector3fMap ());
     sites.push_back (p.getVector3fMap ().cast<double> ());
-  }
-  const std::vector<double> local = refine::localSpacings (mls::CellGrid (positions, 2.0 * spacing), sites,
-                                                           refine::local_spacing_neighbours, 2.0 * spacing);
+  const std::vector<double> local = refine::localSpacings (mls::CellGrid (mls::positionsOf (input), 2.0 * spacing),
+                                                           sites, refine::local_spacing_neighbours, 2.0 * spacing);
   pcl::KdTreeFLANN<pcl::PointXYZ> tree;
   tree.setInputCloud (pcl::make_shared<Cloud> (decoded));
   pcl::Indices index (1);

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <pcl_ppss/common/thread_count.h>
+#include <pcl_ppss/mls/cloud_positions.h>
 #include <pcl_ppss/mls_surface.h>
 
 #include <pcl/common/point_tests.h>
@@ -50,13 +51,8 @@ pcl_ppss::MLSSurface<PointT>::initCompute ()
   }
   grid_.reset ();
   if (!search_ && params_.kernel == mls::WeightKernel::Compact)
-  {
-    std::vector<Eigen::Vector3f> positions;
-    positions.reserve (static_cast<std::size_t> (finite));
-    for (const auto& p : *input_)
-      if (pcl::isFinite (p))
-        positions.emplace_back (p.x, p.y, p.z);
-    grid_ = std::make_shared<const mls::CellGrid> (positions, params_.searchRadius ());
+  { // the finite points only (gather returns positions, never indices into the input)
+    grid_ = std::make_shared<const mls::CellGrid> (mls::finitePositionsOf (*input_), params_.searchRadius ());
     initialized_ = true;
     return true;
   }

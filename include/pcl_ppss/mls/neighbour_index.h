@@ -7,6 +7,7 @@
 #pragma once
 
 #include <pcl_ppss/mls/cell_grid.h>
+#include <pcl_ppss/mls/cloud_positions.h>
 #include <pcl_ppss/mls/gather_neighbourhood.h>
 #include <pcl_ppss/mls/mls_parameters.h>
 
@@ -31,13 +32,7 @@ public:
   NeighbourIndex (const typename pcl::PointCloud<PointT>::ConstPtr& cloud, WeightKernel kernel, double typical_radius)
   {
     if (kernel == WeightKernel::Compact)
-    {
-      std::vector<Eigen::Vector3f> positions;
-      positions.reserve (cloud->size ());
-      for (const auto& p : *cloud)
-        positions.emplace_back (p.x, p.y, p.z);
-      grid_ = std::make_unique<CellGrid> (positions, typical_radius);
-    }
+      grid_ = std::make_unique<CellGrid> (positionsOf (*cloud), typical_radius); // non-finite: kept, never found
     else
     {
       tree_ = std::make_unique<pcl::search::KdTree<PointT>> (false); // unsorted: one order, no sort cost
