@@ -29,20 +29,33 @@ stridedSites (const pcl::PointCloud<pcl::PointXYZ>& cloud, std::size_t finite, s
 
 } // namespace
 
+CoverageSites
+coverageSitesOf (const pcl::PointCloud<pcl::PointXYZ>& reference, double spacing, std::size_t samples)
+{
+  CoverageSites out;
+  out.finite = static_cast<std::size_t> (
+    std::count_if (reference.begin (), reference.end (), [] (const pcl::PointXYZ& p) { return pcl::isFinite (p); }));
+  out.spacing = spacing;
+  if (out.finite == 0 || !(spacing > 0.0))
+    return out;
+  out.sites = stridedSites (reference, out.finite, samples);
+  // Non-finite points are kept in the grid but never found.
+  const mls::CellGrid reference_grid (mls::positionsOf (reference), 2.0 * spacing);
+  out.local_spacings = localSpacings (reference_grid, out.sites, local_spacing_neighbours, 2.0 * spacing);
+  return out;
+}
+
 Coverage
-measureCoverage (const pcl::PointCloud<pcl::PointXYZ>& reference, const pcl::PointCloud<pcl::PointXYZ>& reconstruction,
-                 double spacing, std::size_t samples)
+measureCoverage (const CoverageSites& reference, const pcl::PointCloud<pcl::PointXYZ>& reconstruction)
 {
   Coverage coverage;
-  const auto finite = static_cast<std::size_t> (
-    std::count_if (reference.begin (), reference.end (), [] (const pcl::PointXYZ& p) { return pcl::isFinite (p); }));
-  if (finite == 0 || !(spacing > 0.0))
+  const double spacing = reference.spacing;
+  if (reference.finite == 0 || !(spacing > 0.0))
     return coverage;
-  coverage.point_ratio = static_cast<double> (reconstruction.size ()) / static_cast<double> (finite);
-  const std::vector<Eigen::Vector3d> sites = stridedSites (reference, finite, samples);
-  // Non-finite points are kept in both grids but never found.
-  const mls::CellGrid reference_grid (mls::positionsOf (reference), 2.0 * spacing);
-  const std::vector<double> local = localSpacings (reference_grid, sites, local_spacing_neighbours, 2.0 * spacing);
+  coverage.point_ratio = static_cast<double> (reconstruction.size ()) / static_cast<double> (reference.finite);
+  const std::vector<Eigen::Vector3d>& sites = reference.sites;
+  const std::vector<double>& local = reference.local_spacings;
+  // Non-finite points are kept in the grid but never found.
   const mls::CellGrid reconstruction_grid (mls::positionsOf (reconstruction), 2.0 * spacing);
   std::vector<std::uint32_t> found;
   std::size_t holes = 0;
@@ -55,6 +68,13 @@ measureCoverage (const pcl::PointCloud<pcl::PointXYZ>& reference, const pcl::Poi
   coverage.measured = sites.size ();
   coverage.hole_share = sites.empty () ? 0.0 : static_cast<double> (holes) / static_cast<double> (sites.size ());
   return coverage;
+}
+
+Coverage
+measureCoverage (const pcl::PointCloud<pcl::PointXYZ>& reference, const pcl::PointCloud<pcl::PointXYZ>& reconstruction,
+                 double spacing, std::size_t samples)
+{
+  return measureCoverage (coverageSitesOf (reference, spacing, samples), reconstruction);
 }
 
 } // namespace refine

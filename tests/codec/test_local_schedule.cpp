@@ -381,6 +381,17 @@ TEST (Coverage, ACloudCoversItselfAndACutDiscIsItsHole)
   EXPECT_GE (strided.measured, 1000u);
   EXPECT_LT (strided.measured, 2000u);
   EXPECT_EQ (strided.hole_share, 0.0);
+  // R's side prepared once measures every reconstruction as the one-call form does.
+  const refine::CoverageSites sites = refine::coverageSitesOf (square, spacing);
+  EXPECT_EQ (sites.sites.size (), itself.measured);
+  for (const Cloud* reconstruction : std::initializer_list<const Cloud*>{&square, &cut})
+  {
+    const refine::Coverage once = refine::measureCoverage (sites, *reconstruction);
+    const refine::Coverage each = refine::measureCoverage (square, *reconstruction, spacing);
+    EXPECT_EQ (once.point_ratio, each.point_ratio);
+    EXPECT_EQ (once.hole_share, each.hole_share);
+    EXPECT_EQ (once.measured, each.measured);
+  }
 }
 
 TEST (BaseScale, AShortReconstructionIsEncodedAgainFinerUntilItCoversR)
