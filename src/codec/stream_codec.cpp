@@ -605,6 +605,59 @@ baseScaleOf (const EncoderOptions& options)
   return options.base_scale > 0.0 ? options.base_scale : 1.0;
 }
 
+/** \brief R's points measureReconstruction samples: a hole share of 2% is then known within about
+ * +-0.14% (one standard error), in about 0.03 s on the bunny (20,000: 0.06 s). */
+constexpr std::size_t coverage_samples = 10000;
+
+/** \brief R as every encoding of it uses it, whatever the base scale: prepared once per cloud
+ * (prepareReference), read by each encodeAtScale. */
+struct PreparedReference
+{
+  bool local = false;  ///< the local schedule (format 3 and later); format 1 has no spacing chunk
+  StreamHeader header; ///< the fields R and the options fix (startHeader)
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero (); ///< the box's corner with the local schedule (moveBack)
+  pcl::PointCloud<pcl::PointXYZ>::ConstPtr cloud;    ///< R relative to origin
+  double spacing = 0.0;                              ///< R's mean spacing
+  /** \brief referenceGridOf R, shared by the encoder's own measures of R (its local spacings, its
+   * noise); null when neither is taken. */
+  std::unique_ptr<mls::CellGrid> grid;
+  double noise = 0.0;             ///< relativeNoise of R (0: EncoderOptions::reference_width is given)
+  refine::CoverageSites coverage; ///< R's side of measureReconstruction (with measure_coverage only)
+};
+
+/** \brief The work on R that does not depend on the base scale: the checks, the header's start, R
+ * relative to the box's corner (format 3), its spacing, its grid and noise, and (with
+ * \a measure_coverage and the local schedule) its coverage sites. */
+bool
+prepareReference (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
+                  bool measure_coverage, PreparedReference& prepared, std::string& error)
+{
+  if (const std::string invalid = checkEncoderInput (reference, options); !invalid.empty ())
+  {
+    error = invalid;
+    return false;
+  }
+  prepared.local = options.schedule == LevelSchedule::Local && options.kernel == mls::WeightKernel::Compact;
+  if (!startHeader (*reference, options, prepared.local, prepared.header, error))
+    return false;
+  prepared.origin = prepared.local ? prepared.header.box_min : Eigen::Vector3d::Zero ();
+  prepared.cloud = prepared.local ? shiftedCloud (*reference, prepared.origin) : reference;
+  prepared.spacing = mls::estimatePointSpacing (*prepared.cloud);
+  if (!(prepared.spacing > 0.0))
+  {
+    error = "cannot estimate the point spacing of the cloud to encode";
+    return false;
+  }
+  const bool noise = !(options.reference_width > 0.0);
+  if (prepared.local || noise)
+    prepared.grid = std::make_unique<mls::CellGrid> (referenceGridOf (*prepared.cloud, prepared.spacing));
+  if (noise)
+    prepared.noise = relativeNoise (*prepared.cloud, *prepared.grid, prepared.spacing);
+  if (measure_coverage && prepared.local)
+    prepared.coverage = refine::coverageSitesOf (*prepared.cloud, prepared.spacing, coverage_samples);
+  return true;
+}
+
 /** \brief The indices of R's base set (refine::selectBaseSet), in increasing order. */
 bool
 sampleBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const EncoderOptions& options, double spacing,
@@ -778,17 +831,15 @@ viewpointHints (const pcl::PointCloud<pcl::PointXYZ>& base)
   return hints;
 }
 
-/** \brief The levels: the refinement from the decoded base set towards R, every displacement
- * quantized in \a coders' hook; the width of S_R in \a statistics. */
+/** \brief The levels: the refinement from the decoded base set towards R (\a reference.cloud), every
+ * displacement quantized in \a coders' hook; the width of S_R in \a statistics. */
 bool
-encodeLevels (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base,
-              const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const mls::CellGrid* reference_grid,
-              double spacing, const refine::SpacingMap& spacing_map, const EncoderOptions& options, bool local,
-              const StreamHeader& header, LevelEncoders& coders, refine::Hierarchy& reconstruction,
-              CodecStatistics& statistics, std::string& error)
+encodeLevels (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base, const PreparedReference& reference,
+              const refine::SpacingMap& spacing_map, const EncoderOptions& options, const StreamHeader& header,
+              LevelEncoders& coders, refine::Hierarchy& reconstruction, CodecStatistics& statistics, std::string& error)
 {
   refine::RefinementSettings settings = refinementSettingsOf (header, header.schedule.size (), options.threads);
-  const double noise = options.reference_width > 0.0 ? 0.0 : relativeNoise (*cloud, *reference_grid, spacing);
+  const double spacing = reference.spacing, noise = reference.noise;
   const double error_abs = options.error_bound * header.diagonal ();
   statistics.relative_noise = noise;
   statistics.reference_width =
@@ -796,7 +847,7 @@ encodeLevels (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base,
   settings.reference_width = statistics.reference_width;
   settings.interpolate_reference = options.reference_surface == ReferenceSurface::Points;
   statistics.interpolated_reference = settings.interpolate_reference;
-  if (local)
+  if (reference.local)
   {
     setLocalSchedule (settings, spacing_map, header);
     if (!(options.reference_width > 0.0))
@@ -812,7 +863,7 @@ encodeLevels (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base,
   };
   settings.progress = ProgressSpan (options.progress, 150, 1000).callback ();
   refine::RefinementRun run;
-  if (!refine::refineBaseSet (base, viewpointHints (*base), cloud, settings, run, reconstruction, error))
+  if (!refine::refineBaseSet (base, viewpointHints (*base), reference.cloud, settings, run, reconstruction, error))
   {
     error = "refinement failed: " + error;
     return false;
@@ -1215,79 +1266,63 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
 
 namespace {
 
-/** \brief R's points measureReconstruction samples: a hole share of 2% is then known within about
- * +-0.14% (one standard error), in about 0.03 s on the bunny (20,000: 0.06 s). */
-constexpr std::size_t coverage_samples = 10000;
-
 /** \brief statistics.point_ratio and hole_share of the reconstruction over R (refine::measureCoverage),
  * both relative to the box's corner. */
 void
-measureReconstruction (const pcl::PointCloud<pcl::PointXYZ>& cloud, const refine::Hierarchy& reconstruction,
-                       double spacing, CodecStatistics& statistics)
+measureReconstruction (const refine::CoverageSites& reference, const refine::Hierarchy& reconstruction,
+                       CodecStatistics& statistics)
 {
-  const refine::Coverage coverage = refine::measureCoverage (cloud, reconstruction.points, spacing, coverage_samples);
+  const refine::Coverage coverage = refine::measureCoverage (reference, reconstruction.points);
   statistics.point_ratio = coverage.point_ratio;
   statistics.hole_share = coverage.hole_share;
 }
 
-/** \brief One encoding at the base scale of \a options (encodePointSet); with \a measure_coverage
- * (the local schedule only), the reconstruction's coverage of R in \a statistics. */
-bool
-encodeAtScale (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
-               bool measure_coverage, std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction,
-               DecodedAttributes& reconstruction_attributes, CodecStatistics& statistics, std::string& error)
+/** \brief encodePointSet's outputs, emptied for an encoding. */
+void
+clearOutputs (std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction,
+              DecodedAttributes& reconstruction_attributes, CodecStatistics& statistics)
 {
-  const auto start = Clock::now ();
   stream.clear ();
   reconstruction.clear ();
   reconstruction_attributes = DecodedAttributes ();
   statistics = CodecStatistics ();
-  if (const std::string invalid = checkEncoderInput (reference, options); !invalid.empty ())
-  {
-    error = invalid;
-    return false;
-  }
-  // Format 1 (the Gaussian kernel) has no spacing chunk: its levels are uniform.
-  const bool local = options.schedule == LevelSchedule::Local && options.kernel == mls::WeightKernel::Compact;
-  StreamHeader header;
-  if (!startHeader (*reference, options, local, header, error))
-    return false;
-  // Format 3 codes R relative to the box's corner (moveBack).
-  const Eigen::Vector3d origin = local ? header.box_min : Eigen::Vector3d::Zero ();
-  const pcl::PointCloud<pcl::PointXYZ>::ConstPtr cloud = local ? shiftedCloud (*reference, origin) : reference;
+}
 
+/** \brief One encoding of R (\a prepared from \a reference) at the base scale of \a options
+ * (encodePointSet); with \a measure_coverage (the local schedule only), the reconstruction's coverage
+ * of R in \a statistics. */
+bool
+encodeAtScale (const PreparedReference& prepared, const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference,
+               const EncoderOptions& options, bool measure_coverage, std::vector<std::uint8_t>& stream,
+               refine::Hierarchy& reconstruction, DecodedAttributes& reconstruction_attributes,
+               CodecStatistics& statistics, std::string& error)
+{
+  clearOutputs (stream, reconstruction, reconstruction_attributes, statistics);
+  const bool local = prepared.local;
+  const pcl::PointCloud<pcl::PointXYZ>& cloud = *prepared.cloud;
+  StreamHeader header = prepared.header;
   // The base set: sampled from R, quantized, and from here on only its decoded form is used.
-  const double spacing = mls::estimatePointSpacing (*cloud);
-  if (!(spacing > 0.0))
-  {
-    error = "cannot estimate the point spacing of the cloud to encode";
-    return false;
-  }
-  // The encoder's own measures of R (its local spacings, its noise) share one grid.
-  std::unique_ptr<mls::CellGrid> reference_grid;
-  if (local || !(options.reference_width > 0.0))
-    reference_grid = std::make_unique<mls::CellGrid> (referenceGridOf (*cloud, spacing));
   std::vector<std::size_t> base_indices;
   std::vector<std::uint64_t> cells;
   pcl::PointCloud<pcl::PointXYZ>::Ptr base;
-  if (!sampleBaseSet (cloud, options, spacing, base_indices, error))
+  if (!sampleBaseSet (prepared.cloud, options, prepared.spacing, base_indices, error))
     return false;
-  keepBaseWithinRegion (*cloud, options, spacing, origin, base_indices);
-  if (!quantizeBaseSet (*cloud, base_indices, origin, header, cells, base, error))
+  keepBaseWithinRegion (cloud, options, prepared.spacing, prepared.origin, base_indices);
+  if (!quantizeBaseSet (cloud, base_indices, prepared.origin, header, cells, base, error))
     return false;
   SpacingCodes spacing_codes;
   refine::SpacingMap spacing_map;
-  if (!fixSchedule (*base, reference_grid.get (), spacing, options, local, header, spacing_codes, spacing_map, error))
+  if (!fixSchedule (*base, prepared.grid.get (), prepared.spacing, options, local, header, spacing_codes, spacing_map,
+                    error))
     return false;
 
   LevelEncoders coders (header);
-  if (!encodeLevels (base, cloud, reference_grid.get (), spacing, spacing_map, options, local, header, coders,
-                     reconstruction, statistics, error))
+  if (!encodeLevels (base, prepared, spacing_map, options, header, coders, reconstruction, statistics, error))
     return false;
   if (measure_coverage && local)
-    measureReconstruction (*cloud, reconstruction, spacing, statistics);
+    measureReconstruction (prepared.coverage, reconstruction, statistics);
   if (local)
-    moveBack (reconstruction, origin);
+    moveBack (reconstruction, prepared.origin);
   AttributePayloads attributes;
   if (header.hasAttributes () &&
       !encodeAttributes (reference, options, header, reconstruction, attributes, reconstruction_attributes, error))
@@ -1298,7 +1333,6 @@ encodeAtScale (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const 
   statistics.total_bytes = stream.size ();
   finishRates (statistics);
   statistics.base_scale = baseScaleOf (options);
-  statistics.seconds = secondsSince (start);
   return true;
 }
 
@@ -1327,17 +1361,20 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
                 DecodedAttributes& reconstruction_attributes, CodecStatistics& statistics, std::string& error)
 {
   const auto start = Clock::now ();
-  if (!choosesBaseScale (options))
-    return encodeAtScale (reference, options, false, stream, reconstruction, reconstruction_attributes, statistics,
-                          error);
+  clearOutputs (stream, reconstruction, reconstruction_attributes, statistics);
+  const bool chooses = choosesBaseScale (options);
+  PreparedReference prepared;
+  if (!prepareReference (reference, options, chooses, prepared, error))
+    return false;
   EncoderOptions at_scale = options;
-  at_scale.base_scale = 1.0;
+  if (chooses)
+    at_scale.base_scale = 1.0;
   for (int step = 0;; ++step)
   {
-    if (!encodeAtScale (reference, at_scale, true, stream, reconstruction, reconstruction_attributes, statistics,
-                        error))
+    if (!encodeAtScale (prepared, reference, at_scale, chooses, stream, reconstruction, reconstruction_attributes,
+                        statistics, error))
       return false;
-    if (step == max_base_scale_steps || !fallsShort (statistics))
+    if (!chooses || step == max_base_scale_steps || !fallsShort (statistics))
       break;
     at_scale.base_scale *= std::exp2 (-1.0 / 3.0);
   }
