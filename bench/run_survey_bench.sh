@@ -18,14 +18,15 @@
 #   bash bench/run_survey_bench.sh [-points N] [-small M] [-tile_size S] [-regions R] [-repeats K]
 #                                  [-build DIR] [-out DIR] [-skip_large]
 #
-# Defaults: N = 20,000,000 (1000 m x 1000 m), M = 2,000,000, S = 100 m, R = 9, K = 3, build/,
-# out/survey_bench/. Prints Markdown tables.
+# Defaults: N = 20,000,000 (1000 m x 1000 m), M = 2,000,000, S = a thirtieth of the survey's side
+# (33.334 m: a third of a region square's side, so that a square meets 4 x 4 tiles of 900), R = 9,
+# K = 3, build/, out/survey_bench/. Prints Markdown tables.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 POINTS=20000000
 SMALL=2000000
-TILE=100
+TILE=
 REGIONS=9
 REPEATS=3
 BUILD="$ROOT/build"
@@ -47,6 +48,7 @@ done
 PY=/usr/bin/python3
 [[ -x /usr/bin/time ]] || { echo "run_survey_bench: needs GNU time (Debian package time)" >&2; exit 2; }
 mkdir -p "$OUT"
+[[ -n "$TILE" ]] || TILE=$("$PY" -c "import math; print('%.3f' % (math.sqrt($POINTS / 20.0) / 30 + 0.0005))")
 export PYTHONPATH="$BUILD/python${PYTHONPATH:+:$PYTHONPATH}"
 # The survey's extent for a point count at 20 points per square metre.
 extent_for () { "$PY" -c "import math; print('%.3f' % math.sqrt($1 / 20.0))"; }
