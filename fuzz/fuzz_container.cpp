@@ -6,7 +6,7 @@
  * The first input byte picks the mode (byte % 2); the rest is the container:
  *   0  ContainerReader on the data as they are
  *   1  the same after making the 'PPST' signature and every CRC-32 right (the header's, the
- *      directory's or version 1's index, and each version-2 entry's), so that mutations of the content
+ *      directory's or version 1's index, and each version-2 or 3 entry's), so that mutations of the content
  *      reach the parsers instead of stopping at a CRC mismatch
  * The reader opens the container, reads every entry, asks whether each tile reaches a box taken from
  * the data, and reads each tile's last prefix. Besides "no crash, no sanitizer report", it checks what
@@ -53,6 +53,62 @@ fixCrc (std::vector<std::uint8_t>& s, std::uint64_t begin, std::uint64_t end)
     s[end - 4 + k] = static_cast<std::uint8_t> (crc >> (8 * k));
 }
 
+/** \brief The varint at \a at in [at, end) of \a s, leniently (0 past the end), and the position
+ * after it. */
+std::uint64_t
+varintAt (const std::vector<std::uint8_t>& s, std::uint64_t& at, std::uint64_t end)
+{
+  std::uint64_t v = 0;
+  for (int shift = 0; at < end && shift < 64; shift += 7)
+  {
+    const std::uint8_t byte = s[at++];
+    v |= static_cast<std::uint64_t> (byte & 0x7fu) << shift;
+    if (!(byte & 0x80u))
+      break;
+  }
+  return v;
+}
+
+/** \brief Version 2: every entry's CRC, the entries' sizes from the directory's level counts. */
+void
+fixEntryCrcsV2 (std::vector<std::uint8_t>& s, std::uint64_t tiles, std::uint64_t directory_end)
+{
+  const std::uint64_t xs = load (s, container_header_bytes, 4), ys = load (s, container_header_bytes + 4, 4);
+  const std::uint64_t width = s[container_header_bytes + 8];
+  std::uint64_t row = container_header_bytes + 9 + 8 * (xs + ys), entry = directory_end;
+  for (std::uint64_t t = 0; t < tiles && row + 4 * width + 1 <= directory_end; ++t, row += 4 * width + 1)
+  {
+    const std::uint64_t end = entry + 52 + 24 * std::uint64_t (s[row + 4 * width]);
+    if (end > s.size ())
+      break;
+    fixCrc (s, entry, end);
+    entry = end;
+  }
+}
+
+/** \brief Version 3: every entry's CRC, the entries' sizes from the directory's varints. */
+void
+fixEntryCrcsV3 (std::vector<std::uint8_t>& s, std::uint64_t tiles, std::uint64_t directory_end)
+{
+  const std::uint64_t table_end = directory_end - 4;
+  std::uint64_t at = container_header_bytes;
+  const std::uint64_t xs = varintAt (s, at, table_end), ys = varintAt (s, at, table_end);
+  if (xs > table_end || ys > table_end || 8 * (xs + ys) > table_end - at)
+    return;
+  at += 8 * (xs + ys);
+  std::uint64_t entry = directory_end;
+  for (std::uint64_t t = 0; t < tiles && at < table_end; ++t)
+  {
+    for (int k = 0; k < 4; ++k)
+      varintAt (s, at, table_end);
+    const std::uint64_t entry_size = varintAt (s, at, table_end);
+    if (entry_size > s.size () - entry)
+      break;
+    fixCrc (s, entry, entry + entry_size);
+    entry += entry_size;
+  }
+}
+
 /** \brief A copy of \a data with the signature and every CRC made right, read leniently along
  * docs/FORMAT.md ("Tiled container"); a field that runs past the end stops the patching. */
 std::vector<std::uint8_t>
@@ -68,19 +124,10 @@ withValidCrcs (const std::uint8_t* data, std::size_t size)
     return s;
   const std::uint64_t directory_end = container_header_bytes + index_bytes;
   fixCrc (s, container_header_bytes, directory_end);
-  if (version != 2 || index_bytes < 13)
-    return s;
-  const std::uint64_t xs = load (s, container_header_bytes, 4), ys = load (s, container_header_bytes + 4, 4);
-  const std::uint64_t width = s[container_header_bytes + 8];
-  std::uint64_t row = container_header_bytes + 9 + 8 * (xs + ys), entry = directory_end;
-  for (std::uint64_t t = 0; t < tiles && row + 4 * width + 1 <= directory_end; ++t, row += 4 * width + 1)
-  {
-    const std::uint64_t end = entry + 52 + 24 * std::uint64_t (s[row + 4 * width]);
-    if (end > s.size ())
-      break;
-    fixCrc (s, entry, end);
-    entry = end;
-  }
+  if (version == 2 && index_bytes >= 13)
+    fixEntryCrcsV2 (s, tiles, directory_end);
+  if (version == 3 && index_bytes >= 6)
+    fixEntryCrcsV3 (s, tiles, directory_end);
   return s;
 }
 
