@@ -1301,15 +1301,24 @@ clearOutputs (std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstructi
   statistics = CodecStatistics ();
 }
 
+/** \brief The measured reconstruction falls short of R (least_point_ratio, most_hole_share). */
+bool
+fallsShort (const CodecStatistics& statistics)
+{
+  return statistics.point_ratio < least_point_ratio || statistics.hole_share > most_hole_share;
+}
+
 /** \brief One encoding of R (\a prepared from \a reference) at the base scale of \a options
  * (encodePointSet); with \a measure_coverage (the local schedule only), the reconstruction's coverage
- * of R in \a statistics. */
+ * of R in \a statistics. With \a may_retry, a reconstruction that falls short stops there, before its
+ * attributes and its stream (\a retry set: the caller encodes again finer and discards this one). */
 bool
 encodeAtScale (const PreparedReference& prepared, const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference,
-               const EncoderOptions& options, bool measure_coverage, std::vector<std::uint8_t>& stream,
+               const EncoderOptions& options, bool measure_coverage, bool may_retry, std::vector<std::uint8_t>& stream,
                refine::Hierarchy& reconstruction, DecodedAttributes& reconstruction_attributes,
-               CodecStatistics& statistics, std::string& error)
+               CodecStatistics& statistics, bool& retry, std::string& error)
 {
+  retry = false;
   clearOutputs (stream, reconstruction, reconstruction_attributes, statistics);
   const bool local = prepared.local;
   const pcl::PointCloud<pcl::PointXYZ>& cloud = *prepared.cloud;
@@ -1333,7 +1342,12 @@ encodeAtScale (const PreparedReference& prepared, const pcl::PointCloud<pcl::Poi
   if (!encodeLevels (base, prepared, spacing_map, options, header, coders, reconstruction, statistics, error))
     return false;
   if (measure_coverage && local)
+  {
     measureReconstruction (prepared.coverage, reconstruction, statistics);
+    retry = may_retry && fallsShort (statistics);
+    if (retry)
+      return true;
+  }
   if (local)
     moveBack (reconstruction, prepared.origin);
   AttributePayloads attributes;
@@ -1357,13 +1371,6 @@ choosesBaseScale (const EncoderOptions& options)
   return options.base_scale == 0.0 && options.schedule == LevelSchedule::Local &&
          options.kernel == mls::WeightKernel::Compact && options.levels < 0 && !options.refine_region &&
          (options.base_width == 0.0 || options.sampling_interval == 0.0);
-}
-
-/** \brief The measured reconstruction falls short of R (least_point_ratio, most_hole_share). */
-bool
-fallsShort (const CodecStatistics& statistics)
-{
-  return statistics.point_ratio < least_point_ratio || statistics.hole_share > most_hole_share;
 }
 
 } // namespace
@@ -1454,10 +1461,11 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
     at_scale.base_scale = 1.0;
   for (int step = 0;; ++step)
   {
-    if (!encodeAtScale (prepared, reference, at_scale, chooses, stream, reconstruction, reconstruction_attributes,
-                        statistics, error))
+    bool retry = false;
+    if (!encodeAtScale (prepared, reference, at_scale, chooses, chooses && step < max_base_scale_steps, stream,
+                        reconstruction, reconstruction_attributes, statistics, retry, error))
       return false;
-    if (!chooses || step == max_base_scale_steps || !fallsShort (statistics))
+    if (!retry)
       break;
     at_scale.base_scale *= std::exp2 (-1.0 / 3.0);
   }

@@ -417,6 +417,47 @@ TEST (BaseScale, AShortReconstructionIsEncodedAgainFinerUntilItCoversR)
   EXPECT_EQ (encodeWithScale (*fandisk, chosen.base_scale, again), stream);
 }
 
+TEST (BaseScale, AScaleChosenAfterAShortTrialCodesAttributesAsTheExplicitScale)
+{
+  // A trial that falls short stops before its attributes and its stream: the chosen encoding's outputs
+  // are those of one encoding at the scale it reports, attributes included.
+  const auto fandisk = test::loadCloud ("fandisk.pcd");
+  Eigen::Vector4f lo, hi;
+  pcl::getMinMax3D (*fandisk, lo, hi);
+  codec::EncoderOptions options;
+  options.error_bound = 1e-3;
+  options.attribute_kind = codec::AttributeKind::Intensity;
+  options.intensity_error = 0.01;
+  options.attributes.channels = 1;
+  for (const auto& p : *fandisk)
+    options.attributes.values.push_back ((p.z - lo.z ()) / (hi.z () - lo.z ()));
+  std::vector<std::uint8_t> chosen_stream, explicit_stream;
+  refine::Hierarchy chosen_points, explicit_points;
+  codec::DecodedAttributes chosen_attributes, explicit_attributes;
+  codec::CodecStatistics chosen, at_scale;
+  std::string error;
+  ASSERT_TRUE (codec::encodePointSet (fandisk, options, chosen_stream, chosen_points, chosen_attributes, chosen, error))
+    << error;
+  ASSERT_LT (chosen.base_scale, 1.0); // scale 1 fell short (else no trial was discarded)
+  EXPECT_FALSE (chosen.point_ratio < codec::least_point_ratio || chosen.hole_share > codec::most_hole_share);
+  EXPECT_EQ (chosen.total_bytes, chosen_stream.size ());
+  options.base_scale = chosen.base_scale;
+  ASSERT_TRUE (
+    codec::encodePointSet (fandisk, options, explicit_stream, explicit_points, explicit_attributes, at_scale, error))
+    << error;
+  EXPECT_EQ (explicit_stream, chosen_stream);
+  ASSERT_EQ (explicit_points.points.size (), chosen_points.points.size ());
+  for (std::size_t i = 0; i < chosen_points.points.size (); ++i)
+    ASSERT_EQ (explicit_points.points[i].getVector3fMap (), chosen_points.points[i].getVector3fMap ()) << i;
+  EXPECT_EQ (explicit_attributes.values.values, chosen_attributes.values.values);
+  EXPECT_EQ (explicit_attributes.levels, chosen_attributes.levels);
+  EXPECT_EQ (at_scale.base_bytes, chosen.base_bytes);
+  EXPECT_EQ (at_scale.attribute_bytes, chosen.attribute_bytes);
+  ASSERT_EQ (at_scale.levels.size (), chosen.levels.size ());
+  for (std::size_t i = 0; i < chosen.levels.size (); ++i)
+    EXPECT_EQ (at_scale.levels[i].bytes, chosen.levels[i].bytes) << i;
+}
+
 TEST (BaseScale, AReconstructionThatCoversRKeepsTheDefaultScale)
 {
   const Cloud square = jitteredSquare (0.01);
