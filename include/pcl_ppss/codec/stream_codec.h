@@ -147,7 +147,10 @@ struct EncoderOptions
    * while its reconstruction falls short of R (refine::measureCoverage: fewer than
    * least_point_ratio x R's points, or more than most_hole_share of R's points in a hole), encodes
    * again a third of an octave finer, at most max_base_scale_steps times (where the base set was too
-   * coarse for R's thin or noisy parts; progress then starts again from 0); else 1. */
+   * coarse for R's thin or noisy parts; progress then starts again from 0); else 1. A scale found short
+   * stops at its coverage measure: its attributes and stream are never coded, so the outputs are those
+   * of one encoding at the scale chosen (bit for bit), but its base set and levels were built in full
+   * (what the measure needs: neither is predicted from a partial encoding, docs/DESIGN.md 5.1). */
   double base_scale = 0.0;
   double gaussian_width = 0.0;  ///< h_0; 0: 2 x spacing of the decoded base set
   double reference_width = 0.0; ///< h of S_R; 0: referenceWidthFor (e D, R's local spacing, R's noise)
