@@ -108,6 +108,7 @@ refinementSettingsOf (const StreamHeader& header, std::size_t levels, unsigned i
   settings.mls.kernel = header.kernel ();
   settings.mls.max_rounds = header.max_rounds;
   settings.final_width = header.final_h;
+  settings.fit_normals = header.fitNormals ();
   settings.threads = threads;
   return settings;
 }
@@ -604,10 +605,7 @@ startHeader (const pcl::PointCloud<pcl::PointXYZ>& reference, const EncoderOptio
     header.region = *options.refine_region;
   }
   if (options.bound == ErrorBound::Points)
-  {
-    header.version = points_layer_stream_version;
-    header.flags |= points_layer_flag;
-  }
+    header.flags |= points_layer_flag; // the local schedule's version, 8, holds it
   return true;
 }
 
@@ -1156,6 +1154,7 @@ decodeLevels (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base, const refine
   refine::RefinementSettings settings = refinementSettingsOf (header, levels.size (), options.threads);
   // those passes cover all
   settings.final_geometry = options.final_geometry && !plan.adaptive && !plan.filter_after;
+  settings.fit_normals = settings.fit_normals && !options.final_pass;
   settings.curvature_field = options.curvature_field;
   if (header.localSchedule ())
     setLocalSchedule (settings, spacing_map, header);
@@ -1540,6 +1539,7 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
     if (error = checkPointsDecoding (options); !error.empty ())
       return false;
     options.final_geometry = true; // the points' contexts see the final normals, as the encoder's did
+    options.final_pass = false;
   }
   if (const std::string refused = checkAnnouncedPoints (header, levels, options); !refused.empty ())
   {

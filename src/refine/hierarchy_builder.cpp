@@ -85,6 +85,8 @@ struct Pending
   Eigen::Vector3d on_surface = Eigen::Vector3d::Zero ();
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ ();
   double mean_curvature = 0.0;
+  Eigen::Vector3f surface_normal = Eigen::Vector3f::UnitZ (); ///< fit_normals: g_P's normal there
+  float curvature = 0.0f;                                     ///< fit_normals: curvature_field there
   double delta = 0.0;
   bool valid = false;
 };
@@ -309,6 +311,8 @@ struct BuildState
   int threads;
   Cloud::Ptr points;                        ///< P_i, in level order
   std::vector<Eigen::Vector3f> orientation; ///< of every point: a direction its next normal agrees with
+  std::vector<Eigen::Vector3f> fit_normals; ///< fit_normals: every point's latest surface normal
+  std::vector<float> fit_curvatures;        ///< fit_normals: and its curvature
   std::unique_ptr<Index> reference;         ///< R, null without a reference
 };
 
@@ -334,6 +338,11 @@ startHierarchy (BuildState& b, const Cloud::ConstPtr& base, const std::vector<Ei
 {
   b.points = pcl::make_shared<Cloud> (*base);
   b.orientation = base_orientation;
+  if (b.options.fit_normals)
+  {
+    b.fit_normals = base_orientation;
+    b.fit_curvatures.assign (base->size (), 0.0f);
+  }
   b.out.level_offsets = {0, base->size ()};
   b.out.displacements.assign (base->size (), 0.0);
   b.out.parents.assign (base->size (), -1);
@@ -487,6 +496,11 @@ survivorsOfPoint (BuildState& b, StepState& st, std::size_t k, Scratch& s, std::
     return;
   }
   b.orientation[k] = projection.plane.normal ().cast<float> ();
+  if (b.options.fit_normals)
+  {
+    b.fit_normals[k] = projection.geometry.normal.cast<float> ();
+    b.fit_curvatures[k] = static_cast<float> (mls::curvatureOf (projection, b.options.curvature_field));
+  }
   const mls::LocalFrame& frame = projection.plane.frame;
   s.plane_coordinates.resize (s.neighbours.size ());
   for (std::size_t m = 0; m < s.neighbours.size (); ++m)
@@ -612,6 +626,8 @@ projectAccepted (const BuildState& b, const StepState& st, const Survivor& a, Sc
   r.on_surface = on_p.point;
   r.normal = on_p.plane.normal ();
   r.mean_curvature = on_p.geometry.meanCurvature ();
+  r.surface_normal = on_p.geometry.normal.cast<float> ();
+  r.curvature = static_cast<float> (mls::curvatureOf (on_p, b.options.curvature_field));
   if (!b.reference)
     return r;
   const double local_h = b.options.reference_width_at ? b.options.reference_width_at (on_p.point) : 0.0;
@@ -656,6 +672,11 @@ placePoint (BuildState& b, const Survivor& a, const Pending& r, double displacem
   b.points->push_back (pcl::PointXYZ (static_cast<float> (placed.x ()), static_cast<float> (placed.y ()),
                                       static_cast<float> (placed.z ())));
   b.orientation.push_back (r.normal.cast<float> ());
+  if (b.options.fit_normals)
+  {
+    b.fit_normals.push_back (r.surface_normal);
+    b.fit_curvatures.push_back (r.curvature);
+  }
   b.out.insertion_normals.push_back (r.normal.cast<float> ());
   b.out.displacements.push_back (displacement);
   b.out.parents.push_back (static_cast<pcl::index_t> (a.parent));
@@ -774,12 +795,24 @@ refineStep (BuildState& b, std::size_t step)
 }
 
 /** The output geometry: every point projected onto S_{P_L} (width final_width) for its normal and
- * curvature; without final_width, the normals are the reference planes'. */
+ * curvature, or with fit_normals (and a step) its latest projection's; without final_width, the
+ * normals are the reference planes'. */
 bool
 finalGeometry (BuildState& b)
 {
   b.out.normals = b.orientation;
-  if (b.options.final_width > 0.0)
+  if (b.options.final_width > 0.0 && b.options.fit_normals && !b.options.schedule.empty ())
+  {
+    b.out.normals = std::move (b.fit_normals);
+    b.out.curvatures = std::move (b.fit_curvatures);
+    for (std::size_t k = 0; k < b.out.normals.size (); ++k)
+      if (!(b.out.normals[k].squaredNorm () > 0.0f)) // never projected (as a failed final projection)
+      {
+        b.out.normals[k] = b.orientation[k];
+        ++b.out.final_projection_failures;
+      }
+  }
+  else if (b.options.final_width > 0.0)
   {
     mls::MLSParameters params = b.options.mls;
     params.h = b.options.final_width;

@@ -32,6 +32,7 @@ buildOptionsOf (const RefinementSettings& settings, const RefinementRun& run)
   options.local_widths = settings.local_widths;
   options.reference_width_at = settings.reference_width_at;
   options.interpolate_reference = settings.interpolate_reference;
+  options.fit_normals = settings.fit_normals;
   return options;
 }
 

@@ -160,7 +160,10 @@ struct EncoderOptions
   /** \brief The weight of every fit: compact (format 2, the default) or Gaussian (format 1). */
   mls::WeightKernel kernel = mls::WeightKernel::Compact;
   double cutoff = 3.0; ///< Gaussian kernel only: neighbours within cutoff x h
-  int max_rounds = 16;
+  /** \brief Newton rounds on Eq. (1) of every fit (the header's plane rounds, which the decoder
+   * repeats). 1: one step from the weighted covariance plane, measured at the bits and the errors of
+   * rounds to convergence (16) at a tenth fewer decode instructions (docs/DESIGN.md 9). */
+  int max_rounds = 1;
   ContextMode context_mode = ContextMode::Neighbourhood;
   unsigned int threads = 0;  ///< 0: OpenMP's default; the stream never depends on it
   ProgressCallback progress; ///< thousandths of the whole encoding; false cancels
@@ -203,7 +206,13 @@ struct DecoderOptions
   unsigned int threads = 0;
   /** \brief Refuse streams that announce more points in total (a guard for untrusted input). */
   std::size_t max_points = std::size_t{1} << 26;
-  bool final_geometry = true; ///< normals and curvature of the decoded surface (one more projection)
+  /** \brief Normals and curvature of the decoded surface: from the levels' own projections (format 8)
+   * or one more projection of every point onto S_{P_L} (formats 1-7, or \c final_pass); false: the
+   * reference planes' normals, no curvature. */
+  bool final_geometry = true;
+  /** \brief Format 8: the final projection anyway (formats 1-7 always have it). Ignored when a points
+   * chunk is decoded: its contexts need the normals the encoder saw. */
+  bool final_pass = false;
   CurvatureField curvature_field = CurvatureField::SurfaceVariation;
   /** \brief The band filter on the decoded levels (refine::filterHierarchy): level gain g_i on the
    * displacements of level i + 1; empty or all 1: none. The stream is decoded unfiltered first. */

@@ -32,18 +32,21 @@ constexpr std::uint16_t attribute_stream_version = 4;
 /** \brief Version 5: version 4 whose flags may also be 0 (no attribute chunks), and whose adaptive
  * models warm up (detail::AdaptiveBit: the first decisions move an estimate 1/2, 1/4, ... of the way). */
 constexpr std::uint16_t warm_up_stream_version = 5;
-/** \brief The version this encoder writes by default, with or without attributes: 6, version 5 with a
- * compact header (varint counts; no cutoff; the final width, a halving schedule's later levels and
- * the attribute bounds only where they say something). */
-constexpr std::uint16_t stream_version = 6;
-/** \brief Version 6 is the first with the compact header. */
+/** \brief Version 6: version 5 with a compact header (varint counts; no cutoff; the final width, a
+ * halving schedule's later levels and the attribute bounds only where they say something). */
 constexpr std::uint16_t compact_header_stream_version = 6;
 /** \brief Version 7: version 6 whose flags may also hold points_layer_flag: a points chunk follows the
- * last level (codec/point_layer_coder.h), R's own points within a bound (EncoderOptions::bound). The
- * encoder writes it only for such streams; the newest version this decoder reads. */
+ * last level (codec/point_layer_coder.h), R's own points within a bound (EncoderOptions::bound). */
 constexpr std::uint16_t points_layer_stream_version = 7;
+/** \brief Version 8: version 7 whose decoded normals and curvatures (and so a points chunk's
+ * contexts) come from each point's latest projection in the levels (refine::BuildOptions::fit_normals),
+ * not from a final projection onto S_{P_L}. */
+constexpr std::uint16_t fit_normals_stream_version = 8;
+/** \brief The version this encoder writes with the local schedule (with or without attributes or a
+ * points chunk): 8. */
+constexpr std::uint16_t stream_version = fit_normals_stream_version;
 /** \brief The newest version this decoder reads. */
-constexpr std::uint16_t newest_stream_version = points_layer_stream_version;
+constexpr std::uint16_t newest_stream_version = fit_normals_stream_version;
 /** \brief The bits of the flags that name the attribute (versions 4, 5). */
 constexpr std::uint16_t attribute_flag_mask = 3;
 /** \brief Bit 2 of a version-5 or 6 header's flags: a refine region follows the attribute fields. */
@@ -115,6 +118,8 @@ struct StreamHeader
   }
   /** \brief The header's fields are packed (version 6, docs/FORMAT.md "Header"). */
   bool compactHeader () const { return version >= compact_header_stream_version; }
+  /** \brief The decoded normals come from the levels' own projections (version 8). */
+  bool fitNormals () const { return version >= fit_normals_stream_version; }
   /** \brief A points chunk follows the last level (version 7 with points_layer_flag). */
   bool hasPointsLayer () const { return version >= points_layer_stream_version && (flags & points_layer_flag) != 0; }
   QuantizationGrid grid () const

@@ -50,6 +50,11 @@ struct BuildOptions
   /** \brief Width of S_{P_L} for the output normals and curvatures (one more projection of every
    * point, positions unchanged); 0 skips it (normals are then the reference planes'). */
   double final_width = 0.0;
+  /** \brief With final_width > 0 and at least one step: each point's normal and curvature are taken
+   * from its latest projection in the steps (the surface normal of g_P and curvature_field there: a
+   * point of P_{L-1} from its projection onto S_{P_{L-1}}, an inserted point from its own), and the
+   * final projection is not done (format 8, docs/DESIGN.md 4). False: the final projection. */
+  bool fit_normals = false;
   CurvatureField curvature_field = CurvatureField::SurfaceVariation;
   unsigned int threads = 0;           ///< 0: OpenMP's default; results never depend on it
   DisplacementHook displacement_hook; ///< empty: place each point with Delta itself

@@ -41,6 +41,7 @@ struct RefinementSettings
   mls::MLSParameters mls;
   bool final_geometry = true; ///< one more projection onto S_{P_L} for normals and curvature
   double final_width = 0.0;   ///< width of S_{P_L}; 0: 2 rho_{L-1}
+  bool fit_normals = false;   ///< see BuildOptions (the final geometry from the steps' projections)
   CurvatureField curvature_field = CurvatureField::SurfaceVariation;
   unsigned int threads = 0;        ///< 0: OpenMP's default; the result never depends on it
   ProgressCallback progress;       ///< the whole refinement (build, then filter); false cancels
