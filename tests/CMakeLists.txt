@@ -21,6 +21,7 @@ pcl_ppss_add_test(test_mls
   mls/test_projection_surfaces.cpp
   mls/test_degenerate.cpp
   mls/test_linear_height.cpp
+  mls/test_point_spacing.cpp
   test_main.cpp)
 pcl_ppss_add_test(test_mls_shells
   test_mls_smoothing.cpp
