@@ -2,9 +2,11 @@
 #include <pcl_ppss/mls/point_spacing.h>
 
 #include <pcl/common/point_tests.h>
-#include <pcl/kdtree/kdtree_flann.h>
+
+#include <flann/flann.hpp>
 
 #include <cmath>
+#include <cstddef>
 #include <vector>
 
 double
@@ -12,28 +14,49 @@ pcl_ppss::mls::estimatePointSpacing (const pcl::PointCloud<pcl::PointXYZ>& cloud
 {
   constexpr int k = 8;
   constexpr std::size_t max_samples = 20000;
-  auto finite = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
-  finite->reserve (cloud.size ());
+  std::size_t finite_count = 0;
   for (const auto& p : cloud)
     if (pcl::isFinite (p))
-      finite->push_back (p);
-  if (finite->size () <= static_cast<std::size_t> (k))
+      ++finite_count;
+  if (finite_count <= static_cast<std::size_t> (k))
     return 0.0;
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud (finite);
-  const std::size_t stride = (finite->size () + max_samples - 1) / max_samples;
-  pcl::Indices indices (k + 1);
-  std::vector<float> squared_distances (k + 1);
+
+  // The search PCL's KdTreeFLANN<PointXYZ> does (and the values this function has always returned):
+  // FLANN's single kd-tree, 15 points a leaf, over the finite points in order, exact k-NN with the
+  // simple result set. Queried here directly: PCL's wrapper enters an OpenMP region and allocates
+  // per query. An all-finite cloud is read in place (PointXYZ's x, y, z are its first 3 floats).
+  std::vector<float> compact;
+  flann::Matrix<float> points;
+  if (finite_count == cloud.size ())
+    points = flann::Matrix<float> (const_cast<float*> (cloud.front ().data), finite_count, 3, sizeof (pcl::PointXYZ));
+  else
+  {
+    compact.reserve (3 * finite_count);
+    for (const auto& p : cloud)
+      if (pcl::isFinite (p))
+        compact.insert (compact.end (), {p.x, p.y, p.z});
+    points = flann::Matrix<float> (compact.data (), finite_count, 3);
+  }
+  flann::KDTreeSingleIndex<flann::L2_Simple<float>> tree (points, flann::KDTreeSingleIndexParams (15));
+  tree.buildIndex ();
+
+  const flann::SearchParams params (-1, 0.0f);
+  // k + 1: the query itself is its own nearest neighbour
+  flann::KNNSimpleResultSet<float> result (k + 1);
+  // PCL left the previous query's distance in place when fewer than k + 1 points were found (only
+  // when squared distances overflow); kept, so that every cloud gives the value it always gave.
+  float kth = 0.0f;
+  const std::size_t stride = (finite_count + max_samples - 1) / max_samples;
   double sum = 0.0;
   std::size_t count = 0;
-  for (std::size_t i = 0; i < finite->size (); i += stride)
+  for (std::size_t i = 0; i < finite_count; i += stride)
   {
-    // k + 1: the query itself is its own nearest neighbour
-    if (tree.nearestKSearch ((*finite)[i], k + 1, indices, squared_distances) == k + 1)
-    {
-      sum += std::sqrt (static_cast<double> (squared_distances[k]));
-      ++count;
-    }
+    result.clear ();
+    tree.findNeighbors (result, points[i], params);
+    if (result.full ())
+      kth = result.worstDist ();
+    sum += std::sqrt (static_cast<double> (kth));
+    ++count;
   }
   if (count == 0 || !(sum > 0.0))
     return 0.0;
