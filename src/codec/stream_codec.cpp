@@ -238,12 +238,14 @@ relativeNoise (const pcl::PointCloud<pcl::PointXYZ>& cloud, const mls::CellGrid&
 }
 
 /** \brief The map both sides interpolate from the decoded base set and its codes: nodes about one
- * base spacing apart, on a lattice anchored at the box's corner (so it moves with the cloud). */
+ * base spacing apart (\a base_spacing: mls::estimatePointSpacing (base)), on a lattice anchored at the
+ * box's corner (so it moves with the cloud). */
 refine::SpacingMap
-spacingMapOf (const pcl::PointCloud<pcl::PointXYZ>& base, const SpacingCodes& codes, const StreamHeader& header)
+spacingMapOf (const pcl::PointCloud<pcl::PointXYZ>& base, double base_spacing, const SpacingCodes& codes,
+              const StreamHeader& header)
 {
   // The base set is relative to the box's corner (moveBack), so the lattice's origin is zero.
-  double step = mls::estimatePointSpacing (base);
+  double step = base_spacing;
   if (!(step > 0.0))
     step = header.diagonal () / 64.0;
   return refine::SpacingMap (sitesOf (base), spacingValues (codes), step, Eigen::Vector3d::Zero ());
@@ -766,14 +768,15 @@ fixSchedule (const pcl::PointCloud<pcl::PointXYZ>& base, const mls::CellGrid* re
              const EncoderOptions& options, bool local, StreamHeader& header, SpacingCodes& spacing_codes,
              refine::SpacingMap& spacing_map, std::string& error)
 {
-  const double h0 = options.gaussian_width > 0.0 ? options.gaussian_width
-                                                 : mls::default_h_over_spacing * mls::estimatePointSpacing (base);
+  // The base set's spacing, once: h_0 (unless given) and the local schedule's map take it.
+  const double base_spacing = options.gaussian_width > 0.0 && !local ? 0.0 : mls::estimatePointSpacing (base);
+  const double h0 = options.gaussian_width > 0.0 ? options.gaussian_width : mls::default_h_over_spacing * base_spacing;
   const double rho0 = firstInterval (options, spacing);
   int levels = options.levels;
   if (local)
   {
     spacing_codes = localScheduleCodes (*reference_grid, base, spacing);
-    spacing_map = spacingMapOf (base, spacing_codes, header);
+    spacing_map = spacingMapOf (base, base_spacing, spacing_codes, header);
     if (levels < 0)
       levels = localLevelCount (rho0, spacing_codes);
   }
@@ -1135,7 +1138,7 @@ decodeBaseSet (const StreamHeader& header, const std::uint8_t* base_payload, std
   if (!decodeSpacingCodes (spacing_chunk.data, spacing_chunk.size, base->size (), spacing_codes, error,
                            header.adaptation ()))
     return false;
-  spacing_map = spacingMapOf (*base, spacing_codes, header);
+  spacing_map = spacingMapOf (*base, mls::estimatePointSpacing (*base), spacing_codes, header);
   return true;
 }
 
