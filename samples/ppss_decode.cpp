@@ -40,9 +40,11 @@ printHelp (const char* name)
               "%s"
               "  -max_points N at most N points in all: the last adaptive level that does not fit keeps\n"
               "                the points the target wants most (never drops a coded point)\n"
-              "  -plane_normals  skip the final pass (one more projection of every point onto the\n"
-              "                decoded surface, about a third of the decoding): normals are then each\n"
-              "                point's insertion plane's, curvature 0; positions are the same\n"
+              "  -plane_normals  no normals of the surface: each point's insertion plane's, curvature 0\n"
+              "                (formats 1-7: skips the final pass, about a fifth of the decoding)\n"
+              "  -final_pass   format 8: normals and curvature from one more projection of every point\n"
+              "                onto the decoded surface, as formats 1-7 (default: from the levels' own\n"
+              "                projections, which costs nothing); positions are the same\n"
               "  -geometry_only  skip the stream's colour or intensity (not decoded, not checked)\n"
               "  -surface      a stream with a bound on its points (ppss_encode -bound points): decode its\n"
               "                surface levels, not its points (default: the points, with the field level\n"
@@ -117,8 +119,8 @@ main (int argc, char** argv)
   std::vector<std::string> flags = {"-level", "-threads", "-gains", "-adaptive", "-max_points"};
   flags.insert (flags.end (), pcl_ppss::tools::targetSpacingFlags ().begin (),
                 pcl_ppss::tools::targetSpacingFlags ().end ());
-  if (!pcl_ppss::tools::inputAndOutputPaths (argc, argv, flags, {"-plane_normals", "-geometry_only", "-surface"},
-                                             in_path, out_path))
+  if (!pcl_ppss::tools::inputAndOutputPaths (
+        argc, argv, flags, {"-plane_normals", "-final_pass", "-geometry_only", "-surface"}, in_path, out_path))
     return EXIT_FAILURE;
   int level = -1, threads = 0, adaptive = -1;
   double max_points = 0.0;
@@ -139,6 +141,7 @@ main (int argc, char** argv)
   codec.setProgressCallback (pcl_ppss::tools::makeProgressPrinter ("ppss_decode"));
   codec.setLevelGains (gains);
   codec.setComputeNormals (find_switch (argc, argv, "-plane_normals") == 0);
+  codec.setFinalPass (find_switch (argc, argv, "-final_pass") != 0);
   codec.setKeepAttributes (find_switch (argc, argv, "-geometry_only") == 0);
   codec.setDecodePoints (find_switch (argc, argv, "-surface") == 0);
   if (max_points > 0.0 && std::floor (max_points) != max_points)

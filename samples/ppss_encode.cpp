@@ -50,6 +50,8 @@ printHelp (const char* name)
               "                  Derived ones are made up to 2/3 octave finer while the decoded levels\n"
               "                  fall short of IN's points or leave holes (base_scale; docs/DESIGN.md)\n"
               "  -order m        degree of the local polynomials, 1..4 (default 2)\n"
+              "  -rounds k       Newton rounds of every reference plane, 0..64 (default 1: one step from\n"
+              "                  the weighted covariance plane; 16 converges)\n"
               "  -contexts c     entropy-coder contexts: neighbourhood (default) or level (one model per\n"
               "                  level, as in the paper)\n"
               "  -kernel k       weight of every fit: compact (default; format 6 or 2) or gaussian (the\n"
@@ -129,7 +131,7 @@ struct EncodeSettings
   std::string bound = "surface";
   double point_step = 0.0, surface_error = 0.0;
   bool keep_duplicates = false;
-  int levels = -1, order = 2, threads = 0;
+  int levels = -1, order = 2, threads = 0, rounds = pcl_ppss::codec::EncoderOptions ().max_rounds;
   std::string contexts = "neighbourhood", schedule, reference_surface = "mls";
   pcl_ppss::mls::WeightKernel kernel = pcl_ppss::mls::WeightKernel::Compact;
   int luma_error = 0, chroma_error = 0;
@@ -143,15 +145,16 @@ parseSettings (int argc, char** argv, EncodeSettings& o)
   if (!pcl_ppss::tools::acceptRenamedFlags (argc, argv, {{"-radius", "-base_width"}}) ||
       !pcl_ppss::tools::inputAndOutputPaths (argc, argv,
                                              {"-error", "-base_error", "-levels", "-base_width", "-rho",
-                                              "-reference_width", "-order", "-contexts", "-kernel", "-schedule",
-                                              "-threads", "-color_error", "-intensity_error", "-reference_surface",
-                                              "-bound", "-point_step", "-surface_error"},
+                                              "-reference_width", "-order", "-rounds", "-contexts", "-kernel",
+                                              "-schedule", "-threads", "-color_error", "-intensity_error",
+                                              "-reference_surface", "-bound", "-point_step", "-surface_error"},
                                              {"-geometry_only", "-keep_duplicates"}, o.in_path, o.out_path, ".ppss"))
     return false;
   if (!pcl_ppss::tools::parseDoubleOption (argc, argv, "-error", o.error, 1e-9, 0.5) ||
       !pcl_ppss::tools::parseDoubleOption (argc, argv, "-base_error", o.base_error, 0.0, 0.5) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-levels", o.levels, 0, 16) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-order", o.order, 1, 4) ||
+      !pcl_ppss::tools::parseIntOption (argc, argv, "-rounds", o.rounds, 0, 64) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", o.threads, 0, 1024) ||
       !pcl_ppss::tools::parseWidthOption (argc, argv, "-base_width", o.base_width) ||
       !pcl_ppss::tools::parseWidthOption (argc, argv, "-rho", o.rho) ||
@@ -198,6 +201,7 @@ configure (pcl_ppss::PPSSCodec<PointT>& codec, const EncodeSettings& o)
   codec.setReferenceSurface (o.reference_surface == "points" ? pcl_ppss::codec::ReferenceSurface::Points
                                                              : pcl_ppss::codec::ReferenceSurface::Mls);
   codec.setPolynomialOrder (o.order);
+  codec.setMaxRounds (o.rounds);
   codec.setWeightKernel (o.kernel);
   codec.setLevelSchedule (o.schedule == "local" ? pcl_ppss::codec::LevelSchedule::Local
                                                 : pcl_ppss::codec::LevelSchedule::Uniform);

@@ -96,6 +96,9 @@ public:
   /** \brief Degree m of every local polynomial (default 2). */
   void setPolynomialOrder (int order) { encoder_.polynomial_order = order; }
   int getPolynomialOrder () const { return encoder_.polynomial_order; }
+  /** \brief Newton rounds on Eq. (1) of every fit, 0..64 (default 1; codec::EncoderOptions::max_rounds). */
+  void setMaxRounds (int rounds) { encoder_.max_rounds = rounds; }
+  int getMaxRounds () const { return encoder_.max_rounds; }
   /** \brief Local (default: each region stops at R's own density; format 3) or uniform (format 2, or
    * format 1 with the Gaussian kernel, which needs it). */
   void setLevelSchedule (codec::LevelSchedule schedule) { encoder_.schedule = schedule; }
@@ -157,8 +160,13 @@ public:
   /** \brief decode() refuses streams announcing more points (default 2^26): a guard for untrusted input. */
   void setMaxDecodedPoints (std::size_t points) { decoder_.max_points = points; }
   std::size_t getMaxDecodedPoints () const { return decoder_.max_points; }
-  /** \brief Normals and curvature of the decoded surface (one more projection per point; default on). */
+  /** \brief Normals and curvature of the decoded surface (default on): from the levels' own projections
+   * (format 8), or one more projection per point (older formats, or setFinalPass). */
   void setComputeNormals (bool compute) { decoder_.final_geometry = compute; }
+  /** \brief Format 8: the normals and curvature from one more projection per point onto the decoded
+   * surface, as formats 1-7 have them (default off; codec::DecoderOptions::final_pass). */
+  void setFinalPass (bool final_pass) { decoder_.final_pass = final_pass; }
+  bool getFinalPass () const { return decoder_.final_pass; }
   void setCurvatureField (CurvatureField field) { decoder_.curvature_field = field; }
   /** \brief The band filter on what decode() returns, by its level gains: gain g_i on the displacements of level
    * i + 1 (refine::filterHierarchy; missing entries 1): 0 smooths a band away, > 1 enhances it. */

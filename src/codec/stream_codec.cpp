@@ -541,6 +541,8 @@ checkEncoderInput (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, co
       !(options.base_error_bound >= 0.0 && options.base_error_bound < 1.0))
     return "the error bound must be in (0, 1) (a fraction of the bounding-box diagonal); got " +
            std::to_string (options.error_bound);
+  if (options.max_rounds < 0 || options.max_rounds > 64)
+    return "the plane rounds must be in 0..64; got " + std::to_string (options.max_rounds);
   if (options.levels < -1 || options.levels > static_cast<int> (max_stream_levels))
     return "the number of levels must be in 0.." + std::to_string (max_stream_levels) + " (or -1: derived)";
   if (!(std::isfinite (options.base_scale) && options.base_scale >= 0.0 && options.base_scale <= 16.0))

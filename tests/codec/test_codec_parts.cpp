@@ -566,6 +566,7 @@ TEST (StreamFormat, RefineRegionRoundTripsAndIsChecked)
   bad.region.min.y () = std::numeric_limits<double>::quiet_NaN ();
   EXPECT_EQ (rewritten (bad), ReadStatus::Invalid);
   bad = h;
+  bad.version = compact_header_stream_version;
   bad.flags = 8; // not a version-5 or 6 bit
   EXPECT_EQ (rewritten (bad), ReadStatus::Invalid);
   bad = h;

@@ -58,7 +58,8 @@ TEST (PPSSCodecStages, DecodedGainsEqualFilteringTheEncodersReconstruction)
   Cloud filtered;
   ASSERT_TRUE (decodeWith (decoder, filtered)) << decoder.getErrorMessage ();
   refine::BandFilterOptions options;
-  options.gains = gains; // the codec's fits: degree 2, cutoff 3, 16 rounds (the defaults)
+  options.gains = gains; // the codec's fits: degree 2, cutoff 3 (the defaults), its plane rounds
+  options.mls.max_rounds = codec::EncoderOptions ().max_rounds;
   refine::Hierarchy expected;
   std::string error;
   ASSERT_TRUE (refine::filterHierarchy (encodedBunny ().reconstruction, options, expected, error)) << error;

@@ -128,7 +128,7 @@ TEST (PointsStream, EveryInputPointIsWithinTheBoundInMaxNorm)
   for (const double e : {3e-3, 3e-4})
   {
     const Coded coded = encodeOrFail (sphere, pointsOptions (e));
-    EXPECT_EQ (coded.stream[4], codec::points_layer_stream_version);
+    EXPECT_EQ (coded.stream[4], codec::stream_version);
     codec::DecodedPoints points;
     codec::CodecStatistics statistics;
     std::string error;

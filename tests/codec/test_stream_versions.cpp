@@ -122,10 +122,12 @@ TEST (StreamVersions, AFormatFiveStreamDecodesAsItsDecoderDidAndFormatSixOnlySho
   const DecodedHashes hashes = hashesOf (five);
   EXPECT_EQ (hashes.xyz, 0x106e75e07d09e02eull);
   EXPECT_EQ (hashes.normals, 0x7e83cc376b9fa484ull);
-  // Today's stream of the same command: format 6, whose chunks are those of the format-5 stream.
+  // Today's stream of the same command with that release's 16 plane rounds: format 8, whose chunks
+  // are those of the format-5 stream (format 8 differs in the decoded normals only).
   const auto cloud = test::loadCloud ("fandisk.pcd");
   PPSSCodec<pcl::PointXYZ> encoder;
   encoder.setErrorBound (1e-3);
+  encoder.setMaxRounds (16);
   std::ostringstream out;
   ASSERT_TRUE (encoder.encode (*cloud, out)) << encoder.getErrorMessage ();
   const std::string six = out.str (), old = readFile (test::dataPath ("fandisk_format5.ppss"));
@@ -235,12 +237,15 @@ TEST (StreamVersions, AnUnknownVersionIsRefusedWithItsNumber)
   PCL_PPSS_REQUIRE_DATA ();
   std::string stream = readFile (test::dataPath ("bunny_format1.ppss"));
   ASSERT_GT (stream.size (), 8u);
-  stream[4] = 8; // the version field (u16, little endian) after the 4-byte signature
+  stream[4] = codec::newest_stream_version + 1; // the version field (u16, little endian) after the signature
   stream[5] = 0;
   PPSSCodec<pcl::PointXYZ> codec;
   std::istringstream in (stream);
   Cloud decoded;
   EXPECT_FALSE (codec.decode (in, decoded));
-  EXPECT_NE (codec.getErrorMessage ().find ("version 8"), std::string::npos) << codec.getErrorMessage ();
-  EXPECT_NE (codec.getErrorMessage ().find ("versions 1 to 7"), std::string::npos) << codec.getErrorMessage ();
+  const std::string newest = std::to_string (codec::newest_stream_version);
+  EXPECT_NE (codec.getErrorMessage ().find ("version " + std::to_string (codec::newest_stream_version + 1)),
+             std::string::npos)
+    << codec.getErrorMessage ();
+  EXPECT_NE (codec.getErrorMessage ().find ("versions 1 to " + newest), std::string::npos) << codec.getErrorMessage ();
 }

@@ -335,7 +335,7 @@ case "$CASE" in
     [ "$count" -gt 1000 ] && [ "$count" -le 6475 ] || fail "implausible points_count $count"
     run "$INFO" "$OUT/f.ppss"
     expect_success
-    grep -q "format version 7" "$LOG/stdout" || fail "ppss_info does not say format version 7"
+    grep -q "format version 8" "$LOG/stdout" || fail "ppss_info does not say format version 8"
     grep -q -E "^  points +$count +$(key points_bytes "$e") " "$LOG/stdout" || fail "ppss_info's points row"
     grep -q -E "^  off the surface +$(key off_surface_points "$e") of IN's points" "$LOG/stdout" ||
       fail "ppss_info's off-surface line"
@@ -591,11 +591,11 @@ case "$CASE" in
     run "$DECODE" "$IN/magic.ppss" "$OUT/out.pcd"
     expect_failure 'not a ppss stream'
     # The format version, bytes 4-5.
-    py set_u16 "$IN/f.ppss" "$IN/v8.ppss" 4 8
+    py set_u16 "$IN/f.ppss" "$IN/v8.ppss" 4 9
     run "$DECODE" "$IN/v8.ppss" "$OUT/out.pcd"
-    expect_failure 'version 8'
+    expect_failure 'version 9'
     run "$INFO" "$IN/v8.ppss"
-    expect_failure 'version 8'
+    expect_failure 'version 9'
     # A chunk tag.
     py xor_byte "$IN/f.ppss" "$IN/tag.ppss" "$level2_start" 0x01
     run "$DECODE" "$IN/tag.ppss" "$OUT/out.pcd"

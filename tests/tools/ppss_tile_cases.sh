@@ -245,7 +245,7 @@ case "$CASE" in
     py extract "$OUT/p.ppsst" 4 "$OUT/t4.ppss"
     run "$INFO" "$OUT/t4.ppss"
     expect_success
-    grep -q 'format version 6' "$LOG/stdout" || fail "a tile's stream is not format 6"
+    grep -q 'format version 8' "$LOG/stdout" || fail "a tile's stream is not format 8"
     grep -q 'refine region .* within 1.5 rho' "$LOG/stdout" || fail "ppss_info does not show the tile's refine region"
     # A version-1 container (the same tiles, one index of whole entries) decodes to the same points.
     py version_one "$OUT/p.ppsst" "$OUT/v1.ppsst"
