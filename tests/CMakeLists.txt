@@ -82,6 +82,7 @@ pcl_ppss_add_test(test_ppss_codec
   codec/test_ppss_codec.cpp
   codec/test_codec_stages.cpp
   codec/test_stream_versions.cpp
+  codec/test_fit_normals.cpp
   codec/test_local_schedule.cpp
   test_main.cpp
   test_data.cpp)
