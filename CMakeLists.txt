@@ -85,6 +85,12 @@ add_library(pcl_ppss
   src/codec/attribute_coder.cpp
   src/codec/stream_format.cpp
   src/codec/stream_codec.cpp
+  src/codec/stream_common.cpp
+  src/codec/local_schedule.cpp
+  src/codec/stream_parts.cpp
+  src/codec/stream_encoder.cpp
+  src/codec/stream_decoder.cpp
+  src/codec/stream_attributes.cpp
   src/codec/points_chunk.cpp
   src/codec/tiling.cpp
   src/codec/tile_container.cpp
