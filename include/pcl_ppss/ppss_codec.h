@@ -96,7 +96,7 @@ public:
   /** \brief Degree m of every local polynomial (default 2). */
   void setPolynomialOrder (int order) { encoder_.polynomial_order = order; }
   int getPolynomialOrder () const { return encoder_.polynomial_order; }
-  /** \brief Newton rounds on Eq. (1) of every fit, 0..64 (default 1; codec::EncoderOptions::max_rounds). */
+  /** \brief Newton rounds on Eq. (1) of every fit, 0..64 (default 16; codec::EncoderOptions::max_rounds). */
   void setMaxRounds (int rounds) { encoder_.max_rounds = rounds; }
   int getMaxRounds () const { return encoder_.max_rounds; }
   /** \brief Local (default: each region stops at R's own density; format 3) or uniform (format 2, or

@@ -122,7 +122,7 @@ TEST (StreamVersions, AFormatFiveStreamDecodesAsItsDecoderDidAndFormatSixOnlySho
   const DecodedHashes hashes = hashesOf (five);
   EXPECT_EQ (hashes.xyz, 0x106e75e07d09e02eull);
   EXPECT_EQ (hashes.normals, 0x7e83cc376b9fa484ull);
-  // Today's stream of the same command with that release's 16 plane rounds: format 8, whose chunks
+  // Today's stream of the same command (16 plane rounds, as that release): format 8, whose chunks
   // are those of the format-5 stream (format 8 differs in the decoded normals only).
   const auto cloud = test::loadCloud ("fandisk.pcd");
   PPSSCodec<pcl::PointXYZ> encoder;

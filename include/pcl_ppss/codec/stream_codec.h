@@ -160,10 +160,11 @@ struct EncoderOptions
   /** \brief The weight of every fit: compact (format 2, the default) or Gaussian (format 1). */
   mls::WeightKernel kernel = mls::WeightKernel::Compact;
   double cutoff = 3.0; ///< Gaussian kernel only: neighbours within cutoff x h
-  /** \brief Newton rounds on Eq. (1) of every fit (the header's plane rounds, which the decoder
-   * repeats). 1: one step from the weighted covariance plane, measured at the bits and the errors of
-   * rounds to convergence (16) at a tenth fewer decode instructions (docs/DESIGN.md 9). */
-  int max_rounds = 1;
+  /** \brief Newton rounds on Eq. (1) of every fit, 0..64 (the header's plane rounds, which the decoder
+   * repeats). 16 (the default) iterates to convergence; 1, one step from the weighted covariance plane,
+   * measured at -1.2% to +1.0% of the bits and 4-7% fewer decode instructions, with Metro errors up to
+   * 3% higher or 10% lower (docs/DESIGN.md 9.1). */
+  int max_rounds = 16;
   ContextMode context_mode = ContextMode::Neighbourhood;
   unsigned int threads = 0;  ///< 0: OpenMP's default; the stream never depends on it
   ProgressCallback progress; ///< thousandths of the whole encoding; false cancels
