@@ -85,7 +85,10 @@ set(PCL_PPSS_FUZZ_PCL_TARGETS)
 foreach(component IN LISTS PCL_PPSS_FUZZ_PCL_COMPONENTS)
   list(APPEND PCL_PPSS_FUZZ_PCL_TARGETS pcl_${component})
 endforeach()
-target_link_libraries(pcl_ppss_fuzzlib PUBLIC ${PCL_PPSS_FUZZ_PCL_TARGETS} Eigen3::Eigen)
+# FLANN's headers (mls/point_spacing.cpp queries its kd-tree directly) call LZ4, which a static
+# library's users must link themselves (the main build's shared library finds it through FLANN's).
+find_library(PCL_PPSS_LZ4_LIBRARY lz4 REQUIRED)
+target_link_libraries(pcl_ppss_fuzzlib PUBLIC ${PCL_PPSS_FUZZ_PCL_TARGETS} Eigen3::Eigen ${PCL_PPSS_LZ4_LIBRARY})
 
 # ---------------------------------------------------------------------------------------------- fuzz target
 add_executable(fuzz_decoder fuzz_decoder.cpp fuzz_points.cpp)
