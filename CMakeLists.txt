@@ -41,6 +41,7 @@ add_compile_options(${PCL_PPSS_FP_OPTIONS} -Wall -Wextra)
 
 # ---------------------------------------------------------------------------------------------- library
 add_library(pcl_ppss
+  src/common/limits.cpp
   src/mls/local_frame.cpp
   src/mls/reference_plane.cpp
   src/mls/fit_residuals.cpp

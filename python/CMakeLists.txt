@@ -8,7 +8,7 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.10 REQUIRED CONFIG)
 
 pybind11_add_module(_pcl_ppss NO_EXTRAS src/module.cpp src/arrays.cpp src/progress.cpp src/stages.cpp src/codec.cpp
-  src/tiles.cpp)
+  src/tiles.cpp src/checks.cpp)
 # The tools' chunked PCD/PLY reader (samples/cloud_chunks.h) feeds bin_tiles.
 target_link_libraries(_pcl_ppss PRIVATE pcl_ppss pcl_ppss_tool_common pcl_io)
 set(PCL_PPSS_PYTHON_DIR "${CMAKE_BINARY_DIR}/python/pcl_ppss")

@@ -91,7 +91,7 @@ main (int argc, char** argv)
   if (!pcl_ppss::tools::parseWidthOption (argc, argv, "-width", width) ||
       !pcl_ppss::tools::parseDoubleOption (argc, argv, "-epsilon", epsilon, 0.0, 1.0) ||
       !parseSeedOption (argc, argv, seed) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024))
+      !pcl_ppss::tools::parseThreadsOption (argc, argv, threads))
     return EXIT_FAILURE;
   const bool coverage = !find_switch (argc, argv, "-no_coverage");
 

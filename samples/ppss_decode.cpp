@@ -71,8 +71,8 @@ adaptiveLevelsFit (const std::string& path, int adaptive)
   if (!pcl_ppss::codec::describeStream (bytes.data (), bytes.size (), header, s, error))
     return true;
   const double n = static_cast<double> (s.output_points);
-  return pcl_ppss::tools::checkLevelsFitMemory (
-    "-adaptive", adaptive, [n] (int l) { return n * std::pow (4.0, l) * 4.0 / 3.0; }, 300.0);
+  return pcl_ppss::tools::checkLevelsFitMemory ({"-adaptive", "", 0.0}, adaptive,
+                                                [n] (int l) { return pcl_ppss::refinedPoints (n, l, 1.0); });
 }
 
 /** \brief A format-7 stream's decoded points as a cloud: xyz, normals, curvature 0, the field level
@@ -128,7 +128,7 @@ main (int argc, char** argv)
   pcl_ppss::refine::TargetSpacing target;
   std::string target_text;
   if (!pcl_ppss::tools::parseIntOption (argc, argv, "-level", level, 0, pcl_ppss::tools::maxStreamLevel ()) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024) ||
+      !pcl_ppss::tools::parseThreadsOption (argc, argv, threads) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-adaptive", adaptive, 0, 8) ||
       !pcl_ppss::tools::parseDoubleOption (argc, argv, "-max_points", max_points, 1.0, 1e12) ||
       !pcl_ppss::tools::parseGainsOption (argc, argv, gains) ||

@@ -116,11 +116,12 @@ uniformLevelsFit (const pcl::PointCloud<pcl::PointXYZ>& cloud, int levels, doubl
   {
     const double spacing = pcl_ppss::estimatePointSpacing (cloud);
     if (spacing > 0.0)
-      scale = std::pow (pcl_ppss::codec::default_rho0_over_spacing * spacing / rho, 2.0);
+      scale = pcl_ppss::densityScale (pcl_ppss::codec::default_rho0_over_spacing * spacing, rho);
   }
   const double n = static_cast<double> (cloud.size ());
-  return pcl_ppss::tools::checkLevelsFitMemory (
-    "-levels", levels, [&] (int l) { return n + scale * n * std::pow (4.0, l - 3) * 4.0 / 3.0; }, 300.0);
+  pcl_ppss::MemoryCheckNames names{"-levels", rho > 0.0 ? "-rho" : "", rho};
+  return pcl_ppss::tools::checkLevelsFitMemory (names, levels,
+                                                [&] (int l) { return pcl_ppss::encodedPoints (n, l, scale); });
 }
 
 /** \brief Everything the command line sets. */
@@ -150,12 +151,13 @@ parseSettings (int argc, char** argv, EncodeSettings& o)
                                               "-reference_surface", "-bound", "-point_step", "-surface_error"},
                                              {"-geometry_only", "-keep_duplicates"}, o.in_path, o.out_path, ".ppss"))
     return false;
-  if (!pcl_ppss::tools::parseDoubleOption (argc, argv, "-error", o.error, 1e-9, 0.5) ||
+  if (!pcl_ppss::tools::parseDoubleOption (argc, argv, "-error", o.error, pcl_ppss::min_error_bound,
+                                           pcl_ppss::max_error_bound) ||
       !pcl_ppss::tools::parseDoubleOption (argc, argv, "-base_error", o.base_error, 0.0, 0.5) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-levels", o.levels, 0, 16) ||
+      !pcl_ppss::tools::parseLevelsOption (argc, argv, "-levels", o.levels, 0, pcl_ppss::max_encode_levels) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-order", o.order, 1, 4) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-rounds", o.rounds, 0, 64) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", o.threads, 0, 1024) ||
+      !pcl_ppss::tools::parseThreadsOption (argc, argv, o.threads) ||
       !pcl_ppss::tools::parseWidthOption (argc, argv, "-base_width", o.base_width) ||
       !pcl_ppss::tools::parseWidthOption (argc, argv, "-rho", o.rho) ||
       !pcl_ppss::tools::parseWidthOption (argc, argv, "-reference_width", o.reference_width) ||

@@ -128,7 +128,7 @@ parseCommandLine (int argc, char** argv, Options& options)
       !pcl_ppss::tools::parseWidthOption (argc, argv, "-test_width", options.test_width) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-samples", options.samples, 1, 1000000000) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-seed", options.seed, 0, std::numeric_limits<int>::max ()) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", options.threads, 0, 1024) ||
+      !pcl_ppss::tools::parseThreadsOption (argc, argv, options.threads) ||
       !pcl_ppss::tools::parseDoubleOption (argc, argv, "-peak", options.peak, std::numeric_limits<double>::min (),
                                            std::numeric_limits<double>::max ()) ||
       !pcl_ppss::tools::parseDoubleOption (argc, argv, "-psnr_factor", options.psnr_factor,

@@ -57,8 +57,8 @@ parseFilterOptions (int argc, char** argv, const std::string& in_path, FilterOpt
 {
   if (!pcl_ppss::tools::parseGainsOption (argc, argv, o.gains) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-level", o.level, 0, pcl_ppss::tools::maxStreamLevel ()) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-levels", o.levels, 1, 12) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", o.threads, 0, 1024))
+      !pcl_ppss::tools::parseLevelsOption (argc, argv, "-levels", o.levels, 1, pcl_ppss::max_refine_levels) ||
+      !pcl_ppss::tools::parseThreadsOption (argc, argv, o.threads))
     return false;
   if (o.gains.empty ())
   {
@@ -106,8 +106,8 @@ filterCloud (const std::string& in_path, const FilterOptions& o, pcl::PointCloud
     return false;
   // The levels as ppss_encode's uniform schedule: about N 4^(L-3) points at level L, 300 bytes each.
   const double n = static_cast<double> (cloud->size ());
-  if (!pcl_ppss::tools::checkLevelsFitMemory (
-        "-levels", o.levels, [n] (int l) { return n + n * std::pow (4.0, l - 3) * 4.0 / 3.0; }, 300.0))
+  if (!pcl_ppss::tools::checkLevelsFitMemory ({"-levels", "", 0.0}, o.levels,
+                                              [n] (int l) { return pcl_ppss::encodedPoints (n, l, 1.0); }))
     return false;
   const double spacing = pcl_ppss::estimatePointSpacing (*cloud);
   if (!(spacing > 0.0))

@@ -4,6 +4,7 @@
 #include "stage_options.h"
 #include "tool_common.h"
 
+#include <pcl_ppss/point_spacing.h>
 #include <pcl_ppss/ppss_refiner.h>
 
 #include <pcl/common/io.h>
@@ -108,9 +109,9 @@ parseRefineOptions (int argc, char** argv, RefineOptions& o)
   if (!o.reference_path.empty ())
     inputs.push_back (o.reference_path);
   return pcl_ppss::tools::checkOutputPaths (outputs, inputs) &&
-         pcl_ppss::tools::parseIntOption (argc, argv, "-levels", o.levels, 0, 12) &&
+         pcl_ppss::tools::parseLevelsOption (argc, argv, "-levels", o.levels, 0, pcl_ppss::max_refine_levels) &&
          pcl_ppss::tools::parseIntOption (argc, argv, "-order", o.order, 1, 4) &&
-         pcl_ppss::tools::parseIntOption (argc, argv, "-threads", o.threads, 0, 1024) &&
+         pcl_ppss::tools::parseThreadsOption (argc, argv, o.threads) &&
          pcl_ppss::tools::parseWidthOption (argc, argv, "-rho", o.rho) &&
          pcl_ppss::tools::parseWidthOption (argc, argv, "-width", o.width) &&
          pcl_ppss::tools::parseWidthOption (argc, argv, "-reference_width", o.reference_width) &&
@@ -134,11 +135,13 @@ loadInputs (const RefineOptions& o, pcl::PointCloud<pcl::PointXYZ>::Ptr& base,
     if (!pcl_ppss::tools::loadCloud (o.reference_path, *reference, reference_non_finite))
       return false;
   }
-  // Each level has about 4x the points of the last (about 300 bytes per point while refining, as
-  // ppss_encode's uniform levels): refuse before the work what cannot fit.
+  // Each level has about 4x the points of the last, denser still for a -rho below the default
+  // (about 300 bytes per point while refining): refuse before the work what cannot fit.
   const double n = static_cast<double> (base->size ());
-  if (!pcl_ppss::tools::checkLevelsFitMemory (
-        "-levels", o.levels, [n] (int l) { return n * std::pow (4.0, l) * 4.0 / 3.0; }, 300.0))
+  const double density =
+    o.rho > 0.0 ? pcl_ppss::refineDensityScale (pcl_ppss::estimatePointSpacing (*base), o.width, o.rho) : 1.0;
+  if (!pcl_ppss::tools::checkLevelsFitMemory ({"-levels", o.rho > 0.0 ? "-rho" : "", o.rho}, o.levels,
+                                              [&] (int l) { return pcl_ppss::refinedPoints (n, l, density); }))
     return false;
   print_info ("Loaded %s: %zu points (%zu non-finite skipped).\n", o.in_path.c_str (), base->size (), non_finite);
   if (reference)

@@ -61,7 +61,7 @@ main (int argc, char** argv)
       !pcl_ppss::tools::parseIntOption (argc, argv, "-order", order, 1, 4) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-rounds", rounds, 0, 1000) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-settle", settle, 0, 10) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024) ||
+      !pcl_ppss::tools::parseThreadsOption (argc, argv, threads) ||
       !pcl_ppss::tools::parseKernelOption (argc, argv, kernel))
     return EXIT_FAILURE;
   parse_argument (argc, argv, "-curvature", curvature);

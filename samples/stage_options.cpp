@@ -83,14 +83,12 @@ parseGainsOption (int argc, char** argv, std::vector<double>& gains)
   std::vector<double> values;
   if (!parseNumberList (argc, argv, "-gains", 0, values, present))
     return false;
-  for (const double g : values)
-    if (std::abs (g) > max_gain)
-    {
-      pcl::console::print_error ("-gains: %g is beyond the limit %g (a gain that large moves points far off the "
-                                 "surface and overflows float arithmetic); give gains in [-%g, %g].\n",
-                                 g, max_gain, max_gain, max_gain);
-      return false;
-    }
+  const std::string error = pcl_ppss::gainsError ("-gains", values);
+  if (!error.empty ())
+  {
+    pcl::console::print_error ("%s.\n", error.c_str ());
+    return false;
+  }
   if (present)
     gains = values;
   return true;

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -514,6 +515,47 @@ parseKernelOption (int argc, char** argv, mls::WeightKernel& kernel)
 }
 
 bool
+parseCheckedIntOption (int argc, char** argv, const char* flag, int& value,
+                       const std::function<std::string (long long)>& check)
+{
+  bool ok = true;
+  const char* text = optionValue (argc, argv, flag, ok);
+  if (!text)
+    return ok;
+  char* end = nullptr;
+  errno = 0;
+  const long long parsed = std::strtoll (text, &end, 10);
+  if (end == text || *end != '\0' || errno == ERANGE)
+  {
+    pcl::console::print_error ("%s %s: expected an integer.\n", flag, text);
+    return false;
+  }
+  const std::string error = check (parsed);
+  if (!error.empty ())
+  {
+    pcl::console::print_error ("%s.\n", error.c_str ());
+    return false;
+  }
+  value = static_cast<int> (parsed);
+  return true;
+}
+
+bool
+parseThreadsOption (int argc, char** argv, int& threads)
+{
+  return parseCheckedIntOption (argc, argv, "-threads", threads,
+                                [] (long long t) { return pcl_ppss::threadsError ("-threads", t); });
+}
+
+bool
+parseLevelsOption (int argc, char** argv, const char* flag, int& levels, int min_levels, int max_levels)
+{
+  return parseCheckedIntOption (argc, argv, flag, levels, [&] (long long l) {
+    return pcl_ppss::levelsError (flag, l, min_levels, max_levels);
+  });
+}
+
+bool
 parseIntOption (int argc, char** argv, const char* flag, int& value, int min_value, int max_value)
 {
   bool ok = true;
@@ -616,35 +658,14 @@ ProgressPrinter::callback () const
   };
 }
 
-double
-memoryBudgetBytes ()
-{
-  std::ifstream meminfo ("/proc/meminfo");
-  std::string key;
-  double kib = 0.0;
-  while (meminfo >> key)
-  {
-    if (key == "MemAvailable:" && meminfo >> kib)
-      return 0.5 * kib * 1024.0;
-    meminfo.ignore (std::numeric_limits<std::streamsize>::max (), '\n');
-  }
-  return 4.0 * 1024.0 * 1024.0 * 1024.0;
-}
-
 bool
-checkLevelsFitMemory (const char* flag, int levels, const std::function<double (int)>& estimated_points,
-                      double bytes_per_point)
+checkLevelsFitMemory (const pcl_ppss::MemoryCheckNames& names, int levels,
+                      const std::function<double (int)>& estimated_points)
 {
-  const double budget = memoryBudgetBytes ();
-  const double points = estimated_points (levels);
-  if (points * bytes_per_point <= budget)
+  const std::string error = pcl_ppss::memoryError (names, levels, estimated_points);
+  if (error.empty ())
     return true;
-  int fitting = levels;
-  while (fitting > 0 && estimated_points (fitting) * bytes_per_point > budget)
-    --fitting;
-  pcl::console::print_error ("%s %d: about %.3g points, about %.3g GB of memory, more than the budget of %.3g GB (half "
-                             "the available memory); give %s %d or fewer.\n",
-                             flag, levels, points, points * bytes_per_point / 1e9, budget / 1e9, flag, fitting);
+  pcl::console::print_error ("%s.\n", error.c_str ());
   return false;
 }
 

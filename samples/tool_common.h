@@ -5,6 +5,8 @@
  */
 #pragma once
 
+#include <pcl_ppss/common/limits.h>
+#include <pcl_ppss/common/thread_count.h>
 #include <pcl_ppss/mls_surface.h>
 #include <pcl_ppss/ppss_codec.h>
 #include <pcl_ppss/refine/hierarchy.h>
@@ -42,11 +44,8 @@ private:
  * up to max_gain, displaced points stay within 1e18, whose squares (1e36) fit a float (3.4e38). */
 constexpr double max_coordinate = 1e15;
 
-/** \brief The largest |gain| of -gains: a gain scales a displacement (at most about the level's h, a
- * fraction of the cloud's extent) into a point's position, so a gain of 1e3 moves points at most about
- * 1e3 extents, which stays finite for every cloud within max_coordinate; larger gains only make
- * spikes that leave the cloud. */
-constexpr double max_gain = 1e3;
+/** \brief The largest |gain| of -gains: the library's (pcl_ppss/common/limits.h). */
+using pcl_ppss::max_gain;
 
 /** \brief The highest level -level and STREAM.ppss@k accept: the stream format's own limit. */
 int maxStreamLevel ();
@@ -176,6 +175,13 @@ bool inputAndOutputPaths (int argc, char** argv, const std::vector<std::string>&
  * within [min_value, max_value]; true otherwise, with \a value unchanged when the flag is absent. */
 bool parseDoubleOption (int argc, char** argv, const char* flag, double& value, double min_value, double max_value);
 bool parseIntOption (int argc, char** argv, const char* flag, int& value, int min_value, int max_value);
+/** \brief An integer option whose range \a check tells: "" (accepted) or the message printed. */
+bool parseCheckedIntOption (int argc, char** argv, const char* flag, int& value,
+                            const std::function<std::string (long long)>& check);
+/** \brief -threads: 0..max_threads, with threadsError's message (pcl_ppss/common/thread_count.h). */
+bool parseThreadsOption (int argc, char** argv, int& threads);
+/** \brief A level count in [\a min_levels, \a max_levels], with levelsError's message. */
+bool parseLevelsOption (int argc, char** argv, const char* flag, int& levels, int min_levels, int max_levels);
 /** \brief \a value becomes the text after \a flag when it is one of \a choices (unchanged when the flag
  * is absent); false, with a message naming the choices, when it has no value or another one. */
 bool parseChoiceOption (int argc, char** argv, const char* flag, const std::vector<std::string>& choices,
@@ -229,15 +235,11 @@ private:
   std::shared_ptr<State> state_;
 };
 
-/** \brief The memory the tools allow one job: half of MemAvailable (/proc/meminfo), so that the
- * job leaves the machine usable; 4 GiB where /proc/meminfo is not readable. */
-double memoryBudgetBytes ();
-
 /** \brief Before the work: \a estimated_points (L) is the points a job of L levels makes; refuses
- * (one error naming \a flag, the estimate, the budget and the largest L that fits) when \a levels
- * would need more than memoryBudgetBytes at \a bytes_per_point. */
-bool checkLevelsFitMemory (const char* flag, int levels, const std::function<double (int)>& estimated_points,
-                           double bytes_per_point);
+ * (memoryError's message: \a names, the estimate, the budget and the largest L that fits) when
+ * \a levels would need more than memoryBudgetBytes (pcl_ppss/common/limits.h). */
+bool checkLevelsFitMemory (const pcl_ppss::MemoryCheckNames& names, int levels,
+                           const std::function<double (int)>& estimated_points);
 
 /** \brief Diagonal of the axis-aligned bounding box of \a cloud's finite points. */
 double boundingBoxDiagonal (const pcl::PointCloud<pcl::PointXYZ>& cloud);

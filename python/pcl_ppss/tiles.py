@@ -12,10 +12,14 @@ ppss_tile_encode does out of core: its memory follows a chunk, not the cloud. Wi
 halo's) to a scratch file. Each tile is one task: a worker reads its tile's points from the scratch
 files and encodes them. The driver then writes the container in tile order. The result is the same
 container as ppss_tile_encode's, byte for byte. Without --scheduler, a LocalCluster of --workers
-processes (default 2) runs the tasks.
+processes (default 2) runs the tasks. The options (in the tools' limits), the files (regular inputs,
+an output in an existing writable directory) and the scheduler (which must answer within 5 s) are
+checked before any work.
 """
 import argparse
+import math
 import os
+import stat
 import shutil
 import sys
 import tempfile
@@ -74,16 +78,75 @@ def prepare_out_of_core(paths, tile_size, halo, error, directory):
     return header, tasks, lambda: core.remove_tile_files(binned)
 
 
+SCHEDULER_CONNECT_SECONDS = 5
+
+
+def check_options(tile_size, tile_points, halo, error, levels, workers):
+    """ValueError naming the option (as the command line spells it) for a value out of range, before any
+    work; the limits are the library's, the tools' (core.limits)."""
+    limits = core.limits
+    if not limits["min_error_bound"] <= error <= limits["max_error_bound"]:
+        raise ValueError("--error: expected a bound in [%g, %g] (a fraction of the diagonal), got %g"
+                         % (limits["min_error_bound"], limits["max_error_bound"], error))
+    if not -1 <= levels <= limits["max_encode_levels"]:
+        raise ValueError("--levels: expected -1 (derived) or a level count in [0, %d], got %d"
+                         % (limits["max_encode_levels"], levels))
+    if not (tile_size > 0.0 and math.isfinite(tile_size)) and not tile_points > 0:
+        raise ValueError("--tile-size or --tile-points: expected a finite tile size > 0 or a point count > 0, "
+                         "got %g and %d" % (tile_size, tile_points))
+    if not (halo >= 0.0 and math.isfinite(halo)):
+        raise ValueError("--halo: expected a finite width >= 0, got %g" % halo)
+    if workers < 1:
+        raise ValueError("--workers: expected at least 1 worker, got %d" % workers)
+
+
+def check_files(paths, out, scratch):
+    """Every input a regular file (not a directory, device or FIFO, which would block or read forever),
+    and out writable in an existing directory: ValueError naming the path, before any work."""
+    for path in paths:
+        try:
+            mode = os.stat(path).st_mode
+        except OSError as e:
+            raise ValueError("%s: cannot be read (%s)" % (path, e.strerror)) from None
+        if not stat.S_ISREG(mode):
+            raise ValueError("%s: not a regular file (a directory, device, FIFO or socket)" % path)
+        if not os.access(path, os.R_OK):
+            raise ValueError("%s: not readable" % path)
+    directory = os.path.dirname(os.path.abspath(out))
+    if not os.path.isdir(directory):
+        raise ValueError("%s: the output's directory %s does not exist" % (out, directory))
+    if os.path.isdir(out) or not os.access(directory, os.W_OK):
+        raise ValueError("%s: cannot be written (a directory, or its directory is not writable)" % out)
+    if scratch is not None and not os.path.isdir(scratch):
+        raise ValueError("--scratch %s: not a directory" % scratch)
+
+
+def connect(scheduler, workers):
+    """(client, cluster): a Client of the scheduler at that address (refused within
+    SCHEDULER_CONNECT_SECONDS when nothing answers), or of a new LocalCluster of workers processes."""
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        try:
+            return Client(scheduler, timeout="%ds" % SCHEDULER_CONNECT_SECONDS), None
+        except (OSError, TimeoutError) as e:
+            raise RuntimeError("--scheduler %s: no Dask scheduler answered within %d s (%s)"
+                               % (scheduler, SCHEDULER_CONNECT_SECONDS, e)) from None
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+    return Client(cluster), cluster
+
+
 def encode_tiles(paths, out, tile_size=0.0, tile_points=0, halo=0.0, error=1e-4, levels=-1, scheduler=None,
                  workers=2, scratch=None, in_memory=False):
     """Encodes the clouds at paths (one cloud) into the container out, on a Dask cluster. With
     tile_size (and not in_memory) the driver reads the files in chunks and bins them into per-tile
-    scratch files, as ppss_tile_encode does: its memory follows a chunk, not the cloud."""
-    from distributed import Client, LocalCluster
-
+    scratch files, as ppss_tile_encode does: its memory follows a chunk, not the cloud. The options,
+    the files and the scheduler are checked before any work."""
+    check_options(tile_size, tile_points, halo, error, levels, workers)
+    check_files(paths, out, scratch)
+    client, cluster = connect(scheduler, workers)
     own_scratch = scratch is None
     directory = tempfile.mkdtemp(prefix="ppss_tiles_") if own_scratch else scratch
-    cluster = None
     cleanup = lambda: None  # noqa: E731
     out_of_core = tile_size > 0.0 and not in_memory
     try:
@@ -91,11 +154,6 @@ def encode_tiles(paths, out, tile_size=0.0, tile_points=0, halo=0.0, error=1e-4,
             header, tasks, cleanup = prepare_out_of_core(paths, tile_size, halo, error, directory)
         else:
             header, tasks, cleanup = prepare_in_memory(paths, tile_size, tile_points, halo, error, directory)
-        if scheduler:
-            client = Client(scheduler)
-        else:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
-            client = Client(cluster)
         with client:
             futures = [client.submit(task, *arguments, error, levels, pure=False) for task, arguments in tasks]
             tiles = client.gather(futures)
@@ -107,6 +165,7 @@ def encode_tiles(paths, out, tile_size=0.0, tile_points=0, halo=0.0, error=1e-4,
         return {"tiles": len(tiles), "input_points": header["input_points"], "bytes": len(container),
                 "out_of_core": int(out_of_core)}
     finally:
+        client.close()
         if cluster is not None:
             cluster.close()
         cleanup()

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "arrays.h"
+#include "checks.h"
 
 #include <pcl_ppss/impl/point_fields.hpp>
 
@@ -119,6 +120,7 @@ colorRows (const py::array& colors, std::size_t expected)
   if (!values || values.ndim () != 2 || values.shape (1) != 3 ||
       static_cast<std::size_t> (values.shape (0)) != expected)
     throw py::value_error ("colors: expected an (N, 3) array of r, g, b (0..255), one row per point");
+  checkColorValues (values.data (), 3 * expected);
   refine::AttributeTable rows;
   rows.channels = 3;
   rows.values.assign (values.data (), values.data () + 3 * expected);
@@ -131,6 +133,7 @@ intensityRows (const py::array& intensity, std::size_t expected)
   const auto values = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure (intensity);
   if (!values || values.ndim () != 1 || static_cast<std::size_t> (values.shape (0)) != expected)
     throw py::value_error ("intensity: expected an (N) array, one value per point");
+  checkIntensityValues (values.data (), expected);
   refine::AttributeTable rows;
   rows.channels = 1;
   rows.values.assign (values.data (), values.data () + expected);

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // encode, decode and stream_info of the Python module: PPSSCodec and codec::describeStream.
+#include "checks.h"
 #include "progress.h"
 #include "stages.h"
 
+#include <pcl_ppss/common/limits.h>
 #include <pcl_ppss/impl/point_fields.hpp>
 #include <pcl_ppss/ppss_codec.h>
 
@@ -77,6 +79,7 @@ numberText (double value)
 void
 checkEncodeOptions (const EncodeOptions& o)
 {
+  checkEncodeLimits (o);
   if (o.reference_surface != "mls" && o.reference_surface != "points")
     throw py::value_error ("reference_surface: expected \"mls\" or \"points\", got \"" + o.reference_surface + "\"");
   if (o.bound != "surface" && o.bound != "points")
@@ -122,8 +125,11 @@ encode (const PointArray& points, const std::optional<py::array>& colors, const 
 
 py::dict
 decode (const py::bytes& data, int max_level, const std::vector<double>& gains, bool geometry_only, bool surface,
-        unsigned int threads, py::object progress)
+        long long threads, py::object progress)
 {
+  raiseIfError (levelsError ("max_level", max_level, -1, max_encode_levels));
+  raiseIfError (gainsError ("gains", gains));
+  checkThreads (threads);
   const std::string_view bytes = data; // the bytes object's own buffer (kept alive by the caller)
   PythonProgress report (std::move (progress));
   PPSSCodec<pcl::PointXYZ> codec;

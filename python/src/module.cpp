@@ -5,6 +5,9 @@
 #include "stages.h"
 #include "tiles.h"
 
+#include <pcl_ppss/common/limits.h>
+#include <pcl_ppss/common/thread_count.h>
+
 #include <pybind11/stl.h>
 
 namespace py = pybind11;
@@ -16,12 +19,12 @@ void
 defineStages (py::module_& m)
 {
   m.def ("smooth", &smooth, py::arg ("points"), py::kw_only (), py::arg ("width") = 0.0, py::arg ("order") = 2,
-         py::arg ("threads") = 0u, py::arg ("progress") = py::none (),
+         py::arg ("threads") = 0LL, py::arg ("progress") = py::none (),
          "Projects every point onto the cloud's own MLS surface (MLSSmoothing). width: the Gaussian width h "
          "(0: twice the mean spacing). Returns a dict of points, normals, curvature, indices (of the input "
          "point of each output point) and the width used.");
   m.def ("sample_base", &sampleBase, py::arg ("points"), py::kw_only (), py::arg ("width") = 0.0,
-         py::arg ("max_normal_deviation") = 0.01, py::arg ("seed") = std::uint64_t{0x5eed}, py::arg ("threads") = 0u,
+         py::arg ("max_normal_deviation") = 0.01, py::arg ("seed") = std::uint64_t{0x5eed}, py::arg ("threads") = 0LL,
          py::arg ("progress") = py::none (),
          "The base point set of the cloud (PPSSBaseSampler, Sec. 4.2): the indices of the chosen points, in the "
          "order they were chosen.");
@@ -29,7 +32,7 @@ defineStages (py::module_& m)
     "refine",
     [] (const PointArray& base, std::optional<PointArray> reference, int levels, double rho, double width,
         double reference_width, std::vector<double> gains, double target_spacing,
-        std::optional<std::array<double, 3>> view_point, double view_angle, unsigned int threads, py::object progress) {
+        std::optional<std::array<double, 3>> view_point, double view_angle, long long threads, py::object progress) {
       RefineOptions o;
       o.levels = levels, o.rho = rho, o.width = width, o.reference_width = reference_width;
       o.gains = std::move (gains), o.target_spacing = target_spacing, o.view_point = view_point;
@@ -39,7 +42,7 @@ defineStages (py::module_& m)
     py::arg ("base"), py::arg ("reference") = py::none (), py::kw_only (), py::arg ("levels") = 3,
     py::arg ("rho") = 0.0, py::arg ("width") = 0.0, py::arg ("reference_width") = 0.0,
     py::arg ("gains") = std::vector<double> (), py::arg ("target_spacing") = 0.0, py::arg ("view_point") = py::none (),
-    py::arg ("view_angle") = 0.002, py::arg ("threads") = 0u, py::arg ("progress") = py::none (),
+    py::arg ("view_angle") = 0.002, py::arg ("threads") = 0LL, py::arg ("progress") = py::none (),
     "Levels of points inserted on the base set's MLS surface (PPSSRefiner), each displaced towards the "
     "reference's MLS surface when one is given. gains: the band filter's level gains. target_spacing > 0: "
     "refine only where the levels are coarser than it; view_point (x, y, z): only where the spacing is above "
@@ -52,7 +55,7 @@ defineCodec (py::module_& m)
   m.def (
     "encode",
     [] (const PointArray& points, std::optional<py::array> colors, std::optional<py::array> intensity, double error,
-        int levels, std::array<int, 2> color_error, double intensity_error, unsigned int threads,
+        int levels, std::array<int, 2> color_error, double intensity_error, long long threads,
         std::string reference_surface, std::string bound, double point_step, double surface_error, bool keep_duplicates,
         py::object progress) {
       EncodeOptions o;
@@ -64,7 +67,7 @@ defineCodec (py::module_& m)
     },
     py::arg ("points"), py::kw_only (), py::arg ("colors") = py::none (), py::arg ("intensity") = py::none (),
     py::arg ("error") = 1e-4, py::arg ("levels") = -1, py::arg ("color_error") = std::array<int, 2>{3, 8},
-    py::arg ("intensity_error") = 0.0, py::arg ("threads") = 0u, py::arg ("reference_surface") = "mls",
+    py::arg ("intensity_error") = 0.0, py::arg ("threads") = 0LL, py::arg ("reference_surface") = "mls",
     py::arg ("bound") = "surface", py::arg ("point_step") = 0.0, py::arg ("surface_error") = 0.0,
     py::arg ("keep_duplicates") = false, py::arg ("progress") = py::none (),
     "A .ppss stream of the points (PPSSCodec), as bytes. error: the error bound, a fraction of the "
@@ -78,7 +81,7 @@ defineCodec (py::module_& m)
     "of the range).");
   m.def ("decode", &decode, py::arg ("data"), py::kw_only (), py::arg ("max_level") = -1,
          py::arg ("gains") = std::vector<double> (), py::arg ("geometry_only") = false, py::arg ("surface") = false,
-         py::arg ("threads") = 0u, py::arg ("progress") = py::none (),
+         py::arg ("threads") = 0LL, py::arg ("progress") = py::none (),
          "Levels 0..max_level (-1: all) of a stream, or of a prefix of one: a dict of points, normals, curvature, "
          "levels and displacements, with colors (N, 3) uint8 or intensity (N) when the stream has them (and "
          "geometry_only is False), and levels_decoded, levels_in_stream, truncated. A stream with a bound on "
@@ -98,6 +101,15 @@ PYBIND11_MODULE (_pcl_ppss, m)
 {
   m.doc () = "Progressive point set surfaces (Fleishman et al. 2003) on numpy arrays: MLS smoothing, the "
              "base set, refinement levels, and the .ppss codec.";
+  // The limits the tools apply too (pcl_ppss/common), for the Python drivers' own checks.
+  py::dict limits;
+  limits["max_threads"] = pcl_ppss::max_threads;
+  limits["max_encode_levels"] = pcl_ppss::max_encode_levels;
+  limits["max_refine_levels"] = pcl_ppss::max_refine_levels;
+  limits["min_error_bound"] = pcl_ppss::min_error_bound;
+  limits["max_error_bound"] = pcl_ppss::max_error_bound;
+  limits["max_gain"] = pcl_ppss::max_gain;
+  m.attr ("limits") = limits;
   defineStages (m);
   defineCodec (m);
   defineTiles (m);

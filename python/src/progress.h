@@ -4,6 +4,8 @@
  * \brief A Python progress callback as a pcl_ppss::ProgressCallback that may be called from any thread
  * while the GIL is released: it takes the GIL, calls fn(done, total), and cancels the work when the
  * callable returns False or raises (the exception is kept and raised again when the work returns).
+ * The contract: None or True go on, False cancels; any other result (a string, a number, an object
+ * whose __bool__ might raise) stops the work with TypeError naming progress, without being converted.
  */
 #pragma once
 
@@ -21,11 +23,13 @@ namespace py = pybind11;
 class PythonProgress
 {
 public:
-  /** \brief \a callable: None, or fn(done, total) -> bool or None (None goes on). */
+  /** \brief \a callable: None, or fn(done, total) -> None, True or False; TypeError (naming
+   * progress) for anything else that is not callable. */
   explicit PythonProgress (py::object callable);
   /** \brief The callback for the C++ side (empty when the callable is None). */
   ProgressCallback callback ();
-  /** \brief Raises the callable's exception, if it raised one (call with the GIL held). */
+  /** \brief Raises the callable's exception, if it raised one, or TypeError for a result outside the
+   * contract (call with the GIL held). */
   void rethrow ();
   /** \brief Whether the callable asked to cancel (returned False). */
   bool cancelled () const;

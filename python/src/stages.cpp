@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "stages.h"
 
+#include "checks.h"
 #include "progress.h"
 
 #include <pcl_ppss/mls_smoothing.h>
@@ -43,8 +44,12 @@ finish (bool ok, const std::string& error, PythonProgress& progress)
 } // namespace
 
 py::dict
-smooth (const PointArray& points, double width, int order, unsigned int threads, py::object progress)
+smooth (const PointArray& points, double width, int order, long long threads, py::object progress)
 {
+  checkFiniteAtLeast ("width", width, 0.0, "0: twice the mean spacing");
+  if (order < 1 || order > 4)
+    throw py::value_error ("order: expected a polynomial order in [1, 4], got " + std::to_string (order));
+  checkThreads (threads);
   const auto cloud = toCloud (points, "points");
   PythonProgress report (std::move (progress));
   MLSSmoothing<pcl::PointXYZ, pcl::PointNormal> smoother;
@@ -84,8 +89,13 @@ smooth (const PointArray& points, double width, int order, unsigned int threads,
 
 py::array_t<std::int64_t>
 sampleBase (const PointArray& points, double width, double max_normal_deviation, std::uint64_t seed,
-            unsigned int threads, py::object progress)
+            long long threads, py::object progress)
 {
+  checkFiniteAtLeast ("width", width, 0.0, "0: twice the mean spacing");
+  if (!(max_normal_deviation >= 0.0 && max_normal_deviation <= 1.0))
+    throw py::value_error ("max_normal_deviation: expected a value in [0, 1], got " +
+                           std::to_string (max_normal_deviation));
+  checkThreads (threads);
   const auto cloud = toCloud (points, "points");
   PythonProgress report (std::move (progress));
   PPSSBaseSampler<pcl::PointXYZ> sampler;
@@ -113,7 +123,9 @@ py::dict
 refine (const PointArray& base, const std::optional<PointArray>& reference, const RefineOptions& options,
         py::object progress)
 {
+  checkRefineOptions (options);
   const auto base_cloud = toCloud (base, "base");
+  checkRefineMemory (*base_cloud, options);
   PythonProgress report (std::move (progress));
   PPSSRefiner<pcl::PointXYZ, pcl::PointNormal> refiner;
   refiner.setInputCloud (base_cloud);

@@ -31,11 +31,11 @@ private:
 };
 
 /** \brief MLSSmoothing: every point projected onto the cloud's MLS surface. */
-py::dict smooth (const PointArray& points, double width, int order, unsigned int threads, py::object progress);
+py::dict smooth (const PointArray& points, double width, int order, long long threads, py::object progress);
 
 /** \brief PPSSBaseSampler: the indices of the base set, in the order they were chosen. */
 py::array_t<std::int64_t> sampleBase (const PointArray& points, double width, double max_normal_deviation,
-                                      std::uint64_t seed, unsigned int threads, py::object progress);
+                                      std::uint64_t seed, long long threads, py::object progress);
 
 /** \brief Options of refine() besides the clouds. */
 struct RefineOptions
@@ -46,7 +46,7 @@ struct RefineOptions
   double target_spacing = 0.0; ///< > 0: adaptive levels down to this spacing
   std::optional<std::array<double, 3>> view_point;
   double view_angle = 0.002;
-  unsigned int threads = 0;
+  long long threads = 0;
 };
 
 /** \brief PPSSRefiner: levels on \a base, displaced towards \a reference's MLS surface when given. */
@@ -60,7 +60,7 @@ struct EncodeOptions
   int levels = -1;
   int luma_error = 3, chroma_error = 8;
   double intensity_error = 0.0;
-  unsigned int threads = 0;
+  long long threads = 0;
   std::string reference_surface = "mls"; ///< "mls" or "points" (codec::ReferenceSurface)
   std::string bound = "surface";         ///< "surface" or "points" (codec::ErrorBound; "points": format 7)
   double point_step = 0.0;               ///< bound "points": the grid step, absolute (0: 2 e D)
@@ -75,7 +75,7 @@ py::bytes encode (const PointArray& points, const std::optional<py::array>& colo
 /** \brief PPSSCodec::decode: levels 0..max_level as arrays, with the stream's attribute unless
  * \a geometry_only; a format-7 stream decoded whole gives its points unless \a surface. */
 py::dict decode (const py::bytes& data, int max_level, const std::vector<double>& gains, bool geometry_only,
-                 bool surface, unsigned int threads, py::object progress);
+                 bool surface, long long threads, py::object progress);
 
 /** \brief codec::describeStream: the header and per-level sizes, without decoding. */
 py::dict streamInfo (const py::bytes& data);

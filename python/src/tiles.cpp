@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "tiles.h"
 
+#include "checks.h"
 #include "stages.h"
 
 #include <pcl_ppss/codec/tile_binning.h>
 #include <pcl_ppss/codec/tile_container.h>
+#include <pcl_ppss/common/limits.h>
 
 #include "cloud_chunks.h"
 
@@ -245,8 +247,10 @@ tileMembers (const PointArray& points, const py::array_t<double>& boxes, double 
 
 py::tuple
 encodeTile (const PointArray& points, std::size_t own_count, const py::array_t<double>& boxes, double halo,
-            std::uint32_t tile, double diagonal, double error, int levels, unsigned int threads)
+            std::uint32_t tile, double diagonal, double error, int levels, long long threads)
 {
+  checkThreads (threads);
+  raiseIfError (levelsError ("levels", levels, -1, max_encode_levels));
   const auto cloud = toCloud (points, "points");
   const codec::TilePlan plan = planOf (boxes, halo);
   if (tile >= plan.boxes.size () || own_count > cloud->size ())
@@ -316,7 +320,7 @@ defineTiles (py::module_& m)
          "For every tile of a plan, (own, halo): index arrays into points.");
   m.def ("encode_tile", &encodeTile, py::arg ("points"), py::arg ("own_count"), py::arg ("boxes"), py::arg ("halo"),
          py::arg ("tile"), py::arg ("diagonal"), py::kw_only (), py::arg ("error") = 1e-4, py::arg ("levels") = -1,
-         py::arg ("threads") = 0u,
+         py::arg ("threads") = 0LL,
          "One tile's stream: points holds its own points, then its halo's; (entry dict, stream bytes).");
   m.def ("bin_tiles", &binTiles, py::arg ("paths"), py::arg ("tile_size"), py::arg ("halo") = 0.0,
          py::arg ("directory"),

@@ -30,7 +30,7 @@ py::list tileMembers (const PointArray& points, const py::array_t<double>& boxes
 /** \brief codec::encodeTile of a tile whose points are \a points: its \a own_count own points, then its
  * halo's: (entry dict, stream bytes). */
 py::tuple encodeTile (const PointArray& points, std::size_t own_count, const py::array_t<double>& boxes, double halo,
-                      std::uint32_t tile, double diagonal, double error, int levels, unsigned int threads);
+                      std::uint32_t tile, double diagonal, double error, int levels, long long threads);
 
 /** \brief codec::binTiles of the files at \a paths (tools::FileChunks) into \a directory: a dict of the
  * plan (boxes, halo), own_count, directory, the container's box_min, box_max, diagonal, input_points, and

@@ -6,11 +6,30 @@
  */
 #pragma once
 
+#include <string>
+
 #ifdef _OPENMP
 #include <omp.h>
 #endif
 
 namespace pcl_ppss {
+
+/** \brief The most threads a front end (a tool's -threads, Python's threads=) asks for: 256, the
+ * hardware threads of a large two-socket server (2 x 64 cores x 2). More threads than cores only add
+ * stacks and scheduling to these loops, and a count in the thousands makes OpenMP's thread creation
+ * fail (libgomp aborts the process) on an ordinary machine. */
+constexpr unsigned int max_threads = 256;
+
+/** \brief "" when \a requested is in [0, max_threads] (0: OpenMP's default), else the one message,
+ * naming \a name ("-threads" for a tool, "threads" for Python). */
+inline std::string
+threadsError (const std::string& name, long long requested)
+{
+  if (requested >= 0 && requested <= static_cast<long long> (max_threads))
+    return "";
+  return name + ": expected a thread count in [0, " + std::to_string (max_threads) +
+         "] (0: one per core), got " + std::to_string (requested);
+}
 
 /** \brief \a requested, or OpenMP's default (omp_get_max_threads) for 0; 1 without OpenMP. */
 inline int
