@@ -27,10 +27,11 @@
   <depend>boost</depend>
   <!-- find_package(OpenMP): the compiler's own runtime (libgomp with g++), no package -->
 
-  <!-- find_package(GTest); python3 for the tool tests' fixtures; a virtual X server for
-       ppss_view's screenshot tests -->
+  <!-- find_package(GTest); python3 for the tool tests' fixtures; Hypothesis for the Python
+       package's property tests; a virtual X server for ppss_view's screenshot tests -->
   <test_depend>gtest</test_depend>
   <test_depend>python3</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
   <test_depend>xvfb</test_depend>
 
   <export>

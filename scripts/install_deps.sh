@@ -34,11 +34,12 @@ PACKAGES=(
   python3-matplotlib
   # the layout check of the C++ sources (scripts/check_format.sh: the test style.clang_format)
   clang-format
-  # the Python package (python/): pybind11, the interpreter's headers, pytest for its tests, and Dask
-  # (its distributed scheduler runs pcl_ppss.tiles)
+  # the Python package (python/): pybind11, the interpreter's headers, pytest and Hypothesis for its
+  # tests (Hypothesis: the property tests), and Dask (its distributed scheduler runs pcl_ppss.tiles)
   pybind11-dev
   python3-dev
   python3-pytest
+  python3-hypothesis
   python3-dask
   python3-distributed
   # tests and benchmarks (GNU time: the benches' peak-memory figures)

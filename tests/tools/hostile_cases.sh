@@ -167,6 +167,8 @@ EOF
     refused "-levels 16: about .* points.*-levels [0-9]+ or fewer" "$ENCODE" "$DATA/fandisk.pcd" "$OUT/o.ppss" -levels 16 -schedule uniform
     refused "-levels 16: .*or fewer" "$ENCODE" "$DATA/fandisk.pcd" "$OUT/o.ppss" -levels 16 -kernel gaussian
     refused "-levels 12: .*or fewer" "$REFINE" "$DATA/bunny_small.pcd" "$OUT/o.pcd" -levels 12
+    # A -rho below the default makes every level denser: counted in the same estimate (the library's).
+    refused "-levels 3 with -rho 1e-07: about .* points.*or a larger -rho" "$REFINE" "$DATA/bunny_small.pcd" "$OUT/o.pcd" -rho 1e-7
     refused "-levels 12: .*or fewer" "$FILTER" "$DATA/fandisk.pcd" "$OUT/o.pcd" -levels 12 -gains 1
     grid_points 60 | write_pcd "$IN/g60.pcd"
     run_limited "$ENCODE" "$IN/g60.pcd" "$IN/g60.ppss"
@@ -285,6 +287,18 @@ EOF
     refused "Unknown option -frobnicate" "$BASE" "$IN/c.pcd" "$OUT/o.pcd" -frobnicate 3
     refused "-threads" "$SMOOTH" "$IN/c.pcd" "$OUT/o.pcd" -threads -1
     refused "-threads" "$SMOOTH" "$IN/c.pcd" "$OUT/o.pcd" -threads nan
+    # One thread limit, the library's (pcl_ppss/common/thread_count.h), with one message: beyond it OpenMP's
+    # thread creation fails (libgomp aborts the process).
+    for t in 1000 257 1000000 99999999999999999999; do
+      refused "^-threads: expected a thread count in \\[0, 256\\] \\(0: one per core\\), got |^-threads $t: expected an integer" \
+        "$SMOOTH" "$IN/c.pcd" "$OUT/o.pcd" -threads "$t"
+    done
+    refused "^-threads: expected a thread count in \\[0, 256\\]" "$ENCODE" "$IN/c.pcd" "$OUT/o.ppss" -threads 1000
+    refused "^-threads: expected a thread count in \\[0, 256\\]" "$DECODE" "$IN/s.ppss" "$OUT/o.pcd" -threads 1000
+    refused "^-threads: expected a thread count in \\[0, 256\\]" "$REFINE" "$IN/c.pcd" "$OUT/o.pcd" -threads 1000
+    refused "^-threads: expected a thread count in \\[0, 256\\]" "$BASE" "$IN/c.pcd" "$OUT/o.pcd" -threads 1000
+    run_limited "$SMOOTH" "$IN/c.pcd" "$OUT/o.pcd" -threads 256
+    expect_success
     refused "-error" "$ENCODE" "$IN/c.pcd" "$OUT/o.ppss" -error nan
     refused "-error" "$ENCODE" "$IN/c.pcd" "$OUT/o.ppss" -error -inf
     refused "-width" "$REFINE" "$IN/c.pcd" "$OUT/o.pcd" -width inf
