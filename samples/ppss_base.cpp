@@ -90,8 +90,7 @@ main (int argc, char** argv)
   std::uint64_t seed = default_seed;
   if (!pcl_ppss::tools::parseWidthOption (argc, argv, "-width", width) ||
       !pcl_ppss::tools::parseDoubleOption (argc, argv, "-epsilon", epsilon, 0.0, 1.0) ||
-      !parseSeedOption (argc, argv, seed) ||
-      !pcl_ppss::tools::parseThreadsOption (argc, argv, threads))
+      !parseSeedOption (argc, argv, seed) || !pcl_ppss::tools::parseThreadsOption (argc, argv, threads))
     return EXIT_FAILURE;
   const bool coverage = !find_switch (argc, argv, "-no_coverage");
 

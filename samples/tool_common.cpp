@@ -550,9 +550,8 @@ parseThreadsOption (int argc, char** argv, int& threads)
 bool
 parseLevelsOption (int argc, char** argv, const char* flag, int& levels, int min_levels, int max_levels)
 {
-  return parseCheckedIntOption (argc, argv, flag, levels, [&] (long long l) {
-    return pcl_ppss::levelsError (flag, l, min_levels, max_levels);
-  });
+  return parseCheckedIntOption (argc, argv, flag, levels,
+                                [&] (long long l) { return pcl_ppss::levelsError (flag, l, min_levels, max_levels); });
 }
 
 bool

@@ -88,8 +88,8 @@ smooth (const PointArray& points, double width, int order, long long threads, py
 }
 
 py::array_t<std::int64_t>
-sampleBase (const PointArray& points, double width, double max_normal_deviation, std::uint64_t seed,
-            long long threads, py::object progress)
+sampleBase (const PointArray& points, double width, double max_normal_deviation, std::uint64_t seed, long long threads,
+            py::object progress)
 {
   checkFiniteAtLeast ("width", width, 0.0, "0: twice the mean spacing");
   if (!(max_normal_deviation >= 0.0 && max_normal_deviation <= 1.0))

@@ -101,9 +101,10 @@ memoryError (const MemoryCheckNames& names, int levels, const std::function<doub
     subject += " with " + names.rho + formatted (" %g", names.rho_value);
     remedy += ", or a larger " + names.rho;
   }
-  return subject + formatted (": about %.3g points, about %.3g GB of memory, more than the budget of %.3g GB (half the "
-                              "available memory); ",
-                              points, points * bytes_per_point / 1e9, budget / 1e9) +
+  return subject +
+         formatted (": about %.3g points, about %.3g GB of memory, more than the budget of %.3g GB (half the "
+                    "available memory); ",
+                    points, points * bytes_per_point / 1e9, budget / 1e9) +
          remedy;
 }
 

@@ -299,6 +299,7 @@ EOF
     refused "^-threads: expected a thread count in \\[0, 256\\]" "$BASE" "$IN/c.pcd" "$OUT/o.pcd" -threads 1000
     run_limited "$SMOOTH" "$IN/c.pcd" "$OUT/o.pcd" -threads 256
     expect_success
+    rm -f "$OUT/o.pcd"
     refused "-error" "$ENCODE" "$IN/c.pcd" "$OUT/o.ppss" -error nan
     refused "-error" "$ENCODE" "$IN/c.pcd" "$OUT/o.ppss" -error -inf
     refused "-width" "$REFINE" "$IN/c.pcd" "$OUT/o.pcd" -width inf

@@ -27,8 +27,8 @@ threadsError (const std::string& name, long long requested)
 {
   if (requested >= 0 && requested <= static_cast<long long> (max_threads))
     return "";
-  return name + ": expected a thread count in [0, " + std::to_string (max_threads) +
-         "] (0: one per core), got " + std::to_string (requested);
+  return name + ": expected a thread count in [0, " + std::to_string (max_threads) + "] (0: one per core), got " +
+         std::to_string (requested);
 }
 
 /** \brief \a requested, or OpenMP's default (omp_get_max_threads) for 0; 1 without OpenMP. */
