@@ -11,6 +11,9 @@ function(pcl_ppss_add_test name)
   gtest_discover_tests(${name} TEST_PREFIX "${name}." EXTRA_ARGS --data-dir=${PCL_PPSS_DATA_DIR} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+pcl_ppss_add_test(test_common
+  common/test_limits.cpp
+  test_main.cpp)
 pcl_ppss_add_test(test_mls
   mls/test_gaussian_weight.cpp
   mls/test_weight_kernel.cpp
