@@ -96,6 +96,7 @@ add_library(pcl_ppss
   src/codec/tile_container.cpp
   src/codec/container_reader.cpp
   src/codec/container_index.cpp
+  src/codec/container_checks.cpp
   src/codec/tile_binning.cpp
 )
 add_library(pcl_ppss::pcl_ppss ALIAS pcl_ppss)

@@ -123,14 +123,37 @@ printStreamLevels (const pcl_ppss::codec::StreamHeader& header, const pcl_ppss::
                  s.levels_in_stream);
 }
 
-/** \brief A tiled container's header and a table of its tiles (the index's CRC checked, the streams
- * not read). */
+/** \brief Whether every tile's stream is whole and sound: each chunk's CRC-32 (describeStream), and
+ * its levels those its entry names (codec::matchesEntry); false (\a error set) at the first that is not. */
+bool
+checkTileStreams (const pcl_ppss::codec::ContainerIndex& index, const std::vector<std::uint8_t>& bytes,
+                  std::string& error)
+{
+  for (std::uint32_t t = 0; t < index.tiles.size (); ++t)
+  {
+    const auto& e = index.tiles[t];
+    pcl_ppss::codec::StreamHeader header;
+    pcl_ppss::codec::CodecStatistics s;
+    if (!pcl_ppss::codec::describeStream (bytes.data () + e.offset, e.size, header, s, error))
+    {
+      error = "tile " + std::to_string (t) + ": " + error;
+      return false;
+    }
+    if (!pcl_ppss::codec::matchesEntry (e, t, e.levels.size () - 1, s, error))
+      return false;
+  }
+  return true;
+}
+
+/** \brief A tiled container's header and a table of its tiles (the index's CRCs checked, and every
+ * tile's stream: its chunks' CRCs and its levels against its entry). */
 bool
 printContainer (const std::string& path, const std::vector<std::uint8_t>& bytes)
 {
   pcl_ppss::codec::ContainerReader reader;
   std::string error;
-  if (!reader.open (pcl_ppss::codec::bufferBytes (bytes), bytes.size (), error) || !reader.readEntries (error))
+  if (!reader.open (pcl_ppss::codec::bufferBytes (bytes), bytes.size (), error) || !reader.readEntries (error) ||
+      !checkTileStreams (reader.index (), bytes, error))
   {
     print_error ("%s: %s.\n", path.c_str (), error.c_str ());
     return false;
@@ -179,7 +202,8 @@ main (int argc, char** argv)
                 "  Prints the header of the stream IN.ppss and a table of its levels: points, bytes, bits\n"
                 "  per displacement, sampling interval rho and width h. Checks every chunk's CRC-32; does\n"
                 "  not decode. For a tiled container (ppss_tile_encode), its header and a table of its\n"
-                "  tiles: box, points, halo points, levels and the bytes of each level's stream prefix.\n",
+                "  tiles: box, points, halo points, levels and the bytes of each level's stream prefix;\n"
+                "  checks the index and every tile's stream (each chunk's CRC-32, its levels' sizes).\n",
                 argv[0]);
     return argc == 2 ? EXIT_SUCCESS : EXIT_FAILURE;
   }

@@ -65,6 +65,11 @@ parseSettings (int argc, char** argv, DecodeSettings& o)
       !pcl_ppss::tools::parseNumberListOption (argc, argv, "-view_point", 3, o.eye, o.has_eye))
     return false;
   o.threads = static_cast<unsigned int> (threads);
+  if (!o.has_eye && pcl::console::find_argument (argc, argv, "-view_angle") >= 0)
+  {
+    print_error ("-view_angle needs -view_point.\n");
+    return false;
+  }
   if (o.has_eye && o.level >= 0)
   {
     print_error ("-view_point chooses each tile's level: give it or -level, not both.\n");
@@ -154,9 +159,25 @@ decodeTile (pcl_ppss::codec::ContainerReader& reader, std::uint32_t t, int level
     print_error ("%s: tile %u: %s.\n", o.in_path.c_str (), t, error.c_str ());
     return false;
   }
+  // A stream read as cut short, or of other level sizes or point counts than its entry's, is corrupt or
+  // forged: refused, never decoded to fewer points in silence.
+  const auto& entry = reader.index ().tiles[t];
+  if (!pcl_ppss::codec::matchesEntry (entry, t, static_cast<std::size_t> (level), statistics, error))
+  {
+    print_error ("%s: %s.\n", o.in_path.c_str (), error.c_str ());
+    return false;
+  }
   pcl::PointCloud<pcl::PointNormal> decoded;
   pcl_ppss::hierarchyToCloud (hierarchy, decoded);
-  for (const std::uint32_t i : pcl_ppss::codec::ownedPoints (reader.plan (), t, hierarchy, decoded.size ()))
+  const auto owned = pcl_ppss::codec::ownedPoints (reader.plan (), t, hierarchy, decoded.size ());
+  if (owned.size () != entry.levels[static_cast<std::size_t> (level)].points)
+  {
+    print_error ("%s: tile %u: %zu of its points decode at level %d, its entry says %llu (corrupt).\n",
+                 o.in_path.c_str (), t, owned.size (), level,
+                 static_cast<unsigned long long> (entry.levels[static_cast<std::size_t> (level)].points));
+    return false;
+  }
+  for (const std::uint32_t i : owned)
   {
     const auto& p = decoded[i];
     if (o.has_roi && !(p.x >= o.roi[0] && p.x <= o.roi[3] && p.y >= o.roi[1] && p.y <= o.roi[4] && p.z >= o.roi[2] &&

@@ -153,8 +153,20 @@ encodeTiles (std::size_t count, int jobs,
   for (auto& w : workers)
     w.join ();
   if (!first_error.empty ())
-    print_error ("%s.\n", first_error.c_str ());
+    print_error ("%s; larger tiles (-tile_size, -tile_points) hold more points.\n", first_error.c_str ());
   return first_error.empty ();
+}
+
+/** \brief Whether the cloud of \a header's box has an extent (error printed when not): a cloud of
+ * one repeated point has no surface and no diagonal for the error bound. */
+bool
+hasExtent (const pcl_ppss::codec::ContainerIndex& header)
+{
+  if (header.diagonal > 0.0)
+    return true;
+  print_error ("the cloud to encode has no extent (all %llu points are equal).\n",
+               static_cast<unsigned long long> (header.input_points));
+  return false;
 }
 
 /** \brief The whole cloud in memory: planTiles, tileMembers, then every tile. */
@@ -176,6 +188,8 @@ encodeInMemory (const TileSettings& o, pcl_ppss::codec::ContainerIndex& header,
   extent.add (cloud);
   pcl_ppss::codec::setExtent (header, extent);
   header.halo = plan.halo;
+  if (!hasExtent (header))
+    return false;
   print_info (stderr, "%zu tiles, halo %g.\n", plan.boxes.size (), plan.halo);
   std::vector<std::vector<std::uint32_t>> own, halo;
   pcl_ppss::codec::tileMembers (cloud, plan, own, halo);
@@ -204,10 +218,11 @@ encodeOutOfCore (const TileSettings& o, pcl_ppss::codec::ContainerIndex& header,
   std::string error;
   const bool binned_ok =
     pcl_ppss::codec::binTiles (chunks, o.tiling.tile_size, o.tiling.halo, directory, binned, error);
-  bool ok = binned_ok;
+  if (binned_ok)
+    pcl_ppss::codec::setExtent (header, binned.box_min, binned.box_max, binned.points);
+  bool ok = binned_ok && hasExtent (header);
   if (ok)
   {
-    pcl_ppss::codec::setExtent (header, binned.box_min, binned.box_max, binned.points);
     header.halo = binned.plan.halo;
     print_info (stderr, "Read %llu points in chunks%s; %zu tiles, halo %g, scratch files in %s.\n",
                 static_cast<unsigned long long> (binned.points), chunks.streamed () ? "" : " (some files whole)",
@@ -224,7 +239,7 @@ encodeOutOfCore (const TileSettings& o, pcl_ppss::codec::ContainerIndex& header,
       },
       tiles);
   }
-  else
+  else if (!binned_ok)
     print_error ("%s.\n", error.c_str ());
   pcl_ppss::codec::removeTileFiles (binned);
   if (o.scratch.empty ())

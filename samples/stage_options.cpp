@@ -33,18 +33,23 @@ parseNumberList (int argc, char** argv, const char* flag, std::size_t count, std
     return false;
   }
   values.clear ();
-  std::stringstream text (argv[at + 1]);
+  const std::string given = argv[at + 1];
+  std::stringstream text (given);
   std::string item;
-  while (std::getline (text, item, ','))
+  // getline yields no empty item after a last comma: "1,2," is refused here, as "1,,2" is below.
+  bool malformed = given.back () == ',';
+  while (!malformed && std::getline (text, item, ','))
   {
     char* end = nullptr;
     const double v = std::strtod (item.c_str (), &end);
-    if (item.empty () || *end != '\0' || !std::isfinite (v))
-    {
-      pcl::console::print_error ("%s %s: expected comma-separated finite numbers.\n", flag, argv[at + 1]);
-      return false;
-    }
-    values.push_back (v);
+    malformed = item.empty () || *end != '\0' || !std::isfinite (v);
+    if (!malformed)
+      values.push_back (v);
+  }
+  if (malformed)
+  {
+    pcl::console::print_error ("%s %s: expected comma-separated finite numbers.\n", flag, argv[at + 1]);
+    return false;
   }
   if (values.empty () || (count > 0 && values.size () != count))
   {

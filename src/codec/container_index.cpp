@@ -306,8 +306,9 @@ readContainerIndex (const std::uint8_t* data, std::size_t size, std::size_t cont
   }
   index.tiles.assign (index.tile_count, TileEntry ());
   detail::ByteReader r (data, size - 4);
-  for (auto& e : index.tiles)
+  for (std::uint32_t t = 0; t < index.tile_count; ++t)
   {
+    TileEntry& e = index.tiles[t];
     double box[4] = {0.0, 0.0, 0.0, 0.0};
     for (double& v : box)
       r.f64 (v);
@@ -318,11 +319,12 @@ readContainerIndex (const std::uint8_t* data, std::size_t size, std::size_t cont
       error = "the container's index is shorter than its tiles";
       return false;
     }
-    if (!fitsContainer (e, container_size, error))
+    if (!fitsContainer (e, container_size, error) ||
+        !detail::checkTileEntry (index, t, container_header_bytes + size, error))
       return false;
     e.loaded = true;
   }
-  return true;
+  return detail::checkTileBoxes (index, error);
 }
 
 namespace {
@@ -525,8 +527,9 @@ readContainerDirectory (const std::uint8_t* data, std::size_t size, std::size_t 
     error = "the container's directory is corrupt (CRC-32 mismatch)";
     return false;
   }
-  return index.version >= 3 ? readCompactDirectory (data, size, container_size, index, error)
-                            : readDirectoryV2 (data, size, container_size, index, error);
+  const bool read = index.version >= 3 ? readCompactDirectory (data, size, container_size, index, error)
+                                       : readDirectoryV2 (data, size, container_size, index, error);
+  return read && detail::checkTileBoxes (index, error);
 }
 
 bool
@@ -557,7 +560,8 @@ readTileEntry (const std::uint8_t* data, std::size_t size, std::size_t container
     error = "the entry of tile " + std::to_string (t) + " is cut short";
     return false;
   }
-  if (!fitsContainer (e, container_size, error))
+  if (!fitsContainer (e, container_size, error) ||
+      !detail::checkTileEntry (index, t, index.entry_offsets.back (), error))
     return false;
   e.loaded = true;
   return true;

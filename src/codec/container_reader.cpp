@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pcl_ppss/codec/container_reader.h>
+#include <pcl_ppss/codec/detail/container_index.h>
 
 #include <algorithm>
+#include <iterator>
 
 namespace pcl_ppss {
 namespace codec {
@@ -12,6 +14,7 @@ ContainerReader::open (ReadBytes read, std::uint64_t container_size, std::string
   read_ = std::move (read);
   size_ = container_size;
   index_ = ContainerIndex ();
+  loaded_.clear ();
   std::vector<std::uint8_t> bytes;
   if (!read_ (0, std::min<std::uint64_t> (size_, container_header_bytes), bytes))
   {
@@ -29,9 +32,25 @@ ContainerReader::open (ReadBytes read, std::uint64_t container_size, std::string
   const bool read_index = index_.version == 1
                             ? readContainerIndex (bytes.data (), bytes.size (), size_, index_, error)
                             : readContainerDirectory (bytes.data (), bytes.size (), size_, index_, error);
-  if (!read_index)
+  if (!read_index ||
+      (index_.version == 1 &&
+       !detail::checkStreamsAddUp (index_, container_header_bytes + index_.index_bytes, size_, error)))
     return false;
   plan_ = index_.plan ();
+  return true;
+}
+
+bool
+ContainerReader::keepInOrder (std::uint32_t t, std::string& error)
+{
+  // The streams of the entries read so far lie in tile order without overlap: t's against the nearest
+  // read before and after it.
+  const auto next = loaded_.lower_bound (t);
+  if (next != loaded_.end () && !detail::streamsInOrder (index_, t, *next, error))
+    return false;
+  if (next != loaded_.begin () && !detail::streamsInOrder (index_, *std::prev (next), t, error))
+    return false;
+  loaded_.insert (next, t);
   return true;
 }
 
@@ -52,7 +71,7 @@ ContainerReader::readEntry (std::uint32_t t, std::string& error)
     error = "the entry of tile " + std::to_string (t) + " cannot be read";
     return false;
   }
-  return readTileEntry (bytes.data (), bytes.size (), size_, t, index_, error);
+  return readTileEntry (bytes.data (), bytes.size (), size_, t, index_, error) && keepInOrder (t, error);
 }
 
 bool
@@ -75,7 +94,7 @@ ContainerReader::readEntries (std::string& error)
     if (!readTileEntry (bytes.data () + at, size, size_, t, index_, error))
       return false;
   }
-  return true;
+  return detail::checkStreamsAddUp (index_, end, size_, error);
 }
 
 bool

@@ -50,6 +50,36 @@ levelTable (const TilePlan& plan, std::uint32_t t, const refine::Hierarchy& reco
   return levels;
 }
 
+/** The advice the codec appends to a refusal (its own tool's options), cut off: a tile's encoder has others. */
+std::string
+withoutAdvice (const std::string& error)
+{
+  return error.substr (0, error.find ("; give "));
+}
+
+/** encodePointSet of a tile's points; where the codec refuses them (a small tile, whose base set at
+ * the default scale is too sparse to give the levels a width), again at base scales halved up to
+ * tile_finer_base_steps times. The error is the first attempt's. */
+bool
+encodeAtFinerBase (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points, const EncoderOptions& options,
+                   std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction, CodecStatistics& statistics,
+                   std::string& error)
+{
+  if (encodePointSet (points, options, stream, reconstruction, statistics, error))
+    return true;
+  const std::string first = withoutAdvice (error);
+  EncoderOptions finer = options;
+  finer.base_scale = options.base_scale > 0.0 ? options.base_scale : 1.0;
+  for (int step = 0; step < tile_finer_base_steps && error.find ("cancel") == std::string::npos; ++step)
+  {
+    finer.base_scale *= 0.5;
+    if (encodePointSet (points, finer, stream, reconstruction, statistics, error))
+      return true;
+  }
+  error = first;
+  return false;
+}
+
 } // namespace
 
 void
@@ -94,6 +124,36 @@ ContainerIndex::plan () const
   return p;
 }
 
+bool
+matchesEntry (const TileEntry& e, std::uint32_t t, std::size_t level, const CodecStatistics& s, std::string& error)
+{
+  const std::string tile = "tile " + std::to_string (t) + ": ";
+  if (level >= e.levels.size ())
+  {
+    error = tile + "its entry has no level " + std::to_string (level);
+    return false;
+  }
+  if (s.truncated || s.levels.size () != level)
+  {
+    error = tile + "its stream holds " + std::to_string (s.levels.size ()) + " complete levels where its entry names " +
+            std::to_string (level) + " (a chunk's length or the entry's level sizes are corrupt)";
+    return false;
+  }
+  std::uint64_t prefix = s.header_bytes + s.base_bytes + s.spacing_bytes + s.base_attribute_bytes;
+  for (std::size_t k = 0; k <= level; ++k)
+  {
+    if (k > 0)
+      prefix += s.levels[k - 1].bytes + s.levels[k - 1].attribute_bytes;
+    if (prefix != e.levels[k].prefix_bytes)
+    {
+      error = tile + "level " + std::to_string (k) + " ends at byte " + std::to_string (prefix) +
+              " of its stream, its entry says " + std::to_string (e.levels[k].prefix_bytes) + " (corrupt)";
+      return false;
+    }
+  }
+  return true;
+}
+
 std::vector<std::uint32_t>
 ownedPoints (const TilePlan& plan, std::uint32_t t, const refine::Hierarchy& hierarchy, std::size_t count)
 {
@@ -129,6 +189,11 @@ encodeTile (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TilePlan& plan, s
     points->push_back (cloud[i]);
   tile.entry.input_points = own.size ();
   tile.entry.halo_points = halo.size ();
+  if (!(diagonal > 0.0) || !std::isfinite (diagonal))
+  {
+    error = "the cloud has no extent (all its points are equal): there is no surface to code";
+    return false;
+  }
   // One absolute bound for every tile: e relative to the whole cloud's diagonal.
   EncoderOptions o = options;
   o.refine_region = RefineRegion{plan.boxes[t].min, plan.boxes[t].max, region_margin_over_rho};
@@ -137,9 +202,10 @@ encodeTile (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TilePlan& plan, s
   o.base_error_bound = std::min (0.5, options.base_error_bound * scale);
   refine::Hierarchy reconstruction;
   CodecStatistics statistics;
-  if (!encodePointSet (points, o, tile.stream, reconstruction, statistics, error))
+  if (!encodeAtFinerBase (points, o, tile.stream, reconstruction, statistics, error))
   {
-    error = "tile " + std::to_string (t) + ": " + error;
+    error = "tile " + std::to_string (t) + " (" + std::to_string (own.size ()) + " own and " +
+            std::to_string (halo.size ()) + " halo points): " + error;
     return false;
   }
   tile.entry.size = tile.stream.size ();
@@ -232,7 +298,7 @@ readContainerHeader (const std::uint8_t* data, std::size_t size, ContainerIndex&
     return false;
   }
   index.tile_count = tiles;
-  return true;
+  return detail::checkHeaderFields (index, flags, error);
 }
 } // namespace codec
 } // namespace pcl_ppss

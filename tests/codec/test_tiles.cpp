@@ -191,10 +191,11 @@ tiledPlane ()
     EXPECT_TRUE (planTiles (t.cloud, options, t.plan, error)) << error;
     std::vector<std::vector<std::uint32_t>> own, halo;
     tileMembers (t.cloud, t.plan, own, halo);
-    t.header.diagonal = std::sqrt (32.0);
+    CloudExtent extent;
+    extent.add (t.cloud);
+    setExtent (t.header, extent); // the box, its diagonal (about sqrt (32)) and the points
     t.header.error_bound = 1e-4;
     t.header.halo = t.plan.halo;
-    t.header.input_points = t.cloud.size ();
     EncoderOptions encoder;
     t.tiles.resize (t.plan.boxes.size ());
     for (std::uint32_t k = 0; k < t.tiles.size (); ++k)
@@ -602,6 +603,8 @@ TEST (TileContainer, VersionThreeHoldsTheSameIndexInFewerBytes)
   odd.tiles[0].entry.z_min = 0.1;
   odd.tiles[0].entry.z_max = 0.3;
   odd.header.version = 3;
+  setExtent (odd.header, odd.header.box_min.cwiseMin (Eigen::Vector3d (0, 0, 0.1)),
+             odd.header.box_max.cwiseMax (Eigen::Vector3d (0, 0, 0.3)), odd.header.input_points); // holds it
   const auto bytes = writeContainer (odd.header, odd.tiles);
   ContainerReader reader;
   std::string error;

@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,11 @@ public:
   bool readPrefix (std::uint32_t t, std::size_t level, std::vector<std::uint8_t>& stream, std::string& error);
 
 private:
+  /** \brief Whether tile \a t's stream (its entry just read) keeps the streams read so far in tile
+   * order, without overlap; false (\a error set) when not. */
+  bool keepInOrder (std::uint32_t t, std::string& error);
+
+  std::set<std::uint32_t> loaded_; ///< tiles whose entries readEntry read (versions 2, 3)
   ReadBytes read_;
   std::uint64_t size_ = 0;
   ContainerIndex index_;

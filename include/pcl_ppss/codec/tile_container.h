@@ -27,6 +27,8 @@ namespace codec {
  * per-tile entries, as varints); it also writes version 2 (the same fields at fixed widths), and
  * readers also read version 1 (one index of whole entries). */
 constexpr std::uint16_t container_version = 3;
+/** \brief How many times encodeTile halves the base scale of a tile the codec refuses. */
+constexpr int tile_finer_base_steps = 4;
 /** \brief Bytes of the container's header, CRC included. */
 constexpr std::size_t container_header_bytes = 104;
 
@@ -104,7 +106,10 @@ struct EncodedTile
 
 /** \brief Encodes tile \a t of \a plan: its own points \a own and its halo \a halo (indices into
  * \a cloud) as one stream, \a options.error_bound taken relative to \a diagonal (the whole cloud's).
- * False (\a error set) when the codec fails. */
+ * A tile too small for the default base set to give the levels a width (its base set of fewer than 9
+ * points) is coded at a finer base scale (EncoderOptions::base_scale halved, up to
+ * tile_finer_base_steps times), so that a small tile does not fail the container. False (\a error
+ * set, naming the tile and its points) when the codec still fails, or \a diagonal is not > 0. */
 PCL_PPSS_EXPORT bool encodeTile (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TilePlan& plan, std::uint32_t t,
                                  const std::vector<std::uint32_t>& own, const std::vector<std::uint32_t>& halo,
                                  double diagonal, const EncoderOptions& options, EncodedTile& tile, std::string& error);
@@ -144,6 +149,13 @@ PCL_PPSS_EXPORT bool readContainerDirectory (const std::uint8_t* data, std::size
  * into index.tiles[t]; false (\a error set) when it is corrupt or names bytes beyond the container. */
 PCL_PPSS_EXPORT bool readTileEntry (const std::uint8_t* data, std::size_t size, std::size_t container_size,
                                     std::uint32_t t, ContainerIndex& index, std::string& error);
+
+/** \brief Whether what a decoder or describeStream read of tile \a t's stream (\a s, asked for levels
+ * 0..\a level) is what its entry \a e names: the levels complete (not cut short: a corrupt chunk length
+ * or a forged prefix size reads as a cut), and every level's prefix bytes those of the entry. False
+ * (\a error set, naming the tile and the level) otherwise. */
+PCL_PPSS_EXPORT bool matchesEntry (const TileEntry& e, std::uint32_t t, std::size_t level, const CodecStatistics& s,
+                                   std::string& error);
 
 /** \brief The points of a decoded tile stream (\a hierarchy, P_level of tile \a t) that the tile owns. */
 PCL_PPSS_EXPORT std::vector<std::uint32_t> ownedPoints (const TilePlan& plan, std::uint32_t t,

@@ -10,6 +10,7 @@
 #include <pcl_ppss/codec/tile_container.h>
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace pcl_ppss {
@@ -20,6 +21,28 @@ namespace detail {
  * starting right after them; \a directory_size is set to the directory's bytes (with its CRC). */
 std::vector<std::uint8_t> writeIndex (const std::vector<EncodedTile>& tiles, std::uint16_t version,
                                       std::uint64_t& directory_size);
+
+/** \brief The header's fields in range (src/codec/container_checks.cpp; FORMAT.md "Tiled container"):
+ * \a flags 0, an error bound in (0, 1), a finite box (min <= max) whose diagonal the header's is, a
+ * halo >= 0, at least one tile and as many input points; false (\a error set, naming the field). */
+bool checkHeaderFields (const ContainerIndex& index, std::uint16_t flags, std::string& error);
+
+/** \brief The tiles' boxes: finite, wider and higher than 0, in order of their lower corner (y, then
+ * x), their interiors disjoint (edges may be shared). */
+bool checkTileBoxes (const ContainerIndex& index, std::string& error);
+
+/** \brief Tile \a t's entry (read) in range: its z range ordered and within the header's box, 1 to the
+ * header's input points of its own, 1 to 17 levels whose prefix bytes grow, own points do not shrink and
+ * spacings (finite, >= 0) do not grow, its stream after \a streams_begin (the end of the entries). */
+bool checkTileEntry (const ContainerIndex& index, std::uint32_t t, std::uint64_t streams_begin, std::string& error);
+
+/** \brief Every entry read: the streams follow each other in tile order from \a streams_begin to the
+ * end of the container (\a container_size), and the tiles own no more points than the header has. */
+bool checkStreamsAddUp (const ContainerIndex& index, std::uint64_t streams_begin, std::uint64_t container_size,
+                        std::string& error);
+
+/** \brief Whether the stream of tile \a a (read) ends before that of tile \a b (read, a < b) begins. */
+bool streamsInOrder (const ContainerIndex& index, std::uint32_t a, std::uint32_t b, std::string& error);
 
 } // namespace detail
 } // namespace codec
