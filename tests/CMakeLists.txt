@@ -73,6 +73,9 @@ pcl_ppss_add_test(test_attribute_codec
 pcl_ppss_add_test(test_tiles
   codec/test_tiles.cpp
   test_main.cpp)
+pcl_ppss_add_test(test_container_checks
+  codec/test_container_checks.cpp
+  test_main.cpp)
 pcl_ppss_add_test(test_points_stream
   codec/test_points_stream.cpp
   test_main.cpp

@@ -18,6 +18,9 @@ namespace detail {
 
 namespace {
 
+/** Boxes may overlap by this much of their coordinates' magnitude (rounding), not more. */
+constexpr double box_slack = 1e-12;
+
 /** \a v as text, NaN and infinities included. */
 std::string
 text (double v)
@@ -101,11 +104,20 @@ checkTileBoxes (const ContainerIndex& index, std::string& error)
     bool add;
     std::uint32_t t;
   };
+  // Each box shrunk by a rounding's slack first: grids written before their cells shared their
+  // edges bit for bit overlap by an ulp or so.
+  std::vector<TileBox> inner (index.tiles.size ());
   std::vector<Event> events;
   for (std::uint32_t t = 0; t < index.tiles.size (); ++t)
   {
-    events.push_back ({index.tiles[t].box.min.x (), true, t});
-    events.push_back ({index.tiles[t].box.max.x (), false, t});
+    const TileBox& b = index.tiles[t].box;
+    const Eigen::Vector2d slack = box_slack * b.min.cwiseAbs ().cwiseMax (b.max.cwiseAbs ());
+    inner[t].min = b.min + slack;
+    inner[t].max = b.max - slack;
+    if (!(inner[t].min.array () < inner[t].max.array ()).all ())
+      return refuse (error, "the container's directory: " + boxText (index, t) + " is narrower than its rounding");
+    events.push_back ({inner[t].min.x (), true, t});
+    events.push_back ({inner[t].max.x (), false, t});
   }
   std::sort (events.begin (), events.end (), [] (const Event& a, const Event& b) {
     return a.x < b.x || (a.x == b.x && (a.add < b.add || (a.add == b.add && a.t < b.t))); // ends first
@@ -113,7 +125,7 @@ checkTileBoxes (const ContainerIndex& index, std::string& error)
   std::map<double, std::uint32_t> spans; // min y -> tile, the boxes that span the sweep's x
   for (const Event& e : events)
   {
-    const TileBox& b = index.tiles[e.t].box;
+    const TileBox& b = inner[e.t];
     if (!e.add)
     {
       spans.erase (b.min.y ());
@@ -123,7 +135,7 @@ checkTileBoxes (const ContainerIndex& index, std::string& error)
     std::uint32_t other = e.t;
     if (next != spans.end () && next->first < b.max.y ())
       other = next->second;
-    else if (next != spans.begin () && index.tiles[std::prev (next)->second].box.max.y () > b.min.y ())
+    else if (next != spans.begin () && inner[std::prev (next)->second].max.y () > b.min.y ())
       other = std::prev (next)->second;
     if (other != e.t)
       return refuse (error, "the container's directory: " + boxText (index, std::min (other, e.t)) + " and " +

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <numeric>
 #include <unordered_map>
@@ -88,11 +89,15 @@ budgetBoxes (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TileBox& box, st
       leaves.push_back (node.box);
       continue;
     }
-    // The split: the median's coordinate, or the first one above the smallest when they are equal.
+    // The split: the median's coordinate, or the first one above the smallest when they are equal;
+    // where that is the box's edge (the points above it all on the edge), the middle between it and
+    // the point below, so that no box is of width 0.
     auto middle = node.points.begin () + static_cast<std::ptrdiff_t> (node.points.size () / 2);
-    const float split = coord (*middle) > coord (node.points.front ()) ? coord (*middle) : coord (*first_above);
+    double split = coord (*middle) > coord (node.points.front ()) ? coord (*middle) : coord (*first_above);
     middle = std::lower_bound (node.points.begin (), node.points.end (), split,
-                               [&] (std::uint32_t a, float v) { return coord (a) < v; });
+                               [&] (std::uint32_t a, double v) { return coord (a) < v; });
+    if (split >= node.box.max[axis])
+      split = 0.5 * (static_cast<double> (coord (*std::prev (middle))) + split);
     Node low, high;
     low.box = high.box = node.box;
     low.box.max[axis] = high.box.min[axis] = split;
@@ -151,9 +156,11 @@ TileGrid::cellOf (double x, double y) const
 TileBox
 TileGrid::boxOf (std::uint64_t c) const
 {
+  // Each corner from its own index, so that neighbouring cells share their edges bit for bit.
+  const Eigen::Vector2d lower (static_cast<double> (c % columns), static_cast<double> (c / columns));
   TileBox cell;
-  cell.min = origin + size * Eigen::Vector2d (static_cast<double> (c % columns), static_cast<double> (c / columns));
-  cell.max = cell.min + Eigen::Vector2d::Constant (size);
+  cell.min = origin + size * lower;
+  cell.max = origin + size * (lower + Eigen::Vector2d::Ones ());
   return cell;
 }
 
@@ -197,9 +204,15 @@ planTiles (const pcl::PointCloud<pcl::PointXYZ>& cloud, const TilingOptions& opt
     error = "give exactly one of a tile size (> 0) and a point budget (> 0), and a halo >= 0";
     return false;
   }
-  const TileBox box = boxOf (cloud);
+  TileBox box = boxOf (cloud);
   if (options.tile_size > 0.0 && !gridBoxes (cloud, box, options.tile_size, plan.boxes, error))
     return false;
+  // A cloud flat in x or y (a wall, a line) still splits into boxes of some width: 1/1000 of its
+  // extent on the other axis (which the splits then cut), or 1 (grid cells have the tile size).
+  const Eigen::Vector2d extent = box.max - box.min;
+  for (int axis = 0; axis < 2; ++axis)
+    if (!(extent[axis] > 0.0))
+      box.max[axis] = box.min[axis] + (extent[1 - axis] > 0.0 ? 1e-3 * extent[1 - axis] : 1.0);
   if (options.tile_points > 0)
     plan.boxes = budgetBoxes (cloud, box, options.tile_points);
   plan.halo = options.halo;

@@ -72,10 +72,11 @@ foreach(case color_roundtrip translucent ply_color intensity_roundtrip geometry_
   set_tests_properties(tools.ppss_attributes.${case} PROPERTIES TIMEOUT 300 LABELS tools)
 endforeach()
 
-foreach(case help roundtrip deterministic out_of_core region bad_input)
+foreach(case help roundtrip deterministic out_of_core region bad_input forged_index corrupt_tile degenerate bad_lists)
   add_test(NAME tools.ppss_tiles.${case}
     COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/ppss_tile_cases.sh ${case}
-            $<TARGET_FILE:ppss_tile_encode> $<TARGET_FILE:ppss_tile_decode> $<TARGET_FILE:ppss_info>)
+            $<TARGET_FILE:ppss_tile_encode> $<TARGET_FILE:ppss_tile_decode> $<TARGET_FILE:ppss_info>
+            $<TARGET_FILE:ppss_encode>)
   set_tests_properties(tools.ppss_tiles.${case} PROPERTIES TIMEOUT 300 LABELS tools)
 endforeach()
 

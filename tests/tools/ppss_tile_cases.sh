@@ -5,11 +5,12 @@
 # [-view_point ...] and ppss_info on a container. The fixture is a jittered wavy plane written by
 # Debian's python3; the directory and entries are read back with struct (docs/FORMAT.md, "Tiled
 # container"), and the bytes a region needs are counted by the format's rule.
-# Usage: ppss_tile_cases.sh CASE PPSS_TILE_ENCODE PPSS_TILE_DECODE PPSS_INFO
+# Usage: ppss_tile_cases.sh CASE PPSS_TILE_ENCODE PPSS_TILE_DECODE PPSS_INFO [PPSS_ENCODE]
 CASE=$1
 ENCODE=$2
 DECODE=$3
 INFO=$4
+PPSS_ENCODE=${5:-}
 source "$(dirname "$0")/tool_test_lib.sh"
 
 PYTHON=/usr/bin/python3
@@ -195,6 +196,129 @@ def binary_ply(path):
             x, y, z = struct.unpack('<fff', struct.pack('<fff', x, y, z))
             f.write(struct.pack('<fdddBBB', 1.0, x, y, z, 10, 20, 30))
 
+def flat(path, n):
+    """n uniform random points of the unit square at z = 0 (a flat cloud)."""
+    rng = random.Random(1)
+    write_pcd(path, [(rng.uniform(0, 1), rng.uniform(0, 1), 0.0) for _ in range(int(n))])
+
+def same(path, n):
+    write_pcd(path, [(1.0, 2.0, 3.0)] * int(n))
+
+def parse(path):
+    """A version-3 container's parts (docs/FORMAT.md): header bytes, coordinate tables, per tile its
+    box numbers and entry fields, and the streams' bytes."""
+    blob = open(path, 'rb').read()
+    tiles = struct.unpack_from('<I', blob, 8)[0]
+    (nx, ny), pos = varints(blob, 104, 2)
+    tables = blob[pos:pos + 8 * (nx + ny)]
+    pos += 8 * (nx + ny)
+    boxes = []
+    for _ in range(tiles):
+        fields, pos = varints(blob, pos, 5)
+        boxes.append(fields)
+    pos += 4
+    entries = []
+    for fields in boxes:
+        z = struct.unpack_from('<2f', blob, pos)
+        (own, halo_points, offset, count), p = varints(blob, pos + 8, 4)
+        levels = []
+        for _ in range(count):
+            (level_bytes, level_points), p = varints(blob, p, 2)
+            levels.append([level_bytes, level_points, struct.unpack_from('<f', blob, p)[0]])
+            p += 4
+        trailing, p = varint(blob, p)
+        entries.append(dict(z=list(z), own=own, halo=halo_points, offset=offset, levels=levels, trailing=trailing))
+        pos += fields[4]
+    return dict(header=bytearray(blob[:104]), nx=nx, ny=ny, tables=tables, boxes=[b[:4] for b in boxes],
+                entries=entries, streams=bytearray(blob[pos:]))
+
+def put_varint(value):
+    out = b''
+    while True:
+        byte = value & 0x7f
+        value >>= 7
+        if value:
+            out += bytes([byte | 0x80])
+        else:
+            return out + bytes([byte])
+
+def assemble(c, dst):
+    """The container of the parts c (parse), every CRC and size made right again."""
+    import zlib
+    entries = []
+    for e in c['entries']:
+        body = struct.pack('<2f', *e['z']) + b''.join(put_varint(v) for v in (e['own'], e['halo'], e['offset'],
+                                                                               len(e['levels'])))
+        for level_bytes, level_points, spacing in e['levels']:
+            body += put_varint(level_bytes) + put_varint(level_points) + struct.pack('<f', spacing)
+        body += put_varint(e['trailing'])
+        entries.append(body + struct.pack('<I', zlib.crc32(body)))
+    directory = put_varint(c['nx']) + put_varint(c['ny']) + c['tables']
+    for box, entry in zip(c['boxes'], entries):
+        directory += b''.join(put_varint(v) for v in list(box) + [len(entry)])
+    directory += struct.pack('<I', zlib.crc32(directory))
+    header = c['header']
+    struct.pack_into('<IQ', header, 8, len(c['boxes']), len(directory))
+    struct.pack_into('<I', header, 100, zlib.crc32(bytes(header[:100])))
+    open(dst, 'wb').write(bytes(header) + directory + b''.join(entries) + bytes(c['streams']))
+
+def forge(src, dst, what):
+    """src with one impossible value, its CRCs right: a header field, a tile's box or entry field."""
+    c = parse(src)
+    h, e0, e1 = c['header'], c['entries'][0], c['entries'][1]
+    if what == 'level_size':  # tile 0's last level a byte shorter, the byte moved to its trailing bytes
+        e0['levels'][-1][0] -= 1
+        e0['trailing'] += 1
+    elif what == 'no_levels':
+        e1['trailing'] += sum(l[0] for l in e1['levels'])
+        e1['levels'] = []
+    elif what == 'nan_error':
+        struct.pack_into('<d', h, 28, float('nan'))
+    elif what == 'negative_error':
+        struct.pack_into('<d', h, 28, -1e-4)
+    elif what == 'nan_diagonal':
+        struct.pack_into('<d', h, 36, float('nan'))
+    elif what == 'negative_diagonal':
+        struct.pack_into('<d', h, 36, -struct.unpack_from('<d', h, 36)[0])
+    elif what == 'inverted_box':
+        lo, hi = struct.unpack_from('<d', h, 52)[0], struct.unpack_from('<d', h, 76)[0]
+        struct.pack_into('<d', h, 52, hi)
+        struct.pack_into('<d', h, 76, lo)
+    elif what == 'nan_box':
+        struct.pack_into('<d', h, 60, float('nan'))
+    elif what == 'flags':
+        struct.pack_into('<H', h, 6, 4)
+    elif what == 'zero_width':
+        c['boxes'][0][2] = 0
+    elif what == 'duplicate':
+        c['boxes'][1] = list(c['boxes'][0])
+    elif what == 'overlap':  # tile 0's box one coordinate wider, over tile 1's
+        c['boxes'][0][2] += 1
+    elif what == 'backwards':
+        e1['offset'] -= 1
+    elif what == 'z_range':
+        e0['z'] = [e0['z'][1], e0['z'][0] - 1.0]
+    else:
+        raise SystemExit('unknown forgery ' + what)
+    assemble(c, dst)
+
+def chunk_length(src, dst):
+    """src with the length of tile 0's last level chunk grown by 4096 (its payload's CRC still right)."""
+    blob = bytearray(open(src, 'rb').read())
+    _, start, size, _, _, _ = index(src)[0][0]
+    pos, last = start + struct.unpack_from('<I', blob, start + 8)[0], None
+    while pos < start + size:
+        if blob[pos] == ord('L'):
+            last = pos
+        pos += 9 + struct.unpack_from('<I', blob, pos + 1)[0]
+    struct.pack_into('<I', blob, last + 1, struct.unpack_from('<I', blob, last + 1)[0] + 4096)
+    open(dst, 'wb').write(bytes(blob))
+
+def level_byte(path, tile):
+    """A byte 20 bytes into the first level chunk of the tile's stream (in its coded bytes)."""
+    _, start, _, levels, _, _ = index(path)[0][int(tile)]
+    emit([('offset', start + levels[0][0] + 20)])
+
 def flip(src, dst, offset):
     blob = bytearray(open(src, 'rb').read())
     blob[int(offset)] ^= 0x40
@@ -342,6 +466,81 @@ case "$CASE" in
     run "$DECODE" "$IN/p.ppsst" "$OUT/x.pcd" -roi 1,2,3
     expect_clean_failure
     run "$DECODE" "$IN/p.ppsst" "$OUT/x.pcd" -level 1 -view_point 0,0,0
+    expect_clean_failure
+    ;;
+  forged_index)
+    # Impossible index values with every CRC right: refused by name, never decoded (docs/FORMAT.md, "Checks").
+    tool "$ENCODE" "$IN/plane.pcd" "$IN/p.ppsst" -tile_size 2
+    # Each forgery and a word its refusal names.
+    for forgery in level_size:level no_levels:levels nan_error:'error bound' negative_error:'error bound' \
+                   nan_diagonal:diagonal negative_diagonal:diagonal inverted_box:box nan_box:box flags:flags \
+                   zero_width:'wider than 0' duplicate:'not after' overlap:overlap backwards:stream z_range:'z range'; do
+      what=${forgery%%:*}
+      word=${forgery#*:}
+      py forge "$IN/p.ppsst" "$IN/$what.ppsst" "$what"
+      run "$DECODE" "$IN/$what.ppsst" "$OUT/x.pcd"
+      expect_clean_failure
+      grep -q "$word" "$LOG/stderr" || fail "$what: the refusal does not name the $word"
+      run "$INFO" "$IN/$what.ppsst"
+      expect_clean_failure
+      grep -q "$word" "$LOG/stderr" || fail "$what: ppss_info's refusal does not name the $word"
+    done
+    ;;
+  corrupt_tile)
+    # A level chunk's length grown (its payload's CRC right) reads as a cut stream: an error, not fewer
+    # points; ppss_info reads every tile's stream and says so too.
+    tool "$ENCODE" "$IN/plane.pcd" "$IN/p.ppsst" -tile_size 2
+    py chunk_length "$IN/p.ppsst" "$IN/long.ppsst"
+    run "$DECODE" "$IN/long.ppsst" "$OUT/x.pcd"
+    expect_clean_failure
+    grep -q 'tile 0' "$LOG/stderr" || fail "the corrupt tile is not named"
+    run "$INFO" "$IN/long.ppsst"
+    expect_clean_failure
+    grep -q 'tile 0' "$LOG/stderr" || fail "ppss_info does not name the corrupt tile"
+    # A flip inside a tile's stream (past the index): ppss_info checks the chunk's CRC.
+    py level_byte "$IN/p.ppsst" 4
+    py flip "$IN/p.ppsst" "$IN/flipped.ppsst" "$(info offset)"
+    run "$INFO" "$IN/flipped.ppsst"
+    expect_clean_failure
+    grep -q 'corrupt' "$LOG/stderr" || fail "a flipped stream byte is not called corrupt by ppss_info"
+    ;;
+  degenerate)
+    # A flat cloud in small tiles: the corner tiles' base sets are sparse, coded at a finer base.
+    py flat "$IN/flat.pcd" 5000
+    tool "$ENCODE" "$IN/flat.pcd" "$OUT/f.ppsst" -tile_size 0.3
+    [ "$(last tiles)" = 16 ] || fail "a unit square in tiles of 0.3 is not 16 tiles"
+    tool "$DECODE" "$OUT/f.ppsst" "$OUT/f.pcd"
+    [ "$(last tiles_read)" = 16 ] || fail "not every tile decoded"
+    py summary "$OUT/f.pcd"
+    [ "$(info tiles)" = 16 ] || fail "the decoded points come from $(info tiles) tiles"
+    n=$(info points)
+    [ "$n" -gt 3500 ] && [ "$n" -lt 6500 ] || fail "$n decoded points for 5000 input points"
+    # One point repeated has no extent: said so, by both encoders.
+    rm -rf "${OUT:?}"/*
+    py same "$IN/same.pcd" 5000
+    for options in "-tile_size 1" "-tile_points 1000"; do
+      run "$ENCODE" "$IN/same.pcd" "$OUT/s.ppsst" $options
+      [ "$RC" -ne 0 ] && [ "$RC" -lt 128 ] || fail "$options: expected a clean failure, got $RC"
+      grep -q 'no extent' "$LOG/stderr" || fail "$options: identical points are not said to have no extent"
+      ! grep -q 'error bound' "$LOG/stderr" || fail "$options: identical points blamed on the error bound"
+      [ -z "$(ls -A "$OUT")" ] || fail "$options: output left behind"
+    done
+    run "$PPSS_ENCODE" "$IN/same.pcd" "$OUT/s.ppss"
+    [ "$RC" -ne 0 ] && [ "$RC" -lt 128 ] || fail "ppss_encode: expected a clean failure, got $RC"
+    grep -q 'no extent' "$LOG/stderr" || fail "ppss_encode does not say that identical points have no extent"
+    ;;
+  bad_lists)
+    tool "$ENCODE" "$IN/plane.pcd" "$IN/p.ppsst" -tile_size 2
+    run "$DECODE" "$IN/p.ppsst" "$OUT/x.pcd" -view_angle 0.01
+    expect_clean_failure
+    grep -q -- '-view_point' "$LOG/stderr" || fail "-view_angle alone does not ask for -view_point"
+    for roi in 1000,2000,0,1001,2001,100, ,1000,2000,0,1001,2001,100 1000,2000,,0,1001,2001; do
+      run "$DECODE" "$IN/p.ppsst" "$OUT/x.pcd" -roi "$roi"
+      expect_clean_failure
+    done
+    run "$DECODE" "$IN/p.ppsst" "$OUT/x.pcd" -view_point 1003,2003,500,
+    expect_clean_failure
+    run "$PPSS_ENCODE" "$IN/plane.pcd" "$OUT/x.ppss" -color_error 3,
     expect_clean_failure
     ;;
   *)
