@@ -77,7 +77,8 @@ checkHeaderFields (const ContainerIndex& index, std::uint16_t flags, std::string
       (index.box_min.array () > index.box_max.array ()).any ())
     return refuse (error, where + "its box [" + text (index.box_min.x ()) + " " + text (index.box_min.y ()) + " " +
                             text (index.box_min.z ()) + "]..[" + text (index.box_max.x ()) + " " +
-                            text (index.box_max.y ()) + " " + text (index.box_max.z ()) + "] is not finite or inverted");
+                            text (index.box_max.y ()) + " " + text (index.box_max.z ()) +
+                            "] is not finite or inverted");
   const double d = (index.box_max - index.box_min).norm ();
   if (!(index.diagonal > 0.0) || !(std::abs (index.diagonal - d) <= 1e-9 * d))
     return refuse (error, where + "its diagonal " + text (index.diagonal) + " is not its box's (" + text (d) + ")");
@@ -166,9 +167,9 @@ checkTileEntry (const ContainerIndex& index, std::uint32_t t, std::uint64_t stre
   {
     const TileLevel& l = e.levels[k];
     const TileLevel* before = k > 0 ? &e.levels[k - 1] : nullptr;
-    const bool grows = before ? l.prefix_bytes > before->prefix_bytes && l.points >= before->points &&
-                                  l.spacing <= before->spacing
-                              : l.prefix_bytes > 0;
+    const bool grows =
+      before ? l.prefix_bytes > before->prefix_bytes && l.points >= before->points && l.spacing <= before->spacing
+             : l.prefix_bytes > 0;
     if (!grows || !std::isfinite (l.spacing) || !(l.spacing >= 0.0))
       return refuse (error, where + "level " + std::to_string (k) + " (" + std::to_string (l.prefix_bytes) +
                               " bytes, " + std::to_string (l.points) + " points, spacing " + text (l.spacing) +

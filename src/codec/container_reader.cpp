@@ -32,9 +32,8 @@ ContainerReader::open (ReadBytes read, std::uint64_t container_size, std::string
   const bool read_index = index_.version == 1
                             ? readContainerIndex (bytes.data (), bytes.size (), size_, index_, error)
                             : readContainerDirectory (bytes.data (), bytes.size (), size_, index_, error);
-  if (!read_index ||
-      (index_.version == 1 &&
-       !detail::checkStreamsAddUp (index_, container_header_bytes + index_.index_bytes, size_, error)))
+  if (!read_index || (index_.version == 1 &&
+                      !detail::checkStreamsAddUp (index_, container_header_bytes + index_.index_bytes, size_, error)))
     return false;
   plan_ = index_.plan ();
   return true;

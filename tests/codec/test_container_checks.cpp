@@ -291,7 +291,8 @@ TEST (ContainerChecks, PlansHaveNoBoxOfWidthZeroAndGridCellsShareTheirEdges)
   ASSERT_TRUE (planTiles (wall, budget, plan, error)) << error;
   ASSERT_GT (plan.boxes.size (), 4u);
   for (const auto& box : plan.boxes)
-    EXPECT_TRUE ((box.max.array () > box.min.array ()).all ()) << box.min.transpose () << " .. " << box.max.transpose ();
+    EXPECT_TRUE ((box.max.array () > box.min.array ()).all ())
+      << box.min.transpose () << " .. " << box.max.transpose ();
   // Grid cells of a side that is not a binary fraction: neighbours share their edges bit for bit.
   TileGrid grid;
   ASSERT_TRUE (tileGrid (Eigen::Vector2d (0.000221, 0.000234), Eigen::Vector2d (1, 1), 0.05, grid, error));
