@@ -153,8 +153,18 @@ encodeTiles (std::size_t count, int jobs,
   for (auto& w : workers)
     w.join ();
   if (!first_error.empty ())
-    print_error ("%s; larger tiles (-tile_size, -tile_points) hold more points.\n", first_error.c_str ());
+    print_error ("%s.\n", first_error.c_str ());
   return first_error.empty ();
+}
+
+/** \brief \a encoded (codec::encodeTile's result), with this tool's remedy added to \a error when it
+ * failed: the codec's own advice names ppss_encode's options. */
+bool
+withRemedy (bool encoded, std::string& error)
+{
+  if (!encoded)
+    error += "; larger tiles (-tile_size, -tile_points) hold more points";
+  return encoded;
 }
 
 /** \brief Whether the cloud of \a header's box has an extent (error printed when not): a cloud of
@@ -196,7 +206,9 @@ encodeInMemory (const TileSettings& o, pcl_ppss::codec::ContainerIndex& header,
   return encodeTiles (
     plan.boxes.size (), o.jobs,
     [&] (std::uint32_t t, pcl_ppss::codec::EncodedTile& tile, std::string& message) {
-      return pcl_ppss::codec::encodeTile (cloud, plan, t, own[t], halo[t], header.diagonal, o.encoder, tile, message);
+      return withRemedy (
+        pcl_ppss::codec::encodeTile (cloud, plan, t, own[t], halo[t], header.diagonal, o.encoder, tile, message),
+        message);
     },
     tiles);
 }
@@ -234,8 +246,9 @@ encodeOutOfCore (const TileSettings& o, pcl_ppss::codec::ContainerIndex& header,
         std::size_t own_count = 0;
         if (!pcl_ppss::codec::loadTile (binned, t, points, own_count, message))
           return false;
-        return pcl_ppss::codec::encodeTile (points, own_count, binned.plan, t, header.diagonal, o.encoder, tile,
-                                            message);
+        return withRemedy (
+          pcl_ppss::codec::encodeTile (points, own_count, binned.plan, t, header.diagonal, o.encoder, tile, message),
+          message);
       },
       tiles);
   }

@@ -50,11 +50,16 @@ levelTable (const TilePlan& plan, std::uint32_t t, const refine::Hierarchy& reco
   return levels;
 }
 
-/** The advice the codec appends to a refusal (its own tool's options), cut off: a tile's encoder has others. */
+/** \a error without the remedies that name options a tile's encoder does not have (ppss_encode's
+ * -rho and -base_width); its -error, which ppss_tile_encode has too, by that name alone. */
 std::string
-withoutAdvice (const std::string& error)
+withoutAdvice (std::string error)
 {
-  return error.substr (0, error.find ("; give "));
+  if (const auto at = error.rfind ("; give "); at != std::string::npos)
+    error.erase (at);
+  if (const auto at = error.find ("ppss_encode -error"); at != std::string::npos)
+    error.erase (at, std::string ("ppss_encode ").size ());
+  return error;
 }
 
 /** encodePointSet of a tile's points; where the codec refuses them (a small tile, whose base set at

@@ -201,6 +201,12 @@ def flat(path, n):
     rng = random.Random(1)
     write_pcd(path, [(rng.uniform(0, 1), rng.uniform(0, 1), 0.0) for _ in range(int(n))])
 
+def island(path):
+    """flat's 5,000 points and 5 more far from them (a tile of their own, too few for a surface)."""
+    rng = random.Random(1)
+    rows = [(rng.uniform(0, 1), rng.uniform(0, 1), 0.0) for _ in range(5000)]
+    write_pcd(path, rows + [(5.0 + 0.01 * k, 5.0, 0.0) for k in range(5)])
+
 def same(path, n):
     write_pcd(path, [(1.0, 2.0, 3.0)] * int(n))
 
@@ -515,8 +521,16 @@ case "$CASE" in
     [ "$(info tiles)" = 16 ] || fail "the decoded points come from $(info tiles) tiles"
     n=$(info points)
     [ "$n" -gt 3500 ] && [ "$n" -lt 6500 ] || fail "$n decoded points for 5000 input points"
-    # One point repeated has no extent: said so, by both encoders.
+    # A tile of 5 points far from the rest cannot be coded at any base: the remedy is this tool's.
     rm -rf "${OUT:?}"/*
+    py island "$IN/island.pcd"
+    run "$ENCODE" "$IN/island.pcd" "$OUT/i.ppsst" -tile_size 0.3
+    [ "$RC" -ne 0 ] && [ "$RC" -lt 128 ] || fail "a 5-point tile: expected a clean failure, got $RC"
+    [ -z "$(ls -A "$OUT")" ] || fail "a 5-point tile: output left behind"
+    grep -q 'tile 16 (5 own' "$LOG/stderr" || fail "the tile that cannot be coded is not named"
+    grep -q -- '-tile_size' "$LOG/stderr" || fail "the remedy does not name -tile_size"
+    ! grep -q -- 'ppss_encode\|-rho\|-base_width' "$LOG/stderr" || fail "the remedy names another tool's options"
+    # One point repeated has no extent: said so, by both encoders.
     py same "$IN/same.pcd" 5000
     for options in "-tile_size 1" "-tile_points 1000"; do
       run "$ENCODE" "$IN/same.pcd" "$OUT/s.ppsst" $options
