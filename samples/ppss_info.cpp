@@ -141,6 +141,12 @@ checkTileStreams (const pcl_ppss::codec::ContainerIndex& index, const std::vecto
     }
     if (!pcl_ppss::codec::matchesEntry (e, t, e.levels.size () - 1, s, error))
       return false;
+    if (s.total_bytes != e.size)
+    {
+      error = "tile " + std::to_string (t) + ": its stream reads as " + std::to_string (s.total_bytes) +
+              " bytes, its entry gives it " + std::to_string (e.size);
+      return false;
+    }
   }
   return true;
 }

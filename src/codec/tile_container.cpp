@@ -138,10 +138,13 @@ matchesEntry (const TileEntry& e, std::uint32_t t, std::size_t level, const Code
     error = tile + "its entry has no level " + std::to_string (level);
     return false;
   }
-  if (s.truncated || s.levels.size () != level)
+  // The entry's last level is the stream's last: fewer levels named would decode fewer points in silence.
+  const bool last = level + 1 == e.levels.size ();
+  if (s.truncated || s.levels.size () != level || (last && s.levels_in_stream != static_cast<int> (level)))
   {
-    error = tile + "its stream holds " + std::to_string (s.levels.size ()) + " complete levels where its entry names " +
-            std::to_string (level) + " (a chunk's length or the entry's level sizes are corrupt)";
+    error = tile + "its stream decodes to " + std::to_string (s.levels.size ()) + " of its " +
+            std::to_string (s.levels_in_stream) + " levels where its entry names " + std::to_string (level) + " of " +
+            std::to_string (e.levels.size () - 1) + " (a chunk's length or the entry's level table is corrupt)";
     return false;
   }
   std::uint64_t prefix = s.header_bytes + s.base_bytes + s.spacing_bytes + s.base_attribute_bytes;

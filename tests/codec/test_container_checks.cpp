@@ -238,7 +238,7 @@ TEST (ContainerChecks, ADecodedTileMatchesItsEntryAndACutOrForgedOneDoesNot)
     if (k > 0)
     {
       EXPECT_FALSE (matchesEntry (e, 0, k, s, error));
-      EXPECT_NE (error.find ("complete levels"), std::string::npos) << error;
+      EXPECT_NE (error.find ("levels where its entry names"), std::string::npos) << error;
     }
   }
   // The whole stream described, against an entry whose level 1 is a byte longer.
@@ -250,6 +250,16 @@ TEST (ContainerChecks, ADecodedTileMatchesItsEntryAndACutOrForgedOneDoesNot)
   forged.levels[1].prefix_bytes += 1;
   EXPECT_FALSE (matchesEntry (forged, 0, e.levels.size () - 1, s, error));
   EXPECT_NE (error.find ("level 1"), std::string::npos) << error;
+  // An entry that names fewer levels than the stream holds (its last ones' bytes moved to the trailing
+  // bytes) would decode fewer points: refused at its last level.
+  forged = e;
+  forged.levels.pop_back ();
+  DecoderOptions options;
+  options.max_level = static_cast<int> (forged.levels.size () - 1);
+  refine::Hierarchy hierarchy;
+  ASSERT_TRUE (decodePointSet (tile.stream.data (), forged.levels.back ().prefix_bytes, options, hierarchy, s, error));
+  EXPECT_FALSE (matchesEntry (forged, 0, forged.levels.size () - 1, s, error));
+  EXPECT_NE (error.find ("levels where its entry names"), std::string::npos) << error;
 }
 
 TEST (ContainerChecks, ASmallFlatTileIsCodedAtAFinerBase)

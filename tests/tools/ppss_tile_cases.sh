@@ -275,6 +275,8 @@ def forge(src, dst, what):
     if what == 'level_size':  # tile 0's last level a byte shorter, the byte moved to its trailing bytes
         e0['levels'][-1][0] -= 1
         e0['trailing'] += 1
+    elif what == 'fewer_levels':  # tile 0's last level left out of its entry, its bytes moved to the trailing ones
+        e0['trailing'] += e0['levels'].pop()[0]
     elif what == 'no_levels':
         e1['trailing'] += sum(l[0] for l in e1['levels'])
         e1['levels'] = []
@@ -478,7 +480,7 @@ case "$CASE" in
     # Impossible index values with every CRC right: refused by name, never decoded (docs/FORMAT.md, "Checks").
     tool "$ENCODE" "$IN/plane.pcd" "$IN/p.ppsst" -tile_size 2
     # Each forgery and a word its refusal names.
-    for forgery in level_size:level no_levels:levels nan_error:'error bound' negative_error:'error bound' \
+    for forgery in level_size:level fewer_levels:levels no_levels:levels nan_error:'error bound' negative_error:'error bound' \
                    nan_diagonal:diagonal negative_diagonal:diagonal inverted_box:box nan_box:box flags:flags \
                    zero_width:'wider than 0' duplicate:'not after' overlap:overlap backwards:stream z_range:'z range'; do
       what=${forgery%%:*}
