@@ -46,9 +46,15 @@ ContainerReader::keepInOrder (std::uint32_t t, std::string& error)
   // read before and after it.
   const auto next = loaded_.lower_bound (t);
   if (next != loaded_.end () && !detail::streamsInOrder (index_, t, *next, error))
+  {
+    index_.tiles[t].loaded = false;
     return false;
+  }
   if (next != loaded_.begin () && !detail::streamsInOrder (index_, *std::prev (next), t, error))
+  {
+    index_.tiles[t].loaded = false; // refused: read again (and refused again) when asked for
     return false;
+  }
   loaded_.insert (next, t);
   return true;
 }

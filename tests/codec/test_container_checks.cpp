@@ -184,6 +184,7 @@ TEST (ContainerChecks, StreamOffsetsThatPointBackwardsOrOverlapAreRefused)
     ASSERT_TRUE (reader.open (bufferBytes (bytes), bytes.size (), error)) << error;
     EXPECT_TRUE (reader.readEntry (0, error)) << error;
     EXPECT_FALSE (reader.readEntry (1, error));
+    EXPECT_FALSE (reader.readEntry (1, error)) << "refused again, not taken as read";
   }
   // Bytes after the last stream: the streams do not add up to the container.
   auto longer = sound;
