@@ -157,6 +157,28 @@ encodeTiles (std::size_t count, int jobs,
   return first_error.empty ();
 }
 
+/** \brief \a encoded (codec::encodeTile's result), with this tool's remedy added to \a error when it
+ * failed: the codec's own advice names ppss_encode's options. */
+bool
+withRemedy (bool encoded, std::string& error)
+{
+  if (!encoded)
+    error += "; larger tiles (-tile_size, -tile_points) hold more points";
+  return encoded;
+}
+
+/** \brief Whether the cloud of \a header's box has an extent (error printed when not): a cloud of
+ * one repeated point has no surface and no diagonal for the error bound. */
+bool
+hasExtent (const pcl_ppss::codec::ContainerIndex& header)
+{
+  if (header.diagonal > 0.0)
+    return true;
+  print_error ("the cloud to encode has no extent (all %llu points are equal).\n",
+               static_cast<unsigned long long> (header.input_points));
+  return false;
+}
+
 /** \brief The whole cloud in memory: planTiles, tileMembers, then every tile. */
 bool
 encodeInMemory (const TileSettings& o, pcl_ppss::codec::ContainerIndex& header,
@@ -176,13 +198,17 @@ encodeInMemory (const TileSettings& o, pcl_ppss::codec::ContainerIndex& header,
   extent.add (cloud);
   pcl_ppss::codec::setExtent (header, extent);
   header.halo = plan.halo;
+  if (!hasExtent (header))
+    return false;
   print_info (stderr, "%zu tiles, halo %g.\n", plan.boxes.size (), plan.halo);
   std::vector<std::vector<std::uint32_t>> own, halo;
   pcl_ppss::codec::tileMembers (cloud, plan, own, halo);
   return encodeTiles (
     plan.boxes.size (), o.jobs,
     [&] (std::uint32_t t, pcl_ppss::codec::EncodedTile& tile, std::string& message) {
-      return pcl_ppss::codec::encodeTile (cloud, plan, t, own[t], halo[t], header.diagonal, o.encoder, tile, message);
+      return withRemedy (
+        pcl_ppss::codec::encodeTile (cloud, plan, t, own[t], halo[t], header.diagonal, o.encoder, tile, message),
+        message);
     },
     tiles);
 }
@@ -204,10 +230,11 @@ encodeOutOfCore (const TileSettings& o, pcl_ppss::codec::ContainerIndex& header,
   std::string error;
   const bool binned_ok =
     pcl_ppss::codec::binTiles (chunks, o.tiling.tile_size, o.tiling.halo, directory, binned, error);
-  bool ok = binned_ok;
+  if (binned_ok)
+    pcl_ppss::codec::setExtent (header, binned.box_min, binned.box_max, binned.points);
+  bool ok = binned_ok && hasExtent (header);
   if (ok)
   {
-    pcl_ppss::codec::setExtent (header, binned.box_min, binned.box_max, binned.points);
     header.halo = binned.plan.halo;
     print_info (stderr, "Read %llu points in chunks%s; %zu tiles, halo %g, scratch files in %s.\n",
                 static_cast<unsigned long long> (binned.points), chunks.streamed () ? "" : " (some files whole)",
@@ -219,12 +246,13 @@ encodeOutOfCore (const TileSettings& o, pcl_ppss::codec::ContainerIndex& header,
         std::size_t own_count = 0;
         if (!pcl_ppss::codec::loadTile (binned, t, points, own_count, message))
           return false;
-        return pcl_ppss::codec::encodeTile (points, own_count, binned.plan, t, header.diagonal, o.encoder, tile,
-                                            message);
+        return withRemedy (
+          pcl_ppss::codec::encodeTile (points, own_count, binned.plan, t, header.diagonal, o.encoder, tile, message),
+          message);
       },
       tiles);
   }
-  else
+  else if (!binned_ok)
     print_error ("%s.\n", error.c_str ());
   pcl_ppss::codec::removeTileFiles (binned);
   if (o.scratch.empty ())
