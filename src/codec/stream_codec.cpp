@@ -23,6 +23,7 @@ namespace codec {
 using detail::AttributeChunks;
 using detail::AttributePayloads;
 using detail::baseScaleOf;
+using detail::baseWidthOf;
 using detail::checkAnnouncedPoints;
 using detail::ChunkView;
 using detail::decodeAttributes;
@@ -120,6 +121,46 @@ fallsShort (const CodecStatistics& statistics)
   return statistics.point_ratio < least_point_ratio || statistics.hole_share > most_hole_share;
 }
 
+/** \brief A derived base grid step beyond this many base sampler widths puts hundreds of base points
+ * in one cell: the error bound's grid (e D) is then coarser than a whole part of the cloud. Real
+ * scans, RGB-D frames and LiDAR tiles stay below 8 at bounds up to 1e-2 (measured: docs/DESIGN.md). */
+constexpr double most_base_step_over_width = 16.0;
+
+/** \brief The base set quantized and the schedule fixed (quantizeBaseSet, fixSchedule). A derived base
+ * bound whose grid (e D) is coarser than most_base_step_over_width base widths, or whose schedule
+ * cannot be coded, takes instead a grid whose cell diagonal is the base sampler's width, which no two
+ * base points share (at most 2^21 cells per axis): in a cloud of parts far apart, or with far
+ * outliers, D dwarfs each part and e D would merge its base set into a few points. The displacements
+ * keep e D. */
+bool
+quantizeWithSchedule (const PreparedReference& prepared, const std::vector<std::size_t>& base_indices,
+                      const EncoderOptions& options, StreamHeader& header, std::vector<std::uint64_t>& cells,
+                      pcl::PointCloud<pcl::PointXYZ>::Ptr& base, SpacingCodes& spacing_codes,
+                      refine::SpacingMap& spacing_map, std::string& error)
+{
+  const auto attempt = [&] (StreamHeader& h) {
+    return quantizeBaseSet (*prepared.cloud, base_indices, prepared.origin, h, cells, base, error) &&
+           fixSchedule (*base, prepared.grid.get (), prepared.spacing, options, prepared.local, h, spacing_codes,
+                        spacing_map, error);
+  };
+  const double width = baseWidthOf (options, prepared.spacing);
+  const double finest = (header.box_max - header.box_min).maxCoeff () * 0x1p-20;
+  const double fine_step = std::max (width / std::sqrt (3.0), finest);
+  const bool derived = !(options.base_error_bound > 0.0);
+  if (derived && header.grid_step > most_base_step_over_width * width && fine_step < header.grid_step)
+    header.grid_step = fine_step;
+  StreamHeader first = header;
+  const bool coded = attempt (first);
+  if (coded || !derived || !(fine_step < header.grid_step))
+  {
+    header = first;
+    return coded;
+  }
+  error.clear ();
+  header.grid_step = fine_step;
+  return attempt (header);
+}
+
 /** \brief One encoding of R (\a prepared from \a reference) at the base scale of \a options
  * (encodePointSet); with \a measure_coverage (the local schedule only), the reconstruction's coverage
  * of R in \a statistics. With \a may_retry, a reconstruction that falls short stops there, before its
@@ -142,12 +183,9 @@ encodeAtScale (const PreparedReference& prepared, const pcl::PointCloud<pcl::Poi
   if (!sampleBaseSet (prepared.cloud, options, prepared.spacing, base_indices, error))
     return false;
   keepBaseWithinRegion (cloud, options, prepared.spacing, prepared.origin, base_indices);
-  if (!quantizeBaseSet (cloud, base_indices, prepared.origin, header, cells, base, error))
-    return false;
   SpacingCodes spacing_codes;
   refine::SpacingMap spacing_map;
-  if (!fixSchedule (*base, prepared.grid.get (), prepared.spacing, options, local, header, spacing_codes, spacing_map,
-                    error))
+  if (!quantizeWithSchedule (prepared, base_indices, options, header, cells, base, spacing_codes, spacing_map, error))
     return false;
 
   LevelEncoders coders (header);

@@ -188,7 +188,7 @@ prepareReference (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, con
     return false;
   prepared.origin = prepared.local ? prepared.header.box_min : Eigen::Vector3d::Zero ();
   prepared.cloud = prepared.local ? shiftedCloud (*reference, prepared.origin) : reference;
-  prepared.spacing = mls::estimatePointSpacing (*prepared.cloud);
+  prepared.spacing = mls::estimateSurfaceSpacing (*prepared.cloud);
   if (!(prepared.spacing > 0.0))
   {
     error = "cannot estimate the point spacing of the cloud to encode";
@@ -204,13 +204,19 @@ prepareReference (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, con
   return true;
 }
 
+double
+baseWidthOf (const EncoderOptions& options, double spacing)
+{
+  return options.base_width > 0.0 ? options.base_width
+                                  : default_base_width_over_spacing * spacing * baseScaleOf (options);
+}
+
 bool
 sampleBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const EncoderOptions& options, double spacing,
                std::vector<std::size_t>& base_indices, std::string& error)
 {
   refine::BaseSelectionOptions sampler;
-  sampler.h =
-    options.base_width > 0.0 ? options.base_width : default_base_width_over_spacing * spacing * baseScaleOf (options);
+  sampler.h = baseWidthOf (options, spacing);
   sampler.max_normal_deviation = options.max_normal_deviation;
   sampler.seed = options.seed;
   sampler.cutoff = options.cutoff;
@@ -283,9 +289,11 @@ fixSchedule (const pcl::PointCloud<pcl::PointXYZ>& base, const mls::CellGrid* re
              const EncoderOptions& options, bool local, StreamHeader& header, SpacingCodes& spacing_codes,
              refine::SpacingMap& spacing_map, std::string& error)
 {
-  // The base set's spacing, once: h_0 (unless given) and the local schedule's map take it.
-  const double base_spacing = options.gaussian_width > 0.0 && !local ? 0.0 : mls::estimatePointSpacing (base);
-  const double h0 = options.gaussian_width > 0.0 ? options.gaussian_width : mls::default_h_over_spacing * base_spacing;
+  // The base set's spacing: the local schedule's map takes the one its decoder repeats; h_0 (unless
+  // given, and written in the header) the one a few far base points do not inflate.
+  const double base_spacing = local ? mls::estimatePointSpacing (base) : 0.0;
+  const double h0 = options.gaussian_width > 0.0 ? options.gaussian_width
+                                                 : mls::default_h_over_spacing * mls::estimateSurfaceSpacing (base);
   const double rho0 = firstInterval (options, spacing);
   int levels = options.levels;
   if (local)

@@ -5,12 +5,18 @@
 
 #include <flann/flann.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstddef>
 #include <vector>
 
-double
-pcl_ppss::mls::estimatePointSpacing (const pcl::PointCloud<pcl::PointXYZ>& cloud)
+namespace {
+
+/** d_8 of up to 20,000 evenly strided finite points of \a cloud, in the cloud's order (empty when it
+ * has 8 finite points or fewer). */
+std::vector<double>
+sampledNeighbourDistances (const pcl::PointCloud<pcl::PointXYZ>& cloud)
 {
   constexpr int k = 8;
   constexpr std::size_t max_samples = 20000;
@@ -19,7 +25,7 @@ pcl_ppss::mls::estimatePointSpacing (const pcl::PointCloud<pcl::PointXYZ>& cloud
     if (pcl::isFinite (p))
       ++finite_count;
   if (finite_count <= static_cast<std::size_t> (k))
-    return 0.0;
+    return {};
 
   // The search PCL's KdTreeFLANN<PointXYZ> does (and the values this function has always returned):
   // FLANN's single kd-tree, 15 points a leaf, over the finite points in order, exact k-NN with the
@@ -47,18 +53,54 @@ pcl_ppss::mls::estimatePointSpacing (const pcl::PointCloud<pcl::PointXYZ>& cloud
   // when squared distances overflow); kept, so that every cloud gives the value it always gave.
   float kth = 0.0f;
   const std::size_t stride = (finite_count + max_samples - 1) / max_samples;
-  double sum = 0.0;
-  std::size_t count = 0;
+  std::vector<double> distances;
+  distances.reserve (finite_count / stride + 1);
   for (std::size_t i = 0; i < finite_count; i += stride)
   {
     result.clear ();
     tree.findNeighbors (result, points[i], params);
     if (result.full ())
       kth = result.worstDist ();
-    sum += std::sqrt (static_cast<double> (kth));
-    ++count;
+    distances.push_back (std::sqrt (static_cast<double> (kth)));
   }
+  return distances;
+}
+
+/** The mean of the \a distances at most \a limit, over sqrt(8 / pi), summed in their order; 0 when
+ * their sum is not positive. */
+double
+spacingOfDistances (const std::vector<double>& distances, double limit)
+{
+  constexpr int k = 8;
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (const double d : distances)
+    if (d <= limit)
+    {
+      sum += d;
+      ++count;
+    }
   if (count == 0 || !(sum > 0.0))
     return 0.0;
   return (sum / static_cast<double> (count)) / std::sqrt (k / M_PI);
+}
+
+} // namespace
+
+double
+pcl_ppss::mls::estimatePointSpacing (const pcl::PointCloud<pcl::PointXYZ>& cloud)
+{
+  return spacingOfDistances (sampledNeighbourDistances (cloud), std::numeric_limits<double>::infinity ());
+}
+
+double
+pcl_ppss::mls::estimateSurfaceSpacing (const pcl::PointCloud<pcl::PointXYZ>& cloud)
+{
+  const std::vector<double> distances = sampledNeighbourDistances (cloud);
+  if (distances.empty ())
+    return 0.0;
+  std::vector<double> sorted = distances;
+  const auto middle = sorted.begin () + static_cast<std::ptrdiff_t> (sorted.size () / 2);
+  std::nth_element (sorted.begin (), middle, sorted.end ());
+  return spacingOfDistances (distances, far_point_ratio * *middle);
 }

@@ -198,3 +198,30 @@ TEST (PointSpacing, DegenerateClouds)
     huge.push_back (pcl::PointXYZ (3e37f * static_cast<float> (i % 5 - 2), 1e20f * static_cast<float> (i), 0.0f));
   EXPECT_EQ (mls::estimatePointSpacing (huge), kdTreeFlannSpacing (huge));
 }
+
+TEST (SurfaceSpacing, EqualsThePointSpacingExactlyWithoutFarPoints)
+{
+  for (std::uint64_t seed = 1; seed <= 6; ++seed)
+  {
+    const auto sheet = randomSheet (500 + 300 * seed, seed, 1.0, 0.0);
+    EXPECT_EQ (mls::estimateSurfaceSpacing (sheet), mls::estimatePointSpacing (sheet)) << seed;
+  }
+  const auto grid = lattice (40, 0.01f);
+  EXPECT_EQ (mls::estimateSurfaceSpacing (grid), mls::estimatePointSpacing (grid));
+}
+
+TEST (SurfaceSpacing, AFewFarOutliersDoNotMoveIt)
+{
+  // A lattice of step 0.01 (a known spacing), then 1% of its points again 100 to 1,000 units away.
+  const auto clean = lattice (60, 0.01f);
+  auto noisy = clean;
+  std::mt19937_64 rng (3);
+  std::uniform_real_distribution<double> far (100.0, 1000.0), sign (-1.0, 1.0);
+  for (int i = 0; i < 36; ++i)
+    noisy.push_back (pcl::PointXYZ (static_cast<float> (far (rng) * (sign (rng) < 0 ? -1 : 1)),
+                                    static_cast<float> (far (rng)), static_cast<float> (far (rng))));
+  const double s = mls::estimatePointSpacing (clean);
+  EXPECT_NEAR (mls::estimateSurfaceSpacing (noisy), s, 0.01 * s);
+  EXPECT_GT (mls::estimatePointSpacing (noisy), 10.0 * s); // the plain mean, which they inflate
+  EXPECT_EQ (mls::estimateSurfaceSpacing (pcl::PointCloud<pcl::PointXYZ> ()), 0.0);
+}

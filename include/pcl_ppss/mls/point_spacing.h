@@ -21,6 +21,16 @@ namespace mls {
  */
 PCL_PPSS_EXPORT double estimatePointSpacing (const pcl::PointCloud<pcl::PointXYZ>& cloud);
 
+/** \brief A sampled point is far from the rest when its d_8 exceeds this many times the median d_8. */
+constexpr double far_point_ratio = 16.0;
+
+/** \brief estimatePointSpacing without the far points: the mean over the same sampled points, leaving
+ * out those whose d_8 exceeds far_point_ratio x the median d_8 (isolated outliers, a few points far
+ * from the rest). Equal to estimatePointSpacing, bit for bit, when no sampled point is far; a handful
+ * of far outliers, which move that mean by orders of magnitude, do not move this one.
+ * \return the spacing, or 0 as estimatePointSpacing */
+PCL_PPSS_EXPORT double estimateSurfaceSpacing (const pcl::PointCloud<pcl::PointXYZ>& cloud);
+
 /** \brief The default Gaussian width h of the projection operator: twice the mean point spacing,
  * so that the Gaussian weight covers about 12 points (pi h^2 / s^2), enough for a quadratic fit. */
 constexpr double default_h_over_spacing = 2.0;

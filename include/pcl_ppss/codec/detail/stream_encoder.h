@@ -61,6 +61,10 @@ struct PreparedReference
 bool prepareReference (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
                        bool measure_coverage, PreparedReference& prepared, std::string& error);
 
+/** \brief The base sampler's width h: EncoderOptions::base_width, or default_base_width_over_spacing x
+ * R's \a spacing x the base scale. Base points are more than h apart. */
+double baseWidthOf (const EncoderOptions& options, double spacing);
+
 /** \brief The indices of R's base set (refine::selectBaseSet), in increasing order. */
 bool sampleBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const EncoderOptions& options,
                     double spacing, std::vector<std::size_t>& base_indices, std::string& error);
