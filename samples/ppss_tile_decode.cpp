@@ -59,7 +59,7 @@ parseSettings (int argc, char** argv, DecodeSettings& o)
     return false;
   int threads = 0;
   if (!pcl_ppss::tools::parseIntOption (argc, argv, "-level", o.level, 0, pcl_ppss::tools::maxStreamLevel ()) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024) ||
+      !pcl_ppss::tools::parseThreadsOption (argc, argv, threads) ||
       !pcl_ppss::tools::parseDoubleOption (argc, argv, "-view_angle", o.view_angle, 1e-9, 1.0) ||
       !pcl_ppss::tools::parseNumberListOption (argc, argv, "-roi", 6, o.roi, o.has_roi) ||
       !pcl_ppss::tools::parseNumberListOption (argc, argv, "-view_point", 3, o.eye, o.has_eye))

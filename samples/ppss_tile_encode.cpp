@@ -94,7 +94,7 @@ parseSettings (int argc, char** argv, TileSettings& o)
       !pcl_ppss::tools::parseDoubleOption (argc, argv, "-error", o.encoder.error_bound, 1e-9, 0.5) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-levels", o.encoder.levels, 0, 16) ||
       !pcl_ppss::tools::parseIntOption (argc, argv, "-jobs", o.jobs, 1, 256) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-threads", threads, 0, 1024))
+      !pcl_ppss::tools::parseThreadsOption (argc, argv, threads))
     return false;
   o.tiling.tile_points = static_cast<std::size_t> (tile_points);
   if ((o.tiling.tile_size > 0.0) == (o.tiling.tile_points > 0))

@@ -558,6 +558,13 @@ case "$CASE" in
     expect_clean_failure
     run "$PPSS_ENCODE" "$IN/plane.pcd" "$OUT/x.ppss" -color_error 3,
     expect_clean_failure
+    # The library's thread limit (max_threads), as every other tool takes it.
+    run "$ENCODE" "$IN/plane.pcd" "$OUT/t.ppsst" -tile_size 2 -threads 1000
+    expect_clean_failure
+    grep -q 'thread count in \[0, 256\]' "$LOG/stderr" || fail "ppss_tile_encode -threads 1000: $(cat "$LOG/stderr")"
+    run "$DECODE" "$IN/p.ppsst" "$OUT/x.pcd" -threads 1000
+    expect_clean_failure
+    grep -q 'thread count in \[0, 256\]' "$LOG/stderr" || fail "ppss_tile_decode -threads 1000: $(cat "$LOG/stderr")"
     ;;
   *)
     fail "unknown case $CASE"
