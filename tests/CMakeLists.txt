@@ -123,7 +123,13 @@ add_test(NAME doc_links
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_doc_links.py ${PROJECT_SOURCE_DIR})
 add_test(NAME doc_links.self_test
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_doc_links.py --self-test)
-set_tests_properties(doc_links doc_links.self_test PROPERTIES TIMEOUT 60 LABELS docs)
+# Every test docs/HOSTILE_INPUT.md names exists (scripts/check_hostile_table.py; its self-test
+# checks that it finds a missing one).
+add_test(NAME doc_hostile_table
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_hostile_table.py ${PROJECT_SOURCE_DIR})
+add_test(NAME doc_hostile_table.self_test
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_hostile_table.py --self-test ${PROJECT_SOURCE_DIR})
+set_tests_properties(doc_links doc_links.self_test doc_hostile_table doc_hostile_table.self_test PROPERTIES TIMEOUT 60 LABELS docs)
 
 # The synthetic survey of bench/run_survey_bench.sh: seeded, area-uniform, a roof with a hole.
 add_test(NAME scripts.make_survey.self_test

@@ -259,7 +259,8 @@ EOF
     ;;
   unusual_cloud)
     # Two copies of a small model 1000 units apart: the default error bound (a fraction of the huge
-    # diagonal) is coarser than the model; the message names the values and the remedy, which works.
+    # diagonal) is coarser than the model. The base grid follows the parts (docs/DESIGN.md 5.1), so
+    # it encodes with defaults, and the decode holds most of both copies' points.
     "$PYTHON" - "$DATA/bunny_small.pcd" "$IN/two.pcd" <<'EOF'
 import os, sys
 sys.path.insert(0, os.environ['PCD_TOOL_DIR'])
@@ -272,10 +273,10 @@ with open(sys.argv[2], 'w') as f:
             'VIEWPOINT 0 0 0 1 0 0 0\nPOINTS %d\nDATA ascii\n' % (len(pts), len(pts)))
     f.writelines('%.7g %.7g %.7g\n' % p for p in pts)
 EOF
-    refused_late "rho [0-9.e-]+, h [0-9.e+-]+\\).*-error [0-9.e-]+ or less" "$ENCODE" "$IN/two.pcd" "$OUT/o.ppss"
-    suggested=$(grep -oE -- "-error [0-9.e+-]+" "$LOG/stderr" | tail -n 1 | cut -d' ' -f2)
-    run_limited "$ENCODE" "$IN/two.pcd" "$OUT/o.ppss" -error "$suggested"
+    run_limited "$ENCODE" "$IN/two.pcd" "$OUT/o.ppss"
     expect_success
+    points=$(grep -oE "output_points=[0-9]+" "$LOG/stdout" | cut -d= -f2)
+    [ -n "$points" ] && [ "$points" -ge 635 ] || fail "two far copies (794 points) decode to ${points:-no} points"
     ;;
   argument_mistakes)
     make_stream
