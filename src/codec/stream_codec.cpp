@@ -22,6 +22,7 @@ namespace codec {
 
 using detail::AttributeChunks;
 using detail::AttributePayloads;
+using detail::baseGridStepOf;
 using detail::baseScaleOf;
 using detail::baseWidthOf;
 using detail::checkAnnouncedPoints;
@@ -121,10 +122,24 @@ fallsShort (const CodecStatistics& statistics)
   return statistics.point_ratio < least_point_ratio || statistics.hole_share > most_hole_share;
 }
 
+/** \brief A base-scale trial that falls short with fewer than this share of its sampled base points
+ * distinct (its grid merged the rest) is tried again at its scale on the grid of fineBaseStep. */
+constexpr double least_distinct_base_share = 0.5;
+
 /** \brief A derived base grid step beyond this many base sampler widths puts hundreds of base points
  * in one cell: the error bound's grid (e D) is then coarser than a whole part of the cloud. Real
  * scans, RGB-D frames and LiDAR tiles stay below 8 at bounds up to 1e-2 (measured: docs/DESIGN.md). */
 constexpr double most_base_step_over_width = 16.0;
+
+/** \brief The step of a base grid whose cell diagonal is the base sampler's width (no two base points
+ * share a cell), or the finest the grid holds (2^21 cells per axis). */
+double
+fineBaseStep (const PreparedReference& prepared, const EncoderOptions& options)
+{
+  const StreamHeader& header = prepared.header;
+  const double finest = (header.box_max - header.box_min).maxCoeff () * 0x1p-20;
+  return std::max (baseWidthOf (options, prepared.spacing) / std::sqrt (3.0), finest);
+}
 
 /** \brief The base set quantized and the schedule fixed (quantizeBaseSet, fixSchedule). A derived base
  * bound whose grid (e D) is coarser than most_base_step_over_width base widths, or whose schedule
@@ -144,8 +159,7 @@ quantizeWithSchedule (const PreparedReference& prepared, const std::vector<std::
                         spacing_map, error);
   };
   const double width = baseWidthOf (options, prepared.spacing);
-  const double finest = (header.box_max - header.box_min).maxCoeff () * 0x1p-20;
-  const double fine_step = std::max (width / std::sqrt (3.0), finest);
+  const double fine_step = fineBaseStep (prepared, options);
   const bool derived = !(options.base_error_bound > 0.0);
   if (derived && header.grid_step > most_base_step_over_width * width && fine_step < header.grid_step)
     header.grid_step = fine_step;
@@ -176,6 +190,7 @@ encodeAtScale (const PreparedReference& prepared, const pcl::PointCloud<pcl::Poi
   const bool local = prepared.local;
   const pcl::PointCloud<pcl::PointXYZ>& cloud = *prepared.cloud;
   StreamHeader header = prepared.header;
+  header.grid_step = baseGridStepOf (options, header.diagonal ()); // a retry may refine it
   // The base set: sampled from R, quantized, and from here on only its decoded form is used.
   std::vector<std::size_t> base_indices;
   std::vector<std::uint64_t> cells;
@@ -187,6 +202,8 @@ encodeAtScale (const PreparedReference& prepared, const pcl::PointCloud<pcl::Poi
   refine::SpacingMap spacing_map;
   if (!quantizeWithSchedule (prepared, base_indices, options, header, cells, base, spacing_codes, spacing_map, error))
     return false;
+  statistics.base_points = base->size ();
+  statistics.base_sampled_points = base_indices.size ();
 
   LevelEncoders coders (header);
   if (!encodeLevels (base, prepared, spacing_map, options, header, coders, reconstruction, statistics, error))
@@ -317,6 +334,14 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
       return false;
     if (!retry)
       break;
+    if (!(at_scale.base_error_bound > 0.0) &&
+        static_cast<double> (statistics.base_points) <
+          least_distinct_base_share * static_cast<double> (statistics.base_sampled_points))
+    { // a finer base scale would merge further: the same scale on a grid that keeps every base point
+      at_scale.base_error_bound =
+        fineBaseStep (prepared, at_scale) * std::sqrt (3.0) / (2.0 * prepared.header.diagonal ());
+      continue;
+    }
     at_scale.base_scale *= std::exp2 (-1.0 / 3.0);
   }
   statistics.off_surface_points = offSurfaceOf (prepared, options.threads);

@@ -104,8 +104,7 @@ startHeader (const pcl::PointCloud<pcl::PointXYZ>& reference, const EncoderOptio
   }
   header.error_bound = options.error_bound;
   header.displacement_step = 2.0 * options.error_bound * diagonal;
-  const double base_bound = options.base_error_bound > 0.0 ? options.base_error_bound : options.error_bound;
-  header.grid_step = 2.0 * base_bound * diagonal / std::sqrt (3.0);
+  header.grid_step = baseGridStepOf (options, diagonal);
   header.polynomial_order = static_cast<std::uint8_t> (options.polynomial_order);
   header.max_rounds = static_cast<std::uint8_t> (std::min (std::max (options.max_rounds, 0), 255));
   header.context_mode = options.context_mode;
@@ -202,6 +201,13 @@ prepareReference (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, con
   if (measure_coverage && prepared.local)
     prepared.coverage = refine::coverageSitesOf (*prepared.cloud, prepared.spacing, coverage_samples);
   return true;
+}
+
+double
+baseGridStepOf (const EncoderOptions& options, double diagonal)
+{
+  const double base_bound = options.base_error_bound > 0.0 ? options.base_error_bound : options.error_bound;
+  return 2.0 * base_bound * diagonal / std::sqrt (3.0); // the cell's half diagonal: base_bound x D
 }
 
 double

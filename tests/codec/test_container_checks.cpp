@@ -311,7 +311,9 @@ TEST (ContainerChecks, PlansHaveNoBoxOfWidthZeroAndGridCellsShareTheirEdges)
   {
     const TileBox a = grid.boxOf (c), right = grid.boxOf (c + 1), up = grid.boxOf (c + grid.columns);
     if ((c + 1) % grid.columns != 0)
+    {
       ASSERT_EQ (a.max.x (), right.min.x ()) << "cell " << c;
+    }
     ASSERT_EQ (a.max.y (), up.min.y ()) << "cell " << c;
   }
 }

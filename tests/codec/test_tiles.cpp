@@ -113,7 +113,9 @@ TEST (Tiling, EveryTileNamesTheSameOwnerForEveryPlaceWithinItsHalo)
     const std::uint32_t owner = globalOwner (plan, x, y);
     for (std::uint32_t t = 0; t < plan.boxes.size (); ++t)
       if (plan.boxes[t].distance (x, y) <= plan.halo)
+      {
         ASSERT_EQ (ownerOf (plan, t, x, y), owner) << x << " " << y << " from tile " << t;
+      }
   }
 }
 
@@ -228,7 +230,9 @@ TEST (TileContainer, PrefixesHoldTheirLevelsAndOwnedCounts)
       EXPECT_EQ (statistics.levels.size (), k) << "tile " << t;
       EXPECT_EQ (ownedPoints (tiled.plan, t, hierarchy, hierarchy.points.size ()).size (), tile.entry.levels[k].points);
       if (k > 0)
+      {
         EXPECT_LT (tile.entry.levels[k].spacing, tile.entry.levels[k - 1].spacing);
+      }
     }
   }
 }
