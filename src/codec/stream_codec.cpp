@@ -22,7 +22,6 @@ namespace codec {
 
 using detail::AttributeChunks;
 using detail::AttributePayloads;
-using detail::baseGridStepOf;
 using detail::baseScaleOf;
 using detail::baseWidthOf;
 using detail::checkAnnouncedPoints;
@@ -122,10 +121,6 @@ fallsShort (const CodecStatistics& statistics)
   return statistics.point_ratio < least_point_ratio || statistics.hole_share > most_hole_share;
 }
 
-/** \brief A base-scale trial that falls short with fewer than this share of its sampled base points
- * distinct (its grid merged the rest) is tried again at its scale on the grid of fineBaseStep. */
-constexpr double least_distinct_base_share = 0.5;
-
 /** \brief A derived base grid step beyond this many base sampler widths puts hundreds of base points
  * in one cell: the error bound's grid (e D) is then coarser than a whole part of the cloud. Real
  * scans, RGB-D frames and LiDAR tiles stay below 8 at bounds up to 1e-2 (measured: docs/DESIGN.md). */
@@ -190,7 +185,6 @@ encodeAtScale (const PreparedReference& prepared, const pcl::PointCloud<pcl::Poi
   const bool local = prepared.local;
   const pcl::PointCloud<pcl::PointXYZ>& cloud = *prepared.cloud;
   StreamHeader header = prepared.header;
-  header.grid_step = baseGridStepOf (options, header.diagonal ()); // a retry may refine it
   // The base set: sampled from R, quantized, and from here on only its decoded form is used.
   std::vector<std::size_t> base_indices;
   std::vector<std::uint64_t> cells;
@@ -202,8 +196,6 @@ encodeAtScale (const PreparedReference& prepared, const pcl::PointCloud<pcl::Poi
   refine::SpacingMap spacing_map;
   if (!quantizeWithSchedule (prepared, base_indices, options, header, cells, base, spacing_codes, spacing_map, error))
     return false;
-  statistics.base_points = base->size ();
-  statistics.base_sampled_points = base_indices.size ();
 
   LevelEncoders coders (header);
   if (!encodeLevels (base, prepared, spacing_map, options, header, coders, reconstruction, statistics, error))
@@ -334,14 +326,6 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
       return false;
     if (!retry)
       break;
-    if (!(at_scale.base_error_bound > 0.0) &&
-        static_cast<double> (statistics.base_points) <
-          least_distinct_base_share * static_cast<double> (statistics.base_sampled_points))
-    { // a finer base scale would merge further: the same scale on a grid that keeps every base point
-      at_scale.base_error_bound =
-        fineBaseStep (prepared, at_scale) * std::sqrt (3.0) / (2.0 * prepared.header.diagonal ());
-      continue;
-    }
     at_scale.base_scale *= std::exp2 (-1.0 / 3.0);
   }
   statistics.off_surface_points = offSurfaceOf (prepared, options.threads);

@@ -278,9 +278,6 @@ struct CodecStatistics
   std::size_t input_points = 0;  ///< |R|
   std::size_t output_points = 0; ///< points of the levels coded (encoder) or decoded (decoder)
   std::size_t base_points = 0;
-  /** \brief The base points sampled before quantization (encoder only): more than base_points where
-   * the base grid merged some. */
-  std::size_t base_sampled_points = 0;
   std::size_t header_bytes = 0;
   std::size_t base_bytes = 0;              ///< the base chunk
   std::size_t spacing_bytes = 0;           ///< the spacing chunk (format 3; 0 otherwise)
