@@ -10,10 +10,11 @@
     close = pcl_ppss.decode(exact)["points"]                      # of one of these (max norm)
 
 Every function takes keyword options, releases the GIL during its work, calls progress(done, total)
-now and then when given one (returning False cancels), and raises ValueError on malformed arrays and
-RuntimeError with the library's message when the work fails.
+now and then when given one (returning False cancels), and raises ValueError (or TypeError) naming
+the argument on a bad one. Data the library refuses (too few points, a corrupt stream) raises
+InputError, both a ValueError and a RuntimeError, "argument: the library's message".
 """
-from ._pcl_ppss import decode, encode, refine, sample_base, smooth, stream_info
+from ._pcl_ppss import InputError, decode, encode, refine, sample_base, smooth, stream_info
 
-__all__ = ["smooth", "sample_base", "refine", "encode", "decode", "stream_info"]
+__all__ = ["smooth", "sample_base", "refine", "encode", "decode", "stream_info", "InputError"]
 __version__ = "@PROJECT_VERSION@"

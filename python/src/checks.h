@@ -12,11 +12,20 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace pcl_ppss {
 namespace python {
+
+/** \brief The library refused the data of argument \a name (too few points, a corrupt stream):
+ * raised in Python as pcl_ppss.InputError, a ValueError and a RuntimeError, "name: message". */
+class InputError : public std::runtime_error
+{
+public:
+  InputError (const std::string& name, const std::string& message) : std::runtime_error (name + ": " + message) {}
+};
 
 /** \brief ValueError(\a error) unless it is empty (a library check's answer). */
 void raiseIfError (const std::string& error);

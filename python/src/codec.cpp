@@ -62,7 +62,7 @@ encodeCloud (const pcl::PointCloud<PointT>& cloud, const EncodeOptions& options,
   if (report.cancelled ())
     throw std::runtime_error ("cancelled by the progress callback");
   if (!ok)
-    throw std::runtime_error (codec.getErrorMessage ());
+    throw InputError ("points", codec.getErrorMessage ());
   return py::bytes (reinterpret_cast<const char*> (stream.data ()), stream.size ());
 }
 
@@ -149,7 +149,7 @@ decode (const py::bytes& data, int max_level, const std::vector<double>& gains, 
   if (report.cancelled ())
     throw std::runtime_error ("cancelled by the progress callback");
   if (!ok)
-    throw std::runtime_error (codec.getErrorMessage ());
+    throw InputError ("data", codec.getErrorMessage ());
   const auto& s = codec.getStatistics ();
   const auto& points = codec.getDecodedPoints ();
   py::dict result;
@@ -183,7 +183,7 @@ streamInfo (const py::bytes& data)
   codec::CodecStatistics s;
   std::string error;
   if (!codec::describeStream (reinterpret_cast<const std::uint8_t*> (bytes.data ()), bytes.size (), header, s, error))
-    throw std::runtime_error (error);
+    throw InputError ("data", error);
   py::list levels;
   for (const auto& l : s.levels)
   {

@@ -2,6 +2,7 @@
 // The pcl_ppss Python module (_pcl_ppss): numpy arrays in and out of pcl_ppss's PCL stages. Errors
 // are exceptions with the C++ message; long work runs without the GIL; progress(done, total) is
 // called now and then, and returning False cancels.
+#include "checks.h"
 #include "stages.h"
 #include "tiles.h"
 
@@ -110,6 +111,10 @@ PYBIND11_MODULE (_pcl_ppss, m)
   limits["max_error_bound"] = pcl_ppss::max_error_bound;
   limits["max_gain"] = pcl_ppss::max_gain;
   m.attr ("limits") = limits;
+  // The library refused an argument's data: a ValueError (a bad argument) and, as it always was, a
+  // RuntimeError (the work failed).
+  py::register_exception<InputError> (m, "InputError",
+                                      py::make_tuple (py::handle (PyExc_ValueError), py::handle (PyExc_RuntimeError)));
   defineStages (m);
   defineCodec (m);
   defineTiles (m);

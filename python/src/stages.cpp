@@ -29,16 +29,16 @@ QuietConsole::~QuietConsole ()
 
 namespace {
 
-/** Raises the progress callable's exception, then "cancelled", then RuntimeError(\a error) when \a ok
- * is false. */
+/** Raises the progress callable's exception, then "cancelled", then InputError(\a name, \a error)
+ * when \a ok is false. */
 void
-finish (bool ok, const std::string& error, PythonProgress& progress)
+finish (bool ok, const std::string& error, PythonProgress& progress, const char* name)
 {
   progress.rethrow ();
   if (progress.cancelled ())
     throw std::runtime_error ("cancelled by the progress callback");
   if (!ok)
-    throw std::runtime_error (error.empty () ? std::string ("failed") : error);
+    throw InputError (name, error.empty () ? std::string ("failed") : error);
 }
 
 } // namespace
@@ -64,7 +64,7 @@ smooth (const PointArray& points, double width, int order, long long threads, py
     const QuietConsole quiet;
     smoother.process (out);
   }
-  finish (smoother.getErrorMessage ().empty (), smoother.getErrorMessage (), report);
+  finish (smoother.getErrorMessage ().empty (), smoother.getErrorMessage (), report, "points");
   const auto rows = static_cast<py::ssize_t> (out.size ());
   py::array_t<float> positions ({rows, py::ssize_t{3}}), normals ({rows, py::ssize_t{3}}), curvature (rows);
   py::array_t<std::int64_t> indices (rows);
@@ -111,7 +111,7 @@ sampleBase (const PointArray& points, double width, double max_normal_deviation,
     const QuietConsole quiet;
     sampler.filter (kept);
   }
-  finish (sampler.getErrorMessage ().empty (), sampler.getErrorMessage (), report);
+  finish (sampler.getErrorMessage ().empty (), sampler.getErrorMessage (), report, "points");
   const auto& order = sampler.getSelectionOrder ();
   py::array_t<std::int64_t> indices (static_cast<py::ssize_t> (order.size ()));
   for (std::size_t k = 0; k < order.size (); ++k)
@@ -155,7 +155,7 @@ refine (const PointArray& base, const std::optional<PointArray>& reference, cons
     const QuietConsole quiet;
     refiner.process (out);
   }
-  finish (refiner.getErrorMessage ().empty (), refiner.getErrorMessage (), report);
+  finish (refiner.getErrorMessage ().empty (), refiner.getErrorMessage (), report, "base");
   py::dict result = hierarchyArrays (refiner.getHierarchy (), out.size ());
   result["width"] = refiner.getUsedGaussianWidth ();
   return result;

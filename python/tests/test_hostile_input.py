@@ -235,3 +235,15 @@ def test_the_driver_gives_up_on_a_scheduler_that_does_not_answer(cloud_file):
     rc, stderr, seconds = driver(cloud_file, out, "--tile-size", "300", "--scheduler", "tcp://127.0.0.1:1")
     assert rc == 1 and "--scheduler tcp://127.0.0.1:1: no Dask scheduler answered" in stderr, stderr
     assert seconds < 15
+
+
+def test_data_the_library_refuses_is_a_value_error_naming_the_argument(p):
+    # Too few points, and bytes that are no stream: the library's message, as a ValueError that is
+    # also the RuntimeError it always was.
+    m = pcl_ppss
+    for call, name in ((lambda: m.encode(p[:5]), "points"), (lambda: m.decode(b"not a stream at all"), "data"),
+                       (lambda: m.stream_info(b"\x00" * 40), "data"), (lambda: m.smooth(p[:3]), "points")):
+        with pytest.raises(m.InputError) as raised:
+            call()
+        assert isinstance(raised.value, ValueError) and isinstance(raised.value, RuntimeError)
+        assert str(raised.value).startswith(name + ": "), str(raised.value)

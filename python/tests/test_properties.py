@@ -3,8 +3,8 @@
 dictionaries against encode, decode (random and mutated bytes), refine, smooth and sample_base. Every
 call runs in a child process with a memory limit (sandbox.Sandbox), so that a signal, a hang (a time
 limit per call) or a blown memory limit fails the test. A call either works, or fails the documented
-way: ValueError or TypeError naming one of the arguments given, within 1 s, or RuntimeError with the
-library's message (work that failed on the data). The examples are derandomized and bounded, so that
+way: ValueError or TypeError naming one of the arguments given, within 1 s, or InputError (a
+ValueError and a RuntimeError) naming the argument whose data the library refused, with its message. The examples are derandomized and bounded, so that
 every run (and CI) tries the same ones."""
 import os
 import warnings
@@ -70,8 +70,10 @@ def check(sandbox, name, args, kwargs):
     if status == "ok":
         return value
     what = "%s: %s" % (type_name, message)
-    assert type_name in ("ValueError", "TypeError", "RuntimeError"), what
-    if type_name != "RuntimeError":
+    assert type_name in ("ValueError", "TypeError", "InputError"), what
+    if type_name == "InputError":  # the library refused the data: "argument: its message"
+        assert message.split(":")[0] in ("points", "data", "base"), what
+    else:
         named = ["points", "data", "base", "reference", "colors", "intensity"] + list(kwargs)
         # pybind11's own TypeError for a value of the wrong type lists the signature, every name with it.
         assert "incompatible function arguments" in message or any(n in message for n in named), what
