@@ -60,6 +60,8 @@ add_library(pcl_ppss
   src/refine/candidates.cpp
   src/refine/level_schedule.cpp
   src/refine/hierarchy_builder.cpp
+  src/refine/candidate_acceptance.cpp
+  src/refine/candidate_insertion.cpp
   src/refine/surface_geometry.cpp
   src/refine/target_spacing.cpp
   src/refine/spacing_map.cpp
