@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
-add_library(pcl_ppss_tool_common STATIC tool_common.cpp tool_files.cpp stage_options.cpp attribute_fields.cpp
-  cloud_header.cpp cloud_chunks.cpp)
+add_library(pcl_ppss_tool_common STATIC tool_cloud_io.cpp tool_streams.cpp tool_fields.cpp tool_options.cpp
+  tool_progress.cpp tool_files.cpp stage_options.cpp attribute_fields.cpp cloud_header.cpp cloud_chunks.cpp)
 target_link_libraries(pcl_ppss_tool_common PUBLIC pcl_ppss pcl_io)
 target_include_directories(pcl_ppss_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The Python module links it too (its chunked reader feeds bin_tiles).

@@ -2,6 +2,8 @@
 /**
  * \file tool_common.h
  * \brief What every command-line tool shares: loading, atomic saving, option parsing, progress.
+ * The bodies, one job a file: tool_cloud_io.cpp, tool_files.cpp, tool_streams.cpp, tool_fields.cpp,
+ * tool_options.cpp, tool_progress.cpp.
  */
 #pragma once
 

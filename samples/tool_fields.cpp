@@ -1,0 +1,73 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Float fields appended to a cloud: a hierarchy's level and displacement (tool_common.h).
+#include "tool_common.h"
+
+#include <pcl/conversions.h>
+
+#include <algorithm>
+#include <cstring>
+
+namespace pcl_ppss {
+namespace tools {
+
+pcl::PCLPointCloud2
+levelCloud (const refine::Hierarchy& hierarchy, std::size_t count)
+{
+  pcl::PointCloud<pcl::PointNormal> prefix;
+  hierarchyToCloud (hierarchy, prefix, count);
+  pcl::PCLPointCloud2 out;
+  pcl::toPCLPointCloud2 (prefix, out);
+  const std::size_t points = prefix.size ();
+  std::vector<float> level (points), displacement (points);
+  for (std::size_t i = 0; i < points; ++i)
+  {
+    level[i] = static_cast<float> (hierarchy.levelOf (i));
+    displacement[i] = static_cast<float> (hierarchy.displacements[i]);
+  }
+  appendFloatFields (out, {"level", "displacement"}, {&level, &displacement});
+  return out;
+}
+
+bool
+appendFloatFields (pcl::PCLPointCloud2& cloud, const std::vector<std::string>& names,
+                   const std::vector<const std::vector<float>*>& columns)
+{
+  const std::size_t points = static_cast<std::size_t> (cloud.width) * cloud.height;
+  if (names.size () != columns.size ())
+    return false;
+  for (const auto* column : columns)
+    if (!column || column->size () != points)
+      return false;
+  // One new buffer for all the fields (each field appended alone would copy the data again).
+  const std::uint32_t old_step = cloud.point_step;
+  const std::uint32_t new_step = old_step + static_cast<std::uint32_t> (names.size () * sizeof (float));
+  std::vector<std::uint8_t> data (points * new_step);
+  for (std::size_t i = 0; i < points; ++i)
+  {
+    std::copy_n (cloud.data.data () + i * old_step, old_step, data.data () + i * new_step);
+    for (std::size_t f = 0; f < columns.size (); ++f)
+      std::memcpy (data.data () + i * new_step + old_step + f * sizeof (float), &(*columns[f])[i], sizeof (float));
+  }
+  for (std::size_t f = 0; f < names.size (); ++f)
+  {
+    pcl::PCLPointField field;
+    field.name = names[f];
+    field.offset = old_step + static_cast<std::uint32_t> (f * sizeof (float));
+    field.datatype = pcl::PCLPointField::FLOAT32;
+    field.count = 1;
+    cloud.fields.push_back (field);
+  }
+  cloud.point_step = new_step;
+  cloud.row_step = new_step * cloud.width;
+  cloud.data.swap (data);
+  return true;
+}
+
+bool
+appendFloatField (pcl::PCLPointCloud2& cloud, const std::string& name, const std::vector<float>& values)
+{
+  return appendFloatFields (cloud, {name}, {&values});
+}
+
+} // namespace tools
+} // namespace pcl_ppss
