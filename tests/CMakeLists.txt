@@ -91,6 +91,7 @@ pcl_ppss_add_test(test_ppss_codec
   codec/test_fit_normals.cpp
   codec/test_local_schedule.cpp
   codec/test_far_parts.cpp
+  codec/test_pcl_codec_interface.cpp
   test_main.cpp
   test_data.cpp)
 target_link_libraries(test_ppss_codec PRIVATE pcl_io)

@@ -44,6 +44,8 @@ class PPSSCodec
 {
 public:
   using PointCloud = pcl::PointCloud<PointT>;
+  using PointCloudPtr = typename PointCloud::Ptr;
+  using PointCloudConstPtr = typename PointCloud::ConstPtr;
 
   /** \brief e: each displacement's quantization error is at most e D (default 1e-4). */
   void setErrorBound (double e) { encoder_.error_bound = e; }
@@ -189,6 +191,16 @@ public:
   bool encode (const PointCloud& cloud, std::ostream& out);
   /** \brief Encodes into \a stream (replaced); false (getErrorMessage()) on failure, and then \a stream is empty. */
   bool encode (const PointCloud& cloud, std::vector<std::uint8_t>& stream);
+
+  /** \brief pcl::io::OctreePointCloudCompression's call, so that a pipeline switches codecs by its
+   * type alone: encode (*cloud, out). Returns false (getErrorMessage()) for a null cloud or a failure,
+   * where the octree codec returns nothing. */
+  bool encodePointCloud (const PointCloudConstPtr& cloud, std::ostream& out);
+  /** \brief pcl::io::OctreePointCloudCompression's call: every level of the stream in \a in (read to
+   * its end) into \a cloud, allocated when null. One cloud per std::istream: a .ppss stream does not
+   * carry its own length (any prefix of it decodes), so several clouds in one std::istream need a
+   * framing of their own (e.g. a length before each). */
+  bool decodePointCloud (std::istream& in, PointCloudPtr& cloud);
 
   /** \brief Decodes levels 0..max_level (-1: all) of the stream in \a in into \a out. */
   template <typename PointOutT>

@@ -102,6 +102,28 @@ pcl_ppss::PPSSCodec<PointT>::encode (const PointCloud& cloud, std::ostream& out)
 }
 
 template <typename PointT>
+bool
+pcl_ppss::PPSSCodec<PointT>::encodePointCloud (const PointCloudConstPtr& cloud, std::ostream& out)
+{
+  if (!cloud)
+  {
+    error_ = "the cloud to encode is null";
+    reportError ("encodePointCloud");
+    return false;
+  }
+  return encode (*cloud, out);
+}
+
+template <typename PointT>
+bool
+pcl_ppss::PPSSCodec<PointT>::decodePointCloud (std::istream& in, PointCloudPtr& cloud)
+{
+  if (!cloud)
+    cloud = pcl::make_shared<PointCloud> ();
+  return decode (in, *cloud);
+}
+
+template <typename PointT>
 template <typename PointOutT>
 bool
 pcl_ppss::PPSSCodec<PointT>::decode (std::istream& in, pcl::PointCloud<PointOutT>& out, int max_level)
