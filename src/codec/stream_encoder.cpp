@@ -104,7 +104,8 @@ startHeader (const pcl::PointCloud<pcl::PointXYZ>& reference, const EncoderOptio
   }
   header.error_bound = options.error_bound;
   header.displacement_step = 2.0 * options.error_bound * diagonal;
-  header.grid_step = baseGridStepOf (options, diagonal);
+  const double base_bound = options.base_error_bound > 0.0 ? options.base_error_bound : options.error_bound;
+  header.grid_step = 2.0 * base_bound * diagonal / std::sqrt (3.0);
   header.polynomial_order = static_cast<std::uint8_t> (options.polynomial_order);
   header.max_rounds = static_cast<std::uint8_t> (std::min (std::max (options.max_rounds, 0), 255));
   header.context_mode = options.context_mode;
@@ -204,13 +205,6 @@ prepareReference (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, con
 }
 
 double
-baseGridStepOf (const EncoderOptions& options, double diagonal)
-{
-  const double base_bound = options.base_error_bound > 0.0 ? options.base_error_bound : options.error_bound;
-  return 2.0 * base_bound * diagonal / std::sqrt (3.0); // the cell's half diagonal: base_bound x D
-}
-
-double
 baseWidthOf (const EncoderOptions& options, double spacing)
 {
   return options.base_width > 0.0 ? options.base_width
@@ -297,9 +291,11 @@ fixSchedule (const pcl::PointCloud<pcl::PointXYZ>& base, const mls::CellGrid* re
 {
   // The base set's spacing: the local schedule's map takes the one its decoder repeats; h_0 (unless
   // given, and written in the header) the one a few far base points do not inflate.
-  const double base_spacing = local ? mls::estimatePointSpacing (base) : 0.0;
-  const double h0 = options.gaussian_width > 0.0 ? options.gaussian_width
-                                                 : mls::default_h_over_spacing * mls::estimateSurfaceSpacing (base);
+  const bool derived_h0 = !(options.gaussian_width > 0.0);
+  const mls::SpacingEstimates base_spacings =
+    local || derived_h0 ? mls::estimateSpacings (base) : mls::SpacingEstimates ();
+  const double base_spacing = local ? base_spacings.mean : 0.0;
+  const double h0 = derived_h0 ? mls::default_h_over_spacing * base_spacings.without_far : options.gaussian_width;
   const double rho0 = firstInterval (options, spacing);
   int levels = options.levels;
   if (local)

@@ -96,11 +96,20 @@ pcl_ppss::mls::estimatePointSpacing (const pcl::PointCloud<pcl::PointXYZ>& cloud
 double
 pcl_ppss::mls::estimateSurfaceSpacing (const pcl::PointCloud<pcl::PointXYZ>& cloud)
 {
+  return estimateSpacings (cloud).without_far;
+}
+
+pcl_ppss::mls::SpacingEstimates
+pcl_ppss::mls::estimateSpacings (const pcl::PointCloud<pcl::PointXYZ>& cloud)
+{
   const std::vector<double> distances = sampledNeighbourDistances (cloud);
+  SpacingEstimates estimates;
   if (distances.empty ())
-    return 0.0;
+    return estimates;
   std::vector<double> sorted = distances;
   const auto middle = sorted.begin () + static_cast<std::ptrdiff_t> (sorted.size () / 2);
   std::nth_element (sorted.begin (), middle, sorted.end ());
-  return spacingOfDistances (distances, far_point_ratio * *middle);
+  estimates.mean = spacingOfDistances (distances, std::numeric_limits<double>::infinity ());
+  estimates.without_far = spacingOfDistances (distances, far_point_ratio * *middle);
+  return estimates;
 }

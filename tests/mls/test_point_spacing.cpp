@@ -225,3 +225,15 @@ TEST (SurfaceSpacing, AFewFarOutliersDoNotMoveIt)
   EXPECT_GT (mls::estimatePointSpacing (noisy), 10.0 * s); // the plain mean, which they inflate
   EXPECT_EQ (mls::estimateSurfaceSpacing (pcl::PointCloud<pcl::PointXYZ> ()), 0.0);
 }
+
+TEST (SurfaceSpacing, BothEstimatesFromOneSearchAreTheTwoFunctions)
+{
+  auto cloud = lattice (30, 0.02f);
+  cloud.push_back (pcl::PointXYZ (500.0f, 500.0f, 500.0f));
+  for (const auto& c : {cloud, randomSheet (900, 4, 1.0, 0.0)})
+  {
+    const mls::SpacingEstimates both = mls::estimateSpacings (c);
+    EXPECT_EQ (both.mean, mls::estimatePointSpacing (c));
+    EXPECT_EQ (both.without_far, mls::estimateSurfaceSpacing (c));
+  }
+}

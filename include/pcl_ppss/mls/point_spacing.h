@@ -31,6 +31,14 @@ constexpr double far_point_ratio = 16.0;
  * \return the spacing, or 0 as estimatePointSpacing */
 PCL_PPSS_EXPORT double estimateSurfaceSpacing (const pcl::PointCloud<pcl::PointXYZ>& cloud);
 
+/** \brief Both estimates from one neighbour search: estimatePointSpacing and estimateSurfaceSpacing. */
+struct SpacingEstimates
+{
+  double mean = 0.0;        ///< estimatePointSpacing
+  double without_far = 0.0; ///< estimateSurfaceSpacing
+};
+PCL_PPSS_EXPORT SpacingEstimates estimateSpacings (const pcl::PointCloud<pcl::PointXYZ>& cloud);
+
 /** \brief The default Gaussian width h of the projection operator: twice the mean point spacing,
  * so that the Gaussian weight covers about 12 points (pi h^2 / s^2), enough for a quadratic fit. */
 constexpr double default_h_over_spacing = 2.0;

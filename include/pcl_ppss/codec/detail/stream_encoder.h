@@ -61,10 +61,6 @@ struct PreparedReference
 bool prepareReference (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
                        bool measure_coverage, PreparedReference& prepared, std::string& error);
 
-/** \brief The base grid's step: every base point within EncoderOptions::base_error_bound (or the error
- * bound) x \a diagonal of its input point. */
-double baseGridStepOf (const EncoderOptions& options, double diagonal);
-
 /** \brief The base sampler's width h: EncoderOptions::base_width, or default_base_width_over_spacing x
  * R's \a spacing x the base scale. Base points are more than h apart. */
 double baseWidthOf (const EncoderOptions& options, double spacing);
