@@ -49,6 +49,8 @@ printHelp (const char* name)
               "  -rho r          rho_0, the first level's sampling interval (default %.1f x IN's spacing)\n"
               "                  Derived ones are made up to 2/3 octave finer while the decoded levels\n"
               "                  fall short of IN's points or leave holes (base_scale; docs/DESIGN.md)\n"
+              "  -base_scale s   the derived base width and rho_0 are s x their defaults, 0.05..16\n"
+              "                  (default: chosen by the encoder as above; a given scale is encoded once)\n"
               "  -order m        degree of the local polynomials, 1..4 (default 2)\n"
               "  -rounds k       Newton rounds of every reference plane, 0..64 (default 16: to convergence;\n"
               "                  1: one step from the weighted covariance plane, fewer instructions)\n"
@@ -66,7 +68,8 @@ printHelp (const char* name)
               "                  decoded surface is within e D of IN's MLS surface) or points (every point\n"
               "                  of IN within e D of a decoded point in x, y and z: after the surface levels\n"
               "                  a points chunk codes IN on a grid of step 2 e D, format 7; ppss_decode\n"
-              "                  then returns those points)\n"
+              "                  then returns those points). An organized IN (an RGB-D frame: height > 1)\n"
+              "                  is coded as its depth image instead where that is smaller (docs/DESIGN.md 5.8)\n"
               "  -point_step s   -bound points: the grid step, absolute (default 2 e D); IN's points that\n"
               "                  are multiples of s from its box's corner decode exactly\n"
               "  -surface_error e  -bound points: the surface levels' own bound (default max(e, %g))\n"
@@ -83,6 +86,7 @@ printHelp (const char* name)
               "  hole_share (of IN's points, with no decoded point within 1.5 spacings; 0 when the\n"
               "  base scale was given)\n"
               "  reference_surface bound point_step points_bytes points_cells points_count\n"
+              "  points_coding (image: an organized IN's depth image; octree; none)\n"
               "  points_bits_per_input_point off_surface_points (IN's points farther from the decoded\n"
               "  surface than 3 x its noise plus the surface's bound; -bound points only, else 0)\n"
               "  encode_seconds\n"
@@ -128,7 +132,7 @@ uniformLevelsFit (const pcl::PointCloud<pcl::PointXYZ>& cloud, int levels, doubl
 struct EncodeSettings
 {
   std::string in_path, out_path;
-  double error = 1e-4, base_error = 0.0, base_width = 0.0, rho = 0.0, reference_width = 0.0;
+  double error = 1e-4, base_error = 0.0, base_width = 0.0, rho = 0.0, reference_width = 0.0, base_scale = 0.0;
   std::string bound = "surface";
   double point_step = 0.0, surface_error = 0.0;
   bool keep_duplicates = false;
@@ -138,18 +142,19 @@ struct EncodeSettings
   int luma_error = 0, chroma_error = 0;
   bool color_given = false, intensity_given = false, geometry_only = false;
   double intensity_error = 0.0;
+  std::shared_ptr<const pcl_ppss::codec::PixelGrid> pixels; ///< IN's pixels, when it is organized
 };
 
 bool
 parseSettings (int argc, char** argv, EncodeSettings& o)
 {
   if (!pcl_ppss::tools::acceptRenamedFlags (argc, argv, {{"-radius", "-base_width"}}) ||
-      !pcl_ppss::tools::inputAndOutputPaths (argc, argv,
-                                             {"-error", "-base_error", "-levels", "-base_width", "-rho",
-                                              "-reference_width", "-order", "-rounds", "-contexts", "-kernel",
-                                              "-schedule", "-threads", "-color_error", "-intensity_error",
-                                              "-reference_surface", "-bound", "-point_step", "-surface_error"},
-                                             {"-geometry_only", "-keep_duplicates"}, o.in_path, o.out_path, ".ppss"))
+      !pcl_ppss::tools::inputAndOutputPaths (
+        argc, argv,
+        {"-error", "-base_error", "-levels", "-base_width", "-rho", "-reference_width", "-order", "-rounds",
+         "-contexts", "-kernel", "-schedule", "-threads", "-color_error", "-intensity_error", "-reference_surface",
+         "-bound", "-point_step", "-surface_error", "-base_scale"},
+        {"-geometry_only", "-keep_duplicates"}, o.in_path, o.out_path, ".ppss"))
     return false;
   if (!pcl_ppss::tools::parseDoubleOption (argc, argv, "-error", o.error, pcl_ppss::min_error_bound,
                                            pcl_ppss::max_error_bound) ||
@@ -160,6 +165,7 @@ parseSettings (int argc, char** argv, EncodeSettings& o)
       !pcl_ppss::tools::parseThreadsOption (argc, argv, o.threads) ||
       !pcl_ppss::tools::parseWidthOption (argc, argv, "-base_width", o.base_width) ||
       !pcl_ppss::tools::parseWidthOption (argc, argv, "-rho", o.rho) ||
+      !pcl_ppss::tools::parseDoubleOption (argc, argv, "-base_scale", o.base_scale, 0.05, 16.0) ||
       !pcl_ppss::tools::parseWidthOption (argc, argv, "-reference_width", o.reference_width) ||
       !pcl_ppss::tools::parseChoiceOption (argc, argv, "-contexts", {"neighbourhood", "level"}, o.contexts) ||
       !pcl_ppss::tools::parseChoiceOption (argc, argv, "-reference_surface", {"mls", "points"}, o.reference_surface) ||
@@ -199,6 +205,8 @@ configure (pcl_ppss::PPSSCodec<PointT>& codec, const EncodeSettings& o)
   codec.setNumberOfLevels (o.levels);
   codec.setBaseGaussianWidth (o.base_width);
   codec.setSamplingInterval (o.rho);
+  codec.setBaseScale (o.base_scale);
+  codec.setPixelGrid (o.pixels);
   codec.setReferenceGaussianWidth (o.reference_width);
   codec.setReferenceSurface (o.reference_surface == "points" ? pcl_ppss::codec::ReferenceSurface::Points
                                                              : pcl_ppss::codec::ReferenceSurface::Mls);
@@ -361,17 +369,19 @@ printReport (const EncodeSettings& o, const std::string& bytes, const pcl_ppss::
     s.levels.empty () ? 0.0 : s.levels.front ().h, pcl_ppss::tools::attributeKindName (kind), s.attribute_bytes,
     attribute_bits, header.luma_error, header.chroma_error, header.intensity_error, s.base_scale, s.hole_share,
     s.interpolated_reference ? "points" : "mls");
-  std::printf ("bound=%s point_step=%.9g points_bytes=%zu points_cells=%zu points_count=%zu "
+  std::printf ("bound=%s point_step=%.9g points_bytes=%zu points_cells=%zu points_count=%zu points_coding=%s "
                "points_bits_per_input_point=%.4f off_surface_points=%zu encode_seconds=%.3f\n",
                s.points_bytes > 0 ? "points" : "surface", s.point_step, s.points_bytes, s.points_cells, s.points_count,
+               s.points_bytes == 0 ? "none" : (s.points_image ? "image" : "octree"),
                8.0 * static_cast<double> (s.points_bytes) / static_cast<double> (s.input_points), s.off_surface_points,
                s.seconds);
   if (s.points_bytes > 0)
     print_info (stderr,
-                "  points: %zu bytes (%.3f bits per input point), %zu cells of step %g, %zu points; %zu of IN's "
+                "  points: %zu bytes (%.3f bits per input point), %s %zu cells of step %g, %zu points; %zu of IN's "
                 "points off the surface\n",
                 s.points_bytes, 8.0 * static_cast<double> (s.points_bytes) / static_cast<double> (s.input_points),
-                s.points_cells, s.point_step, s.points_count, s.off_surface_points);
+                s.points_image ? "a depth image, within half of" : "an octree of", s.points_cells, s.point_step,
+                s.points_count, s.off_surface_points);
 }
 
 } // namespace
@@ -387,8 +397,12 @@ main (int argc, char** argv)
   pcl::PointCloud<pcl::PointXYZ> cloud;
   pcl::PCLPointCloud2 blob;
   std::size_t non_finite = 0;
-  if (!pcl_ppss::tools::loadCloud (o.in_path, cloud, non_finite, &blob))
+  std::vector<std::uint32_t> pixels;
+  if (!pcl_ppss::tools::loadCloud (o.in_path, cloud, non_finite, &blob, &pixels))
     return EXIT_FAILURE;
+  if (blob.height > 1 && pixels.size () == cloud.size ())
+    o.pixels = std::make_shared<pcl_ppss::codec::PixelGrid> (
+      pcl_ppss::codec::PixelGrid{blob.width, blob.height, std::move (pixels)});
   if (o.schedule == "uniform" && !uniformLevelsFit (cloud, o.levels < 0 ? 3 : o.levels, o.rho))
     return EXIT_FAILURE;
   print_info (stderr, "Loaded %s: %zu points (%zu non-finite skipped).\n", o.in_path.c_str (), cloud.size (),

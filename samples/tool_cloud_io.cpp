@@ -174,7 +174,7 @@ checkCoordinateRange (const std::string& path, const pcl::PointCloud<pcl::PointX
 
 bool
 loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::size_t& non_finite,
-           pcl::PCLPointCloud2* blob_out)
+           pcl::PCLPointCloud2* blob_out, std::vector<std::uint32_t>* pixels_out)
 {
   non_finite = 0;
   cloud.clear ();
@@ -219,6 +219,13 @@ loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::
   if (blob_out)
     *blob_out = std::move (blob); // cloud holds the coordinates now: blob is not read again here
   const std::size_t before = cloud.size ();
+  if (pixels_out)
+  {
+    pixels_out->clear ();
+    for (std::size_t i = 0; i < cloud.size (); ++i)
+      if (pcl::isFinite (cloud[i]))
+        pixels_out->push_back (static_cast<std::uint32_t> (i));
+  }
   cloud.erase (
     std::remove_if (cloud.begin (), cloud.end (), [] (const pcl::PointXYZ& p) { return !pcl::isFinite (p); }),
     cloud.end ());

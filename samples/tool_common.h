@@ -70,9 +70,11 @@ bool hasPcdDataLine (const std::string& path);
 /** \brief Load a PCD or PLY file's xyz into \a cloud and drop non-finite points.
  * Prints one clear error and returns false on a missing, unreadable or empty file.
  * \param[out] non_finite number of NaN/Inf points dropped
- * \param[out] blob_out when given, the file's fields as read (e.g. for its colour, attribute_fields.h) */
+ * \param[out] blob_out when given, the file's fields as read (e.g. for its colour, attribute_fields.h)
+ * \param[out] pixels_out when given, each kept point's index in the file (its pixel, row-major, in an
+ * organized cloud: blob_out's width and height) */
 bool loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::size_t& non_finite,
-                pcl::PCLPointCloud2* blob_out = nullptr);
+                pcl::PCLPointCloud2* blob_out = nullptr, std::vector<std::uint32_t>* pixels_out = nullptr);
 
 /** \brief \a path is a regular, readable file (not a directory, device, FIFO or socket, which would
  * make a reader fail, read forever or block); prints one error and returns false otherwise.

@@ -79,6 +79,11 @@ pcl_ppss_add_test(test_tiles
 pcl_ppss_add_test(test_container_checks
   codec/test_container_checks.cpp
   test_main.cpp)
+pcl_ppss_add_test(test_depth_image
+  codec/test_depth_image.cpp
+  test_main.cpp
+  test_data.cpp)
+target_link_libraries(test_depth_image PRIVATE pcl_io)
 pcl_ppss_add_test(test_points_stream
   codec/test_points_stream.cpp
   test_main.cpp
@@ -90,6 +95,7 @@ pcl_ppss_add_test(test_ppss_codec
   codec/test_stream_versions.cpp
   codec/test_fit_normals.cpp
   codec/test_local_schedule.cpp
+  codec/test_base_scale_search.cpp
   codec/test_far_parts.cpp
   codec/test_pcl_codec_interface.cpp
   test_main.cpp

@@ -85,6 +85,10 @@ public:
   /** \brief The derived base width and rho_0 x \a scale; 0 (default): chosen by the encoder
    * (codec::EncoderOptions::base_scale). */
   void setBaseScale (double scale) { encoder_.base_scale = scale; }
+  /** \brief With setErrorTarget (Points): where each finite point of the clouds to encode lay on its
+   * sensor's image, for a cloud whose non-finite points were removed (codec::EncoderOptions::pixels);
+   * an organized cloud (height > 1) gives its own. Null (default): none. */
+  void setPixelGrid (std::shared_ptr<const codec::PixelGrid> pixels) { encoder_.pixels = std::move (pixels); }
   double getBaseScale () const { return encoder_.base_scale; }
   /** \brief h_0; 0 (default): twice the decoded base set's spacing. */
   void setGaussianWidth (double h0) { encoder_.gaussian_width = h0; }

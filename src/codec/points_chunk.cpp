@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/codec/depth_image_coder.h>
 #include <pcl_ppss/codec/detail/byte_io.h>
 #include <pcl_ppss/codec/detail/points_chunk.h>
 #include <pcl_ppss/codec/detail/stream_format.h>
@@ -36,14 +37,20 @@ parsePointsPayload (const std::uint8_t* payload, std::size_t size, const StreamH
   if (!r.u8 (p.flags) || !r.f64 (p.step) || !r.u8 (p.depth) || !r.varint (p.cells) || !r.varint (p.points) ||
       !r.varint (p.off_surface))
     return "the points chunk is shorter than its fields";
-  if ((p.flags & ~points_counts_flag) != 0)
-    return "points chunk flags " + std::to_string (p.flags) + " (bit 0 only)";
+  if ((p.flags & ~(points_counts_flag | points_image_flag)) != 0 || p.flags == (points_counts_flag | points_image_flag))
+    return "points chunk flags " + std::to_string (p.flags) + " (bit 0 or bit 1)";
+  const bool image = (p.flags & points_image_flag) != 0;
   std::string error;
-  if (!pointsGridOf (header, p.step, grid, error))
+  if (!(std::isfinite (p.step) && p.step > 0.0))
+    return "points chunk: a grid step of " + std::to_string (p.step);
+  if (!image && !pointsGridOf (header, p.step, grid, error))
     return "points chunk: " + error;
   if (grid.depth != p.depth)
     return "points chunk: grid depth " + std::to_string (p.depth) + " where its step and the box give " +
            std::to_string (grid.depth);
+  if (image && p.cells != p.points)
+    return "points chunk: a depth image of " + std::to_string (p.points) + " points in " + std::to_string (p.cells) +
+           " cells";
   const std::uint64_t input = header.input_points;
   if (p.cells == 0 || p.cells > p.points || p.points > input || p.off_surface > input)
     return "points chunk: " + std::to_string (p.cells) + " cells and " + std::to_string (p.points) +
@@ -148,6 +155,38 @@ fitNormals (unsigned int threads, DecodedPoints& out)
       out.normals[i] = fitted[i];
 }
 
+/** \brief The positions of a parsed points chunk \a p: its depth image, or its octree on \a grid with
+ * \a hint's contexts. */
+bool
+decodePointPositions (const PointsPayload& p, const QuantizationGrid& grid, const StreamHeader& header,
+                      const SurfaceHint& hint, unsigned int threads, std::vector<Eigen::Vector3f>& positions,
+                      std::string& error)
+{
+  if ((p.flags & points_image_flag) != 0)
+  {
+    DepthImagePoints image;
+    if (!decodeDepthImage (p.coded, p.coded_size, p.points, image, error))
+      return false;
+    if (image.positions.size () != p.points)
+    {
+      error = "the depth image holds " + std::to_string (image.positions.size ()) + " points, the chunk " +
+              std::to_string (p.points);
+      return false;
+    }
+    positions = std::move (image.positions);
+    return true;
+  }
+  PointLayerOptions coder;
+  coder.code_counts = (p.flags & points_counts_flag) != 0;
+  coder.threads = threads;
+  coder.adaptation = header.adaptation ();
+  PointLayer layer;
+  if (!decodePointLayer (p.coded, p.coded_size, grid, p.cells, p.points, hint, coder, layer, error))
+    return false;
+  positions = pointLayerPositions (layer);
+  return true;
+}
+
 } // namespace
 
 SurfaceHint
@@ -168,6 +207,66 @@ pointsGridOf (const StreamHeader& header, double step, QuantizationGrid& grid, s
   return makeQuantizationGrid (header.box_min, header.box_max, step, grid, error);
 }
 
+namespace {
+
+/** \brief The octree chunk's payload of \a points on \a grid against \a reconstruction (its counts
+ * with keep_duplicates); \a count the points it decodes to, \a cells its occupied cells. */
+std::vector<std::uint8_t>
+octreePayload (const std::vector<Eigen::Vector3d>& points, const QuantizationGrid& grid,
+               const refine::Hierarchy& reconstruction, const StreamHeader& header, const EncoderOptions& options,
+               std::size_t off_surface, std::size_t& cells, std::size_t& count)
+{
+  const PointLayer layer = quantizePointLayer (points, grid);
+  PointLayerOptions coder;
+  coder.code_counts = options.keep_duplicates;
+  coder.threads = options.threads;
+  coder.adaptation = header.adaptation ();
+  const std::vector<std::uint8_t> coded = encodePointLayer (layer, surfaceHintOf (reconstruction), coder);
+  cells = layer.codes.size ();
+  count = options.keep_duplicates ? layer.pointCount () : layer.codes.size ();
+  std::vector<std::uint8_t> payload;
+  ByteWriter w (payload);
+  w.u8 (options.keep_duplicates ? points_counts_flag : 0);
+  w.f64 (grid.step);
+  w.u8 (static_cast<std::uint8_t> (grid.depth));
+  w.varint (cells);
+  w.varint (count);
+  w.varint (off_surface);
+  w.bytes (coded.data (), coded.size ());
+  return payload;
+}
+
+/** \brief The depth image's payload of \a points (R's finite points, in R's order, at the pixels of
+ * options.pixels) within step / 2 of each; empty where it does not apply or cannot hold that bound. */
+std::vector<std::uint8_t>
+imagePayload (const std::vector<Eigen::Vector3d>& points, const EncoderOptions& options, double step,
+              std::size_t off_surface)
+{
+  if (!options.pixels || options.keep_duplicates || options.point_step > 0.0 ||
+      options.pixels->pixels.size () != points.size ())
+    return {};
+  std::vector<Eigen::Vector3f> positions;
+  positions.reserve (points.size ());
+  for (const auto& p : points)
+    positions.push_back (p.cast<float> ());
+  std::vector<std::uint8_t> coded;
+  std::string why;
+  if (!encodeDepthImage (positions, *options.pixels, 0.5 * step, coded, why))
+    return {};
+  std::vector<std::uint8_t> payload;
+  ByteWriter w (payload);
+  w.u8 (points_image_flag);
+  w.f64 (step);
+  w.u8 (0);
+  w.varint (points.size ());
+  w.varint (points.size ());
+  w.varint (off_surface);
+  w.bytes (coded.data (), coded.size ());
+  return payload;
+}
+
+} // namespace
+
 bool
 appendPointsChunk (const pcl::PointCloud<pcl::PointXYZ>& reference, const refine::Hierarchy& reconstruction,
                    const StreamHeader& header, const EncoderOptions& options, double step, std::size_t off_surface,
@@ -184,28 +283,20 @@ appendPointsChunk (const pcl::PointCloud<pcl::PointXYZ>& reference, const refine
   for (const auto& p : reference)
     if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
       points.push_back (p.getVector3fMap ().cast<double> ());
-  const PointLayer layer = quantizePointLayer (points, grid);
-  const SurfaceHint hint = surfaceHintOf (reconstruction);
-  PointLayerOptions coder;
-  coder.code_counts = options.keep_duplicates;
-  coder.threads = options.threads;
-  coder.adaptation = header.adaptation ();
-  const std::vector<std::uint8_t> coded = encodePointLayer (layer, hint, coder);
-  const std::size_t count = options.keep_duplicates ? layer.pointCount () : layer.codes.size ();
-
-  std::vector<std::uint8_t> payload;
-  ByteWriter w (payload);
-  w.u8 (options.keep_duplicates ? points_counts_flag : 0);
-  w.f64 (grid.step);
-  w.u8 (static_cast<std::uint8_t> (grid.depth));
-  w.varint (layer.codes.size ());
-  w.varint (count);
-  w.varint (off_surface);
-  w.bytes (coded.data (), coded.size ());
+  std::size_t cells = 0, count = 0;
+  std::vector<std::uint8_t> payload =
+    octreePayload (points, grid, reconstruction, header, options, off_surface, cells, count);
+  std::vector<std::uint8_t> image = imagePayload (points, options, grid.step, off_surface);
+  statistics.points_image = !image.empty () && image.size () < payload.size ();
+  if (statistics.points_image)
+  {
+    payload.swap (image);
+    cells = count = points.size ();
+  }
   const std::size_t before = stream.size ();
   writeChunk (points_chunk_tag, payload, stream);
   statistics.points_bytes = stream.size () - before;
-  statistics.points_cells = layer.codes.size ();
+  statistics.points_cells = cells;
   statistics.points_count = count;
   statistics.point_step = grid.step;
   return true;
@@ -241,6 +332,7 @@ describePointsChunk (const std::uint8_t* data, std::size_t size, std::size_t pos
   statistics.points_count = p.points;
   statistics.off_surface_points = p.off_surface;
   statistics.point_step = p.step;
+  statistics.points_image = (p.flags & points_image_flag) != 0;
   return ReadStatus::Ok;
 }
 
@@ -275,17 +367,11 @@ readPointsChunk (const std::uint8_t* data, std::size_t size, std::size_t positio
   QuantizationGrid grid;
   parsePointsPayload (payload, payload_size, header, p, grid);
   const SurfaceHint hint = surfaceHintOf (surface);
-  PointLayerOptions coder;
-  coder.code_counts = (p.flags & points_counts_flag) != 0;
-  coder.threads = threads;
-  coder.adaptation = header.adaptation ();
-  PointLayer layer;
-  if (!decodePointLayer (p.coded, p.coded_size, grid, p.cells, p.points, hint, coder, layer, error))
+  if (!decodePointPositions (p, grid, header, hint, threads, points.positions, error))
   {
     error = "points chunk: " + error;
     return false;
   }
-  points.positions = pointLayerPositions (layer);
   transferNormals (hint, header, threads, points);
   fitNormals (threads, points);
   points.present = true;

@@ -384,3 +384,55 @@ TEST (PointsStream, TheBoundHoldsOnEveryBundledCloud)
     EXPECT_LE (worstMaxNormError (*finite, codec.getDecodedPoints ().positions, bound, stride), bound + slack) << name;
   }
 }
+
+TEST (PointsStream, AnOrganizedFrameIsCodedAsItsDepthImageWithinTheBound)
+{
+  PCL_PPSS_REQUIRE_DATA ();
+  // The Kinect frame is organized (640 x 480, NaN where no depth): its points are a depth image whose
+  // pixel rays a pinhole model reproduces to 8.7e-6 D. Decoded points come in the raster order of their
+  // pixels, which is the order of the frame's finite points, so each is checked against its own point.
+  const Cloud::Ptr frame = test::loadCloud<pcl::PointXYZ> ("kinect_table_scene.pcd");
+  ASSERT_GT (frame->height, 1u);
+  Cloud::Ptr finite (new Cloud);
+  for (const auto& p : *frame)
+    if (pcl::isFinite (p))
+      finite->push_back (p);
+  const double diagonal = diagonalOf (*finite);
+  for (const double e : {1e-4, 3e-6})
+  {
+    PPSSCodec<pcl::PointXYZ> codec;
+    codec.setErrorBound (e);
+    codec.setErrorTarget (codec::ErrorBound::Points);
+    std::vector<std::uint8_t> stream;
+    ASSERT_TRUE (codec.encode (*frame, stream)) << codec.getErrorMessage ();
+    const codec::CodecStatistics coded = codec.getStatistics ();
+    // Below the pinhole model's residual the octree holds the bound instead.
+    EXPECT_EQ (coded.points_image, e > 1e-5) << e;
+    Cloud decoded;
+    ASSERT_TRUE (codec.decode (stream.data (), stream.size (), decoded)) << codec.getErrorMessage ();
+    EXPECT_EQ (codec.getStatistics ().points_image, coded.points_image);
+    const std::vector<Eigen::Vector3f>& points = codec.getDecodedPoints ().positions;
+    const double bound = e * diagonal, slack = 0.5 * 4.0 * std::numeric_limits<float>::epsilon ();
+    if (coded.points_image)
+    {
+      ASSERT_EQ (points.size (), finite->size ());
+      double worst = 0.0;
+      for (std::size_t i = 0; i < points.size (); ++i)
+        worst = std::max (worst, ((*finite)[i].getVector3fMap () - points[i]).cast<double> ().cwiseAbs ().maxCoeff ());
+      EXPECT_LE (worst, bound + slack);
+    }
+    else
+      EXPECT_LE (worstMaxNormError (*finite, points, bound, 11), bound + slack);
+    if (e > 1e-5)
+    {
+      // The same points without their pixels (an unorganized cloud) take the octree, at more bytes.
+      PPSSCodec<pcl::PointXYZ> plain;
+      plain.setErrorBound (e);
+      plain.setErrorTarget (codec::ErrorBound::Points);
+      std::vector<std::uint8_t> octree;
+      ASSERT_TRUE (plain.encode (*finite, octree)) << plain.getErrorMessage ();
+      EXPECT_FALSE (plain.getStatistics ().points_image);
+      EXPECT_LT (coded.points_bytes, plain.getStatistics ().points_bytes);
+    }
+  }
+}

@@ -12,6 +12,7 @@
  */
 #pragma once
 
+#include <pcl_ppss/codec/depth_image_coder.h>
 #include <pcl_ppss/codec/attribute_coder.h>
 #include <pcl_ppss/codec/displacement_coder.h>
 #include <pcl_ppss/codec/stream_header.h>
@@ -29,6 +30,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -127,6 +129,13 @@ constexpr double least_point_ratio = 0.95;
 constexpr double most_hole_share = 0.02;
 /** \brief At most this many finer base scales are tried, each 2^(-1/3) x the one before. */
 constexpr int max_base_scale_steps = 2;
+/** \brief A finer base scale is tried again only after a step that cut the shortfall (the point
+ * ratio's shortfall plus the hole share's excess) to at most this share of the one before: where a
+ * finer base set does not mend the shortfall (dense clusters R oversamples), one step shows it. */
+constexpr double least_retry_gain = 0.5;
+/** \brief No finer base scale is tried where the base grid (the base bound's e D) keeps fewer than this
+ * share of the sampled base points: the grid, not the sampler, limits the base set there. */
+constexpr double least_kept_base_share = 0.99;
 
 /** \brief Everything the encoder can be told; zeros derive a value (see each field). */
 struct EncoderOptions
@@ -147,7 +156,10 @@ struct EncoderOptions
    * while its reconstruction falls short of R (refine::measureCoverage: fewer than
    * least_point_ratio x R's points, or more than most_hole_share of R's points in a hole), encodes
    * again a third of an octave finer, at most max_base_scale_steps times (where the base set was too
-   * coarse for R's thin or noisy parts; progress then starts again from 0); else 1. A scale found short
+   * coarse for R's thin or noisy parts; progress then starts again from 0); else 1. The search stops
+   * early where a finer scale cannot pay: after a step that did not cut the shortfall to
+   * least_retry_gain of the one before (that step's encoding is kept), and where the base grid keeps
+   * fewer than least_kept_base_share of the sampled base points (that scale is kept). A scale found short
    * stops at its coverage measure: its attributes and stream are never coded, so the outputs are those
    * of one encoding at the scale chosen (bit for bit), but its base set and levels were built in full
    * (what the measure needs: neither is predicted from a partial encoding, docs/DESIGN.md 5.1). */
@@ -198,6 +210,11 @@ struct EncoderOptions
   /** \brief ErrorBound::Points: code how many of R's points share a grid cell (false: one decoded point
    * per occupied cell, duplicates merged, as MPEG's G-PCC does by default). */
   bool keep_duplicates = false;
+  /** \brief ErrorBound::Points: where R's points (in R's order) lay on their sensor's image, for an
+   * organized cloud (an RGB-D frame). With it, the points chunk codes them as a depth image wherever that
+   * holds the bound and is smaller than the octree (docs/DESIGN.md 5.8); null: the octree alone. Used
+   * only with the derived point_step and without keep_duplicates. */
+  std::shared_ptr<const PixelGrid> pixels;
 };
 
 /** \brief Everything the decoder can be told. */
@@ -309,6 +326,8 @@ struct CodecStatistics
    * (mls::summarizeResiduals: farther from S_R than 3 x R's robust noise; vegetation, edges, outliers),
    * measured by every encoding with the local schedule, stored in the points chunk. */
   std::size_t points_bytes = 0, points_cells = 0, points_count = 0, off_surface_points = 0;
+  /** \brief The points chunk codes a depth image (PixelGrid), not the octree of its grid's cells. */
+  bool points_image = false;
   double point_step = 0.0;
   double seconds = 0.0;
 };

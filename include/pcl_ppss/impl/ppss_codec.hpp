@@ -33,14 +33,27 @@ pcl_ppss::PPSSCodec<PointT>::encode (const PointCloud& cloud, std::vector<std::u
   skipped_non_finite_ = 0;
   auto points = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
   points->reserve (cloud.size ());
-  for (const auto& p : cloud)
+  // An organized cloud (an RGB-D frame) keeps each finite point's pixel for the points chunk.
+  const bool organized = cloud.height > 1 && cloud.size () == std::size_t (cloud.width) * cloud.height;
+  auto pixels = pcl::make_shared<codec::PixelGrid> ();
+  for (std::size_t i = 0; i < cloud.size (); ++i)
   {
+    const auto& p = cloud[i];
     if (pcl::isFinite (p))
+    {
       points->push_back (pcl::PointXYZ (p.x, p.y, p.z));
+      pixels->pixels.push_back (static_cast<std::uint32_t> (i));
+    }
     else
       ++skipped_non_finite_;
   }
   codec::EncoderOptions options = encoder_;
+  if (organized && !options.pixels)
+  {
+    pixels->width = cloud.width;
+    pixels->height = cloud.height;
+    options.pixels = pixels;
+  }
   collectAttributes (cloud, options);
   attributes_ = codec::DecodedAttributes ();
   if (!codec::encodePointSet (points, options, stream, hierarchy_, attributes_, statistics_, error_))

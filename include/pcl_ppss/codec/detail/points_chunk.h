@@ -25,6 +25,9 @@ namespace detail {
 constexpr std::uint8_t points_chunk_tag = 'P';
 /** \brief Bit 0 of the chunk's flags: each cell's count of points is coded. */
 constexpr std::uint8_t points_counts_flag = 1;
+/** \brief Bit 1 of the chunk's flags: the points are a depth image (codec/depth_image_coder.h), not the
+ * octree of the grid's cells. */
+constexpr std::uint8_t points_image_flag = 2;
 
 /** \brief The surface the points' contexts see: every point of \a surface (absolute coordinates, as
  * decoded) with its normal. Encoder and decoder build it from the same hierarchy, bit for bit. */

@@ -1,0 +1,435 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// A depth image's points (docs/FORMAT.md, "Depth image"; docs/DESIGN.md 5.8).
+#include <pcl_ppss/codec/depth_image_coder.h>
+#include <pcl_ppss/codec/detail/byte_io.h>
+#include <pcl_ppss/codec/detail/range_coder.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+
+namespace pcl_ppss {
+namespace codec {
+
+namespace {
+
+using detail::AdaptiveBit;
+using detail::BitTreeModel;
+using detail::ModelAdaptation;
+
+/** \brief Images of more pixels are refused (a 16K x 16K sensor). */
+constexpr std::uint64_t most_pixels = std::uint64_t{1} << 28;
+/** \brief The contexts of a residual: 8 classes of the neighbours' activity, one for a pixel with only
+ * some of its three causal neighbours, one for a pixel with none (predicted from the last one coded). */
+constexpr int residual_contexts = 10;
+constexpr int magnitude_bits = 5; ///< bit lengths 1..31 of |residual|
+
+std::uint32_t
+floatBits (float v)
+{
+  std::uint32_t b = 0;
+  std::memcpy (&b, &v, sizeof b);
+  return b;
+}
+
+float
+bitsFloat (std::uint32_t b)
+{
+  float v = 0.0f;
+  std::memcpy (&v, &b, sizeof v);
+  return v;
+}
+
+/** \brief The depths that occur, merged: runs of consecutive sorted depths within 2 \a half_width of
+ * the run's first, each represented by its midpoint (as float). \a depths sorted, distinct, > 0. */
+std::vector<float>
+mergedLevels (const std::vector<float>& depths, double half_width)
+{
+  std::vector<float> levels;
+  for (std::size_t i = 0; i < depths.size ();)
+  {
+    std::size_t j = i;
+    while (j + 1 < depths.size () && double (depths[j + 1]) - double (depths[i]) <= 2.0 * half_width)
+      ++j;
+    levels.push_back (i == j ? depths[i] : static_cast<float> (0.5 * (double (depths[i]) + double (depths[j]))));
+    i = j + 1;
+  }
+  levels.erase (std::unique (levels.begin (), levels.end ()), levels.end ());
+  return levels;
+}
+
+/** \brief The index of the level nearest to \a z (levels sorted ascending). */
+std::int32_t
+nearestLevel (const std::vector<float>& levels, float z)
+{
+  const auto it = std::lower_bound (levels.begin (), levels.end (), z);
+  std::size_t i = static_cast<std::size_t> (it - levels.begin ());
+  if (i == levels.size () || (i > 0 && double (z) - double (levels[i - 1]) <= double (levels[i]) - double (z)))
+    --i;
+  return static_cast<std::int32_t> (i);
+}
+
+/** \brief The adaptive models of one image, fresh at its start on both sides. */
+struct ImageModels
+{
+  std::array<AdaptiveBit, 16> valid;
+  std::array<AdaptiveBit, residual_contexts> zero, sign;
+  std::vector<BitTreeModel> magnitude;
+  std::array<AdaptiveBit, 32> top;
+  ImageModels ()
+    : valid (detail::adaptiveBits<16> (ModelAdaptation::WarmUp)),
+      zero (detail::adaptiveBits<residual_contexts> (ModelAdaptation::WarmUp)),
+      sign (detail::adaptiveBits<residual_contexts> (ModelAdaptation::WarmUp)),
+      magnitude (residual_contexts, BitTreeModel (magnitude_bits, ModelAdaptation::WarmUp)),
+      top (detail::adaptiveBits<32> (ModelAdaptation::WarmUp))
+  {}
+};
+
+/** \brief What the coder knows at a pixel from the pixels before it (row-major): the validity
+ * context, the predicted index and the residual's context. */
+struct PixelContext
+{
+  int valid = 0;
+  std::int64_t prediction = 0;
+  int residual = 0;
+};
+
+/** \brief The activity class of a gradient sum: 0, 1, 2, 3-4, 5-8, 9-16, 17-32, more. */
+int
+activityClass (std::int64_t g)
+{
+  int c = 0;
+  for (std::int64_t edge = 0; c < 7 && g > edge; edge = edge == 0 ? 1 : 2 * edge)
+    ++c;
+  return c;
+}
+
+/** \brief The context of pixel (u, v) of \a index (-1: no point), \a last the index coded last. The
+ * prediction is the median edge detector of the left, upper and upper-left indices where all three
+ * exist, else the first of left, upper, upper-left, upper-right that does, else \a last. */
+PixelContext
+contextAt (const std::vector<std::int32_t>& index, std::uint32_t width, std::uint32_t u, std::uint32_t v,
+           std::int64_t last)
+{
+  const std::size_t at = std::size_t (v) * width + u;
+  const std::int64_t a = u > 0 ? index[at - 1] : -1, b = v > 0 ? index[at - width] : -1;
+  const std::int64_t c = u > 0 && v > 0 ? index[at - width - 1] : -1;
+  const std::int64_t d = v > 0 && u + 1 < width ? index[at - width + 1] : -1;
+  PixelContext p;
+  p.valid = (a >= 0 ? 1 : 0) | (b >= 0 ? 2 : 0) | (c >= 0 ? 4 : 0) | (d >= 0 ? 8 : 0);
+  if (a >= 0 && b >= 0 && c >= 0)
+  {
+    const std::int64_t hi = std::max (a, b), lo = std::min (a, b);
+    p.prediction = c >= hi ? lo : (c <= lo ? hi : a + b - c);
+    p.residual = activityClass (std::abs (a - c) + std::abs (b - c));
+    return p;
+  }
+  p.residual = residual_contexts - 2;
+  for (const std::int64_t n : {a, b, c, d})
+    if (n >= 0)
+    {
+      p.prediction = n;
+      return p;
+    }
+  p.prediction = last;
+  p.residual = residual_contexts - 1;
+  return p;
+}
+
+void
+encodeResidual (detail::RangeEncoder& coder, ImageModels& m, int context, std::int64_t r)
+{
+  coder.encode (m.zero[std::size_t (context)], r != 0);
+  if (r == 0)
+    return;
+  coder.encode (m.sign[std::size_t (context)], r < 0);
+  const std::uint64_t magnitude = static_cast<std::uint64_t> (r < 0 ? -r : r);
+  unsigned int length = 0;
+  while ((magnitude >> length) > 1)
+    ++length; // magnitude in [2^length, 2^(length + 1))
+  m.magnitude[std::size_t (context)].encode (coder, length);
+  if (length == 0)
+    return;
+  coder.encode (m.top[length], ((magnitude >> (length - 1)) & 1u) != 0);
+  if (length > 1)
+  {
+    const unsigned int low = length - 1, high = low > 16 ? low - 16 : 0;
+    const std::uint64_t rest = magnitude & ((std::uint64_t{1} << low) - 1);
+    if (high > 0)
+      coder.encodeRaw (static_cast<std::uint32_t> (rest >> 16), high);
+    coder.encodeRaw (static_cast<std::uint32_t> (rest & ((std::uint64_t{1} << (low - high)) - 1)), low - high);
+  }
+}
+
+bool
+decodeResidual (detail::RangeDecoder& coder, ImageModels& m, int context, std::int64_t& r)
+{
+  r = 0;
+  if (!coder.decode (m.zero[std::size_t (context)]))
+    return true;
+  const bool negative = coder.decode (m.sign[std::size_t (context)]);
+  const std::uint32_t length = m.magnitude[std::size_t (context)].decode (coder);
+  if (length > 30)
+    return false; // beyond any image's levels
+  std::uint64_t magnitude = std::uint64_t{1} << length;
+  if (length > 0)
+  {
+    magnitude |= std::uint64_t{coder.decode (m.top[length])} << (length - 1);
+    const unsigned int low = length - 1, high = low > 16 ? low - 16 : 0;
+    if (high > 0)
+      magnitude |= std::uint64_t{coder.decodeRaw (high)} << 16;
+    if (low > 0)
+      magnitude |= coder.decodeRaw (low - high);
+  }
+  r = negative ? -static_cast<std::int64_t> (magnitude) : static_cast<std::int64_t> (magnitude);
+  return true;
+}
+
+/** \brief The header of the coded image: size, model, levels (the first one's float bits, then each
+ * next one's increase in float bits, varints). */
+void
+writeImageHeader (const PixelGrid& grid, const PinholeModel& model, const std::vector<float>& levels,
+                  std::size_t points, detail::ByteWriter& w)
+{
+  w.u32 (grid.width);
+  w.u32 (grid.height);
+  w.f64 (model.fx);
+  w.f64 (model.fy);
+  w.f64 (model.cx);
+  w.f64 (model.cy);
+  w.varint (points);
+  w.varint (levels.size ());
+  w.u32 (floatBits (levels.front ()));
+  for (std::size_t i = 1; i < levels.size (); ++i)
+    w.varint (floatBits (levels[i]) - floatBits (levels[i - 1]));
+}
+
+/** \brief The index image of \a points: each pixel's nearest level, -1 where no point is. */
+std::vector<std::int32_t>
+indexImage (const std::vector<Eigen::Vector3f>& points, const PixelGrid& grid, const std::vector<float>& levels)
+{
+  std::vector<std::int32_t> index (std::size_t (grid.width) * grid.height, -1);
+  for (std::size_t i = 0; i < points.size (); ++i)
+    index[grid.pixels[i]] = nearestLevel (levels, points[i].z ());
+  return index;
+}
+
+/** \brief Every point within \a bound of its decoded position (max norm). */
+bool
+withinBound (const std::vector<Eigen::Vector3f>& points, const PixelGrid& grid, const PinholeModel& model,
+             const std::vector<float>& levels, const std::vector<std::int32_t>& index, double bound)
+{
+  for (std::size_t i = 0; i < points.size (); ++i)
+  {
+    const std::uint32_t pixel = grid.pixels[i];
+    const Eigen::Vector3f q =
+      pinholePoint (model, pixel % grid.width, pixel / grid.width, levels[std::size_t (index[pixel])]);
+    if (!((q - points[i]).cast<double> ().cwiseAbs ().maxCoeff () <= bound))
+      return false;
+  }
+  return true;
+}
+
+/** \brief The range-coded pixels of \a index. */
+std::vector<std::uint8_t>
+codePixels (const std::vector<std::int32_t>& index, std::uint32_t width, std::uint32_t height)
+{
+  std::vector<std::uint8_t> out;
+  detail::RangeEncoder coder (out);
+  ImageModels models;
+  std::int64_t last = 0;
+  for (std::uint32_t v = 0; v < height; ++v)
+    for (std::uint32_t u = 0; u < width; ++u)
+    {
+      const PixelContext p = contextAt (index, width, u, v, last);
+      const std::int32_t value = index[std::size_t (v) * width + u];
+      coder.encode (models.valid[std::size_t (p.valid)], value >= 0);
+      if (value < 0)
+        continue;
+      encodeResidual (coder, models, p.residual, value - p.prediction);
+      last = value;
+    }
+  coder.finish ();
+  return out;
+}
+
+} // namespace
+
+bool
+fitPinhole (const std::vector<Eigen::Vector3f>& points, const PixelGrid& grid, PinholeModel& model, double& residual)
+{
+  const std::uint64_t pixels = std::uint64_t{grid.width} * grid.height;
+  if (points.size () < 16 || grid.pixels.size () != points.size () || pixels == 0 || pixels > most_pixels)
+    return false;
+  std::vector<bool> used (pixels, false);
+  // Sums of the two regressions x / z = u / fx - cx / fx and y / z = v / fy - cy / fy, in the points' order.
+  double n = 0, su = 0, suu = 0, sx = 0, sux = 0, sv = 0, svv = 0, sy = 0, svy = 0;
+  for (std::size_t i = 0; i < points.size (); ++i)
+  {
+    const std::uint32_t pixel = grid.pixels[i];
+    if (pixel >= pixels || used[pixel] || !(points[i].z () > 0.0f))
+      return false;
+    used[pixel] = true;
+    const double u = pixel % grid.width, v = pixel / grid.width;
+    const double x = double (points[i].x ()) / points[i].z (), y = double (points[i].y ()) / points[i].z ();
+    n += 1.0;
+    su += u, suu += u * u, sx += x, sux += u * x;
+    sv += v, svv += v * v, sy += y, svy += v * y;
+  }
+  const double du = n * suu - su * su, dv = n * svv - sv * sv;
+  if (!(du > 0.0) || !(dv > 0.0))
+    return false;
+  const double ax = (n * sux - su * sx) / du, bx = (sx - ax * su) / n;
+  const double ay = (n * svy - sv * sy) / dv, by = (sy - ay * sv) / n;
+  if (!(std::abs (ax) > 0.0) || !(std::abs (ay) > 0.0))
+    return false;
+  model.fx = 1.0 / ax, model.cx = -bx / ax, model.fy = 1.0 / ay, model.cy = -by / ay;
+  if (!(std::isfinite (model.fx) && std::isfinite (model.fy) && std::isfinite (model.cx) && std::isfinite (model.cy)))
+    return false;
+  residual = 0.0;
+  for (std::size_t i = 0; i < points.size (); ++i)
+  {
+    const std::uint32_t pixel = grid.pixels[i];
+    const Eigen::Vector3f q = pinholePoint (model, pixel % grid.width, pixel / grid.width, points[i].z ());
+    residual = std::max (residual, (q - points[i]).cast<double> ().cwiseAbs ().maxCoeff ());
+  }
+  return std::isfinite (residual);
+}
+
+Eigen::Vector3f
+pinholePoint (const PinholeModel& model, std::uint32_t u, std::uint32_t v, float z)
+{
+  const double depth = z;
+  return Eigen::Vector3f (static_cast<float> ((double (u) - model.cx) * depth / model.fx),
+                          static_cast<float> ((double (v) - model.cy) * depth / model.fy), z);
+}
+
+bool
+encodeDepthImage (const std::vector<Eigen::Vector3f>& points, const PixelGrid& grid, double bound,
+                  std::vector<std::uint8_t>& out, std::string& why)
+{
+  out.clear ();
+  PinholeModel model;
+  double residual = 0.0;
+  if (!fitPinhole (points, grid, model, residual))
+  {
+    why = "the points fit no pinhole model at their pixels";
+    return false;
+  }
+  // x and y move by at most |u - cx| / fx (|v - cy| / fy) times a depth's move: the widest ray's slope.
+  const double slope = std::max (std::max (std::abs (model.cx), std::abs (grid.width - 1.0 - model.cx)) / model.fx,
+                                 std::max (std::abs (model.cy), std::abs (grid.height - 1.0 - model.cy)) / model.fy);
+  const double half_width = std::min (bound, (bound - residual) / std::max (slope, 1e-12));
+  if (!(residual <= bound) || !(half_width >= 0.0))
+  {
+    why = "the pinhole model's residual exceeds the bound";
+    return false;
+  }
+  std::vector<float> depths;
+  depths.reserve (points.size ());
+  for (const auto& p : points)
+    depths.push_back (p.z ());
+  std::sort (depths.begin (), depths.end ());
+  depths.erase (std::unique (depths.begin (), depths.end ()), depths.end ());
+  const std::vector<float> levels = mergedLevels (depths, 0.999 * half_width);
+  const std::vector<std::int32_t> index = indexImage (points, grid, levels);
+  if (!withinBound (points, grid, model, levels, index, bound))
+  {
+    why = "a decoded point would leave the bound";
+    return false;
+  }
+  detail::ByteWriter w (out);
+  writeImageHeader (grid, model, levels, points.size (), w);
+  const std::vector<std::uint8_t> coded = codePixels (index, grid.width, grid.height);
+  w.bytes (coded.data (), coded.size ());
+  return true;
+}
+
+namespace {
+
+/** \brief The image header (writeImageHeader) read back and checked; empty when it holds, else why not. */
+std::string
+readImageHeader (detail::ByteReader& r, std::size_t max_points, PixelGrid& grid, PinholeModel& model,
+                 std::uint64_t& points, std::vector<float>& levels)
+{
+  std::uint64_t count = 0;
+  std::uint32_t first = 0;
+  if (!r.u32 (grid.width) || !r.u32 (grid.height) || !r.f64 (model.fx) || !r.f64 (model.fy) || !r.f64 (model.cx) ||
+      !r.f64 (model.cy) || !r.varint (points) || !r.varint (count) || !r.u32 (first))
+    return "the depth image is shorter than its header";
+  const std::uint64_t pixels = std::uint64_t{grid.width} * grid.height;
+  if (pixels == 0 || pixels > most_pixels)
+    return "a depth image of " + std::to_string (grid.width) + " x " + std::to_string (grid.height) + " pixels";
+  if (!(std::isfinite (model.fx) && std::isfinite (model.fy) && std::isfinite (model.cx) && std::isfinite (model.cy) &&
+        model.fx != 0.0 && model.fy != 0.0))
+    return "the depth image's pinhole model is not finite";
+  if (points == 0 || points > pixels || points > max_points)
+    return "the depth image announces " + std::to_string (points) + " points";
+  if (count == 0 || count > points)
+    return "the depth image announces " + std::to_string (count) + " depths for " + std::to_string (points) + " points";
+  levels.assign (1, bitsFloat (first));
+  for (std::uint64_t i = 1; i < count; ++i)
+  {
+    std::uint64_t step = 0;
+    if (!r.varint (step) || step == 0 || step > 0xFFFFFFFFull - floatBits (levels.back ()))
+      return "the depth image's depth table is corrupt";
+    levels.push_back (bitsFloat (static_cast<std::uint32_t> (floatBits (levels.back ()) + step)));
+  }
+  for (const float z : {levels.front (), levels.back ()})
+    if (!(std::isfinite (z) && z > 0.0f))
+      return "the depth image's depths are not finite and > 0";
+  return {};
+}
+
+} // namespace
+
+bool
+decodeDepthImage (const std::uint8_t* data, std::size_t size, std::size_t max_points, DepthImagePoints& out,
+                  std::string& error)
+{
+  out = DepthImagePoints ();
+  detail::ByteReader r (data, size);
+  PixelGrid grid;
+  PinholeModel model;
+  std::uint64_t points = 0;
+  std::vector<float> levels;
+  if (error = readImageHeader (r, max_points, grid, model, points, levels); !error.empty ())
+    return false;
+  detail::RangeDecoder coder (data + r.position (), r.remaining ());
+  std::vector<std::int32_t> index (std::size_t (grid.width) * grid.height, -1);
+  ImageModels models;
+  std::int64_t last = 0;
+  out.positions.reserve (points);
+  out.pixels.reserve (points);
+  for (std::uint32_t v = 0; v < grid.height; ++v)
+    for (std::uint32_t u = 0; u < grid.width; ++u)
+    {
+      const PixelContext p = contextAt (index, grid.width, u, v, last);
+      if (!coder.decode (models.valid[std::size_t (p.valid)]))
+        continue;
+      std::int64_t residual = 0;
+      const bool read = decodeResidual (coder, models, p.residual, residual);
+      const std::int64_t value = p.prediction + residual;
+      if (!read || value < 0 || value >= static_cast<std::int64_t> (levels.size ()) || out.pixels.size () == points ||
+          coder.overrun () > 8)
+      {
+        error = "the depth image's pixels are corrupt";
+        return false;
+      }
+      index[std::size_t (v) * grid.width + u] = static_cast<std::int32_t> (value);
+      last = value;
+      out.pixels.push_back (v * grid.width + u);
+      out.positions.push_back (pinholePoint (model, u, v, levels[std::size_t (value)]));
+    }
+  if (out.pixels.size () != points)
+  {
+    error = "the depth image holds " + std::to_string (out.pixels.size ()) + " points where it announces " +
+            std::to_string (points);
+    return false;
+  }
+  return true;
+}
+
+} // namespace codec
+} // namespace pcl_ppss
