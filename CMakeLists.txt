@@ -98,7 +98,8 @@ add_library(pcl_ppss
   src/codec/tiling.cpp
   src/codec/tile_container.cpp
   src/codec/container_reader.cpp
-  src/codec/container_index.cpp
+  src/codec/container_index_write.cpp
+  src/codec/container_index_read.cpp
   src/codec/container_checks.cpp
   src/codec/tile_binning.cpp
 )

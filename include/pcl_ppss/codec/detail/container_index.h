@@ -3,12 +3,15 @@
  * \file container_index.h
  * \brief The bytes between a tiled container's header and its streams (docs/FORMAT.md, "Tiled
  * container"): the directory and the tiles' entries of versions 2 and 3 (version 3: the same fields
- * as varints and binary32), written by writeContainer. Internal to the codec, not API: not installed.
+ * as varints and binary32), written for writeContainer (src/codec/container_index_write.cpp), read
+ * by readContainerIndex, readContainerDirectory and readTileEntry (container_index_read.cpp), their
+ * fields' ranges checked in container_checks.cpp. Internal to the codec, not API: not installed.
  */
 #pragma once
 
 #include <pcl_ppss/codec/tile_container.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -16,6 +19,17 @@
 namespace pcl_ppss {
 namespace codec {
 namespace detail {
+
+/** \brief Bytes of a version-2 entry without its levels (its CRC included) and of each of its levels. */
+constexpr std::size_t entry_bytes = 2 * 8 + 4 * 8 + 4;
+constexpr std::size_t level_entry_bytes = 3 * 8;
+
+/** \brief Bytes of a version-2 entry of \a levels levels. */
+inline std::uint64_t
+entryBytes (std::size_t levels)
+{
+  return entry_bytes + level_entry_bytes * levels;
+}
 
 /** \brief The directory and the entries of \a tiles in container \a version (2 or 3), their streams
  * starting right after them; \a directory_size is set to the directory's bytes (with its CRC). */
