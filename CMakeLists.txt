@@ -86,7 +86,9 @@ add_library(pcl_ppss
   src/codec/displacement_coder.cpp
   src/codec/displacement_predictor.cpp
   src/codec/attribute_coder.cpp
-  src/codec/stream_format.cpp
+  src/codec/stream_format_write.cpp
+  src/codec/stream_format_read.cpp
+  src/codec/stream_header_checks.cpp
   src/codec/stream_codec.cpp
   src/codec/stream_common.cpp
   src/codec/local_schedule.cpp

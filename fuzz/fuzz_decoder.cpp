@@ -77,7 +77,7 @@ storeU32 (std::uint8_t* p, std::uint32_t v)
 }
 
 /** \brief A copy of \a data with the 'PPSS' signature and every CRC-32 made right, read leniently along
- * the layout of src/codec/stream_format.cpp: header = magic, u16 version, u16 flags, u32 header size,
+ * the layout of src/codec/stream_format_write.cpp: header = magic, u16 version, u16 flags, u32 header size,
  * fields, and as its last 4 bytes the CRC-32 of the header bytes before them; then chunks of u8 tag,
  * u32 length, u32 CRC-32 of the payload, payload. Nothing else is changed: a header size that cannot
  * hold its CRC stops the patching, a chunk that runs past the end is left cut (and unpatched). */

@@ -4,6 +4,8 @@
  * \brief The .ppss stream (docs/FORMAT.md): a versioned header, the base-set chunk and one chunk per
  * level, each chunk with its byte length and CRC-32. Reading validates every field before anything
  * is allocated from it.
+ * Written in src/codec/stream_format_write.cpp, read in stream_format_read.cpp, the header's fields'
+ * ranges in stream_header_checks.cpp.
  * Internal to the codec, not API: not installed. The header's fields are public (codec/stream_header.h).
  */
 #pragma once
@@ -33,6 +35,11 @@ PCL_PPSS_EXPORT std::string checkHeaderFields (const StreamHeader& header);
 /** \brief Empty when \a region is a finite, non-empty box with a margin in [0, 64] rho, else why not
  * (the header's check, and the encoder's of EncoderOptions::refine_region). */
 PCL_PPSS_EXPORT std::string checkRefineRegion (const RefineRegion& region);
+
+/** \brief Bits of a version-6 header's layout byte: the final width follows; the schedule is rho_1, h_1
+ * halved at every later level (refine::halvingSchedule), so only they follow. */
+constexpr std::uint8_t final_width_field = 1;
+constexpr std::uint8_t halving_schedule_field = 2;
 
 /** \brief Appends the header (with its own CRC-32). */
 PCL_PPSS_EXPORT void writeHeader (const StreamHeader& header, std::vector<std::uint8_t>& out);
