@@ -44,6 +44,8 @@ add_library(pcl_ppss
   src/common/limits.cpp
   src/mls/local_frame.cpp
   src/mls/reference_plane.cpp
+  src/mls/reference_plane_energy.cpp
+  src/mls/reference_plane_start.cpp
   src/mls/fit_residuals.cpp
   src/mls/point_normals.cpp
   src/mls/local_polynomial.cpp
