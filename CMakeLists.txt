@@ -44,6 +44,8 @@ add_library(pcl_ppss
   src/common/limits.cpp
   src/mls/local_frame.cpp
   src/mls/reference_plane.cpp
+  src/mls/reference_plane_energy.cpp
+  src/mls/reference_plane_start.cpp
   src/mls/fit_residuals.cpp
   src/mls/point_normals.cpp
   src/mls/local_polynomial.cpp
@@ -87,7 +89,9 @@ add_library(pcl_ppss
   src/codec/displacement_coder.cpp
   src/codec/displacement_predictor.cpp
   src/codec/attribute_coder.cpp
-  src/codec/stream_format.cpp
+  src/codec/stream_format_write.cpp
+  src/codec/stream_format_read.cpp
+  src/codec/stream_header_checks.cpp
   src/codec/stream_codec.cpp
   src/codec/stream_common.cpp
   src/codec/local_schedule.cpp
@@ -99,7 +103,8 @@ add_library(pcl_ppss
   src/codec/tiling.cpp
   src/codec/tile_container.cpp
   src/codec/container_reader.cpp
-  src/codec/container_index.cpp
+  src/codec/container_index_write.cpp
+  src/codec/container_index_read.cpp
   src/codec/container_checks.cpp
   src/codec/tile_binning.cpp
 )
