@@ -24,6 +24,9 @@ constexpr std::uint64_t most_pixels = std::uint64_t{1} << 28;
  * some of its three causal neighbours, one for a pixel with none (predicted from the last one coded). */
 constexpr int residual_contexts = 10;
 constexpr int magnitude_bits = 5; ///< bit lengths 1..31 of |residual|
+/** \brief The widest lattice stride the encoder tries (a point off the lattice is left out where a
+ * lattice point covers it within the bound). */
+constexpr std::uint32_t most_stride = 4;
 
 std::uint32_t
 floatBits (float v)
@@ -73,12 +76,12 @@ nearestLevel (const std::vector<float>& levels, float z)
 /** \brief The adaptive models of one image, fresh at its start on both sides. */
 struct ImageModels
 {
-  std::array<AdaptiveBit, 16> valid;
+  std::array<AdaptiveBit, 32> valid; ///< by the four neighbours' validity, on or off the lattice
   std::array<AdaptiveBit, residual_contexts> zero, sign;
   std::vector<BitTreeModel> magnitude;
   std::array<AdaptiveBit, 32> top;
   ImageModels ()
-    : valid (detail::adaptiveBits<16> (ModelAdaptation::WarmUp)),
+    : valid (detail::adaptiveBits<32> (ModelAdaptation::WarmUp)),
       zero (detail::adaptiveBits<residual_contexts> (ModelAdaptation::WarmUp)),
       sign (detail::adaptiveBits<residual_contexts> (ModelAdaptation::WarmUp)),
       magnitude (residual_contexts, BitTreeModel (magnitude_bits, ModelAdaptation::WarmUp)),
@@ -105,19 +108,37 @@ activityClass (std::int64_t g)
   return c;
 }
 
-/** \brief The context of pixel (u, v) of \a index (-1: no point), \a last the index coded last. The
- * prediction is the median edge detector of the left, upper and upper-left indices where all three
- * exist, else the first of left, upper, upper-left, upper-right that does, else \a last. */
-PixelContext
-contextAt (const std::vector<std::int32_t>& index, std::uint32_t width, std::uint32_t u, std::uint32_t v,
-           std::int64_t last)
+/** \brief The index of the neighbour of (u, v) at offset (du, dv) (dv <= 0), else the one at k times
+ * that offset on the lattice of stride k; -1 where neither is in the image or has a point. */
+std::int64_t
+neighbourAt (const std::vector<std::int32_t>& index, std::uint32_t width, std::uint32_t u, std::uint32_t v, int du,
+             int dv, std::uint32_t k)
 {
-  const std::size_t at = std::size_t (v) * width + u;
-  const std::int64_t a = u > 0 ? index[at - 1] : -1, b = v > 0 ? index[at - width] : -1;
-  const std::int64_t c = u > 0 && v > 0 ? index[at - width - 1] : -1;
-  const std::int64_t d = v > 0 && u + 1 < width ? index[at - width + 1] : -1;
+  for (const std::int64_t step : {std::int64_t{1}, std::int64_t{k}})
+  {
+    const std::int64_t x = std::int64_t (u) + du * step, y = std::int64_t (v) + dv * step;
+    if (x >= 0 && x < std::int64_t (width) && y >= 0)
+      if (const std::int32_t n = index[std::size_t (y) * width + std::size_t (x)]; n >= 0)
+        return n;
+    if (k == 1)
+      break;
+  }
+  return -1;
+}
+
+/** \brief The context of pixel (u, v) of \a index (-1: no point) on the lattice of stride \a k, \a last
+ * the index coded last. a, b, c, d are the left, upper, upper-left and upper-right neighbours
+ * (neighbourAt). The prediction is their median edge detector where a, b and c exist, else the first
+ * of them that does, else \a last. */
+PixelContext
+contextAt (const std::vector<std::int32_t>& index, std::uint32_t width, std::uint32_t k, std::uint32_t u,
+           std::uint32_t v, std::int64_t last)
+{
+  const std::int64_t a = neighbourAt (index, width, u, v, -1, 0, k), b = neighbourAt (index, width, u, v, 0, -1, k);
+  const std::int64_t c = neighbourAt (index, width, u, v, -1, -1, k), d = neighbourAt (index, width, u, v, 1, -1, k);
   PixelContext p;
-  p.valid = (a >= 0 ? 1 : 0) | (b >= 0 ? 2 : 0) | (c >= 0 ? 4 : 0) | (d >= 0 ? 8 : 0);
+  const bool lattice = u % k == 0 && v % k == 0;
+  p.valid = (a >= 0 ? 1 : 0) | (b >= 0 ? 2 : 0) | (c >= 0 ? 4 : 0) | (d >= 0 ? 8 : 0) | (lattice ? 0 : 16);
   if (a >= 0 && b >= 0 && c >= 0)
   {
     const std::int64_t hi = std::max (a, b), lo = std::min (a, b);
@@ -190,10 +211,11 @@ decodeResidual (detail::RangeDecoder& coder, ImageModels& m, int context, std::i
  * next one's increase in float bits, varints). */
 void
 writeImageHeader (const PixelGrid& grid, const PinholeModel& model, const std::vector<float>& levels,
-                  std::size_t points, detail::ByteWriter& w)
+                  std::size_t points, std::uint32_t stride, detail::ByteWriter& w)
 {
   w.u32 (grid.width);
   w.u32 (grid.height);
+  w.u8 (static_cast<std::uint8_t> (stride));
   w.f64 (model.fx);
   w.f64 (model.fy);
   w.f64 (model.cx);
@@ -231,9 +253,9 @@ withinBound (const std::vector<Eigen::Vector3f>& points, const PixelGrid& grid, 
   return true;
 }
 
-/** \brief The range-coded pixels of \a index. */
+/** \brief The range-coded pixels of \a index on the lattice of stride \a k. */
 std::vector<std::uint8_t>
-codePixels (const std::vector<std::int32_t>& index, std::uint32_t width, std::uint32_t height)
+codePixels (const std::vector<std::int32_t>& index, std::uint32_t width, std::uint32_t height, std::uint32_t k)
 {
   std::vector<std::uint8_t> out;
   detail::RangeEncoder coder (out);
@@ -242,7 +264,7 @@ codePixels (const std::vector<std::int32_t>& index, std::uint32_t width, std::ui
   for (std::uint32_t v = 0; v < height; ++v)
     for (std::uint32_t u = 0; u < width; ++u)
     {
-      const PixelContext p = contextAt (index, width, u, v, last);
+      const PixelContext p = contextAt (index, width, k, u, v, last);
       const std::int32_t value = index[std::size_t (v) * width + u];
       coder.encode (models.valid[std::size_t (p.valid)], value >= 0);
       if (value < 0)
@@ -252,6 +274,45 @@ codePixels (const std::vector<std::int32_t>& index, std::uint32_t width, std::ui
     }
   coder.finish ();
   return out;
+}
+
+/** \brief \a index with the points off the lattice of stride \a k left out where a point on it, at a
+ * corner of their lattice cell, decodes within \a bound of them (max norm); \a kept counts the rest. */
+std::vector<std::int32_t>
+thinnedIndex (const std::vector<std::int32_t>& index, const std::vector<Eigen::Vector3f>& points, const PixelGrid& grid,
+              const PinholeModel& model, const std::vector<float>& levels, std::uint32_t k, double bound,
+              std::size_t& kept)
+{
+  std::vector<std::int32_t> thinned = index;
+  kept = points.size ();
+  if (k == 1)
+    return thinned;
+  const auto decoded = [&] (std::uint32_t u, std::uint32_t v, Eigen::Vector3f& q) {
+    if (u >= grid.width || v >= grid.height)
+      return false;
+    const std::int32_t i = index[std::size_t (v) * grid.width + u];
+    if (i >= 0)
+      q = pinholePoint (model, u, v, levels[std::size_t (i)]);
+    return i >= 0;
+  };
+  for (std::size_t i = 0; i < points.size (); ++i)
+  {
+    const std::uint32_t pixel = grid.pixels[i], u = pixel % grid.width, v = pixel / grid.width;
+    if (u % k == 0 && v % k == 0)
+      continue;
+    const std::uint32_t u0 = u - u % k, v0 = v - v % k;
+    for (const auto& corner : {std::array<std::uint32_t, 2>{u0, v0}, {u0 + k, v0}, {u0, v0 + k}, {u0 + k, v0 + k}})
+    {
+      Eigen::Vector3f q;
+      if (decoded (corner[0], corner[1], q) && (q - points[i]).cast<double> ().cwiseAbs ().maxCoeff () <= bound)
+      {
+        thinned[pixel] = -1;
+        --kept;
+        break;
+      }
+    }
+  }
+  return thinned;
 }
 
 } // namespace
@@ -307,9 +368,10 @@ pinholePoint (const PinholeModel& model, std::uint32_t u, std::uint32_t v, float
 
 bool
 encodeDepthImage (const std::vector<Eigen::Vector3f>& points, const PixelGrid& grid, double bound,
-                  std::vector<std::uint8_t>& out, std::string& why)
+                  std::vector<std::uint8_t>& out, std::size_t& decoded, std::string& why)
 {
   out.clear ();
+  decoded = 0;
   PinholeModel model;
   double residual = 0.0;
   if (!fitPinhole (points, grid, model, residual))
@@ -339,10 +401,26 @@ encodeDepthImage (const std::vector<Eigen::Vector3f>& points, const PixelGrid& g
     why = "a decoded point would leave the bound";
     return false;
   }
+  // The lattice stride that codes fewest bytes: every point on it, and off it those no lattice point covers.
+  std::vector<std::uint8_t> best;
+  std::size_t best_points = 0;
+  std::uint32_t best_stride = 1;
+  for (std::uint32_t k = 1; k <= most_stride; ++k)
+  {
+    std::size_t kept = 0;
+    const std::vector<std::int32_t> thinned = thinnedIndex (index, points, grid, model, levels, k, bound, kept);
+    std::vector<std::uint8_t> coded = codePixels (thinned, grid.width, grid.height, k);
+    if (k == 1 || coded.size () < best.size ())
+    {
+      best.swap (coded);
+      best_points = kept;
+      best_stride = k;
+    }
+  }
   detail::ByteWriter w (out);
-  writeImageHeader (grid, model, levels, points.size (), w);
-  const std::vector<std::uint8_t> coded = codePixels (index, grid.width, grid.height);
-  w.bytes (coded.data (), coded.size ());
+  writeImageHeader (grid, model, levels, best_points, best_stride, w);
+  w.bytes (best.data (), best.size ());
+  decoded = best_points;
   return true;
 }
 
@@ -350,14 +428,18 @@ namespace {
 
 /** \brief The image header (writeImageHeader) read back and checked; empty when it holds, else why not. */
 std::string
-readImageHeader (detail::ByteReader& r, std::size_t max_points, PixelGrid& grid, PinholeModel& model,
-                 std::uint64_t& points, std::vector<float>& levels)
+readImageHeader (detail::ByteReader& r, std::size_t max_points, PixelGrid& grid, std::uint32_t& stride,
+                 PinholeModel& model, std::uint64_t& points, std::vector<float>& levels)
 {
   std::uint64_t count = 0;
   std::uint32_t first = 0;
-  if (!r.u32 (grid.width) || !r.u32 (grid.height) || !r.f64 (model.fx) || !r.f64 (model.fy) || !r.f64 (model.cx) ||
-      !r.f64 (model.cy) || !r.varint (points) || !r.varint (count) || !r.u32 (first))
+  std::uint8_t k = 0;
+  if (!r.u32 (grid.width) || !r.u32 (grid.height) || !r.u8 (k) || !r.f64 (model.fx) || !r.f64 (model.fy) ||
+      !r.f64 (model.cx) || !r.f64 (model.cy) || !r.varint (points) || !r.varint (count) || !r.u32 (first))
     return "the depth image is shorter than its header";
+  stride = k;
+  if (k < 1 || k > most_stride)
+    return "a depth image's lattice stride of " + std::to_string (k);
   const std::uint64_t pixels = std::uint64_t{grid.width} * grid.height;
   if (pixels == 0 || pixels > most_pixels)
     return "a depth image of " + std::to_string (grid.width) + " x " + std::to_string (grid.height) + " pixels";
@@ -391,10 +473,11 @@ decodeDepthImage (const std::uint8_t* data, std::size_t size, std::size_t max_po
   out = DepthImagePoints ();
   detail::ByteReader r (data, size);
   PixelGrid grid;
+  std::uint32_t k = 1;
   PinholeModel model;
   std::uint64_t points = 0;
   std::vector<float> levels;
-  if (error = readImageHeader (r, max_points, grid, model, points, levels); !error.empty ())
+  if (error = readImageHeader (r, max_points, grid, k, model, points, levels); !error.empty ())
     return false;
   detail::RangeDecoder coder (data + r.position (), r.remaining ());
   std::vector<std::int32_t> index (std::size_t (grid.width) * grid.height, -1);
@@ -405,7 +488,7 @@ decodeDepthImage (const std::uint8_t* data, std::size_t size, std::size_t max_po
   for (std::uint32_t v = 0; v < grid.height; ++v)
     for (std::uint32_t u = 0; u < grid.width; ++u)
     {
-      const PixelContext p = contextAt (index, grid.width, u, v, last);
+      const PixelContext p = contextAt (index, grid.width, k, u, v, last);
       if (!coder.decode (models.valid[std::size_t (p.valid)]))
         continue;
       std::int64_t residual = 0;

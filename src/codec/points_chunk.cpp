@@ -237,10 +237,11 @@ octreePayload (const std::vector<Eigen::Vector3d>& points, const QuantizationGri
 }
 
 /** \brief The depth image's payload of \a points (R's finite points, in R's order, at the pixels of
- * options.pixels) within step / 2 of each; empty where it does not apply or cannot hold that bound. */
+ * options.pixels), each within step / 2 of a decoded point, and the \a decoded points; empty where it
+ * does not apply or cannot hold that bound. */
 std::vector<std::uint8_t>
 imagePayload (const std::vector<Eigen::Vector3d>& points, const EncoderOptions& options, double step,
-              std::size_t off_surface)
+              std::size_t off_surface, std::size_t& decoded)
 {
   if (!options.pixels || options.keep_duplicates || options.point_step > 0.0 ||
       options.pixels->pixels.size () != points.size ())
@@ -251,15 +252,15 @@ imagePayload (const std::vector<Eigen::Vector3d>& points, const EncoderOptions& 
     positions.push_back (p.cast<float> ());
   std::vector<std::uint8_t> coded;
   std::string why;
-  if (!encodeDepthImage (positions, *options.pixels, 0.5 * step, coded, why))
+  if (!encodeDepthImage (positions, *options.pixels, 0.5 * step, coded, decoded, why))
     return {};
   std::vector<std::uint8_t> payload;
   ByteWriter w (payload);
   w.u8 (points_image_flag);
   w.f64 (step);
   w.u8 (0);
-  w.varint (points.size ());
-  w.varint (points.size ());
+  w.varint (decoded);
+  w.varint (decoded);
   w.varint (off_surface);
   w.bytes (coded.data (), coded.size ());
   return payload;
@@ -286,12 +287,13 @@ appendPointsChunk (const pcl::PointCloud<pcl::PointXYZ>& reference, const refine
   std::size_t cells = 0, count = 0;
   std::vector<std::uint8_t> payload =
     octreePayload (points, grid, reconstruction, header, options, off_surface, cells, count);
-  std::vector<std::uint8_t> image = imagePayload (points, options, grid.step, off_surface);
+  std::size_t decoded = 0;
+  std::vector<std::uint8_t> image = imagePayload (points, options, grid.step, off_surface, decoded);
   statistics.points_image = !image.empty () && image.size () < payload.size ();
   if (statistics.points_image)
   {
     payload.swap (image);
-    cells = count = points.size ();
+    cells = count = decoded;
   }
   const std::size_t before = stream.size ();
   writeChunk (points_chunk_tag, payload, stream);

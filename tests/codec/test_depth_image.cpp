@@ -56,13 +56,46 @@ syntheticFrame (double quantum)
   return f;
 }
 
+/** The largest over the points of \a f of the max-norm distance to the nearest decoded point among
+ * those within 4 pixels of its own (the widest lattice stride). */
 double
 maxError (const Frame& f, const codec::DepthImagePoints& decoded)
 {
+  std::vector<int> at (std::size_t (f.grid.width) * f.grid.height, -1);
+  for (std::size_t i = 0; i < decoded.pixels.size (); ++i)
+    at[decoded.pixels[i]] = static_cast<int> (i);
   double worst = 0.0;
   for (std::size_t i = 0; i < f.points.size (); ++i)
-    worst = std::max (worst, (decoded.positions[i] - f.points[i]).cast<double> ().cwiseAbs ().maxCoeff ());
+  {
+    const int u = int (f.grid.pixels[i] % f.grid.width), v = int (f.grid.pixels[i] / f.grid.width);
+    double best = std::numeric_limits<double>::infinity ();
+    for (int y = std::max (0, v - 4); y <= std::min (int (f.grid.height) - 1, v + 4); ++y)
+      for (int x = std::max (0, u - 4); x <= std::min (int (f.grid.width) - 1, u + 4); ++x)
+        if (const int j = at[std::size_t (y) * f.grid.width + std::size_t (x)]; j >= 0)
+          best =
+            std::min (best, (decoded.positions[std::size_t (j)] - f.points[i]).cast<double> ().cwiseAbs ().maxCoeff ());
+    worst = std::max (worst, best);
+  }
   return worst;
+}
+
+bool
+roundTrip (const Frame& f, double bound, std::vector<std::uint8_t>& bytes, codec::DepthImagePoints& decoded)
+{
+  std::size_t count = 0;
+  std::string why, error;
+  if (!codec::encodeDepthImage (f.points, f.grid, bound, bytes, count, why))
+  {
+    ADD_FAILURE () << why;
+    return false;
+  }
+  if (!codec::decodeDepthImage (bytes.data (), bytes.size (), f.points.size (), decoded, error))
+  {
+    ADD_FAILURE () << error;
+    return false;
+  }
+  EXPECT_EQ (decoded.positions.size (), count);
+  return true;
 }
 
 } // namespace
@@ -87,12 +120,8 @@ TEST (DepthImage, EveryPointIsWithinTheBoundAndTheRateFallsWithIt)
   for (const double bound : {1e-6, 1e-4, 4e-4, 2e-3, 1e-2})
   {
     std::vector<std::uint8_t> bytes;
-    std::string why, error;
-    ASSERT_TRUE (codec::encodeDepthImage (f.points, f.grid, bound, bytes, why)) << why;
     codec::DepthImagePoints decoded;
-    ASSERT_TRUE (codec::decodeDepthImage (bytes.data (), bytes.size (), f.points.size (), decoded, error)) << error;
-    ASSERT_EQ (decoded.positions.size (), f.points.size ());
-    EXPECT_EQ (decoded.pixels, f.grid.pixels); // raster order, as generated
+    ASSERT_TRUE (roundTrip (f, bound, bytes, decoded));
     EXPECT_LE (maxError (f, decoded), bound) << bound;
     EXPECT_LE (bytes.size (), previous) << bound;
     previous = bytes.size ();
@@ -103,46 +132,63 @@ TEST (DepthImage, BelowTheDepthStepTheDepthsComeBackExactly)
 {
   const Frame f = syntheticFrame (1e-3);
   std::vector<std::uint8_t> bytes;
-  std::string why, error;
-  ASSERT_TRUE (codec::encodeDepthImage (f.points, f.grid, 1e-6, bytes, why)) << why;
   codec::DepthImagePoints decoded;
-  ASSERT_TRUE (codec::decodeDepthImage (bytes.data (), bytes.size (), f.points.size (), decoded, error)) << error;
+  ASSERT_TRUE (roundTrip (f, 1e-6, bytes, decoded));
+  // Every point is its own: no lattice point is within 1e-6 of another point.
+  ASSERT_EQ (decoded.positions.size (), f.points.size ());
+  EXPECT_EQ (decoded.pixels, f.grid.pixels); // raster order, as generated
   for (std::size_t i = 0; i < f.points.size (); ++i)
     ASSERT_EQ (decoded.positions[i].z (), f.points[i].z ()) << i;
   // A smooth scene's depth indices cost a few bits each, far below the 96 of three floats.
   EXPECT_LT (8.0 * bytes.size () / f.points.size (), 6.0);
 }
 
+TEST (DepthImage, AtACoarseBoundPointsOffALatticeAreLeftOutWhereTheLatticeCoversThem)
+{
+  // At 1 cm the frame's neighbours (0.8 cm apart at 1 m) cover each other: a lattice of stride > 1
+  // decodes to fewer points, each input point still within the bound of one of them.
+  const Frame f = syntheticFrame (1e-3);
+  std::vector<std::uint8_t> bytes;
+  codec::DepthImagePoints decoded;
+  ASSERT_TRUE (roundTrip (f, 1e-2, bytes, decoded));
+  EXPECT_LT (decoded.positions.size (), f.points.size () / 2);
+  EXPECT_LE (maxError (f, decoded), 1e-2);
+}
+
 TEST (DepthImage, PointsThatAreNoDepthImageAreRefused)
 {
   const Frame f = syntheticFrame (1e-3);
   std::vector<std::uint8_t> bytes;
+  std::size_t count = 0;
   std::string why;
   Frame twice = f;
   twice.grid.pixels[1] = twice.grid.pixels[0];
-  EXPECT_FALSE (codec::encodeDepthImage (twice.points, twice.grid, 1e-3, bytes, why));
+  EXPECT_FALSE (codec::encodeDepthImage (twice.points, twice.grid, 1e-3, bytes, count, why));
   Frame outside = f;
   outside.grid.pixels.back () = outside.grid.width * outside.grid.height;
-  EXPECT_FALSE (codec::encodeDepthImage (outside.points, outside.grid, 1e-3, bytes, why));
+  EXPECT_FALSE (codec::encodeDepthImage (outside.points, outside.grid, 1e-3, bytes, count, why));
   Frame behind = f;
   behind.points[5].z () = -1.0f;
-  EXPECT_FALSE (codec::encodeDepthImage (behind.points, behind.grid, 1e-3, bytes, why));
+  EXPECT_FALSE (codec::encodeDepthImage (behind.points, behind.grid, 1e-3, bytes, count, why));
   Frame shuffled = f; // the points are not where their pixels' rays go
   std::mt19937_64 rng (4);
   std::shuffle (shuffled.grid.pixels.begin (), shuffled.grid.pixels.end (), rng);
-  EXPECT_FALSE (codec::encodeDepthImage (shuffled.points, shuffled.grid, 1e-3, bytes, why));
+  EXPECT_FALSE (codec::encodeDepthImage (shuffled.points, shuffled.grid, 1e-3, bytes, count, why));
   EXPECT_FALSE (why.empty ());
   Frame fewer = f;
   fewer.grid.pixels.pop_back ();
-  EXPECT_FALSE (codec::encodeDepthImage (fewer.points, fewer.grid, 1e-3, bytes, why));
+  EXPECT_FALSE (codec::encodeDepthImage (fewer.points, fewer.grid, 1e-3, bytes, count, why));
 }
 
 TEST (DepthImage, CorruptOrCutBytesAreRefusedWithoutACrash)
 {
   const Frame f = syntheticFrame (1e-3);
   std::vector<std::uint8_t> bytes;
-  std::string why, error;
-  ASSERT_TRUE (codec::encodeDepthImage (f.points, f.grid, 1e-4, bytes, why)) << why;
+  std::string error;
+  {
+    codec::DepthImagePoints first;
+    ASSERT_TRUE (roundTrip (f, 1e-4, bytes, first));
+  }
   codec::DepthImagePoints decoded;
   for (std::size_t cut = 0; cut < bytes.size (); cut += 1 + bytes.size () / 200)
     EXPECT_FALSE (codec::decodeDepthImage (bytes.data (), cut, f.points.size (), decoded, error)) << cut;
@@ -176,11 +222,8 @@ TEST (DepthImage, AKinectFrameRoundTripsWithinTheBound)
   for (const double bound : {1e-4, 1e-3})
   {
     std::vector<std::uint8_t> bytes;
-    std::string why, error;
-    ASSERT_TRUE (codec::encodeDepthImage (f.points, f.grid, bound, bytes, why)) << why;
     codec::DepthImagePoints decoded;
-    ASSERT_TRUE (codec::decodeDepthImage (bytes.data (), bytes.size (), f.points.size (), decoded, error)) << error;
-    ASSERT_EQ (decoded.positions.size (), f.points.size ());
+    ASSERT_TRUE (roundTrip (f, bound, bytes, decoded));
     EXPECT_LE (maxError (f, decoded), bound);
   }
 }

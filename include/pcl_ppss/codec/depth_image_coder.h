@@ -52,11 +52,13 @@ struct DepthImagePoints
   std::vector<std::uint32_t> pixels;
 };
 
-/** \brief Codes \a points (at \a grid's pixels) as a depth image whose decoded points are each within
- * \a bound (absolute, max norm) of their point. False, with the reason in \a why, when they cannot be:
- * no pinhole model fits (fitPinhole) or its residual leaves no room within the bound. */
+/** \brief Codes \a points (at \a grid's pixels) as a depth image: every point within \a bound (absolute,
+ * max norm) of a decoded point, its own or, off the lattice of the stride that codes fewest bytes (1 to
+ * 4 pixels), one at a corner of its lattice cell. \a decoded the points it decodes to. False, with the
+ * reason in \a why, when the points cannot be coded so: no pinhole model fits (fitPinhole) or its
+ * residual leaves no room within the bound. */
 PCL_PPSS_EXPORT bool encodeDepthImage (const std::vector<Eigen::Vector3f>& points, const PixelGrid& grid, double bound,
-                                       std::vector<std::uint8_t>& out, std::string& why);
+                                       std::vector<std::uint8_t>& out, std::size_t& decoded, std::string& why);
 
 /** \brief Decodes encodeDepthImage's bytes; false (\a error set) when they are corrupt, describe an
  * image of more than 2^28 pixels, or hold more than \a max_points points. */
