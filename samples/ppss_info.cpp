@@ -98,10 +98,11 @@ printStreamLevels (const pcl_ppss::codec::StreamHeader& header, const pcl_ppss::
   const double input = static_cast<double> (header.input_points);
   if (s.points_bytes > 0)
   {
-    std::printf ("  points %-10zu %-10zu %.3f per input point: IN on a grid of step %g (each point within %g), "
+    std::printf ("  points %-10zu %-10zu %.3f per input point: IN %s of step %g (each point within %g), "
                  "%zu cells\n",
-                 s.points_count, s.points_bytes, 8.0 * static_cast<double> (s.points_bytes) / input, s.point_step,
-                 0.5 * s.point_step, s.points_cells);
+                 s.points_count, s.points_bytes, 8.0 * static_cast<double> (s.points_bytes) / input,
+                 s.points_image ? "as its depth image, for a grid" : "on a grid", s.point_step, 0.5 * s.point_step,
+                 s.points_cells);
     std::printf ("  off the surface    %zu of IN's points (%.2f%%): farther from IN's own MLS surface than 3 x its "
                  "noise, where the MLS fit does not represent them\n",
                  s.off_surface_points, 100.0 * static_cast<double> (s.off_surface_points) / input);

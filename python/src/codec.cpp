@@ -100,6 +100,7 @@ addPointsStatistics (const codec::CodecStatistics& s, py::dict& out)
   out["points_bytes"] = s.points_bytes;
   out["points_cells"] = s.points_cells;
   out["points_count"] = s.points_count;
+  out["points_coding"] = s.points_bytes == 0 ? "none" : (s.points_image ? "image" : "octree");
   out["off_surface_points"] = s.off_surface_points;
   out["point_step"] = s.point_step;
 }

@@ -88,12 +88,13 @@ defineCodec (py::module_& m)
          "geometry_only is False), and levels_decoded, levels_in_stream, truncated. A stream with a bound on "
          "its points (encode(bound=\"points\")) decoded whole gives those points instead (level "
          "levels_in_stream + 1, displacement 0, normal and attribute of the nearest surface point; "
-         "points_layer True), unless surface is True; points_bytes, points_cells, points_count, "
+         "points_layer True), unless surface is True; points_bytes, points_cells, points_count, points_coding, "
          "off_surface_points and point_step describe its points chunk (0 when it was not decoded).");
-  m.def ("stream_info", &streamInfo, py::arg ("data"),
-         "The header and the per-level sizes of a stream, without decoding it (what ppss_info prints); bound "
-         "\"points\" and the points chunk's points_bytes, points_cells, points_count, off_surface_points and "
-         "point_step for a stream with a bound on its points.");
+  m.def (
+    "stream_info", &streamInfo, py::arg ("data"),
+    "The header and the per-level sizes of a stream, without decoding it (what ppss_info prints); bound "
+    "\"points\" and the points chunk's points_bytes, points_cells, points_count, points_coding, off_surface_points and "
+    "point_step for a stream with a bound on its points.");
 }
 
 } // namespace

@@ -57,7 +57,7 @@ endforeach()
 
 foreach(case help missing_input garbage_input bad_output_extension bad_options missing_value missing_value_contexts
              unknown_option roundtrip deterministic level_prefix plane_normals truncated corrupt error_bound atomic_output
-             nan_points contexts_level local_schedule renamed_flags points_bound)
+             nan_points contexts_level local_schedule renamed_flags points_bound depth_image)
   add_test(NAME tools.ppss_codec.${case}
     COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/ppss_codec_cases.sh ${case}
             $<TARGET_FILE:ppss_encode> $<TARGET_FILE:ppss_decode> $<TARGET_FILE:ppss_info> ${PCL_PPSS_DATA_DIR})

@@ -364,6 +364,20 @@ case "$CASE" in
     run "$ENCODE" "$DATA/fandisk.pcd" "$OUT/bad.ppss" -bound nearest
     expect_failure '-bound'
     ;;
+  depth_image)
+    # An organized RGB-D frame with -bound points is coded as its depth image (ppss_encode and
+    # ppss_info say so) and decodes to the points it announces; the bound itself is checked on every
+    # point by tests/codec/test_points_stream.cpp (this file's reader has no binary_compressed PCD).
+    encode "$DATA/rgbd_learn10.pcd" "$OUT/r.ppss" -bound points -error 3e-4 -geometry_only
+    e="$OUT/r.ppss.out"
+    [ "$(key points_coding "$e")" = image ] || fail "points_coding=$(key points_coding "$e"), not image"
+    run "$INFO" "$OUT/r.ppss"
+    expect_success
+    grep -q "as its depth image" "$LOG/stdout" || fail "ppss_info does not say the points are a depth image"
+    decode "$OUT/r.ppss" "$OUT/r.pcd"
+    [ "$(key points "$OUT/r.pcd.out")" = "$(key points_count "$e")" ] || fail "decoded points != points_count"
+    [ "$(key points_count "$e")" = 208763 ] || fail "the frame's 208763 finite points are all coded at 3e-4"
+    ;;
   roundtrip)
     encode "$DATA/fandisk.pcd" "$OUT/f.ppss" -schedule uniform # the layout of format 2: header, base, levels
     e="$OUT/f.ppss.out"
