@@ -26,6 +26,24 @@ toCloud (const PointArray& points, const char* name)
   return cloud;
 }
 
+pcl::PointCloud<pcl::PointXYZ>::Ptr
+toOrganizedCloud (const PointArray& points, const char* name)
+{
+  if (points.ndim () != 3 || points.shape (2) != 3 || points.shape (0) < 1 || points.shape (1) < 1)
+    return toCloud (points, name);
+  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  const auto rows = static_cast<std::size_t> (points.shape (0)), columns = static_cast<std::size_t> (points.shape (1));
+  cloud->resize (rows * columns);
+  const auto view = points.unchecked<3> ();
+  for (std::size_t v = 0; v < rows; ++v)
+    for (std::size_t u = 0; u < columns; ++u)
+      (*cloud)[v * columns + u] = pcl::PointXYZ (view (v, u, 0), view (v, u, 1), view (v, u, 2));
+  cloud->width = static_cast<std::uint32_t> (columns);
+  cloud->height = static_cast<std::uint32_t> (rows);
+  cloud->is_dense = false;
+  return cloud;
+}
+
 py::dict
 hierarchyArrays (const refine::Hierarchy& hierarchy, std::size_t count)
 {

@@ -25,6 +25,9 @@ using PointArray = py::array_t<float, py::array::c_style | py::array::forcecast>
 
 /** \brief \a points, an (N, 3) array, as a PCL cloud (the one copy); raises ValueError on another shape. */
 pcl::PointCloud<pcl::PointXYZ>::Ptr toCloud (const PointArray& points, const char* name);
+/** \brief An (H, W, 3) array as an organized cloud of W x H points (an RGB-D frame, NaN where there is no
+ * depth), anything else as toCloud does. */
+pcl::PointCloud<pcl::PointXYZ>::Ptr toOrganizedCloud (const PointArray& points, const char* name);
 
 /** \brief The first \a count points of \a hierarchy as a dict of arrays: points and normals (N, 3),
  * curvature, displacements (N) float32, levels (N) int32. */

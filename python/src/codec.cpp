@@ -30,6 +30,8 @@ attributedCloud (const pcl::PointCloud<pcl::PointXYZ>& xyz, const refine::Attrib
     out[i].getVector3fMap () = xyz[i].getVector3fMap ();
     detail::writeAttributes (table.row (i), out[i]);
   }
+  out.width = xyz.width; // an organized frame stays organized
+  out.height = xyz.height;
   return out;
 }
 
@@ -112,15 +114,21 @@ encode (const PointArray& points, const std::optional<py::array>& colors, const 
         const EncodeOptions& options, py::object progress)
 {
   checkEncodeOptions (options);
-  const auto cloud = toCloud (points, "points");
+  const auto cloud = toOrganizedCloud (points, "points");
   if (colors && intensity)
     throw py::value_error ("a stream holds one attribute: give colors or intensity, not both");
+  // An organized frame's attributes may come as images too: (H, W, 3) colours, (H, W) intensities.
+  const auto rowsOf = [&cloud] (py::array values, py::ssize_t image_ndim, std::vector<py::ssize_t> shape) {
+    return cloud->height > 1 && values.ndim () == image_ndim ? values.reshape (shape) : values;
+  };
   if (colors)
-    return encodeCloud (attributedCloud<pcl::PointXYZRGBA> (*cloud, colorRows (*colors, cloud->size ())), options,
-                        std::move (progress));
+    return encodeCloud (
+      attributedCloud<pcl::PointXYZRGBA> (*cloud, colorRows (rowsOf (*colors, 3, {-1, 3}), cloud->size ())), options,
+      std::move (progress));
   if (intensity)
-    return encodeCloud (attributedCloud<pcl::PointXYZI> (*cloud, intensityRows (*intensity, cloud->size ())), options,
-                        std::move (progress));
+    return encodeCloud (
+      attributedCloud<pcl::PointXYZI> (*cloud, intensityRows (rowsOf (*intensity, 2, {-1}), cloud->size ())), options,
+      std::move (progress));
   return encodeCloud (*cloud, options, std::move (progress));
 }
 

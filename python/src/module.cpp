@@ -79,7 +79,9 @@ defineCodec (py::module_& m)
     "point, not per grid cell). reference_surface: \"mls\" (the input's MLS surface) or \"points\" (its "
     "points, linearly interpolated: for a mesh's vertices). colors (N, 3) of 0..255 or intensity (N): coded "
     "with the points (format 4) within color_error (luma, chroma) 8-bit levels or intensity_error (0: 1/1000 "
-    "of the range).");
+    "of the range). points may also be an organized (H, W, 3) frame with NaN where there is no depth (colors "
+    "(H, W, 3), intensity (H, W)): its non-finite points are left out and, with bound \"points\", its finite "
+    "ones are coded as its depth image where that is smaller (docs/DESIGN.md 5.8).");
   m.def ("decode", &decode, py::arg ("data"), py::kw_only (), py::arg ("max_level") = -1,
          py::arg ("gains") = std::vector<double> (), py::arg ("geometry_only") = false, py::arg ("surface") = false,
          py::arg ("threads") = 0LL, py::arg ("progress") = py::none (),

@@ -192,3 +192,28 @@ def test_intensity_of_the_points_is_their_surface_points(noisy_sphere):
 def test_bad_arguments_raise_value_error(noisy_sphere, options, message):
     with pytest.raises(ValueError, match=message):
         pcl_ppss.encode(noisy_sphere, error=ERROR, **options)
+
+
+def pinhole_frame():
+    """A 120 x 160 frame of a pinhole camera (fx = fy = 131.25) looking at the plane z = 1 + 0.3 x, its
+    depths on 1 mm steps as a sensor's, NaN in a corner where there is no depth."""
+    v, u = np.mgrid[0:120, 0:160].astype(np.float64)
+    rx, ry = (u - 79.5) / 131.25, (v - 59.5) / 131.25
+    z = np.round(1.0 / (1.0 - 0.3 * rx) / 1e-3) * 1e-3
+    frame = np.stack([rx * z, ry * z, z], axis=2).astype(np.float32)
+    frame[:20, :30] = np.nan
+    return frame
+
+
+def test_an_organized_frame_is_coded_as_its_depth_image_within_the_bound():
+    frame = pinhole_frame()
+    finite = frame.reshape(-1, 3)[np.isfinite(frame.reshape(-1, 3)).all(axis=1)]
+    stream = pcl_ppss.encode(frame, error=ERROR, bound="points")
+    info = pcl_ppss.stream_info(stream)
+    assert info["points_coding"] == "image"
+    unorganized = pcl_ppss.stream_info(pcl_ppss.encode(finite, error=ERROR, bound="points"))
+    assert unorganized["points_coding"] == "octree"
+    assert info["points_bytes"] < unorganized["points_bytes"]
+    decoded = pcl_ppss.decode(stream)["points"]
+    distance, _ = cKDTree(decoded).query(finite, p=np.inf)
+    assert distance.max() <= ERROR * diagonal(finite) * (1 + 1e-6)
