@@ -16,7 +16,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <limits>
 
 namespace pcl_ppss {
 namespace codec {
@@ -115,13 +114,11 @@ clearOutputs (std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstructi
   statistics = CodecStatistics ();
 }
 
-/** \brief How far the measured reconstruction falls short of R: the point ratio's shortfall below
- * least_point_ratio plus the hole share's excess over most_hole_share; > 0 exactly where it falls short. */
-double
-shortfallOf (const CodecStatistics& statistics)
+/** \brief The measured reconstruction falls short of R (least_point_ratio, most_hole_share). */
+bool
+fallsShort (const CodecStatistics& statistics)
 {
-  return std::max (0.0, least_point_ratio - statistics.point_ratio) +
-         std::max (0.0, statistics.hole_share - most_hole_share);
+  return statistics.point_ratio < least_point_ratio || statistics.hole_share > most_hole_share;
 }
 
 /** \brief A derived base grid step beyond this many base sampler widths puts hundreds of base points
@@ -175,16 +172,14 @@ quantizeWithSchedule (const PreparedReference& prepared, const std::vector<std::
 
 /** \brief One encoding of R (\a prepared from \a reference) at the base scale of \a options
  * (encodePointSet); with \a measure_coverage (the local schedule only), the reconstruction's coverage
- * of R in \a statistics. A reconstruction whose shortfall (shortfallOf) is > 0 and below \a retry_below,
- * and whose base grid kept at least least_kept_base_share of the sampled base points, stops there,
- * before its attributes and its stream (\a retry set: the caller encodes again finer and discards this
- * one). */
+ * of R in \a statistics. With \a may_retry, a reconstruction that falls short, and whose base grid kept at
+ * least least_kept_base_share of the sampled base points, stops there, before its attributes and its
+ * stream (\a retry set: the caller encodes again finer and discards this one). */
 bool
 encodeAtScale (const PreparedReference& prepared, const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference,
-               const EncoderOptions& options, bool measure_coverage, double retry_below,
-               std::vector<std::uint8_t>& stream, refine::Hierarchy& reconstruction,
-               DecodedAttributes& reconstruction_attributes, CodecStatistics& statistics, bool& retry,
-               std::string& error)
+               const EncoderOptions& options, bool measure_coverage, bool may_retry, std::vector<std::uint8_t>& stream,
+               refine::Hierarchy& reconstruction, DecodedAttributes& reconstruction_attributes,
+               CodecStatistics& statistics, bool& retry, std::string& error)
 {
   retry = false;
   clearOutputs (stream, reconstruction, reconstruction_attributes, statistics);
@@ -212,8 +207,7 @@ encodeAtScale (const PreparedReference& prepared, const pcl::PointCloud<pcl::Poi
   if (measure_coverage && local)
   {
     measureReconstruction (prepared.coverage, reconstruction, statistics);
-    const double shortfall = shortfallOf (statistics);
-    retry = shortfall > 0.0 && shortfall < retry_below && !grid_limited;
+    retry = may_retry && fallsShort (statistics) && !grid_limited;
     if (retry)
       return true;
   }
@@ -328,19 +322,14 @@ encodePointSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const
   EncoderOptions at_scale = options;
   if (chooses)
     at_scale.base_scale = 1.0;
-  // A finer scale is tried after the first encoding, and after each one that paid (least_retry_gain).
-  double retry_below = chooses ? std::numeric_limits<double>::infinity () : 0.0;
   for (int step = 0;; ++step)
   {
     bool retry = false;
-    if (step == max_base_scale_steps)
-      retry_below = 0.0;
-    if (!encodeAtScale (prepared, reference, at_scale, chooses, retry_below, stream, reconstruction,
-                        reconstruction_attributes, statistics, retry, error))
+    if (!encodeAtScale (prepared, reference, at_scale, chooses, chooses && step < max_base_scale_steps, stream,
+                        reconstruction, reconstruction_attributes, statistics, retry, error))
       return false;
     if (!retry)
       break;
-    retry_below = least_retry_gain * shortfallOf (statistics);
     at_scale.base_scale *= std::exp2 (-1.0 / 3.0);
   }
   statistics.off_surface_points = offSurfaceOf (prepared, options.threads);

@@ -129,10 +129,6 @@ constexpr double least_point_ratio = 0.95;
 constexpr double most_hole_share = 0.02;
 /** \brief At most this many finer base scales are tried, each 2^(-1/3) x the one before. */
 constexpr int max_base_scale_steps = 2;
-/** \brief A finer base scale is tried again only after a step that cut the shortfall (the point
- * ratio's shortfall plus the hole share's excess) to at most this share of the one before: where a
- * finer base set does not mend the shortfall (dense clusters R oversamples), one step shows it. */
-constexpr double least_retry_gain = 0.5;
 /** \brief No finer base scale is tried where the base grid (the base bound's e D) keeps fewer than this
  * share of the sampled base points: the grid, not the sampler, limits the base set there. */
 constexpr double least_kept_base_share = 0.99;
@@ -157,9 +153,8 @@ struct EncoderOptions
    * least_point_ratio x R's points, or more than most_hole_share of R's points in a hole), encodes
    * again a third of an octave finer, at most max_base_scale_steps times (where the base set was too
    * coarse for R's thin or noisy parts; progress then starts again from 0); else 1. The search stops
-   * early where a finer scale cannot pay: after a step that did not cut the shortfall to
-   * least_retry_gain of the one before (that step's encoding is kept), and where the base grid keeps
-   * fewer than least_kept_base_share of the sampled base points (that scale is kept). A scale found short
+   * where a finer scale cannot add base points: where the base grid keeps fewer than
+   * least_kept_base_share of the sampled base points (that scale is kept). A scale found short
    * stops at its coverage measure: its attributes and stream are never coded, so the outputs are those
    * of one encoding at the scale chosen (bit for bit), but its base set and levels were built in full
    * (what the measure needs: neither is predicted from a partial encoding, docs/DESIGN.md 5.1). */
