@@ -16,7 +16,6 @@ The Markdown report goes to stdout and OUT/base_scale_bench.md, progress to stde
 """
 
 import argparse
-import math
 import os
 import subprocess
 import sys
@@ -65,23 +64,15 @@ def fidelity(tools, env, stream, cloud, tmp):
     return cb.kv_psnr(pairs, "d1_psnr"), cb.kv_psnr(pairs, "d2_psnr"), cb.kv_int(pairs, "test_points")
 
 
-def exact_scale(printed):
-    """The encoder's scales are 2^(-k/3); ppss_encode prints them to 4 digits."""
-    value = float(printed)
-    k = round(-3.0 * math.log2(value))
-    exact = 2.0 ** (-k / 3.0)
-    return repr(exact) if abs(exact - value) < 1e-3 else printed
-
-
 def one_case(cloud, e, args, tmp):
     tools = os.path.join(args.build, "samples")
     encoder = os.path.join(tools, "ppss_encode")
     chosen_stream, given_stream = os.path.join(tmp, "chosen.ppss"), os.path.join(tmp, "given.ppss")
     whole, pairs = encode(encoder, cloud, chosen_stream, e, args.repeats)
     scale = pairs.get("base_scale", "1")
-    one, _ = encode(encoder, cloud, given_stream, e, args.repeats, ("-base_scale", exact_scale(scale)))
+    one, _ = encode(encoder, cloud, given_stream, e, args.repeats, ("-base_scale", scale))
     same = open(chosen_stream, "rb").read() == open(given_stream, "rb").read()
-    row = {"cloud": os.path.basename(cloud), "e": e, "scale": scale, "whole": whole, "one": one, "same": same,
+    row = {"cloud": os.path.basename(cloud), "e": e, "scale": "%.4g" % float(scale), "whole": whole, "one": one, "same": same,
            "bits": cb.kv_float(pairs, "bits_per_input_point"), "holes": cb.kv_float(pairs, "hole_share")}
     row["d1"], row["d2"], row["points"] = fidelity(tools, None, chosen_stream, cloud, tmp)
     if args.baseline:

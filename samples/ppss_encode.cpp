@@ -352,7 +352,7 @@ printReport (const EncodeSettings& o, const std::string& bytes, const pcl_ppss::
     "bits_per_input_point=%.4f bits_per_output_point=%.4f error_bound=%g error_bound_abs=%.9g "
     "base_error_abs=%.9g displacement_step=%.9g schedule=%s spacing_bytes=%zu reference_width=%.9g relative_noise=%.4f "
     "rho0=%.9g width0=%.9g attribute=%s attribute_bytes=%zu attribute_bits_per_input_point=%.4f color_error=%u,%u "
-    "intensity_error=%g base_scale=%.4g hole_share=%.4f reference_surface=%s ",
+    "intensity_error=%g base_scale=%.17g hole_share=%.4f reference_surface=%s ",
     s.input_points, s.output_points, s.total_bytes, s.header_bytes, s.base_points, s.base_bytes, s.levels.size (),
     joined (s, [] (const auto& l) { return std::to_string (l.points); }).c_str (),
     joined (s, [] (const auto& l) { return std::to_string (l.bytes); }).c_str (),

@@ -20,6 +20,14 @@ using detail::ModelAdaptation;
 
 /** \brief Images of more pixels are refused (a 16K x 16K sensor). */
 constexpr std::uint64_t most_pixels = std::uint64_t{1} << 28;
+
+/** \brief At most 64 pixels per decoded point, plus 2^20: the decoder's memory follows the points it
+ * decodes, not a header's claim (a frame of 2^28 empty pixels codes in a few kilobytes). */
+bool
+pixelsFitPoints (std::uint64_t pixels, std::uint64_t points)
+{
+  return pixels <= 64 * points + (std::uint64_t{1} << 20);
+}
 /** \brief The contexts of a residual: 8 classes of the neighbours' activity, one for a pixel with only
  * some of its three causal neighbours, one for a pixel with none (predicted from the last one coded). */
 constexpr int residual_contexts = 10;
@@ -409,13 +417,20 @@ encodeDepthImage (const std::vector<Eigen::Vector3f>& points, const PixelGrid& g
   {
     std::size_t kept = 0;
     const std::vector<std::int32_t> thinned = thinnedIndex (index, points, grid, model, levels, k, bound, kept);
+    if (!pixelsFitPoints (std::uint64_t{grid.width} * grid.height, kept))
+      continue;
     std::vector<std::uint8_t> coded = codePixels (thinned, grid.width, grid.height, k);
-    if (k == 1 || coded.size () < best.size ())
+    if (best.empty () || coded.size () < best.size ())
     {
       best.swap (coded);
       best_points = kept;
       best_stride = k;
     }
+  }
+  if (best.empty ())
+  {
+    why = "the image has more than 64 pixels per point";
+    return false;
   }
   detail::ByteWriter w (out);
   writeImageHeader (grid, model, levels, best_points, best_stride, w);
@@ -446,8 +461,8 @@ readImageHeader (detail::ByteReader& r, std::size_t max_points, PixelGrid& grid,
   if (!(std::isfinite (model.fx) && std::isfinite (model.fy) && std::isfinite (model.cx) && std::isfinite (model.cy) &&
         model.fx != 0.0 && model.fy != 0.0))
     return "the depth image's pinhole model is not finite";
-  if (points == 0 || points > pixels || points > max_points)
-    return "the depth image announces " + std::to_string (points) + " points";
+  if (points == 0 || points > pixels || points > max_points || !pixelsFitPoints (pixels, points))
+    return "the depth image announces " + std::to_string (points) + " points in " + std::to_string (pixels) + " pixels";
   if (count == 0 || count > points)
     return "the depth image announces " + std::to_string (count) + " depths for " + std::to_string (points) + " points";
   levels.assign (1, bitsFloat (first));
@@ -486,6 +501,12 @@ decodeDepthImage (const std::uint8_t* data, std::size_t size, std::size_t max_po
   out.positions.reserve (points);
   out.pixels.reserve (points);
   for (std::uint32_t v = 0; v < grid.height; ++v)
+  {
+    if (coder.overrun () > 8)
+    {
+      error = "the depth image's pixels end early";
+      return false;
+    }
     for (std::uint32_t u = 0; u < grid.width; ++u)
     {
       const PixelContext p = contextAt (index, grid.width, k, u, v, last);
@@ -505,6 +526,7 @@ decodeDepthImage (const std::uint8_t* data, std::size_t size, std::size_t max_po
       out.pixels.push_back (v * grid.width + u);
       out.positions.push_back (pinholePoint (model, u, v, levels[std::size_t (value)]));
     }
+  }
   if (out.pixels.size () != points)
   {
     error = "the depth image holds " + std::to_string (out.pixels.size ()) + " points where it announces " +

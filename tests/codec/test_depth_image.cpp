@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 using namespace pcl_ppss;
@@ -226,4 +227,36 @@ TEST (DepthImage, AKinectFrameRoundTripsWithinTheBound)
     ASSERT_TRUE (roundTrip (f, bound, bytes, decoded));
     EXPECT_LE (maxError (f, decoded), bound);
   }
+}
+
+TEST (DepthImage, AHeaderClaimingAHugeImageForFewPointsIsRefused)
+{
+  // 2^28 pixels for one point: a few kilobytes of range-coded "no point" decisions would make the
+  // decoder allocate a gigabyte, so the header is refused first.
+  std::vector<std::uint8_t> bytes;
+  const auto put = [&bytes] (std::uint64_t v, int count) {
+    for (int k = 0; k < count; ++k)
+      bytes.push_back (static_cast<std::uint8_t> (v >> (8 * k)));
+  };
+  const auto putDouble = [&put] (double d) {
+    std::uint64_t b = 0;
+    std::memcpy (&b, &d, sizeof b);
+    put (b, 8);
+  };
+  put (16384, 4);
+  put (16384, 4);
+  put (1, 1); // stride
+  for (const double d : {500.0, 500.0, 8192.0, 8192.0})
+    putDouble (d);
+  put (1, 1); // points (varint)
+  put (1, 1); // levels (varint)
+  const float z = 1.0f;
+  std::uint32_t zb = 0;
+  std::memcpy (&zb, &z, sizeof zb);
+  put (zb, 4);
+  bytes.resize (bytes.size () + 64, 0);
+  codec::DepthImagePoints decoded;
+  std::string error;
+  EXPECT_FALSE (codec::decodeDepthImage (bytes.data (), bytes.size (), 1000, decoded, error));
+  EXPECT_NE (error.find ("pixels"), std::string::npos) << error;
 }
