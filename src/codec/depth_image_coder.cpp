@@ -533,6 +533,7 @@ decodeDepthImage (const std::uint8_t* data, std::size_t size, std::size_t max_po
             std::to_string (points);
     return false;
   }
+  out.width = grid.width, out.height = grid.height, out.stride = k, out.model = model;
   return true;
 }
 

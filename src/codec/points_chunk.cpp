@@ -8,6 +8,7 @@
 #include <pcl_ppss/mls/point_normals.h>
 #include <pcl_ppss/mls/point_spacing.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -155,16 +156,15 @@ fitNormals (unsigned int threads, DecodedPoints& out)
       out.normals[i] = fitted[i];
 }
 
-/** \brief The positions of a parsed points chunk \a p: its depth image, or its octree on \a grid with
- * \a hint's contexts. */
+/** \brief The positions of a parsed points chunk \a p: its depth image (\a image, its positions moved
+ * out), or its octree on \a grid with \a hint's contexts. */
 bool
 decodePointPositions (const PointsPayload& p, const QuantizationGrid& grid, const StreamHeader& header,
                       const SurfaceHint& hint, unsigned int threads, std::vector<Eigen::Vector3f>& positions,
-                      std::string& error)
+                      DepthImagePoints& image, std::string& error)
 {
   if ((p.flags & points_image_flag) != 0)
   {
-    DepthImagePoints image;
     if (!decodeDepthImage (p.coded, p.coded_size, p.points, image, error))
       return false;
     if (image.positions.size () != p.points)
@@ -185,6 +185,24 @@ decodePointPositions (const PointsPayload& p, const QuantizationGrid& grid, cons
     return false;
   positions = pointLayerPositions (layer);
   return true;
+}
+
+/** \brief fitNormals for a depth image's points: each point's neighbours are the decoded points within
+ * twice the lattice stride in pixels and within 3 x that many pixels' footprint at its depth (a
+ * depth discontinuity is not a neighbour), no search structure or spacing estimate needed. */
+void
+imageNormals (const DepthImagePoints& image, unsigned int threads, DecodedPoints& out)
+{
+  const int window = 2 * static_cast<int> (image.stride);
+  const double focal = std::min (std::abs (image.model.fx), std::abs (image.model.fy));
+  std::vector<double> radii (out.positions.size ());
+  for (std::size_t i = 0; i < radii.size (); ++i)
+    radii[i] = 3.0 * window * std::abs (double (out.positions[i].z ())) / focal;
+  const std::vector<Eigen::Vector3f> fitted = mls::imagePlaneNormals (
+    out.positions, image.pixels, image.width, image.height, window, radii, 6, out.normals, threads);
+  for (std::size_t i = 0; i < fitted.size (); ++i)
+    if (!fitted[i].isZero ())
+      out.normals[i] = fitted[i];
 }
 
 } // namespace
@@ -369,13 +387,17 @@ readPointsChunk (const std::uint8_t* data, std::size_t size, std::size_t positio
   QuantizationGrid grid;
   parsePointsPayload (payload, payload_size, header, p, grid);
   const SurfaceHint hint = surfaceHintOf (surface);
-  if (!decodePointPositions (p, grid, header, hint, threads, points.positions, error))
+  DepthImagePoints image;
+  if (!decodePointPositions (p, grid, header, hint, threads, points.positions, image, error))
   {
     error = "points chunk: " + error;
     return false;
   }
   transferNormals (hint, header, threads, points);
-  fitNormals (threads, points);
+  if ((p.flags & points_image_flag) != 0)
+    imageNormals (image, threads, points);
+  else
+    fitNormals (threads, points);
   points.present = true;
   statistics.total_bytes += statistics.points_bytes;
   return true;

@@ -50,5 +50,44 @@ planeNormals (const std::vector<Eigen::Vector3f>& points, const CellGrid& grid, 
   return normals;
 }
 
+std::vector<Eigen::Vector3f>
+imagePlaneNormals (const std::vector<Eigen::Vector3f>& points, const std::vector<std::uint32_t>& pixels,
+                   std::uint32_t width, std::uint32_t height, int window, const std::vector<double>& radii,
+                   std::size_t min_neighbours, const std::vector<Eigen::Vector3f>& hints, unsigned int threads)
+{
+  std::vector<Eigen::Vector3f> normals (points.size (), Eigen::Vector3f::Zero ());
+  std::vector<std::int32_t> at (std::size_t (width) * height, -1);
+  for (std::size_t k = 0; k < points.size () && k < pixels.size (); ++k)
+    at[pixels[k]] = static_cast<std::int32_t> (k);
+  const auto count = static_cast<std::ptrdiff_t> (std::min (points.size (), pixels.size ()));
+#pragma omp parallel num_threads(threadCount(threads))
+  {
+    Neighbourhood neighbours;
+#pragma omp for schedule(dynamic, 1024)
+    for (std::ptrdiff_t i = 0; i < count; ++i)
+    {
+      const auto k = static_cast<std::size_t> (i);
+      const std::int64_t u = pixels[k] % width, v = pixels[k] / width;
+      const Eigen::Vector3d x = points[k].cast<double> ();
+      const double r2 = radii[k] * radii[k];
+      neighbours.positions.clear ();
+      for (std::int64_t y = std::max<std::int64_t> (0, v - window);
+           y <= std::min<std::int64_t> (height - 1, v + window); ++y)
+        for (std::int64_t c = std::max<std::int64_t> (0, u - window);
+             c <= std::min<std::int64_t> (width - 1, u + window); ++c)
+          if (const std::int32_t j = at[std::size_t (y) * width + std::size_t (c)]; j >= 0)
+            if (const Eigen::Vector3d p = points[std::size_t (j)].cast<double> (); (p - x).squaredNorm () <= r2)
+              neighbours.positions.push_back (p);
+      if (neighbours.positions.size () < std::max<std::size_t> (min_neighbours, 3))
+        continue;
+      Eigen::Vector3d n = planeNormalOf (neighbours);
+      if (k < hints.size () && n.dot (hints[k].cast<double> ()) < 0.0)
+        n = -n;
+      normals[k] = n.cast<float> ();
+    }
+  }
+  return normals;
+}
+
 } // namespace mls
 } // namespace pcl_ppss

@@ -426,3 +426,36 @@ TEST (PointsStream, AnOrganizedFrameIsCodedAsItsDepthImageWithinTheBound)
     }
   }
 }
+
+TEST (PointsStream, ADepthImagesNormalsAreItsPlanesFromThePixelNeighbours)
+{
+  // An organized 160 x 120 frame of a pinhole camera (fx = fy = 131.25) looking at the plane
+  // z = 1 + 0.3 x, depths on 1 mm steps: each decoded point's normal is the plane's, (-0.3, 0, 1)
+  // normalized, up to the depth steps' roughness, from its pixel neighbours alone.
+  Cloud::Ptr frame (new Cloud (160, 120));
+  for (std::uint32_t v = 0; v < 120; ++v)
+    for (std::uint32_t u = 0; u < 160; ++u)
+    {
+      const double rx = (u - 79.5) / 131.25, ry = (v - 59.5) / 131.25;
+      const double z = std::round (1.0 / (1.0 - 0.3 * rx) / 1e-3) * 1e-3;
+      (*frame) (u, v) =
+        pcl::PointXYZ (static_cast<float> (rx * z), static_cast<float> (ry * z), static_cast<float> (z));
+    }
+  PPSSCodec<pcl::PointXYZ> codec;
+  codec.setErrorBound (1e-5);
+  codec.setErrorTarget (codec::ErrorBound::Points);
+  std::vector<std::uint8_t> stream;
+  ASSERT_TRUE (codec.encode (*frame, stream)) << codec.getErrorMessage ();
+  ASSERT_TRUE (codec.getStatistics ().points_image);
+  pcl::PointCloud<pcl::PointNormal> decoded;
+  ASSERT_TRUE (codec.decode (stream.data (), stream.size (), decoded)) << codec.getErrorMessage ();
+  ASSERT_EQ (decoded.size (), frame->size ());
+  const Eigen::Vector3f plane = Eigen::Vector3f (-0.3f, 0.0f, 1.0f).normalized ();
+  std::vector<double> angles;
+  for (const auto& p : decoded)
+    angles.push_back (std::acos (std::min (1.0f, std::abs (p.getNormalVector3fMap ().normalized ().dot (plane)))));
+  std::sort (angles.begin (), angles.end ());
+  const double degree = M_PI / 180.0;
+  EXPECT_LT (angles[angles.size () / 2], 3.0 * degree);
+  EXPECT_LT (angles[angles.size () * 95 / 100], 10.0 * degree);
+}

@@ -45,11 +45,14 @@ PCL_PPSS_EXPORT bool fitPinhole (const std::vector<Eigen::Vector3f>& points, con
 /** \brief The point of pixel (\a u, \a v) at depth \a z under \a model, as the decoder computes it. */
 PCL_PPSS_EXPORT Eigen::Vector3f pinholePoint (const PinholeModel& model, std::uint32_t u, std::uint32_t v, float z);
 
-/** \brief The coded image, decoded: positions in raster order of their pixels, and those pixels. */
+/** \brief The coded image, decoded: positions in raster order of their pixels, those pixels, the image's
+ * size, its lattice stride and its pinhole model. */
 struct DepthImagePoints
 {
   std::vector<Eigen::Vector3f> positions;
   std::vector<std::uint32_t> pixels;
+  std::uint32_t width = 0, height = 0, stride = 1;
+  PinholeModel model;
 };
 
 /** \brief Codes \a points (at \a grid's pixels) as a depth image: every point within \a bound (absolute,

@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace pcl_ppss {
@@ -25,6 +26,16 @@ namespace mls {
 PCL_PPSS_EXPORT std::vector<Eigen::Vector3f>
 planeNormals (const std::vector<Eigen::Vector3f>& points, const CellGrid& grid, double radius,
               std::size_t min_neighbours, const std::vector<Eigen::Vector3f>& hints, unsigned int threads);
+
+/** \brief planeNormals for the points of an organized image: each point's neighbours are the points at
+ * most \a window pixels away in u and v (\a pixels: each point's, row-major in an image \a width wide;
+ * distinct) and within \a radii (one per point) of it, with no search structure. The same contract
+ * otherwise: oriented along \a hints, zero where fewer than \a min_neighbours are within reach, the
+ * same for any thread count. */
+PCL_PPSS_EXPORT std::vector<Eigen::Vector3f>
+imagePlaneNormals (const std::vector<Eigen::Vector3f>& points, const std::vector<std::uint32_t>& pixels,
+                   std::uint32_t width, std::uint32_t height, int window, const std::vector<double>& radii,
+                   std::size_t min_neighbours, const std::vector<Eigen::Vector3f>& hints, unsigned int threads);
 
 } // namespace mls
 } // namespace pcl_ppss
