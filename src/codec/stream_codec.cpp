@@ -170,6 +170,24 @@ quantizeWithSchedule (const PreparedReference& prepared, const std::vector<std::
   return attempt (header);
 }
 
+/** \brief The base grid of \a header (kept: the base points it left of those \a sampled) limits the base
+ * set: it merged more than 1 - least_kept_base_share of them but kept least_limited_base_share, and no
+ * scale the search can still reach has a base width narrow enough for quantizeWithSchedule to take
+ * the fine grid instead. A finer scale would only merge more of its base points. A grid that keeps
+ * fewer has collapsed whole parts (parts far apart: 33 of 578), and the search's finer scales reach
+ * the fine grid, where the schedule of the collapsed one cannot be coded. */
+bool
+gridLimitsBase (const PreparedReference& prepared, const EncoderOptions& options, const StreamHeader& header,
+                std::size_t sampled, std::size_t kept)
+{
+  const double share = static_cast<double> (kept) / static_cast<double> (std::max<std::size_t> (sampled, 1));
+  if (!(share < least_kept_base_share) || share < least_limited_base_share)
+    return false;
+  EncoderOptions finest = options;
+  finest.base_scale = std::exp2 (-max_base_scale_steps / 3.0);
+  return !(header.grid_step > most_base_step_over_width * baseWidthOf (finest, prepared.spacing));
+}
+
 /** \brief One encoding of R (\a prepared from \a reference) at the base scale of \a options
  * (encodePointSet); with \a measure_coverage (the local schedule only), the reconstruction's coverage
  * of R in \a statistics. With \a may_retry, a reconstruction that falls short, and whose base grid kept at
@@ -198,9 +216,7 @@ encodeAtScale (const PreparedReference& prepared, const pcl::PointCloud<pcl::Poi
   if (!quantizeWithSchedule (prepared, base_indices, options, header, cells, base, spacing_codes, spacing_map, error))
     return false;
 
-  // A grid that merges base points limits the base set: a finer scale would merge more of them.
-  const bool grid_limited =
-    static_cast<double> (base->size ()) < least_kept_base_share * static_cast<double> (base_indices.size ());
+  const bool grid_limited = gridLimitsBase (prepared, options, header, base_indices.size (), base->size ());
   LevelEncoders coders (header);
   if (!encodeLevels (base, prepared, spacing_map, options, header, coders, reconstruction, statistics, error))
     return false;

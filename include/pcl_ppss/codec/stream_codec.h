@@ -132,6 +132,10 @@ constexpr int max_base_scale_steps = 2;
 /** \brief No finer base scale is tried where the base grid (the base bound's e D) keeps fewer than this
  * share of the sampled base points: the grid, not the sampler, limits the base set there. */
 constexpr double least_kept_base_share = 0.99;
+/** \brief ... unless it keeps fewer than this share: then it has collapsed whole parts of R into a few
+ * cells (two spheres 10,000 radii apart keep 33 of 578), which the fine base grid mends at a finer
+ * scale. The sensor clouds whose grids merge at e = 5e-3 keep 38-89%. */
+constexpr double least_limited_base_share = 0.25;
 
 /** \brief Everything the encoder can be told; zeros derive a value (see each field). */
 struct EncoderOptions
