@@ -86,6 +86,7 @@ add_library(pcl_ppss
   src/codec/point_layer_contexts.cpp
   src/codec/spacing_coder.cpp
   src/codec/depth_image_coder.cpp
+  src/codec/depth_image_pixels.cpp
   src/codec/displacement_coder.cpp
   src/codec/displacement_predictor.cpp
   src/codec/attribute_coder.cpp

@@ -24,6 +24,16 @@ planeNormalOf (const Neighbourhood& neighbours)
   return solver.eigenvectors ().col (0);
 }
 
+/** \brief planeNormalOf (\a neighbours) in float, its sign along \a hints[k] where there is one. */
+Eigen::Vector3f
+orientedPlaneNormal (const Neighbourhood& neighbours, const std::vector<Eigen::Vector3f>& hints, std::size_t k)
+{
+  Eigen::Vector3d n = planeNormalOf (neighbours);
+  if (k < hints.size () && n.dot (hints[k].cast<double> ()) < 0.0)
+    n = -n;
+  return n.cast<float> ();
+}
+
 } // namespace
 
 std::vector<Eigen::Vector3f>
@@ -41,10 +51,7 @@ planeNormals (const std::vector<Eigen::Vector3f>& points, const CellGrid& grid, 
       const auto k = static_cast<std::size_t> (i);
       if (grid.gather (points[k].cast<double> (), radius, neighbours) < std::max<std::size_t> (min_neighbours, 3))
         continue;
-      Eigen::Vector3d n = planeNormalOf (neighbours);
-      if (k < hints.size () && n.dot (hints[k].cast<double> ()) < 0.0)
-        n = -n;
-      normals[k] = n.cast<float> ();
+      normals[k] = orientedPlaneNormal (neighbours, hints, k);
     }
   }
   return normals;
@@ -80,10 +87,7 @@ imagePlaneNormals (const std::vector<Eigen::Vector3f>& points, const std::vector
               neighbours.positions.push_back (p);
       if (neighbours.positions.size () < std::max<std::size_t> (min_neighbours, 3))
         continue;
-      Eigen::Vector3d n = planeNormalOf (neighbours);
-      if (k < hints.size () && n.dot (hints[k].cast<double> ()) < 0.0)
-        n = -n;
-      normals[k] = n.cast<float> ();
+      normals[k] = orientedPlaneNormal (neighbours, hints, k);
     }
   }
   return normals;
