@@ -146,7 +146,7 @@ fitNormals (unsigned int threads, DecodedPoints& out)
   cloud.reserve (out.positions.size ());
   for (const auto& p : out.positions)
     cloud.push_back (pcl::PointXYZ (p.x (), p.y (), p.z ()));
-  const double radius = 2.0 * mls::estimatePointSpacing (cloud);
+  const double radius = 2.0 * mls::estimatePointSpacing (cloud, threads);
   if (!(radius > 0.0))
     return;
   const mls::CellGrid grid (out.positions, radius);

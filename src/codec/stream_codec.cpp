@@ -428,7 +428,7 @@ decodePointSet (const std::uint8_t* data, std::size_t size, const DecoderOptions
   }
   pcl::PointCloud<pcl::PointXYZ>::Ptr base;
   refine::SpacingMap spacing_map;
-  if (!decodeBaseSet (header, base_payload, base_size, spacing_chunk, base, spacing_map, error))
+  if (!decodeBaseSet (header, base_payload, base_size, spacing_chunk, options.threads, base, spacing_map, error))
     return false;
 
   DecodePlan plan;

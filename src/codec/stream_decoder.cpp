@@ -98,7 +98,7 @@ checkAnnouncedPoints (const StreamHeader& header, const std::vector<LevelPayload
 
 bool
 decodeBaseSet (const StreamHeader& header, const std::uint8_t* base_payload, std::size_t base_size,
-               const ChunkView& spacing_chunk, pcl::PointCloud<pcl::PointXYZ>::Ptr& base,
+               const ChunkView& spacing_chunk, unsigned int threads, pcl::PointCloud<pcl::PointXYZ>::Ptr& base,
                refine::SpacingMap& spacing_map, std::string& error)
 {
   std::vector<std::uint64_t> cells;
@@ -114,7 +114,7 @@ decodeBaseSet (const StreamHeader& header, const std::uint8_t* base_payload, std
   if (!decodeSpacingCodes (spacing_chunk.data, spacing_chunk.size, base->size (), spacing_codes, error,
                            header.adaptation ()))
     return false;
-  spacing_map = spacingMapOf (*base, mls::estimatePointSpacing (*base), spacing_codes, header);
+  spacing_map = spacingMapOf (*base, mls::estimatePointSpacing (*base, threads), spacing_codes, header);
   return true;
 }
 

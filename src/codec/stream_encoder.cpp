@@ -188,7 +188,7 @@ prepareReference (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, con
     return false;
   prepared.origin = prepared.local ? prepared.header.box_min : Eigen::Vector3d::Zero ();
   prepared.cloud = prepared.local ? shiftedCloud (*reference, prepared.origin) : reference;
-  prepared.spacing = mls::estimateSurfaceSpacing (*prepared.cloud);
+  prepared.spacing = mls::estimateSurfaceSpacing (*prepared.cloud, options.threads);
   if (!(prepared.spacing > 0.0))
   {
     error = "cannot estimate the point spacing of the cloud to encode";
@@ -293,7 +293,7 @@ fixSchedule (const pcl::PointCloud<pcl::PointXYZ>& base, const mls::CellGrid* re
   // given, and written in the header) the one a few far base points do not inflate.
   const bool derived_h0 = !(options.gaussian_width > 0.0);
   const mls::SpacingEstimates base_spacings =
-    local || derived_h0 ? mls::estimateSpacings (base) : mls::SpacingEstimates ();
+    local || derived_h0 ? mls::estimateSpacings (base, options.threads) : mls::SpacingEstimates ();
   const double base_spacing = local ? base_spacings.mean : 0.0;
   const double h0 = derived_h0 ? mls::default_h_over_spacing * base_spacings.without_far : options.gaussian_width;
   const double rho0 = firstInterval (options, spacing);

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/common/thread_count.h>
 #include <pcl_ppss/mls/point_spacing.h>
 
 #include <pcl/common/point_tests.h>
@@ -16,7 +17,7 @@ namespace {
 /** d_8 of up to 20,000 evenly strided finite points of \a cloud, in the cloud's order (empty when it
  * has 8 finite points or fewer). */
 std::vector<double>
-sampledNeighbourDistances (const pcl::PointCloud<pcl::PointXYZ>& cloud)
+sampledNeighbourDistances (const pcl::PointCloud<pcl::PointXYZ>& cloud, unsigned int threads)
 {
   constexpr int k = 8;
   constexpr std::size_t max_samples = 20000;
@@ -47,21 +48,32 @@ sampledNeighbourDistances (const pcl::PointCloud<pcl::PointXYZ>& cloud)
   tree.buildIndex ();
 
   const flann::SearchParams params (-1, 0.0f);
-  // k + 1: the query itself is its own nearest neighbour
-  flann::KNNSimpleResultSet<float> result (k + 1);
+  const std::size_t stride = (finite_count + max_samples - 1) / max_samples;
+  const auto samples = static_cast<std::ptrdiff_t> ((finite_count + stride - 1) / stride);
+  std::vector<float> kth (static_cast<std::size_t> (samples), -1.0f); // -1: fewer than k + 1 found
+#pragma omp parallel num_threads(pcl_ppss::threadCount(threads))
+  {
+    // k + 1: the query itself is its own nearest neighbour
+    flann::KNNSimpleResultSet<float> result (k + 1);
+#pragma omp for schedule(dynamic, 256)
+    for (std::ptrdiff_t j = 0; j < samples; ++j)
+    {
+      result.clear ();
+      tree.findNeighbors (result, points[static_cast<std::size_t> (j) * stride], params);
+      if (result.full ())
+        kth[static_cast<std::size_t> (j)] = result.worstDist ();
+    }
+  }
   // PCL left the previous query's distance in place when fewer than k + 1 points were found (only
   // when squared distances overflow); kept, so that every cloud gives the value it always gave.
-  float kth = 0.0f;
-  const std::size_t stride = (finite_count + max_samples - 1) / max_samples;
   std::vector<double> distances;
-  distances.reserve (finite_count / stride + 1);
-  for (std::size_t i = 0; i < finite_count; i += stride)
+  distances.reserve (kth.size ());
+  float last = 0.0f;
+  for (const float d : kth)
   {
-    result.clear ();
-    tree.findNeighbors (result, points[i], params);
-    if (result.full ())
-      kth = result.worstDist ();
-    distances.push_back (std::sqrt (static_cast<double> (kth)));
+    if (d >= 0.0f)
+      last = d;
+    distances.push_back (std::sqrt (static_cast<double> (last)));
   }
   return distances;
 }
@@ -88,21 +100,21 @@ spacingOfDistances (const std::vector<double>& distances, double limit)
 } // namespace
 
 double
-pcl_ppss::mls::estimatePointSpacing (const pcl::PointCloud<pcl::PointXYZ>& cloud)
+pcl_ppss::mls::estimatePointSpacing (const pcl::PointCloud<pcl::PointXYZ>& cloud, unsigned int threads)
 {
-  return spacingOfDistances (sampledNeighbourDistances (cloud), std::numeric_limits<double>::infinity ());
+  return spacingOfDistances (sampledNeighbourDistances (cloud, threads), std::numeric_limits<double>::infinity ());
 }
 
 double
-pcl_ppss::mls::estimateSurfaceSpacing (const pcl::PointCloud<pcl::PointXYZ>& cloud)
+pcl_ppss::mls::estimateSurfaceSpacing (const pcl::PointCloud<pcl::PointXYZ>& cloud, unsigned int threads)
 {
-  return estimateSpacings (cloud).without_far;
+  return estimateSpacings (cloud, threads).without_far;
 }
 
 pcl_ppss::mls::SpacingEstimates
-pcl_ppss::mls::estimateSpacings (const pcl::PointCloud<pcl::PointXYZ>& cloud)
+pcl_ppss::mls::estimateSpacings (const pcl::PointCloud<pcl::PointXYZ>& cloud, unsigned int threads)
 {
-  const std::vector<double> distances = sampledNeighbourDistances (cloud);
+  const std::vector<double> distances = sampledNeighbourDistances (cloud, threads);
   SpacingEstimates estimates;
   if (distances.empty ())
     return estimates;

@@ -252,7 +252,7 @@ neighbourhoodSize (const pcl::PointCloud<pcl::PointXYZ>& reference, const BaseSe
 {
   if (options.h != 0.0)
     return options.h;
-  const double h = default_base_h_over_spacing * mls::estimatePointSpacing (reference);
+  const double h = default_base_h_over_spacing * mls::estimatePointSpacing (reference, options.threads);
   return std::isfinite (h) && h > 0.0 ? h : 0.0;
 }
 

@@ -231,12 +231,17 @@ acceptCandidates (BuildState& b, StepState& st, std::vector<Survivor>& accepted,
     const auto survivors_in_group = [&] (std::size_t i, Scratch& s) {
       survivorsOfPoint (b, st, begin + i, s, survivors_of[i], counters_of[i]);
     };
-    if (!detail::parallelFor<Scratch> (count, b.threads, survivors_in_group, report))
+    // Step 2 in point order, overlapping the later points' step 1.
+    const auto accept_in_order = [&] (std::size_t i) {
+      counters.add (counters_of[i]);
+      acceptSurvivors (b.options, st.level.rho, survivors_of[i], grid, accepted, counters);
+      survivors_of[i] = {};
+      return true;
+    };
+    bool stopped_by_tail = false;
+    if (!detail::parallelOrdered<Scratch> (count, b.threads, survivors_in_group, accept_in_order, report,
+                                           stopped_by_tail))
       return b.cancelled ();
-    for (const auto& c : counters_of)
-      counters.add (c);
-    for (const auto& survivors : survivors_of)
-      acceptSurvivors (b.options, st.level.rho, survivors, grid, accepted, counters);
   }
   return true;
 }

@@ -195,6 +195,7 @@ insertAccepted (BuildState& b, const StepState& st, const std::vector<Survivor>&
   context.count = accepted.size ();
   double sum_abs = 0.0;
   std::vector<Pending> pending;
+  std::vector<double> displacements;
   b.points->reserve (st.source_count + accepted.size ());
   for (std::size_t begin = 0; begin < accepted.size (); begin += stage_group)
   {
@@ -207,21 +208,27 @@ insertAccepted (BuildState& b, const StepState& st, const std::vector<Survivor>&
     const auto project_in_group = [&] (std::size_t i, Scratch& s) {
       pending[i] = projectAccepted (b, st, accepted[begin + i], s);
     };
-    if (!detail::parallelFor<Scratch> (count, b.threads, project_in_group, report))
-      return b.cancelled ();
-    for (std::size_t i = 0; i < count; ++i)
+    // Step 4 in acceptance order, overlapping the later candidates' projections; it writes only
+    // displacements[i], so P_i is not touched while projections read it.
+    displacements.assign (count, std::numeric_limits<double>::quiet_NaN ());
+    const auto displace_in_order = [&] (std::size_t i) {
+      if (!pending[i].valid)
+        return true;
+      return displacementOf (b, st.step, accepted[begin + i], pending[i], context, displacements[i]);
+    };
+    bool hook_failed = false;
+    if (!detail::parallelOrdered<Scratch> (count, b.threads, project_in_group, displace_in_order, report, hook_failed))
+      return hook_failed ? false : b.cancelled ();
+    for (std::size_t i = 0; i < count; ++i) // step 5
     {
-      const Survivor& a = accepted[begin + i];
-      double displacement = 0.0;
+      const double displacement = displacements[i];
       if (!pending[i].valid)
         ++stats.projection_failures;
-      else if (!displacementOf (b, st.step, a, pending[i], context, displacement))
-        return false;
       else if (std::isnan (displacement))
         ++stats.rejected_reference;
       else
       {
-        placePoint (b, a, pending[i], displacement);
+        placePoint (b, accepted[begin + i], pending[i], displacement);
         sum_abs += std::abs (displacement);
         stats.max_abs_displacement = std::max (stats.max_abs_displacement, std::abs (displacement));
       }

@@ -154,7 +154,7 @@ indexSource (const BuildState& b, StepState& st)
   st.tree = std::make_unique<Index> (b.points, st.params.kernel, st.params.searchRadius ());
   if (b.options.local_widths)
   {
-    st.mean_spacing = mls::estimatePointSpacing (*b.points);
+    st.mean_spacing = mls::estimatePointSpacing (*b.points, static_cast<unsigned int> (b.threads));
     if (st.mean_spacing > 0.0)
       st.widths.assign (st.source_count, st.level.h);
   }

@@ -49,9 +49,10 @@ allZeroGains (const RefinementSettings& settings, const std::vector<LevelParamet
 
 /** \brief The width of S_R: given, or twice R's spacing; false (\a error set) when it cannot be derived. */
 bool
-referenceWidth (const pcl::PointCloud<pcl::PointXYZ>& reference, double given, double& h, std::string& error)
+referenceWidth (const pcl::PointCloud<pcl::PointXYZ>& reference, double given, unsigned int threads, double& h,
+                std::string& error)
 {
-  h = given > 0.0 ? given : mls::default_h_over_spacing * mls::estimatePointSpacing (reference);
+  h = given > 0.0 ? given : mls::default_h_over_spacing * mls::estimatePointSpacing (reference, threads);
   if (h > 0.0)
     return true;
   error = "the reference cloud has " + std::to_string (reference.size ()) +
@@ -65,7 +66,7 @@ bool
 prepareRun (const pcl::PointCloud<pcl::PointXYZ>& base, const pcl::PointCloud<pcl::PointXYZ>* reference,
             const RefinementSettings& settings, RefinementRun& run, std::string& error)
 {
-  if (reference && !referenceWidth (*reference, settings.reference_width, run.reference_width, error))
+  if (reference && !referenceWidth (*reference, settings.reference_width, settings.threads, run.reference_width, error))
     return false;
   if (base.size () < 3)
   {
@@ -73,8 +74,8 @@ prepareRun (const pcl::PointCloud<pcl::PointXYZ>& base, const pcl::PointCloud<pc
     return false;
   }
   const bool need_spacing = settings.schedule.empty () && settings.h0 == 0.0;
-  if (!makeRefinementSchedule (settings, base.size (), need_spacing ? mls::estimatePointSpacing (base) : 0.0, run,
-                               error))
+  if (!makeRefinementSchedule (settings, base.size (),
+                               need_spacing ? mls::estimatePointSpacing (base, settings.threads) : 0.0, run, error))
     return false;
   if (!areFiniteGains (settings.gains)) // before the build: filterHierarchy would refuse them after it
   {

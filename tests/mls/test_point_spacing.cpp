@@ -162,8 +162,12 @@ TEST (PointSpacing, EqualsPclKdTreeFlannExactly)
       const double expected = kdTreeFlannSpacing (cloud);
       EXPECT_GT (expected, 0.0);
       EXPECT_EQ (mls::estimatePointSpacing (cloud), expected) << n << " points about " << offset;
+      // The searches in parallel: the same value for every thread count.
+      EXPECT_EQ (mls::estimatePointSpacing (cloud, 2), expected) << n << " points, 2 threads";
+      EXPECT_EQ (mls::estimatePointSpacing (cloud, 3), expected) << n << " points, 3 threads";
       const auto messy = withDuplicatesAndNaN (cloud);
       EXPECT_EQ (mls::estimatePointSpacing (messy), kdTreeFlannSpacing (messy)) << n << " points, messy";
+      EXPECT_EQ (mls::estimateSpacings (messy, 2).without_far, mls::estimateSurfaceSpacing (messy)) << n;
     }
   }
   for (const int n : {60, 200})
@@ -197,6 +201,9 @@ TEST (PointSpacing, DegenerateClouds)
   for (int i = 0; i < 20; ++i)
     huge.push_back (pcl::PointXYZ (3e37f * static_cast<float> (i % 5 - 2), 1e20f * static_cast<float> (i), 0.0f));
   EXPECT_EQ (mls::estimatePointSpacing (huge), kdTreeFlannSpacing (huge));
+  // The searches that found fewer than 9 points take the previous search's distance, as in order.
+  EXPECT_EQ (mls::estimatePointSpacing (huge, 2), kdTreeFlannSpacing (huge));
+  EXPECT_EQ (mls::estimatePointSpacing (huge, 4), kdTreeFlannSpacing (huge));
 }
 
 TEST (SurfaceSpacing, EqualsThePointSpacingExactlyWithoutFarPoints)

@@ -39,7 +39,8 @@ struct InsertionContext
 /** \brief Called once per accepted candidate, sequentially in acceptance order, level by level, with
  * the displacement Delta = g_R(0,0) - g_P(0,0) of Eq. (4) (0 when there is no reference); returns the
  * displacement to place the point with (Eq. 6). A codec quantizes here; a decoder ignores \a delta
- * and returns the decoded value.
+ * and returns the decoded value. Calls never overlap, but with several threads they may come from
+ * any of the build's threads (while the others project later candidates).
  * NaN, as \a delta or as the result, means "leave this point out": \a delta is NaN where R has no
  * surface near the candidate (over a hole of R, or where S_{P_i} took a different sheet of a thin part
  * than R has: the displaced point would be farther than the reference width from every point of R, or

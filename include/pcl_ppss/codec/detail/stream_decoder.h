@@ -31,9 +31,10 @@ namespace detail {
 std::string checkAnnouncedPoints (const StreamHeader& header, const std::vector<LevelPayload>& levels,
                                   const DecoderOptions& options);
 
-/** \brief The decoded base set and, with the local schedule, the spacing map of its codes. */
+/** \brief The decoded base set and, with the local schedule, the spacing map of its codes (the base
+ * set's spacing measured with \a threads). */
 bool decodeBaseSet (const StreamHeader& header, const std::uint8_t* base_payload, std::size_t base_size,
-                    const ChunkView& spacing_chunk, pcl::PointCloud<pcl::PointXYZ>::Ptr& base,
+                    const ChunkView& spacing_chunk, unsigned int threads, pcl::PointCloud<pcl::PointXYZ>::Ptr& base,
                     refine::SpacingMap& spacing_map, std::string& error);
 
 /** \brief How the decoder runs after the levels: band filter after moving back (format 3 with gains),
