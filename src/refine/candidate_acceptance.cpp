@@ -82,32 +82,24 @@ struct SourcePoint
   Eigen::Vector3d p;
   double width = 0.0;    ///< h at p
   double max_lift = 0.0; ///< beyond it p's neighbourhood (the search radius) may miss P's points within h of a_j
-  double reach = 0.0;    ///< a neighbour farther than this in the plane is farther than rho and h in space
   SpacingQuery query;    ///< the target spacing's question, at p's projection
 };
 
-/** The neighbours that some candidate of p can have within rho or h (s.near, sorted by their plane
- * coordinate u, into s.near_u): those within the candidates' disc (radius h) plus at.reach of q in the
- * plane. A point's distance to a candidate is at least their distance in the plane, so the others
- * pass both of candidateSurvives' tests for every candidate and change no decision. */
+/** The neighbours that some candidate of p can have within rho or h (s.near, in their order): those
+ * within the candidates' disc (radius h) plus max(rho, h) of q in the plane. A point's distance to a
+ * candidate is at least their distance in the plane, so the others pass both of candidateSurvives'
+ * tests for every candidate and change no decision. */
 void
-sortNearNeighbours (SourcePoint& at, const Eigen::Vector3d& q, double rho, Scratch& s)
+findNearNeighbours (const SourcePoint& at, const Eigen::Vector3d& q, double rho, Scratch& s)
 {
   // Slack for the rounding of the plane coordinates, relative and absolute (x, q and d in double).
-  at.reach = std::max (at.width, rho);
-  at.reach += 1e-9 * at.reach + 1e-13 * (q.cwiseAbs ().maxCoeff () + at.reach);
-  const double near2 = (at.width + at.reach) * (at.width + at.reach);
+  double reach = at.width + std::max (at.width, rho);
+  reach += 1e-9 * reach + 1e-13 * (q.cwiseAbs ().maxCoeff () + reach);
+  const double reach2 = reach * reach;
   s.near.clear ();
   for (std::size_t m = 0; m < s.neighbours.size (); ++m)
-    if (s.plane_coordinates[m].squaredNorm () <= near2)
+    if (s.plane_coordinates[m].squaredNorm () <= reach2)
       s.near.push_back (m);
-  const auto& coordinates = s.plane_coordinates;
-  std::sort (s.near.begin (), s.near.end (), [&coordinates] (std::size_t a, std::size_t b) {
-    return coordinates[a].x () < coordinates[b].x () || (coordinates[a].x () == coordinates[b].x () && a < b);
-  });
-  s.near_u.clear ();
-  for (const std::size_t m : s.near)
-    s.near_u.push_back (coordinates[m].x ());
 }
 
 /** Step 1's criteria for one candidate c of p, decided from p's neighbourhood (s.neighbours, and their
@@ -125,13 +117,8 @@ candidateSurvives (const BuildOptions& options, const StepState& st, const Candi
     return false;
   }
   s.hull_points.clear ();
-  // Only the near neighbours within reach of c in u (sortNearNeighbours): the same decisions as all.
-  const auto first = std::lower_bound (s.near_u.begin (), s.near_u.end (), c.uv.x () - at.reach);
-  const auto last = std::upper_bound (first, s.near_u.end (), c.uv.x () + at.reach);
-  for (auto k = static_cast<std::size_t> (first - s.near_u.begin ());
-       k < static_cast<std::size_t> (last - s.near_u.begin ()); ++k)
+  for (const std::size_t m : s.near) // findNearNeighbours: the same decisions as all of them
   {
-    const std::size_t m = s.near[k];
     const double d2 = (s.neighbours.positions[m] - c.position).squaredNorm ();
     if (d2 < rho2)
     {
@@ -206,7 +193,7 @@ survivorsOfPoint (BuildState& b, StepState& st, std::size_t k, Scratch& s, std::
     const Eigen::Vector3d d = s.neighbours.positions[m] - projection.plane.q;
     s.plane_coordinates[m] = {d.dot (frame.e1), d.dot (frame.e2)};
   }
-  sortNearNeighbours (at, projection.plane.q, st.level.rho, s);
+  findNearNeighbours (at, projection.plane.q, st.level.rho, s);
   generateCandidates (projection, st.level.rho, at.width, s.candidates);
   counters.candidates += s.candidates.size ();
   at.query.normal = projection.plane.normal ();

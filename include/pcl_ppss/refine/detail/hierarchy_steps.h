@@ -54,8 +54,7 @@ struct Scratch
   std::vector<Candidate> candidates;
   std::vector<Eigen::Vector2d> plane_coordinates;
   std::vector<Eigen::Vector2d> hull_points;
-  std::vector<std::size_t> near; ///< step 1: the neighbours a candidate can meet, by plane coordinate u
-  std::vector<double> near_u;    ///< and their u, ascending
+  std::vector<std::size_t> near; ///< step 1: the neighbours that a candidate can meet
   std::vector<double> distances;
 };
 
