@@ -94,6 +94,7 @@ add_library(pcl_ppss
   src/codec/stream_format_read.cpp
   src/codec/stream_header_checks.cpp
   src/codec/stream_codec.cpp
+  src/codec/base_scale.cpp
   src/codec/stream_common.cpp
   src/codec/local_schedule.cpp
   src/codec/stream_parts.cpp
