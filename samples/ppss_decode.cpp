@@ -83,11 +83,8 @@ pointsCloud (const pcl_ppss::PPSSCodec<pcl::PointXYZ>& codec, int level)
   const auto& points = codec.getDecodedPoints ();
   pcl::PointCloud<pcl::PointNormal> cloud;
   pcl_ppss::decodedPointsToCloud (points, pcl_ppss::codec::AttributeKind::None, cloud);
-  pcl::PCLPointCloud2 out;
-  pcl::toPCLPointCloud2 (cloud, out);
   std::vector<float> levels (cloud.size (), static_cast<float> (level)), displacements (cloud.size (), 0.0f);
-  pcl_ppss::tools::appendFloatFields (out, {"level", "displacement"}, {&levels, &displacements});
-  return out;
+  return pcl_ppss::tools::cloudWithFloatFields (cloud, {"level", "displacement"}, {&levels, &displacements});
 }
 
 /** \brief Writes what was decoded: the points of a format-7 stream, else the levels (\a count points). */
@@ -173,7 +170,9 @@ main (int argc, char** argv)
     print_warn (stderr, "%s is cut inside an attribute chunk: %s for the first %zu points (levels 0..%d), 0 after.\n",
                 in_path.c_str (), pcl_ppss::tools::attributeKindName (attributes.kind), attributes.values.size (),
                 attributes.levels);
-  if (!writeDecoded (out_path, codec, cloud.size ()))
+  const std::size_t decoded_points = cloud.size ();
+  pcl::PointCloud<pcl::PointNormal> ().swap (cloud); // written from the codec's hierarchy: not held twice
+  if (!writeDecoded (out_path, codec, decoded_points))
     return EXIT_FAILURE;
   const std::size_t coded_levels = s.levels.size ();
   for (std::size_t i = coded_levels; i < hierarchy.statistics.size (); ++i)
@@ -186,11 +185,11 @@ main (int argc, char** argv)
   }
   print_info (stderr, "Decoded %s: levels 0..%zu of %d%s, %zu points (%zu in the base set), %.2f s; wrote %s.\n",
               in_path.c_str (), coded_levels, s.levels_in_stream,
-              adaptive > 0 ? (" + " + std::to_string (adaptive) + " adaptive").c_str () : "", cloud.size (),
+              adaptive > 0 ? (" + " + std::to_string (adaptive) + " adaptive").c_str () : "", decoded_points,
               s.base_points, s.seconds, out_path.c_str ());
   std::printf ("levels_decoded=%zu levels_in_stream=%d truncated=%d adaptive_levels=%d points=%zu bytes_read=%zu "
                "attribute=%s attribute_levels=%d points_layer=%d decode_seconds=%.3f\n",
-               coded_levels, s.levels_in_stream, s.truncated ? 1 : 0, adaptive, cloud.size (), s.total_bytes,
+               coded_levels, s.levels_in_stream, s.truncated ? 1 : 0, adaptive, decoded_points, s.total_bytes,
                pcl_ppss::tools::attributeKindName (attributes.kind), attributes.levels,
                codec.getDecodedPoints ().present ? 1 : 0, s.seconds);
   return EXIT_SUCCESS;

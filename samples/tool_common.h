@@ -146,6 +146,11 @@ pcl::PCLPointCloud2 levelCloud (const refine::Hierarchy& hierarchy, std::size_t 
 /** \brief Add a FLOAT32 field \a name with one value per point to \a cloud (e.g. "level" or
  * "displacement", which ppss_view colours by). \return false when the sizes differ. */
 bool appendFloatField (pcl::PCLPointCloud2& cloud, const std::string& name, const std::vector<float>& values);
+/** \brief \a cloud as toPCLPointCloud2 gives it, with float fields after its own (appendFloatFields),
+ * in one buffer: the points are copied once. The cloud alone when a column's size differs. */
+pcl::PCLPointCloud2 cloudWithFloatFields (const pcl::PointCloud<pcl::PointNormal>& cloud,
+                                          const std::vector<std::string>& names,
+                                          const std::vector<const std::vector<float>*>& columns);
 /** \brief Several float fields at once (one copy of the data); false when a column's size is not
  * the cloud's point count or the lists' sizes differ. */
 bool appendFloatFields (pcl::PCLPointCloud2& cloud, const std::vector<std::string>& names,

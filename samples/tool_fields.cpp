@@ -10,27 +10,13 @@
 namespace pcl_ppss {
 namespace tools {
 
-pcl::PCLPointCloud2
-levelCloud (const refine::Hierarchy& hierarchy, std::size_t count)
-{
-  pcl::PointCloud<pcl::PointNormal> prefix;
-  hierarchyToCloud (hierarchy, prefix, count);
-  pcl::PCLPointCloud2 out;
-  pcl::toPCLPointCloud2 (prefix, out);
-  const std::size_t points = prefix.size ();
-  std::vector<float> level (points), displacement (points);
-  for (std::size_t i = 0; i < points; ++i)
-  {
-    level[i] = static_cast<float> (hierarchy.levelOf (i));
-    displacement[i] = static_cast<float> (hierarchy.displacements[i]);
-  }
-  appendFloatFields (out, {"level", "displacement"}, {&level, &displacement});
-  return out;
-}
+namespace {
 
+/** \brief appendFloatFields with the points' bytes read from \a points (\a cloud.point_step each):
+ * \a cloud's own data, or a PointCloud's memory that toPCLPointCloud2 would have copied. */
 bool
-appendFloatFields (pcl::PCLPointCloud2& cloud, const std::vector<std::string>& names,
-                   const std::vector<const std::vector<float>*>& columns)
+appendFloatFieldsTo (pcl::PCLPointCloud2& cloud, const std::uint8_t* points_data, const std::vector<std::string>& names,
+                     const std::vector<const std::vector<float>*>& columns)
 {
   const std::size_t points = static_cast<std::size_t> (cloud.width) * cloud.height;
   if (names.size () != columns.size ())
@@ -44,7 +30,7 @@ appendFloatFields (pcl::PCLPointCloud2& cloud, const std::vector<std::string>& n
   std::vector<std::uint8_t> data (points * new_step);
   for (std::size_t i = 0; i < points; ++i)
   {
-    std::copy_n (cloud.data.data () + i * old_step, old_step, data.data () + i * new_step);
+    std::copy_n (points_data + i * old_step, old_step, data.data () + i * new_step);
     for (std::size_t f = 0; f < columns.size (); ++f)
       std::memcpy (data.data () + i * new_step + old_step + f * sizeof (float), &(*columns[f])[i], sizeof (float));
   }
@@ -61,6 +47,52 @@ appendFloatFields (pcl::PCLPointCloud2& cloud, const std::vector<std::string>& n
   cloud.row_step = new_step * cloud.width;
   cloud.data.swap (data);
   return true;
+}
+
+} // namespace
+
+pcl::PCLPointCloud2
+levelCloud (const refine::Hierarchy& hierarchy, std::size_t count)
+{
+  pcl::PointCloud<pcl::PointNormal> prefix;
+  hierarchyToCloud (hierarchy, prefix, count);
+  const std::size_t points = prefix.size ();
+  std::vector<float> level (points), displacement (points);
+  for (std::size_t i = 0; i < points; ++i)
+  {
+    level[i] = static_cast<float> (hierarchy.levelOf (i));
+    displacement[i] = static_cast<float> (hierarchy.displacements[i]);
+  }
+  return cloudWithFloatFields (prefix, {"level", "displacement"}, {&level, &displacement});
+}
+
+pcl::PCLPointCloud2
+cloudWithFloatFields (const pcl::PointCloud<pcl::PointNormal>& cloud, const std::vector<std::string>& names,
+                      const std::vector<const std::vector<float>*>& columns)
+{
+  // toPCLPointCloud2's fields and header from one point; the points copied once, with the columns.
+  pcl::PointCloud<pcl::PointNormal> layout;
+  layout.header = cloud.header;
+  layout.push_back (pcl::PointNormal ());
+  pcl::PCLPointCloud2 out;
+  pcl::toPCLPointCloud2 (layout, out);
+  out.width = cloud.width;
+  out.height = cloud.height;
+  out.is_dense = cloud.is_dense;
+  out.row_step = out.point_step * out.width;
+  out.data.clear ();
+  if (!appendFloatFieldsTo (out, reinterpret_cast<const std::uint8_t*> (cloud.data ()), names, columns))
+    pcl::toPCLPointCloud2 (cloud, out); // sizes differ: the cloud alone
+  return out;
+}
+
+bool
+appendFloatFields (pcl::PCLPointCloud2& cloud, const std::vector<std::string>& names,
+                   const std::vector<const std::vector<float>*>& columns)
+{
+  if (cloud.data.size () < static_cast<std::size_t> (cloud.width) * cloud.height * cloud.point_step)
+    return false;
+  return appendFloatFieldsTo (cloud, cloud.data.data (), names, columns);
 }
 
 bool

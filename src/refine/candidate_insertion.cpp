@@ -196,7 +196,18 @@ insertAccepted (BuildState& b, const StepState& st, const std::vector<Survivor>&
   double sum_abs = 0.0;
   std::vector<Pending> pending;
   std::vector<double> displacements;
-  b.points->reserve (st.source_count + accepted.size ());
+  // At most this level's accepted ones join: reserved, so that no column grows by doubling (peak memory).
+  const std::size_t most = st.source_count + accepted.size ();
+  b.points->reserve (most);
+  b.orientation.reserve (most);
+  if (b.options.fit_normals)
+  {
+    b.fit_normals.reserve (most);
+    b.fit_curvatures.reserve (most);
+  }
+  b.out.insertion_normals.reserve (most);
+  b.out.displacements.reserve (most);
+  b.out.parents.reserve (most);
   for (std::size_t begin = 0; begin < accepted.size (); begin += stage_group)
   {
     const std::size_t count = std::min (stage_group, accepted.size () - begin);
