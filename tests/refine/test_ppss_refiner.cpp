@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -339,6 +340,70 @@ TEST (PPSSRefiner, HookSeesEveryCandidateInOrderAndDecidesThePlacement)
     non_zero += d != 0.0 ? 1 : 0;
   }
   EXPECT_GT (non_zero, quantized.points.size () / 10);
+}
+
+TEST (PPSSRefiner, HookCallsNeverOverlapAndAnInfiniteOneStopsTheBuild)
+{
+  // The hook runs beside the parallel projections (parallelOrdered): never two calls at a time, in
+  // acceptance order, the same placements for every thread count; +infinity stops the build there.
+  PCL_PPSS_REQUIRE_DATA ();
+  auto reference = test::loadCloud ("bunny.pcd");
+  const auto base = sampleBase (reference);
+  const auto run = [&] (unsigned int threads, const refine::DisplacementHook& hook, std::string& error) {
+    PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ> refiner;
+    refiner.setInputCloud (base);
+    refiner.setReferenceCloud (reference);
+    refiner.setNumberOfLevels (2);
+    refiner.setNumberOfThreads (threads);
+    refiner.setDisplacementHook (hook);
+    pcl::PointCloud<pcl::PointXYZ> out;
+    refiner.process (out);
+    error = refiner.getErrorMessage ();
+    return refiner.getHierarchy ();
+  };
+  std::atomic<int> inside{0};
+  std::atomic<bool> overlapped{false};
+  std::size_t calls = 0;
+  const auto exclusive = [&] (const refine::InsertionContext&, double delta) {
+    if (inside.fetch_add (1) != 0)
+      overlapped = true;
+    ++calls;
+    inside.fetch_sub (1);
+    return delta;
+  };
+  std::string error;
+  const auto one = run (1, exclusive, error);
+  EXPECT_TRUE (error.empty ()) << error;
+  const std::size_t calls_one = calls;
+  calls = 0;
+  const auto four = run (4, exclusive, error);
+  EXPECT_TRUE (error.empty ()) << error;
+  EXPECT_FALSE (overlapped.load ());
+  EXPECT_EQ (calls, calls_one);
+  ASSERT_EQ (one.points.size (), four.points.size ());
+  EXPECT_EQ (std::memcmp (one.points.data (), four.points.data (), one.points.size () * sizeof (pcl::PointXYZ)), 0);
+
+  // +infinity at the 100th call of level 2: no call after it, and the build says why.
+  for (const unsigned int threads : {1u, 4u})
+  {
+    std::size_t after_stop = 0, level_calls = 0;
+    bool stopped = false;
+    const auto infinite = [&] (const refine::InsertionContext& c, double delta) {
+      if (stopped)
+        ++after_stop;
+      if (c.level == 1 && ++level_calls == 100)
+      {
+        stopped = true;
+        return std::numeric_limits<double>::infinity ();
+      }
+      return delta;
+    };
+    const auto cut = run (threads, infinite, error);
+    EXPECT_TRUE (stopped);
+    EXPECT_EQ (after_stop, 0u) << threads << " threads";
+    EXPECT_NE (error.find ("the displacement hook returned an infinite value (level 1)"), std::string::npos) << error;
+    EXPECT_TRUE (cut.points.empty ());
+  }
 }
 
 TEST (PPSSRefiner, InsertedPointsCarryColourOnTheSurfaceAndInheritTheRest)
