@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 #
 # A refactor must not change a stream byte. This script encodes every model in data/ at three
-# error bounds, with the local schedule (format 3), the uniform one (format 2) and the Gaussian
+# error bounds, with the local schedule (the newest format), the uniform one (format 2) and the Gaussian
 # kernel (format 1, bunny and fandisk only), and either records the streams or compares them with
 # a recording, byte for byte (cmp).
 #
