@@ -168,6 +168,13 @@ SpacingMap::find (std::uint64_t key) const
   }
 }
 
+SpacingMap::Cell*
+SpacingMap::threadCells ()
+{
+  thread_local Cell cells[8]; // found once per query: each access of a thread_local costs a TLS lookup
+  return cells;
+}
+
 double
 SpacingMap::at (const Eigen::Vector3d& x) const
 {
@@ -186,19 +193,21 @@ SpacingMap::at (const Eigen::Vector3d& x) const
     base[a] = static_cast<std::int64_t> (cell);
     f[a] = u[a] - cell;
   }
-  // Queries come in runs within one cell (the candidates of one point): each thread keeps its last cell.
-  thread_local Cell last;
+  // Queries come in runs about one place (the candidates of one point, which straddle cells): each
+  // thread keeps the last cell of each parity class, so the 8 cells about a lattice node stay filled.
+  Cell& last = threadCells ()[(base[0] & 1) | ((base[1] & 1) << 1) | ((base[2] & 1) << 2)];
   if (last.map != identity_ || last.base[0] != base[0] || last.base[1] != base[1] || last.base[2] != base[2])
     fillCell (base, last);
+  const Cell& cell = last;
   double weight = 0.0, sum = 0.0;
   for (int corner = 0; corner < 8; ++corner)
   {
-    if (!(last.present & (1u << corner)))
+    if (!(cell.present & (1u << corner)))
       continue;
     const int di = corner & 1, dj = (corner >> 1) & 1, dk = (corner >> 2) & 1;
     const double w = (di ? f[0] : 1.0 - f[0]) * (dj ? f[1] : 1.0 - f[1]) * (dk ? f[2] : 1.0 - f[2]);
     weight += w;
-    sum += w * last.value[corner];
+    sum += w * cell.value[corner];
   }
   if (!(weight > 0.0))
     return 0.0;

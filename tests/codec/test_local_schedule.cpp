@@ -163,6 +163,32 @@ TEST (SpacingMap, InterpolatesTheSitesValuesAndIsZeroFarFromThem)
                1e-9);
 }
 
+TEST (SpacingMap, MemoizedCellsGiveTheValueOfAFreshMapInAnyOrder)
+{
+  // at() keeps the last cell of each parity class per thread: queries jumping between cells and
+  // between two maps, in random order, give each map's value exactly as a new map's first query does.
+  std::vector<Eigen::Vector3d> sites;
+  std::vector<double> a, b;
+  std::mt19937_64 rng (7);
+  std::uniform_real_distribution<double> unit (0.0, 1.0);
+  for (int k = 0; k < 400; ++k)
+  {
+    sites.emplace_back (2.0 * unit (rng) - 0.5, 2.0 * unit (rng) - 0.5, 0.2 * unit (rng));
+    a.push_back (0.01 + 0.05 * unit (rng));
+    b.push_back (0.02 + 0.01 * unit (rng));
+  }
+  const refine::SpacingMap first (sites, a, 0.07, Eigen::Vector3d::Zero ());
+  const refine::SpacingMap second (sites, b, 0.11, Eigen::Vector3d (-0.3, 0.2, 0.0));
+  for (int q = 0; q < 3000; ++q)
+  {
+    const Eigen::Vector3d x (1.6 * unit (rng) - 0.3, 1.6 * unit (rng) - 0.3, 0.2 * unit (rng));
+    const refine::SpacingMap& map = (q % 3 == 0) ? second : first;
+    const refine::SpacingMap fresh (sites, (q % 3 == 0) ? b : a, (q % 3 == 0) ? 0.11 : 0.07,
+                                    (q % 3 == 0) ? Eigen::Vector3d (-0.3, 0.2, 0.0) : Eigen::Vector3d::Zero ());
+    ASSERT_EQ (map.at (x), fresh.at (x)) << "query " << q;
+  }
+}
+
 TEST (SpacingMap, LocalSpacingsOfAGridAreItsStep)
 {
   std::vector<Eigen::Vector3f> grid;

@@ -90,6 +90,8 @@ private:
     double value[8] = {};
   };
   void fillCell (const std::int64_t base[3], Cell& cell) const;
+  /** \brief The calling thread's memo of 8 cells (one per parity class of a cell's coordinates). */
+  static Cell* threadCells ();
   std::shared_ptr<const std::vector<Node>> nodes_;
   std::size_t count_ = 0;
   /** \brief Distinct per constructed map (copies share it): the key of the per-thread cell memo of at(). */
