@@ -198,16 +198,15 @@ SpacingMap::at (const Eigen::Vector3d& x) const
   Cell& last = threadCells ()[(base[0] & 1) | ((base[1] & 1) << 1) | ((base[2] & 1) << 2)];
   if (last.map != identity_ || last.base[0] != base[0] || last.base[1] != base[1] || last.base[2] != base[2])
     fillCell (base, last);
-  const Cell& cell = last;
   double weight = 0.0, sum = 0.0;
   for (int corner = 0; corner < 8; ++corner)
   {
-    if (!(cell.present & (1u << corner)))
+    if (!(last.present & (1u << corner)))
       continue;
     const int di = corner & 1, dj = (corner >> 1) & 1, dk = (corner >> 2) & 1;
     const double w = (di ? f[0] : 1.0 - f[0]) * (dj ? f[1] : 1.0 - f[1]) * (dk ? f[2] : 1.0 - f[2]);
     weight += w;
-    sum += w * cell.value[corner];
+    sum += w * last.value[corner];
   }
   if (!(weight > 0.0))
     return 0.0;
