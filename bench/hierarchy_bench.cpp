@@ -228,6 +228,51 @@ evaluateMetro (const Options& options, const Model& model, const Cloud::ConstPtr
   errors.has_metro = errors.metro.count > 0;
 }
 
+/** \brief The errors of every level prefix of the first timed run. */
+void
+evaluateLevels (const Options& options, const Model& model, ModelResult& result)
+{
+  const char* name = datasetName (result.dataset);
+  const auto& hierarchy = result.first ().hierarchy;
+  for (int k = 0; k < hierarchy.levelCount (); ++k)
+  {
+    const auto start = std::chrono::steady_clock::now ();
+    auto prefix = pcl::make_shared<Cloud> ();
+    prefix->assign (hierarchy.points.begin (),
+                    hierarchy.points.begin () + static_cast<std::ptrdiff_t> (hierarchy.prefixSize (k)),
+                    static_cast<pcl::index_t> (hierarchy.prefixSize (k)));
+    Errors errors;
+    evaluateMetro (options, model, prefix, errors);
+    evaluateSurface (options, model, pcl_ppss::eval::positionsOf (*prefix), errors);
+    result.levels.push_back (errors);
+    std::fprintf (stderr, "%s: level %d evaluated (%.1f s)\n", name, k, secondsSince (start));
+  }
+}
+
+/** \brief The anchors' errors: R, and R's own MLS surface (ppss_smooth: h = 2 x spacing). */
+void
+evaluateAnchors (const Options& options, const Model& model, ModelResult& result)
+{
+  const char* name = datasetName (result.dataset);
+  const auto start = std::chrono::steady_clock::now ();
+  evaluateSurface (options, model, pcl_ppss::eval::positionsOf (*model.reference), result.raw);
+  pcl_ppss::MLSSmoothing<pcl::PointXYZ, pcl::PointNormal> smoothing;
+  smoothing.setInputCloud (model.reference);
+  smoothing.setGaussianWidth (pcl_ppss::default_h_over_spacing * model.spacing);
+  smoothing.setNumberOfThreads (static_cast<unsigned int> (options.threads));
+  pcl::PointCloud<pcl::PointNormal> smoothed;
+  const auto smoothing_start = std::chrono::steady_clock::now ();
+  smoothing.process (smoothed);
+  result.smoothing_seconds = secondsSince (smoothing_start);
+  result.smoothed_points = smoothed.size ();
+  std::vector<Eigen::Vector3d> smoothed_positions;
+  smoothed_positions.reserve (smoothed.size ());
+  for (const auto& p : smoothed)
+    smoothed_positions.emplace_back (p.x, p.y, p.z);
+  evaluateSurface (options, model, smoothed_positions, result.smoothed);
+  std::fprintf (stderr, "%s: anchors evaluated (%.1f s)\n", name, secondsSince (start));
+}
+
 /** \brief Build, check and evaluate one model. */
 ModelResult
 benchmarkModel (const Options& options, Dataset dataset)
@@ -279,40 +324,8 @@ benchmarkModel (const Options& options, Dataset dataset)
   result.identical_1t = result.single.error.empty () && identical (result.single.hierarchy, result.first ().hierarchy);
   result.single.hierarchy.points.clear ();
 
-  // Levels of the first timed run.
-  const auto& hierarchy = result.first ().hierarchy;
-  for (int k = 0; k < hierarchy.levelCount (); ++k)
-  {
-    start = std::chrono::steady_clock::now ();
-    auto prefix = pcl::make_shared<Cloud> ();
-    prefix->assign (hierarchy.points.begin (),
-                    hierarchy.points.begin () + static_cast<std::ptrdiff_t> (hierarchy.prefixSize (k)),
-                    static_cast<pcl::index_t> (hierarchy.prefixSize (k)));
-    Errors errors;
-    evaluateMetro (options, model, prefix, errors);
-    evaluateSurface (options, model, pcl_ppss::eval::positionsOf (*prefix), errors);
-    result.levels.push_back (errors);
-    std::fprintf (stderr, "%s: level %d evaluated (%.1f s)\n", name, k, secondsSince (start));
-  }
-
-  // Anchors: R, and R's own MLS surface (ppss_smooth: h = 2 x spacing).
-  start = std::chrono::steady_clock::now ();
-  evaluateSurface (options, model, pcl_ppss::eval::positionsOf (*model.reference), result.raw);
-  pcl_ppss::MLSSmoothing<pcl::PointXYZ, pcl::PointNormal> smoothing;
-  smoothing.setInputCloud (model.reference);
-  smoothing.setGaussianWidth (pcl_ppss::default_h_over_spacing * model.spacing);
-  smoothing.setNumberOfThreads (timed_threads);
-  pcl::PointCloud<pcl::PointNormal> smoothed;
-  const auto smoothing_start = std::chrono::steady_clock::now ();
-  smoothing.process (smoothed);
-  result.smoothing_seconds = secondsSince (smoothing_start);
-  result.smoothed_points = smoothed.size ();
-  std::vector<Eigen::Vector3d> smoothed_positions;
-  smoothed_positions.reserve (smoothed.size ());
-  for (const auto& p : smoothed)
-    smoothed_positions.emplace_back (p.x, p.y, p.z);
-  evaluateSurface (options, model, smoothed_positions, result.smoothed);
-  std::fprintf (stderr, "%s: anchors evaluated (%.1f s)\n", name, secondsSince (start));
+  evaluateLevels (options, model, result);
+  evaluateAnchors (options, model, result);
   return result;
 }
 

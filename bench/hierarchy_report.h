@@ -140,21 +140,13 @@ runTimes (const std::vector<Run>& runs, double (*get) (const Run&))
   return text;
 }
 
-/** \brief One model's section: its summary lines, the per-level table with the anchors, the details. */
+/** \brief The summary lines of one model: R, the base set, the refiner, the times, the identity checks. */
 inline void
-printModel (const ModelResult& m)
+printModelSummary (const ModelResult& m)
 {
-  const char* name = datasetName (m.dataset);
-  std::printf ("\n### %s\n\n", name);
-  if (!m.error.empty ())
-  {
-    std::printf ("FAILED: %s\n", m.error.c_str ());
-    return;
-  }
   const Run& run = m.first ();
   const auto& h = run.hierarchy;
   const double n_ref = static_cast<double> (m.reference_points);
-  const double unit = m.unit ();
   std::printf ("- R: %zu points, spacing s = %.6g (estimatePointSpacing), bounding-box diagonal %.6g",
                m.reference_points, m.spacing, m.diagonal);
   if (m.mesh_triangles > 0)
@@ -186,7 +178,16 @@ printModel (const ModelResult& m)
                1e6 * m.medianCostPerInserted ());
   std::printf ("- hierarchy points 1 thread vs %u threads identical: %s; all %zu timed runs identical: %s\n",
                run.threads, m.identical_1t ? "yes" : "no", m.runs.size (), m.identical_runs ? "yes" : "no");
+}
 
+/** \brief The per-level table of one model, with R and R smoothed as anchors. */
+inline void
+printLevelTable (const ModelResult& m)
+{
+  const Run& run = m.first ();
+  const auto& h = run.hierarchy;
+  const double n_ref = static_cast<double> (m.reference_points);
+  const double unit = m.unit ();
   const bool mesh = m.mesh_triangles > 0;
   std::printf ("\n| level | rho | h | points | inserted | %% of R | time [s] | Metro mean | %s | coverage mean | "
                "coverage max |\n",
@@ -217,7 +218,15 @@ printModel (const ModelResult& m)
                cell (m.smoothed.has_accuracy, m.smoothed.accuracy.mean, unit).c_str (),
                cell (m.smoothed.has_coverage, m.smoothed.coverage.mean, unit).c_str (),
                cell (m.smoothed.has_coverage, m.smoothed.coverage.max, unit).c_str ());
+}
 
+/** \brief The details of one model's first timed run: per level its errors and its step's counts. */
+inline void
+printLevelDetails (const ModelResult& m)
+{
+  const auto& h = m.first ().hierarchy;
+  const double unit = m.unit ();
+  const bool mesh = m.mesh_triangles > 0;
   std::printf ("\nDetails (first timed run):\n");
   for (int k = 0; k < h.levelCount (); ++k)
   {
@@ -248,6 +257,22 @@ printModel (const ModelResult& m)
                cell (m.raw.has_accuracy, m.raw.accuracy.max, unit).c_str (), mesh ? "accuracy" : "distance to z = f",
                cell (m.smoothed.has_accuracy, m.smoothed.accuracy.rms, unit).c_str (),
                cell (m.smoothed.has_accuracy, m.smoothed.accuracy.max, unit).c_str ());
+}
+
+/** \brief One model's section: its summary lines, the per-level table with the anchors, the details. */
+inline void
+printModel (const ModelResult& m)
+{
+  const char* name = datasetName (m.dataset);
+  std::printf ("\n### %s\n\n", name);
+  if (!m.error.empty ())
+  {
+    std::printf ("FAILED: %s\n", m.error.c_str ());
+    return;
+  }
+  printModelSummary (m);
+  printLevelTable (m);
+  printLevelDetails (m);
 }
 
 /** \brief One target line; counts the failures. */

@@ -808,101 +808,127 @@ identityCell (const Series& one, const Series& two)
   return same_set ? "no (same points, other order)" : "no";
 }
 
-} // namespace
-
-int
-main (int argc, char** argv)
+/** \brief Every measurement of one benchmark run. */
+struct Results
 {
-  if (pcl::console::find_switch (argc, argv, "-h") || pcl::console::find_switch (argc, argv, "--help"))
-  {
-    printHelp (argv[0]);
-    return EXIT_SUCCESS;
-  }
-  Options options;
-  if (!parseOptions (argc, argv, options))
-    return EXIT_FAILURE;
-  if (options.bunny && !std::ifstream (bunnyCloudPath (options)).good ())
-  {
-    pcl::console::print_error ("Cannot read %s (set --data-dir).\n", bunnyCloudPath (options).c_str ());
-    return EXIT_FAILURE;
-  }
-
-  const std::string load_at_start = readLoadAverage ();
-  const auto wall_start = std::chrono::steady_clock::now ();
   std::vector<Dataset> datasets;
-  if (options.bunny)
-    datasets.push_back (Dataset::Bunny);
-  if (options.synthetic)
-    datasets.push_back (Dataset::Synthetic);
-
-  std::map<Key, Series> results;
+  std::map<Key, Series> series;
   std::map<Dataset, Measurement> inputs;
-  const std::size_t total_jobs =
-    datasets.size () * (1 + static_cast<std::size_t> (options.repeats) * timed_methods.size () * thread_counts.size () +
-                        check_methods.size ());
-  std::size_t job_number = 0;
   bool any_failure = false;
+};
 
-  for (const Dataset dataset : datasets)
+/** \brief The jobs of one dataset that follow its preparation. */
+std::size_t
+jobsAfterPreparation (const Options& options)
+{
+  return static_cast<std::size_t> (options.repeats) * timed_methods.size () * thread_counts.size () +
+         check_methods.size ();
+}
+
+/** \brief Runs one job in a child, logs it to stderr and files it under its key. */
+void
+runJob (const Options& options, Dataset dataset, const Measurement& input, Method method, unsigned int threads,
+        int repeat, std::size_t& job_number, std::size_t total_jobs, Results& results)
+{
+  Job job;
+  job.dataset = dataset;
+  job.method = method;
+  job.threads = threads;
+  job.accuracy = repeat == 0 && threads == thread_counts.front () && !isCheck (method);
+  job.h = input.h;
+  const Measurement m = runInChild (options, job);
+  ++job_number;
+  results.series[Key{dataset, method, threads}].runs.push_back (m);
+  const std::string head = format ("[%3zu/%zu] %s %-15s %uT run %d:", job_number, total_jobs, datasetName (dataset),
+                                   methodShortName (method), threads, repeat + 1);
+  if (m.ok)
+    std::fprintf (stderr, "%s %8.3f s, %llu -> %llu points, peak RSS %s MiB%s%s\n", head.c_str (), m.seconds,
+                  static_cast<unsigned long long> (m.input_points), static_cast<unsigned long long> (m.output_points),
+                  formatMiB (m.peak_rss_kib).c_str (), m.message[0] ? ", " : "", m.message);
+  else
   {
-    Job prepare;
-    prepare.dataset = dataset;
-    prepare.method = Method::Input;
-    prepare.accuracy = true;
-    const Measurement input = runInChild (options, prepare);
-    ++job_number;
-    if (!input.ok)
-    {
-      std::fprintf (stderr, "[%3zu/%zu] %s: preparation FAILED: %s\n", job_number, total_jobs, datasetName (dataset),
-                    input.message);
-      any_failure = true;
-      job_number += static_cast<std::size_t> (options.repeats) * timed_methods.size () * thread_counts.size () +
-                    check_methods.size ();
-      continue;
-    }
-    inputs[dataset] = input;
-    std::fprintf (stderr, "[%3zu/%zu] %s: %llu points, spacing %.6g, h %.6g%s%s\n", job_number, total_jobs,
-                  datasetName (dataset), static_cast<unsigned long long> (input.input_points), input.spacing, input.h,
-                  input.message[0] ? ", " : "", input.message);
-
-    const auto run_job = [&] (Method method, unsigned int threads, int repeat) {
-      Job job;
-      job.dataset = dataset;
-      job.method = method;
-      job.threads = threads;
-      job.accuracy = repeat == 0 && threads == thread_counts.front () && !isCheck (method);
-      job.h = input.h;
-      const Measurement m = runInChild (options, job);
-      ++job_number;
-      results[Key{dataset, method, threads}].runs.push_back (m);
-      const std::string head = format ("[%3zu/%zu] %s %-15s %uT run %d:", job_number, total_jobs, datasetName (dataset),
-                                       methodShortName (method), threads, repeat + 1);
-      if (m.ok)
-        std::fprintf (stderr, "%s %8.3f s, %llu -> %llu points, peak RSS %s MiB%s%s\n", head.c_str (), m.seconds,
-                      static_cast<unsigned long long> (m.input_points),
-                      static_cast<unsigned long long> (m.output_points), formatMiB (m.peak_rss_kib).c_str (),
-                      m.message[0] ? ", " : "", m.message);
-      else
-      {
-        any_failure = true;
-        std::fprintf (stderr, "%s FAILED: %s\n", head.c_str (), m.message);
-      }
-    };
-    // Repeats outermost, so that slow drifts of the machine spread over all methods alike.
-    for (int repeat = 0; repeat < options.repeats; ++repeat)
-      for (const Method method : timed_methods)
-        for (const unsigned int threads : thread_counts)
-          run_job (method, threads, repeat);
-    for (const Method method : check_methods)
-      run_job (method, 1, 0);
+    results.any_failure = true;
+    std::fprintf (stderr, "%s FAILED: %s\n", head.c_str (), m.message);
   }
-  const double wall_seconds = std::chrono::duration<double> (std::chrono::steady_clock::now () - wall_start).count ();
-  const std::string load_at_end = readLoadAverage ();
+}
 
-  // ---------------------------------------------------------------------------------- report
+/** \brief Prepares one dataset, then runs its timed jobs and its checks. */
+void
+runDataset (const Options& options, Dataset dataset, std::size_t& job_number, std::size_t total_jobs, Results& results)
+{
+  Job prepare;
+  prepare.dataset = dataset;
+  prepare.method = Method::Input;
+  prepare.accuracy = true;
+  const Measurement input = runInChild (options, prepare);
+  ++job_number;
+  if (!input.ok)
+  {
+    std::fprintf (stderr, "[%3zu/%zu] %s: preparation FAILED: %s\n", job_number, total_jobs, datasetName (dataset),
+                  input.message);
+    results.any_failure = true;
+    job_number += jobsAfterPreparation (options);
+    return;
+  }
+  results.inputs[dataset] = input;
+  std::fprintf (stderr, "[%3zu/%zu] %s: %llu points, spacing %.6g, h %.6g%s%s\n", job_number, total_jobs,
+                datasetName (dataset), static_cast<unsigned long long> (input.input_points), input.spacing, input.h,
+                input.message[0] ? ", " : "", input.message);
+  // Repeats outermost, so that slow drifts of the machine spread over all methods alike.
+  for (int repeat = 0; repeat < options.repeats; ++repeat)
+    for (const Method method : timed_methods)
+      for (const unsigned int threads : thread_counts)
+        runJob (options, dataset, input, method, threads, repeat, job_number, total_jobs, results);
+  for (const Method method : check_methods)
+    runJob (options, dataset, input, method, 1, 0, job_number, total_jobs, results);
+}
+
+/** \brief Every dataset's measurements. */
+Results
+runAll (const Options& options)
+{
+  Results results;
+  if (options.bunny)
+    results.datasets.push_back (Dataset::Bunny);
+  if (options.synthetic)
+    results.datasets.push_back (Dataset::Synthetic);
+  const std::size_t total_jobs = results.datasets.size () * (1 + jobsAfterPreparation (options));
+  std::size_t job_number = 0;
+  for (const Dataset dataset : results.datasets)
+    runDataset (options, dataset, job_number, total_jobs, results);
+  return results;
+}
+
+/** \brief The setup line of one dataset: its source, size, spacing, h and distance unit. */
+void
+printDatasetLine (const Options& options, Dataset dataset, const Measurement& input)
+{
+  if (dataset == Dataset::Bunny)
+    std::printf ("- bunny: %s, %llu points, spacing %.6g (estimatePointSpacing), h = 2 x spacing = %.6g; distances: "
+                 "point-to-mesh (%s), unit 1e-4 of the mesh's bounding-box diagonal (%.6g)\n",
+                 bunnyCloudPath (options).c_str (), static_cast<unsigned long long> (input.input_points), input.spacing,
+                 input.h, bunnyMeshPath (options).c_str (), input.diagonal);
+  else
+  {
+    const HeightField field;
+    const double s = 1.0 / static_cast<double> (gridColumns (static_cast<std::size_t> (options.points)));
+    std::printf ("- synthetic: z = %g sin(x/%g) cos(y/%g) on [0,1]^2, %llu points on a jittered grid of spacing %.6g "
+                 "(jitter +-0.3 cell, seed %u), Gaussian z noise sigma = %g x grid spacing; estimated spacing %.6g, "
+                 "h = 2 x spacing = %.6g; distances: |z - f| / sqrt(1 + |grad f|^2), unit 1e-4 of the input's "
+                 "bounding-box diagonal (%.6g)\n",
+                 field.amplitude, field.length, field.length, static_cast<unsigned long long> (input.input_points), s,
+                 options.seed, options.noise, input.spacing, input.h, input.diagonal);
+  }
+}
+
+/** \brief The report's list of how the benchmark ran: machine, build, methods, the datasets. */
+void
+printSetup (const Options& options, const Results& results, const std::string& command,
+            const std::string& load_at_start, const std::string& load_at_end)
+{
   const int affinity = affinityCpuCount ();
   std::printf ("\n## MLS smoothing benchmark\n\n");
-  std::printf ("- command: `%s`\n", commandLine (argc, argv).c_str ());
+  std::printf ("- command: `%s`\n", command.c_str ());
   std::printf ("- machine: nproc %d (%ld online), CPU %s, memory %s\n", affinity, sysconf (_SC_NPROCESSORS_ONLN),
                readFirstValue ("/proc/cpuinfo", "model name").c_str (),
                readFirstValue ("/proc/meminfo", "MemTotal").c_str ());
@@ -925,40 +951,62 @@ main (int argc, char** argv)
                options.repeats);
   std::printf ("- peak RSS: ru_maxrss of the measuring process right after process(), input included "
                "(the input row: the input alone)\n");
-  for (const auto& [dataset, input] : inputs)
-  {
-    if (dataset == Dataset::Bunny)
-      std::printf ("- bunny: %s, %llu points, spacing %.6g (estimatePointSpacing), h = 2 x spacing = %.6g; distances: "
-                   "point-to-mesh (%s), unit 1e-4 of the mesh's bounding-box diagonal (%.6g)\n",
-                   bunnyCloudPath (options).c_str (), static_cast<unsigned long long> (input.input_points),
-                   input.spacing, input.h, bunnyMeshPath (options).c_str (), input.diagonal);
-    else
-    {
-      const HeightField field;
-      const double s = 1.0 / static_cast<double> (gridColumns (static_cast<std::size_t> (options.points)));
-      std::printf ("- synthetic: z = %g sin(x/%g) cos(y/%g) on [0,1]^2, %llu points on a jittered grid of spacing %.6g "
-                   "(jitter +-0.3 cell, seed %u), Gaussian z noise sigma = %g x grid spacing; estimated spacing %.6g, "
-                   "h = 2 x spacing = %.6g; distances: |z - f| / sqrt(1 + |grad f|^2), unit 1e-4 of the input's "
-                   "bounding-box diagonal (%.6g)\n",
-                   field.amplitude, field.length, field.length, static_cast<unsigned long long> (input.input_points), s,
-                   options.seed, options.noise, input.spacing, input.h, input.diagonal);
-    }
-  }
+  for (const auto& [dataset, input] : results.inputs)
+    printDatasetLine (options, dataset, input);
+}
 
+/** \brief "mean | RMS" of a measurement's distances in the report's unit, "- | -" without them. */
+std::string
+accuracyCells (const Measurement* m)
+{
+  if (!m || !m->has_accuracy || !(m->diagonal > 0.0))
+    return std::string ("- | -");
+  const double unit = distance_unit * m->diagonal;
+  return format ("%.3f | %.3f", m->mean_distance / unit, m->rms_distance / unit);
+}
+
+/** \brief The summary table's row of one timed method on one dataset. */
+void
+printMethodRow (Dataset dataset, Method method, const Measurement& input, Results& results)
+{
+  const Series& pcl_one = results.series[Key{dataset, Method::PclEqual, 1}];
+  const Series& pcl_two = results.series[Key{dataset, Method::PclEqual, 2}];
+  const Series& one = results.series[Key{dataset, method, 1}];
+  const Series& two = results.series[Key{dataset, method, 2}];
+  const double n = static_cast<double> (input.input_points);
+  const double t1 = one.medianSeconds ();
+  const double t2 = two.medianSeconds ();
+  const Measurement* first = one.firstOk () ? one.firstOk () : two.firstOk ();
+  std::string points_cell = "FAILED";
+  if (first)
+    points_cell = format ("%llu / %llu", static_cast<unsigned long long> (first->output_points),
+                          static_cast<unsigned long long> (first->input_points));
+  if (!one.allOk () || !two.allOk ())
+    points_cell += " (some runs FAILED)";
+  std::printf (
+    "| %s | %s | %s | %s | %s | %s | %s | %s | %s, %s | %s, %s | %s | %s |\n", datasetName (dataset),
+    methodName (method), points_cell.c_str (), formatSeconds (t1).c_str (), formatRate (n / t1).c_str (),
+    formatSeconds (t2).c_str (), formatRate (n / t2).c_str (),
+    std::isfinite (t1 / t2) ? format ("%.2f", t1 / t2).c_str () : "-",
+    std::isfinite (t1 / pcl_one.medianSeconds ()) ? format ("%.2f", t1 / pcl_one.medianSeconds ()).c_str () : "-",
+    std::isfinite (t2 / pcl_two.medianSeconds ()) ? format ("%.2f", t2 / pcl_two.medianSeconds ()).c_str () : "-",
+    one.firstOk () ? formatMiB (one.peakRss ()).c_str () : "-",
+    two.firstOk () ? formatMiB (two.peakRss ()).c_str () : "-", accuracyCells (one.withAccuracy ()).c_str (),
+    identityCell (one, two).c_str ());
+}
+
+/** \brief The summary table: a row per dataset's input and per timed method. */
+void
+printSummary (Results& results)
+{
   std::printf ("\n| dataset | method | points out / in | time 1T [s] | points/s 1T | time 2T [s] | points/s 2T | "
                "speed-up 2T/1T | time/point vs PCL equal (1T, 2T) | peak RSS 1T, 2T [MiB] | mean dist [1e-4 diag] | "
                "RMS dist [1e-4 diag] | 1T = 2T bytes |\n");
   std::printf ("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
-  const auto accuracy_cells = [] (const Measurement* m) {
-    if (!m || !m->has_accuracy || !(m->diagonal > 0.0))
-      return std::string ("- | -");
-    const double unit = distance_unit * m->diagonal;
-    return format ("%.3f | %.3f", m->mean_distance / unit, m->rms_distance / unit);
-  };
-  for (const Dataset dataset : datasets)
+  for (const Dataset dataset : results.datasets)
   {
-    const auto input_it = inputs.find (dataset);
-    if (input_it == inputs.end ())
+    const auto input_it = results.inputs.find (dataset);
+    if (input_it == results.inputs.end ())
     {
       std::printf ("| %s | FAILED: preparation | | | | | | | | | | | |\n", datasetName (dataset));
       continue;
@@ -966,107 +1014,126 @@ main (int argc, char** argv)
     const Measurement& input = input_it->second;
     std::printf ("| %s | %s | %llu | - | - | - | - | - | - | %s | %s | - |\n", datasetName (dataset),
                  methodName (Method::Input), static_cast<unsigned long long> (input.input_points),
-                 formatMiB (input.baseline_rss_kib).c_str (), accuracy_cells (&input).c_str ());
-    const Series& pcl_one = results[Key{dataset, Method::PclEqual, 1}];
-    const Series& pcl_two = results[Key{dataset, Method::PclEqual, 2}];
+                 formatMiB (input.baseline_rss_kib).c_str (), accuracyCells (&input).c_str ());
     for (const Method method : timed_methods)
-    {
-      const Series& one = results[Key{dataset, method, 1}];
-      const Series& two = results[Key{dataset, method, 2}];
-      const double n = static_cast<double> (input.input_points);
-      const double t1 = one.medianSeconds ();
-      const double t2 = two.medianSeconds ();
-      const Measurement* first = one.firstOk () ? one.firstOk () : two.firstOk ();
-      std::string points_cell = "FAILED";
-      if (first)
-        points_cell = format ("%llu / %llu", static_cast<unsigned long long> (first->output_points),
-                              static_cast<unsigned long long> (first->input_points));
-      if (!one.allOk () || !two.allOk ())
-        points_cell += " (some runs FAILED)";
-      std::printf (
-        "| %s | %s | %s | %s | %s | %s | %s | %s | %s, %s | %s, %s | %s | %s |\n", datasetName (dataset),
-        methodName (method), points_cell.c_str (), formatSeconds (t1).c_str (), formatRate (n / t1).c_str (),
-        formatSeconds (t2).c_str (), formatRate (n / t2).c_str (),
-        std::isfinite (t1 / t2) ? format ("%.2f", t1 / t2).c_str () : "-",
-        std::isfinite (t1 / pcl_one.medianSeconds ()) ? format ("%.2f", t1 / pcl_one.medianSeconds ()).c_str () : "-",
-        std::isfinite (t2 / pcl_two.medianSeconds ()) ? format ("%.2f", t2 / pcl_two.medianSeconds ()).c_str () : "-",
-        one.firstOk () ? formatMiB (one.peakRss ()).c_str () : "-",
-        two.firstOk () ? formatMiB (two.peakRss ()).c_str () : "-", accuracy_cells (one.withAccuracy ()).c_str (),
-        identityCell (one, two).c_str ());
-    }
+      printMethodRow (dataset, method, input, results);
   }
+}
 
-  std::printf ("\n### Details\n\n");
-  for (const Dataset dataset : datasets)
+/** \brief The details line of one series: its times, memory, hashes, statuses and messages. */
+void
+printSeriesDetails (Dataset dataset, Method method, unsigned int threads, const Series& series)
+{
+  std::printf ("- %s %s %uT: times [s]", datasetName (dataset), methodShortName (method), threads);
+  for (const auto& m : series.runs)
+    std::printf (m.ok ? " %.3f" : " FAILED", m.seconds);
+  const Measurement* m = series.firstOk ();
+  if (m)
   {
-    if (!inputs.count (dataset))
+    std::printf ("; RSS before/after process() %s/%s MiB; output hash %016llx (order-free %016llx)",
+                 formatMiB (m->baseline_rss_kib).c_str (), formatMiB (series.peakRss ()).c_str (),
+                 static_cast<unsigned long long> (m->ordered_hash),
+                 static_cast<unsigned long long> (m->unordered_hash));
+    if (isOurs (method))
+      std::printf (
+        "; statuses ok %llu, reduced degree %llu, not converged %llu, too few neighbours %llu, "
+        "degenerate %llu, non-finite skipped %llu",
+        static_cast<unsigned long long> (m->status_counts[0]), static_cast<unsigned long long> (m->status_counts[1]),
+        static_cast<unsigned long long> (m->status_counts[2]), static_cast<unsigned long long> (m->status_counts[3]),
+        static_cast<unsigned long long> (m->status_counts[4]), static_cast<unsigned long long> (m->skipped_non_finite));
+  }
+  const Measurement* acc = series.withAccuracy ();
+  if (acc && acc->diagonal > 0.0)
+    std::printf ("; max distance %.3f (1e-4 diag)", acc->max_distance / (distance_unit * acc->diagonal));
+  for (const auto& run : series.runs)
+    if (run.message[0])
+    {
+      std::printf ("; %s", run.message);
+      break;
+    }
+  std::printf ("\n");
+}
+
+/** \brief The checks' lines of one dataset: each check's output against PCL's default. */
+void
+printChecks (Dataset dataset, Results& results)
+{
+  const Measurement* reference = results.series[Key{dataset, Method::PclDefault, 1}].firstOk ();
+  for (const Method method : check_methods)
+  {
+    const Measurement* check = results.series[Key{dataset, method, 1}].firstOk ();
+    if (!check || !reference)
+    {
+      std::printf ("- %s check, %s: not available\n", datasetName (dataset), methodName (method));
       continue;
-    const Measurement& input = inputs[dataset];
+    }
+    const bool same_count = check->output_points == reference->output_points;
+    const bool same_bytes = same_count && check->ordered_hash == reference->ordered_hash;
+    const bool same_set = same_count && check->unordered_hash == reference->unordered_hash;
+    const char* verdict = same_bytes ? "bytes identical to"
+                          : same_set ? "the same points, in another order, as"
+                                     : "DIFFERENT from";
+    const char* meaning = "";
+    if (method == Method::CheckSqrGauss)
+      meaning = same_bytes ? "PCL 1.13 ignores setSqrGaussParam: the class cannot use the h^2 kernel"
+                           : "setSqrGaussParam does change PCL's output";
+    else
+      meaning = same_bytes ? "the equal-kernel row's loop runs PCL's fit exactly as the class does"
+                           : "the equal-kernel row's loop does NOT reproduce the class: its row is suspect";
+    std::printf ("- %s check, %s (1T, %.3f s): output %s pcl::MovingLeastSquares' default: %s\n", datasetName (dataset),
+                 methodName (method), check->seconds, verdict, meaning);
+  }
+}
+
+/** \brief The details: per dataset, its input, every series and the checks. */
+void
+printDetails (Results& results)
+{
+  std::printf ("\n### Details\n\n");
+  for (const Dataset dataset : results.datasets)
+  {
+    if (!results.inputs.count (dataset))
+      continue;
+    const Measurement& input = results.inputs[dataset];
     std::printf ("- %s input: baseline RSS %s MiB", datasetName (dataset), formatMiB (input.baseline_rss_kib).c_str ());
     if (input.has_accuracy && input.diagonal > 0.0)
       std::printf (", max distance %.3f (1e-4 diag)", input.max_distance / (distance_unit * input.diagonal));
     std::printf ("%s%s\n", input.message[0] ? "; " : "", input.message);
     for (const Method method : timed_methods)
       for (const unsigned int threads : thread_counts)
-      {
-        const Series& series = results[Key{dataset, method, threads}];
-        std::printf ("- %s %s %uT: times [s]", datasetName (dataset), methodShortName (method), threads);
-        for (const auto& m : series.runs)
-          std::printf (m.ok ? " %.3f" : " FAILED", m.seconds);
-        const Measurement* m = series.firstOk ();
-        if (m)
-        {
-          std::printf ("; RSS before/after process() %s/%s MiB; output hash %016llx (order-free %016llx)",
-                       formatMiB (m->baseline_rss_kib).c_str (), formatMiB (series.peakRss ()).c_str (),
-                       static_cast<unsigned long long> (m->ordered_hash),
-                       static_cast<unsigned long long> (m->unordered_hash));
-          if (isOurs (method))
-            std::printf ("; statuses ok %llu, reduced degree %llu, not converged %llu, too few neighbours %llu, "
-                         "degenerate %llu, non-finite skipped %llu",
-                         static_cast<unsigned long long> (m->status_counts[0]),
-                         static_cast<unsigned long long> (m->status_counts[1]),
-                         static_cast<unsigned long long> (m->status_counts[2]),
-                         static_cast<unsigned long long> (m->status_counts[3]),
-                         static_cast<unsigned long long> (m->status_counts[4]),
-                         static_cast<unsigned long long> (m->skipped_non_finite));
-        }
-        const Measurement* acc = series.withAccuracy ();
-        if (acc && acc->diagonal > 0.0)
-          std::printf ("; max distance %.3f (1e-4 diag)", acc->max_distance / (distance_unit * acc->diagonal));
-        for (const auto& run : series.runs)
-          if (run.message[0])
-          {
-            std::printf ("; %s", run.message);
-            break;
-          }
-        std::printf ("\n");
-      }
-    const Measurement* reference = results[Key{dataset, Method::PclDefault, 1}].firstOk ();
-    for (const Method method : check_methods)
-    {
-      const Measurement* check = results[Key{dataset, method, 1}].firstOk ();
-      if (!check || !reference)
-      {
-        std::printf ("- %s check, %s: not available\n", datasetName (dataset), methodName (method));
-        continue;
-      }
-      const bool same_count = check->output_points == reference->output_points;
-      const bool same_bytes = same_count && check->ordered_hash == reference->ordered_hash;
-      const bool same_set = same_count && check->unordered_hash == reference->unordered_hash;
-      const char* verdict = same_bytes ? "bytes identical to"
-                            : same_set ? "the same points, in another order, as"
-                                       : "DIFFERENT from";
-      const char* meaning = "";
-      if (method == Method::CheckSqrGauss)
-        meaning = same_bytes ? "PCL 1.13 ignores setSqrGaussParam: the class cannot use the h^2 kernel"
-                             : "setSqrGaussParam does change PCL's output";
-      else
-        meaning = same_bytes ? "the equal-kernel row's loop runs PCL's fit exactly as the class does"
-                             : "the equal-kernel row's loop does NOT reproduce the class: its row is suspect";
-      std::printf ("- %s check, %s (1T, %.3f s): output %s pcl::MovingLeastSquares' default: %s\n",
-                   datasetName (dataset), methodName (method), check->seconds, verdict, meaning);
-    }
+        printSeriesDetails (dataset, method, threads, results.series[Key{dataset, method, threads}]);
+    printChecks (dataset, results);
   }
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  if (pcl::console::find_switch (argc, argv, "-h") || pcl::console::find_switch (argc, argv, "--help"))
+  {
+    printHelp (argv[0]);
+    return EXIT_SUCCESS;
+  }
+  Options options;
+  if (!parseOptions (argc, argv, options))
+    return EXIT_FAILURE;
+  if (options.bunny && !std::ifstream (bunnyCloudPath (options)).good ())
+  {
+    pcl::console::print_error ("Cannot read %s (set --data-dir).\n", bunnyCloudPath (options).c_str ());
+    return EXIT_FAILURE;
+  }
+
+  const std::string load_at_start = readLoadAverage ();
+  const auto wall_start = std::chrono::steady_clock::now ();
+  Results results = runAll (options);
+  const double wall_seconds = std::chrono::duration<double> (std::chrono::steady_clock::now () - wall_start).count ();
+  const std::string load_at_end = readLoadAverage ();
+
+  printSetup (options, results, commandLine (argc, argv), load_at_start, load_at_end);
+  printSummary (results);
+  printDetails (results);
   std::printf ("\nTotal wall time of the benchmark: %.1f s\n", wall_seconds);
-  return any_failure ? EXIT_FAILURE : EXIT_SUCCESS;
+  return results.any_failure ? EXIT_FAILURE : EXIT_SUCCESS;
 }
