@@ -563,79 +563,82 @@ def time_cell(wall, own):
     return "%s (%s)" % (fmt(wall, 2), fmt(own, 2))
 
 
-def model_report(model, runs, notes):
-    lines = []
-    name = model["name"]
-    n = model["points"]
-    lines += ["", "## %s" % name, "",
-              "R = `data/%s.pcd`: %s points, bounding-box diagonal D = %.6g; mesh `data/%s.ply`. "
-              "Errors in units of 1e-4 D; bits per input point = 8 bytes / %s." % (
-                  name, fmt(n), model["diagonal"], name, fmt(n))]
-    for note in notes:
-        lines += ["", "Note: " + note]
-    ppss = [r for r in runs if r["codec"] == "PPSS"]
+def ppss_bits_table(ppss):
+    """Table I: the bits per displacement of every PPSS run."""
+    lines = ["", "### Table I (PPSS): bits per displacement", ""]
+    if not ppss:
+        return lines + ["(no PPSS runs)"]
+    rows = []
+    for r in ppss:
+        rows.append(["%g" % r["error_bound"], fmt(r.get("step"), 3),
+                     fmt_list(r.get("bits_per_displacement")), fmt(r.get("mean_bits_per_displacement")),
+                     fmt(r.get("metro_mean")), fmt(r.get("accuracy_mean")), fmt(r.get("coverage_max"))])
+    lines += table(["error bound e (x D)", "step", "bits/Δ per level (1, 2, ...)", "mean bits/Δ",
+                    "Metro mean", "accuracy mean", "coverage max"], rows)
+    lines += ["", "step: the displacement quantisation step, in R's units (ppss_encode's `displacement_step`, "
+              "else its stderr report). Errors of the fully decoded cloud."]
+    return lines
 
-    lines += ["", "### Table I (PPSS): bits per displacement", ""]
-    if ppss:
-        rows = []
-        for r in ppss:
-            rows.append(["%g" % r["error_bound"], fmt(r.get("step"), 3),
-                         fmt_list(r.get("bits_per_displacement")), fmt(r.get("mean_bits_per_displacement")),
-                         fmt(r.get("metro_mean")), fmt(r.get("accuracy_mean")), fmt(r.get("coverage_max"))])
-        lines += table(["error bound e (x D)", "step", "bits/Δ per level (1, 2, ...)", "mean bits/Δ",
-                        "Metro mean", "accuracy mean", "coverage max"], rows)
-        lines += ["", "step: the displacement quantisation step, in R's units (ppss_encode's `displacement_step`, "
-                  "else its stderr report). Errors of the fully decoded cloud."]
-    else:
-        lines += ["(no PPSS runs)"]
 
-    lines += ["", "### Table II (PPSS): sizes level by level", ""]
-    if ppss:
-        rows = []
-        for r in ppss:
-            header = r.get("header_bytes") or 0
-            base_points, base_bytes = r.get("base_points"), r.get("base_bytes")
-            level_points = r.get("level_points") or []
-            level_bytes = r.get("level_bytes") or []
-            bpd = r.get("bits_per_displacement") or []
-            prefix = {p["level"]: p for p in r.get("prefix", [])}
-            if base_points is None or base_bytes is None:
-                rows.append(["%g" % r["error_bound"], "all", "n/a", "n/a", fmt(r.get("output_points")),
-                             "%s (%s KB)" % (fmt(r["bytes"]), fmt(r["bytes"] / 1024.0)),
-                             fmt(r["bits_per_input_point"]), fmt(r.get("bits_per_output_point")),
-                             fmt(r.get("metro_mean")), fmt(r.get("encode_own_s"), 2), fmt(r.get("decode_own_s"), 2)])
-                continue
-            total_points = base_points
-            total_bytes = header + base_bytes
-            levels = len(level_points)
-            for k in range(levels + 1):
-                if k == 0:
-                    inserted, bits = base_points, 8.0 * base_bytes / base_points if base_points else None
-                    bits_cell = "%s per base point" % fmt(bits)
-                else:
-                    inserted = int(level_points[k - 1])
-                    total_points += inserted
-                    total_bytes += int(level_bytes[k - 1]) if k - 1 < len(level_bytes) else 0
-                    bits_cell = fmt(bpd[k - 1]) if k - 1 < len(bpd) else "n/a"
-                last = k == levels
-                metro = r.get("metro_mean") if last else prefix.get(k, {}).get("metro_mean")
-                decode = r.get("decode_own_s") if last else prefix.get(k, {}).get("decode_own_s")
-                size = r["bytes"] if last else total_bytes
-                rows.append(["%g" % r["error_bound"], str(k), fmt(inserted), bits_cell, fmt(total_points),
-                             "%s (%s KB)" % (fmt(size), fmt(size / 1024.0)), fmt(8.0 * size / n),
-                             fmt(8.0 * size / total_points if total_points else None), fmt(metro),
-                             fmt(r.get("encode_own_s"), 2) if last else "", fmt(decode, 2)])
-        lines += table(["e (x D)", "level", "inserted points", "bits/Δ", "total points", "total size bytes (KB)",
-                        "avg bits/input point", "avg bits/output point", "Metro mean", "encode s", "decode s"],
-                       rows)
-        lines += ["", "Level 0 is the base set (its size includes the stream header). A prefix's size is header + "
-                  "base + its levels; the last level's is the whole stream. Metro of a prefix: ppss_decode "
-                  "-level k, measured once. Times: the tools' own (no file I/O), medians; a prefix's decode "
-                  "time is of one run."]
-    else:
-        lines += ["(no PPSS runs)"]
+def ppss_level_rows(r, n):
+    """Table II's rows of one PPSS run: the base set, then each level's prefix (one row `all` when the
+    encoder did not report its parts). n: the input's points."""
+    header = r.get("header_bytes") or 0
+    base_points, base_bytes = r.get("base_points"), r.get("base_bytes")
+    level_points = r.get("level_points") or []
+    level_bytes = r.get("level_bytes") or []
+    bpd = r.get("bits_per_displacement") or []
+    prefix = {p["level"]: p for p in r.get("prefix", [])}
+    if base_points is None or base_bytes is None:
+        return [["%g" % r["error_bound"], "all", "n/a", "n/a", fmt(r.get("output_points")),
+                 "%s (%s KB)" % (fmt(r["bytes"]), fmt(r["bytes"] / 1024.0)),
+                 fmt(r["bits_per_input_point"]), fmt(r.get("bits_per_output_point")),
+                 fmt(r.get("metro_mean")), fmt(r.get("encode_own_s"), 2), fmt(r.get("decode_own_s"), 2)]]
+    rows = []
+    total_points = base_points
+    total_bytes = header + base_bytes
+    levels = len(level_points)
+    for k in range(levels + 1):
+        if k == 0:
+            inserted, bits = base_points, 8.0 * base_bytes / base_points if base_points else None
+            bits_cell = "%s per base point" % fmt(bits)
+        else:
+            inserted = int(level_points[k - 1])
+            total_points += inserted
+            total_bytes += int(level_bytes[k - 1]) if k - 1 < len(level_bytes) else 0
+            bits_cell = fmt(bpd[k - 1]) if k - 1 < len(bpd) else "n/a"
+        last = k == levels
+        metro = r.get("metro_mean") if last else prefix.get(k, {}).get("metro_mean")
+        decode = r.get("decode_own_s") if last else prefix.get(k, {}).get("decode_own_s")
+        size = r["bytes"] if last else total_bytes
+        rows.append(["%g" % r["error_bound"], str(k), fmt(inserted), bits_cell, fmt(total_points),
+                     "%s (%s KB)" % (fmt(size), fmt(size / 1024.0)), fmt(8.0 * size / n),
+                     fmt(8.0 * size / total_points if total_points else None), fmt(metro),
+                     fmt(r.get("encode_own_s"), 2) if last else "", fmt(decode, 2)])
+    return rows
 
-    lines += ["", "### Codecs side by side", ""]
+
+def ppss_levels_table(ppss, n):
+    """Table II: the sizes of every PPSS run level by level."""
+    lines = ["", "### Table II (PPSS): sizes level by level", ""]
+    if not ppss:
+        return lines + ["(no PPSS runs)"]
+    rows = []
+    for r in ppss:
+        rows += ppss_level_rows(r, n)
+    lines += table(["e (x D)", "level", "inserted points", "bits/Δ", "total points", "total size bytes (KB)",
+                    "avg bits/input point", "avg bits/output point", "Metro mean", "encode s", "decode s"],
+                   rows)
+    lines += ["", "Level 0 is the base set (its size includes the stream header). A prefix's size is header + "
+              "base + its levels; the last level's is the whole stream. Metro of a prefix: ppss_decode "
+              "-level k, measured once. Times: the tools' own (no file I/O), medians; a prefix's decode "
+              "time is of one run."]
+    return lines
+
+
+def side_by_side_table(runs):
+    """Every run of every codec, by codec and rate."""
+    lines = ["", "### Codecs side by side", ""]
     rows = []
     for codec in CODECS:
         for r in sorted((r for r in runs if r["codec"] == codec), key=lambda r: r["bits_per_input_point"]):
@@ -645,43 +648,51 @@ def model_report(model, runs, notes):
                          fmt(int(r["test_points"])) if r.get("test_points") is not None else "n/a",
                          time_cell(r.get("encode_wall_s"), r.get("encode_own_s")),
                          time_cell(r.get("decode_wall_s"), r.get("decode_own_s"))])
-    if rows:
-        lines += table(["codec", "setting", "bytes", "bits/input point", "Metro mean", "D1 PSNR dB", "D2 PSNR dB",
-                        "D2 p99", "accuracy mean", "coverage max", "decoded points", "encode s", "decode s"], rows)
-        lines += ["", "D1, D2: MPEG's point-to-point and point-to-plane distortion (pc_error's definitions, "
-                  "ppss_error's d1_psnr, d2_psnr: symmetric, peak D, R's normals by PCA of 12 neighbours); "
-                  "D2 p99: the 99th percentile of the decoded points' point-to-plane distance to R, in 1e-4 D.",
-                  "", "Times: wall clock of the tool's process (start, file I/O, coding), in parentheses the "
-                  "codec's own figure (Draco: its millisecond report; PCL octree: encode and decode run in one "
-                  "process, so only its own figures exist for decoding). Medians of the repeats."]
-    else:
-        lines += ["(no runs)"]
+    if not rows:
+        return lines + ["(no runs)"]
+    lines += table(["codec", "setting", "bytes", "bits/input point", "Metro mean", "D1 PSNR dB", "D2 PSNR dB",
+                    "D2 p99", "accuracy mean", "coverage max", "decoded points", "encode s", "decode s"], rows)
+    lines += ["", "D1, D2: MPEG's point-to-point and point-to-plane distortion (pc_error's definitions, "
+              "ppss_error's d1_psnr, d2_psnr: symmetric, peak D, R's normals by PCA of 12 neighbours); "
+              "D2 p99: the 99th percentile of the decoded points' point-to-plane distance to R, in 1e-4 D.",
+              "", "Times: wall clock of the tool's process (start, file I/O, coding), in parentheses the "
+              "codec's own figure (Draco: its millisecond report; PCL octree: encode and decode run in one "
+              "process, so only its own figures exist for decoding). Medians of the repeats."]
+    return lines
 
-    lines += ["", "### Rate at equal error", ""]
+
+def equal_error_row(by_codec, key, target):
+    """One row of the rate at equal error: each codec's bits at `target`, the ratios (and at equal
+    accuracy the coverage max, PPSS's against Draco's)."""
+    found = {c: bits_at_error(by_codec[c], key, target) for c in CODECS}
+    bits = {c: found[c][0] if found[c] else None for c in CODECS}
+    ratio_d = bits["PPSS"] / bits["Draco"] if bits["PPSS"] and bits["Draco"] else None
+    ratio_o = bits["PPSS"] / bits["PCL octree"] if bits["PPSS"] and bits["PCL octree"] else None
+    row = [fmt(target)] + [fmt(bits[c]) for c in CODECS] + [fmt(ratio_d), fmt(ratio_o)]
+    if key != "accuracy_mean":
+        return row
+    cov = {c: interpolated(found[c], "coverage_max") for c in CODECS}
+    for c in CODECS:
+        f = found[c]
+        row.append("n/a" if f is None else "%s (%s / %s)" % (
+            fmt(cov[c]), fmt(f[2].get("coverage_max")), fmt(f[3].get("coverage_max"))))
+    if cov["PPSS"] is not None and cov["Draco"]:
+        q = cov["PPSS"] / cov["Draco"]
+        row.append("%s %s" % (fmt(q), "ok" if q <= COVERAGE_TOLERANCE else "WORSE"))
+    else:
+        row.append("n/a")
+    return row
+
+
+def equal_error_tables(runs):
+    """The bits of each codec at the same Metro mean and at the same accuracy mean."""
+    lines = ["", "### Rate at equal error", ""]
     lines += ["Bits per input point of each codec at the same error, interpolated between the two runs that "
               "bracket it (linear in bits, log-linear in error); n/a outside the measured range.", ""]
     by_codec = {c: [r for r in runs if r["codec"] == c] for c in CODECS}
     for key, label, targets in (("metro_mean", "Metro mean", METRO_TARGETS),
                                 ("accuracy_mean", "accuracy mean", ACCURACY_TARGETS)):
-        rows = []
-        for target in targets:
-            found = {c: bits_at_error(by_codec[c], key, target) for c in CODECS}
-            bits = {c: found[c][0] if found[c] else None for c in CODECS}
-            ratio_d = bits["PPSS"] / bits["Draco"] if bits["PPSS"] and bits["Draco"] else None
-            ratio_o = bits["PPSS"] / bits["PCL octree"] if bits["PPSS"] and bits["PCL octree"] else None
-            row = [fmt(target)] + [fmt(bits[c]) for c in CODECS] + [fmt(ratio_d), fmt(ratio_o)]
-            if key == "accuracy_mean":
-                cov = {c: interpolated(found[c], "coverage_max") for c in CODECS}
-                for c in CODECS:
-                    f = found[c]
-                    row.append("n/a" if f is None else "%s (%s / %s)" % (
-                        fmt(cov[c]), fmt(f[2].get("coverage_max")), fmt(f[3].get("coverage_max"))))
-                if cov["PPSS"] is not None and cov["Draco"]:
-                    q = cov["PPSS"] / cov["Draco"]
-                    row.append("%s %s" % (fmt(q), "ok" if q <= COVERAGE_TOLERANCE else "WORSE"))
-                else:
-                    row.append("n/a")
-            rows.append(row)
+        rows = [equal_error_row(by_codec, key, target) for target in targets]
         header = ["%s (1e-4 D)" % label] + ["%s bits/pt" % c for c in CODECS] + ["PPSS / Draco",
                                                                                 "PPSS / PCL octree"]
         if key == "accuracy_mean":
@@ -691,6 +702,24 @@ def model_report(model, runs, notes):
     lines += ["Coverage max at equal accuracy: interpolated like the rate, the bracketing runs' values in "
               "parentheses. The accuracy comparison only counts where PPSS's coverage max is at most %g x "
               "Draco's." % COVERAGE_TOLERANCE]
+    return lines
+
+
+def model_report(model, runs, notes):
+    """One model's section of the report: its tables, as lines of Markdown."""
+    name = model["name"]
+    n = model["points"]
+    lines = ["", "## %s" % name, "",
+             "R = `data/%s.pcd`: %s points, bounding-box diagonal D = %.6g; mesh `data/%s.ply`. "
+             "Errors in units of 1e-4 D; bits per input point = 8 bytes / %s." % (
+                 name, fmt(n), model["diagonal"], name, fmt(n))]
+    for note in notes:
+        lines += ["", "Note: " + note]
+    ppss = [r for r in runs if r["codec"] == "PPSS"]
+    lines += ppss_bits_table(ppss)
+    lines += ppss_levels_table(ppss, n)
+    lines += side_by_side_table(runs)
+    lines += equal_error_tables(runs)
     lines += [""] + draco_setting_lines(runs)
     return lines
 
@@ -789,7 +818,8 @@ def write_json(path, payload):
 
 
 # ---------------------------------------------------------------------------------------- self-test
-def self_test():
+def self_test_parsers():
+    """The key=value parser and the little parsers around it."""
     enc_line = ("input_points=35947 output_points=36010 bytes=40321 header_bytes=64 base_points=1900 "
                 "base_bytes=5000 levels=3 level_points=3000,9000,22110 level_bytes=2000,8000,25257 "
                 "bits_per_displacement=5.3333,7.1111,9.1388 mean_bits_per_displacement=8.4 "
@@ -829,7 +859,9 @@ def self_test():
     assert STEP_ON_STDERR.search("  error bound 0.0001 x D = 2.5e-05 (step 5e-05); base").group(1) == "5e-05"
     assert abs(draco_ms(DRACO_ENCODE_MS)("Encoded point cloud saved to x.drc (9 ms to encode).", "") - 0.009) < 1e-12
 
-    # Interpolation: log-linear in error, linear in bits; n/a outside.
+
+def self_test_interpolation():
+    """The rate at an error: log-linear in error, linear in bits, n/a outside; the number format."""
     runs = [{"bits_per_input_point": 10.0, "metro_mean": 4.0, "coverage_max": 80.0},
             {"bits_per_input_point": 20.0, "metro_mean": 1.0, "coverage_max": 90.0},
             {"bits_per_input_point": 30.0, "metro_mean": 0.25, "coverage_max": 100.0}]
@@ -846,66 +878,69 @@ def self_test():
     assert fmt(None) == "n/a" and fmt(12345) == "12,345" and fmt(0.252203) == "0.252" and fmt(16.43) == "16.4"
     assert fmt(1e-5) == "1e-05" and fmt(2.5e-3) == "0.00250" and fmt(1234.5) == "1,234"
 
-    # PCD reading (binary with an extra field, ascii) and the PLY writer.
-    tmp = tempfile.mkdtemp(prefix="codec_bench_selftest_")
-    try:
-        pts = [(0.0, 0.0, 0.0), (1.0, 2.0, 2.0), (0.5, float("nan"), 0.0)]
-        head = ("# .PCD v0.7\nVERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 2\nTYPE F F F U\nCOUNT 1 1 1 1\n"
-                "WIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA %s\n")
-        path = os.path.join(tmp, "b.pcd")
-        with open(path, "wb") as f:
-            f.write((head % "binary").encode())
-            for i, p in enumerate(pts):
-                f.write(struct.pack("<fffH", p[0], p[1], p[2], i))
-        xyz = read_pcd_xyz(path)
-        assert xyz == pts[:2], xyz
-        assert abs(bbox_diagonal(xyz) - 3.0) < 1e-12
-        path = os.path.join(tmp, "a.pcd")
-        with open(path, "w") as f:
-            f.write((head % "ascii").replace("SIZE 4 4 4 2", "SIZE 4 4 4 2"))
-            f.write("0 0 0 1\n1 2 2 2\nnan 0 0 3\n")
-        assert read_pcd_xyz(path) == pts[:2]
-        ply = os.path.join(tmp, "p.ply")
-        write_ply_xyz(ply, xyz)
-        with open(ply, "rb") as f:
-            data = f.read()
-        body = data[data.index(b"end_header\n") + len(b"end_header\n"):]
-        assert b"element vertex 2\n" in data and len(body) == 24
-        assert struct.unpack("<6f", body) == (0.0, 0.0, 0.0, 1.0, 2.0, 2.0)
-        bad = os.path.join(tmp, "bad.pcd")
-        with open(bad, "w") as f:
-            f.write("not a pcd\n")
-        try:
-            read_pcd_xyz(bad)
-            raise AssertionError("a file without a PCD header was accepted")
-        except ValueError:
-            pass
 
-        # The report renders with missing keys (n/a), and the plot is written atomically.
-        model = {"name": "fake", "points": 100, "diagonal": 1.0, "pcd": "", "ply": ""}
-        ppss = new_run("PPSS", "e = 0.0001", model, 1000, (1.0, 0.5), (0.4, 0.2),
-                       {"metro_mean": 1.0, "accuracy_mean": 2.0, "coverage_max": 50.0}, error_bound=1e-4,
-                       step=None, header_bytes=10, base_points=10, base_bytes=90, level_points=[40, 50],
-                       level_bytes=[300, 600], bits_per_displacement=[6.0, 9.6], prefix=[])
-        draco = [new_run("Draco", "qp %d" % q, model, b, (0.1, None), (0.1, None),
-                         {"metro_mean": m, "accuracy_mean": m * 2, "coverage_max": 50.0, "d1_psnr": 60.0 + q,
-                          "d2_psnr": math.inf, "d2_p99": 3.0 * m})
-                 for q, b, m in ((10, 500, 4.0), (12, 2000, 0.5))]
-        lines = model_report(model, [ppss] + draco, ["a note"])
-        joined = "\n".join(lines)
-        assert "| 0.0001 | n/a | 6.00, 9.60 | n/a |" in joined, joined
-        assert "| 0.0001 | 2 | 50 | 9.60 | 100 | 1,000 (0.977 KB) | 80.0 | 80.0 | 1.00 | 0.50 | 0.20 |" in joined, joined
-        assert "| 1.00 | 80.0 | 120 | n/a | 0.667 | n/a |" in joined, joined
-        assert "| Draco | qp 10 | 500 | 40.0 | 4.00 | 70.00 | inf | 12.0 | 8.00 | 50.0 |" in joined, joined
-        assert "| PPSS | e = 0.0001 | 1,000 | 80.0 | 1.00 | n/a | n/a | n/a | 2.00 |" in joined, joined
-        assert "| 2.00 | 80.0 | 120 | n/a | 0.667 | n/a | 50.0 (50.0 / 50.0) |" in joined, joined
-        png = os.path.join(tmp, "rd.png")
-        if write_plot(png, [model], [ppss] + draco):
-            assert os.path.getsize(png) > 1000
-            assert not [f for f in os.listdir(tmp) if f.startswith(".codec_rd_")]
-    finally:
-        shutil.rmtree(tmp)
-    # Against each Draco setting: the cheapest PPSS run of no worse accuracy, none when all are worse.
+def self_test_files(tmp):
+    """The PCD reader (binary with an extra field, ascii) and the PLY writer, in the directory tmp."""
+    pts = [(0.0, 0.0, 0.0), (1.0, 2.0, 2.0), (0.5, float("nan"), 0.0)]
+    head = ("# .PCD v0.7\nVERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 2\nTYPE F F F U\nCOUNT 1 1 1 1\n"
+            "WIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA %s\n")
+    path = os.path.join(tmp, "b.pcd")
+    with open(path, "wb") as f:
+        f.write((head % "binary").encode())
+        for i, p in enumerate(pts):
+            f.write(struct.pack("<fffH", p[0], p[1], p[2], i))
+    xyz = read_pcd_xyz(path)
+    assert xyz == pts[:2], xyz
+    assert abs(bbox_diagonal(xyz) - 3.0) < 1e-12
+    path = os.path.join(tmp, "a.pcd")
+    with open(path, "w") as f:
+        f.write((head % "ascii").replace("SIZE 4 4 4 2", "SIZE 4 4 4 2"))
+        f.write("0 0 0 1\n1 2 2 2\nnan 0 0 3\n")
+    assert read_pcd_xyz(path) == pts[:2]
+    ply = os.path.join(tmp, "p.ply")
+    write_ply_xyz(ply, xyz)
+    with open(ply, "rb") as f:
+        data = f.read()
+    body = data[data.index(b"end_header\n") + len(b"end_header\n"):]
+    assert b"element vertex 2\n" in data and len(body) == 24
+    assert struct.unpack("<6f", body) == (0.0, 0.0, 0.0, 1.0, 2.0, 2.0)
+    bad = os.path.join(tmp, "bad.pcd")
+    with open(bad, "w") as f:
+        f.write("not a pcd\n")
+    try:
+        read_pcd_xyz(bad)
+        raise AssertionError("a file without a PCD header was accepted")
+    except ValueError:
+        pass
+
+
+def self_test_report(tmp):
+    """The report renders with missing keys (n/a), and the plot is written atomically (into tmp)."""
+    model = {"name": "fake", "points": 100, "diagonal": 1.0, "pcd": "", "ply": ""}
+    ppss = new_run("PPSS", "e = 0.0001", model, 1000, (1.0, 0.5), (0.4, 0.2),
+                   {"metro_mean": 1.0, "accuracy_mean": 2.0, "coverage_max": 50.0}, error_bound=1e-4,
+                   step=None, header_bytes=10, base_points=10, base_bytes=90, level_points=[40, 50],
+                   level_bytes=[300, 600], bits_per_displacement=[6.0, 9.6], prefix=[])
+    draco = [new_run("Draco", "qp %d" % q, model, b, (0.1, None), (0.1, None),
+                     {"metro_mean": m, "accuracy_mean": m * 2, "coverage_max": 50.0, "d1_psnr": 60.0 + q,
+                      "d2_psnr": math.inf, "d2_p99": 3.0 * m})
+             for q, b, m in ((10, 500, 4.0), (12, 2000, 0.5))]
+    lines = model_report(model, [ppss] + draco, ["a note"])
+    joined = "\n".join(lines)
+    assert "| 0.0001 | n/a | 6.00, 9.60 | n/a |" in joined, joined
+    assert "| 0.0001 | 2 | 50 | 9.60 | 100 | 1,000 (0.977 KB) | 80.0 | 80.0 | 1.00 | 0.50 | 0.20 |" in joined, joined
+    assert "| 1.00 | 80.0 | 120 | n/a | 0.667 | n/a |" in joined, joined
+    assert "| Draco | qp 10 | 500 | 40.0 | 4.00 | 70.00 | inf | 12.0 | 8.00 | 50.0 |" in joined, joined
+    assert "| PPSS | e = 0.0001 | 1,000 | 80.0 | 1.00 | n/a | n/a | n/a | 2.00 |" in joined, joined
+    assert "| 2.00 | 80.0 | 120 | n/a | 0.667 | n/a | 50.0 (50.0 / 50.0) |" in joined, joined
+    png = os.path.join(tmp, "rd.png")
+    if write_plot(png, [model], [ppss] + draco):
+        assert os.path.getsize(png) > 1000
+        assert not [f for f in os.listdir(tmp) if f.startswith(".codec_rd_")]
+
+
+def self_test_draco_settings():
+    """Against each Draco setting: the cheapest PPSS run of no worse accuracy, none when all are worse."""
     few = [{"codec": "PPSS", "setting": "a", "bits_per_input_point": 3.0, "accuracy_mean": 1.0},
            {"codec": "PPSS", "setting": "b", "bits_per_input_point": 6.0, "accuracy_mean": 0.2},
            {"codec": "Draco", "setting": "qp 9", "bits_per_input_point": 10.0, "accuracy_mean": 1.5},
@@ -914,12 +949,24 @@ def self_test():
     assert cheapest_no_worse(few, 0.1) is None
     report = "\n".join(draco_setting_lines(few))
     assert "| qp 9 | 10.0 | 1.50 | a | 3.00 | 1.00 | 0.300 ok |" in report and "| qp 12 | 20.0 | 0.100 | none |" in report, report
+
+
+def self_test():
+    self_test_parsers()
+    self_test_interpolation()
+    tmp = tempfile.mkdtemp(prefix="codec_bench_selftest_")
+    try:
+        self_test_files(tmp)
+        self_test_report(tmp)
+    finally:
+        shutil.rmtree(tmp)
+    self_test_draco_settings()
     print("codec_bench.py self-test: all checks passed")
     return 0
 
 
 # --------------------------------------------------------------------------------------------- main
-def main():
+def argument_parser():
     parser = argparse.ArgumentParser(
         description="Rate-distortion benchmark: PPSS codec vs Draco vs PCL's octree codec, measured with "
                     "ppss_error. Report (Markdown) on stdout.")
@@ -949,10 +996,12 @@ def main():
                         help="smoke run: bunny, errors 1e-4,1e-3, Draco qp 10,12,14, two octree settings")
     parser.add_argument("--keep", action="store_true", help="keep the temporary directory")
     parser.add_argument("--self-test", action="store_true", help="check the parsers and the report, then exit")
-    args = parser.parse_args()
-    if args.self_test:
-        return self_test()
+    return parser
 
+
+def check_arguments(parser, args):
+    """Fills in the defaults (--quick's or the full ones) and parses the lists; returns the models and
+    the codecs wanted (lower case)."""
     for key, default in (("models", DEFAULT_MODELS), ("errors", DEFAULT_ERRORS), ("draco_qp", DEFAULT_DRACO_QP),
                          ("octree_point_rel", DEFAULT_OCTREE_POINT_REL)):
         if getattr(args, key) is None:
@@ -971,8 +1020,11 @@ def main():
     unknown = wanted - {"ppss", "draco", "octree"}
     if unknown:
         raise SystemExit("--codecs: unknown %s (PPSS, Draco, octree)" % ",".join(sorted(unknown)))
+    return models_arg, wanted
 
-    build = os.path.abspath(args.build)
+
+def find_tools(build, wanted):
+    """The tools' paths, the codecs that can run and the notes on those that cannot (each logged)."""
     tools = {
         "ppss_encode": os.path.join(build, "samples", "ppss_encode"),
         "ppss_decode": os.path.join(build, "samples", "ppss_decode"),
@@ -1001,45 +1053,40 @@ def main():
         enabled["PCL octree"] = False
     for note in global_notes:
         log(note)
+    return tools, enabled, global_notes
 
-    os.makedirs(args.out, exist_ok=True)
-    load_start = loadavg()
-    started = datetime.datetime.now().astimezone()
-    tmp = tempfile.mkdtemp(prefix="codec_bench_")
-    models, runs, failures = [], [], []
+
+def measure_model(name, tools, enabled, args, tmp, runs, failures):
+    """Runs every enabled codec on one model (its runs appended to runs); the model, or None (a failure
+    noted) when its files are missing or hold no points."""
+    pcd = os.path.join(args.data_dir, name + ".pcd")
+    ply = os.path.join(args.data_dir, name + ".ply")
+    if not (os.path.isfile(pcd) and os.path.isfile(ply)):
+        failures.append("%s: %s or %s is missing" % (name, pcd, ply))
+        return None
     try:
-        for name in models_arg:
-            pcd = os.path.join(args.data_dir, name + ".pcd")
-            ply = os.path.join(args.data_dir, name + ".ply")
-            if not (os.path.isfile(pcd) and os.path.isfile(ply)):
-                failures.append("%s: %s or %s is missing" % (name, pcd, ply))
-                continue
-            try:
-                xyz = read_pcd_xyz(pcd)
-            except (OSError, ValueError) as e:
-                failures.append(str(e))
-                continue
-            if not xyz:
-                failures.append("%s: no points" % pcd)
-                continue
-            model = {"name": name, "pcd": pcd, "ply": ply, "xyz": xyz, "points": len(xyz),
-                     "diagonal": bbox_diagonal(xyz)}
-            log("%s: %d points, D = %.6g" % (name, model["points"], model["diagonal"]))
-            if enabled["PPSS"]:
-                runs += ppss_runs(tools, model, args, tmp, failures)
-            if enabled["Draco"]:
-                runs += draco_runs(tools, model, args, tmp, failures)
-            if enabled["PCL octree"]:
-                runs += octree_runs(tools, model, args, tmp, failures)
-            del model["xyz"]
-            models.append(model)
-    finally:
-        if args.keep:
-            log("Temporary files kept in %s" % tmp)
-        else:
-            shutil.rmtree(tmp, ignore_errors=True)
-    finished = datetime.datetime.now().astimezone()
+        xyz = read_pcd_xyz(pcd)
+    except (OSError, ValueError) as e:
+        failures.append(str(e))
+        return None
+    if not xyz:
+        failures.append("%s: no points" % pcd)
+        return None
+    model = {"name": name, "pcd": pcd, "ply": ply, "xyz": xyz, "points": len(xyz),
+             "diagonal": bbox_diagonal(xyz)}
+    log("%s: %d points, D = %.6g" % (name, model["points"], model["diagonal"]))
+    if enabled["PPSS"]:
+        runs += ppss_runs(tools, model, args, tmp, failures)
+    if enabled["Draco"]:
+        runs += draco_runs(tools, model, args, tmp, failures)
+    if enabled["PCL octree"]:
+        runs += octree_runs(tools, model, args, tmp, failures)
+    del model["xyz"]
+    return model
 
+
+def report_header(args, build, started, finished, load_start, global_notes, failures):
+    """The report's title and its list of how it was measured (date, machine, command, tools, notes)."""
     lines = ["# Codec rate-distortion benchmark", ""]
     lines.append("- date: %s (%.0f s)" % (started.strftime("%Y-%m-%d %H:%M:%S %Z"),
                                           (finished - started).total_seconds()))
@@ -1063,9 +1110,38 @@ def main():
         lines.append("- note: " + note)
     if failures:
         lines += ["", "Failed runs:"] + ["- " + f for f in failures]
+    return lines
+
+
+def main():
+    parser = argument_parser()
+    args = parser.parse_args()
+    if args.self_test:
+        return self_test()
+    models_arg, wanted = check_arguments(parser, args)
+    build = os.path.abspath(args.build)
+    tools, enabled, global_notes = find_tools(build, wanted)
+
+    os.makedirs(args.out, exist_ok=True)
+    load_start = loadavg()
+    started = datetime.datetime.now().astimezone()
+    tmp = tempfile.mkdtemp(prefix="codec_bench_")
+    models, runs, failures = [], [], []
+    try:
+        for name in models_arg:
+            model = measure_model(name, tools, enabled, args, tmp, runs, failures)
+            if model is not None:
+                models.append(model)
+    finally:
+        if args.keep:
+            log("Temporary files kept in %s" % tmp)
+        else:
+            shutil.rmtree(tmp, ignore_errors=True)
+    finished = datetime.datetime.now().astimezone()
+
+    lines = report_header(args, build, started, finished, load_start, global_notes, failures)
     for model in models:
         lines += model_report(model, [r for r in runs if r["model"] == model["name"]], [])
-
     png = os.path.join(args.out, "codec_rate_distortion.png")
     if runs and write_plot(png, models, runs):
         lines += ["", "Plot: `%s`" % shown_path(png)]
