@@ -143,17 +143,25 @@ add_test(NAME scripts.make_survey.self_test
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/make_survey.py --self-test)
 set_tests_properties(scripts.make_survey.self_test PROPERTIES TIMEOUT 120 LABELS scripts)
 
-# No library function over 80 lines, no tool main over 120, but those the allowlist still holds;
-# an entry whose function is no longer over its limit fails too (the list only shrinks).
+# No C++ function (library, tools, bindings, benchmarks, fuzzers) and no Python function outside
+# tests over 80 lines, no tool, benchmark or fuzzer main and no Python main over 120, but those the
+# allowlist still holds; an entry whose function is no longer over its limit fails too (the list
+# only shrinks). The check refuses a benchmark's main of 121 lines and a Python function of 81, and
+# takes a tool's main and a Python main of 120 (tests/function_size_fixture).
 find_program(PCL_PPSS_PYTHON3 python3)
 if(PCL_PPSS_PYTHON3)
   add_test(NAME style.function_size
     COMMAND ${PCL_PPSS_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_function_size.py
       --root ${PROJECT_SOURCE_DIR}
       --allowlist ${PROJECT_SOURCE_DIR}/scripts/function_size_allowlist.txt)
-  set_tests_properties(style.function_size PROPERTIES TIMEOUT 60 LABELS style)
+  add_test(NAME style.function_size_refuses
+    COMMAND ${PCL_PPSS_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_function_size.py
+      --root ${CMAKE_CURRENT_SOURCE_DIR}/function_size_fixture)
+  set_tests_properties(style.function_size_refuses PROPERTIES PASS_REGULAR_EXPRESSION
+    "^bench/long_main.cpp:4: main has 121 lines \\(limit 120\\)\nscripts/long_function.py:5: make_rows has 81 lines \\(limit 80\\)\n$")
+  set_tests_properties(style.function_size style.function_size_refuses PROPERTIES TIMEOUT 60 LABELS style)
 else()
-  message(STATUS "python3 not found: the function size check (style.function_size) is not registered")
+  message(STATUS "python3 not found: the function size checks (style.function_size*) are not registered")
 endif()
 
 # Every C++ file is in .clang-format's layout (scripts/check_format.sh, clang-format 14), and the
