@@ -102,21 +102,40 @@ pcl_ppss_add_test(test_ppss_codec
   test_data.cpp)
 target_link_libraries(test_ppss_codec PRIVATE pcl_io)
 
-# One-way layers (common -> mls -> refine -> codec -> PCL shells -> eval): no core includes a shell.
+# One-way layers (common -> mls -> refine -> codec -> PCL shells -> eval, then samples/ and, beside
+# each other, python/src/ and bench/): no include runs upwards, nothing outside samples/ includes
+# samples/, no user of the library includes its impl/ or detail/ headers, but the includes
+# scripts/layers_allowlist.txt still holds (an entry that no longer occurs fails: the list only shrinks).
 find_program(PCL_PPSS_PYTHON3 NAMES python3 PATHS /usr/bin)
 if(PCL_PPSS_PYTHON3)
-  add_test(NAME check_layers COMMAND ${PCL_PPSS_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
-  # ... and the check refuses a tree where one does.
-  add_test(NAME check_layers_refuses
-           COMMAND ${PCL_PPSS_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${CMAKE_CURRENT_SOURCE_DIR}/layers_fixture)
-  set_tests_properties(check_layers_refuses PROPERTIES
-    PASS_REGULAR_EXPRESSION "refine/includes_a_shell.h:6: the refine layer includes pcl_ppss/ppss_refiner.h")
-  # ... and a layer's detail/ headers are the layer's: refine/detail/ may not include codec/detail/.
-  add_test(NAME check_layers_refuses_detail
-           COMMAND ${PCL_PPSS_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${CMAKE_CURRENT_SOURCE_DIR}/layers_fixture)
-  set_tests_properties(check_layers_refuses_detail PROPERTIES
-    PASS_REGULAR_EXPRESSION
-    "refine/detail/includes_a_codec_detail.h:7: the refine layer includes pcl_ppss/codec/detail/range_coder.h \\(codec")
+  set(PCL_PPSS_CHECK_LAYERS ${PCL_PPSS_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py)
+  add_test(NAME check_layers
+    COMMAND ${PCL_PPSS_CHECK_LAYERS} ${PROJECT_SOURCE_DIR} --allowlist ${PROJECT_SOURCE_DIR}/scripts/layers_allowlist.txt)
+  # ... and the check refuses a tree where one does (tests/layers_fixture): a core including a shell,
+  # refine/detail/ including codec/detail/ (a layer's detail/ headers are the layer's), a top-level
+  # source (a shell) including eval/, python/ and bench/ reaching samples/ through the tools' include
+  # directory or a relative path, samples/ including impl/, and an allowlist entry that no longer occurs.
+  set(PCL_PPSS_LAYERS_FIXTURE ${CMAKE_CURRENT_SOURCE_DIR}/layers_fixture)
+  set(PCL_PPSS_LAYERS_REFUSALS
+    refuses "refine/includes_a_shell.h:6: the refine layer includes pcl_ppss/ppss_refiner.h"
+    refuses_detail
+    "refine/detail/includes_a_codec_detail.h:7: the refine layer includes pcl_ppss/codec/detail/range_coder.h \\(codec"
+    refuses_shell "src/shell_includes_eval.cpp:4: the shell layer includes pcl_ppss/eval/error_measures.h \\(eval"
+    refuses_samples_header
+    "python/src/includes_a_tool_header.cpp:4: the python layer includes tool_common.h \\(samples/tool_common.h: nothing outside samples/"
+    refuses_relative_samples_header
+    "bench/includes_a_tool_header.cpp:4: the bench layer includes ../samples/tool_common.h \\(samples/tool_common.h"
+    refuses_internal "samples/tool_common.h:5: the samples layer includes pcl_ppss/impl/point_fields.hpp \\(a library internal"
+    refuses_stale_allowlist "stale_allowlist.txt:2: bench/gone.cpp no longer includes tool_common.h")
+  set(PCL_PPSS_LAYERS_TESTS check_layers)
+  while(PCL_PPSS_LAYERS_REFUSALS)
+    list(POP_FRONT PCL_PPSS_LAYERS_REFUSALS name expected)
+    add_test(NAME check_layers_${name} COMMAND ${PCL_PPSS_CHECK_LAYERS} ${PCL_PPSS_LAYERS_FIXTURE}
+      --allowlist ${PCL_PPSS_LAYERS_FIXTURE}/stale_allowlist.txt)
+    set_tests_properties(check_layers_${name} PROPERTIES PASS_REGULAR_EXPRESSION "${expected}")
+    list(APPEND PCL_PPSS_LAYERS_TESTS check_layers_${name})
+  endwhile()
+  set_tests_properties(${PCL_PPSS_LAYERS_TESTS} PROPERTIES TIMEOUT 60 LABELS style)
 endif()
 
 if(PCL_PPSS_BUILD_SAMPLES)
