@@ -179,8 +179,25 @@ if(PCL_PPSS_PYTHON3)
   set_tests_properties(style.function_size_refuses PROPERTIES PASS_REGULAR_EXPRESSION
     "^bench/long_main.cpp:4: main has 121 lines \\(limit 120\\)\nscripts/long_function.py:5: make_rows has 81 lines \\(limit 80\\)\n$")
   set_tests_properties(style.function_size style.function_size_refuses PROPERTIES TIMEOUT 60 LABELS style)
+  # No block of 10 or more lines of real content (C++, Python, shell, CMake) written twice outside
+  # tests, but those scripts/repeated_blocks_allowlist.txt holds (an entry that no longer matches
+  # fails: the list only shrinks). Its self-test and tests/repeated_blocks_fixture (a block of 12
+  # lines in two files, one of 9 let through) show that it finds one.
+  add_test(NAME style.repeated_blocks
+    COMMAND ${PCL_PPSS_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_repeated_blocks.py
+      --root ${PROJECT_SOURCE_DIR}
+      --allowlist ${PROJECT_SOURCE_DIR}/scripts/repeated_blocks_allowlist.txt)
+  add_test(NAME style.repeated_blocks.self_test
+    COMMAND ${PCL_PPSS_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_repeated_blocks.py --self-test)
+  add_test(NAME style.repeated_blocks_refuses
+    COMMAND ${PCL_PPSS_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_repeated_blocks.py
+      --root ${CMAKE_CURRENT_SOURCE_DIR}/repeated_blocks_fixture)
+  set_tests_properties(style.repeated_blocks_refuses PROPERTIES PASS_REGULAR_EXPRESSION
+    "^bench/copy.cpp:8-19 and samples/original.cpp:8-19: 12 lines repeated \\(key [0-9a-f]+\\)[^\n]*\ncheck_repeated_blocks: 2 files, 1 repeated block")
+  set_tests_properties(style.repeated_blocks style.repeated_blocks.self_test style.repeated_blocks_refuses
+    PROPERTIES TIMEOUT 60 LABELS style)
 else()
-  message(STATUS "python3 not found: the function size checks (style.function_size*) are not registered")
+  message(STATUS "python3 not found: the function size and repeated block checks (style.*) are not registered")
 endif()
 
 # Every C++ file is in .clang-format's layout (scripts/check_format.sh, clang-format 14), and the
