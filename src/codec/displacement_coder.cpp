@@ -13,6 +13,8 @@ using detail::RangeEncoder;
 
 namespace {
 
+using detail::magnitudeOf;
+
 unsigned int
 bitLength (std::uint64_t v)
 {
@@ -23,12 +25,6 @@ bitLength (std::uint64_t v)
     v >>= 1;
   }
   return n;
-}
-
-std::uint64_t
-magnitudeOf (std::int64_t k)
-{
-  return static_cast<std::uint64_t> (k < 0 ? -k : k);
 }
 
 } // namespace

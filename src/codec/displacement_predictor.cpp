@@ -10,6 +10,8 @@ namespace codec {
 
 namespace {
 
+using detail::magnitudeOf;
+
 /** \brief Classes of a non-negative scale in half-octaves of 4 x scale: 0, 1, 2, 3 | 4-5, 6-7 | ... */
 unsigned int
 scaleClass (double scale)
@@ -23,12 +25,6 @@ scaleClass (double scale)
     ++length;
   const unsigned int half = static_cast<unsigned int> ((v >> (length - 2)) & 1u);
   return 2 * length - 2 + half; // length 3 (v = 4..7) -> 4, 5; length 4 -> 6, 7; ...
-}
-
-std::uint64_t
-magnitudeOf (std::int64_t k)
-{
-  return static_cast<std::uint64_t> (k < 0 ? -k : k);
 }
 
 } // namespace

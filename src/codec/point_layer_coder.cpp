@@ -76,10 +76,10 @@ struct ModelPair
  * which of the child's lower face neighbours, coded before it, are occupied, 3 bits; how many of its
  * lower edge and corner neighbours, 0..4; occupied siblings coded before it, 0..3+; the child's index), and
  * a coarse one per (surface class, lower face neighbours, siblings, index) blended with it. */
-class OccupancyModels
+class LayerOccupancyModels
 {
 public:
-  explicit OccupancyModels (detail::ModelAdaptation adaptation)
+  explicit LayerOccupancyModels (detail::ModelAdaptation adaptation)
     : bits_ (detail::surface_class_count * 8 * 4 * 8 * 5 * 4 * 8), coarse_ (detail::surface_class_count * 8 * 4 * 8)
   {
     (void)adaptation;
@@ -176,8 +176,8 @@ private:
  * the last skipped when it must be 1 (a node is never empty). */
 template <typename Decide>
 std::uint32_t
-codeNode (OccupancyModels& models, const NodeContext& context, const std::vector<std::uint8_t>& masks, bool surface,
-          Decide&& decide)
+codeNode (LayerOccupancyModels& models, const NodeContext& context, const std::vector<std::uint8_t>& masks,
+          bool surface, Decide&& decide)
 {
   ChildState state{context, masks, 0, 0, surface};
   for (std::uint32_t child = 0; child < 8; ++child)
@@ -228,8 +228,8 @@ costTable ()
 
 /** \brief The bits a level's masks would take from the models' present state (a copy of them). */
 double
-trialCost (OccupancyModels models, const std::vector<NodeContext>& contexts, const std::vector<std::uint8_t>& masks,
-           bool surface)
+trialCost (LayerOccupancyModels models, const std::vector<NodeContext>& contexts,
+           const std::vector<std::uint8_t>& masks, bool surface)
 {
   const std::vector<float>& cost = costTable ();
   double bits = 0.0;
@@ -256,7 +256,7 @@ bool
 decodeOctree (RangeDecoder& decoder, const QuantizationGrid& grid, std::size_t cell_count, const SurfaceIndex& surface,
               const PointLayerOptions& options, std::vector<std::uint64_t>& cells, std::string& error)
 {
-  OccupancyModels models (options.adaptation);
+  LayerOccupancyModels models (options.adaptation);
   AdaptiveBit surface_flag (options.adaptation);
   const int threads = threadCount (options.threads);
   std::vector<std::uint64_t> nodes (1, 0), next;
@@ -365,7 +365,7 @@ encodePointLayer (const PointLayer& layer, const SurfaceHint& surface, const Poi
   RangeEncoder encoder (out);
   const unsigned int depth = layer.grid.depth;
   const SurfaceIndex index (options.surface_contexts ? surface : SurfaceHint (), layer.grid);
-  OccupancyModels models (options.adaptation);
+  LayerOccupancyModels models (options.adaptation);
   AdaptiveBit surface_flag (options.adaptation);
   const int threads = threadCount (options.threads);
   std::vector<std::uint64_t> nodes (1, 0), next;

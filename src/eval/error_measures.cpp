@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pcl_ppss/common/thread_count.h>
+#include <pcl_ppss/eval/detail/unit_double.h>
 #include <pcl_ppss/eval/error_measures.h>
 
 #include <pcl/common/point_tests.h>
@@ -16,12 +17,7 @@ namespace eval {
 
 namespace {
 
-/** \brief A double in [0, 1) from the top 53 bits of one raw draw (portable across standard libraries). */
-double
-unitDouble (std::mt19937_64& rng)
-{
-  return static_cast<double> (rng () >> 11) * 0x1.0p-53;
-}
+using detail::unitDouble;
 
 /** \brief A point uniformly distributed in the ball of radius \a radius, by rejection from the cube. */
 Eigen::Vector3d

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/eval/detail/unit_double.h>
 #include <pcl_ppss/eval/triangle_mesh.h>
 
 #include <pcl/console/print.h>
@@ -17,6 +18,8 @@ namespace eval {
 
 namespace {
 
+using detail::unitDouble;
+
 bool
 hasField (const pcl::PCLPointCloud2& cloud, const std::string& name)
 {
@@ -34,14 +37,6 @@ closestPointOnSegment (const Eigen::Vector3d& p, const Eigen::Vector3d& a, const
     return a;
   const double s = std::min (1.0, std::max (0.0, (p - a).dot (ab) / length2));
   return a + s * ab;
-}
-
-/** \brief A double in [0, 1) from the top 53 bits of one raw draw: the same on every standard library
- * (std::uniform_real_distribution's algorithm is implementation-defined). */
-double
-unitDouble (std::mt19937_64& rng)
-{
-  return static_cast<double> (rng () >> 11) * 0x1.0p-53;
 }
 
 } // namespace

@@ -14,7 +14,7 @@ using mls::ProjectionStatus;
 namespace {
 
 mls::MLSParameters
-parameters ()
+degenerateParameters ()
 {
   mls::MLSParameters p;
   p.h = 0.1;
@@ -35,11 +35,11 @@ TEST (Degenerate, EmptyAndTooSmallNeighbourhoods)
 {
   const Eigen::Vector3d r (0.1, 0.2, 0.3);
   mls::Neighbourhood nb;
-  auto result = mls::projectPoint (r, nb, parameters ());
+  auto result = mls::projectPoint (r, nb, degenerateParameters ());
   EXPECT_EQ (result.status, ProjectionStatus::TooFewNeighbours);
   expectUntouched (result, r);
   nb.positions = {Eigen::Vector3d (0.1, 0.2, 0.25), Eigen::Vector3d (0.12, 0.2, 0.3)};
-  result = mls::projectPoint (r, nb, parameters ());
+  result = mls::projectPoint (r, nb, degenerateParameters ());
   EXPECT_EQ (result.status, ProjectionStatus::TooFewNeighbours);
   expectUntouched (result, r);
 }
@@ -49,7 +49,7 @@ TEST (Degenerate, DuplicatesAreCoincident)
   const Eigen::Vector3d r (0.0, 0.0, 0.01);
   mls::Neighbourhood nb;
   nb.positions.assign (20, Eigen::Vector3d (0.01, 0.02, 0.0));
-  const auto result = mls::projectPoint (r, nb, parameters ());
+  const auto result = mls::projectPoint (r, nb, degenerateParameters ());
   EXPECT_EQ (result.status, ProjectionStatus::Degenerate);
   expectUntouched (result, r);
 }
@@ -60,7 +60,7 @@ TEST (Degenerate, CollinearNeighboursDefineNoPlane)
   mls::Neighbourhood nb;
   for (int i = -20; i <= 20; ++i)
     nb.positions.emplace_back (0.01 * i, 0.0, 0.0);
-  const auto result = mls::projectPoint (r, nb, parameters ());
+  const auto result = mls::projectPoint (r, nb, degenerateParameters ());
   EXPECT_EQ (result.status, ProjectionStatus::Degenerate);
   expectUntouched (result, r);
 }
@@ -71,7 +71,7 @@ TEST (Degenerate, FewButPlanarNeighboursGiveAReducedDegree)
   mls::Neighbourhood nb;
   nb.positions = {Eigen::Vector3d (0, 0, 0), Eigen::Vector3d (0.05, 0, 0), Eigen::Vector3d (0, 0.05, 0),
                   Eigen::Vector3d (-0.05, -0.04, 0), Eigen::Vector3d (0.03, -0.05, 0)};
-  const auto result = mls::projectPoint (r, nb, parameters ());
+  const auto result = mls::projectPoint (r, nb, degenerateParameters ());
   EXPECT_EQ (result.status, ProjectionStatus::ReducedDegree);
   EXPECT_TRUE (result.valid ());
   EXPECT_NEAR (result.point.z (), 0.0, 1e-12);
@@ -81,19 +81,19 @@ TEST (Degenerate, NonFiniteInputAndBadParameters)
 {
   const auto nb = test::samplePlane (0.05, 0.3, 0.0, 1);
   const double nan = std::numeric_limits<double>::quiet_NaN ();
-  const auto result = mls::projectPoint (Eigen::Vector3d (nan, 0, 0), nb, parameters ());
+  const auto result = mls::projectPoint (Eigen::Vector3d (nan, 0, 0), nb, degenerateParameters ());
   EXPECT_EQ (result.status, ProjectionStatus::Degenerate);
   const auto inf_displacement =
-    mls::projectPoint (Eigen::Vector3d::Zero (), nb, parameters (), std::numeric_limits<double>::infinity ());
+    mls::projectPoint (Eigen::Vector3d::Zero (), nb, degenerateParameters (), std::numeric_limits<double>::infinity ());
   EXPECT_EQ (inf_displacement.status, ProjectionStatus::Degenerate);
   for (double h : {0.0, -1.0, nan})
   {
-    auto p = parameters ();
+    auto p = degenerateParameters ();
     p.h = h;
     const Eigen::Vector3d r (0.01, 0.0, 0.01);
     expectUntouched (mls::projectPoint (r, nb, p), r);
   }
-  auto bad_order = parameters ();
+  auto bad_order = degenerateParameters ();
   bad_order.order = 7;
   EXPECT_FALSE (bad_order.valid ());
   EXPECT_FALSE (mls::projectPoint (Eigen::Vector3d::Zero (), nb, bad_order).valid ());
@@ -104,7 +104,7 @@ TEST (Degenerate, FarQueryStaysFinite)
   // Neighbours exist but the query is many h away: every weight underflows. No NaN comes out.
   const auto nb = test::samplePlane (0.05, 0.3, 0.0, 1);
   const Eigen::Vector3d r (0.0, 0.0, 100.0);
-  const auto result = mls::projectPoint (r, nb, parameters ());
+  const auto result = mls::projectPoint (r, nb, degenerateParameters ());
   EXPECT_FALSE (result.valid ());
   EXPECT_TRUE (result.point.allFinite ());
 }

@@ -82,5 +82,16 @@ private:
   int previous_sign_ = 1; ///< 0 negative, 1 none yet / zero, 2 positive
 };
 
+namespace detail {
+
+/** \brief |k| as an unsigned magnitude (a quantized displacement's size, for its bucket and its context). */
+inline std::uint64_t
+magnitudeOf (std::int64_t k)
+{
+  return static_cast<std::uint64_t> (k < 0 ? -k : k);
+}
+
+} // namespace detail
+
 } // namespace codec
 } // namespace pcl_ppss
