@@ -39,6 +39,19 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 set(PCL_PPSS_FP_OPTIONS -ffp-contract=off -fno-fast-math)
 add_compile_options(${PCL_PPSS_FP_OPTIONS} -Wall -Wextra)
 
+# The sanitizer build (scripts/run_sanitizers.sh): the code under test (the library, the tools'
+# library and the tools) compiled with AddressSanitizer and UBSan; the tests' own code and GoogleTest
+# keep the build type's plain flags, so that ccache hands them over from the normal build. Every
+# program links the sanitizers' runtime. See the script for the options' reasons.
+option(PCL_PPSS_SANITIZE "Compile the library and the tools with ASan + UBSan (the tests link the runtime)" OFF)
+set(PCL_PPSS_SANITIZE_OPTIONS)
+if(PCL_PPSS_SANITIZE)
+  set(PCL_PPSS_SANITIZE_OPTIONS -fsanitize=address,undefined -fno-sanitize-recover=undefined
+      -fno-omit-frame-pointer -fno-sanitize-address-use-after-scope -O2 -g1 -D_GLIBCXX_ASSERTIONS
+      -DEIGEN_MALLOC_ALREADY_ALIGNED=1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # ---------------------------------------------------------------------------------------------- library
 add_library(pcl_ppss
   src/common/limits.cpp
@@ -126,6 +139,7 @@ foreach(component IN LISTS PCL_PPSS_PCL_COMPONENTS)
   list(APPEND PCL_PPSS_PCL_TARGETS pcl_${component})
 endforeach()
 target_link_libraries(pcl_ppss PUBLIC ${PCL_PPSS_PCL_TARGETS} Eigen3::Eigen OpenMP::OpenMP_CXX)
+target_compile_options(pcl_ppss PRIVATE ${PCL_PPSS_SANITIZE_OPTIONS})
 set_target_properties(pcl_ppss PROPERTIES
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}

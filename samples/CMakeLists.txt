@@ -1,4 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
+# The tools are code under test: instrumented in the sanitizer build (PCL_PPSS_SANITIZE).
+add_compile_options(${PCL_PPSS_SANITIZE_OPTIONS})
 add_library(pcl_ppss_tool_common STATIC tool_cloud_io.cpp tool_streams.cpp tool_fields.cpp tool_options.cpp
   tool_progress.cpp tool_files.cpp stage_options.cpp attribute_fields.cpp cloud_header.cpp cloud_chunks.cpp)
 target_link_libraries(pcl_ppss_tool_common PUBLIC pcl_ppss pcl_io)

@@ -35,6 +35,9 @@ tar -C "$ROOT" \
 cp -R "$ROOT/tests/downstream/." "$WS/src/ppss_downstream/"
 
 cd "$WS"
+# A unity build, and ccache with the workspace as its base directory (scripts/build_options.sh).
+# shellcheck source=scripts/build_options.sh
+source "$ROOT/scripts/build_options.sh" "$WS"
 # Keep user-level colcon configuration (defaults, mixins) out of the check.
 export COLCON_HOME="$WS/.colcon_home"
 export COLCON_LOG_PATH="$WS/log"
@@ -42,7 +45,8 @@ colcon build \
   --base-paths src \
   --event-handlers console_direct+ \
   --cmake-args -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF \
-               -DPCL_PPSS_BUILD_BENCH=OFF -DPCL_PPSS_BUILD_SAMPLES=OFF
+               -DPCL_PPSS_BUILD_BENCH=OFF -DPCL_PPSS_BUILD_SAMPLES=OFF -DPCL_PPSS_BUILD_PYTHON=OFF \
+               "${PPSS_BUILD_OPTIONS[@]}"
 
 # The setup scripts are not written for `set -u`.
 set +u

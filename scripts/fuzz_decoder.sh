@@ -11,7 +11,8 @@
 #   bash scripts/fuzz_decoder.sh [SECONDS]
 #
 # Environment: FUZZ_BUILD_DIR (default build-fuzz), JOBS (default 2), FUZZ_CXX / FUZZ_CC (default
-# clang++ / clang), FUZZ_ARGS (more libFuzzer options, e.g. "-use_value_profile=1 -seed=7").
+# clang++ / clang), FUZZ_ARGS (more libFuzzer options, e.g. "-use_value_profile=1 -seed=7"),
+# PPSS_UNITY / PPSS_CCACHE (scripts/build_options.sh).
 # Each run leaves in FUZZ_BUILD_DIR/fuzz-run/ (the decoder) and fuzz-run-container/: corpus/ (the seeds
 # and what the run added), log.txt, and artifacts/ (the input of a report: crash-*, leak-*, timeout-*,
 # oom-*).
@@ -37,10 +38,12 @@ for tool in cmake "$FUZZ_CXX" "$FUZZ_CC"; do
   fi
 done
 
+# shellcheck source=scripts/build_options.sh
+source scripts/build_options.sh
 start=$(date +%s)
 if [[ ! -f "$BUILD_DIR/CMakeCache.txt" ]]; then
   echo "[fuzz_decoder] configure ${BUILD_DIR}/ (${FUZZ_CXX})"
-  cmake -S fuzz -B "$BUILD_DIR" -DCMAKE_CXX_COMPILER="$FUZZ_CXX" -DCMAKE_C_COMPILER="$FUZZ_CC"
+  cmake -S fuzz -B "$BUILD_DIR" -DCMAKE_CXX_COMPILER="$FUZZ_CXX" -DCMAKE_C_COMPILER="$FUZZ_CC" "${PPSS_BUILD_OPTIONS[@]}"
 fi
 echo "[fuzz_decoder] build with ${JOBS} jobs"
 cmake --build "$BUILD_DIR" --target fuzz_decoder fuzz_container --parallel "$JOBS"

@@ -42,6 +42,8 @@ PACKAGES=(
   python3-hypothesis
   python3-dask
   python3-distributed
+  # the test command's builds share objects through ccache (scripts/build_options.sh)
+  ccache
   # tests and benchmarks (GNU time: the benches' peak-memory figures)
   time
   libgtest-dev

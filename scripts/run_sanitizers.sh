@@ -1,16 +1,23 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
 #
-# The whole CTest suite under AddressSanitizer (with LeakSanitizer) and UndefinedBehaviorSanitizer:
-# configure a separate build tree (default build-asan/) with GCC's -fsanitize=address,undefined,
-# build the library, the tools and the tests, and run every test (the tool tests run the sanitized
-# tools: CTest hands them $<TARGET_FILE:...> of this tree). Exits non-zero when the build fails or
-# any test fails.
+# The library and the tools under AddressSanitizer (with LeakSanitizer) and UndefinedBehaviorSanitizer:
+# configure a separate build tree (default build-asan/) with PCL_PPSS_SANITIZE=ON, build the
+# library, the tools and the tests, and run every unit test (label unit) and every tool case that
+# hands a tool hostile input (label hostile; the tool cases run the instrumented tools: CTest hands
+# them $<TARGET_FILE:...> of this tree). Exits non-zero when the build fails or any test fails.
+#
+# What is instrumented: the code under test, i.e. the library and the tools (CMakeLists.txt:
+# PCL_PPSS_SANITIZE_OPTIONS). The tests' own code and GoogleTest keep the normal build's flags and
+# link the sanitizers' runtime: every access the library makes is still checked, every allocation
+# goes through ASan's allocator, and ccache hands the test objects over from the normal build
+# (scripts/build_options.sh) instead of compiling them a second time.
 #
 #   bash scripts/run_sanitizers.sh [extra cmake configure arguments...]
 #
 # Environment: SANITIZE_BUILD_DIR (default build-asan), JOBS (default 2), CTEST_JOBS (default 2),
-# TEST_TIMEOUT (seconds per test that sets none of its own, default 900).
+# TEST_TIMEOUT (seconds per test that sets none of its own, default 900), SANITIZE_LABELS (the CTest
+# label regex, default unit|hostile; "." runs every test that can run instrumented).
 #
 # A report fails its test: every sanitizer aborts on its first report (abort_on_error=1, UBSan's
 # checks do not recover), so a tool dies of SIGABRT (status 134), which the tool tests take for a
@@ -24,23 +31,22 @@ cd "$ROOT"
 BUILD_DIR="${SANITIZE_BUILD_DIR:-build-asan}"
 JOBS="${JOBS:-2}"
 
-# -O2 (frame pointers kept, -g): Eigen's small fixed-size types and expression templates need the
-# inlining -O1 does not do; stacks stay exact enough to read. -ffp-contract=off and -fno-fast-math
-# come from CMakeLists.txt as for every build. _GLIBCXX_ASSERTIONS adds libstdc++'s bounds checks of
-# operator[] (within a vector's capacity, where ASan sees nothing).
-# -fno-sanitize-address-use-after-scope: GCC's use-after-scope instrumentation poisons and unpoisons
-# the shadow of every named temporary as its scope opens and closes, which keeps each Eigen value of
-# the MLS kernels (energyDerivatives, compactWeightDerivatives) in memory: ten times the run time of
-# ASan without it on the bunny tests. Heap and stack overflows, use after free and use after return
-# (detect_stack_use_after_return below) are still reported.
-SAN_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
-SAN_FLAGS+=" -fno-sanitize-address-use-after-scope -O2 -g -DNDEBUG -D_GLIBCXX_ASSERTIONS"
-# Eigen stops trusting malloc's 16-byte alignment under __SANITIZE_ADDRESS__ and then allocates with
-# an offset header, while Debian's (uninstrumented) PCL libraries allocate and free the same
-# aligned_allocator vectors with plain malloc/free: a cloud made in libpcl_filters and destroyed in
-# our code (or the reverse, through libpcl_visualization's copy of a template) is a false
-# heap-buffer-overflow or bad free. Keep Eigen's allocation as in the normal build.
-SAN_FLAGS+=" -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
+# The instrumented code's flags (PCL_PPSS_SANITIZE_OPTIONS in CMakeLists.txt), and why:
+# - -O2, frame pointers kept, -g1 (line tables: the reports' stacks have files and lines): Eigen's
+#   small fixed-size types and expression templates need the inlining -O1 does not do.
+#   -ffp-contract=off and -fno-fast-math come from CMakeLists.txt as for every build.
+# - _GLIBCXX_ASSERTIONS adds libstdc++'s bounds checks of operator[] (within a vector's capacity,
+#   where ASan sees nothing).
+# - -fno-sanitize-address-use-after-scope: GCC's use-after-scope instrumentation poisons and
+#   unpoisons the shadow of every named temporary as its scope opens and closes, which keeps each
+#   Eigen value of the MLS kernels (energyDerivatives, compactWeightDerivatives) in memory: ten times
+#   the run time of ASan without it on the bunny tests. Heap and stack overflows, use after free and
+#   use after return (detect_stack_use_after_return below) are still reported.
+# - EIGEN_MALLOC_ALREADY_ALIGNED=1: Eigen stops trusting malloc's 16-byte alignment under
+#   __SANITIZE_ADDRESS__ and then allocates with an offset header, while Debian's (uninstrumented)
+#   PCL libraries allocate and free the same aligned_allocator vectors with plain malloc/free: a
+#   cloud made in libpcl_filters and destroyed in our code (or the reverse) would be a false
+#   heap-buffer-overflow or bad free. Eigen's allocation stays as in the normal build.
 
 # Tests that do not run under the sanitizers, each for a reason:
 # - packaging.install_and_downstream installs this tree and builds tests/downstream against it
@@ -54,13 +60,14 @@ SAN_FLAGS+=" -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
 #   Python tests in the normal build.
 EXCLUDE='^packaging\.install_and_downstream$'
 
+# shellcheck source=scripts/build_options.sh
+source scripts/build_options.sh
+LABELS="${SANITIZE_LABELS:-unit|hostile}"
+
 start=$(date +%s)
-echo "[sanitizers] configure ${BUILD_DIR}/ (ASan + UBSan, -O2)"
-cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$SAN_FLAGS" -DCMAKE_C_FLAGS_RELWITHDEBINFO="$SAN_FLAGS" \
-  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-  -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" \
-  -DPCL_PPSS_BUILD_BENCH=OFF -DPCL_PPSS_BUILD_PYTHON=OFF "$@"
+echo "[sanitizers] configure ${BUILD_DIR}/ (ASan + UBSan on the library and the tools)"
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DPCL_PPSS_SANITIZE=ON \
+  -DPCL_PPSS_BUILD_BENCH=OFF -DPCL_PPSS_BUILD_PYTHON=OFF "${PPSS_BUILD_OPTIONS[@]}" "$@"
 echo "[sanitizers] build with ${JOBS} jobs"
 cmake --build "$BUILD_DIR" --parallel "$JOBS"
 built=$(date +%s)
@@ -76,14 +83,14 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:abort_on_error=1:print_
 # VTK loads with dlopen under xvfb-run, leaves small blocks that LeakSanitizer reports at exit
 # with frames it cannot name (so no suppression can match them).
 VIEW='^tools\.ppss_view\.'
-echo "[sanitizers] ctest (excluded: ${EXCLUDE})"
+echo "[sanitizers] ctest (labels ${LABELS}; excluded: ${EXCLUDE})"
 status=0
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j"${CTEST_JOBS:-2}" --timeout "${TEST_TIMEOUT:-900}" \
-  -E "${EXCLUDE}|${VIEW}" || status=1
+  -L "$LABELS" -E "${EXCLUDE}|${VIEW}" || status=1
 echo "[sanitizers] ctest: ppss_view cases, without leak checks"
 ASAN_OPTIONS="${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0}" \
   ctest --test-dir "$BUILD_DIR" --output-on-failure -j"${CTEST_JOBS:-2}" --timeout "${TEST_TIMEOUT:-900}" \
-  -R "$VIEW" -E "$EXCLUDE" || status=1
+  -L "$LABELS" -R "$VIEW" -E "$EXCLUDE" || status=1
 
 if [[ $status -eq 0 ]]; then
   echo "[sanitizers] all tests passed; tests ran in $(( $(date +%s) - built )) s, $(( $(date +%s) - start )) s in all"

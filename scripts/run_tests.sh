@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
 #
-# The whole test suite: install the dependencies, build, run CTest (unit, tool and packaging
-# tests), run the CTest suite again in an ASan + UBSan build, fuzz the decoder for 60 s, then build
-# the project and a downstream package in a colcon workspace.
+# The whole test suite: install the dependencies, build (a unity build with ccache:
+# scripts/build_options.sh), run CTest's tool, Python, packaging, style and docs tests, run the unit
+# tests and the tools' hostile-input cases in an ASan + UBSan build, fuzz the decoder for 60 s and the
+# container reader for 15 s, then build the project and a downstream package in a colcon workspace.
 # Exits non-zero when any step fails.
 #
 # Environment: TEST_TIMEOUT (seconds per CTest test, default 900), CTEST_JOBS (default 2),
@@ -20,10 +21,19 @@ bash scripts/build.sh
 log="$(mktemp)"
 trap 'rm -f "$log"' EXIT
 
+# Every test runs once: the unit tests (label unit) in the sanitizer step below, under ASan + UBSan;
+# here the rest (the tools' cases, the Python package, packaging, style and docs checks). Without
+# the sanitizer step, everything runs here.
 status=0
-echo "[run_tests] ctest"
+ctest_select=()
+if [[ "${PPSS_RUN_SANITIZERS:-1}" == "1" ]]; then
+  ctest_select=(-LE '^unit$')
+fi
+echo "[run_tests] ctest ${ctest_select[*]}"
+ctest_start=$(date +%s)
 ctest --test-dir build --output-on-failure -j"${CTEST_JOBS:-2}" --timeout "${TEST_TIMEOUT:-900}" \
-  2>&1 | tee "$log" || status=1
+  "${ctest_select[@]}" 2>&1 | tee "$log" || status=1
+echo "[run_tests] ctest took $(( $(date +%s) - ctest_start )) s"
 # CTest's summary: "NN% tests passed, F tests failed out of T".
 summary="$(grep -E '^[0-9]+% tests passed, [0-9]+ tests? failed out of [0-9]+' "$log" | tail -n 1 || true)"
 if [[ -n "$summary" ]]; then
@@ -41,9 +51,9 @@ if [[ "$total" -eq 0 ]]; then
 fi
 passed=$(( total - failed ))
 
-# The whole suite again under AddressSanitizer, LeakSanitizer and UBSan (build-asan/, built from
-# scratch: its flags are not the normal build's). A default step; PPSS_RUN_SANITIZERS=0 skips it.
-# About 27 min on 2 busy cores without ccache (build 19 min, tests 8 min).
+# The unit tests and the hostile-input cases under AddressSanitizer, LeakSanitizer and UBSan
+# (build-asan/: the library and the tools instrumented, the tests' objects from ccache). A default
+# step; PPSS_RUN_SANITIZERS=0 skips it (and the unit tests then run in the step above).
 if [[ "${PPSS_RUN_SANITIZERS:-1}" == "1" ]]; then
   echo "[run_tests] sanitizer suite (ASan + UBSan)"
   san_start=$(date +%s)

@@ -8,7 +8,8 @@ function(pcl_ppss_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE pcl_ppss GTest::gtest)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  gtest_discover_tests(${name} TEST_PREFIX "${name}." EXTRA_ARGS --data-dir=${PCL_PPSS_DATA_DIR} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} TEST_PREFIX "${name}." EXTRA_ARGS --data-dir=${PCL_PPSS_DATA_DIR} DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS unit)
 endfunction()
 
 pcl_ppss_add_test(test_common

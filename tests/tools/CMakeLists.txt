@@ -101,3 +101,14 @@ foreach(case not_regular special_files header_promises gains_overflow levels_bud
     COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/hostile_cases.sh ${case} $<TARGET_FILE_DIR:ppss_encode> ${PCL_PPSS_DATA_DIR})
   set_tests_properties(tools.hostile.${case} PROPERTIES TIMEOUT 600 LABELS tools)
 endforeach()
+
+# The cases that hand a tool broken or hostile input also carry the label hostile: the sanitizer step
+# (scripts/run_sanitizers.sh) runs them, with every unit test, against the instrumented tools.
+get_property(PCL_PPSS_TOOL_TESTS DIRECTORY PROPERTY TESTS)
+set(PCL_PPSS_HOSTILE_CASE
+    "^tools\\.(hostile\\..*|.*\\.(garbage_input|nan_points|empty_cloud|corrupt|truncated|cut_and_corrupt|bad_input|forged_index|corrupt_tile|degenerate|ppss_corrupt|collinear|too_few_points))$")
+foreach(test IN LISTS PCL_PPSS_TOOL_TESTS)
+  if(test MATCHES "${PCL_PPSS_HOSTILE_CASE}")
+    set_property(TEST ${test} APPEND PROPERTY LABELS hostile)
+  endif()
+endforeach()
