@@ -15,7 +15,7 @@ BUILD_TYPE="${BUILD_TYPE:-Release}"
 JOBS="${JOBS:-$(nproc)}"
 cd "$ROOT"
 # shellcheck source=scripts/build_options.sh
-source scripts/build_options.sh
+source scripts/build_options.sh "$ROOT"
 
 start=$(date +%s)
 echo "[build] configure ${BUILD_DIR}/ (${BUILD_TYPE})"

@@ -7,13 +7,14 @@
 #   PCL's and Eigen's headers are parsed once a batch, not once a file. PPSS_UNITY=0 turns it off
 #   (an edit then recompiles one file, not its batch).
 # - ccache, when it is installed (scripts/install_deps.sh installs it), with the base directory
-#   BASE (default: the repository): paths under it are hashed relative to the build directory, so
-#   two build trees of one clone share the objects that have the same flags (the sanitizer build's
-#   tests take the normal build's), and so do two clones of the repository. PPSS_CCACHE=0 turns it
-#   off.
+#   BASE (the repository; the colcon check's workspace): paths under it are hashed relative to the
+#   build directory, so two build trees of one clone share the objects that have the same flags (the
+#   sanitizer build's tests take the normal build's), and a second run of the test command in the
+#   same clone compiles nothing again. (CMake's unity sources include the files by absolute path,
+#   so a clone elsewhere shares only what was built with PPSS_UNITY=0.) PPSS_CCACHE=0 turns it off.
 #
-#   source scripts/build_options.sh [BASE]
-ppss_options_base="${1:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)}"
+#   source scripts/build_options.sh BASE   (always give BASE: a sourced file sees the caller's arguments)
+ppss_options_base="${1:?build_options.sh: give the base directory}"
 PPSS_BUILD_OPTIONS=()
 if [[ "${PPSS_UNITY:-1}" == "1" ]]; then
   PPSS_BUILD_OPTIONS+=(-DCMAKE_UNITY_BUILD=ON)

@@ -39,7 +39,7 @@ for tool in cmake "$FUZZ_CXX" "$FUZZ_CC"; do
 done
 
 # shellcheck source=scripts/build_options.sh
-source scripts/build_options.sh
+source scripts/build_options.sh "$ROOT"
 start=$(date +%s)
 if [[ ! -f "$BUILD_DIR/CMakeCache.txt" ]]; then
   echo "[fuzz_decoder] configure ${BUILD_DIR}/ (${FUZZ_CXX})"

@@ -61,7 +61,7 @@ JOBS="${JOBS:-2}"
 EXCLUDE='^packaging\.install_and_downstream$'
 
 # shellcheck source=scripts/build_options.sh
-source scripts/build_options.sh
+source scripts/build_options.sh "$ROOT"
 LABELS="${SANITIZE_LABELS:-unit|hostile}"
 
 start=$(date +%s)
