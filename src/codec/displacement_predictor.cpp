@@ -37,14 +37,6 @@ DisplacementPredictor::DisplacementPredictor (ContextMode mode, const std::vecto
   : mode_ (mode), schedule_ (schedule)
 {}
 
-DisplacementPredictor::CellKey
-DisplacementPredictor::key (std::int64_t x, std::int64_t y, std::int64_t z)
-{
-  // 21 bits per axis, wrapping: distinct cells may share a key, the distance test sorts them out.
-  const auto m = [] (std::int64_t v) { return static_cast<std::uint64_t> (v) & 0x1FFFFFu; };
-  return m (x) | (m (y) << 21) | (m (z) << 42);
-}
-
 DisplacementPredictor::Cell
 DisplacementPredictor::cellOf (const Eigen::Vector3d& p) const
 {
@@ -63,9 +55,7 @@ DisplacementPredictor::predict (const refine::InsertionContext& insertion)
     radius_ = prediction_radius_over_rho * rho;
     cell_ = 2.0 * radius_;
     rho2_ = rho * rho;
-    slots_.assign (1024, Slot ());
-    used_slots_ = 0;
-    next_.clear ();
+    cells_.reset (1024);
     positions_.clear ();
     values_.clear ();
     residuals_.clear ();
@@ -92,9 +82,9 @@ DisplacementPredictor::predict (const refine::InsertionContext& insertion)
     side[a] = p[a] / cell_ - static_cast<double> (c[a]) < 0.5 ? -1 : 1;
   for (int corner = 0; corner < 8; ++corner)
   {
-    const Slot& slot = slots_[slotOf (key (c[0] + ((corner & 1) ? side[0] : 0), c[1] + ((corner & 2) ? side[1] : 0),
-                                           c[2] + ((corner & 4) ? side[2] : 0)))];
-    for (std::int64_t j = slot.head; j >= 0; j = next_[static_cast<std::size_t> (j)])
+    const std::uint64_t key = pcl_ppss::detail::cellKey (
+      c[0] + ((corner & 1) ? side[0] : 0), c[1] + ((corner & 2) ? side[1] : 0), c[2] + ((corner & 4) ? side[2] : 0));
+    for (std::int64_t j = cells_.first (key); j >= 0; j = cells_.next (j))
       if ((positions_[static_cast<std::size_t> (j)] - p).squaredNorm () <= radius2)
         near.push_back (static_cast<std::uint32_t> (j));
   }
@@ -129,42 +119,11 @@ DisplacementPredictor::record (const refine::InsertionContext& insertion, const 
 {
   if (symbol.skip || mode_ == ContextMode::PerLevel)
     return;
-  const auto index = static_cast<std::uint32_t> (positions_.size ());
+  const Cell c = cellOf (insertion.on_surface);
+  cells_.add (pcl_ppss::detail::cellKey (c[0], c[1], c[2])); // item positions_.size (): its index below
   positions_.push_back (insertion.on_surface);
   values_.push_back (symbol.k);
   residuals_.push_back (symbol.k - prediction.value);
-  const Cell c = cellOf (insertion.on_surface);
-  if (2 * (used_slots_ + 1) > slots_.size ())
-    growTable ();
-  Slot& slot = slots_[slotOf (key (c[0], c[1], c[2]))];
-  if (slot.head < 0)
-  {
-    slot.key = key (c[0], c[1], c[2]);
-    ++used_slots_;
-  }
-  next_.push_back (slot.head);
-  slot.head = index;
-}
-
-std::size_t
-DisplacementPredictor::slotOf (CellKey key) const
-{
-  std::uint64_t h = key * 0x9E3779B97F4A7C15ull;
-  h ^= h >> 31;
-  for (std::size_t slot = static_cast<std::size_t> (h) & (slots_.size () - 1);;
-       slot = (slot + 1) & (slots_.size () - 1))
-    if (slots_[slot].head < 0 || slots_[slot].key == key)
-      return slot;
-}
-
-void
-DisplacementPredictor::growTable ()
-{
-  std::vector<Slot> old (slots_.size () * 2);
-  old.swap (slots_);
-  for (const Slot& s : old)
-    if (s.head >= 0)
-      slots_[slotOf (s.key)] = s;
 }
 
 } // namespace codec

@@ -10,36 +10,20 @@ namespace pcl_ppss {
 namespace mls {
 namespace {
 
-/** \brief Cell coordinate of a coordinate: floor((c - origin) / size), clamped to 21 bits. */
+using pcl_ppss::detail::cellKey;
+using pcl_ppss::detail::cellKeyField;
+
+/** \brief Cell coordinate of a coordinate: floor((c - origin) / size), clamped to a key's 21 bits. */
 inline std::int64_t
 cellCoordinate (double c, double origin, double inverse_cell)
 {
   const double v = std::floor ((c - origin) * inverse_cell);
   if (!(v >= 0.0)) // below the origin, or NaN
     return 0;
-  return static_cast<std::int64_t> (std::min (v, double ((1 << 21) - 1)));
-}
-
-/** \brief A 64-bit mix of a cell key (splitmix64's finalizer), for the hash table. */
-inline std::uint64_t
-mixKey (std::uint64_t x)
-{
-  x ^= x >> 30;
-  x *= 0xbf58476d1ce4e5b9ULL;
-  x ^= x >> 27;
-  x *= 0x94d049bb133111ebULL;
-  x ^= x >> 31;
-  return x;
+  return static_cast<std::int64_t> (std::min (v, double (pcl_ppss::detail::cell_key_field_mask)));
 }
 
 } // namespace
-
-std::uint64_t
-CellGrid::keyOf (std::int64_t i, std::int64_t j, std::int64_t k) const
-{
-  return (static_cast<std::uint64_t> (k) << 42) | (static_cast<std::uint64_t> (j) << 21) |
-         static_cast<std::uint64_t> (i);
-}
 
 CellGrid::CellGrid (const std::vector<Eigen::Vector3f>& points, double cell_size)
 {
@@ -58,9 +42,9 @@ CellGrid::CellGrid (const std::vector<Eigen::Vector3f>& points, double cell_size
   for (std::size_t n = 0; n < points.size (); ++n)
   {
     const Eigen::Vector3d p = points[n].cast<double> ();
-    keys[n] =
-      keyOf (cellCoordinate (p.x (), origin_.x (), inverse_cell_), cellCoordinate (p.y (), origin_.y (), inverse_cell_),
-             cellCoordinate (p.z (), origin_.z (), inverse_cell_));
+    keys[n] = cellKey (cellCoordinate (p.x (), origin_.x (), inverse_cell_),
+                       cellCoordinate (p.y (), origin_.y (), inverse_cell_),
+                       cellCoordinate (p.z (), origin_.z (), inverse_cell_));
   }
   indices_.resize (points.size ());
   std::iota (indices_.begin (), indices_.end (), 0u);
@@ -74,11 +58,8 @@ CellGrid::CellGrid (const std::vector<Eigen::Vector3f>& points, double cell_size
   // The largest cell coordinates the keys hold (an infinite point's are the clamp's), and one empty layer above.
   std::int64_t top[3] = {0, 0, 0};
   for (const auto key : keys)
-  {
-    top[0] = std::max (top[0], static_cast<std::int64_t> (key & 0x1fffff));
-    top[1] = std::max (top[1], static_cast<std::int64_t> ((key >> 21) & 0x1fffff));
-    top[2] = std::max (top[2], static_cast<std::int64_t> (key >> 42));
-  }
+    for (int a = 0; a < 3; ++a)
+      top[a] = std::max (top[a], cellKeyField (key, a));
   for (int a = 0; a < 3; ++a)
     extent_[a] = top[a] + 2;
   const double dense_cells = double (extent_[0]) * double (extent_[1]) * double (extent_[2]);
@@ -94,22 +75,17 @@ CellGrid::CellGrid (const std::vector<Eigen::Vector3f>& points, double cell_size
   std::size_t cells = 0;
   for (std::size_t n = 0; n < indices_.size (); ++n)
     cells += (n == 0 || keys[indices_[n]] != keys[indices_[n - 1]]) ? 1 : 0;
-  std::size_t capacity = 16;
-  while (capacity < 2 * cells)
-    capacity *= 2;
-  table_.assign (capacity, Slot ());
-  mask_ = capacity - 1;
+  table_ = pcl_ppss::detail::CellTable<Range> (cells);
+  cells_.reserve (cells);
   for (std::size_t begin = 0; begin < indices_.size ();)
   {
     const std::uint64_t key = keys[indices_[begin]];
     std::size_t end = begin + 1;
     while (end < indices_.size () && keys[indices_[end]] == key)
       ++end;
-    std::uint64_t slot = mixKey (key) & mask_;
-    while (table_[slot].begin != table_[slot].end)
-      slot = (slot + 1) & mask_;
-    table_[slot] = {key, static_cast<std::uint32_t> (begin), static_cast<std::uint32_t> (end)};
-    cells_.push_back (table_[slot]);
+    const Range range{static_cast<std::uint32_t> (begin), static_cast<std::uint32_t> (end)};
+    table_.insert (key, range);
+    cells_.push_back ({key, range});
     begin = end;
   }
 }
@@ -117,22 +93,8 @@ CellGrid::CellGrid (const std::vector<Eigen::Vector3f>& points, double cell_size
 std::size_t
 CellGrid::denseIndex (std::uint64_t key) const
 {
-  const auto i = static_cast<std::int64_t> (key & 0x1fffff), j = static_cast<std::int64_t> ((key >> 21) & 0x1fffff),
-             k = static_cast<std::int64_t> (key >> 42);
+  const std::int64_t i = cellKeyField (key, 0), j = cellKeyField (key, 1), k = cellKeyField (key, 2);
   return static_cast<std::size_t> ((k * extent_[1] + j) * extent_[0] + i);
-}
-
-const CellGrid::Slot*
-CellGrid::find (std::uint64_t key) const
-{
-  for (std::uint64_t slot = mixKey (key) & mask_;; slot = (slot + 1) & mask_)
-  {
-    const Slot& s = table_[slot];
-    if (s.begin == s.end)
-      return nullptr;
-    if (s.key == key)
-      return &s;
-  }
 }
 
 template <typename Visit>
@@ -173,13 +135,11 @@ CellGrid::visit (const Eigen::Vector3d& x, double radius, Visit&& visit_point) c
   const double span = double (hi[0] - lo[0] + 1) * double (hi[1] - lo[1] + 1) * double (hi[2] - lo[2] + 1);
   if (span > double (cells_.size ()))
   {
-    for (const Slot& cell : cells_)
+    for (const Cell& cell : cells_)
     {
-      const auto i = static_cast<std::int64_t> (cell.key & 0x1fffff),
-                 j = static_cast<std::int64_t> ((cell.key >> 21) & 0x1fffff),
-                 k = static_cast<std::int64_t> (cell.key >> 42);
+      const std::int64_t i = cellKeyField (cell.key, 0), j = cellKeyField (cell.key, 1), k = cellKeyField (cell.key, 2);
       if (i >= lo[0] && i <= hi[0] && j >= lo[1] && j <= hi[1] && k >= lo[2] && k <= hi[2])
-        for (std::uint32_t n = cell.begin; n < cell.end; ++n)
+        for (std::uint32_t n = cell.range.begin; n < cell.range.end; ++n)
           test (n);
     }
     return;
@@ -188,7 +148,7 @@ CellGrid::visit (const Eigen::Vector3d& x, double radius, Visit&& visit_point) c
     for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
       for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
       {
-        const Slot* cell = find (keyOf (i, j, k));
+        const Range* cell = table_.find (cellKey (i, j, k));
         if (!cell)
           continue;
         for (std::uint32_t n = cell->begin; n < cell->end; ++n)

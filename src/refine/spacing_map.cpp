@@ -20,16 +20,6 @@ constexpr int max_doublings = 4;
 /** A node takes the sites within this many lattice steps. */
 constexpr double node_reach = 2.0;
 
-/** The home slot of \a key in a table of \a size (a power of two): a splitmix64 finalizer. */
-std::size_t
-slotOf (std::uint64_t key, std::size_t size)
-{
-  key = (key ^ (key >> 30)) * 0xbf58476d1ce4e5b9ull;
-  key = (key ^ (key >> 27)) * 0x94d049bb133111ebull;
-  key ^= key >> 31;
-  return static_cast<std::size_t> (key & (size - 1));
-}
-
 } // namespace
 
 double
@@ -76,8 +66,9 @@ localSpacings (const mls::CellGrid& grid, const std::vector<Eigen::Vector3d>& si
 std::uint64_t
 SpacingMap::keyOf (std::int64_t i, std::int64_t j, std::int64_t k) const
 {
-  const auto field = [] (std::int64_t v) { return static_cast<std::uint64_t> (v + key_half_range); };
-  return (field (i) << 42) | (field (j) << 21) | field (k);
+  // Offset into [1, 2^21 - 2] (the constructor and at() keep nodes in range), k in the lowest field:
+  // the keys, hence the table's layout and probes, the map always had.
+  return pcl_ppss::detail::cellKey (k + key_half_range, j + key_half_range, i + key_half_range);
 }
 
 SpacingMap::SpacingMap (const std::vector<Eigen::Vector3d>& sites, const std::vector<double>& spacing, double node_step,
@@ -119,17 +110,9 @@ SpacingMap::SpacingMap (const std::vector<Eigen::Vector3d>& sites, const std::ve
           sum.second += w * value;
         }
   }
-  std::size_t size = 16;
-  while (size < 2 * sums.size ())
-    size *= 2;
-  auto nodes = std::make_shared<std::vector<Node>> (size);
+  auto nodes = std::make_shared<pcl_ppss::detail::CellTable<double>> (sums.size ());
   for (const auto& [key, sum] : sums)
-  {
-    std::size_t slot = slotOf (key, size);
-    while ((*nodes)[slot].key != 0)
-      slot = (slot + 1) & (size - 1);
-    (*nodes)[slot] = {key, sum.second / sum.first};
-  }
+    nodes->insert (key, sum.second / sum.first);
   count_ = sums.size ();
   nodes_ = std::move (nodes);
   static std::atomic<std::uint64_t> maps_made{0};
@@ -146,25 +129,11 @@ SpacingMap::fillCell (const std::int64_t base[3], Cell& cell) const
   for (int corner = 0; corner < 8; ++corner)
   {
     const int di = corner & 1, dj = (corner >> 1) & 1, dk = (corner >> 2) & 1;
-    const Node* found = find (keyOf (base[0] + di, base[1] + dj, base[2] + dk));
+    const double* found = nodes_->find (keyOf (base[0] + di, base[1] + dj, base[2] + dk));
     if (found == nullptr)
       continue;
     cell.present |= 1u << corner;
-    cell.value[corner] = found->value;
-  }
-}
-
-const SpacingMap::Node*
-SpacingMap::find (std::uint64_t key) const
-{
-  const std::vector<Node>& table = *nodes_;
-  const std::size_t mask = table.size () - 1;
-  for (std::size_t slot = slotOf (key, table.size ());; slot = (slot + 1) & mask)
-  {
-    if (table[slot].key == key)
-      return &table[slot];
-    if (table[slot].key == 0)
-      return nullptr;
+    cell.value[corner] = *found;
   }
 }
 

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/common/detail/cell_hash.h>
 #include <pcl_ppss/refine/target_spacing.h>
 
 #include <algorithm>
@@ -14,14 +15,9 @@ candidateDither (const Eigen::Vector3d& position, double rho)
 {
   const double cell = rho / 8.0;
   std::uint64_t h = 0x9e3779b97f4a7c15ull;
-  for (int axis = 0; axis < 3; ++axis)
-  {
-    // splitmix64 of the cell coordinate, folded into h
-    std::uint64_t z = static_cast<std::uint64_t> (static_cast<std::int64_t> (std::floor (position[axis] / cell))) + h;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    h = z ^ (z >> 31);
-  }
+  for (int axis = 0; axis < 3; ++axis) // splitmix64 of the cell coordinate, folded into h
+    h = pcl_ppss::detail::mix64 (
+      static_cast<std::uint64_t> (static_cast<std::int64_t> (std::floor (position[axis] / cell))) + h);
   return static_cast<double> (h >> 11) * 0x1.0p-53;
 }
 

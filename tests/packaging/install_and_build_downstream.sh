@@ -59,10 +59,13 @@ for f in include/pcl_ppss/pcl_ppss_export.h include/pcl_ppss/mls_smoothing.h \
          share/pcl_ppss/package.xml; do
   [[ -f "$PREFIX/$f" ]] || fail "$f not installed"
 done
-# The layers' internals (<layer>/detail/) are not installed, but for the one an installed header includes.
+# The layers' internals (<layer>/detail/) are not installed, but for those installed headers include.
 [[ -f "$PREFIX/include/pcl_ppss/codec/detail/range_coder.h" ]] \
   || fail "include/pcl_ppss/codec/detail/range_coder.h (included by codec/displacement_coder.h) not installed"
-internals="$(find "$PREFIX/include/pcl_ppss" -path '*/detail/*' ! -path '*/codec/detail/range_coder.h' -print)"
+[[ -f "$PREFIX/include/pcl_ppss/common/detail/cell_hash.h" ]] \
+  || fail "include/pcl_ppss/common/detail/cell_hash.h (included by mls/cell_grid.h) not installed"
+internals="$(find "$PREFIX/include/pcl_ppss" -path '*/detail/*' ! -path '*/codec/detail/range_coder.h' \
+  ! -path '*/common/detail/cell_hash.h' -print)"
 [[ -z "$internals" ]] || fail "internal headers installed: $internals"
 # The export must be relocatable: no path into the source tree or the build tree.
 if grep -n -F -e "$SOURCE_DIR" -e "$BUILD_DIR" "$cmake_dir"/*.cmake; then

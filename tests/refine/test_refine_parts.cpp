@@ -159,6 +159,25 @@ TEST (PointGridHash, StrictDistanceAndEmpty)
   EXPECT_TRUE (grid.anyCloserThan ({-0.49, 0, 0}, 1.0)) << "across a cell boundary at the origin";
 }
 
+TEST (PointGridHash, NegativeCellsAndCellsThatShareAKey)
+{
+  refine::detail::PointGridHash grid (1.0); // cells of 2: cell keys wrap every 2^22 units
+  grid.insert ({-0.3, -0.2, -5.1});
+  EXPECT_TRUE (grid.anyCloserThan ({0.6, -0.2, -5.1}, 1.0)) << "x cells -1 and 0";
+  EXPECT_FALSE (grid.anyCloserThan ({0.71, -0.2, -5.1}, 1.0));
+  EXPECT_TRUE (grid.anyCloserThan ({0.3, 0.4, -5.1}, 1.0)) << "x and y cells 0 against -1";
+  EXPECT_FALSE (grid.anyCloserThan ({0.3, 0.6, -5.1}, 1.0));
+  // A point 2^21 cells away shares the key of the cell at the origin: it lengthens that cell's chain
+  // but is never near a query there.
+  const double far = std::ldexp (1.0, 22);
+  grid.insert ({far + 0.5, 0.5, 0.5});
+  EXPECT_FALSE (grid.anyCloserThan ({0.5, 0.5, 0.5}, 1.0));
+  EXPECT_TRUE (grid.anyCloserThan ({far + 0.2, 0.5, 0.5}, 1.0));
+  grid.insert ({0.5, 0.5, 0.5});
+  EXPECT_TRUE (grid.anyCloserThan ({0.6, 0.5, 0.5}, 1.0));
+  EXPECT_EQ (grid.size (), 3u);
+}
+
 TEST (Candidates, GridOnAPlaneHasSpacingRhoWithinTheDisc)
 {
   const auto samples = test::samplePlane (0.05, 1.0, 0.0, 1);

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <pcl_ppss/codec/displacement_coder.h>
+#include <pcl_ppss/common/detail/cell_hash.h>
 #include <pcl_ppss/pcl_ppss_export.h>
 #include <pcl_ppss/refine/hierarchy.h>
 #include <pcl_ppss/refine/level_schedule.h>
@@ -47,29 +48,18 @@ public:
                const DisplacementPrediction& prediction);
 
 private:
-  using CellKey = std::uint64_t;
   using Cell = std::array<std::int64_t, 3>;
   Cell cellOf (const Eigen::Vector3d& p) const;
-  static CellKey key (std::int64_t x, std::int64_t y, std::int64_t z);
-
-  /** \brief An open-addressing slot: a cell key and its newest recorded point (-1: empty slot). */
-  struct Slot
-  {
-    CellKey key = 0;
-    std::int64_t head = -1;
-  };
-  std::size_t slotOf (CellKey key) const; ///< the key's slot, or the empty one where it would go
-  void growTable ();
 
   ContextMode mode_;
   std::vector<refine::LevelParameters> schedule_;
   int level_ = -1;
-  double radius_ = 1.0;     ///< the prediction radius
-  double cell_ = 2.0;       ///< grid cell: twice the radius (a query meets 2 cells per axis)
-  double rho2_ = 1.0;       ///< rho_i^2, the weights' scale
-  std::vector<Slot> slots_; ///< power-of-two size, at most half full
-  std::size_t used_slots_ = 0;
-  std::vector<std::int64_t> next_; ///< per recorded point: the previous one of its cell, -1 at the first
+  double radius_ = 1.0; ///< the prediction radius
+  double cell_ = 2.0;   ///< grid cell: twice the radius (a query meets 2 cells per axis)
+  double rho2_ = 1.0;   ///< rho_i^2, the weights' scale
+  /** \brief The recorded points of each cell (pcl_ppss::detail::cellKey: 21 bits per axis, wrapping:
+   * cells that share a key are told apart by the distance test). */
+  pcl_ppss::detail::CellChains cells_;
   std::vector<Eigen::Vector3d> positions_;
   std::vector<std::int64_t> values_;
   std::vector<std::int64_t> residuals_;

@@ -6,6 +6,7 @@
  */
 #pragma once
 
+#include <pcl_ppss/common/detail/cell_hash.h>
 #include <pcl_ppss/mls/neighbourhood.h>
 #include <pcl_ppss/pcl_ppss_export.h>
 
@@ -44,13 +45,17 @@ public:
   double cellSize () const { return cell_size_; }
 
 private:
-  struct Slot
+  /** \brief A cell's range in positions_ (empty cells are not stored). */
+  struct Range
+  {
+    std::uint32_t begin = 0, end = 0;
+  };
+  /** \brief An occupied cell of the hash layout. */
+  struct Cell
   {
     std::uint64_t key = 0;
-    std::uint32_t begin = 0, end = 0; ///< range in positions_; empty slot: begin == end
+    Range range;
   };
-  std::uint64_t keyOf (std::int64_t i, std::int64_t j, std::int64_t k) const;
-  const Slot* find (std::uint64_t key) const;
   std::size_t denseIndex (std::uint64_t key) const; ///< the cell's index in starts_
   template <typename Visit>
   void visit (const Eigen::Vector3d& x, double radius, Visit&& visit_point) const;
@@ -64,9 +69,9 @@ private:
   /** \brief Dense layout (boxes of at most 16 cells per point): the first sorted position of every
    * cell, x fastest, and one past the end; empty: the hash table below is used. */
   std::vector<std::uint32_t> starts_;
-  std::vector<Slot> table_; ///< power-of-two size, at most half full
-  std::vector<Slot> cells_; ///< the hash's occupied cells in key order (for queries wider than the grid)
-  std::uint64_t mask_ = 0;
+  /** \brief Hash layout: the occupied cells by key (pcl_ppss::detail::cellKey of the cell's x, y, z). */
+  pcl_ppss::detail::CellTable<Range> table_;
+  std::vector<Cell> cells_; ///< the hash's occupied cells in key order (for queries wider than the grid)
 };
 
 } // namespace mls

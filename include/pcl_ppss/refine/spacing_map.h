@@ -6,6 +6,7 @@
  */
 #pragma once
 
+#include <pcl_ppss/common/detail/cell_hash.h>
 #include <pcl_ppss/mls/cell_grid.h>
 #include <pcl_ppss/mls/neighbourhood.h>
 #include <pcl_ppss/pcl_ppss_export.h>
@@ -72,14 +73,6 @@ private:
 
   double step_ = 1.0;
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero ();
-  /** \brief The nodes: an open-addressing table (power-of-two size, at most half full) of lattice keys
-   * and log2 of their spacing; empty slots hold key 0, which no node has. */
-  struct Node
-  {
-    std::uint64_t key = 0;
-    double value = 0.0;
-  };
-  const Node* find (std::uint64_t key) const;
   /** \brief The lattice cell with minimum corner \a base: which of its 8 corners hold a node, and their
    * values (corner c = di + 2 dj + 4 dk). */
   struct Cell
@@ -92,7 +85,8 @@ private:
   void fillCell (const std::int64_t base[3], Cell& cell) const;
   /** \brief The calling thread's memo of 8 cells (one per parity class of a cell's coordinates). */
   static Cell* threadCells ();
-  std::shared_ptr<const std::vector<Node>> nodes_;
+  /** \brief The nodes: log2 of their spacing by lattice key (keyOf), shared by the map's copies. */
+  std::shared_ptr<const pcl_ppss::detail::CellTable<double>> nodes_;
   std::size_t count_ = 0;
   /** \brief Distinct per constructed map (copies share it): the key of the per-thread cell memo of at(). */
   std::uint64_t identity_ = 0;

@@ -7,6 +7,7 @@
  */
 #pragma once
 
+#include <pcl_ppss/common/detail/cell_hash.h>
 #include <pcl_ppss/pcl_ppss_export.h>
 
 #include <Eigen/Core>
@@ -18,8 +19,9 @@ namespace pcl_ppss {
 namespace refine {
 namespace detail {
 
-/** \brief Points bucketed in cubic cells of a fixed size; answers "is any point closer than r"
- * for r up to the cell size by looking at the 27 cells around the query.
+/** \brief Points bucketed in cubic cells of twice a fixed radius; answers "is any point closer than r"
+ * for r up to that radius by looking at the 8 cells nearest the query (the shared
+ * pcl_ppss::detail::CellChains).
  *
  * Only membership is ever asked, never an iteration order, so the hash table's order cannot leak
  * into any result.
@@ -35,33 +37,18 @@ public:
   /** \brief True when a stored point q has |q - x| < radius. Requires radius <= cell size. */
   bool anyCloserThan (const Eigen::Vector3d& x, double radius) const;
 
-  std::size_t size () const { return size_; }
+  std::size_t size () const { return points_.size (); }
   double cellSize () const { return cell_size_; }
 
 private:
-  struct Cell
-  {
-    std::int64_t x = 0, y = 0, z = 0;
-    bool operator== (const Cell& o) const { return x == o.x && y == o.y && z == o.z; }
-  };
-  /** \brief An open-addressing slot: a cell and the newest of its points (-1: empty slot). */
-  struct Slot
-  {
-    Cell cell;
-    std::int64_t head = -1;
-  };
-  Cell cellOf (const Eigen::Vector3d& p) const;
-  std::size_t slotOf (const Cell& c) const; ///< c's slot, or the empty one where it would go
-  void grow ();
+  /** \brief The key of the cell holding \a p (pcl_ppss::detail::cellKey: cells 2^21 apart share one,
+   * which only lengthens a chain; no point so far away is within a query's radius). */
+  std::uint64_t keyOf (const Eigen::Vector3d& p) const;
 
   double cell_size_;
   double inverse_cell_size_;
-  std::size_t size_ = 0;
-  std::size_t cells_ = 0;
-  std::vector<Slot> slots_; ///< power-of-two size, at most half full
-  std::size_t mask_;
+  pcl_ppss::detail::CellChains cells_;  ///< the points of each cell, by index into points_
   std::vector<Eigen::Vector3d> points_; ///< in insertion order
-  std::vector<std::int64_t> next_;      ///< the cell's previous point, -1 at its first
 };
 
 } // namespace detail
