@@ -155,11 +155,12 @@ install(TARGETS pcl_ppss EXPORT pcl_ppssTargets
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # The <layer>/detail/ headers are the library's internals, not API: not installed, except those that
 # installed headers include: the range coder (displacement_coder.h, stream_header.h, spacing_coder.h,
-# base_set_coder.h, attribute_coder.h, point_layer_coder.h: their models and coders) and the spatial
-# hash (cell_grid.h, spacing_map.h, displacement_predictor.h: their tables).
+# base_set_coder.h, attribute_coder.h, point_layer_coder.h: their models and coders), the spatial hash
+# (cell_grid.h, spacing_map.h, displacement_predictor.h: their tables) and the parallel loop (the PCL
+# shells' templates, impl/mls_surface.hpp).
 install(DIRECTORY include/pcl_ppss DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN detail EXCLUDE)
 install(FILES include/pcl_ppss/codec/detail/range_coder.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pcl_ppss/codec/detail)
-install(FILES include/pcl_ppss/common/detail/cell_hash.h
+install(FILES include/pcl_ppss/common/detail/cell_hash.h include/pcl_ppss/common/detail/parallel_for.h
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pcl_ppss/common/detail)
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/include/pcl_ppss/pcl_ppss_export.h"
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pcl_ppss)

@@ -14,6 +14,7 @@ endfunction()
 pcl_ppss_add_test(test_common
   common/test_limits.cpp
   common/test_cell_hash.cpp
+  common/test_parallel_for.cpp
   test_main.cpp)
 pcl_ppss_add_test(test_mls
   mls/test_gaussian_weight.cpp

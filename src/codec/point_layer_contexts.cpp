@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pcl_ppss/codec/detail/point_layer_contexts.h>
+#include <pcl_ppss/common/detail/parallel_for.h>
 #include <pcl_ppss/common/thread_count.h>
 
 #include <algorithm>
@@ -313,14 +314,9 @@ SurfaceIndex::surfaceClasses (const std::vector<std::uint64_t>& nodes, unsigned 
   else
     buildBuckets (level, content);
   const unsigned int child_shift = 3 * (grid_.depth - level - 1);
-  const auto n = static_cast<std::ptrdiff_t> (nodes.size ());
-#pragma omp parallel num_threads(threads)
-  {
-    Candidates candidates;
-#pragma omp for schedule(dynamic, 1024)
-    for (std::ptrdiff_t i = 0; i < n; ++i)
-    {
-      NodeContext& context = contexts[static_cast<std::size_t> (i)];
+  pcl_ppss::detail::parallelFor<Candidates> (
+    0, nodes.size (), threads, 1024, [&] (std::size_t i, Candidates& candidates) {
+      NodeContext& context = contexts[i];
       context.surface.fill (no_surface);
       // How many surface points the child holds (none, 1-2, 3 or more), with its distance class.
       std::array<std::uint32_t, 8> held{};
@@ -337,8 +333,7 @@ SurfaceIndex::surfaceClasses (const std::vector<std::uint64_t>& nodes, unsigned 
         if (held[child] > 0)
           context.surface[child] =
             static_cast<std::uint8_t> (context.surface[child] + cell_holds_surface * (held[child] < 3 ? 1 : 2));
-    }
-  }
+    });
 }
 
 } // namespace detail

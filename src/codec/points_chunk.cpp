@@ -3,6 +3,7 @@
 #include <pcl_ppss/codec/detail/byte_io.h>
 #include <pcl_ppss/codec/detail/points_chunk.h>
 #include <pcl_ppss/codec/detail/stream_format.h>
+#include <pcl_ppss/common/detail/parallel_for.h>
 #include <pcl_ppss/common/thread_count.h>
 #include <pcl_ppss/mls/cell_grid.h>
 #include <pcl_ppss/mls/point_normals.h>
@@ -119,21 +120,15 @@ transferNormals (const SurfaceHint& surface, const StreamHeader& header, unsigne
     return;
   const mls::CellGrid grid (surface.positions, first);
   const double last = std::max (header.diagonal (), first);
-  const auto count = static_cast<std::ptrdiff_t> (points.size ());
-#pragma omp parallel num_threads(threadCount(threads))
-  {
-    std::vector<std::uint32_t> scratch;
-#pragma omp for schedule(dynamic, 1024)
-    for (std::ptrdiff_t i = 0; i < count; ++i)
-    {
-      const Eigen::Vector3d x = points[static_cast<std::size_t> (i)].cast<double> ();
+  pcl_ppss::detail::parallelFor<std::vector<std::uint32_t>> (
+    0, points.size (), threadCount (threads), 1024, [&] (std::size_t i, std::vector<std::uint32_t>& scratch) {
+      const Eigen::Vector3d x = points[i].cast<double> ();
       if (const std::ptrdiff_t j = nearestGrowing (grid, surface.positions, x, first, last, scratch); j >= 0)
       {
-        normals[static_cast<std::size_t> (i)] = surface.normals[static_cast<std::size_t> (j)];
-        out.nearest[static_cast<std::size_t> (i)] = static_cast<std::uint32_t> (j);
+        normals[i] = surface.normals[static_cast<std::size_t> (j)];
+        out.nearest[i] = static_cast<std::uint32_t> (j);
       }
-    }
-  }
+    });
 }
 
 /** \brief Each point's normal from its own neighbours (mls::planeNormals within 2 of the points'

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/common/detail/parallel_for.h>
 #include <pcl_ppss/common/thread_count.h>
 #include <pcl_ppss/eval/error_measures.h>
 
@@ -36,31 +37,16 @@ randomInBall (std::mt19937_64& rng, double radius)
 }
 
 /** \brief body(i, state) for every i in [0, n), on \a threads threads, each thread with its own
- * default-constructed State; chunks of \a chunk indices, with \a progress called between them from
- * the calling thread. Every index writes only its own results, so the schedule changes nothing.
+ * default-constructed State (threads take 64 indices at a time), in chunks of \a chunk indices with
+ * \a progress called between them from the calling thread: pcl_ppss::detail::parallelForGroups.
  * \return false when \a progress cancelled (the indices from there on were not visited) */
 template <typename State, typename Body>
 bool
 forEachInChunks (std::size_t n, unsigned int threads, std::size_t chunk, const ProgressCallback& progress, Body body)
 {
-  const int thread_count = pcl_ppss::threadCount (threads);
-  for (std::size_t done = 0; done < n;)
-  {
-    const auto begin = static_cast<std::ptrdiff_t> (done);
-    const auto end = static_cast<std::ptrdiff_t> (std::min (n, done + chunk));
-#pragma omp parallel num_threads(thread_count)
-    {
-      State state;
-#pragma omp for schedule(dynamic, 64)
-      for (std::ptrdiff_t i = begin; i < end; ++i)
-        body (static_cast<std::size_t> (i), state);
-    }
-    (void)thread_count;
-    done = static_cast<std::size_t> (end);
-    if (progress && !progress (done, n))
-      return false;
-  }
-  return true;
+  return pcl_ppss::detail::parallelForGroups<State> (
+    n, pcl_ppss::threadCount (threads), chunk, 64, body,
+    [&progress] (std::size_t done, std::size_t all) { return !progress || progress (done, all); });
 }
 
 } // namespace

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/common/detail/parallel_for.h>
 #include <pcl_ppss/common/thread_count.h>
 #include <pcl_ppss/eval/point_distortion.h>
 
@@ -28,29 +29,13 @@ struct Cloud
   Points normals;
 };
 
-/** \brief Indices and squared distances of one query's nearest points (one buffer per thread). */
+/** \brief Indices and squared distances of one query's nearest points (one buffer per thread of
+ * pcl_ppss::detail::parallelFor, whose threads take 256 queries at a time). */
 struct SearchBuffers
 {
   std::vector<std::size_t> indices;
   std::vector<float> distances;
 };
-
-/** \brief body (i, buffers) for every i in [0, n) on \a threads threads, each thread with its own
- * search buffers. Each index writes only its own slot, so the schedule changes nothing. */
-template <typename Body>
-void
-parallelFor (std::size_t n, unsigned int threads, Body body)
-{
-  const int thread_count = pcl_ppss::threadCount (threads);
-#pragma omp parallel num_threads(thread_count)
-  {
-    SearchBuffers buffers;
-#pragma omp for schedule(dynamic, 256)
-    for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t> (n); ++i)
-      body (static_cast<std::size_t> (i), buffers);
-  }
-  (void)thread_count;
-}
 
 /** \brief FLANN's single kd-tree (the one PCL's KdTreeFLANN builds) over float copies of \a points,
  * shifted by -centre (precision far from 0). Queried one point at a time through findNeighbors: PCL's
@@ -156,10 +141,11 @@ std::vector<std::size_t>
 nearestOf (const Points& queries, const NearestSearch& search, unsigned int threads)
 {
   std::vector<std::size_t> nearest (queries.size (), 0);
-  parallelFor (queries.size (), threads, [&] (std::size_t i, SearchBuffers& buffers) {
-    search.nearestK (queries[i], 1, buffers);
-    nearest[i] = buffers.indices.empty () ? 0 : buffers.indices[0];
-  });
+  pcl_ppss::detail::parallelFor<SearchBuffers> (0, queries.size (), pcl_ppss::threadCount (threads), 256,
+                                                [&] (std::size_t i, SearchBuffers& buffers) {
+                                                  search.nearestK (queries[i], 1, buffers);
+                                                  nearest[i] = buffers.indices.empty () ? 0 : buffers.indices[0];
+                                                });
   return nearest;
 }
 
@@ -187,10 +173,11 @@ Points
 estimateNormalsWith (const Points& points, const NearestSearch& search, int k, unsigned int threads)
 {
   Points normals (points.size ());
-  parallelFor (points.size (), threads, [&] (std::size_t i, SearchBuffers& buffers) {
-    search.nearestK (points[i], static_cast<std::size_t> (k), buffers);
-    normals[i] = pcaNormal (points, buffers.indices);
-  });
+  pcl_ppss::detail::parallelFor<SearchBuffers> (0, points.size (), pcl_ppss::threadCount (threads), 256,
+                                                [&] (std::size_t i, SearchBuffers& buffers) {
+                                                  search.nearestK (points[i], static_cast<std::size_t> (k), buffers);
+                                                  normals[i] = pcaNormal (points, buffers.indices);
+                                                });
   return normals;
 }
 

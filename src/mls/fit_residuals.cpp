@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/common/detail/parallel_for.h>
 #include <pcl_ppss/common/thread_count.h>
 #include <pcl_ppss/mls/fit_residuals.h>
 #include <pcl_ppss/mls/mls_projection.h>
@@ -15,22 +16,16 @@ fitResiduals (const std::vector<Eigen::Vector3f>& points, const CellGrid& grid, 
               unsigned int threads)
 {
   std::vector<double> residuals (points.size (), std::numeric_limits<double>::quiet_NaN ());
-  const auto count = static_cast<std::ptrdiff_t> (points.size ());
-#pragma omp parallel num_threads(threadCount(threads))
-  {
-    Neighbourhood neighbours;
-#pragma omp for schedule(dynamic, 256)
-    for (std::ptrdiff_t i = 0; i < count; ++i)
-    {
-      const Eigen::Vector3d r = points[static_cast<std::size_t> (i)].cast<double> ();
-      if (!r.allFinite ())
-        continue;
-      grid.gather (r, params.searchRadius (), neighbours);
-      const MLSResult on_r = projectPoint (r, neighbours, params); // Eq. 3
-      if (on_r.valid ())
-        residuals[static_cast<std::size_t> (i)] = (on_r.point - r).norm ();
-    }
-  }
+  pcl_ppss::detail::parallelFor<Neighbourhood> (0, points.size (), threadCount (threads), 256,
+                                                [&] (std::size_t i, Neighbourhood& neighbours) {
+                                                  const Eigen::Vector3d r = points[i].cast<double> ();
+                                                  if (!r.allFinite ())
+                                                    return;
+                                                  grid.gather (r, params.searchRadius (), neighbours);
+                                                  const MLSResult on_r = projectPoint (r, neighbours, params); // Eq. 3
+                                                  if (on_r.valid ())
+                                                    residuals[i] = (on_r.point - r).norm ();
+                                                });
   return residuals;
 }
 

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/common/detail/parallel_for.h>
 #include <pcl_ppss/common/thread_count.h>
 #include <pcl_ppss/mls/point_normals.h>
 
@@ -41,19 +42,11 @@ planeNormals (const std::vector<Eigen::Vector3f>& points, const CellGrid& grid, 
               std::size_t min_neighbours, const std::vector<Eigen::Vector3f>& hints, unsigned int threads)
 {
   std::vector<Eigen::Vector3f> normals (points.size (), Eigen::Vector3f::Zero ());
-  const auto count = static_cast<std::ptrdiff_t> (points.size ());
-#pragma omp parallel num_threads(threadCount(threads))
-  {
-    Neighbourhood neighbours;
-#pragma omp for schedule(dynamic, 1024)
-    for (std::ptrdiff_t i = 0; i < count; ++i)
-    {
-      const auto k = static_cast<std::size_t> (i);
-      if (grid.gather (points[k].cast<double> (), radius, neighbours) < std::max<std::size_t> (min_neighbours, 3))
-        continue;
-      normals[k] = orientedPlaneNormal (neighbours, hints, k);
-    }
-  }
+  pcl_ppss::detail::parallelFor<Neighbourhood> (
+    0, points.size (), threadCount (threads), 1024, [&] (std::size_t k, Neighbourhood& neighbours) {
+      if (grid.gather (points[k].cast<double> (), radius, neighbours) >= std::max<std::size_t> (min_neighbours, 3))
+        normals[k] = orientedPlaneNormal (neighbours, hints, k);
+    });
   return normals;
 }
 
@@ -66,14 +59,9 @@ imagePlaneNormals (const std::vector<Eigen::Vector3f>& points, const std::vector
   std::vector<std::int32_t> at (std::size_t (width) * height, -1);
   for (std::size_t k = 0; k < points.size () && k < pixels.size (); ++k)
     at[pixels[k]] = static_cast<std::int32_t> (k);
-  const auto count = static_cast<std::ptrdiff_t> (std::min (points.size (), pixels.size ()));
-#pragma omp parallel num_threads(threadCount(threads))
-  {
-    Neighbourhood neighbours;
-#pragma omp for schedule(dynamic, 1024)
-    for (std::ptrdiff_t i = 0; i < count; ++i)
-    {
-      const auto k = static_cast<std::size_t> (i);
+  const std::size_t count = std::min (points.size (), pixels.size ());
+  pcl_ppss::detail::parallelFor<Neighbourhood> (
+    0, count, threadCount (threads), 1024, [&] (std::size_t k, Neighbourhood& neighbours) {
       const std::int64_t u = pixels[k] % width, v = pixels[k] / width;
       const Eigen::Vector3d x = points[k].cast<double> ();
       const double r2 = radii[k] * radii[k];
@@ -85,11 +73,9 @@ imagePlaneNormals (const std::vector<Eigen::Vector3f>& points, const std::vector
           if (const std::int32_t j = at[std::size_t (y) * width + std::size_t (c)]; j >= 0)
             if (const Eigen::Vector3d p = points[std::size_t (j)].cast<double> (); (p - x).squaredNorm () <= r2)
               neighbours.positions.push_back (p);
-      if (neighbours.positions.size () < std::max<std::size_t> (min_neighbours, 3))
-        continue;
-      normals[k] = orientedPlaneNormal (neighbours, hints, k);
-    }
-  }
+      if (neighbours.positions.size () >= std::max<std::size_t> (min_neighbours, 3))
+        normals[k] = orientedPlaneNormal (neighbours, hints, k);
+    });
   return normals;
 }
 

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <pcl_ppss/common/detail/parallel_for.h>
 #include <pcl_ppss/common/thread_count.h>
 #include <pcl_ppss/mls/point_spacing.h>
 
@@ -49,21 +50,19 @@ sampledNeighbourDistances (const pcl::PointCloud<pcl::PointXYZ>& cloud, unsigned
 
   const flann::SearchParams params (-1, 0.0f);
   const std::size_t stride = (finite_count + max_samples - 1) / max_samples;
-  const auto samples = static_cast<std::ptrdiff_t> ((finite_count + stride - 1) / stride);
-  std::vector<float> kth (static_cast<std::size_t> (samples), -1.0f); // -1: fewer than k + 1 found
-#pragma omp parallel num_threads(pcl_ppss::threadCount(threads))
+  const std::size_t samples = (finite_count + stride - 1) / stride;
+  std::vector<float> kth (samples, -1.0f); // -1: fewer than k + 1 found
+  struct Search
   {
-    // k + 1: the query itself is its own nearest neighbour
-    flann::KNNSimpleResultSet<float> result (k + 1);
-#pragma omp for schedule(dynamic, 256)
-    for (std::ptrdiff_t j = 0; j < samples; ++j)
-    {
-      result.clear ();
-      tree.findNeighbors (result, points[static_cast<std::size_t> (j) * stride], params);
-      if (result.full ())
-        kth[static_cast<std::size_t> (j)] = result.worstDist ();
-    }
-  }
+    flann::KNNSimpleResultSet<float> result{k + 1}; // k + 1: the query itself is its own nearest neighbour
+  };
+  pcl_ppss::detail::parallelFor<Search> (0, samples, pcl_ppss::threadCount (threads), 256,
+                                         [&] (std::size_t j, Search& search) {
+                                           search.result.clear ();
+                                           tree.findNeighbors (search.result, points[j * stride], params);
+                                           if (search.result.full ())
+                                             kth[j] = search.result.worstDist ();
+                                         });
   // PCL left the previous query's distance in place when fewer than k + 1 points were found (only
   // when squared distances overflow); kept, so that every cloud gives the value it always gave.
   std::vector<double> distances;

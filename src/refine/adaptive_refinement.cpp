@@ -3,7 +3,6 @@
 #include <pcl_ppss/refine/adaptive_refinement.h>
 #include <pcl_ppss/refine/hierarchy_builder.h>
 
-#include "parallel_for.h"
 #include "surface_geometry.h"
 
 namespace pcl_ppss {

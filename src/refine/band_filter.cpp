@@ -173,8 +173,8 @@ filterStep (FilterState& f, std::size_t step)
     filterPoint (f, tree, params, gain, begin + i, s);
   };
   const ProgressSpan span = f.span (step - f.first_changed);
-  return detail::parallelFor<FilterScratch> (end - begin, f.threads, filter_point,
-                                             [&span] (double fraction) { return span.fraction (fraction); });
+  return detail::parallelForPoints<FilterScratch> (end - begin, f.threads, filter_point,
+                                                   [&span] (double fraction) { return span.fraction (fraction); });
 }
 
 /** The zero bands: reference-free MLS upsampling of P'_{zero_from} with the remaining schedule,

@@ -122,7 +122,7 @@ interpolateLevel (const Hierarchy& hierarchy, std::size_t step, const mls::MLSPa
     grid.gatherIndices (hierarchy.points[k].getVector3fMap ().cast<double> (), level.searchRadius (), s.found);
     interpolatePoint (hierarchy, k, level, out, spread ? spread->row (i) : nullptr, s);
   };
-  detail::parallelFor<Scratch> (end - begin, threads, interpolate, [] (double) { return true; });
+  detail::parallelForPoints<Scratch> (end - begin, threads, interpolate, [] (double) { return true; });
 }
 
 } // namespace

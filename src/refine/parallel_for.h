@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * \file parallel_for.h
- * \brief (internal) The one parallel loop of the refinement stages: results indexed by i, so the
- * thread count and the schedule never change them.
+ * \brief (internal) The loops of the refinement stages, on the library's one parallel loop
+ * (pcl_ppss/common/detail/parallel_for.h): results indexed by i, so the thread count and the schedule
+ * never change them.
  */
 #pragma once
+
+#include <pcl_ppss/common/detail/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
@@ -16,31 +19,24 @@ namespace pcl_ppss {
 namespace refine {
 namespace detail {
 
+/** \brief The stages' groups of points (a report between two, the memory of a group's survivors
+ * bounded) and the chunks the threads take. */
+constexpr std::size_t loop_group = std::size_t (1) << 15, loop_chunk = 64;
+
 /** \brief Run body(i, scratch) for i in [0, n) in parallel, in chunks, each thread with its own
  * Scratch; body must write only outputs indexed by i. Calls report(fraction) from the calling thread
  * between groups of chunks; false from it stops the loop and is returned. */
 template <typename Scratch, typename Body, typename Report>
 bool
-parallelFor (std::size_t n, int threads, Body&& body, Report&& report)
+parallelForPoints (std::size_t n, int threads, Body&& body, Report&& report)
 {
-  constexpr std::size_t group = std::size_t (1) << 15;
-  for (std::size_t begin = 0; begin < n; begin += group)
-  {
-    const auto end = static_cast<std::ptrdiff_t> (std::min (n, begin + group));
-#pragma omp parallel num_threads(threads)
-    {
-      Scratch scratch;
-#pragma omp for schedule(dynamic, 64)
-      for (std::ptrdiff_t i = static_cast<std::ptrdiff_t> (begin); i < end; ++i)
-        body (static_cast<std::size_t> (i), scratch);
-    }
-    if (!report (static_cast<double> (end) / static_cast<double> (n)))
-      return false;
-  }
-  return true;
+  return pcl_ppss::detail::parallelForGroups<Scratch> (
+    n, threads, loop_group, loop_chunk, body, [&report] (std::size_t done, std::size_t all) {
+      return report (static_cast<double> (done) / static_cast<double> (all));
+    });
 }
 
-/** \brief Like parallelFor, and then tail(i) for every i in the order of i, one at a time, while the
+/** \brief Like parallelForPoints, and then tail(i) for every i in the order of i, one at a time, while the
  * other threads go on with later bodies: the sequential part of a stage overlaps its parallel part.
  * body must write only outputs indexed by i, and read nothing that a tail writes; tail(i) reads body
  * i's output and returns false to stop (the tails after it are skipped). Returns false when a tail or
@@ -49,7 +45,7 @@ template <typename Scratch, typename Body, typename Tail, typename Report>
 bool
 parallelOrdered (std::size_t n, int threads, Body&& body, Tail&& tail, Report&& report, bool& stopped_by_tail)
 {
-  constexpr std::size_t group = std::size_t (1) << 15, chunk = 64;
+  constexpr std::size_t group = loop_group, chunk = loop_chunk;
   stopped_by_tail = false;
   bool stop = false; // written by tails only, under tails_mutex
   for (std::size_t begin = 0; begin < n && !stop; begin += group)

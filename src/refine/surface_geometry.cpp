@@ -56,8 +56,8 @@ computeSurfaceGeometry (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
     normals[k] = r.geometry.normal.cast<float> ();
     curvatures[k] = static_cast<float> (mls::curvatureOf (r, field));
   };
-  const bool done = parallelFor<GeometryScratch> (points->size (), threads, geometry_of_point,
-                                                  [&] (double f) { return !report || report (f); });
+  const bool done = parallelForPoints<GeometryScratch> (points->size (), threads, geometry_of_point,
+                                                        [&] (double f) { return !report || report (f); });
   failures = static_cast<std::size_t> (std::count (failed.begin (), failed.end (), 1));
   return done;
 }

@@ -64,8 +64,10 @@ done
   || fail "include/pcl_ppss/codec/detail/range_coder.h (included by codec/displacement_coder.h) not installed"
 [[ -f "$PREFIX/include/pcl_ppss/common/detail/cell_hash.h" ]] \
   || fail "include/pcl_ppss/common/detail/cell_hash.h (included by mls/cell_grid.h) not installed"
+[[ -f "$PREFIX/include/pcl_ppss/common/detail/parallel_for.h" ]] \
+  || fail "include/pcl_ppss/common/detail/parallel_for.h (included by impl/mls_surface.hpp) not installed"
 internals="$(find "$PREFIX/include/pcl_ppss" -path '*/detail/*' ! -path '*/codec/detail/range_coder.h' \
-  ! -path '*/common/detail/cell_hash.h' -print)"
+  ! -path '*/common/detail/cell_hash.h' ! -path '*/common/detail/parallel_for.h' -print)"
 [[ -z "$internals" ]] || fail "internal headers installed: $internals"
 # The export must be relocatable: no path into the source tree or the build tree.
 if grep -n -F -e "$SOURCE_DIR" -e "$BUILD_DIR" "$cmake_dir"/*.cmake; then

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <pcl_ppss/common/detail/parallel_for.h>
 #include <pcl_ppss/common/thread_count.h>
 #include <pcl_ppss/mls/cloud_positions.h>
 #include <pcl_ppss/mls_surface.h>
@@ -127,29 +128,20 @@ pcl_ppss::MLSSurface<PointT>::projectAll (const std::vector<Eigen::Vector3d>& qu
     setError ("projectAll", "initCompute() has not succeeded.");
     return false;
   }
-  const std::size_t total = queries.size ();
-  // Chunks bound the time between progress reports; inside a chunk points are independent, so the
-  // schedule cannot change any result.
-  constexpr std::size_t chunk = 1u << 14;
-  [[maybe_unused]] const int threads = pcl_ppss::threadCount (threads_); // unused without OpenMP
-  for (std::size_t begin = 0; begin < total; begin += chunk)
+  // Groups of 16K points bound the time between progress reports; the points are independent, so
+  // the schedule cannot change any result.
+  struct Scratch
   {
-    const std::ptrdiff_t end = static_cast<std::ptrdiff_t> (std::min (total, begin + chunk));
-#pragma omp parallel num_threads(threads)
-    {
-      mls::Neighbourhood neighbours;
-      mls::SearchScratch scratch;
-#pragma omp for schedule(dynamic, 64)
-      for (std::ptrdiff_t i = static_cast<std::ptrdiff_t> (begin); i < end; ++i)
-      {
-        const Eigen::Vector3d hint = hint_of ? hint_of (static_cast<std::size_t> (i)) : Eigen::Vector3d::Zero ();
-        sink (static_cast<std::size_t> (i), project (queries[i], 0.0, hint, neighbours, scratch));
-      }
-    }
-    if (progress && !progress (static_cast<std::size_t> (end), total))
-      return false;
-  }
-  return true;
+    mls::Neighbourhood neighbours;
+    mls::SearchScratch search;
+  };
+  return pcl_ppss::detail::parallelForGroups<Scratch> (
+    queries.size (), pcl_ppss::threadCount (threads_), std::size_t (1) << 14, 64,
+    [&] (std::size_t i, Scratch& s) {
+      const Eigen::Vector3d hint = hint_of ? hint_of (i) : Eigen::Vector3d::Zero ();
+      sink (i, project (queries[i], 0.0, hint, s.neighbours, s.search));
+    },
+    [&progress] (std::size_t done, std::size_t total) { return !progress || progress (done, total); });
 }
 
 #define PCL_PPSS_INSTANTIATE_MLSSurface(T) template class pcl_ppss::MLSSurface<T>;
