@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pcl_ppss/eval/spacing_field.h>
+#include <pcl_ppss/refine/spacing_map.h>
 
 #include <pcl/common/point_tests.h>
 #include <pcl/search/kdtree.h>
@@ -52,8 +53,9 @@ measureSpacingField (const pcl::PointCloud<pcl::PointXYZ>& cloud, double cell_si
     std::vector<double> nearest;
   };
   std::map<Eigen::Vector3i, Accumulator, KeyLess> grid;
-  // sqrt(pi r_k^2 / k): the side of the square each point covers at the density of its k nearest
-  // neighbours (more stable than the nearest distance, and proportional to the density's -1/2 power).
+  // refine::flatSpacing, sqrt(pi r_k^2 / k): the side of the square each point covers at the density of
+  // its k nearest neighbours (more stable than the nearest distance, and proportional to the density's
+  // -1/2 power).
   constexpr int k = spacing_neighbours;
   pcl::Indices indices (k + 1);
   std::vector<float> d2 (k + 1);
@@ -76,7 +78,7 @@ measureSpacingField (const pcl::PointCloud<pcl::PointXYZ>& cloud, double cell_si
     const Eigen::Vector3i key ((x / cell_size).array ().floor ().cast<int> ());
     Accumulator& a = grid[key];
     a.sum += x;
-    a.nearest.push_back (std::sqrt (M_PI / k) * r);
+    a.nearest.push_back (refine::flatSpacing (d2[k], k));
   }
   std::map<Eigen::Vector3i, std::size_t, KeyLess> cell_of;
   for (const auto& [key, a] : grid)

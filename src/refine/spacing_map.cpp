@@ -32,7 +32,7 @@ spacingOfNeighbours (const mls::Neighbourhood& neighbours, const Eigen::Vector3d
   for (const auto& p : neighbours.positions)
     distances.push_back ((p - x).squaredNorm ());
   std::nth_element (distances.begin (), distances.begin () + (k - 1), distances.end ());
-  return std::sqrt (EIGEN_PI * distances[static_cast<std::size_t> (k - 1)] / k);
+  return flatSpacing (distances[static_cast<std::size_t> (k - 1)], k);
 }
 
 std::vector<double>
@@ -53,7 +53,7 @@ localSpacings (const mls::CellGrid& grid, const std::vector<Eigen::Vector3d>& si
       {
         // An isolated site (an outlier, the edge of a scan): the density of what the largest ball holds.
         if (doubling == max_doublings)
-          spacing[s] = std::sqrt (EIGEN_PI * radius * radius / static_cast<double> (std::max<std::size_t> (found, 1)));
+          spacing[s] = flatSpacingOfRadius (radius, static_cast<double> (std::max<std::size_t> (found, 1)));
         continue;
       }
       spacing[s] = spacingOfNeighbours (neighbours, sites[s], k, d2);

@@ -8,6 +8,7 @@
 #include <pcl_ppss/refine/detail/convex_hull.h>
 #include <pcl_ppss/refine/detail/grid_hash.h>
 #include <pcl_ppss/refine/level_schedule.h>
+#include <pcl_ppss/refine/spacing_map.h>
 
 #include <gtest/gtest.h>
 
@@ -176,6 +177,44 @@ TEST (PointGridHash, NegativeCellsAndCellsThatShareAKey)
   grid.insert ({0.5, 0.5, 0.5});
   EXPECT_TRUE (grid.anyCloserThan ({0.6, 0.5, 0.5}, 1.0));
   EXPECT_EQ (grid.size (), 3u);
+}
+
+TEST (FlatSpacing, HandValuesInLongDouble)
+{
+  // sqrt(pi r^2 / k) in long double, rounded once: sqrt(pi) is 0x1.c5bf891b4ef6bp+0, where the double
+  // sqrt (M_PI) is 0x1.c5bf891b4ef6ap+0. The decoder's acceptance spacings and the coded local
+  // schedules were made with these bits.
+  EXPECT_EQ (refine::flatSpacing (1.0, 1), 0x1.c5bf891b4ef6bp+0);
+  EXPECT_NE (refine::flatSpacing (1.0, 1), std::sqrt (M_PI));
+  EXPECT_EQ (refine::flatSpacing (4.0, 4), refine::flatSpacing (1.0, 1));
+  EXPECT_DOUBLE_EQ (refine::flatSpacing (0.25, 8), 0.31332853432887503);
+  EXPECT_EQ (refine::flatSpacing (0.018, 16), 0x1.e7037f1cbfec6p-5); // in double: ...ec5p-5
+  EXPECT_EQ (refine::flatSpacing (9.0, 3), 0x1.88f51bd3a1593p+1);    // sqrt (3 pi)
+  // From the radius, (pi r) r: not the same bits as from r^2 rounded to double.
+  EXPECT_EQ (refine::flatSpacingOfRadius (0.017, 3), 0x1.1d066fa9342dap-6);
+  EXPECT_EQ (refine::flatSpacing (0.017 * 0.017, 3), 0x1.1d066fa9342d9p-6);
+  EXPECT_DOUBLE_EQ (refine::flatSpacingOfRadius (2.0, 4), std::sqrt (M_PI));
+}
+
+TEST (FlatSpacing, SpacingOfNeighboursIsTheKthDistancesAndIsolatedSitesTheBallsCount)
+{
+  mls::Neighbourhood neighbours;
+  for (const double d : {4.0, 1.0, 3.0, 2.0})
+    neighbours.positions.emplace_back (1.0 + d, 2.0, 3.0);
+  std::vector<double> scratch;
+  const Eigen::Vector3d x (1.0, 2.0, 3.0);
+  EXPECT_EQ (refine::spacingOfNeighbours (neighbours, x, 3, scratch), refine::flatSpacing (9.0, 3));
+  EXPECT_EQ (refine::spacingOfNeighbours (neighbours, x, 1, scratch), refine::flatSpacing (1.0, 1));
+  EXPECT_EQ (refine::spacingOfNeighbours (neighbours, x, 5, scratch), 0.0) << "fewer than k points";
+  // k = 16 and 3 points near the site (the other 20 far): its ball doubles 4 times (0.01 -> 0.16)
+  // and holds 3 points.
+  std::vector<Eigen::Vector3f> sample{{0.0f, 0.0f, 0.0f}, {0.001f, 0.0f, 0.0f}, {0.0f, 0.001f, 0.0f}};
+  for (int i = 0; i < 20; ++i)
+    sample.emplace_back (10.0f + 0.01f * static_cast<float> (i), 0.0f, 0.0f);
+  const std::vector<double> s =
+    refine::localSpacings (mls::CellGrid (sample, 0.02), {Eigen::Vector3d::Zero ()}, 16, 0.01);
+  ASSERT_EQ (s.size (), 1u);
+  EXPECT_EQ (s[0], refine::flatSpacingOfRadius (0.01 * 16.0, 3));
 }
 
 TEST (Candidates, GridOnAPlaneHasSpacingRhoWithinTheDisc)

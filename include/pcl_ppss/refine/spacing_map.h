@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -25,13 +26,33 @@ namespace refine {
  * more than eval::spacing_neighbours, so that one stray point moves it little. */
 constexpr int local_spacing_neighbours = 16;
 
-/** \brief sqrt(pi d^2 / k), d the distance from \a x to its k-th nearest point of \a neighbours: the
- * side of the square each point covers on a flat sample of that density; 0 when \a neighbours holds
+/** \brief sqrt(pi r^2 / k), from \a r2 = r^2: the side of the square each of \a k points covers when
+ * they fill a disc of radius r (a flat sample where a point's k-th nearest neighbour is r away), the
+ * library's one measure of a spacing from a neighbour distance. In long double (EIGEN_PI is a long
+ * double literal), rounded to double once at the end: the arithmetic the decoder's acceptance
+ * spacings (spacingOfNeighbours) and the coded local schedules were always made with. */
+inline double
+flatSpacing (long double r2, long double k)
+{
+  return static_cast<double> (std::sqrt (EIGEN_PI * r2 / k));
+}
+
+/** \brief flatSpacing from the radius \a r itself, pi r^2 formed as (pi r) r: the spacing of \a k points
+ * in a ball of radius r (localSpacings' isolated sites, whose spacings are coded). flatSpacing (r * r,
+ * k) rounds r^2 to double first: its last bit differs for about one r in eight. */
+inline double
+flatSpacingOfRadius (long double r, long double k)
+{
+  return static_cast<double> (std::sqrt (EIGEN_PI * r * r / k));
+}
+
+/** \brief flatSpacing of the distance from \a x to its k-th nearest point of \a neighbours: the side
+ * of the square each point covers on a flat sample of that density; 0 when \a neighbours holds
  * fewer than k points. \a distances is scratch. */
 PCL_PPSS_EXPORT double spacingOfNeighbours (const mls::Neighbourhood& neighbours, const Eigen::Vector3d& x, int k,
                                             std::vector<double>& distances);
 
-/** \brief The local spacing of the surface sample \a points at each of \a sites: sqrt(pi r^2 / k), r
+/** \brief The local spacing of the surface sample \a points at each of \a sites: flatSpacing, r
  * the distance from the site to its k-th nearest point of \a points (the site itself counts when it is
  * one of them), the side of the square each point covers on a flat sample of that density.
  * \param[in] points the sample, indexed by \a grid
@@ -39,7 +60,8 @@ PCL_PPSS_EXPORT double spacingOfNeighbours (const mls::Neighbourhood& neighbours
  * \param[in] sites where to measure
  * \param[in] k neighbours (>= 1)
  * \param[in] start_radius the first search radius (doubled until k points are found, at most 16 x;
- *            a site with fewer than k points within 16 x gets sqrt(pi r^2 / n) of the n points there)
+ *            a site with fewer than k points within 16 x gets flatSpacingOfRadius (r, n) of the n points
+ *            there)
  * \return one spacing per site; 0 where the sample holds fewer than k points in all */
 PCL_PPSS_EXPORT std::vector<double> localSpacings (const mls::CellGrid& grid, const std::vector<Eigen::Vector3d>& sites,
                                                    int k, double start_radius);
