@@ -20,6 +20,7 @@ pcl_ppss_add_test(test_mls
   mls/test_gaussian_weight.cpp
   mls/test_weight_kernel.cpp
   mls/test_cell_grid.cpp
+  mls/test_neighbour_index.cpp
   mls/test_local_frame.cpp
   mls/test_reference_plane.cpp
   mls/test_local_polynomial.cpp

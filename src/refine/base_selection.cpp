@@ -1,20 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pcl_ppss/common/thread_count.h>
-#include <pcl_ppss/mls/cell_grid.h>
-#include <pcl_ppss/mls/cloud_positions.h>
 #include <pcl_ppss/mls/gather_neighbourhood.h>
 #include <pcl_ppss/mls/mls_parameters.h>
+#include <pcl_ppss/mls/neighbour_index.h>
 #include <pcl_ppss/mls/point_spacing.h>
 #include <pcl_ppss/mls/reference_plane.h>
 #include <pcl_ppss/refine/base_selection.h>
 
 #include <pcl/common/point_tests.h>
-#include <pcl/search/kdtree.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <memory>
 
 namespace pcl_ppss {
 namespace refine {
@@ -37,69 +34,14 @@ struct BaseTestScratch
   mls::Neighbourhood q_neighbours; ///< Q_i: N_i without the closed h-ball (Eq. 5)
 };
 
-/** \brief The selection's neighbour search over R: a cell grid for the compact kernel, PCL's kd-tree
- * for the Gaussian (format 1's encoder). Queries are const and thread-safe. */
-class SamplerSearch
-{
-public:
-  SamplerSearch (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const mls::MLSParameters& params)
-    : cloud_ (cloud)
-  {
-    if (params.kernel == mls::WeightKernel::Compact)
-    { // every point, non-finite ones too: forEachWithin's indices are into R
-      grid_ = std::make_unique<mls::CellGrid> (mls::positionsOf (*cloud), params.searchRadius ());
-      return;
-    }
-    tree_ = std::make_unique<pcl::search::KdTree<pcl::PointXYZ>> (false); // unsorted: one order, no sort cost
-    tree_->setInputCloud (cloud);
-  }
-
-  /** \brief The positions of R within \a radius of \a x. */
-  void gather (const Eigen::Vector3d& x, double radius, mls::Neighbourhood& out, mls::SearchScratch& scratch) const
-  {
-    if (grid_)
-      grid_->gather (x, radius, out);
-    else
-      mls::gatherNeighbourhood (*tree_, x, radius, out, scratch);
-  }
-
-  /** \brief visit(index into R) for every point of R with |p - x| <= radius (in double from the float
-   * coordinates; the kd-tree's float search is inflated slightly so that it cannot miss a boundary point). */
-  template <typename Visit>
-  void forEachWithin (const Eigen::Vector3d& x, double radius, mls::SearchScratch& scratch, Visit&& visit) const
-  {
-    if (grid_)
-    {
-      thread_local std::vector<std::uint32_t> found;
-      grid_->gatherIndices (x, radius, found);
-      for (const auto k : found)
-        visit (static_cast<std::size_t> (k));
-      return;
-    }
-    const pcl::PointXYZ query (static_cast<float> (x.x ()), static_cast<float> (x.y ()), static_cast<float> (x.z ()));
-    tree_->radiusSearch (query, radius * (1.0 + 1e-4), scratch.indices, scratch.squared_distances);
-    for (const auto index : scratch.indices)
-    {
-      const pcl::PointXYZ& p = (*cloud_)[index];
-      if ((Eigen::Vector3d (p.x, p.y, p.z) - x).squaredNorm () <= radius * radius)
-        visit (static_cast<std::size_t> (index));
-    }
-  }
-
-private:
-  pcl::PointCloud<pcl::PointXYZ>::ConstPtr cloud_;
-  std::unique_ptr<mls::CellGrid> grid_;
-  std::unique_ptr<pcl::search::KdTree<pcl::PointXYZ>> tree_;
-};
-
 /** \brief Fewest points of Q_i for a plane test: what a linear fit accepts. */
 constexpr std::size_t minimum_q_points = static_cast<std::size_t> (mls::MLSParameters::minimumNeighbours (1));
 
 /** \brief The plane test of Sec. 4.2 at \a r: H_R(r) of the points of R within cutoff * h against
  * H_Q(r) of the same points without those within h (Eq. 5). Pure: depends on R and the parameters only. */
 BaseTest
-testBasePoint (const SamplerSearch& search, const Eigen::Vector3d& r, const mls::MLSParameters& params, double epsilon,
-               BaseTestScratch& scratch)
+testBasePoint (const mls::NeighbourIndex<pcl::PointXYZ>& search, const Eigen::Vector3d& r,
+               const mls::MLSParameters& params, double epsilon, BaseTestScratch& scratch)
 {
   search.gather (r, params.searchRadius (), scratch.r_neighbours, scratch.search);
   const double h2 = params.h * params.h;
@@ -121,7 +63,7 @@ testBasePoint (const SamplerSearch& search, const Eigen::Vector3d& r, const mls:
 struct Selection
 {
   const pcl::PointCloud<pcl::PointXYZ>& cloud;
-  const SamplerSearch& search;
+  const mls::NeighbourIndex<pcl::PointXYZ>& search;
   const mls::MLSParameters& params;
   const BaseSelectionOptions& options;
   std::vector<std::size_t> order;       ///< the visiting order: indices into R
@@ -308,7 +250,9 @@ selectBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const 
   }
   params.cutoff = options.cutoff;
   params.kernel = options.kernel;
-  const SamplerSearch search (reference, params);
+  // The selection's neighbour search over R: a cell grid for the compact kernel (every point, non-finite
+  // ones too: forEachWithin's indices are into R), PCL's kd-tree for the Gaussian (format 1's encoder).
+  const mls::NeighbourIndex<pcl::PointXYZ> search (reference, params.kernel, params.searchRadius ());
   Selection s{*reference,
               search,
               params,

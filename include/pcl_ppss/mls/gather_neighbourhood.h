@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <vector>
 
 namespace pcl_ppss {
@@ -21,6 +22,7 @@ struct SearchScratch
 {
   pcl::Indices indices;
   std::vector<float> squared_distances;
+  std::vector<std::uint32_t> grid_indices; ///< a CellGrid's (NeighbourIndex::forEachWithin)
 };
 
 /** \brief Fill \a out with the positions of the points of \a search's cloud within \a radius of \a x,
