@@ -14,11 +14,14 @@ endfunction()
 
 pcl_ppss_add_test(test_common
   common/test_limits.cpp
+  common/test_cell_hash.cpp
+  common/test_parallel_for.cpp
   test_main.cpp)
 pcl_ppss_add_test(test_mls
   mls/test_gaussian_weight.cpp
   mls/test_weight_kernel.cpp
   mls/test_cell_grid.cpp
+  mls/test_neighbour_index.cpp
   mls/test_local_frame.cpp
   mls/test_reference_plane.cpp
   mls/test_local_polynomial.cpp
