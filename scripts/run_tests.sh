@@ -21,9 +21,9 @@ bash scripts/build.sh
 log="$(mktemp)"
 trap 'rm -f "$log"' EXIT
 
-# Every test runs once: the unit tests (label unit) in the sanitizer step below, under ASan + UBSan;
-# here the rest (the tools' cases, the Python package, packaging, style and docs checks). Without
-# the sanitizer step, everything runs here.
+# The unit tests (label unit) run once, in the sanitizer step below, under ASan + UBSan; here the
+# rest (the tools' cases, the Python package, packaging, style and docs checks). Without the
+# sanitizer step, everything runs here.
 status=0
 ctest_select=()
 if [[ "${PPSS_RUN_SANITIZERS:-1}" == "1" ]]; then
