@@ -131,6 +131,39 @@ set_target_properties(pcl_ppss PROPERTIES
   SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   POSITION_INDEPENDENT_CODE ON)
 
+# ---------------------------------------------------------------------------------------------- io
+# pcl_ppss_io (pcl_ppss::pcl_ppss_io, include/pcl_ppss/io/): the guarded PCD/PLY reader (header
+# promises checked, chunked reading, the field layout), the attribute writer and the container
+# header, for the tools, the Python module and the benches. A library of its own because it links
+# PCL's io, which finds VTK: pcl_ppss keeps out of it (PCL_PPSS_PCL_COMPONENTS). Installed with its own
+# export set; the package config loads it for find_package(pcl_ppss COMPONENTS io) only.
+add_library(pcl_ppss_io
+  src/io/cloud_header.cpp
+  src/io/cloud_fields.cpp
+  src/io/cloud_reader.cpp
+  src/io/cloud_chunks.cpp
+  src/io/container_header.cpp
+)
+add_library(pcl_ppss::pcl_ppss_io ALIAS pcl_ppss_io)
+generate_export_header(pcl_ppss_io
+  BASE_NAME PCL_PPSS_IO
+  EXPORT_FILE_NAME "${CMAKE_CURRENT_BINARY_DIR}/include/pcl_ppss/io/pcl_ppss_io_export.h")
+target_link_libraries(pcl_ppss_io PUBLIC pcl_ppss PRIVATE pcl_io)
+# Installed beside libpcl_ppss, it finds it there ($ORIGIN) in any prefix.
+set_target_properties(pcl_ppss_io PROPERTIES
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+  POSITION_INDEPENDENT_CODE ON
+  INSTALL_RPATH "$ORIGIN")
+install(TARGETS pcl_ppss_io EXPORT pcl_ppss_ioTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/include/pcl_ppss/io/pcl_ppss_io_export.h"
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pcl_ppss/io)
+install(EXPORT pcl_ppss_ioTargets NAMESPACE pcl_ppss:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pcl_ppss)
+
 # ---------------------------------------------------------------------------------------------- tools
 # samples/ defines the tools' common library even without the tools: the Python package links it.
 if(PCL_PPSS_BUILD_SAMPLES OR PCL_PPSS_BUILD_PYTHON)

@@ -17,13 +17,11 @@ target_compile_definitions(hierarchy_bench PRIVATE
 
 # PCL's octree point cloud codec, one round trip (bench/codec_bench.py's baseline).
 # OctreePointCloudCompression is compiled into pcl_io; its octree base classes are pcl_octree's.
-# It shares the tools' option parsing and PCD check (samples/tool_common), so it needs the samples.
-if(TARGET pcl_ppss_tool_common)
-  add_executable(pcl_octree_codec pcl_octree_codec.cpp)
-  target_include_directories(pcl_octree_codec SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-  target_compile_definitions(pcl_octree_codec PRIVATE ${PCL_DEFINITIONS})
-  target_link_libraries(pcl_octree_codec PRIVATE pcl_ppss_tool_common pcl_io pcl_octree pcl_common)
-endif()
+# It reads its input with the guarded reader (pcl_ppss_io).
+add_executable(pcl_octree_codec pcl_octree_codec.cpp)
+target_include_directories(pcl_octree_codec SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(pcl_octree_codec PRIVATE ${PCL_DEFINITIONS})
+target_link_libraries(pcl_octree_codec PRIVATE pcl_ppss_io pcl_io pcl_octree pcl_common)
 
 add_executable(adaptive_bench adaptive_bench.cpp)
 target_link_libraries(adaptive_bench PRIVATE pcl_ppss pcl_io)
@@ -39,11 +37,9 @@ target_compile_definitions(make_height_field PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(make_height_field PRIVATE pcl_io pcl_kdtree pcl_common)
 
 # The density measure of bench/density_bench.py: a decoded cloud's spacing against its input's, cell
-# by cell (eval::measureSpacingField). It loads clouds as the tools do (samples/tool_common).
-if(TARGET pcl_ppss_tool_common)
-  add_executable(spacing_compare spacing_compare.cpp)
-  target_link_libraries(spacing_compare PRIVATE pcl_ppss_tool_common)
-endif()
+# by cell (eval::measureSpacingField). It loads clouds as the tools do (pcl_ppss_io's io::loadCloud).
+add_executable(spacing_compare spacing_compare.cpp)
+target_link_libraries(spacing_compare PRIVATE pcl_ppss_io)
 
 # Colour and intensity in the stream (format 4): PPSS at several bounds against the ceiling, Draco
 # and PCL's octree colour coding, a stress case, an intensity cloud and the decode time (one run).

@@ -4,7 +4,8 @@
  * \brief pcl_octree_codec IN.pcd OUT.pcd -resolution r [-point_resolution p]: one round trip through
  * PCL's pcl::io::OctreePointCloudCompression, the baseline codec of bench/codec_bench.py.
  *
- * IN is encoded into memory (a std::stringstream), decoded by a second codec instance (as a receiver
+ * IN (read as the tools read it, pcl_ppss::io::loadCloud: a .pcd or .ply file, its finite points) is
+ * encoded into memory (a std::stringstream), decoded by a second codec instance (as a receiver
  * would), and the decoded cloud saved as a binary PCD. One line of key=value pairs goes to stdout:
  *   bytes=B points_in=N points_out=M encode_seconds=t decode_seconds=t
  *
@@ -13,7 +14,10 @@
  * then each point's offset from the voxel's lower corner in units of p, one byte per axis).
  * PCL truncates the offsets towards zero and clamps them to 127, hence p < r <= 128 p is required.
  */
-#include "tool_common.h"
+#include "bench_common.h"
+#include "bench_options.h"
+
+#include <pcl_ppss/io/cloud_reader.h>
 
 #include <pcl/compression/octree_pointcloud_compression.h>
 #include <pcl/console/parse.h>
@@ -59,23 +63,21 @@ printHelp (const char* name)
               name, default_ratio, max_resolution_ratio);
 }
 
-double
-secondsSince (std::chrono::steady_clock::time_point start)
-{
-  return std::chrono::duration<double> (std::chrono::steady_clock::now () - start).count ();
-}
-
 } // namespace
 
 int
 main (int argc, char** argv)
 {
-  if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
-    return exit_code;
+  if (argc < 2 || pcl_ppss_bench::helpRequested (argc, argv))
+  {
+    printHelp (argv[0]);
+    return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
+  }
 
-  std::vector<std::string> positional;
-  if (!pcl_ppss::tools::splitArguments (argc, argv, {"-resolution", "-point_resolution"}, {}, positional))
+  pcl_ppss_bench::CommandLine command;
+  if (!command.parse (argc, argv, {"-resolution", "-point_resolution"}))
     return EXIT_FAILURE;
+  const std::vector<std::string>& positional = command.positional;
   if (positional.size () != 2)
   {
     print_error ("Expected IN.pcd OUT.pcd, got %zu file arguments (see -h).\n", positional.size ());
@@ -83,15 +85,15 @@ main (int argc, char** argv)
   }
   const std::string in_path = positional[0];
   const std::string out_path = positional[1];
-  if (pcl_ppss::tools::extensionOf (out_path) != ".pcd")
+  if (pcl_ppss::io::extensionOf (out_path) != ".pcd")
   {
     print_error ("%s: OUT must be a .pcd file.\n", out_path.c_str ());
     return EXIT_FAILURE;
   }
 
   double resolution = 0.0, point_resolution = 0.0;
-  if (!pcl_ppss::tools::parseDoubleOption (argc, argv, "-resolution", resolution, 1e-12, 1e12) ||
-      !pcl_ppss::tools::parseDoubleOption (argc, argv, "-point_resolution", point_resolution, 1e-12, 1e12))
+  if (!command.number ("-resolution", 1e-12, 1e12, resolution) ||
+      !command.number ("-point_resolution", 1e-12, 1e12, point_resolution))
     return EXIT_FAILURE;
   const bool have_resolution = resolution > 0.0, have_point_resolution = point_resolution > 0.0;
   if (!have_resolution)
@@ -115,27 +117,14 @@ main (int argc, char** argv)
     return EXIT_FAILURE;
   }
 
-  // PCL 1.13's PCD reader crashes on a file without a header: check it first.
-  if (!pcl_ppss::tools::hasPcdDataLine (in_path))
-  {
-    print_error ("%s: not a readable pcd file (missing, or no PCD header).\n", in_path.c_str ());
-    return EXIT_FAILURE;
-  }
+  // The guarded reader (PCL 1.13's PCD reader crashes on a file without a header; PCL's octree does not
+  // end on NaN coordinates): the finite points, of any coordinate type.
   auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  std::size_t non_finite = 0;
+  std::string error;
+  if (!pcl_ppss::io::loadCloud (in_path, *cloud, non_finite, error))
   {
-    const int saved = getVerbosityLevel ();
-    setVerbosityLevel (L_ALWAYS);
-    const int status = pcl::io::loadPCDFile (in_path, *cloud);
-    setVerbosityLevel (static_cast<VERBOSITY_LEVEL> (saved));
-    if (status < 0)
-    {
-      print_error ("%s: could not be read as a pcd file with x, y, z.\n", in_path.c_str ());
-      return EXIT_FAILURE;
-    }
-  }
-  if (cloud->empty ())
-  {
-    print_error ("%s: no points.\n", in_path.c_str ());
+    print_error ("%s.\n", error.c_str ());
     return EXIT_FAILURE;
   }
 
@@ -149,14 +138,14 @@ main (int argc, char** argv)
     Codec encoder (pcl::io::MANUAL_CONFIGURATION, false, point_resolution, resolution, false, 30, false);
     const auto t0 = std::chrono::steady_clock::now ();
     encoder.encodePointCloud (cloud, stream);
-    encode_seconds = secondsSince (t0);
+    encode_seconds = pcl_ppss_bench::secondsSince (t0);
     bytes = stream.str ().size ();
 
     Codec decoder (pcl::io::MANUAL_CONFIGURATION, false, point_resolution, resolution, false, 30, false);
     stream.seekg (0);
     const auto t1 = std::chrono::steady_clock::now ();
     decoder.decodePointCloud (stream, decoded);
-    decode_seconds = secondsSince (t1);
+    decode_seconds = pcl_ppss_bench::secondsSince (t1);
   }
   catch (const std::exception& e)
   {

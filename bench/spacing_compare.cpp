@@ -23,9 +23,11 @@
  * the largest ratio. Everything else goes to stderr; an empty cloud, no REF cell or no common cell
  * is an error (exit 1).
  */
-#include "tool_common.h"
+#include "bench_common.h"
+#include "bench_options.h"
 
 #include <pcl_ppss/eval/spacing_field.h>
+#include <pcl_ppss/io/cloud_reader.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
@@ -133,29 +135,37 @@ struct KeyLess
 int
 main (int argc, char** argv)
 {
-  if (int exit_code = 0; pcl_ppss::tools::helpRequested (argc, argv, printHelp, exit_code))
-    return exit_code;
-  std::vector<std::string> positional;
-  if (!pcl_ppss::tools::splitArguments (argc, argv, {"-cell", "-min_points"}, {}, positional))
+  if (argc < 2 || pcl_ppss_bench::helpRequested (argc, argv))
+  {
+    printHelp (argv[0]);
+    return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
+  }
+  pcl_ppss_bench::CommandLine command;
+  if (!command.parse (argc, argv, {"-cell", "-min_points"}))
     return EXIT_FAILURE;
+  const std::vector<std::string>& positional = command.positional;
   if (positional.size () != 2)
   {
     print_error ("Need exactly two point sets, REF and TEST (got %zu; see %s -h).\n", positional.size (), argv[0]);
     return EXIT_FAILURE;
   }
-  double cell = 0.0;
-  int min_points = pcl_ppss::eval::spacing_neighbours;
-  if (!pcl_ppss::tools::parseWidthOption (argc, argv, "-cell", cell) ||
-      !pcl_ppss::tools::parseIntOption (argc, argv, "-min_points", min_points, 1, 1000000))
+  double cell = 0.0, min_points_value = pcl_ppss::eval::spacing_neighbours;
+  if (!command.number ("-cell", 1e-300, 1e300, cell) ||
+      !command.number ("-min_points", 1, 1000000, min_points_value, true))
     return EXIT_FAILURE;
+  const int min_points = static_cast<int> (min_points_value);
   const std::string& ref_path = positional[0];
   const std::string& test_path = positional[1];
 
   Cloud ref_in, test_in;
   std::size_t ref_non_finite = 0, test_non_finite = 0;
-  if (!pcl_ppss::tools::loadCloud (ref_path, ref_in, ref_non_finite) ||
-      !pcl_ppss::tools::loadCloud (test_path, test_in, test_non_finite))
+  std::string error;
+  if (!pcl_ppss::io::loadCloud (ref_path, ref_in, ref_non_finite, error) ||
+      !pcl_ppss::io::loadCloud (test_path, test_in, test_non_finite, error))
+  {
+    print_error ("%s.\n", error.c_str ());
     return EXIT_FAILURE;
+  }
   print_info (stderr, "REF %s: %zu points (%zu non-finite dropped); TEST %s: %zu points (%zu non-finite dropped).\n",
               ref_path.c_str (), ref_in.size (), ref_non_finite, test_path.c_str (), test_in.size (), test_non_finite);
   constexpr std::size_t min_cloud = pcl_ppss::eval::spacing_neighbours + 1;

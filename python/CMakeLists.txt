@@ -9,8 +9,8 @@ find_package(pybind11 2.10 REQUIRED CONFIG)
 
 pybind11_add_module(_pcl_ppss NO_EXTRAS src/module.cpp src/arrays.cpp src/progress.cpp src/stages.cpp src/codec.cpp
   src/tiles.cpp src/checks.cpp)
-# The tools' chunked PCD/PLY reader (samples/cloud_chunks.h) feeds bin_tiles.
-target_link_libraries(_pcl_ppss PRIVATE pcl_ppss pcl_ppss_tool_common pcl_io)
+# pcl_ppss_io: read_cloud's guarded reader, bin_tiles's chunked one, the attribute writer, the container header.
+target_link_libraries(_pcl_ppss PRIVATE pcl_ppss pcl_ppss_io)
 set(PCL_PPSS_PYTHON_DIR "${CMAKE_BINARY_DIR}/python/pcl_ppss")
 # Debian's layout: /usr/lib/python3/dist-packages is on /usr/bin/python3's path.
 set(PCL_PPSS_PYTHON_INSTALL_DIR "lib/python3/dist-packages"

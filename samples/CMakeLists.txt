@@ -1,15 +1,13 @@
 # SPDX-License-Identifier: BSD-3-Clause
-add_library(pcl_ppss_tool_common STATIC tool_cloud_io.cpp tool_streams.cpp tool_fields.cpp tool_options.cpp
-  tool_progress.cpp tool_files.cpp stage_options.cpp attribute_fields.cpp cloud_header.cpp cloud_chunks.cpp)
-target_link_libraries(pcl_ppss_tool_common PUBLIC pcl_ppss pcl_io)
-target_include_directories(pcl_ppss_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# The Python module links it too (its chunked reader feeds bin_tiles).
-set_target_properties(pcl_ppss_tool_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The tools' common library: command lines, progress, atomic output, the attribute fields; their
+# reading goes through pcl_ppss_io (include/pcl_ppss/io/), their writing through PCL's io.
 if(NOT PCL_PPSS_BUILD_SAMPLES)
-  # Only the library, and only when the Python package needs it.
-  set_target_properties(pcl_ppss_tool_common PROPERTIES EXCLUDE_FROM_ALL ON)
   return()
 endif()
+add_library(pcl_ppss_tool_common STATIC tool_cloud_io.cpp tool_streams.cpp tool_fields.cpp tool_options.cpp
+  tool_progress.cpp tool_files.cpp stage_options.cpp attribute_fields.cpp)
+target_link_libraries(pcl_ppss_tool_common PUBLIC pcl_ppss pcl_ppss_io pcl_io)
+target_include_directories(pcl_ppss_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 foreach(tool ppss_smooth ppss_error ppss_base ppss_refine ppss_encode ppss_decode ppss_info ppss_filter
              ppss_tile_encode ppss_tile_decode)

@@ -3,7 +3,8 @@
 
 #include "tool_common.h"
 
-#include <pcl_ppss/impl/point_fields.hpp>
+#include <pcl_ppss/io/cloud_fields.h>
+#include <pcl_ppss/io/point_attributes.h>
 
 #include <algorithm>
 #include <cmath>
@@ -15,14 +16,7 @@ namespace tools {
 
 namespace {
 
-const pcl::PCLPointField*
-findField (const pcl::PCLPointCloud2& blob, const char* name)
-{
-  for (const auto& f : blob.fields)
-    if (f.name == name)
-      return &f;
-  return nullptr;
-}
+using io::findField;
 
 /** r, g, b of a packed 4-byte colour field (PCL's rgb float or rgba uint32: the same bytes). */
 Eigen::Vector3f
@@ -199,9 +193,7 @@ appendDecodedAttributes (pcl::PCLPointCloud2& cloud, const codec::DecodedAttribu
       column[k] = row[0];
     else
     {
-      const std::uint32_t packed = (std::uint32_t{pcl_ppss::detail::colorChannel (row[0])} << 16) |
-                                   (std::uint32_t{pcl_ppss::detail::colorChannel (row[1])} << 8) |
-                                   std::uint32_t{pcl_ppss::detail::colorChannel (row[2])};
+      const std::uint32_t packed = io::packedColor (row);
       std::memcpy (&column[k], &packed, sizeof (packed));
     }
   }

@@ -6,7 +6,7 @@
 #include "stage_options.h"
 #include "tool_common.h"
 
-#include <pcl_ppss/impl/point_fields.hpp>
+#include <pcl_ppss/io/point_attributes.h>
 #include <pcl_ppss/point_spacing.h>
 #include <pcl_ppss/ppss_codec.h>
 
@@ -229,22 +229,6 @@ configure (pcl_ppss::PPSSCodec<PointT>& codec, const EncodeSettings& o)
     codec.setIntensityError (o.intensity_error);
 }
 
-/** \brief \a xyz with the attribute \a rows (one per point: r, g, b or the intensity) in PointT's fields
- * (alpha: PCL's default, 255). */
-template <typename PointT>
-pcl::PointCloud<PointT>
-withAttributes (const pcl::PointCloud<pcl::PointXYZ>& xyz, const pcl_ppss::refine::AttributeTable& rows)
-{
-  pcl::PointCloud<PointT> out;
-  out.resize (xyz.size ());
-  for (std::size_t i = 0; i < xyz.size (); ++i)
-  {
-    out[i].getVector3fMap () = xyz[i].getVector3fMap ();
-    pcl_ppss::detail::writeAttributes (rows.row (i), out[i]);
-  }
-  return out;
-}
-
 /** \brief Encodes \a cloud with PPSSCodec<PointT> into \a bytes; prints the error and returns false on failure. */
 template <typename PointT>
 bool
@@ -315,8 +299,8 @@ encodeWithAttribute (const EncodeSettings& o, const pcl::PointCloud<pcl::PointXY
     return false;
   }
   if (kind == AttributeKind::Color)
-    return encodeCloud (o, withAttributes<pcl::PointXYZRGBA> (cloud, rows), bytes, statistics);
-  return encodeCloud (o, withAttributes<pcl::PointXYZI> (cloud, rows), bytes, statistics);
+    return encodeCloud (o, pcl_ppss::io::withAttributes<pcl::PointXYZRGBA> (cloud, rows), bytes, statistics);
+  return encodeCloud (o, pcl_ppss::io::withAttributes<pcl::PointXYZI> (cloud, rows), bytes, statistics);
 }
 
 void

@@ -2,11 +2,12 @@
 // ppss_tile_encode: cut a cloud (one or several files) into tiles and encode each, with a halo of its
 // neighbours' points, as an independent progressive stream of a tiled container (.ppsst).
 // The report goes to stderr; stdout gets one line of key=value pairs (for scripts).
-#include "cloud_chunks.h"
 #include "tool_common.h"
 
 #include <pcl_ppss/codec/tile_binning.h>
 #include <pcl_ppss/codec/tile_container.h>
+#include <pcl_ppss/io/cloud_chunks.h>
+#include <pcl_ppss/io/container_header.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
@@ -194,10 +195,7 @@ encodeInMemory (const TileSettings& o, pcl_ppss::codec::ContainerIndex& header,
     print_error ("%s.\n", error.c_str ());
     return false;
   }
-  pcl_ppss::codec::CloudExtent extent;
-  extent.add (cloud);
-  pcl_ppss::codec::setExtent (header, extent);
-  header.halo = plan.halo;
+  header = pcl_ppss::io::containerHeader (cloud, o.encoder.error_bound, plan.halo);
   if (!hasExtent (header))
     return false;
   print_info (stderr, "%zu tiles, halo %g.\n", plan.boxes.size (), plan.halo);
@@ -219,7 +217,7 @@ bool
 encodeOutOfCore (const TileSettings& o, pcl_ppss::codec::ContainerIndex& header,
                  std::vector<pcl_ppss::codec::EncodedTile>& tiles)
 {
-  pcl_ppss::tools::FileChunks chunks (o.inputs);
+  pcl_ppss::io::FileChunks chunks (o.inputs);
   std::string directory = o.scratch.empty () ? o.out_path + ".scratch.XXXXXX" : o.scratch;
   if (o.scratch.empty () && !mkdtemp (directory.data ()))
   {
@@ -231,11 +229,10 @@ encodeOutOfCore (const TileSettings& o, pcl_ppss::codec::ContainerIndex& header,
   const bool binned_ok =
     pcl_ppss::codec::binTiles (chunks, o.tiling.tile_size, o.tiling.halo, directory, binned, error);
   if (binned_ok)
-    pcl_ppss::codec::setExtent (header, binned.box_min, binned.box_max, binned.points);
+    header = pcl_ppss::io::containerHeader (binned, o.encoder.error_bound);
   bool ok = binned_ok && hasExtent (header);
   if (ok)
   {
-    header.halo = binned.plan.halo;
     print_info (stderr, "Read %llu points in chunks%s; %zu tiles, halo %g, scratch files in %s.\n",
                 static_cast<unsigned long long> (binned.points), chunks.streamed () ? "" : " (some files whole)",
                 binned.plan.boxes.size (), binned.plan.halo, directory.c_str ());
@@ -275,8 +272,7 @@ main (int argc, char** argv)
       return EXIT_FAILURE;
   TicToc timer;
   timer.tic ();
-  pcl_ppss::codec::ContainerIndex header;
-  header.error_bound = o.encoder.error_bound;
+  pcl_ppss::codec::ContainerIndex header; // io::containerHeader, by either encoder
   std::vector<pcl_ppss::codec::EncodedTile> tiles;
   const bool out_of_core = o.tiling.tile_size > 0.0 && !o.in_memory;
   if (!(out_of_core ? encodeOutOfCore (o, header, tiles) : encodeInMemory (o, header, tiles)))

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * \file tool_common.h
- * \brief What every command-line tool shares: loading, atomic saving, option parsing, progress.
+ * \brief What every command-line tool shares: loading (the io layer's guarded reader, its errors
+ * printed), atomic saving, option parsing, progress.
  * The bodies, one job a file: tool_cloud_io.cpp, tool_files.cpp, tool_streams.cpp, tool_fields.cpp,
  * tool_options.cpp, tool_progress.cpp.
  */
@@ -9,6 +10,8 @@
 
 #include <pcl_ppss/common/limits.h>
 #include <pcl_ppss/common/thread_count.h>
+#include <pcl_ppss/io/cloud_fields.h>
+#include <pcl_ppss/io/cloud_reader.h>
 #include <pcl_ppss/mls_surface.h>
 #include <pcl_ppss/ppss_codec.h>
 #include <pcl_ppss/refine/hierarchy.h>
@@ -27,24 +30,14 @@
 namespace pcl_ppss {
 namespace tools {
 
-/** \brief While alive, silences pcl::console (PCL's readers and writers print several lines of their
- * own on a bad file), so that a tool's failure is one message of its own. Kept at -verbose/debug
- * verbosity, where PCL's details help. */
-class ScopedQuietConsole
-{
-public:
-  ScopedQuietConsole ();
-  ~ScopedQuietConsole ();
-  ScopedQuietConsole (const ScopedQuietConsole&) = delete;
-  ScopedQuietConsole& operator= (const ScopedQuietConsole&) = delete;
-
-private:
-  int saved_level_;
-};
-
-/** \brief The largest |coordinate| the tools accept (loadCloud refuses a cloud beyond it): with gains
- * up to max_gain, displaced points stay within 1e18, whose squares (1e36) fit a float (3.4e38). */
-constexpr double max_coordinate = 1e15;
+/** \brief The reader's (pcl_ppss/io/cloud_reader.h): the console silenced around PCL's readers and
+ * writers, the largest |coordinate| loadCloud accepts, a path's extension and whether it is a cloud's. */
+using io::extensionOf;
+using io::isCloudExtension;
+using io::max_coordinate;
+using io::ScopedQuietConsole;
+/** \brief A field's value as double (pcl_ppss/io/cloud_fields.h). */
+using io::fieldValue;
 
 /** \brief The largest |gain| of -gains: the library's (pcl_ppss/common/limits.h). */
 using pcl_ppss::max_gain;
@@ -52,23 +45,12 @@ using pcl_ppss::max_gain;
 /** \brief The highest level -level and STREAM.ppss@k accept: the stream format's own limit. */
 int maxStreamLevel ();
 
-/** \brief Lower-case extension of \a path including the dot ("" when there is none). */
-std::string extensionOf (const std::string& path);
+/** \brief \a ok; when false, \a error (an io layer's message: "PATH: reason") printed as the tool's one
+ * error line, a period added. */
+bool printedIfFailed (bool ok, const std::string& error);
 
-/** \brief The first element of field \a field of point \a index of \a cloud, converted to double from
- * any PCL type (NaN for an unknown type). */
-double fieldValue (const pcl::PCLPointCloud2& cloud, const pcl::PCLPointField& field, std::size_t index);
-
-/** \brief True for the extensions the tools read and write: .pcd and .ply. */
-bool isCloudExtension (const std::string& path);
-
-/** \brief True when the first lines of \a path form a PCD header that ends in a DATA line of a known
- * kind. PCL 1.13's reader dereferences garbage on a file without one (it crashes on plain text), so
- * every PCD is checked with this before PCL reads it. */
-bool hasPcdDataLine (const std::string& path);
-
-/** \brief Load a PCD or PLY file's xyz into \a cloud and drop non-finite points.
- * Prints one clear error and returns false on a missing, unreadable or empty file.
+/** \brief io::loadCloud (the guarded reader: a PCD or PLY file's xyz into \a cloud, non-finite points
+ * dropped), printing its error as one line: false on a missing, unreadable or empty file.
  * \param[out] non_finite number of NaN/Inf points dropped
  * \param[out] blob_out when given, the file's fields as read (e.g. for its colour, attribute_fields.h)
  * \param[out] pixels_out when given, each kept point's index in the file (its pixel, row-major, in an
@@ -76,14 +58,15 @@ bool hasPcdDataLine (const std::string& path);
 bool loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud, std::size_t& non_finite,
                 pcl::PCLPointCloud2* blob_out = nullptr, std::vector<std::uint32_t>* pixels_out = nullptr);
 
-/** \brief \a path is a regular, readable file (not a directory, device, FIFO or socket, which would
- * make a reader fail, read forever or block); prints one error and returns false otherwise.
+/** \brief io::checkInputFile, printing its error: \a path is a regular, readable file (not a directory,
+ * device, FIFO or socket, which would make a reader fail, read forever or block).
  * \param[out] size the file's size in bytes, when not null */
 bool checkInputFile (const std::string& path, std::size_t* size = nullptr);
 
-/** \brief checkInputFile, then the PCD or PLY header of \a path does not declare more data than the
- * file holds (binary: the records' bytes; ascii: at least 2 bytes per value; binary_compressed: its
- * two sizes), so that PCL never allocates for a count the file cannot back. */
+/** \brief io::checkDeclaredSize, printing its error: checkInputFile, then the PCD or PLY header of
+ * \a path does not declare more data than the file holds (binary: the records' bytes; ascii: at least 2
+ * bytes per value; binary_compressed: its two sizes), so that PCL never allocates for a count the file
+ * cannot back. */
 bool checkDeclaredSize (const std::string& path);
 
 /** \brief Every output can be written before any work starts: its directory exists and is writable,

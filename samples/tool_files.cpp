@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The tools' file handling: inputs checked (a regular, readable file whose header does not promise
-// more than it holds), outputs checked before any work (a writable directory, not an input), and
-// every write through a temporary file beside the output, checked to the last byte and renamed.
-#include "cloud_header.h"
+// The tools' file handling: inputs checked (io::checkInputFile, io::checkDeclaredSize: a regular,
+// readable file whose header does not promise more than it holds), outputs checked before any work (a
+// writable directory, not an input), and every write through a temporary file beside the output,
+// checked to the last byte and renamed.
 #include "tool_common.h"
 
 #include <pcl/common/io.h>
@@ -14,7 +14,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -33,103 +32,20 @@ directoryOf (const std::string& path)
   return slash == 0 ? "/" : path.substr (0, slash);
 }
 
-/** \brief A PCD or PLY header's promise: \a records of at least \a min_bytes (binary) or \a values
- * values (ascii, at least 2 bytes each: a digit and a separator). Long double: a hostile header's
- * products may pass 2^64. */
-struct DeclaredData
-{
-  long double min_bytes = 0; ///< binary: bytes the records need at least
-  long double values = 0;    ///< ascii: values the records hold at least
-  long double records = 0;
-};
-
-DeclaredData
-declaredData (const CloudHeader& header)
-{
-  DeclaredData data;
-  for (const auto& element : header.elements)
-  {
-    const auto records = static_cast<long double> (element.records);
-    long double values = 0;
-    for (const auto& f : element.fields)
-      values += static_cast<long double> (f.count);
-    data.records += records;
-    data.min_bytes += records * static_cast<long double> (element.record_bytes);
-    data.values += records * values;
-  }
-  return data;
-}
-
 } // namespace
 
 bool
 checkInputFile (const std::string& path, std::size_t* size)
 {
-  struct stat st;
-  if (::stat (path.c_str (), &st) != 0)
-  {
-    pcl::console::print_error ("%s: cannot open the file (%s).\n", path.c_str (), std::strerror (errno));
-    return false;
-  }
-  if (S_ISDIR (st.st_mode))
-  {
-    pcl::console::print_error ("%s: is a directory; give the path of a file.\n", path.c_str ());
-    return false;
-  }
-  if (!S_ISREG (st.st_mode))
-  {
-    pcl::console::print_error ("%s: not a regular file (a device, pipe or socket); give the path of a file.\n",
-                               path.c_str ());
-    return false;
-  }
-  if (::access (path.c_str (), R_OK) != 0)
-  {
-    pcl::console::print_error ("%s: cannot read the file (%s).\n", path.c_str (), std::strerror (errno));
-    return false;
-  }
-  if (size)
-    *size = static_cast<std::size_t> (st.st_size);
-  return true;
+  std::string error;
+  return printedIfFailed (io::checkInputFile (path, error, size), error);
 }
 
 bool
 checkDeclaredSize (const std::string& path)
 {
-  std::size_t file_size = 0;
-  if (!checkInputFile (path, &file_size))
-    return false;
-  std::ifstream in (path, std::ios::binary);
-  const bool pcd = extensionOf (path) == ".pcd";
-  CloudHeader header;
   std::string error;
-  if (!readCloudHeader (in, !pcd, header, error))
-  {
-    pcl::console::print_error ("%s: not a readable %s file (%s).\n", path.c_str (), pcd ? "pcd" : "ply",
-                               error.c_str ());
-    return false;
-  }
-  const DeclaredData data = declaredData (header);
-  const std::size_t header_bytes = header.header_bytes;
-  const long double held = file_size > header_bytes ? static_cast<long double> (file_size - header_bytes) : 0;
-  long double needed = header.data == CloudData::ascii ? 2 * data.values - 1 : data.min_bytes;
-  if (header.data == CloudData::binary_compressed)
-  {
-    // binary_compressed: two u32 sizes, then LZF data, which shrinks at most about 90 times.
-    std::uint32_t sizes[2] = {0, 0};
-    in.read (reinterpret_cast<char*> (sizes), sizeof (sizes));
-    if (!in || sizes[1] != data.min_bytes || sizes[0] + 8.0L > held || data.min_bytes > 100.0L * sizes[0] + 1024)
-      needed = held + 1;
-    else
-      needed = 0;
-  }
-  if (needed > held)
-  {
-    pcl::console::print_error ("%s: the header declares %.0Lf points, more than the file's %zu bytes can hold; the "
-                               "file is cut short or its header is wrong.\n",
-                               path.c_str (), data.records, file_size);
-    return false;
-  }
-  return true;
+  return printedIfFailed (io::checkDeclaredSize (path, error), error);
 }
 
 bool

@@ -10,8 +10,6 @@
 #include <pcl/common/io.h>
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
-#include <pcl/io/pcd_io.h>
-#include <pcl/io/ply_io.h>
 
 #include <algorithm>
 #include <cmath>
@@ -28,12 +26,7 @@ namespace tools {
 
 namespace {
 
-const pcl::PCLPointField*
-findField (const pcl::PCLPointCloud2& cloud, const std::string& name)
-{
-  const int index = pcl::getFieldIndex (cloud, name);
-  return index < 0 ? nullptr : &cloud.fields[static_cast<std::size_t> (index)];
-}
+using io::findField;
 
 /** \brief The colour field of \a cloud: rgb, else rgba, else null. */
 const pcl::PCLPointField*
@@ -138,65 +131,16 @@ loadForView (const std::string& path, const ViewLoadOptions& options)
     appendDecodedAttributes (*cloud, codec.getDecodedAttributes ());
     return cloud;
   }
-  if (ext != ".pcd" && ext != ".ply")
-  {
-    pcl::console::print_error ("%s: unsupported file type (expected .pcd or .ply).\n", path.c_str ());
-    return nullptr;
-  }
-  if (!checkDeclaredSize (path))
-    return nullptr;
-  if (ext == ".pcd" && !hasPcdDataLine (path))
-  {
-    pcl::console::print_error ("%s: not a readable pcd file (no PCD header).\n", path.c_str ());
-    return nullptr;
-  }
+  // The guarded reader: a .pcd or .ply whose header holds its promises, with x, y, z, not empty.
   auto cloud = pcl::make_shared<pcl::PCLPointCloud2> ();
-  int status = -1;
-  {
-    const ScopedQuietConsole quiet; // one message of our own instead of PCL's several
-    try
-    {
-      status = ext == ".pcd" ? pcl::io::loadPCDFile (path, *cloud) : pcl::io::loadPLYFile (path, *cloud);
-    }
-    catch (const std::exception&)
-    {
-      status = -1;
-    }
-  }
-  if (status < 0)
-  {
-    pcl::console::print_error ("%s: not a readable %s file.\n", path.c_str (), ext.c_str () + 1);
-    return nullptr;
-  }
-  for (const char* name : {"x", "y", "z"})
-    if (!hasField (*cloud, name))
-    {
-      pcl::console::print_error ("%s: the points have no %s coordinate (fields: %s).\n", path.c_str (), name,
-                                 fieldList (*cloud).c_str ());
-      return nullptr;
-    }
-  if (static_cast<std::size_t> (cloud->width) * cloud->height == 0)
-  {
-    pcl::console::print_error ("%s: the cloud is empty (0 points).\n", path.c_str ());
-    return nullptr;
-  }
-  return cloud;
+  std::string error;
+  return printedIfFailed (io::readCloudFile (path, *cloud, error), error) ? cloud : nullptr;
 }
 
 bool
 hasField (const pcl::PCLPointCloud2& cloud, const std::string& name)
 {
   return findField (cloud, name) != nullptr;
-}
-
-std::string
-fieldList (const pcl::PCLPointCloud2& cloud)
-{
-  std::string list;
-  for (const auto& field : cloud.fields)
-    if (!field.name.empty () && field.name != "_") // "_" is PCL's padding
-      list += (list.empty () ? "" : " ") + field.name;
-  return list.empty () ? "none" : list;
 }
 
 bool

@@ -12,6 +12,8 @@
  */
 #pragma once
 
+#include <pcl_ppss/io/cloud_fields.h>
+
 #include <pcl/PCLPointCloud2.h>
 
 #include <Eigen/Core>
@@ -64,8 +66,8 @@ pcl::PCLPointCloud2::Ptr loadForView (const std::string& path, const ViewLoadOpt
 /** \brief True when \a cloud has a field called \a name. */
 bool hasField (const pcl::PCLPointCloud2& cloud, const std::string& name);
 
-/** \brief The field names of \a cloud separated by spaces (e.g. "x y z level"). */
-std::string fieldList (const pcl::PCLPointCloud2& cloud);
+/** \brief The field names of \a cloud separated by spaces (e.g. "x y z level"; pcl_ppss/io/cloud_fields.h). */
+using io::fieldList;
 
 /** \brief True when \a cloud has the field(s) that \a mode colours by (Automatic and Height: always). */
 bool supportsMode (const pcl::PCLPointCloud2& cloud, ColorMode mode);

@@ -2,7 +2,7 @@
 #include "arrays.h"
 #include "checks.h"
 
-#include <pcl_ppss/impl/point_fields.hpp>
+#include <pcl_ppss/io/point_attributes.h>
 
 #include <algorithm>
 #include <string>
@@ -118,7 +118,7 @@ addAttributeArrays (const codec::DecodedAttributes& attributes, py::dict& out)
     auto view = colors.mutable_unchecked<2> ();
     for (py::ssize_t k = 0; k < rows; ++k)
       for (int a = 0; a < 3; ++a)
-        view (k, a) = detail::colorChannel (attributes.values.row (static_cast<std::size_t> (k))[a]);
+        view (k, a) = io::colorChannel (attributes.values.row (static_cast<std::size_t> (k))[a]);
     out["colors"] = colors;
   }
   else if (attributes.kind == codec::AttributeKind::Intensity)

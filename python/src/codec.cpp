@@ -5,7 +5,7 @@
 #include "stages.h"
 
 #include <pcl_ppss/common/limits.h>
-#include <pcl_ppss/impl/point_fields.hpp>
+#include <pcl_ppss/io/point_attributes.h>
 #include <pcl_ppss/ppss_codec.h>
 
 #include <cmath>
@@ -17,23 +17,6 @@ namespace pcl_ppss {
 namespace python {
 
 namespace {
-
-/** \a xyz with the rows of \a table (r, g, b or an intensity) in PointT's fields (alpha: PCL's default, 255). */
-template <typename PointT>
-pcl::PointCloud<PointT>
-attributedCloud (const pcl::PointCloud<pcl::PointXYZ>& xyz, const refine::AttributeTable& table)
-{
-  pcl::PointCloud<PointT> out;
-  out.resize (xyz.size ());
-  for (std::size_t i = 0; i < xyz.size (); ++i)
-  {
-    out[i].getVector3fMap () = xyz[i].getVector3fMap ();
-    detail::writeAttributes (table.row (i), out[i]);
-  }
-  out.width = xyz.width; // an organized frame stays organized
-  out.height = xyz.height;
-  return out;
-}
 
 template <typename PointT>
 py::bytes
@@ -123,12 +106,12 @@ encode (const PointArray& points, const std::optional<py::array>& colors, const 
   };
   if (colors)
     return encodeCloud (
-      attributedCloud<pcl::PointXYZRGBA> (*cloud, colorRows (rowsOf (*colors, 3, {-1, 3}), cloud->size ())), options,
+      io::withAttributes<pcl::PointXYZRGBA> (*cloud, colorRows (rowsOf (*colors, 3, {-1, 3}), cloud->size ())), options,
       std::move (progress));
   if (intensity)
     return encodeCloud (
-      attributedCloud<pcl::PointXYZI> (*cloud, intensityRows (rowsOf (*intensity, 2, {-1}), cloud->size ())), options,
-      std::move (progress));
+      io::withAttributes<pcl::PointXYZI> (*cloud, intensityRows (rowsOf (*intensity, 2, {-1}), cloud->size ())),
+      options, std::move (progress));
   return encodeCloud (*cloud, options, std::move (progress));
 }
 

@@ -7,12 +7,9 @@
 #include <pcl_ppss/codec/tile_binning.h>
 #include <pcl_ppss/codec/tile_container.h>
 #include <pcl_ppss/common/limits.h>
-
-#include "cloud_chunks.h"
-
-#include <pcl/common/point_tests.h>
-#include <pcl/io/pcd_io.h>
-#include <pcl/io/ply_io.h>
+#include <pcl_ppss/io/cloud_chunks.h>
+#include <pcl_ppss/io/cloud_reader.h>
+#include <pcl_ppss/io/container_header.h>
 
 #include <pybind11/stl.h>
 
@@ -130,32 +127,27 @@ tileOf (const py::handle& item)
   return tile;
 }
 
+/** Adds the box and diagonal of a container header (io::containerHeader) to \a d: box_min, box_max,
+ * diagonal. */
+void
+addExtent (const codec::ContainerIndex& header, py::dict& d)
+{
+  d["box_min"] = py::make_tuple (header.box_min.x (), header.box_min.y (), header.box_min.z ());
+  d["box_max"] = py::make_tuple (header.box_max.x (), header.box_max.y (), header.box_max.z ());
+  d["diagonal"] = header.diagonal;
+}
+
 } // namespace
 
 py::array_t<float>
 readCloud (const std::string& path)
 {
-  pcl::PCLPointCloud2 blob;
-  int status = -1;
-  {
-    const QuietConsole quiet;
-    const bool ply = path.size () >= 4 && path.compare (path.size () - 4, 4, ".ply") == 0;
-    status = ply ? pcl::io::loadPLYFile (path, blob) : pcl::io::loadPCDFile (path, blob);
-  }
-  if (status < 0)
-    throw std::runtime_error (path + ": not a readable pcd or ply file");
   pcl::PointCloud<pcl::PointXYZ> cloud;
-  pcl::fromPCLPointCloud2 (blob, cloud);
-  std::vector<std::size_t> finite;
-  for (std::size_t i = 0; i < cloud.size (); ++i)
-    if (pcl::isFinite (cloud[i]))
-      finite.push_back (i);
-  py::array_t<float> out ({static_cast<py::ssize_t> (finite.size ()), py::ssize_t{3}});
-  auto view = out.mutable_unchecked<2> ();
-  for (std::size_t k = 0; k < finite.size (); ++k)
-    for (int a = 0; a < 3; ++a)
-      view (static_cast<py::ssize_t> (k), a) = cloud[finite[k]].data[a];
-  return out;
+  std::size_t non_finite = 0;
+  std::string error;
+  if (!io::loadCloud (path, cloud, non_finite, error))
+    throw std::runtime_error (error);
+  return pointsArray (cloud);
 }
 
 py::dict
@@ -181,7 +173,7 @@ binTiles (const std::vector<std::string>& paths, double tile_size, double halo, 
 {
   if (paths.empty () || !(tile_size > 0.0))
     throw py::value_error ("bin_tiles: needs input paths and a tile size > 0");
-  tools::FileChunks chunks (paths);
+  io::FileChunks chunks (paths);
   codec::BinnedTiles binned;
   std::string error;
   bool ok;
@@ -192,17 +184,14 @@ binTiles (const std::vector<std::string>& paths, double tile_size, double halo, 
   }
   if (!ok)
     throw std::runtime_error (error);
-  codec::ContainerIndex index;
-  codec::setExtent (index, binned.box_min, binned.box_max, binned.points);
+  const codec::ContainerIndex header = io::containerHeader (binned, 0.0); // the error bound is encode's
   py::dict out;
   out["boxes"] = boxesArray (binned.plan);
-  out["halo"] = binned.plan.halo;
+  out["halo"] = header.halo;
   out["own_count"] = binned.own_count;
   out["directory"] = binned.directory;
-  out["box_min"] = py::make_tuple (index.box_min.x (), index.box_min.y (), index.box_min.z ());
-  out["box_max"] = py::make_tuple (index.box_max.x (), index.box_max.y (), index.box_max.z ());
-  out["diagonal"] = index.diagonal;
-  out["input_points"] = binned.points;
+  addExtent (header, out);
+  out["input_points"] = header.input_points;
   out["streamed"] = chunks.streamed ();
   return out;
 }
@@ -278,17 +267,12 @@ containerHeader (const PointArray& points, double error, double halo)
   const auto cloud = toCloud (points, "points");
   if (cloud->empty ())
     throw py::value_error ("points: the cloud is empty");
-  codec::CloudExtent extent;
-  extent.add (*cloud);
-  codec::ContainerIndex index;
-  codec::setExtent (index, extent);
+  const codec::ContainerIndex index = io::containerHeader (*cloud, error, halo);
   py::dict header;
-  header["box_min"] = py::make_tuple (index.box_min.x (), index.box_min.y (), index.box_min.z ());
-  header["box_max"] = py::make_tuple (index.box_max.x (), index.box_max.y (), index.box_max.z ());
-  header["diagonal"] = index.diagonal;
-  header["error_bound"] = error;
-  header["halo"] = halo;
-  header["input_points"] = cloud->size ();
+  addExtent (index, header);
+  header["error_bound"] = index.error_bound;
+  header["halo"] = index.halo;
+  header["input_points"] = index.input_points;
   return header;
 }
 
@@ -312,7 +296,9 @@ writeContainer (const py::dict& header, const py::list& tiles)
 void
 defineTiles (py::module_& m)
 {
-  m.def ("read_cloud", &readCloud, py::arg ("path"), "The finite x, y, z of a .pcd or .ply file: (N, 3) float32.");
+  m.def ("read_cloud", &readCloud, py::arg ("path"),
+         "The finite x, y, z of a .pcd or .ply file: (N, 3) float32, read as the tools read it (RuntimeError "
+         "on a file they refuse).");
   m.def ("tile_plan", &tilePlan, py::arg ("points"), py::kw_only (), py::arg ("tile_size") = 0.0,
          py::arg ("tile_points") = std::size_t{0}, py::arg ("halo") = 0.0,
          "Tiles in x and y (one of tile_size and tile_points): a dict of boxes (T, 4) and halo.");

@@ -18,7 +18,9 @@
 namespace pcl_ppss {
 namespace python {
 
-/** \brief The finite x, y, z of a PCD or PLY file (PCL's readers), as an (N, 3) float32 array. */
+/** \brief The finite x, y, z of a PCD or PLY file, as an (N, 3) float32 array: io::loadCloud, the
+ * tools' guarded reader (its refusals raise RuntimeError: a header that promises more than the file
+ * holds, no x, y or z, no finite point, a coordinate beyond 1e15, ...). */
 py::array_t<float> readCloud (const std::string& path);
 
 /** \brief codec::planTiles: a dict of boxes ((T, 4) float64: min x, min y, max x, max y) and halo. */
@@ -32,7 +34,7 @@ py::list tileMembers (const PointArray& points, const py::array_t<double>& boxes
 py::tuple encodeTile (const PointArray& points, std::size_t own_count, const py::array_t<double>& boxes, double halo,
                       std::uint32_t tile, double diagonal, double error, int levels, long long threads);
 
-/** \brief codec::binTiles of the files at \a paths (tools::FileChunks) into \a directory: a dict of the
+/** \brief codec::binTiles of the files at \a paths (io::FileChunks) into \a directory: a dict of the
  * plan (boxes, halo), own_count, directory, the container's box_min, box_max, diagonal, input_points, and
  * whether every file was read in chunks (streamed). */
 py::dict binTiles (const std::vector<std::string>& paths, double tile_size, double halo, const std::string& directory);
@@ -43,8 +45,8 @@ py::tuple loadTile (const py::dict& binned, std::uint32_t tile);
 /** \brief codec::removeTileFiles of a binTiles dict. */
 void removeTileFiles (const py::dict& binned);
 
-/** \brief The container header of \a points: box_min, box_max, diagonal (as ppss_tile_encode computes
- * them), error_bound, halo, input_points. */
+/** \brief The container header of \a points (io::containerHeader, as ppss_tile_encode's): box_min,
+ * box_max, diagonal, error_bound, halo, input_points. */
 py::dict containerHeader (const PointArray& points, double error, double halo);
 
 /** \brief codec::writeContainer of encoded tiles (encodeTile's tuples, in plan order). */

@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * \file cloud_header.h
- * \brief The header of a PCD or PLY file, read once for every use: the tools' check that a file holds
- * what its header declares (tools::checkDeclaredSize) and the chunked reader's record layout
- * (cloud_chunks.h).
+ * \brief The header of a PCD or PLY file, read once for every use: the guarded reader's checks that a
+ * file holds what its header declares and is of a kind PCL reads (io::checkDeclaredSize,
+ * io::readCloudFile: cloud_reader.h), and the chunked reader's record layout (cloud_chunks.h).
  */
 #pragma once
+
+#include <pcl_ppss/io/pcl_ppss_io_export.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -14,7 +16,7 @@
 #include <vector>
 
 namespace pcl_ppss {
-namespace tools {
+namespace io {
 
 /** \brief One field of a PCD record, or one property of a PLY element, as the header declares it. */
 struct CloudField
@@ -28,7 +30,7 @@ struct CloudField
 };
 
 /** \brief Records of one layout: the points of a PCD file, or one element of a PLY file. */
-struct CloudElement
+struct PCL_PPSS_IO_EXPORT CloudElement
 {
   std::string name;               ///< PLY's element name ("vertex", "face", ...); "points" in PCD
   std::uint64_t records = 0;      ///< PCD: the larger of POINTS and WIDTH x HEIGHT
@@ -63,8 +65,17 @@ struct CloudHeader
 
 /** \brief Reads the header of a PCD (\a ply false) or PLY file from the start of \a in, leaving \a in
  * at the first byte after it. False with \a error (a phrase, e.g. "no PCD header (no DATA line)") on
- * a header that is missing, or whose counts, sizes or types are not readable. */
-bool readCloudHeader (std::istream& in, bool ply, CloudHeader& header, std::string& error);
+ * a header that is missing, or whose counts, sizes or types are not readable (a PLY property of a
+ * type PLY does not define is one: "the header has a property of unknown type 'T'"). */
+PCL_PPSS_IO_EXPORT bool readCloudHeader (std::istream& in, bool ply, CloudHeader& header, std::string& error);
 
-} // namespace tools
+/** \brief Whether a file of \a file_bytes holds the data its \a header (as readCloudHeader read it
+ * from \a in, which is left after the header) declares: binary, the records' bytes; ascii, at least
+ * 2 bytes per value; binary_compressed, its two sizes (read from \a in), consistent with the records
+ * and the file. False with \a error (a phrase) otherwise, so that PCL never allocates for a count
+ * the file cannot back. */
+PCL_PPSS_IO_EXPORT bool holdsDeclaredData (const CloudHeader& header, std::istream& in, std::uint64_t file_bytes,
+                                           std::string& error);
+
+} // namespace io
 } // namespace pcl_ppss

@@ -1,15 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * \file cloud_chunks.h
- * \brief Clouds read in chunks, for ppss_tile_encode's out-of-core binning (codec/tile_binning.h):
- * binary PCD files and binary little-endian PLY files (x, y, z of float or double, the vertex element
- * first) that hold the records their header (cloud_header.h) declares are read a chunk at a time; any
- * other file is loaded whole (tools::loadCloud, which refuses a file it cannot read) and served in
- * chunks from memory. The points are those loadCloud keeps (finite), in the same order.
+ * \brief Clouds read in chunks, for out-of-core binning (codec/tile_binning.h: ppss_tile_encode
+ * -tile_size, the Python module's bin_tiles): binary PCD files and binary little-endian PLY files (x,
+ * y, z of float or double, the vertex element first) that hold the records their header
+ * (cloud_header.h) declares are read a chunk at a time; any other file is loaded whole (io::loadCloud,
+ * which refuses a file it cannot read) and served in chunks from memory. The points are those
+ * loadCloud keeps (finite), in the same order.
  */
 #pragma once
 
 #include <pcl_ppss/codec/tile_binning.h>
+#include <pcl_ppss/io/pcl_ppss_io_export.h>
 
 #include <cstdio>
 #include <memory>
@@ -17,10 +19,10 @@
 #include <vector>
 
 namespace pcl_ppss {
-namespace tools {
+namespace io {
 
 /** \brief The finite points of several files, one after the other, a chunk at a time. */
-class FileChunks : public codec::PointChunks
+class PCL_PPSS_IO_EXPORT FileChunks : public codec::PointChunks
 {
 public:
   explicit FileChunks (std::vector<std::string> paths, std::size_t chunk_points = std::size_t{1} << 20);
@@ -51,5 +53,5 @@ private:
   std::size_t loaded_next_ = 0;
 };
 
-} // namespace tools
+} // namespace io
 } // namespace pcl_ppss

@@ -1,17 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "cloud_chunks.h"
-
-#include "cloud_header.h"
-#include "tool_common.h"
+#include <pcl_ppss/io/cloud_chunks.h>
+#include <pcl_ppss/io/cloud_header.h>
+#include <pcl_ppss/io/cloud_reader.h>
 
 #include <pcl/common/point_tests.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 
 namespace pcl_ppss {
-namespace tools {
+namespace io {
 
 namespace {
 
@@ -120,7 +120,7 @@ FileChunks::open (std::size_t file, std::string& error)
   if (!layout.binary)
   {
     std::size_t non_finite = 0;
-    return loadCloud (paths_[file], loaded_, non_finite) || (error = paths_[file] + ": not readable", false);
+    return loadCloud (paths_[file], loaded_, non_finite, error);
   }
   stream_ = std::fopen (paths_[file].c_str (), "rb");
   if (!stream_ || std::fseek (stream_, static_cast<long> (layout.header_bytes), SEEK_SET) != 0)
@@ -179,5 +179,5 @@ FileChunks::next (pcl::PointCloud<pcl::PointXYZ>& chunk, std::string& error)
   return !chunk.empty ();
 }
 
-} // namespace tools
+} // namespace io
 } // namespace pcl_ppss

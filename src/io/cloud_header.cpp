@@ -1,13 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "cloud_header.h"
+#include <pcl_ppss/io/cloud_header.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <sstream>
 
 namespace pcl_ppss {
-namespace tools {
+namespace io {
 
 namespace {
 
@@ -225,6 +226,35 @@ readPly (std::istream& in, CloudHeader& header, std::string& error)
   return false;
 }
 
+// ---- What the header declares ------------------------------------------------------------------
+
+/** \brief A PCD or PLY header's promise: \a records of at least \a min_bytes (binary) or \a values
+ * values (ascii, at least 2 bytes each: a digit and a separator). Long double: a hostile header's
+ * products may pass 2^64. */
+struct DeclaredData
+{
+  long double min_bytes = 0; ///< binary: bytes the records need at least
+  long double values = 0;    ///< ascii: values the records hold at least
+  long double records = 0;
+};
+
+DeclaredData
+declaredData (const CloudHeader& header)
+{
+  DeclaredData data;
+  for (const auto& element : header.elements)
+  {
+    const auto records = static_cast<long double> (element.records);
+    long double values = 0;
+    for (const auto& f : element.fields)
+      values += static_cast<long double> (f.count);
+    data.records += records;
+    data.min_bytes += records * static_cast<long double> (element.record_bytes);
+    data.values += records * values;
+  }
+  return data;
+}
+
 } // namespace
 
 bool
@@ -241,5 +271,31 @@ readCloudHeader (std::istream& in, bool ply, CloudHeader& header, std::string& e
   return ply ? readPly (in, header, error) : readPcd (in, header, error);
 }
 
-} // namespace tools
+bool
+holdsDeclaredData (const CloudHeader& header, std::istream& in, std::uint64_t file_bytes, std::string& error)
+{
+  const DeclaredData data = declaredData (header);
+  const std::uint64_t header_bytes = header.header_bytes;
+  const long double held = file_bytes > header_bytes ? static_cast<long double> (file_bytes - header_bytes) : 0;
+  long double needed = header.data == CloudData::ascii ? 2 * data.values - 1 : data.min_bytes;
+  if (header.data == CloudData::binary_compressed)
+  {
+    // binary_compressed: two u32 sizes, then LZF data, which shrinks at most about 90 times.
+    std::uint32_t sizes[2] = {0, 0};
+    in.read (reinterpret_cast<char*> (sizes), sizeof (sizes));
+    if (!in || sizes[1] != data.min_bytes || sizes[0] + 8.0L > held || data.min_bytes > 100.0L * sizes[0] + 1024)
+      needed = held + 1;
+    else
+      needed = 0;
+  }
+  if (needed <= held)
+    return true;
+  char text[160];
+  std::snprintf (text, sizeof (text), "the header declares %.0Lf points, more than the file's %llu bytes can hold",
+                 data.records, static_cast<unsigned long long> (file_bytes));
+  error = std::string (text) + "; the file is cut short or its header is wrong";
+  return false;
+}
+
+} // namespace io
 } // namespace pcl_ppss
