@@ -15,14 +15,19 @@ The library's layers, bottom to top (a file may include headers of its own layer
   5 eval/     include/pcl_ppss/eval, src/eval: error measures. eval sits above the shells: its
               metroError takes an MLSSurface (mls_surface.h), so it may include shell headers; no
               core (layers 0-3) and no shell may include eval/.
+  5 io/       include/pcl_ppss/io, src/io: the library pcl_ppss_io (PCL's io) of the tools, the Python
+              module and the benches: the guarded PCD/PLY reader, the chunked reader, the attribute
+              writer, the container header. io sits above the shells, beside eval: it may include
+              the cores' and the shells' headers (impl/ among them), not eval's; no other layer of
+              the library (eval included) may include io/.
 
 Above the library, its users:
 
   samples/     the tools and their common library (pcl_ppss_tool_common): may include any pcl_ppss/
-               header, nothing of python/ or bench/
-  python/src/  the bindings, and bench/ the benchmarks: may include pcl_ppss/ headers and their own
-               directory's, never a header of samples/ (nothing outside samples/ includes samples/),
-               nor each other's
+               header (io/ among them), nothing of python/ or bench/
+  python/src/  the bindings, and bench/ the benchmarks: may include pcl_ppss/ headers (io/ among
+               them) and their own directory's, never a header of samples/ (nothing outside samples/
+               includes samples/), nor each other's
   None of them may include the library's internals: include/pcl_ppss/impl/ and any */detail/ header.
   (tests/ and fuzz/, which exercise the internals, are not checked.)
 
@@ -32,8 +37,8 @@ the export macro) belongs to every layer.
 
 An include is resolved as the compiler would: a pcl_ppss/ header under include/; any other quoted
 name next to its includer first (so "../samples/x.h" counts), then, as any other bracketed name,
-under include/ and samples/ (pcl_ppss_tool_common's include directory, which python/ and bench/
-targets get by linking it). A name found nowhere (the standard library, PCL, a generated header) is
+under include/ and samples/ (pcl_ppss_tool_common's include directory: a target that linked it
+would reach samples/ by a bracketed name). A name found nowhere (the standard library, PCL, a generated header) is
 not checked.
 
 Usage: check_layers.py [ROOT] [--allowlist FILE]   (ROOT: the repository, default this script's parent)
@@ -48,9 +53,16 @@ import os
 import re
 import sys
 
-RANK = {"common": 0, "mls": 1, "refine": 2, "codec": 3, "shell": 4, "eval": 5}
-NAMES = {v: k for k, v in RANK.items()}
-CORES = ("common", "mls", "refine", "codec", "eval")
+# Every layer of the library and the layers below it that it may include (besides its own), bottom to top.
+BELOW = {
+    "common": (),
+    "mls": ("common",),
+    "refine": ("common", "mls"),
+    "codec": ("common", "mls", "refine"),
+    "shell": ("common", "mls", "refine", "codec"),
+    "eval": ("common", "mls", "refine", "codec", "shell"),
+    "io": ("common", "mls", "refine", "codec", "shell"),
+}
 USERS = ("samples", "python", "bench")  # above the library, in no order among themselves
 SEARCH_ROOTS = ("include", "samples")
 EXTENSIONS = (".h", ".hpp", ".cpp", ".cc", ".hh", ".cxx", ".hxx")
@@ -58,15 +70,15 @@ INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
 
 
 def zone_of(relative):
-    """The layer of a file of the tree (a RANK value, one of USERS), None when none checks it."""
+    """The layer of a file of the tree (a key of BELOW, one of USERS), None when none checks it."""
     parts = relative.split("/")
     if parts[0] == "include" and len(parts) > 2 and parts[1] == "pcl_ppss":
         if parts[2:] == ["pcl_ppss_export.h"]:
             return None
         # <layer>/detail/x.h (any depth below <layer>/) is the layer's own; impl/ is the shells'.
-        return RANK.get(parts[2], RANK["shell"]) if len(parts) > 3 else RANK["shell"]
+        return parts[2] if len(parts) > 3 and parts[2] in BELOW else "shell"
     if parts[0] == "src" and len(parts) > 1:
-        return RANK.get(parts[1], RANK["shell"]) if len(parts) > 2 else RANK["shell"]
+        return parts[1] if len(parts) > 2 and parts[1] in BELOW else "shell"
     if parts[0] == "samples":
         return "samples"
     if parts[0] == "python" and len(parts) > 1 and parts[1] == "src":
@@ -95,27 +107,23 @@ def resolve(root, includer, bracket, name):
     return None
 
 
-def zone_name(zone):
-    return NAMES[zone] if isinstance(zone, int) else zone
-
-
 def offence(layer, target, internal, header, included):
     """Why an include of `included` (relative to the root, in layer target) from a file of `layer`
     is against the order, None when it is not."""
-    if target is None:
+    if target is None or target == layer:
         return None
-    if isinstance(layer, int):
-        if isinstance(target, int) and target <= layer:
+    if layer in BELOW:
+        if target in BELOW[layer]:
             return None
-        where = f"{NAMES[target]} layer" if isinstance(target, int) else f"{included}: the {target} layer"
-        return f"the {NAMES[layer]} layer includes {header} ({where}, above it)"
-    if isinstance(target, int):
+        if target not in BELOW:
+            return f"the {layer} layer includes {header} ({included}: the {target} layer, above it)"
+        where = "above" if layer in BELOW[target] else "beside"
+        return f"the {layer} layer includes {header} ({target} layer, {where} it)"
+    if target in BELOW:
         if not internal:
             return None
         return (f"the {layer} layer includes {header} (a library internal: impl/ and detail/ headers are the "
                 "library's own)")
-    if target == layer:
-        return None
     if target == "samples":
         return f"the {layer} layer includes {header} ({included}: nothing outside samples/ includes samples/)"
     return f"the {layer} layer includes {header} ({included}: the {target} layer, beside it)"

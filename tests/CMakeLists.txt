@@ -102,10 +102,11 @@ pcl_ppss_add_test(test_ppss_codec
   test_data.cpp)
 target_link_libraries(test_ppss_codec PRIVATE pcl_io)
 
-# One-way layers (common -> mls -> refine -> codec -> PCL shells -> eval, then samples/ and, beside
-# each other, python/src/ and bench/): no include runs upwards, nothing outside samples/ includes
-# samples/, no user of the library includes its impl/ or detail/ headers, but the includes
-# scripts/layers_allowlist.txt still holds (an entry that no longer occurs fails: the list only shrinks).
+# One-way layers (common -> mls -> refine -> codec -> PCL shells -> eval and, beside it, io; then
+# samples/ and, beside each other, python/src/ and bench/): no include runs upwards or between eval and
+# io, nothing outside samples/ includes samples/, no user of the library includes its impl/ or detail/
+# headers, but the includes scripts/layers_allowlist.txt still holds (an entry that no longer occurs
+# fails: the list only shrinks).
 find_program(PCL_PPSS_PYTHON3 NAMES python3 PATHS /usr/bin)
 if(PCL_PPSS_PYTHON3)
   set(PCL_PPSS_CHECK_LAYERS ${PCL_PPSS_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py)
@@ -113,8 +114,10 @@ if(PCL_PPSS_PYTHON3)
     COMMAND ${PCL_PPSS_CHECK_LAYERS} ${PROJECT_SOURCE_DIR} --allowlist ${PROJECT_SOURCE_DIR}/scripts/layers_allowlist.txt)
   # ... and the check refuses a tree where one does (tests/layers_fixture): a core including a shell,
   # refine/detail/ including codec/detail/ (a layer's detail/ headers are the layer's), a top-level
-  # source (a shell) including eval/, python/ and bench/ reaching samples/ through the tools' include
-  # directory or a relative path, samples/ including impl/, and an allowlist entry that no longer occurs.
+  # source (a shell) including eval/, a core including io/, eval/ and io/ including each other, python/
+  # and bench/ reaching samples/ through the tools' include directory or a relative path, samples/
+  # including impl/, and an allowlist entry that no longer occurs; it lets io/ include impl/ and
+  # python/ include io/ (check_layers_io_allowed).
   set(PCL_PPSS_LAYERS_FIXTURE ${CMAKE_CURRENT_SOURCE_DIR}/layers_fixture)
   set(PCL_PPSS_LAYERS_REFUSALS
     refuses "refine/includes_a_shell.h:6: the refine layer includes pcl_ppss/ppss_refiner.h"
@@ -126,6 +129,9 @@ if(PCL_PPSS_PYTHON3)
     refuses_relative_samples_header
     "bench/includes_a_tool_header.cpp:4: the bench layer includes ../samples/tool_common.h \\(samples/tool_common.h"
     refuses_internal "samples/tool_common.h:5: the samples layer includes pcl_ppss/impl/point_fields.hpp \\(a library internal"
+    refuses_core_io "src/codec/includes_io.cpp:4: the codec layer includes pcl_ppss/io/cloud_chunks.h \\(io layer, above"
+    refuses_eval_io "src/eval/includes_io.cpp:4: the eval layer includes pcl_ppss/io/cloud_reader.h \\(io layer, beside"
+    refuses_io_eval "src/io/includes_eval.cpp:5: the io layer includes pcl_ppss/eval/error_measures.h \\(eval layer, beside"
     refuses_stale_allowlist "stale_allowlist.txt:2: bench/gone.cpp no longer includes tool_common.h")
   set(PCL_PPSS_LAYERS_TESTS check_layers)
   while(PCL_PPSS_LAYERS_REFUSALS)
@@ -135,6 +141,10 @@ if(PCL_PPSS_PYTHON3)
     set_tests_properties(check_layers_${name} PROPERTIES PASS_REGULAR_EXPRESSION "${expected}")
     list(APPEND PCL_PPSS_LAYERS_TESTS check_layers_${name})
   endwhile()
+  add_test(NAME check_layers_io_allowed COMMAND ${PCL_PPSS_CHECK_LAYERS} ${PCL_PPSS_LAYERS_FIXTURE})
+  set_tests_properties(check_layers_io_allowed PROPERTIES PASS_REGULAR_EXPRESSION "src/io/includes_eval.cpp:5:"
+    FAIL_REGULAR_EXPRESSION "reads_with_io.cpp|src/io/includes_eval.cpp:4:")
+  list(APPEND PCL_PPSS_LAYERS_TESTS check_layers_io_allowed)
   set_tests_properties(${PCL_PPSS_LAYERS_TESTS} PROPERTIES TIMEOUT 60 LABELS style)
 endif()
 
