@@ -44,6 +44,13 @@ pcl_ppss_add_test(test_hierarchy_sampler
   test_data.cpp)
 target_link_libraries(test_hierarchy_sampler PRIVATE pcl_io)
 
+# The io layer (pcl_ppss_io): the guarded reader, the chunked reader, the attribute writer, the container header.
+pcl_ppss_add_test(test_io
+  io/test_cloud_reader.cpp
+  io/test_io_chunks_and_writers.cpp
+  test_main.cpp)
+target_link_libraries(test_io PRIVATE pcl_ppss_io pcl_io)
+
 pcl_ppss_add_test(test_shell_conventions
   test_shell_conventions.cpp
   test_main.cpp)
