@@ -6,7 +6,8 @@
 #  2. check the installed files (config, targets, headers without the internal detail/ ones,
 #     package.xml) and that the exported targets name no path of the source or build tree;
 #  3. configure tests/downstream with CMAKE_PREFIX_PATH=<prefix> (no package registry), build it,
-#     check it found pcl_ppss in the prefix, and run it.
+#     check it found pcl_ppss in the prefix, and run it;
+#  4. the same for tests/downstream/io, which asks for the component io (pcl_ppss::pcl_ppss_io).
 # Everything happens under one temporary directory, removed on exit. No network.
 set -euo pipefail
 
@@ -54,8 +55,10 @@ cmake_dir="$(dirname "$(find "$PREFIX" -name pcl_ppssConfig.cmake -print -quit)"
 for f in pcl_ppssConfigVersion.cmake pcl_ppssTargets.cmake; do
   [[ -f "$cmake_dir/$f" ]] || fail "$f not installed beside pcl_ppssConfig.cmake"
 done
+[[ -f "$cmake_dir/pcl_ppss_ioTargets.cmake" ]] || fail "pcl_ppss_ioTargets.cmake (the component io) not installed"
 for f in include/pcl_ppss/pcl_ppss_export.h include/pcl_ppss/mls_smoothing.h \
          include/pcl_ppss/mls/mls_projection.h include/pcl_ppss/impl/mls_smoothing.hpp \
+         include/pcl_ppss/io/cloud_reader.h include/pcl_ppss/io/pcl_ppss_io_export.h \
          share/pcl_ppss/package.xml; do
   [[ -f "$PREFIX/$f" ]] || fail "$f not installed"
 done
@@ -101,4 +104,26 @@ if command -v ldd >/dev/null 2>&1; then
 fi
 echo "[packaging] run $exe"
 "$exe" || fail "ppss_downstream returned non-zero"
+
+# The component io: pcl_ppss::pcl_ppss_io, found, built against and run (in the build directory: the
+# program writes its files into the current directory).
+IO_BUILD="$WORK/downstream-io-build"
+echo "[packaging] configure $DOWNSTREAM_DIR/io (COMPONENTS io) against $PREFIX"
+"$CMAKE" -S "$DOWNSTREAM_DIR/io" -B "$IO_BUILD" \
+  -DCMAKE_BUILD_TYPE="$CONFIG" \
+  -DCMAKE_PREFIX_PATH="$PREFIX" \
+  -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF \
+  -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON \
+  "${compilers[@]}" >"$WORK/configure-io.log" 2>&1 \
+  || { cat "$WORK/configure-io.log"; fail "configure of the downstream io project"; }
+"$CMAKE" --build "$IO_BUILD" --config "$CONFIG" --parallel 2 >"$WORK/build-io.log" 2>&1 \
+  || { cat "$WORK/build-io.log"; fail "build of the downstream io project"; }
+io_exe="$(find "$IO_BUILD" -type f -name ppss_downstream_io -perm -u+x -print -quit)"
+[[ -n "$io_exe" ]] || fail "no ppss_downstream_io executable built"
+if command -v ldd >/dev/null 2>&1; then
+  lib="$(ldd "$io_exe" | sed -n 's/.*libpcl_ppss_io\.so[^ ]* => \([^ ]*\).*/\1/p' | head -n 1)"
+  [[ "$lib" == "$PREFIX/"* ]] || fail "ppss_downstream_io loads libpcl_ppss_io from '$lib', not from the prefix"
+fi
+echo "[packaging] run $io_exe"
+(cd "$IO_BUILD" && "$io_exe") || fail "ppss_downstream_io returned non-zero"
 echo "[packaging] passed"
