@@ -247,3 +247,30 @@ def test_data_the_library_refuses_is_a_value_error_naming_the_argument(p):
             call()
         assert isinstance(raised.value, ValueError) and isinstance(raised.value, RuntimeError)
         assert str(raised.value).startswith(name + ": "), str(raised.value)
+
+
+def test_read_cloud_reads_and_refuses_as_the_tools_do(sandbox):
+    """read_cloud is the tools' guarded reader (pcl_ppss_io): a file PCL would crash on, a header that
+    promises more than the file holds, points without z are refused with the tools' words; double
+    coordinates read as their values (PCL's conversion gave zeros)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        def path(name, content):
+            with open(os.path.join(tmp, name), "wb") as f:
+                f.write(content)
+            return os.path.join(tmp, name)
+
+        header = ("VERSION 0.7\nFIELDS %s\nSIZE %s\nTYPE %s\nCOUNT %s\nWIDTH %d\nHEIGHT 1\n"
+                  "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS %d\nDATA binary\n")
+        xyz = np.arange(30, dtype=np.float64).reshape(10, 3) / 7.0
+        cases = {
+            path("text.pcd", b"0 0 0\n1 1 1\n"): r"text.pcd: not a readable pcd file \(no PCD header",
+            path("cut.pcd", (header % ("x y z", "4 4 4", "F F F", "1 1 1", 1000, 1000)).encode()
+                 + xyz.astype(np.float32).tobytes()): r"cut.pcd: the header declares 1000 points, more than",
+            path("xy.pcd", (header % ("x y", "4 4", "F F", "1 1", 10, 10)).encode()
+                 + xyz[:, :2].astype(np.float32).tobytes()): r"xy.pcd: the points have no z coordinate \(fields: x y\)",
+            path("cloud.xyz", b"0 0 0\n"): r"cloud.xyz: unsupported file type",
+        }
+        for file, words in cases.items():
+            refused_quickly(sandbox, "read_cloud", file, names=words, kind="RuntimeError")
+        doubles = path("double.pcd", (header % ("x y z", "8 8 8", "F F F", "1 1 1", 10, 10)).encode() + xyz.tobytes())
+        assert np.array_equal(core.read_cloud(doubles), xyz.astype(np.float32))
