@@ -25,13 +25,11 @@
 #include <pcl/console/time.h>
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
-#include <pcl/io/ply_io.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <exception>
 #include <fstream>
 #include <limits>
 #include <string>
@@ -183,21 +181,14 @@ loadMesh (const std::string& path, pcl_ppss::eval::TriangleMesh& mesh)
 {
   pcl::console::TicToc tt;
   tt.tic ();
-  if (!pcl_ppss::tools::checkDeclaredSize (path))
-    return false;
   pcl::PolygonMesh polygon_mesh;
+  std::string error;
+  if (!pcl_ppss::tools::printedIfFailed (pcl_ppss::io::readPlyMesh (path, polygon_mesh, error), error))
+    return false;
   bool converted = false;
   {
-    const pcl_ppss::tools::ScopedQuietConsole quiet;
-    try
-    {
-      converted =
-        pcl::io::loadPLYFile (path, polygon_mesh) >= 0 && pcl_ppss::eval::fromPolygonMesh (polygon_mesh, mesh);
-    }
-    catch (const std::exception&)
-    {
-      converted = false;
-    }
+    const pcl_ppss::tools::ScopedQuietConsole quiet; // fromPolygonMesh's PCL_ERROR: one message of ours
+    converted = pcl_ppss::eval::fromPolygonMesh (polygon_mesh, mesh);
   }
   if (!converted)
   {

@@ -93,14 +93,15 @@ checkCoordinateRange (const std::string& path, const pcl::PointCloud<pcl::PointX
                path.c_str (), static_cast<double> (largest), max_coordinate);
 }
 
-/** \brief PCL's reader of \a path's kind into \a blob, quiet, any exception a failure. */
+/** \brief \a read () (a PCL reader's status) >= 0, PCL quiet, any exception a failure. */
+template <typename Read>
 bool
-readWithPcl (const std::string& path, bool pcd, pcl::PCLPointCloud2& blob)
+readWithPcl (const Read& read)
 {
   const ScopedQuietConsole quiet; // one message of our own instead of PCL's several
   try
   {
-    return (pcd ? pcl::io::loadPCDFile (path, blob) : pcl::io::loadPLYFile (path, blob)) >= 0;
+    return read () >= 0;
   }
   catch (const std::exception&)
   {
@@ -187,7 +188,7 @@ readCloudFile (const std::string& path, pcl::PCLPointCloud2& blob, std::string& 
   const bool pcd = !header.ply;
   if (pcd && header.data == CloudData::unknown)
     return fail (error, "%s: not a readable pcd file (no PCD header)", path.c_str ());
-  if (!readWithPcl (path, pcd, blob))
+  if (!readWithPcl ([&] { return pcd ? pcl::io::loadPCDFile (path, blob) : pcl::io::loadPLYFile (path, blob); }))
     return fail (error, "%s: not a readable %s file", path.c_str (), pcd ? "pcd" : "ply");
   for (const char* name : {"x", "y", "z"})
     if (!findField (blob, name))
@@ -195,6 +196,16 @@ readCloudFile (const std::string& path, pcl::PCLPointCloud2& blob, std::string& 
                    fieldList (blob).c_str ());
   if (static_cast<std::size_t> (blob.width) * blob.height == 0)
     return fail (error, "%s: the cloud is empty (0 points)", path.c_str ());
+  return true;
+}
+
+bool
+readPlyMesh (const std::string& path, pcl::PolygonMesh& mesh, std::string& error)
+{
+  if (!checkDeclaredSize (path, error))
+    return false;
+  if (!readWithPcl ([&] { return pcl::io::loadPLYFile (path, mesh); }))
+    return fail (error, "%s: not a readable triangle mesh (a PLY file with vertices and faces)", path.c_str ());
   return true;
 }
 

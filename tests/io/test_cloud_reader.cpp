@@ -2,7 +2,7 @@
 // The guarded reader (io/cloud_header.h, io/cloud_reader.h, io/cloud_fields.h): headers that promise
 // more than the file holds, points without x, y or z, PLY types PLY does not define and PCD files
 // without a DATA line are refused before PCL reads them, with one message naming the file; what
-// passes reads as PCL reads it, any coordinate type converted.
+// passes reads as PCL reads it, any coordinate type converted; PLY meshes likewise.
 #include "io_fixtures.h"
 
 #include <pcl_ppss/io/cloud_fields.h>
@@ -176,6 +176,26 @@ TEST_F (IoReader, CoordinatesOfAnyTypeFiniteAndInRange)
   far[4] = 2e15f;
   EXPECT_FALSE (io::loadCloud (write ("far.pcd", pcdHeader ("x y z", 3, 5), bytesOf (far)), cloud, non_finite, error));
   EXPECT_TRUE (contains (error, "beyond the tools' limit 1e+15")) << error;
+}
+
+TEST_F (IoReader, PlyMeshes)
+{
+  const std::string faces = "element face 2\nproperty list uchar int vertex_indices\n";
+  const std::string header = "ply\nformat ascii 1.0\nelement vertex 4\n" + xyz_properties + faces + "end_header\n";
+  const std::string square = write ("square.ply", header + "0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n");
+  pcl::PolygonMesh mesh;
+  std::string error;
+  ASSERT_TRUE (io::readPlyMesh (square, mesh, error)) << error;
+  EXPECT_EQ (mesh.polygons.size (), 2u);
+  EXPECT_EQ (mesh.cloud.width * mesh.cloud.height, 4u);
+  // Two faces promised, none held; and a file PCL does not read as a mesh.
+  EXPECT_FALSE (io::readPlyMesh (write ("cut.ply", header + "0 0 0\n1 0 0\n1 1 0\n0 1 0\n"), mesh, error));
+  EXPECT_TRUE (contains (error, "cut.ply: the header declares 6 points")) << error;
+  std::string odd_format = header;
+  odd_format.replace (odd_format.find ("ascii"), 5, "binary_middle_endian");
+  const std::string broken = write ("broken.ply", odd_format, std::vector<std::uint8_t> (4 * 12 + 2 * 13));
+  EXPECT_FALSE (io::readPlyMesh (broken, mesh, error));
+  EXPECT_EQ (error, broken + ": not a readable triangle mesh (a PLY file with vertices and faces)");
 }
 
 TEST (IoCloudFields, ValuesOfEveryTypeAndTheFieldList)

@@ -16,6 +16,7 @@
 #include <pcl_ppss/io/pcl_ppss_io_export.h>
 
 #include <pcl/PCLPointCloud2.h>
+#include <pcl/PolygonMesh.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
@@ -78,6 +79,11 @@ PCL_PPSS_IO_EXPORT bool readCloudFile (const std::string& path, pcl::PCLPointClo
 PCL_PPSS_IO_EXPORT bool loadCloud (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud,
                                    std::size_t& non_finite, std::string& error, pcl::PCLPointCloud2* blob_out = nullptr,
                                    std::vector<std::uint32_t>* pixels_out = nullptr);
+
+/** \brief The PLY mesh \a path (vertices and faces), as PCL reads it, after checkDeclaredSize; the
+ * message of a file PCL does not read is "PATH: not a readable triangle mesh (a PLY file with
+ * vertices and faces)". */
+PCL_PPSS_IO_EXPORT bool readPlyMesh (const std::string& path, pcl::PolygonMesh& mesh, std::string& error);
 
 } // namespace io
 } // namespace pcl_ppss
