@@ -57,12 +57,21 @@ passed=$(( total - failed ))
 if [[ "${PPSS_RUN_SANITIZERS:-1}" == "1" ]]; then
   echo "[run_tests] sanitizer suite (ASan + UBSan)"
   san_start=$(date +%s)
-  if bash scripts/run_sanitizers.sh; then
-    passed=$(( passed + 1 ))
-  else
-    failed=$(( failed + 1 ))
+  san_log="$(mktemp)"
+  san_status=0
+  bash scripts/run_sanitizers.sh 2>&1 | tee "$san_log" || san_status=1
+  # Its CTest runs' summaries count in the totals, test by test.
+  while read -r san_failed san_total; do
+    passed=$(( passed + san_total - san_failed ))
+    failed=$(( failed + san_failed ))
+  done < <(grep -E '^[0-9]+% tests passed, [0-9]+ tests? failed out of [0-9]+' "$san_log" |
+           sed -E 's/.* ([0-9]+) tests? failed out of ([0-9]+).*/\1 \2/')
+  if [[ $san_status -ne 0 ]]; then
+    # A failed build (or a run without a summary) counts once.
+    grep -qE 'tests? failed out of' "$san_log" || failed=$(( failed + 1 ))
     status=1
   fi
+  rm -f "$san_log"
   echo "[run_tests] sanitizer suite took $(( $(date +%s) - san_start )) s"
 fi
 
