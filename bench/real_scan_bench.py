@@ -33,14 +33,16 @@ CLOUDS = ["kinect_table_scene", "rgbd_learn10", "terrain_fsite8", "room_scan2"]
 
 # G-PCC octree lossy-geometry conditions of TMC13's cfg/octree-*-ctc-lossy-geom-*.yaml, group
 # "sparse" (no lasers, not a cat3 frame), geometry only. The positionQuantizationScale of r01..r06 is
-# the cfg's formula for a source geometry precision of 16 bits; "f1", "f2" are finer points added
+# the cfg's formula for a source geometry precision of 16 bits; "m1" (1/128) and "m2" (1/16) are
+# added between r02 and r03 and between r04 and r05, whose PSNRs lie 12 dB apart (so that the bits at
+# 65 and 80 dB are measured, not interpolated across that gap); "f1", "f2" are finer points added
 # here (half and full 16-bit grid), beyond the CTC.
 GPCC_FLAGS = ["--mode=0", "--trisoupNodeSizeLog2=0", "--mergeDuplicatedPoints=1",
               "--neighbourAvailBoundaryLog2=8", "--intra_pred_max_node_size_log2=6",
               "--maxNumQtBtBeforeOt=4", "--minQtbtSizeLog2=0", "--planarEnabled=1",
               "--planarModeIdcmUse=0", "--disableAttributeCoding=1"]
-GPCC_RATES = [("r01", 1 / 512), ("r02", 1 / 256), ("r03", 1 / 64), ("r04", 1 / 32), ("r05", 1 / 8),
-              ("r06", 1 / 4), ("f1", 1 / 2), ("f2", 1.0)]
+GPCC_RATES = [("r01", 1 / 512), ("r02", 1 / 256), ("m1", 1 / 128), ("r03", 1 / 64), ("r04", 1 / 32),
+              ("m2", 1 / 16), ("r05", 1 / 8), ("r06", 1 / 4), ("f1", 1 / 2), ("f2", 1.0)]
 GPCC_BITS = 16
 DRACO_QP = [8, 9, 10, 11, 12, 13, 14, 15, 16]
 SURFACE_ERRORS = [1e-3, 3e-4, 1e-4, 3e-5]

@@ -13,6 +13,7 @@
 #include <pcl/common/common.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 
@@ -211,12 +212,69 @@ baseWidthOf (const EncoderOptions& options, double spacing)
                                   : default_base_width_over_spacing * spacing * baseScaleOf (options);
 }
 
+std::vector<std::size_t>
+firstPointPerCube (const pcl::PointCloud<pcl::PointXYZ>& cloud, double side)
+{
+  struct Entry
+  {
+    std::array<std::int64_t, 3> cube;
+    std::size_t index;
+  };
+  std::vector<Entry> entries (cloud.size ());
+  for (std::size_t i = 0; i < cloud.size (); ++i)
+  {
+    const Eigen::Vector3d p = cloud[i].getVector3fMap ().cast<double> () / side;
+    entries[i] = {{static_cast<std::int64_t> (std::floor (p.x ())), static_cast<std::int64_t> (std::floor (p.y ())),
+                   static_cast<std::int64_t> (std::floor (p.z ()))},
+                  i};
+  }
+  std::sort (entries.begin (), entries.end (),
+             [] (const Entry& a, const Entry& b) { return a.cube != b.cube ? a.cube < b.cube : a.index < b.index; });
+  std::vector<std::size_t> kept;
+  for (std::size_t i = 0; i < entries.size (); ++i)
+    if (i == 0 || entries[i].cube != entries[i - 1].cube)
+      kept.push_back (entries[i].index);
+  std::sort (kept.begin (), kept.end ());
+  return kept;
+}
+
+namespace {
+
+/** \brief The points the base sampler tests: R itself up to
+ * largest_undecimated_base_scale, else the first point per cube of side R's \a spacing x (scale /
+ * that): the plane tests then hold as many points as at that scale instead of growing with the width's
+ * square (a preview's scale 11 gathered 13x the points of scale 3, 4 minutes on a 112K-point room).
+ * \a subset receives the kept points' indices in R (empty: all of R). */
+pcl::PointCloud<pcl::PointXYZ>::ConstPtr
+samplingCloudOf (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const EncoderOptions& options, double spacing,
+                 std::vector<std::size_t>& subset)
+{
+  subset.clear ();
+  if (!(spacing > 0.0))
+    return cloud;
+  // The scale as given (a width's quotient would put scale 3 a rounding error above 3).
+  const double scale =
+    options.base_width > 0.0 ? options.base_width / (default_base_width_over_spacing * spacing) : baseScaleOf (options);
+  if (!(scale > largest_undecimated_base_scale * (1.0 + 1e-9)))
+    return cloud;
+  subset = firstPointPerCube (*cloud, spacing * scale / largest_undecimated_base_scale);
+  auto kept = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  kept->reserve (subset.size ());
+  for (const std::size_t i : subset)
+    kept->push_back ((*cloud)[i]);
+  return kept;
+}
+
+} // namespace
+
 bool
 sampleBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const EncoderOptions& options, double spacing,
                std::vector<std::size_t>& base_indices, std::string& error)
 {
   refine::BaseSelectionOptions sampler;
   sampler.h = baseWidthOf (options, spacing);
+  std::vector<std::size_t> subset;
+  const pcl::PointCloud<pcl::PointXYZ>::ConstPtr tested = samplingCloudOf (cloud, options, spacing, subset);
   sampler.max_normal_deviation = options.max_normal_deviation;
   sampler.seed = options.seed;
   sampler.cutoff = options.cutoff;
@@ -224,11 +282,14 @@ sampleBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const Enco
   sampler.threads = options.threads;
   sampler.progress = ProgressSpan (options.progress, 0, 150).callback ();
   refine::BaseSelectionStatistics sampled;
-  if (refine::selectBaseSet (cloud, sampler, base_indices, sampled, error) != refine::BaseSelectionStatus::Ok)
+  if (refine::selectBaseSet (tested, sampler, base_indices, sampled, error) != refine::BaseSelectionStatus::Ok)
   {
     error = "the base set cannot be sampled: " + error;
     return false;
   }
+  if (!subset.empty ())
+    for (std::size_t& i : base_indices)
+      i = subset[i];
   std::sort (base_indices.begin (), base_indices.end ());
   if (base_indices.size () < 3)
   {

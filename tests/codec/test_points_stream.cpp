@@ -2,8 +2,10 @@
 // Format 7, a bound on the input points (codec::ErrorBound::Points): every input point within e D of a
 // decoded point in max norm, exact at the cloud's own grid, duplicates kept on request, a prefix without
 // the points chunk decoding to the surface, corruption and misuse refused, surface-mode streams unchanged.
+#include <pcl_ppss/codec/detail/stream_encoder.h>
 #include <pcl_ppss/codec/detail/stream_format.h>
 #include <pcl_ppss/codec/stream_codec.h>
+#include <pcl_ppss/mls/point_spacing.h>
 #include <pcl_ppss/ppss_codec.h>
 
 #include "test_data.h"
@@ -14,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <random>
 #include <set>
 #include <tuple>
@@ -366,10 +369,6 @@ TEST (PointsStream, TheBoundHoldsOnEveryBundledCloud)
     PPSSCodec<pcl::PointXYZ> codec;
     codec.setErrorBound (e);
     codec.setErrorTarget (codec::ErrorBound::Points);
-    // The sparse, noisy room scan's base set takes 25 s at the points mode's wide default base width
-    // (the sampler's plane tests gather 9x the neighbours), 7 s at the surface mode's.
-    if (std::string (name) == "room_scan2.pcd")
-      codec.setBaseScale (1.0);
     std::vector<std::uint8_t> stream;
     ASSERT_TRUE (codec.encode (*loaded, stream)) << name << ": " << codec.getErrorMessage ();
     Cloud decoded;
@@ -383,6 +382,77 @@ TEST (PointsStream, TheBoundHoldsOnEveryBundledCloud)
     const std::size_t stride = 1 + finite->size () / 20000; // 20,000 of its points checked
     EXPECT_LE (worstMaxNormError (*finite, codec.getDecodedPoints ().positions, bound, stride), bound + slack) << name;
   }
+}
+
+TEST (PointsStream, FirstPointPerCubeKeepsTheLowestIndexOfEveryOccupiedCube)
+{
+  // Three parts, one beyond 2^21 cubes of the others (a hashed 21-bit key would merge some of its
+  // cubes with theirs), with negative coordinates, in a shuffled order.
+  Cloud cloud;
+  std::mt19937_64 rng (3);
+  std::uniform_real_distribution<double> unit (-1.0, 1.0);
+  for (int i = 0; i < 3000; ++i)
+  {
+    const double far = (i % 3 == 2) ? 3e6 : (i % 3 == 1 ? -5.0 : 0.0);
+    cloud.push_back (pcl::PointXYZ (static_cast<float> (far + unit (rng)), static_cast<float> (unit (rng)),
+                                    static_cast<float> (unit (rng))));
+  }
+  const double side = 0.25;
+  const auto cubeOf = [&] (std::size_t i) {
+    const Eigen::Vector3d p = cloud[i].getVector3fMap ().cast<double> () / side;
+    return std::make_tuple (std::floor (p.x ()), std::floor (p.y ()), std::floor (p.z ()));
+  };
+  std::map<std::tuple<double, double, double>, std::size_t> lowest;
+  for (std::size_t i = 0; i < cloud.size (); ++i)
+    lowest.emplace (cubeOf (i), i); // keeps the first, the lowest index
+  std::vector<std::size_t> expected;
+  for (const auto& entry : lowest)
+    expected.push_back (entry.second);
+  std::sort (expected.begin (), expected.end ());
+  EXPECT_EQ (codec::detail::firstPointPerCube (cloud, side), expected);
+  EXPECT_GT (expected.size (), 300u); // the test means something: most cubes hold one of many points
+  EXPECT_LT (expected.size (), cloud.size ());
+}
+
+TEST (PointsStream, AWidePreviewsBasePointsComeFromTheWholeCloudAndStayApart)
+{
+  // Above largest_undecimated_base_scale the sampler tests a subset of R; its picks must map back to
+  // R's own points. The base points are more than h apart (Sec. 4.2), less their grid's rounding.
+  Cloud::Ptr sphere (new Cloud);
+  std::mt19937_64 rng (5);
+  std::normal_distribution<double> normal (0.0, 1.0);
+  for (int i = 0; i < 40000; ++i)
+  {
+    const Eigen::Vector3d p = Eigen::Vector3d (normal (rng), normal (rng), normal (rng)).normalized ();
+    sphere->push_back (
+      pcl::PointXYZ (static_cast<float> (p.x ()), static_cast<float> (p.y ()), static_cast<float> (p.z ())));
+  }
+  codec::EncoderOptions options = pointsOptions (1e-3);
+  options.base_scale = 2.0 * codec::largest_undecimated_base_scale;
+  const Coded coded = encodeOrFail (sphere, options);
+  ASSERT_GE (coded.reconstruction.levelCount (), 1);
+  std::vector<Eigen::Vector3d> base;
+  for (std::size_t i = 0; i < coded.reconstruction.prefixSize (0); ++i)
+    base.push_back (coded.reconstruction.points[i].getVector3fMap ().cast<double> ());
+  ASSERT_GE (base.size (), 20u);
+  const double h =
+    codec::default_base_width_over_spacing * mls::estimateSurfaceSpacing (*sphere, 1) * options.base_scale;
+  const double rounding = 2.0 * std::sqrt (3.0) * options.error_bound * diagonalOf (*sphere);
+  double closest = std::numeric_limits<double>::infinity ();
+  for (std::size_t i = 0; i < base.size (); ++i)
+    for (std::size_t j = i + 1; j < base.size (); ++j)
+      closest = std::min (closest, (base[i] - base[j]).norm ());
+  EXPECT_GT (closest, 0.99 * h - rounding) << base.size () << " base points";
+  // And they cover the sphere: every input point within 3 h of one.
+  double farthest = 0.0;
+  for (std::size_t k = 0; k < sphere->size (); k += 97)
+  {
+    double nearest = std::numeric_limits<double>::infinity ();
+    for (const auto& b : base)
+      nearest = std::min (nearest, ((*sphere)[k].getVector3fMap ().cast<double> () - b).norm ());
+    farthest = std::max (farthest, nearest);
+  }
+  EXPECT_LT (farthest, 3.0 * h);
 }
 
 TEST (PointsStream, AnOrganizedFrameIsCodedAsItsDepthImageWithinTheBound)

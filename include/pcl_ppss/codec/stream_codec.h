@@ -80,11 +80,17 @@ constexpr double default_points_surface_error_bound = 1e-3;
  * levels past the first cost more bits than their contexts save the points (measured on a LiDAR tile
  * and an RGB-D frame, docs/DESIGN.md 5.6), and a given count skips the base-scale search. */
 constexpr int default_points_surface_levels = 1;
-/** \brief The surface's base scale in ErrorBound::Points when EncoderOptions::base_scale is 0: a ninth
- * of the default base set's points (0.5-0.7% of R on a LiDAR tile and an RGB-D frame). Below 1e-3 its
- * contexts save the points under 2%, so the surface is sized as a preview: 3 halves the bits at
- * e = 1e-3 against 1 and saves 0.4-0.5 bits per point at 3e-4 and 3e-5 (docs/DESIGN.md 5.7). */
-constexpr double default_points_base_scale = 3.0;
+/** \brief The surface's largest base scale in ErrorBound::Points when EncoderOptions::base_scale is 0
+ * (less where R is too small for about 64 base points): about R / 2,000 base points. The surface is a
+ * preview: its contexts save the points a few percent at most, and its points barely matter to that
+ * (the points chunk moved by under 3% from scale 3 to 12 on a room scan, a LiDAR tile and an RGB-D
+ * frame), while each base point costs about 20 bits. Scale 11 against 3 takes 14-26% off a stream at
+ * e = 1e-3 and 2-7% at 3e-4 (docs/DESIGN.md 5.7). */
+constexpr double default_points_base_scale = 11.0;
+
+/** \brief Above this base scale the base sampler tests an even subset of R (the first point per cube
+ * of R's spacing x scale / this), so that its plane tests gather as many points as at this scale. */
+constexpr double largest_undecimated_base_scale = 3.0;
 
 /** \brief How the levels' density is scheduled. */
 enum class LevelSchedule

@@ -65,7 +65,13 @@ bool prepareReference (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference
  * R's \a spacing x the base scale. Base points are more than h apart. */
 double baseWidthOf (const EncoderOptions& options, double spacing);
 
-/** \brief The indices of R's base set (refine::selectBaseSet), in increasing order. */
+/** \brief The indices of the first point of \a cloud (in its order) in each occupied cube of side \a side
+ * (cubes at integer multiples of it), in increasing order: an even subset whose spacing is about
+ * max (side, the cloud's). Sorted, not hashed, so that no two cubes ever share an entry. */
+std::vector<std::size_t> firstPointPerCube (const pcl::PointCloud<pcl::PointXYZ>& cloud, double side);
+
+/** \brief The indices of R's base set (refine::selectBaseSet), in increasing order; above
+ * largest_undecimated_base_scale sampled from firstPointPerCube's subset of R. */
 bool sampleBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const EncoderOptions& options,
                     double spacing, std::vector<std::size_t>& base_indices, std::string& error);
 
