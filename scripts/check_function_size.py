@@ -27,6 +27,7 @@ import ast
 import os
 import sys
 
+import allowlist
 import cxx_functions
 
 CXX_DIRS = ("include", "src", "python/src", "samples", "bench", "fuzz")
@@ -104,19 +105,8 @@ def python_limits(root):
 
 
 def read_allowlist(path):
-    entries = {}
-    problems = []
-    with open(path, encoding="utf-8") as f:
-        for number, raw in enumerate(f, 1):
-            line = raw.split("#", 1)[0].strip()
-            if not line:
-                continue
-            fields = line.split(None, 2)
-            if len(fields) < 3:
-                problems.append(f"{path}:{number}: an entry needs a file, a function and a reason")
-                continue
-            entries[(fields[0], fields[1])] = number
-    return entries, problems
+    """{(file, function): line number} and the malformed lines' messages."""
+    return allowlist.read_allowlist(path, 2, "a file, a function and a reason")
 
 
 PYTHON_SELF_TEST_SOURCE = '''

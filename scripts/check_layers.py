@@ -53,6 +53,8 @@ import os
 import re
 import sys
 
+import allowlist
+
 # Every layer of the library and the layers below it that it may include (besides its own), bottom to top.
 BELOW = {
     "common": (),
@@ -163,18 +165,7 @@ def find_offences(root):
 
 def read_allowlist(path):
     """{(file, header): line number} and the malformed lines' messages."""
-    entries, problems = {}, []
-    with open(path, encoding="utf-8") as f:
-        for number, raw in enumerate(f, 1):
-            line = raw.split("#", 1)[0].strip()
-            if not line:
-                continue
-            fields = line.split(None, 2)
-            if len(fields) < 3:
-                problems.append(f"{path}:{number}: an entry needs a file, an included header and a reason")
-                continue
-            entries[(fields[0], fields[1])] = number
-    return entries, problems
+    return allowlist.read_allowlist(path, 2, "a file, an included header and a reason")
 
 
 def main():

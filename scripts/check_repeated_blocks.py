@@ -34,6 +34,8 @@ import shutil
 import sys
 import tempfile
 
+import allowlist
+
 WINDOW = 10
 SUFFIXES = (".cpp", ".h", ".hpp", ".py", ".sh", ".cmake", ".cmake.in")
 NAMES = ("CMakeLists.txt",)
@@ -136,18 +138,8 @@ def scan(root):
 
 def read_allowlist(path):
     """{(fileA, fileB, key): line number} and the malformed lines' messages."""
-    entries, problems = {}, []
-    with open(path, encoding="utf-8") as f:
-        for number, raw in enumerate(f, 1):
-            line = raw.split("#", 1)[0].strip()
-            if not line:
-                continue
-            fields = line.split(None, 3)
-            if len(fields) < 4 or not re.fullmatch(r"[0-9a-f]{12}", fields[2]):
-                problems.append(f"{path}:{number}: an entry needs fileA fileB key (12 hex digits) and a reason")
-                continue
-            entries[(fields[0], fields[1], fields[2])] = number
-    return entries, problems
+    return allowlist.read_allowlist(path, 3, "fileA fileB key (12 hex digits) and a reason",
+                                    lambda f: re.fullmatch(r"[0-9a-f]{12}", f[2]) is not None)
 
 
 def check(repeats, allowlist, out=sys.stdout, err=sys.stderr):
