@@ -15,7 +15,8 @@
 //   attribute_bench [CLOUD.pcd] [-error e] [-levels L] [-bounds Y:C,...] [-blended Y:C,...|none] [-sections LIST]
 //                   [-kinect PCD] [-terrain PCD] [-repeats N] [-write STREAM]
 //
-// -bounds: PPSS's colour bounds with the nearest input colour as the target; -blended: those with
+// -bounds: PPSS's colour bounds (Y:C, or "auto": chosen per cloud, EncoderOptions::color_loss at
+// codec::default_color_loss) with the nearest input colour as the target; -blended: those with
 // blended targets (EncoderOptions::blend_attribute_targets), "none" for none.
 // CLOUD (default data/rgbd_learn10.pcd) needs rgb or rgba; without it, a colour ramp over the box is
 // used. NaN points are dropped. -sections: a comma list of colour, kinect, intensity, timing (default
@@ -70,7 +71,8 @@ struct Settings
   double error_bound = 3e-4;
   int levels = -1;
   int repeats = 3;
-  std::vector<std::pair<int, int>> bounds = {{0, 0}, {2, 4}, {2, 6}, {3, 6}, {3, 8}, {4, 8}};
+  /** (-1, -1): "auto", the bounds chosen per cloud (EncoderOptions::color_loss, PPSSCodec's default). */
+  std::vector<std::pair<int, int>> bounds = {{-1, -1}, {0, 0}, {2, 4}, {2, 6}, {3, 6}, {3, 8}, {4, 8}};
   /** Bounds with blended targets (EncoderOptions::blend_attribute_targets). */
   std::vector<std::pair<int, int>> blended_bounds = {{0, 0}, {2, 4}, {3, 8}, {4, 8}, {6, 12}};
   std::vector<double> intensity_bounds = {0.5, 1.0, 2.0, 4.0};
@@ -259,8 +261,9 @@ encoderOptions (const Settings& settings, const Input& input, double luma, doubl
   options.levels = settings.levels;
   options.attribute_kind = input.kind;
   options.attributes = input.rows;
-  options.color_error = luma;
-  options.chroma_error = chroma;
+  options.color_error = std::max (0.0, luma);
+  options.chroma_error = std::max (0.0, chroma);
+  options.color_loss = luma < 0.0 ? codec::default_color_loss : 0.0;
   options.intensity_error = intensity;
   return options;
 }
@@ -295,11 +298,18 @@ measurePpss (const Input& input, const codec::EncoderOptions& options, const std
     std::ofstream (write_to, std::ios::binary)
       .write (reinterpret_cast<const char*> (run->stream.data ()), static_cast<std::streamsize> (run->stream.size ()));
   const std::vector<Eigen::Vector3d> positions = positionsOf (run->decoded.points);
+  codec::StreamHeader header;
+  codec::CodecStatistics described;
+  std::string ignored;
+  const bool chosen = options.color_loss > 0.0 &&
+                      codec::describeStream (run->stream.data (), run->stream.size (), header, described, ignored);
   if (ceiling == 0.0)
     ceiling = psnrOf (input, positions, nearestRows (input, positions));
   Result r;
   r.codec = "PPSS";
-  r.setting = setting;
+  r.setting =
+    chosen ? format ("%s: (%u, %u)", setting.c_str (), unsigned (header.luma_error), unsigned (header.chroma_error))
+           : setting;
   r.points_out = run->decoded.points.size ();
   r.attribute_bytes = run->statistics.attribute_bytes;
   r.geometry_bytes = run->statistics.total_bytes - run->statistics.attribute_bytes;
@@ -451,8 +461,9 @@ measurePpssBounds (const Settings& settings, const Input& input, std::vector<Res
     for (const auto& [luma, chroma] : blended ? settings.blended_bounds : settings.bounds)
     {
       const std::string write_to = results.empty () ? settings.write_to : std::string ();
+      const std::string label = luma < 0 ? std::string ("auto") : format ("(%d, %d)", luma, chroma);
       const auto r = measurePpss (input, encoderOptions (settings, input, luma, chroma, 0.0, blended),
-                                  format ("(%d, %d)%s", luma, chroma, blended ? " blended" : ""), ceiling, write_to);
+                                  label + (blended ? " blended" : ""), ceiling, write_to);
       if (!r)
         return false;
       results.push_back (*r);
@@ -600,8 +611,8 @@ parseBounds (const std::string& text, std::vector<std::pair<int, int>>& bounds)
   std::string item;
   while (std::getline (list, item, ','))
   {
-    int luma = 0, chroma = 0;
-    if (std::sscanf (item.c_str (), "%d:%d", &luma, &chroma) != 2)
+    int luma = -1, chroma = -1;
+    if (item != "auto" && (std::sscanf (item.c_str (), "%d:%d", &luma, &chroma) != 2 || luma < 0 || chroma < 0))
       return false;
     bounds.emplace_back (luma, chroma);
   }

@@ -59,8 +59,11 @@ printHelp (const char* name)
               "  -kernel k       weight of every fit: compact (default; format 6 or 2) or gaussian (the\n"
               "                  paper's; format 1, what release 0.1 wrote; uniform schedule only)\n"
               "  -color_error y[,c]  colour bounds in 8-bit levels, whole numbers 0..127: luma, then chroma\n"
-              "                  (default %d,%d; c defaults to 2 y; 0,0 is lossless). IN's rgb or rgba is coded\n"
-              "                  (alpha is not); else its intensity\n"
+              "                  (c defaults to 2 y; 0,0 is lossless; default: chosen per cloud, -color_loss).\n"
+              "                  IN's rgb or rgba is coded (alpha is not); else its intensity\n"
+              "  -color_loss d   the coarsest colour bounds, from 8,16 down to 2,4, whose luma PSNR stays\n"
+              "                  within d dB of what the decoded points allow (IN's colours moved onto them;\n"
+              "                  default %g; 0..20)\n"
               "  -intensity_error e  bound on every decoded intensity, in its units (default 1/1000 of IN's\n"
               "                  intensity range)\n"
               "  -geometry_only  code xyz only\n"
@@ -92,9 +95,7 @@ printHelp (const char* name)
               "  encode_seconds\n"
               "Fields of IN other than x, y, z and the coded attribute are dropped, with a note on stderr.\n",
               name, pcl_ppss::codec::default_base_width_over_spacing, pcl_ppss::codec::default_rho0_over_spacing,
-              pcl_ppss::PPSSCodec<pcl::PointXYZRGBA> ().getLumaError (),
-              pcl_ppss::PPSSCodec<pcl::PointXYZRGBA> ().getChromaError (),
-              pcl_ppss::codec::default_points_surface_error_bound);
+              pcl_ppss::codec::default_color_loss, pcl_ppss::codec::default_points_surface_error_bound);
 }
 
 template <typename F>
@@ -140,6 +141,7 @@ struct EncodeSettings
   std::string contexts = "neighbourhood", schedule, reference_surface = "mls";
   pcl_ppss::mls::WeightKernel kernel = pcl_ppss::mls::WeightKernel::Compact;
   int luma_error = 0, chroma_error = 0;
+  double color_loss = pcl_ppss::codec::default_color_loss;
   bool color_given = false, intensity_given = false, geometry_only = false;
   double intensity_error = 0.0;
   std::shared_ptr<const pcl_ppss::codec::PixelGrid> pixels; ///< IN's pixels, when it is organized
@@ -150,10 +152,10 @@ parseSettings (int argc, char** argv, EncodeSettings& o)
 {
   if (!pcl_ppss::tools::acceptRenamedFlags (argc, argv, {{"-radius", "-base_width"}}) ||
       !pcl_ppss::tools::inputAndOutputPaths (
-        argc, argv,
-        {"-error", "-base_error", "-levels", "-base_width", "-rho", "-reference_width", "-order", "-rounds",
-         "-contexts", "-kernel", "-schedule", "-threads", "-color_error", "-intensity_error", "-reference_surface",
-         "-bound", "-point_step", "-surface_error", "-base_scale"},
+        argc, argv, {"-error",           "-base_error", "-levels",        "-base_width",      "-rho",
+                     "-reference_width", "-order",      "-rounds",        "-contexts",        "-kernel",
+                     "-schedule",        "-threads",    "-color_error",   "-intensity_error", "-reference_surface",
+                     "-bound",           "-point_step", "-surface_error", "-base_scale",      "-color_loss"},
         {"-geometry_only", "-keep_duplicates"}, o.in_path, o.out_path, ".ppss"))
     return false;
   if (!pcl_ppss::tools::parseDoubleOption (argc, argv, "-error", o.error, pcl_ppss::min_error_bound,
@@ -173,6 +175,7 @@ parseSettings (int argc, char** argv, EncodeSettings& o)
       !pcl_ppss::tools::parseChoiceOption (argc, argv, "-bound", {"surface", "points"}, o.bound) ||
       !pcl_ppss::tools::parseDoubleOption (argc, argv, "-point_step", o.point_step, 1e-30, 1e30) ||
       !pcl_ppss::tools::parseDoubleOption (argc, argv, "-surface_error", o.surface_error, 1e-9, 0.5) ||
+      !pcl_ppss::tools::parseDoubleOption (argc, argv, "-color_loss", o.color_loss, 0.0, 20.0) ||
       !pcl_ppss::tools::parseAttributeErrorOptions (argc, argv, o.luma_error, o.chroma_error, o.color_given,
                                                     o.intensity_error, o.intensity_given))
     return false;
@@ -182,6 +185,11 @@ parseSettings (int argc, char** argv, EncodeSettings& o)
   o.schedule = o.kernel == pcl_ppss::mls::WeightKernel::Compact ? "local" : "uniform";
   if (!pcl_ppss::tools::parseChoiceOption (argc, argv, "-schedule", {"local", "uniform"}, o.schedule))
     return false;
+  if (o.color_given && find_argument (argc, argv, "-color_loss") >= 0)
+  {
+    print_error ("-color_error gives the colour bounds and -color_loss chooses them: give one of the two.\n");
+    return false;
+  }
   if ((o.color_given || o.intensity_given) &&
       (o.schedule != "local" || o.kernel != pcl_ppss::mls::WeightKernel::Compact))
   {
@@ -225,6 +233,8 @@ configure (pcl_ppss::PPSSCodec<PointT>& codec, const EncodeSettings& o)
   codec.setKeepDuplicates (o.keep_duplicates);
   if (o.color_given)
     codec.setColorError (o.luma_error, o.chroma_error);
+  else
+    codec.setColorLoss (o.color_loss);
   if (o.intensity_given)
     codec.setIntensityError (o.intensity_error);
 }

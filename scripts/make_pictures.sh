@@ -41,7 +41,7 @@ view out/bunny_view.pcd -color level -screenshot docs/images/bunny_adaptive.png 
   -camera 0,10,1.2 -point_size 1
 # The RGB-D frames, seen from just behind the sensor (at the origin, looking along +z, y down).
 for frame in kinect_table_scene rgbd_learn10; do
-  "$BUILD/samples/ppss_encode" "data/$frame.pcd" "out/$frame.ppss" >/dev/null
+  "$BUILD/samples/ppss_encode" "data/$frame.pcd" "out/$frame.ppss" -color_error 3,8 >/dev/null
   view "out/$frame.ppss@1" "out/$frame.ppss@2" "out/$frame.ppss@3" -color rgb \
     -screenshot "docs/images/${frame}_color_levels.png" -size 1200x336 \
     -camera "0.01,100/0.13,-0.17,1.6/0.13,-0.17,-0.1/0,-1,0/0.75" -point_size 2

@@ -84,6 +84,9 @@ pcl_ppss_add_test(test_point_layer
 pcl_ppss_add_test(test_attribute_codec
   codec/test_attribute_codec.cpp
   test_main.cpp)
+pcl_ppss_add_test(test_color_loss
+  codec/test_color_loss.cpp
+  test_main.cpp)
 pcl_ppss_add_test(test_tiles
   codec/test_tiles.cpp
   test_main.cpp)

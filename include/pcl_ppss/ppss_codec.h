@@ -135,14 +135,19 @@ public:
     decoder_.progress = progress;
   }
   /** \brief Colour bounds of encode() for a PointT with rgb/rgba, in 8-bit levels (integers 0..127): on
-   * the luma Y and on the chroma Co, Cg of every decoded colour (YCoCg-R; 0 and 0: lossless). Default 3
-   * and 8 (2.8 bits per input point of colour on an RGB-D frame, 0.8 dB of luma PSNR below what the
-   * decoded positions allow: docs/RESULTS.md). */
+   * the luma Y and on the chroma Co, Cg of every decoded colour (YCoCg-R; 0 and 0: lossless). Given
+   * bounds replace the default, which chooses them per cloud (setColorLoss). */
   void setColorError (int luma, int chroma)
   {
     encoder_.color_error = luma;
     encoder_.chroma_error = chroma;
+    encoder_.color_loss = 0.0;
   }
+  /** \brief The colour bounds chosen per cloud (codec::EncoderOptions::color_loss): the coarsest pair
+   * of codec::color_bound_ladder whose luma PSNR is within \a db of what the decoded positions allow.
+   * Default codec::default_color_loss (0.9 dB); 0 takes the bounds of setColorError. */
+  void setColorLoss (double db) { encoder_.color_loss = db; }
+  double getColorLoss () const { return encoder_.color_loss; }
   /** \brief Bound on every decoded intensity (PointT with intensity), in its units; 0 (default):
    * 1/1000 of the input's intensity range (at least 1e-6). */
   void setIntensityError (double e) { intensity_error_ = e; }
@@ -153,7 +158,8 @@ public:
   /** \brief Whether encode() codes the colour or intensity of a PointT that has one (format 4; default
    * true); false codes the geometry only. Colour wins when PointT has both. */
   void setCodeAttributes (bool code) { code_attributes_ = code; }
-  /** \brief Colour bounds of encode() (setColorError): luma, then chroma. */
+  /** \brief Colour bounds of encode() (setColorError; with setColorLoss, what the stream's header
+   * says): luma, then chroma. */
   int getLumaError () const { return static_cast<int> (encoder_.color_error); }
   int getChromaError () const { return static_cast<int> (encoder_.chroma_error); }
   /** \brief The intensity bound of encode() (setIntensityError; 0: derived from the input's range). */
@@ -242,6 +248,7 @@ private:
     codec::EncoderOptions o;
     o.color_error = 3;
     o.chroma_error = 8;
+    o.color_loss = codec::default_color_loss;
     return o;
   }();
   double intensity_error_ = 0.0;

@@ -86,6 +86,8 @@ checkEncodeLimits (const EncodeOptions& o)
     if (bound < 0 || bound > 127)
       throw py::value_error ("color_error: expected (luma, chroma), whole numbers of 8-bit levels in 0..127, got " +
                              std::to_string (bound));
+  if (!(o.color_loss >= 0.0 && o.color_loss <= 20.0))
+    throw py::value_error ("color_loss: expected a loss in [0, 20] dB, got " + text (o.color_loss));
   if (!(o.intensity_error == 0.0 || (o.intensity_error >= 1e-12 && o.intensity_error <= 1e20)))
     throw py::value_error ("intensity_error: expected 0 (1/1000 of the range) or a bound in [1e-12, 1e+20], got " +
                            text (o.intensity_error));

@@ -26,7 +26,10 @@ encodeCloud (const pcl::PointCloud<PointT>& cloud, const EncodeOptions& options,
   PPSSCodec<PointT> codec;
   codec.setErrorBound (options.error);
   codec.setNumberOfLevels (options.levels);
-  codec.setColorError (options.luma_error, options.chroma_error);
+  if (options.color_given)
+    codec.setColorError (options.luma_error, options.chroma_error);
+  else
+    codec.setColorLoss (options.color_loss);
   codec.setIntensityError (options.intensity_error);
   codec.setNumberOfThreads (options.threads);
   codec.setReferenceSurface (options.reference_surface == "points" ? codec::ReferenceSurface::Points

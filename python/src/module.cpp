@@ -56,21 +56,28 @@ defineCodec (py::module_& m)
   m.def (
     "encode",
     [] (const PointArray& points, std::optional<py::array> colors, std::optional<py::array> intensity, double error,
-        int levels, std::array<int, 2> color_error, double intensity_error, long long threads,
-        std::string reference_surface, std::string bound, double point_step, double surface_error, bool keep_duplicates,
-        py::object progress) {
+        int levels, std::optional<std::array<int, 2>> color_error, std::optional<double> color_loss,
+        double intensity_error, long long threads, std::string reference_surface, std::string bound, double point_step,
+        double surface_error, bool keep_duplicates, py::object progress) {
       EncodeOptions o;
-      o.error = error, o.levels = levels, o.luma_error = color_error[0], o.chroma_error = color_error[1];
+      o.error = error, o.levels = levels;
+      if (color_error && color_loss)
+        throw py::value_error ("color_error gives the colour bounds and color_loss chooses them: give one of the two");
+      o.color_given = color_error.has_value ();
+      if (color_error)
+        o.luma_error = (*color_error)[0], o.chroma_error = (*color_error)[1];
+      if (color_loss)
+        o.color_loss = *color_loss;
       o.intensity_error = intensity_error, o.threads = threads, o.reference_surface = std::move (reference_surface);
       o.bound = std::move (bound), o.point_step = point_step, o.surface_error = surface_error;
       o.keep_duplicates = keep_duplicates;
       return encode (points, colors, intensity, o, std::move (progress));
     },
     py::arg ("points"), py::kw_only (), py::arg ("colors") = py::none (), py::arg ("intensity") = py::none (),
-    py::arg ("error") = 1e-4, py::arg ("levels") = -1, py::arg ("color_error") = std::array<int, 2>{3, 8},
-    py::arg ("intensity_error") = 0.0, py::arg ("threads") = 0LL, py::arg ("reference_surface") = "mls",
-    py::arg ("bound") = "surface", py::arg ("point_step") = 0.0, py::arg ("surface_error") = 0.0,
-    py::arg ("keep_duplicates") = false, py::arg ("progress") = py::none (),
+    py::arg ("error") = 1e-4, py::arg ("levels") = -1, py::arg ("color_error") = py::none (),
+    py::arg ("color_loss") = py::none (), py::arg ("intensity_error") = 0.0, py::arg ("threads") = 0LL,
+    py::arg ("reference_surface") = "mls", py::arg ("bound") = "surface", py::arg ("point_step") = 0.0,
+    py::arg ("surface_error") = 0.0, py::arg ("keep_duplicates") = false, py::arg ("progress") = py::none (),
     "A .ppss stream of the points (PPSSCodec), as bytes. error: the error bound, a fraction of the "
     "bounding-box diagonal D. bound: what it bounds, \"surface\" (every displacement, so the decoded surface "
     "is within error x D of the input's MLS surface) or \"points\" (format 7: every input point within "
@@ -78,8 +85,10 @@ defineCodec (py::module_& m)
     "surface_error: the surface levels' own bound, 0: derived; keep_duplicates: one decoded point per input "
     "point, not per grid cell). reference_surface: \"mls\" (the input's MLS surface) or \"points\" (its "
     "points, linearly interpolated: for a mesh's vertices). colors (N, 3) of 0..255 or intensity (N): coded "
-    "with the points (format 4) within color_error (luma, chroma) 8-bit levels or intensity_error (0: 1/1000 "
-    "of the range). points may also be an organized (H, W, 3) frame with NaN where there is no depth (colors "
+    "with the points (format 4) within color_error (luma, chroma) 8-bit levels (None: the coarsest bounds "
+    "whose luma PSNR is within color_loss dB, default 0.9, of what the decoded points allow) or "
+    "intensity_error (0: 1/1000 of the range). points may also be an organized (H, W, 3) frame with NaN where there is "
+    "no depth (colors "
     "(H, W, 3), intensity (H, W)): its non-finite points are left out and, with bound \"points\", its finite "
     "ones are coded as its depth image where that is smaller (docs/DESIGN.md 5.8).");
   m.def ("decode", &decode, py::arg ("data"), py::kw_only (), py::arg ("max_level") = -1,

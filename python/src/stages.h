@@ -8,6 +8,8 @@
 
 #include "arrays.h"
 
+#include <pcl_ppss/codec/stream_codec.h>
+
 #include <pybind11/pybind11.h>
 
 #include <optional>
@@ -59,6 +61,8 @@ struct EncodeOptions
   double error = 1e-4;
   int levels = -1;
   int luma_error = 3, chroma_error = 8;
+  bool color_given = false; ///< luma_error and chroma_error given; else chosen per cloud within color_loss
+  double color_loss = codec::default_color_loss;
   double intensity_error = 0.0;
   long long threads = 0;
   std::string reference_surface = "mls"; ///< "mls" or "points" (codec::ReferenceSurface)

@@ -91,6 +91,25 @@ def test_colors_round_trip_within_their_bounds(unit_sphere):
     assert "colors" not in pcl_ppss.decode(stream, geometry_only=True)
 
 
+def test_colour_bounds_are_chosen_per_cloud_unless_given(unit_sphere):
+    smooth = np.stack([127.5 * (1 + unit_sphere[:, 2]), np.full(len(unit_sphere), 40.0),
+                       127.5 * (1 - unit_sphere[:, 2])], axis=1).round().astype(np.uint8)
+    noise = np.random.default_rng(5).integers(0, 256, (len(unit_sphere), 3)).astype(np.uint8)
+    by_default = pcl_ppss.encode(unit_sphere, colors=noise, error=1e-3)
+    # A noise texture loses nothing to coarse bounds: the default takes fewer bytes than (3, 8), and a
+    # tighter loss never fewer than a looser one.
+    given = pcl_ppss.encode(unit_sphere, colors=noise, error=1e-3, color_error=(3, 8))
+    assert len(by_default) < len(given)
+    tight = pcl_ppss.encode(unit_sphere, colors=smooth, error=1e-3, color_loss=0.1)
+    loose = pcl_ppss.encode(unit_sphere, colors=smooth, error=1e-3, color_loss=3.0)
+    assert len(tight) >= len(loose)
+    with pytest.raises(ValueError, match="give one of the two"):
+        pcl_ppss.encode(unit_sphere, colors=smooth, color_error=(2, 4), color_loss=1.0)
+    for bad in (-1.0, 25.0, float("nan")):
+        with pytest.raises(ValueError, match="^color_loss: "):
+            pcl_ppss.encode(unit_sphere, colors=smooth, color_loss=bad)
+
+
 def test_intensity_round_trips_within_its_bound(unit_sphere):
     intensity = (500 + 100 * unit_sphere[:, 0]).astype(np.float32)
     decoded = pcl_ppss.decode(pcl_ppss.encode(unit_sphere, intensity=intensity, error=1e-3, intensity_error=0.5))

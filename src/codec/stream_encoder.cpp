@@ -40,6 +40,8 @@ checkAttributeInput (const pcl::PointCloud<pcl::PointXYZ>& reference, const Enco
   for (const double bound : {options.color_error, options.chroma_error})
     if (!(bound >= 0.0 && bound <= 127.0) || bound != std::floor (bound))
       return "the colour bounds must be integers in 0..127";
+  if (!(options.color_loss >= 0.0 && options.color_loss <= 20.0))
+    return "the colour loss must be in 0..20 dB";
   if (options.attribute_kind == AttributeKind::Color)
     return {};
   if (!(std::isfinite (options.intensity_error) && options.intensity_error > 0.0 && options.intensity_error <= 1e20))

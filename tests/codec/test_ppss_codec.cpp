@@ -373,14 +373,16 @@ TEST (PPSSCodec, ColouredAndIntensityCloudsKeepTheirAttributes)
   color_codec.setErrorBound (1e-3);
   std::vector<std::uint8_t> stream;
   {
-    // The default bounds: 3 (Y) and 8 (Co, Cg).
+    // The default bounds: chosen per cloud from codec::color_bound_ladder (tests/codec/test_color_loss.cpp).
     ASSERT_TRUE (color_codec.encode (colored, stream)) << color_codec.getErrorMessage ();
     codec::StreamHeader header;
     codec::CodecStatistics described;
     std::string error;
     ASSERT_TRUE (codec::describeStream (stream.data (), stream.size (), header, described, error)) << error;
-    EXPECT_EQ (header.luma_error, 3);
-    EXPECT_EQ (header.chroma_error, 8);
+    bool on_ladder = false;
+    for (const auto& pair : codec::color_bound_ladder)
+      on_ladder = on_ladder || (header.luma_error == pair[0] && header.chroma_error == pair[1]);
+    EXPECT_TRUE (on_ladder) << int (header.luma_error) << ", " << int (header.chroma_error);
   }
   color_codec.setColorError (2, 4);
   ASSERT_TRUE (color_codec.encode (colored, stream)) << color_codec.getErrorMessage ();

@@ -162,7 +162,11 @@ case "$CASE" in
     py color_cloud "$IN/c.pcd"
     # Colour is coded; intensity (colour wins) and label are dropped, each named.
     encode "$IN/c.pcd" "$OUT/d.ppss"
-    [ "$(key color_error "$OUT/d.ppss.out")" = 3,8 ] || fail "the default colour bounds are not 3,8"
+    # The default bounds are chosen per cloud from the ladder (codec::color_bound_ladder).
+    [[ " 8,16 6,12 4,12 4,8 3,8 3,6 2,6 2,4 " == *" $(key color_error "$OUT/d.ppss.out") "* ]] ||
+      fail "the default colour bounds $(key color_error "$OUT/d.ppss.out") are not on the ladder"
+    encode "$IN/c.pcd" "$OUT/e.ppss" -color_error 3,8
+    [ "$(key color_error "$OUT/e.ppss.out")" = 3,8 ] || fail "-color_error 3,8 did not give 3,8"
     encode "$IN/c.pcd" "$OUT/c.ppss" -color_error 2,4
     expect_dropped 'intensity, label'
     grep -q 'alpha' "$LOG/stderr" && fail "an opaque cloud got an alpha note"
@@ -184,8 +188,8 @@ case "$CASE" in
     at_most 0.99 "$(info exact_fraction)" || fail "lossless colour: only $(info exact_fraction) exact"
     [ "$(key attribute_bytes "$OUT/l.ppss.out")" -gt "$(key attribute_bytes "$OUT/c.ppss.out")" ] ||
       fail "lossless colour is not larger than bounds 2,4"
-    [ "$(key attribute_bytes "$OUT/c.ppss.out")" -gt "$(key attribute_bytes "$OUT/d.ppss.out")" ] ||
-      fail "bounds 2,4 are not larger than the default 3,8"
+    [ "$(key attribute_bytes "$OUT/c.ppss.out")" -gt "$(key attribute_bytes "$OUT/e.ppss.out")" ] ||
+      fail "bounds 2,4 are not larger than 3,8"
     # Output to PLY keeps the colour as uchar red, green, blue.
     decode "$OUT/c.ppss" "$OUT/c.ply"
     grep -a -q 'property uchar red' "$OUT/c.ply" || fail "the decoded PLY has no red property"
@@ -299,11 +303,15 @@ case "$CASE" in
   bad_attribute_options)
     py color_cloud "$IN/c.pcd"
     for bad in "-color_error 1.5" "-color_error 200" "-color_error 1,2,3" "-color_error -1" "-color_error x" \
-               "-intensity_error 0" "-intensity_error -1" "-intensity_error x"; do
+               "-intensity_error 0" "-intensity_error -1" "-intensity_error x" "-color_loss -1" \
+               "-color_loss 21" "-color_loss x"; do
       # shellcheck disable=SC2086
       run "$ENCODE" "$IN/c.pcd" "$OUT/c.ppss" $bad
       expect_clean_failure
     done
+    run "$ENCODE" "$IN/c.pcd" "$OUT/c.ppss" -color_error 3,8 -color_loss 1
+    expect_clean_failure
+    grep -q 'give one of the two' "$LOG/stderr" || fail "-color_error with -color_loss: no clear refusal"
     ;;
   *)
     fail "unknown case $CASE"

@@ -13,6 +13,14 @@
 namespace pcl_ppss {
 namespace codec {
 
+/** \brief BT.709 luma of an 8-bit colour, 0.2126 r + 0.7152 g + 0.0722 b (what MPEG's tests use; the
+ * luma of eval::attributePsnr and of EncoderOptions::color_loss). */
+constexpr double
+luma709 (double r, double g, double b)
+{
+  return 0.2126 * r + 0.7152 * g + 0.0722 * b;
+}
+
 /** \brief A colour in YCoCg-R: y in 0..255, co and cg in -255..255 for 8-bit r, g, b. */
 struct YCoCg
 {

@@ -92,6 +92,16 @@ constexpr double default_points_base_scale = 11.0;
  * of R's spacing x scale / this), so that its plane tests gather as many points as at this scale. */
 constexpr double largest_undecimated_base_scale = 3.0;
 
+/** \brief EncoderOptions::color_loss of PPSSCodec and ppss_encode when no colour bound is given: the
+ * luma PSNR within 0.9 dB of what the decoded points allow (issue 14's target: within 1 dB). */
+constexpr double default_color_loss = 0.9;
+
+/** \brief The (luma, chroma) bounds EncoderOptions::color_loss chooses from, coarse to fine. It stops at
+ * (2, 4): 0.34 dB below the ceiling on an RGB-D frame, where finer pairs cost 30-220% more bits for the
+ * last 0.3 dB (docs/RESULTS.md), and where a smooth synthetic ramp, whose ceiling is far above any
+ * sensor's, would otherwise be driven to lossless colour. Finer bounds are given, not chosen. */
+constexpr int color_bound_ladder[][2] = {{8, 16}, {6, 12}, {4, 12}, {4, 8}, {3, 8}, {3, 6}, {2, 6}, {2, 4}};
+
 /** \brief How the levels' density is scheduled. */
 enum class LevelSchedule
 {
@@ -190,8 +200,13 @@ struct EncoderOptions
   AttributeKind attribute_kind = AttributeKind::None;
   /** \brief One row per point of R, in R's order: r, g, b (0..255, rounded) or one intensity. */
   refine::AttributeTable attributes;
-  double color_error = 0.0;     ///< bound on the luma Y of every decoded colour, in levels: an integer 0..127
-  double chroma_error = 0.0;    ///< bound on Co and Cg, in levels: an integer 0..127 (0 and 0: lossless colour)
+  double color_error = 0.0;  ///< bound on the luma Y of every decoded colour, in levels: an integer 0..127
+  double chroma_error = 0.0; ///< bound on Co and Cg, in levels: an integer 0..127 (0 and 0: lossless colour)
+  /** \brief Colour only, when > 0 (dB, at most 20): color_error and chroma_error are chosen per cloud
+   * instead, the coarsest pair of color_bound_ladder whose decoded colours' luma PSNR (symmetric,
+   * eval::attributePsnr's) is within this of the ceiling, the PSNR of R's colours moved onto the
+   * decoded points by nearest neighbour; the finest pair when none is. */
+  double color_loss = 0.0;
   double intensity_error = 0.0; ///< bound on every decoded intensity, in its units: (0, 1e20] for an intensity
   /** \brief What the bounds are measured from. false: every decoded row is within them of the row of
    * its nearest point of R (0 and 0: R's colours exactly). true: of the mean of that row and the rows

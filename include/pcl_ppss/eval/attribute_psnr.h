@@ -6,6 +6,7 @@
  */
 #pragma once
 
+#include <pcl_ppss/codec/color_transform.h>
 #include <pcl_ppss/pcl_ppss_export.h>
 
 #include <Eigen/Core>
@@ -42,12 +43,8 @@ struct ChannelPsnr
 PCL_PPSS_EXPORT ChannelPsnr attributePsnr (const AttributedPoints& test, const AttributedPoints& reference,
                                            double peak);
 
-/** \brief BT.709 luma of an 8-bit colour, 0.2126 r + 0.7152 g + 0.0722 b (what MPEG's tests use). */
-inline double
-luma709 (double r, double g, double b)
-{
-  return 0.2126 * r + 0.7152 * g + 0.0722 * b;
-}
+/** \brief BT.709 luma of an 8-bit colour (codec::luma709). */
+using codec::luma709;
 
 /** \brief Channels Y (BT.709), R, G, B from rows of r, g, b: the colour PSNR's four channels. */
 PCL_PPSS_EXPORT AttributedPoints lumaAndRgb (const std::vector<Eigen::Vector3d>& positions,

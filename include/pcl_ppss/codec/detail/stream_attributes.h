@@ -31,11 +31,12 @@ struct AttributePayloads
   std::vector<std::vector<std::uint8_t>> levels;
 };
 
-/** \brief The encoder's attribute chunks towards attributeTargets: the base rows are coded in order
- * from the previous one, each level's from P_i's decoded rows (refine::predictLevelAttributes), as the
- * decoder will. */
+/** \brief The encoder's attribute chunks towards its targets (R's rows at the nearest points, or their
+ * blend): the base rows are coded in order from the previous one, each level's from P_i's decoded rows
+ * (refine::predictLevelAttributes), as the decoder will. With EncoderOptions::color_loss, the colour
+ * bounds are chosen here and written into \a header. */
 bool encodeAttributes (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options,
-                       const StreamHeader& header, const refine::Hierarchy& reconstruction, AttributePayloads& payloads,
+                       StreamHeader& header, const refine::Hierarchy& reconstruction, AttributePayloads& payloads,
                        DecodedAttributes& decoded, std::string& error);
 
 /** \brief The attributes of the decoded (moved back, unfiltered) hierarchy: the base set's rows, then
