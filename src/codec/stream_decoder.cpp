@@ -18,70 +18,73 @@ namespace pcl_ppss {
 namespace codec {
 namespace detail {
 
-namespace {
+LevelDecoders::LevelDecoders (const StreamHeader& header)
+  : quantizer{header.displacement_step}, predictor (header.context_mode, header.schedule),
+    adaptation (header.adaptation ())
+{}
 
-/** \brief The decoder's side of the levels: the hook returns the decoded displacements, and refuses
- * (infinity: stops the refinement, \c error set) a level that runs out of symbols or is corrupt. */
-struct LevelDecoders
+LevelDecoders::LevelDecoders (const StreamHeader& header, const std::vector<LevelPayload>& payloads)
+  : LevelDecoders (header)
 {
-  LevelDecoders (const StreamHeader& header, const std::vector<LevelPayload>& payloads)
-    : quantizer{header.displacement_step}, predictor (header.context_mode, header.schedule), levels (payloads),
-      models (payloads.size (), DisplacementModels (header.adaptation ())), symbols (payloads.size (), 0),
-      points (payloads.size (), 0)
-  {
-    for (const auto& level : levels)
-      decoders.push_back (std::make_unique<RangeDecoder> (level.coded, level.coded_size));
-  }
+  for (const auto& level : payloads)
+    addLevel (level);
+}
 
-  /** \brief The refine::DisplacementHook: the next decoded displacement of the insertion's level. */
-  double place (const refine::InsertionContext& insertion)
-  {
-    const auto level = static_cast<std::size_t> (insertion.level);
-    if (level >= levels.size () || symbols[level] >= levels[level].symbols)
-    {
-      error = "level " + std::to_string (level + 1) + " codes fewer displacements than the surface asks for";
-      return std::numeric_limits<double>::infinity (); // stops the refiner
-    }
-    const DisplacementPrediction prediction = predictor.predict (insertion);
-    CodedDisplacement symbol;
-    const bool decoded = models[level].decode (*decoders[level], prediction.context, symbol);
-    if (decoded && !symbol.skip)
-      symbol.k += prediction.value;
-    if (!decoded || decoders[level]->overrun () > 0 || (!symbol.skip && points[level] >= levels[level].points) ||
-        (!symbol.skip && (symbol.k > max_quantized_magnitude || symbol.k < -max_quantized_magnitude)))
-    {
-      error = "level " + std::to_string (level + 1) + " is corrupt (its coded displacements do not decode)";
-      return std::numeric_limits<double>::infinity ();
-    }
-    predictor.record (insertion, symbol, prediction);
-    ++symbols[level];
-    if (symbol.skip)
-      return std::numeric_limits<double>::quiet_NaN ();
-    ++points[level];
-    return quantizer.value (symbol.k);
-  }
+void
+LevelDecoders::addLevel (const LevelPayload& level)
+{
+  levels.push_back (level);
+  models.emplace_back (adaptation);
+  symbols.push_back (0);
+  points.push_back (0);
+  decoders.push_back (std::make_unique<RangeDecoder> (level.coded, level.coded_size));
+}
 
-  /** \brief Empty when every level decoded exactly the symbols and points it announces. */
-  std::string checkCounts () const
+double
+LevelDecoders::place (const refine::InsertionContext& insertion)
+{
+  const auto level = static_cast<std::size_t> (insertion.level);
+  if (level >= levels.size () || symbols[level] >= levels[level].symbols)
   {
-    for (std::size_t level = 0; level < levels.size (); ++level)
-      if (symbols[level] != levels[level].symbols || points[level] != levels[level].points)
-        return "level " + std::to_string (level + 1) + " is corrupt: it announces " +
-               std::to_string (levels[level].symbols) + " displacements, the surface asked for " +
-               std::to_string (symbols[level]);
+    error = "level " + std::to_string (level + 1) + " codes fewer displacements than the surface asks for";
+    return std::numeric_limits<double>::infinity (); // stops the refiner
+  }
+  const DisplacementPrediction prediction = predictor.predict (insertion);
+  CodedDisplacement symbol;
+  const bool decoded = models[level].decode (*decoders[level], prediction.context, symbol);
+  if (decoded && !symbol.skip)
+    symbol.k += prediction.value;
+  if (!decoded || decoders[level]->overrun () > 0 || (!symbol.skip && points[level] >= levels[level].points) ||
+      (!symbol.skip && (symbol.k > max_quantized_magnitude || symbol.k < -max_quantized_magnitude)))
+  {
+    error = "level " + std::to_string (level + 1) + " is corrupt (its coded displacements do not decode)";
+    return std::numeric_limits<double>::infinity ();
+  }
+  predictor.record (insertion, symbol, prediction);
+  ++symbols[level];
+  if (symbol.skip)
+    return std::numeric_limits<double>::quiet_NaN ();
+  ++points[level];
+  return quantizer.value (symbol.k);
+}
+
+std::string
+LevelDecoders::checkLevel (std::size_t level) const
+{
+  if (symbols[level] == levels[level].symbols && points[level] == levels[level].points)
     return {};
-  }
+  return "level " + std::to_string (level + 1) + " is corrupt: it announces " + std::to_string (levels[level].symbols) +
+         " displacements, the surface asked for " + std::to_string (symbols[level]);
+}
 
-  const DisplacementQuantizer quantizer;
-  DisplacementPredictor predictor;
-  const std::vector<LevelPayload>& levels;
-  std::vector<std::unique_ptr<RangeDecoder>> decoders;
-  std::vector<DisplacementModels> models;
-  std::vector<std::uint32_t> symbols, points;
-  std::string error;
-};
-
-} // namespace
+std::string
+LevelDecoders::checkCounts () const
+{
+  for (std::size_t level = 0; level < levels.size (); ++level)
+    if (std::string bad = checkLevel (level); !bad.empty ())
+      return bad;
+  return {};
+}
 
 std::string
 checkAnnouncedPoints (const StreamHeader& header, const std::vector<LevelPayload>& levels,

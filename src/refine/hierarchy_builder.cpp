@@ -224,54 +224,138 @@ refineStep (BuildState& b, std::size_t step)
   return insertAccepted (b, st, accepted, stats) && finishStep (b, st, stats);
 }
 
-/** The output geometry: every point projected onto S_{P_L} (width final_width) for its normal and
- * curvature, or with fit_normals (and a step) its latest projection's; without final_width, the
- * normals are the reference planes'. */
+/** The output geometry of the steps done into \a out (b.out itself, or a copy of it): every point
+ * projected onto S_{P_i} (width \a final_width) for its normal and curvature, or with fit_normals (and
+ * a step) its latest projection's; without a final width, the normals are the reference planes'. With
+ * \a keep, \a b is left as it was (copies), else its points and normals are moved into \a out. */
 bool
-finalGeometry (BuildState& b)
+outputGeometry (BuildState& b, double final_width, bool keep, Hierarchy& out)
 {
-  b.out.normals = b.orientation;
-  if (b.options.final_width > 0.0 && b.options.fit_normals && !b.options.schedule.empty ())
+  const std::size_t steps = b.out.level_offsets.size () - 2;
+  out.normals = b.orientation;
+  if (final_width > 0.0 && b.options.fit_normals && steps > 0)
   {
-    b.out.normals = std::move (b.fit_normals);
-    b.out.curvatures = std::move (b.fit_curvatures);
-    for (std::size_t k = 0; k < b.out.normals.size (); ++k)
-      if (!(b.out.normals[k].squaredNorm () > 0.0f)) // never projected (as a failed final projection)
+    out.normals = keep ? b.fit_normals : std::move (b.fit_normals);
+    out.curvatures = keep ? b.fit_curvatures : std::move (b.fit_curvatures);
+    for (std::size_t k = 0; k < out.normals.size (); ++k)
+      if (!(out.normals[k].squaredNorm () > 0.0f)) // never projected (as a failed final projection)
       {
-        b.out.normals[k] = b.orientation[k];
-        ++b.out.final_projection_failures;
+        out.normals[k] = b.orientation[k];
+        ++out.final_projection_failures;
       }
   }
-  else if (b.options.final_width > 0.0)
+  else if (final_width > 0.0)
   {
     mls::MLSParameters params = b.options.mls;
-    params.h = b.options.final_width;
+    params.h = final_width;
     params.max_settle_steps = 0;
     const auto report = [&] (double f) { return b.progress.report (b.options.schedule.size (), f); };
     if (!detail::computeSurfaceGeometry (b.points, b.orientation, params, {}, {}, b.options.curvature_field, b.threads,
-                                         report, b.out.normals, b.out.curvatures, b.out.final_projection_failures))
+                                         report, out.normals, out.curvatures, out.final_projection_failures))
       return b.cancelled ();
   }
-  b.out.points = std::move (*b.points);
+  out.points = keep ? *b.points : std::move (*b.points);
   return true;
 }
 
 } // namespace
+
+/** A build in progress: its options, output and error, which the BuildState refers to. */
+struct HierarchyStepper::State
+{
+  explicit State (const BuildOptions& o) : options (o), build (options, out, error) {}
+  BuildOptions options;
+  Hierarchy out;
+  std::string error;
+  BuildState build;
+};
+
+HierarchyStepper::HierarchyStepper () = default;
+HierarchyStepper::~HierarchyStepper () = default;
+HierarchyStepper::HierarchyStepper (HierarchyStepper&&) noexcept = default;
+HierarchyStepper& HierarchyStepper::operator= (HierarchyStepper&&) noexcept = default;
+
+bool
+HierarchyStepper::start (const Cloud::ConstPtr& base, const std::vector<Eigen::Vector3f>& base_orientation,
+                         const Cloud::ConstPtr& reference, const BuildOptions& options, std::string& error)
+{
+  state_.reset ();
+  error = checkBuildInput (base, base_orientation, options);
+  if (!error.empty ())
+    return false;
+  state_ = std::make_unique<State> (options);
+  startHierarchy (state_->build, base, base_orientation, reference);
+  return true;
+}
+
+std::size_t
+HierarchyStepper::steps () const
+{
+  return state_ ? state_->out.level_offsets.size () - 2 : 0;
+}
+
+bool
+HierarchyStepper::step (std::string& error)
+{
+  if (!state_ || steps () >= state_->options.schedule.size ())
+  {
+    error = state_ ? "every step of the schedule is done" : "the hierarchy was not started";
+    return false;
+  }
+  if (refineStep (state_->build, steps ()))
+    return true;
+  error = state_->error;
+  state_.reset ();
+  return false;
+}
+
+bool
+HierarchyStepper::snapshot (double final_width, Hierarchy& out, std::string& error)
+{
+  out.clear ();
+  if (!state_)
+  {
+    error = "the hierarchy was not started";
+    return false;
+  }
+  out = state_->out;
+  if (outputGeometry (state_->build, final_width, true, out))
+    return true;
+  error = state_->error;
+  out.clear ();
+  return false;
+}
+
+bool
+HierarchyStepper::finish (Hierarchy& out, std::string& error)
+{
+  out.clear ();
+  if (!state_)
+  {
+    error = "the hierarchy was not started";
+    return false;
+  }
+  const bool done = outputGeometry (state_->build, state_->options.final_width, false, state_->out);
+  if (done)
+    out = std::move (state_->out);
+  else
+    error = state_->error;
+  state_.reset ();
+  return done;
+}
 
 bool
 buildHierarchy (const Cloud::ConstPtr& base, const std::vector<Eigen::Vector3f>& base_orientation,
                 const Cloud::ConstPtr& reference, const BuildOptions& options, Hierarchy& out, std::string& error)
 {
   out.clear ();
-  error = checkBuildInput (base, base_orientation, options);
-  if (!error.empty ())
+  HierarchyStepper stepper;
+  if (!stepper.start (base, base_orientation, reference, options, error))
     return false;
-  BuildState b (options, out, error);
-  startHierarchy (b, base, base_orientation, reference);
   for (std::size_t step = 0; step < options.schedule.size (); ++step)
-    if (!refineStep (b, step))
+    if (!stepper.step (error))
       return false;
-  return finalGeometry (b);
+  return stepper.finish (out, error);
 }
 
 } // namespace refine

@@ -144,6 +144,22 @@ bandFilterOptionsFor (const std::vector<double>& gains, const mls::MLSParameters
 }
 
 bool
+prepareBuild (const pcl::PointCloud<pcl::PointXYZ>& base, const RefinementSettings& settings, RefinementRun& run,
+              BuildOptions& options, std::string& error)
+{
+  run = RefinementRun ();
+  if (!settings.gains.empty () && !isIdentityGains (settings.gains))
+  {
+    error = "a build run step by step has no band filter (level gains)";
+    return false;
+  }
+  if (!prepareRun (base, nullptr, settings, run, error))
+    return false;
+  options = buildOptionsOf (settings, run);
+  return true;
+}
+
+bool
 refineBaseSet (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base, const std::vector<Eigen::Vector3f>& orientation,
                pcl::PointCloud<pcl::PointXYZ>::ConstPtr reference, const RefinementSettings& settings,
                RefinementRun& run, Hierarchy& out, std::string& error)

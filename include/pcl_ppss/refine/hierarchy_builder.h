@@ -19,7 +19,9 @@
 
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -120,6 +122,40 @@ PCL_PPSS_EXPORT bool buildHierarchy (const pcl::PointCloud<pcl::PointXYZ>::Const
                                      const std::vector<Eigen::Vector3f>& base_orientation,
                                      const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference,
                                      const BuildOptions& options, Hierarchy& out, std::string& error);
+
+/** \brief buildHierarchy one step at a time, for a decoder that refines each level as its data arrive:
+ * start (), then step () once per level of the schedule, then finish (). buildHierarchy is this loop, so
+ * the result is the same bit for bit; snapshot () gives, between steps, the hierarchy of the steps done
+ * so far as buildHierarchy with the schedule's first steps () levels would give it (docs/DESIGN.md 5.9).
+ * After a failure (false), only start () again is valid. */
+class PCL_PPSS_EXPORT HierarchyStepper
+{
+public:
+  HierarchyStepper ();
+  ~HierarchyStepper ();
+  HierarchyStepper (HierarchyStepper&&) noexcept;
+  HierarchyStepper& operator= (HierarchyStepper&&) noexcept;
+
+  /** \brief P_0 = \a base: buildHierarchy's input checks and set-up (its parameters). */
+  bool start (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base, const std::vector<Eigen::Vector3f>& base_orientation,
+              const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const BuildOptions& options,
+              std::string& error);
+  /** \brief The steps done (0 after start (), the schedule's size when all are). */
+  std::size_t steps () const;
+  /** \brief The next step of the schedule: P_i -> P_{i+1}; false (\a error set) on failure, when cancelled,
+   * or when every step is done. */
+  bool step (std::string& error);
+  /** \brief A copy of the hierarchy P_0..P_{steps ()} with the output geometry of a build whose schedule is
+   * the first steps () levels and whose final width is \a final_width; the stepper is unchanged. */
+  bool snapshot (double final_width, Hierarchy& out, std::string& error);
+  /** \brief The output geometry (BuildOptions::final_width) and the hierarchy, moved into \a out: what
+   * buildHierarchy returns. The stepper is then empty. */
+  bool finish (Hierarchy& out, std::string& error);
+
+private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 } // namespace refine
 } // namespace pcl_ppss

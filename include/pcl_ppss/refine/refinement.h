@@ -80,6 +80,11 @@ PCL_PPSS_EXPORT BandFilterOptions bandFilterOptionsFor (const std::vector<double
                                                         double final_width, CurvatureField curvature_field,
                                                         unsigned int threads);
 
+/** \brief refineBaseSet's checks and the builder's options it derives, without a reference and without
+ * gains: for a caller that runs the build step by step (HierarchyStepper; the incremental decoder).
+ * \return false (\a error set) where refineBaseSet would refuse the settings */
+PCL_PPSS_EXPORT bool prepareBuild (const pcl::PointCloud<pcl::PointXYZ>& base, const RefinementSettings& settings,
+                                   RefinementRun& run, BuildOptions& options, std::string& error);
 /** \brief Refine \a base towards \a reference (or upsample it without one) as \a settings ask:
  * R's width, at least 3 base points, the schedule, finite gains (checked in this order), then
  * buildHierarchy and, for gains that are neither all 1 nor all 0, filterHierarchy (the build takes

@@ -7,8 +7,11 @@
  */
 #pragma once
 
+#include <pcl_ppss/codec/detail/range_coder.h>
 #include <pcl_ppss/codec/detail/stream_format.h>
 #include <pcl_ppss/codec/detail/stream_parts.h>
+#include <pcl_ppss/codec/displacement_coder.h>
+#include <pcl_ppss/codec/displacement_predictor.h>
 #include <pcl_ppss/codec/stream_codec.h>
 #include <pcl_ppss/codec/stream_header.h>
 #include <pcl_ppss/refine/hierarchy.h>
@@ -20,6 +23,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -27,6 +31,32 @@ namespace pcl_ppss {
 namespace codec {
 namespace detail {
 
+/** \brief The decoder's side of the levels: place () is the refine::DisplacementHook that returns the
+ * decoded displacements, and refuses (infinity: stops the refinement, \c error set) a level that runs out
+ * of symbols or is corrupt. Levels are added in order, each before the refinement step that reads it
+ * (the incremental decoder adds each as its chunk arrives); the payloads' bytes must outlive their step. */
+struct LevelDecoders
+{
+  explicit LevelDecoders (const StreamHeader& header);
+  LevelDecoders (const StreamHeader& header, const std::vector<LevelPayload>& payloads);
+  /** \brief The next level's payload. */
+  void addLevel (const LevelPayload& level);
+  /** \brief The refine::DisplacementHook: the next decoded displacement of the insertion's level. */
+  double place (const refine::InsertionContext& insertion);
+  /** \brief Empty when \a level decoded exactly the symbols and points it announces, else why not. */
+  std::string checkLevel (std::size_t level) const;
+  /** \brief Empty when every level added did (checkLevel). */
+  std::string checkCounts () const;
+
+  const DisplacementQuantizer quantizer;
+  DisplacementPredictor predictor;
+  const ModelAdaptation adaptation;
+  std::vector<LevelPayload> levels;
+  std::vector<std::unique_ptr<RangeDecoder>> decoders;
+  std::vector<DisplacementModels> models;
+  std::vector<std::uint32_t> symbols, points;
+  std::string error;
+};
 /** \brief Empty when the points the stream announces fit the decoder's limit, else why not. */
 std::string checkAnnouncedPoints (const StreamHeader& header, const std::vector<LevelPayload>& levels,
                                   const DecoderOptions& options);
