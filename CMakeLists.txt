@@ -113,6 +113,7 @@ add_library(pcl_ppss
   src/codec/stream_parts.cpp
   src/codec/stream_encoder.cpp
   src/codec/stream_decoder.cpp
+  src/codec/incremental_decoder.cpp
   src/codec/stream_attributes.cpp
   src/codec/points_chunk.cpp
   src/codec/tiling.cpp

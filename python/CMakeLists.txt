@@ -8,7 +8,7 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.10 REQUIRED CONFIG)
 
 pybind11_add_module(_pcl_ppss NO_EXTRAS src/module.cpp src/arrays.cpp src/progress.cpp src/stages.cpp src/codec.cpp
-  src/tiles.cpp src/checks.cpp)
+  src/tiles.cpp src/checks.cpp src/stream_decoder.cpp)
 # pcl_ppss_io: read_cloud's guarded reader, bin_tiles's chunked one, the attribute writer, the container header.
 target_link_libraries(_pcl_ppss PRIVATE pcl_ppss pcl_ppss_io)
 set(PCL_PPSS_PYTHON_DIR "${CMAKE_BINARY_DIR}/python/pcl_ppss")

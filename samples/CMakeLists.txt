@@ -12,7 +12,7 @@ target_link_libraries(pcl_ppss_tool_common PUBLIC pcl_ppss pcl_ppss_io pcl_io)
 target_include_directories(pcl_ppss_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 foreach(tool ppss_smooth ppss_error ppss_base ppss_refine ppss_encode ppss_decode ppss_info ppss_filter
-             ppss_tile_encode ppss_tile_decode)
+             ppss_tile_encode ppss_tile_decode ppss_stream_demo)
   add_executable(${tool} ${tool}.cpp)
   target_link_libraries(${tool} PRIVATE pcl_ppss_tool_common)
   install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

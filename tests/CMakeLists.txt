@@ -112,6 +112,11 @@ pcl_ppss_add_test(test_ppss_codec
   test_main.cpp
   test_data.cpp)
 target_link_libraries(test_ppss_codec PRIVATE pcl_io)
+pcl_ppss_add_test(test_incremental_decoder
+  codec/test_incremental_decoder.cpp
+  test_main.cpp
+  test_data.cpp)
+target_link_libraries(test_incremental_decoder PRIVATE pcl_io)
 
 # One-way layers (common -> mls -> refine -> codec -> PCL shells -> eval and, beside it, io; then
 # samples/ and, beside each other, python/src/ and bench/): no include runs upwards or between eval and

@@ -4,6 +4,7 @@
 // called now and then, and returning False cancels.
 #include "checks.h"
 #include "stages.h"
+#include "stream_decoder.h"
 #include "tiles.h"
 
 #include <pcl_ppss/common/limits.h>
@@ -121,4 +122,5 @@ PYBIND11_MODULE (_pcl_ppss, m)
   defineStages (m);
   defineCodec (m);
   defineTiles (m);
+  defineStreamDecoder (m);
 }
