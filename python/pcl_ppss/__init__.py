@@ -9,7 +9,7 @@
     exact = pcl_ppss.encode(points, error=1e-4, bound="points")   # every point within 1e-4 D
     close = pcl_ppss.decode(exact)["points"]                      # of one of these (max norm)
     live = pcl_ppss.StreamDecoder()                               # as the bytes arrive:
-    for k in live.append(stream[:4096]): print(live.level(k)["points"].shape)
+    for level in live.append(stream[:4096]): print(level["level"], level["points"].shape)
 
 Every function takes keyword options, releases the GIL during its work, calls progress(done, total)
 now and then when given one (returning False cancels), and raises ValueError (or TypeError) naming

@@ -33,11 +33,12 @@ public:
     options.threads = static_cast<unsigned int> (threads);
     options.max_points = max_points;
     decoder_ = std::make_unique<codec::IncrementalDecoder> (options);
-    decoder_->setLevelCallback ([this] (int level) { made_ready_.push_back (level); });
+    decoder_->setLevelCallback ([this] (int) { made_ready_.push_back (decoder_->hierarchy ()); });
   }
 
-  /** \brief The levels the bytes made ready; InputError when the stream is bad. */
-  std::vector<int> append (const py::bytes& data)
+  /** \brief The levels the bytes made ready, each as decode's arrays of P_level; InputError when the
+   * stream is bad. */
+  py::list append (const py::bytes& data)
   {
     const std::string_view bytes = data;
     made_ready_.clear ();
@@ -46,9 +47,17 @@ public:
       py::gil_scoped_release release;
       ok = decoder_->append (reinterpret_cast<const std::uint8_t*> (bytes.data ()), bytes.size ());
     }
+    py::list levels;
+    for (const refine::Hierarchy& hierarchy : made_ready_)
+    {
+      py::dict level = hierarchyArrays (hierarchy, hierarchy.points.size ());
+      level["level"] = static_cast<int> (hierarchy.level_offsets.size ()) - 2;
+      levels.append (level);
+    }
+    made_ready_.clear ();
     if (!ok)
       throw InputError ("data", decoder_->error ());
-    return made_ready_;
+    return levels;
   }
 
   /** \brief P_level (-1: the latest ready) as decode's arrays. */
@@ -77,7 +86,7 @@ public:
 
 private:
   std::unique_ptr<codec::IncrementalDecoder> decoder_;
-  std::vector<int> made_ready_;
+  std::vector<refine::Hierarchy> made_ready_; ///< during append: the levels it made ready
 };
 
 } // namespace
@@ -88,15 +97,16 @@ defineStreamDecoder (py::module_& m)
   py::class_<StreamDecoder> (
     m, "StreamDecoder",
     "A stream decoded as its bytes arrive (progressive transmission): append(bytes) returns the levels "
-    "those bytes made ready (0: the base set), each decoded as soon as the last byte of its chunk is in, "
-    "from the level before (no level is decoded twice); level(k) gives P_k as decode(max_level=k) does "
-    "(its positions; a level before the latest has the latest level's normals). The geometry only: a "
-    "stream's colours or intensities and its points chunk are not decoded (skipped names them).")
+    "those bytes made ready, each decoded as soon as the last byte of its chunk is in, from the level before "
+    "(no level is decoded twice), as decode(max_level=k)'s dict (bit for bit) with its level k (0: the base "
+    "set). level(k) gives P_k again later (its positions; a level before the latest has the latest level's "
+    "normals). The geometry only: a stream's colours or intensities and its points chunk are not decoded "
+    "(skipped names them).")
     .def (py::init<int, long long, std::size_t> (), py::kw_only (), py::arg ("max_level") = -1,
           py::arg ("threads") = 0LL, py::arg ("max_points") = codec::DecoderOptions ().max_points)
     .def ("append", &StreamDecoder::append, py::arg ("data"),
-          "Decodes what the bytes complete; returns the levels made ready. InputError on a bad stream (and on "
-          "every append after it).")
+          "Decodes what the bytes complete; returns the levels made ready (a list of dicts, as decode's, with "
+          "level). InputError on a bad stream (and on every append after it).")
     .def ("level", &StreamDecoder::level, py::arg ("level") = -1,
           "P_level (-1: the latest ready): points, normals, curvature, levels, displacements as decode's.")
     .def_property_readonly ("levels_ready",
