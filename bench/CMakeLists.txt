@@ -54,3 +54,8 @@ target_compile_definitions(attribute_bench PRIVATE ${PCL_DEFINITIONS}
 # hint, against itself without surface contexts and the plain base-set coder.
 add_executable(point_layer_bench point_layer_bench.cpp)
 target_link_libraries(point_layer_bench PRIVATE pcl_ppss pcl_io)
+
+# Progressive transmission: a stream fed to codec::IncrementalDecoder in chunks against one whole
+# decode (bench/run_stream_decoder_bench.sh).
+add_executable(stream_decoder_bench stream_decoder_bench.cpp)
+target_link_libraries(stream_decoder_bench PRIVATE pcl_ppss)

@@ -71,14 +71,19 @@ main (int argc, char** argv)
   decoder.setLevelCallback ([&] (int k, const pcl::PointCloud<pcl::PointNormal>& cloud) {
     const double seconds = std::chrono::duration<double> (Clock::now () - start).count ();
     std::printf ("level=%d bytes=%zu points=%zu seconds=%.6f\n", k, fed, cloud.size (), seconds);
-    print_info ("level %d ready after %zu bytes: %zu points, %.3f s\n", k, fed, cloud.size (), seconds);
+    std::fprintf (stderr, "level %d ready after %zu bytes: %zu points, %.3f s\n", k, fed, cloud.size (), seconds);
   });
   std::size_t chunks = 0;
   for (std::size_t at = 0; at < bytes.size (); at += static_cast<std::size_t> (chunk), ++chunks)
   {
     const std::size_t size = std::min (static_cast<std::size_t> (chunk), bytes.size () - at);
     fed = at + size;
-    if (!decoder.append (bytes.data () + at, size))
+    bool ok;
+    {
+      const pcl_ppss::tools::ScopedQuietConsole quiet; // the error is printed below, once
+      ok = decoder.append (bytes.data () + at, size);
+    }
+    if (!ok)
     {
       print_error ("%s: %s.\n", positional[0].c_str (),
                    pcl_ppss::tools::withoutClassTag (decoder.getErrorMessage ()).c_str ());

@@ -64,6 +64,13 @@ foreach(case help missing_input garbage_input bad_output_extension bad_options m
   set_tests_properties(tools.ppss_codec.${case} PROPERTIES TIMEOUT 300 LABELS tools)
 endforeach()
 
+foreach(case help missing_input garbage_input bad_options levels truncated)
+  add_test(NAME tools.ppss_stream_demo.${case}
+    COMMAND /bin/bash ${PCL_PPSS_TOOL_TEST_DIR}/ppss_stream_demo_cases.sh ${case} $<TARGET_FILE:ppss_stream_demo>
+            $<TARGET_FILE:ppss_encode> $<TARGET_FILE:ppss_decode> ${PCL_PPSS_DATA_DIR})
+  set_tests_properties(tools.ppss_stream_demo.${case} PROPERTIES TIMEOUT 300 LABELS tools)
+endforeach()
+
 foreach(case color_roundtrip translucent ply_color intensity_roundtrip geometry_only info cut_and_corrupt
              uniform_schedule bad_attribute_options)
   add_test(NAME tools.ppss_attributes.${case}
