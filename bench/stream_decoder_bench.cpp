@@ -2,7 +2,7 @@
 // stream_decoder_bench: progressive transmission's cost. Each .ppss stream given is decoded whole
 // (codec::decodePointSet, the geometry, as PPSSCodec::decode into a PointXYZ cloud) and fed to
 // codec::IncrementalDecoder in chunks of --chunk bytes, taking every level's hierarchy as it becomes
-// ready (what a viewer shows); the two alternate, --runs times, and the report gives each one's median
+// ready (what a viewer shows); the two alternate (each first in every other pair), --runs times each, and the report gives each one's median
 // and their ratio, in wall time and in the process's CPU time (all threads; less sensitive to other load
 // on the machine). The last level fed must equal the whole decode bit for bit (checked).
 // Usage: stream_decoder_bench [--chunk N] [--runs R] [--threads T] STREAM.ppss...
@@ -82,16 +82,20 @@ decodeWhole (const std::vector<std::uint8_t>& bytes, const codec::DecoderOptions
   return secondsSince (start);
 }
 
-/** \brief One feeding's seconds, every level's hierarchy taken when ready; \a last the last level's. */
+/** \brief One feeding's seconds, every level's hierarchy taken when ready; \a last the last level's,
+ * \a taking the seconds spent taking them (hierarchy (): the output geometry of each level, a copy). */
 double
 feed (const std::vector<std::uint8_t>& bytes, std::size_t chunk, const codec::DecoderOptions& options,
-      refine::Hierarchy& last, std::vector<double>& level_seconds)
+      refine::Hierarchy& last, std::vector<double>& level_seconds, double& taking)
 {
   const auto start = Clock::now ();
   codec::IncrementalDecoder decoder (options);
   level_seconds.clear ();
+  taking = 0.0;
   decoder.setLevelCallback ([&] (int) {
+    const auto asked = Clock::now ();
     last = decoder.hierarchy ();
+    taking += secondsSince (asked);
     level_seconds.push_back (secondsSince (start));
   });
   for (std::size_t at = 0; at < bytes.size (); at += chunk)
@@ -131,26 +135,33 @@ main (int argc, char** argv)
   {
     std::ifstream file (path, std::ios::binary);
     const std::vector<std::uint8_t> bytes ((std::istreambuf_iterator<char> (file)), std::istreambuf_iterator<char> ());
-    std::vector<double> whole, fed, whole_cpu, fed_cpu, level_seconds;
+    std::vector<double> whole, fed, whole_cpu, fed_cpu, taken, level_seconds;
     refine::Hierarchy a, b;
-    for (int run = 0; run < s.runs; ++run)
-    {
-      double cpu = cpuSeconds ();
-      whole.push_back (decodeWhole (bytes, options, a));
-      whole_cpu.push_back (cpuSeconds () - cpu);
-      cpu = cpuSeconds ();
-      fed.push_back (feed (bytes, s.chunk, options, b, level_seconds));
-      fed_cpu.push_back (cpuSeconds () - cpu);
+    for (int run = 0; run < 2 * s.runs; ++run)
+    { // the two in turn, each first in every other pair
+      const double cpu = cpuSeconds ();
+      if ((run + run / 2) % 2 == 0)
+      {
+        whole.push_back (decodeWhole (bytes, options, a));
+        whole_cpu.push_back (cpuSeconds () - cpu);
+      }
+      else
+      {
+        double taking = 0.0;
+        fed.push_back (feed (bytes, s.chunk, options, b, level_seconds, taking));
+        taken.push_back (taking);
+        fed_cpu.push_back (cpuSeconds () - cpu);
+      }
     }
     const bool same = sameHierarchy (a, b);
     std::string levels;
     for (const double t : level_seconds)
       levels += pcl_ppss_bench::format ("%s%.3f", levels.empty () ? "" : ",", t);
     std::printf ("stream=%s bytes=%zu points=%zu whole_seconds=%.3f fed_seconds=%.3f ratio=%.3f whole_cpu=%.3f "
-                 "fed_cpu=%.3f cpu_ratio=%.3f same=%d level_ready_seconds=%s\n",
+                 "fed_cpu=%.3f cpu_ratio=%.3f levels_taken_seconds=%.3f same=%d level_ready_seconds=%s\n",
                  path.c_str (), bytes.size (), a.points.size (), median (whole), median (fed),
                  median (fed) / median (whole), median (whole_cpu), median (fed_cpu),
-                 median (fed_cpu) / median (whole_cpu), same ? 1 : 0, levels.c_str ());
+                 median (fed_cpu) / median (whole_cpu), median (taken), same ? 1 : 0, levels.c_str ());
     if (!same)
       return EXIT_FAILURE;
   }
