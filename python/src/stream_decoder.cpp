@@ -109,13 +109,10 @@ defineStreamDecoder (py::module_& m)
           "level). InputError on a bad stream (and on every append after it).")
     .def ("level", &StreamDecoder::level, py::arg ("level") = -1,
           "P_level (-1: the latest ready): points, normals, curvature, levels, displacements as decode's.")
-    .def_property_readonly ("levels_ready",
-                            [] (const StreamDecoder& d) { return d.decoder ().levelsReady (); })
-    .def_property_readonly ("levels_wanted",
-                            [] (const StreamDecoder& d) { return d.decoder ().levelsWanted (); })
+    .def_property_readonly ("levels_ready", [] (const StreamDecoder& d) { return d.decoder ().levelsReady (); })
+    .def_property_readonly ("levels_wanted", [] (const StreamDecoder& d) { return d.decoder ().levelsWanted (); })
     .def_property_readonly ("complete", [] (const StreamDecoder& d) { return d.decoder ().complete (); })
-    .def_property_readonly ("bytes_received",
-                            [] (const StreamDecoder& d) { return d.decoder ().bytesReceived (); })
+    .def_property_readonly ("bytes_received", [] (const StreamDecoder& d) { return d.decoder ().bytesReceived (); })
     .def_property_readonly ("bytes_read", [] (const StreamDecoder& d) { return d.decoder ().bytesRead (); })
     .def_property_readonly ("skipped", [] (const StreamDecoder& d) { return d.decoder ().skipped (); });
 }

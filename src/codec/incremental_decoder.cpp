@@ -123,18 +123,18 @@ IncrementalDecoder::State::advance ()
 {
   switch (part)
   {
-    case Part::Header:
-      return readHeaderPart ();
-    case Part::Base:
-    case Part::BaseAttributes:
-    case Part::Spacing:
-      return readBasePart ();
-    case Part::Level:
-      return readLevel ();
-    case Part::LevelAttributes:
-      return readLevelAttributes ();
-    default:
-      return false;
+  case Part::Header:
+    return readHeaderPart ();
+  case Part::Base:
+  case Part::BaseAttributes:
+  case Part::Spacing:
+    return readBasePart ();
+  case Part::Level:
+    return readLevel ();
+  case Part::LevelAttributes:
+    return readLevelAttributes ();
+  default:
+    return false;
   }
 }
 
@@ -345,8 +345,7 @@ IncrementalDecoder::append (const std::uint8_t* data, std::size_t size)
     return true;
   s.bytes.insert (s.bytes.end (), data, data + size);
   while (s.advance ())
-  {
-  }
+  {}
   return s.part != Part::Failed;
 }
 

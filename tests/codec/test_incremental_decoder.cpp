@@ -31,8 +31,8 @@ encodeModel (const std::string& name, double error, codec::EncoderOptions option
   refine::Hierarchy reconstruction;
   codec::CodecStatistics statistics;
   std::string message;
-  EXPECT_TRUE (codec::encodePointSet (test::loadCloud<pcl::PointXYZ> (name), options, stream, reconstruction,
-                                      statistics, message))
+  EXPECT_TRUE (
+    codec::encodePointSet (test::loadCloud<pcl::PointXYZ> (name), options, stream, reconstruction, statistics, message))
     << message;
   return stream;
 }
@@ -62,7 +62,8 @@ expectSame (const refine::Hierarchy& a, const refine::Hierarchy& b, const std::s
   ASSERT_EQ (a.curvatures.size (), b.curvatures.size ()) << what;
   EXPECT_EQ (0, std::memcmp (a.curvatures.data (), b.curvatures.data (), a.curvatures.size () * sizeof (float)))
     << what;
-  EXPECT_EQ (0, std::memcmp (a.displacements.data (), b.displacements.data (), a.displacements.size () * sizeof (double)))
+  EXPECT_EQ (0,
+             std::memcmp (a.displacements.data (), b.displacements.data (), a.displacements.size () * sizeof (double)))
     << what;
 }
 

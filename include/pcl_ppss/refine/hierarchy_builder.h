@@ -137,7 +137,8 @@ public:
   HierarchyStepper& operator= (HierarchyStepper&&) noexcept;
 
   /** \brief P_0 = \a base: buildHierarchy's input checks and set-up (its parameters). */
-  bool start (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base, const std::vector<Eigen::Vector3f>& base_orientation,
+  bool start (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base,
+              const std::vector<Eigen::Vector3f>& base_orientation,
               const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const BuildOptions& options,
               std::string& error);
   /** \brief The steps done (0 after start (), the schedule's size when all are). */
