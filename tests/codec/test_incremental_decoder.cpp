@@ -206,6 +206,31 @@ TEST (IncrementalDecoder, AttributeStreamsDecodeTheirGeometryAndSaySo)
   EXPECT_NE (decoder.skipped ().find ("attribute"), std::string::npos) << decoder.skipped ();
 }
 
+TEST (IncrementalDecoder, APointsChunkStreamDecodesItsSurfaceAndSaysSo)
+{
+  PCL_PPSS_REQUIRE_DATA ();
+  codec::EncoderOptions options;
+  options.bound = codec::ErrorBound::Points;
+  const Bytes stream = encodeModel ("bunny_small.pcd", 1e-3, options);
+  const auto levels = feedInChunks (stream, 4096);
+  ASSERT_FALSE (levels.empty ());
+  codec::DecoderOptions surface;
+  surface.points_layer = false;
+  refine::Hierarchy whole;
+  codec::DecodedAttributes attributes;
+  codec::DecodedPoints points;
+  codec::CodecStatistics statistics;
+  std::string message;
+  ASSERT_TRUE (codec::decodePointSet (stream.data (), stream.size (), surface, whole, attributes, points, statistics,
+                                      message))
+    << message;
+  expectSame (levels.back (), whole, "the surface of a points-chunk stream");
+  codec::IncrementalDecoder decoder;
+  decoder.append (stream.data (), stream.size ());
+  EXPECT_NE (decoder.skipped ().find ("points chunk"), std::string::npos) << decoder.skipped ();
+  EXPECT_LT (decoder.bytesRead (), stream.size ()) << "the points chunk is not read";
+}
+
 TEST (IncrementalDecoder, GarbageTruncatedAndCorruptBytesAreRefusedWithoutACrash)
 {
   PCL_PPSS_REQUIRE_DATA ();
