@@ -2,10 +2,10 @@
 // stream_decoder_bench: progressive transmission's cost. Each .ppss stream given is decoded whole
 // (codec::decodePointSet, the geometry, as PPSSCodec::decode into a PointXYZ cloud) and fed to
 // codec::IncrementalDecoder in chunks of --chunk bytes, taking every level's hierarchy as it becomes
-// ready (what a viewer shows); the two alternate (each first in every other pair), --runs times each, and the report gives each one's median
+// ready (what a viewer shows; --take 0: only the last); the two alternate (each first in every other pair), --runs times each, and the report gives each one's median
 // and their ratio, in wall time and in the process's CPU time (all threads; less sensitive to other load
 // on the machine). The last level fed must equal the whole decode bit for bit (checked).
-// Usage: stream_decoder_bench [--chunk N] [--runs R] [--threads T] STREAM.ppss...
+// Usage: stream_decoder_bench [--chunk N] [--runs R] [--threads T] [--take 1|0] STREAM.ppss...
 #include "bench_common.h"
 
 #include <pcl_ppss/codec/incremental_decoder.h>
@@ -40,6 +40,7 @@ struct Settings
   std::size_t chunk = 4096;
   int runs = 3;
   unsigned int threads = 0;
+  bool take = true; ///< take every level's hierarchy as it becomes ready (--take 0: the last one only)
   std::vector<std::string> streams;
 };
 
@@ -54,6 +55,8 @@ parseArguments (int argc, char** argv, Settings& s)
       s.chunk = std::strtoull (argv[++i], nullptr, 10);
     else if (a == "--runs" && has_value)
       s.runs = std::atoi (argv[++i]);
+    else if (a == "--take" && has_value)
+      s.take = std::atoi (argv[++i]) != 0;
     else if (a == "--threads" && has_value)
       s.threads = static_cast<unsigned int> (std::atoi (argv[++i]));
     else if (!a.empty () && a[0] != '-')
@@ -85,7 +88,7 @@ decodeWhole (const std::vector<std::uint8_t>& bytes, const codec::DecoderOptions
 /** \brief One feeding's seconds, every level's hierarchy taken when ready; \a last the last level's,
  * \a taking the seconds spent taking them (hierarchy (): the output geometry of each level, a copy). */
 double
-feed (const std::vector<std::uint8_t>& bytes, std::size_t chunk, const codec::DecoderOptions& options,
+feed (const std::vector<std::uint8_t>& bytes, std::size_t chunk, bool take, const codec::DecoderOptions& options,
       refine::Hierarchy& last, std::vector<double>& level_seconds, double& taking)
 {
   const auto start = Clock::now ();
@@ -94,7 +97,8 @@ feed (const std::vector<std::uint8_t>& bytes, std::size_t chunk, const codec::De
   taking = 0.0;
   decoder.setLevelCallback ([&] (int) {
     const auto asked = Clock::now ();
-    last = decoder.hierarchy ();
+    if (take || decoder.complete ())
+      last = decoder.hierarchy ();
     taking += secondsSince (asked);
     level_seconds.push_back (secondsSince (start));
   });
@@ -123,12 +127,13 @@ main (int argc, char** argv)
   Settings s;
   if (pcl_ppss_bench::helpRequested (argc, argv) || !parseArguments (argc, argv, s))
   {
-    std::fprintf (stderr, "Usage: %s [--chunk N (4096)] [--runs R (3)] [--threads T (0)] STREAM.ppss...\n", argv[0]);
+    std::fprintf (stderr, "Usage: %s [--chunk N (4096)] [--runs R (3)] [--threads T (0)] [--take 1|0] STREAM.ppss...\n",
+                  argv[0]);
     return pcl_ppss_bench::helpRequested (argc, argv) ? EXIT_SUCCESS : EXIT_FAILURE;
   }
   const std::string load_at_start = pcl_ppss_bench::readLoadAverage ();
-  std::printf ("# stream_decoder_bench: feeding in chunks of %zu bytes against one whole decode (median of %d)\n\n",
-               s.chunk, s.runs);
+  std::printf ("# stream_decoder_bench: feeding in chunks of %zu bytes against one whole decode (median of %d), %s\n\n",
+               s.chunk, s.runs, s.take ? "every level taken when ready" : "the last level taken");
   codec::DecoderOptions options;
   options.threads = s.threads;
   for (const std::string& path : s.streams)
@@ -148,7 +153,7 @@ main (int argc, char** argv)
       else
       {
         double taking = 0.0;
-        fed.push_back (feed (bytes, s.chunk, options, b, level_seconds, taking));
+        fed.push_back (feed (bytes, s.chunk, s.take, options, b, level_seconds, taking));
         taken.push_back (taking);
         fed_cpu.push_back (cpuSeconds () - cpu);
       }

@@ -386,8 +386,11 @@ IncrementalDecoder::hierarchy ()
   if (s.ready == 0 || s.part == Part::Failed || s.current_valid)
     return s.current;
   std::string why;
-  const double width = s.finalWidthAt (static_cast<std::size_t> (s.ready - 1), why);
-  if (width < 0.0 || !s.stepper.snapshot (width, s.current, why))
+  const auto steps = static_cast<std::size_t> (s.ready - 1);
+  // After the stream's last level, the build's own end (its final width is the whole stream's): no copy.
+  const bool last = s.part == Part::Done && steps == s.header.schedule.size ();
+  const double width = last ? 0.0 : s.finalWidthAt (steps, why);
+  if (width < 0.0 || !(last ? s.stepper.finish (s.current, why) : s.stepper.snapshot (width, s.current, why)))
   {
     s.fail ("refinement failed: " + why);
     return s.current;

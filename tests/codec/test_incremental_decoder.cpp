@@ -221,8 +221,8 @@ TEST (IncrementalDecoder, APointsChunkStreamDecodesItsSurfaceAndSaysSo)
   codec::DecodedPoints points;
   codec::CodecStatistics statistics;
   std::string message;
-  ASSERT_TRUE (codec::decodePointSet (stream.data (), stream.size (), surface, whole, attributes, points, statistics,
-                                      message))
+  ASSERT_TRUE (
+    codec::decodePointSet (stream.data (), stream.size (), surface, whole, attributes, points, statistics, message))
     << message;
   expectSame (levels.back (), whole, "the surface of a points-chunk stream");
   codec::IncrementalDecoder decoder;
