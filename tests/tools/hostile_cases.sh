@@ -18,6 +18,7 @@ REFINE=$BIN/ppss_refine
 ENCODE=$BIN/ppss_encode
 DECODE=$BIN/ppss_decode
 INFO=$BIN/ppss_info
+STREAM_DEMO=$BIN/ppss_stream_demo
 FILTER=$BIN/ppss_filter
 PIPELINE=$BIN/pipeline_example
 VIEW=$BIN/ppss_view
@@ -71,6 +72,7 @@ case "$CASE" in
     refused "directory" "$DECODE" "$IN/d.ppss" "$OUT/o.pcd"
     refused "directory" "$INFO" "$IN/d.ppss"
     refused "directory" "$INFO" /tmp
+    refused "directory" "$STREAM_DEMO" "$IN/d.ppss"
     refused "directory" "$FILTER" "$IN/d.ppss" "$OUT/o.pcd" -gains 1
     refused "directory" "$ENCODE" "$IN/d.pcd" "$OUT/o.ppss"
     refused "directory" "$SMOOTH" "$IN/d.ply" "$OUT/o.pcd"
@@ -96,6 +98,8 @@ case "$CASE" in
     refused "not a regular file" "$DECODE" "$IN/zero.ppss" "$OUT/o.pcd"
     refused "not a regular file" "$INFO" "$IN/zero.ppss"
     refused "not a regular file" "$INFO" "$IN/fifo.ppss"
+    refused "not a regular file" "$STREAM_DEMO" "$IN/zero.ppss"
+    refused "not a regular file" "$STREAM_DEMO" "$IN/fifo.ppss"
     refused "not a regular file" "$DECODE" "$IN/fifo.ppss" "$OUT/o.pcd"
     refused "not a regular file" "$SMOOTH" "$IN/zero.pcd" "$OUT/o.pcd"
     refused "not a regular file" "$ENCODE" "$IN/fifo.ply" "$OUT/o.ppss"
@@ -110,6 +114,8 @@ case "$CASE" in
     refused "." "$DECODE" "$IN/empty.ppss" "$OUT/o.pcd"
     refused "." "$DECODE" "$IN/cut.ppss" "$OUT/o.pcd"
     refused "." "$INFO" "$IN/cut.ppss"
+    refused "." "$STREAM_DEMO" "$IN/empty.ppss"
+    refused "." "$STREAM_DEMO" "$IN/cut.ppss"
     refused "no PCD header" "$SMOOTH" "$IN/empty.pcd" "$OUT/o.pcd"
     refused "no PLY header" "$SMOOTH" "$IN/empty.ply" "$OUT/o.pcd"
     ;;
