@@ -14,6 +14,8 @@
  *      content reach the decoder instead of stopping at a CRC mismatch)
  * and bytes 250-252 and 253-255 the points layer's decoder and its round trip with the bound
  * (fuzz_points.h).
+ * Targets 0 and 4 also feed the data to the incremental decoder, which must decode what decodePointSet
+ * does (checkIncremental).
  * Besides "no crash, no sanitizer report", each target checks what the interfaces promise (a decoded
  * stream respects max_points, a decoded octree round-trips through the encoder, ...); a broken promise
  * aborts with "fuzz_decoder: check failed".
@@ -26,6 +28,7 @@
 #include <pcl_ppss/codec/detail/range_coder.h>
 #include <pcl_ppss/codec/detail/stream_format.h>
 #include <pcl_ppss/codec/displacement_coder.h>
+#include <pcl_ppss/codec/incremental_decoder.h>
 #include <pcl_ppss/codec/stream_codec.h>
 
 #include <pcl/console/print.h>
@@ -146,6 +149,35 @@ checkAttributes (const pcl_ppss::refine::Hierarchy& result, const DecodedAttribu
     FUZZ_CHECK (std::isfinite (v));
 }
 
+/** \brief The incremental decoder on the same bytes, fed in chunks of 1 + size % 1024: never a crash,
+ * never an error on what decodePointSet decoded (\a decoded), and then its levels and hierarchy (bit
+ * for bit); a stream whose points chunk was decoded is compared only for its levels (the points' contexts
+ * ask the surface's normals of a final pass). */
+void
+checkIncremental (const std::uint8_t* data, std::size_t size, const DecoderOptions& options, bool decoded,
+                  const pcl_ppss::refine::Hierarchy& result, const CodecStatistics& statistics, bool points_present)
+{
+  IncrementalDecoder incremental (options);
+  const std::size_t chunk = 1 + size % 1024;
+  bool fed = true;
+  for (std::size_t at = 0; fed && at < size; at += chunk)
+    fed = incremental.append (data + at, std::min (chunk, size - at));
+  FUZZ_CHECK (fed == incremental.error ().empty ());
+  if (!decoded)
+    return;
+  FUZZ_CHECK (fed);
+  FUZZ_CHECK (incremental.levelsReady () == static_cast<int> (statistics.levels.size ()) + 1);
+  if (points_present)
+    return;
+  const pcl_ppss::refine::Hierarchy& levels = incremental.hierarchy ();
+  FUZZ_CHECK (levels.points.size () == result.points.size () && levels.normals.size () == result.normals.size ());
+  FUZZ_CHECK (levels.level_offsets == result.level_offsets);
+  FUZZ_CHECK (
+    std::memcmp (levels.points.data (), result.points.data (), result.points.size () * sizeof (result.points[0])) == 0);
+  FUZZ_CHECK (std::memcmp (levels.normals.data (), result.normals.data (),
+                           result.normals.size () * sizeof (result.normals[0])) == 0);
+}
+
 /** \brief Targets 0 and 4. \a variant (the selector byte / 5): bit 0 turns the final normal/curvature
  * pass off, bits 1-2 ask for levels 0..max_level (0: all, 1..3: max_level 0..2), bit 3 decodes the
  * geometry only (format 4's attribute chunks skipped). */
@@ -183,6 +215,7 @@ fuzzWholeDecoder (const std::uint8_t* data, std::size_t size, unsigned int varia
                   decoded ? "ok" : "failed", result.points.size (), statistics.levels.size (), attributes.levels,
                   decoded ? "" : ": ", decoded ? "" : error.c_str (), description ? "ok" : "failed",
                   description ? "" : ": ", description ? "" : describe_error.c_str ());
+  checkIncremental (data, size, options, decoded, result, statistics, points.present);
   if (!decoded)
   {
     FUZZ_CHECK (!error.empty ());
