@@ -29,7 +29,8 @@ namespace pcl_ppss {
  *
  * The decoded points carry xyz, and normal and curvature where PointT has them; a stream's colour or
  * intensity and a format-7 points chunk are not decoded (getSkipped() names them; PPSSCodec decodes
- * them from the whole stream). Bad input (not a stream, another version, corrupt) makes append()
+ * them from the whole stream). So a stream with colour is refused for a PointT with rgb (and one with
+ * intensity for a PointT with intensity), which would get points without their values. Bad input (not a stream, another version, corrupt) makes append()
  * return false with getErrorMessage() set (and one PCL_ERROR printed); later appends fail too.
  *
  * \code
@@ -93,6 +94,8 @@ public:
 
 protected:
   std::string getClassName () const { return "PPSSStreamDecoder"; }
+  /** \brief Why a stream with an attribute PointT has a field for is refused (empty: it is not). */
+  std::string refusedAttributes () const;
 
 private:
   codec::DecoderOptions options_;

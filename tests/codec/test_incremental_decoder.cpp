@@ -204,6 +204,19 @@ TEST (IncrementalDecoder, AttributeStreamsDecodeTheirGeometryAndSaySo)
   codec::IncrementalDecoder decoder;
   decoder.append (stream.data (), stream.size ());
   EXPECT_NE (decoder.skipped ().find ("attribute"), std::string::npos) << decoder.skipped ();
+  // The PCL shell: a point type without the field decodes the geometry; one with it is refused, never
+  // given points without their values.
+  PPSSStreamDecoder<pcl::PointNormal> shell;
+  EXPECT_TRUE (shell.append (stream.data (), stream.size ())) << shell.getErrorMessage ();
+  EXPECT_TRUE (shell.isComplete ());
+  PPSSStreamDecoder<pcl::PointXYZI> with_field;
+  int shown = 0;
+  with_field.setLevelCallback ([&] (int, const pcl::PointCloud<pcl::PointXYZI>&) { ++shown; });
+  EXPECT_FALSE (with_field.append (stream.data (), stream.size ()));
+  EXPECT_NE (with_field.getErrorMessage ().find ("intensity"), std::string::npos) << with_field.getErrorMessage ();
+  EXPECT_EQ (shown, 0);
+  pcl::PointCloud<pcl::PointXYZI> none;
+  EXPECT_FALSE (with_field.getCloud (none));
 }
 
 TEST (IncrementalDecoder, APointsChunkStreamDecodesItsSurfaceAndSaysSo)

@@ -5,6 +5,22 @@
 #include <pcl_ppss/ppss_stream_decoder.h>
 
 #include <pcl/console/print.h>
+#include <pcl/type_traits.h>
+
+template <typename PointT>
+std::string
+pcl_ppss::PPSSStreamDecoder<PointT>::refusedAttributes () const
+{
+  if (!decoder_ || !decoder_->headerReady ())
+    return {};
+  const auto kind = static_cast<codec::AttributeKind> (decoder_->header ().attributeFlags ());
+  if ((kind == codec::AttributeKind::Color && pcl::traits::has_color_v<PointT>) ||
+      (kind == codec::AttributeKind::Intensity && pcl::traits::has_intensity_v<PointT>))
+    return std::string ("the stream holds ") + (kind == codec::AttributeKind::Color ? "colour" : "intensity") +
+           ", which the incremental decoder does not decode: decode the whole stream with PPSSCodec, or take a "
+           "point type without the field";
+  return {};
+}
 
 template <typename PointT>
 bool
@@ -15,20 +31,22 @@ pcl_ppss::PPSSStreamDecoder<PointT>::append (const std::uint8_t* data, std::size
     error_.clear ();
     decoder_ = std::make_unique<codec::IncrementalDecoder> (options_);
     decoder_->setLevelCallback ([this] (int level) {
-      if (!callback_)
+      if (!callback_ || !refusedAttributes ().empty ()) // never a cloud without the field's values
         return;
       PointCloud cloud;
       hierarchyToCloud (decoder_->hierarchy (), cloud);
       callback_ (level, cloud);
     });
   }
-  if (decoder_->append (data, size))
+  if (!error_.empty ())
+    return false;
+  std::string why = refusedAttributes ();
+  if (why.empty () && decoder_->append (data, size) && (why = refusedAttributes ()).empty ())
     return true;
-  if (error_.empty ())
-  {
-    PCL_ERROR ("[pcl_ppss::%s::append] %s.\n", getClassName ().c_str (), decoder_->error ().c_str ());
-    error_ = "[pcl_ppss::" + getClassName () + "::append] " + decoder_->error ();
-  }
+  if (why.empty ())
+    why = decoder_->error ();
+  PCL_ERROR ("[pcl_ppss::%s::append] %s.\n", getClassName ().c_str (), why.c_str ());
+  error_ = "[pcl_ppss::" + getClassName () + "::append] " + why;
   return false;
 }
 
@@ -46,7 +64,7 @@ pcl_ppss::PPSSStreamDecoder<PointT>::getCloud (PointCloud& out, int level)
 {
   out.clear ();
   const int ready = levelsReady ();
-  if (ready == 0 || level >= ready)
+  if (ready == 0 || level >= ready || !error_.empty ())
     return false;
   const refine::Hierarchy& hierarchy = decoder_->hierarchy ();
   if (hierarchy.points.empty ())
