@@ -90,7 +90,8 @@ struct IncrementalDecoder::State
   LevelCallback callback;
   std::vector<std::uint8_t> bytes;
   std::size_t received = 0;
-  std::size_t position = 0; ///< where the part waited for starts
+  std::size_t position = 0;  ///< where the part waited for starts, in \c bytes
+  std::size_t discarded = 0; ///< bytes of the stream before \c bytes (read and no longer needed)
   Part part = Part::Header;
   StreamHeader header;
   std::size_t wanted = 0; ///< levels to decode
@@ -177,7 +178,7 @@ IncrementalDecoder::State::readPart (std::uint8_t tag, const std::string& name, 
   chunk.begin = payload ? static_cast<std::size_t> (payload - bytes.data ()) : 0;
   chunk.bytes = at - position;
   position = at;
-  statistics.total_bytes = position;
+  statistics.total_bytes = discarded + position;
   return status;
 }
 
@@ -343,6 +344,12 @@ IncrementalDecoder::append (const std::uint8_t* data, std::size_t size)
   s.received += size;
   if (s.part == Part::Done)
     return true;
+  if (s.part == Part::Level || s.part == Part::LevelAttributes)
+  { // the parts read are decoded: only the one waited for is kept (the level steps read their own chunk)
+    s.bytes.erase (s.bytes.begin (), s.bytes.begin () + static_cast<std::ptrdiff_t> (s.position));
+    s.discarded += s.position;
+    s.position = 0;
+  }
   s.bytes.insert (s.bytes.end (), data, data + size);
   while (s.advance ())
   {}
@@ -410,7 +417,7 @@ IncrementalDecoder::bytesReceived () const
 std::size_t
 IncrementalDecoder::bytesRead () const
 {
-  return state_->position;
+  return state_->discarded + state_->position;
 }
 
 const CodecStatistics&
