@@ -110,6 +110,7 @@ add_library(pcl_ppss
   src/codec/base_scale.cpp
   src/codec/stream_common.cpp
   src/codec/local_schedule.cpp
+  src/codec/local_hierarchy.cpp
   src/codec/stream_parts.cpp
   src/codec/stream_encoder.cpp
   src/codec/stream_decoder.cpp

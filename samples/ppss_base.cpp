@@ -30,7 +30,12 @@ printHelp (const char* name)
               "  PPSS paper), in the format of OUT's extension.\n"
               "Options:\n"
               "  -width h       Gaussian width h of the planes, also the exclusion radius of the base\n"
-              "                 points (default: %g x the mean point spacing, printed; old name -radius)\n"
+              "                 points (default: derived by the schedule, printed; old name -radius)\n"
+              "  -schedule s    local (default): the encoder's base set (ppss_encode's, without its\n"
+              "                 quantization): h = 3.4 x IN's spacing x a base scale, finer (0.79, 0.63)\n"
+              "                 while the levels ppss_refine -reference IN builds from it fall short of IN\n"
+              "                 (fewer than 95%% of its points, or over 2%% of them in holes);\n"
+              "                 uniform: h = %g x the mean point spacing, one sampling\n"
               "  -epsilon e     maximum normal deviation 1 - |<n_R, n_Q>|, in [0, 1] (default 0.01)\n"
               "  -seed s        seed of the visiting order, a decimal or 0x-hex 64-bit integer (default 0x%llx)\n"
               "  -no_coverage   skip the coverage pass (which admits every point farther than h from the\n"
@@ -81,9 +86,13 @@ main (int argc, char** argv)
     return exit_code;
   std::string in_path, out_path;
   if (!pcl_ppss::tools::acceptRenamedFlags (argc, argv, {{"-radius", "-width"}}) ||
-      !pcl_ppss::tools::inputAndOutputPaths (argc, argv, {"-width", "-epsilon", "-seed", "-threads"}, {"-no_coverage"},
-                                             in_path, out_path))
+      !pcl_ppss::tools::inputAndOutputPaths (argc, argv, {"-width", "-epsilon", "-seed", "-threads", "-schedule"},
+                                             {"-no_coverage"}, in_path, out_path))
     return EXIT_FAILURE;
+  std::string schedule = "local";
+  if (!pcl_ppss::tools::parseChoiceOption (argc, argv, "-schedule", {"local", "uniform"}, schedule))
+    return EXIT_FAILURE;
+  const bool local = schedule == "local";
 
   double width = 0.0, epsilon = 0.01;
   int threads = 0;
@@ -103,12 +112,13 @@ main (int argc, char** argv)
   print_info ("Loaded %s: %zu points (%zu non-finite skipped) in %.0f ms.\n", in_path.c_str (), cloud->size (),
               non_finite, timer.toc ());
 
-  if (width == 0.0 && !pcl_ppss::tools::deriveWidth (*cloud, pcl_ppss::default_base_h_over_spacing, in_path, width))
+  if (!local && width == 0.0 && !pcl_ppss::tools::deriveWidth (*cloud, pcl_ppss::default_base_h_over_spacing, in_path, width))
     return EXIT_FAILURE;
 
   pcl_ppss::PPSSBaseSampler<pcl::PointXYZ> sampler;
   sampler.setInputCloud (cloud);
   sampler.setGaussianWidth (width);
+  sampler.setLevelSchedule (local ? pcl_ppss::codec::LevelSchedule::Local : pcl_ppss::codec::LevelSchedule::Uniform);
   sampler.setMaxNormalDeviation (epsilon);
   sampler.setSeed (seed);
   sampler.setCoveragePass (coverage);
@@ -116,11 +126,17 @@ main (int argc, char** argv)
   sampler.setProgressCallback (pcl_ppss::tools::makeProgressPrinter ("ppss_base"));
   pcl::PointCloud<pcl::PointXYZ> output;
   timer.tic ();
-  sampler.filter (output);
+  {
+    const pcl_ppss::tools::ScopedQuietConsole quiet; // the error is printed below, once
+    sampler.filter (output);
+  }
   const double ms = timer.toc ();
   if (output.empty ())
   {
-    print_error ("%s: no base point was selected (h = %g).\n", in_path.c_str (), width);
+    const std::string reason = sampler.getErrorMessage ().empty ()
+                                 ? "no base point was selected"
+                                 : pcl_ppss::tools::withoutClassTag (sampler.getErrorMessage ());
+    print_error ("%s: %s (h = %g).\n", in_path.c_str (), reason.c_str (), width);
     return EXIT_FAILURE;
   }
   const auto& stats = sampler.getStatistics ();
@@ -131,6 +147,12 @@ main (int argc, char** argv)
               "coverage pass: %s%zu added; %zu plane tests run.\n",
               stats.tested, stats.accepted, stats.rejected_deviation, stats.rejected_degenerate,
               coverage ? "" : "off, ", stats.coverage_added, stats.speculative_tests);
+  const auto& check = sampler.getBaseScaleCoverage ();
+  print_info ("  schedule: %s, base scale %g%s", schedule.c_str (), sampler.getUsedBaseScale (),
+              check.measured > 0 ? "" : ".\n");
+  if (check.measured > 0)
+    print_info (" (its levels without quantization: %.4f of IN's points, %.4f of them in holes).\n",
+                check.point_ratio, check.hole_share);
   if (!pcl_ppss::tools::saveCloudAtomically (out_path, output))
     return EXIT_FAILURE;
   print_info ("Wrote %s (%zu points).\n", out_path.c_str (), output.size ());

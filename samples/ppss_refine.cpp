@@ -34,12 +34,19 @@ printHelp (const char* name)
               "Options:\n"
               "  -reference REF   the cloud whose MLS surface the levels approach (usually the cloud IN\n"
               "                   was sampled from); without it the levels are a plain MLS upsampling\n"
-              "  -levels L        refinement steps (default 3); each has about 4x the points of the last\n"
-              "  -rho r           rho_0, the sampling interval of the first step (default h_0 / 4)\n"
+              "  -schedule s      local (default; with -reference): the levels ppss_encode builds, without\n"
+              "                   its quantization: each region stops refining at REF's own local density,\n"
+              "                   rho_0 = 3.2 x REF's spacing x IN's base scale (ppss_base's), REF's fits\n"
+              "                   as wide as REF's local spacing asks; uniform: every level everywhere\n"
+              "  -levels L        refinement steps (default: derived; 3 with -schedule uniform or without\n"
+              "                   -reference); a uniform level has about 4x the points of the last\n"
+              "  -rho r           rho_0, the sampling interval of the first step (default: local as above,\n"
+              "                   uniform h_0 / 4)\n"
               "  -width h         h_0, the Gaussian width of IN's MLS surface (default 2 x IN's point\n"
               "                   spacing; old name -radius); rho and h are halved at every level\n"
-              "  -reference_width h  width of the fits to REF: the h of REF's MLS surface (default\n"
-              "                   2 x REF's point spacing, as ppss_smooth; old name -reference_radius)\n"
+              "  -reference_width h  width of the fits to REF: the h of REF's MLS surface (default: local\n"
+              "                   REF's local spacing there, uniform 2 x REF's point spacing, as ppss_smooth;\n"
+              "                   old name -reference_radius)\n"
               "  -order m         degree of the local polynomials, 1..4 (default 2)\n"
               "  -gains g0,g1,... the band filter's level gains: scale the displacements of level i + 1 by g_i\n"
               "                   (0 smooths that band away, 2 doubles it; missing entries 1)\n"
@@ -70,8 +77,8 @@ magnitudeColor (double t, std::uint8_t& r, std::uint8_t& g, std::uint8_t& b)
 /** \brief The command line after IN OUT. */
 struct RefineOptions
 {
-  std::string in_path, out_path, reference_path, levels_prefix, colors_path;
-  int levels = 3, order = 2, threads = 0;
+  std::string in_path, out_path, reference_path, levels_prefix, colors_path, schedule = "local";
+  int levels = -1, order = 2, threads = 0;
   double rho = 0.0, width = 0.0, reference_width = 0.0;
   std::vector<double> gains;
   pcl_ppss::refine::TargetSpacing target;
@@ -84,7 +91,7 @@ parseRefineOptions (int argc, char** argv, RefineOptions& o)
 {
   std::vector<std::string> flags = {"-reference",           "-levels", "-rho",     "-width",
                                     "-reference_width",     "-order",  "-threads", "-save_levels",
-                                    "-displacement_colors", "-gains"};
+                                    "-displacement_colors", "-gains",  "-schedule"};
   flags.insert (flags.end (), pcl_ppss::tools::targetSpacingFlags ().begin (),
                 pcl_ppss::tools::targetSpacingFlags ().end ());
   const std::vector<pcl_ppss::tools::RenamedFlag> renamed = {{"-radius", "-width"},
@@ -109,6 +116,7 @@ parseRefineOptions (int argc, char** argv, RefineOptions& o)
   if (!o.reference_path.empty ())
     inputs.push_back (o.reference_path);
   return pcl_ppss::tools::checkOutputPaths (outputs, inputs) &&
+         pcl_ppss::tools::parseChoiceOption (argc, argv, "-schedule", {"local", "uniform"}, o.schedule) &&
          pcl_ppss::tools::parseLevelsOption (argc, argv, "-levels", o.levels, 0, pcl_ppss::max_refine_levels) &&
          pcl_ppss::tools::parseIntOption (argc, argv, "-order", o.order, 1, 4) &&
          pcl_ppss::tools::parseThreadsOption (argc, argv, o.threads) &&
@@ -140,7 +148,11 @@ loadInputs (const RefineOptions& o, pcl::PointCloud<pcl::PointXYZ>::Ptr& base,
   const double n = static_cast<double> (base->size ());
   const double density =
     o.rho > 0.0 ? pcl_ppss::refineDensityScale (pcl_ppss::estimatePointSpacing (*base), o.width, o.rho) : 1.0;
-  if (!pcl_ppss::tools::checkLevelsFitMemory ({"-levels", o.rho > 0.0 ? "-rho" : "", o.rho}, o.levels,
+  // The local schedule's derived levels end near REF's density: about REF's points.
+  const bool derived = o.levels < 0;
+  const int levels = derived ? 3 : o.levels;
+  if (!(derived && reference && o.schedule == "local") &&
+      !pcl_ppss::tools::checkLevelsFitMemory ({"-levels", o.rho > 0.0 ? "-rho" : "", o.rho}, levels,
                                               [&] (int l) { return pcl_ppss::refinedPoints (n, l, density); }))
     return false;
   print_info ("Loaded %s: %zu points (%zu non-finite skipped).\n", o.in_path.c_str (), base->size (), non_finite);
@@ -253,6 +265,8 @@ main (int argc, char** argv)
   pcl_ppss::PPSSRefiner<pcl::PointXYZ, pcl::PointNormal> refiner;
   refiner.setInputCloud (base);
   refiner.setReferenceCloud (reference);
+  refiner.setLevelSchedule (o.schedule == "local" ? pcl_ppss::codec::LevelSchedule::Local
+                                                  : pcl_ppss::codec::LevelSchedule::Uniform);
   refiner.setNumberOfLevels (o.levels);
   refiner.setSamplingInterval (o.rho);
   refiner.setGaussianWidth (o.width);
@@ -283,6 +297,9 @@ main (int argc, char** argv)
   const auto& hierarchy = refiner.getHierarchy ();
   print_info ("Refined %zu -> %zu points in %.0f ms%s:\n", base->size (), output.size (), ms,
               reference ? "" : " (no reference: MLS upsampling)");
+  if (refiner.getUsedBaseScale () > 0.0)
+    print_info ("Local schedule: base scale %g, %d levels, width of REF's fits %g at its mean spacing.\n",
+                refiner.getUsedBaseScale (), hierarchy.levelCount () - 1, refiner.getUsedReferenceGaussianWidth ());
   printReport (refiner, hierarchy);
   return writeOutputs (o, output, hierarchy) ? EXIT_SUCCESS : EXIT_FAILURE;
 }

@@ -68,6 +68,9 @@ pcl_ppss_add_test(test_hierarchy_refiner
   test_main.cpp
   test_data.cpp)
 target_link_libraries(test_hierarchy_refiner PRIVATE pcl_io)
+pcl_ppss_add_test(test_hierarchy_paths
+  test_hierarchy_paths.cpp
+  test_main.cpp)
 pcl_ppss_add_test(test_refine_stages
   refine/test_band_filter.cpp
   refine/test_adaptive_refinement.cpp

@@ -6,6 +6,7 @@
  */
 #pragma once
 
+#include <pcl_ppss/codec/local_hierarchy.h>
 #include <pcl_ppss/mls_surface.h> // kept for code that relied on it; ProgressCallback is in common/progress.h
 #include <pcl_ppss/refine/base_selection.h>
 
@@ -52,6 +53,13 @@ using PPSSBaseSamplerStatistics = refine::BaseSelectionStatistics;
  * earlier acceptance of the same batch. The result is that of the sequential rule, bit-identical for
  * any number of threads.
  *
+ * The width h (docs/DESIGN.md 8): with the local schedule (setLevelSchedule, the default) and the compact
+ * kernel, a derived h is the encoder's (codec::localBaseWidth, 3.4 x R's spacing, at a base scale its
+ * base-scale check chooses: codec::selectLocalBaseSet refines each trial without quantization and
+ * samples a third of an octave finer while the result falls short of R), so that PPSSRefiner with R
+ * as its reference builds the encoder's hierarchy; with the uniform schedule (or the Gaussian kernel)
+ * it is default_base_h_over_spacing x R's mean spacing, one sampling.
+ *
  * Output: the kept indices in increasing index order (getSelectionOrder() has the base points in
  * the order they were chosen). With setNegative(true) the kept points are the other points of R.
  * Non-finite points are never kept; they go to the removed indices in both modes, so that kept plus
@@ -75,7 +83,8 @@ public:
 
   /** \brief Gaussian width h of the planes, also the radius of the inner ball of Eq. (5) and the
    * exclusion radius of the base points (the search radius is cutoff x h). 0 (the default) derives it:
-   * default_base_h_over_spacing x estimatePointSpacing(R); see getUsedGaussianWidth(). */
+   * with the local schedule the encoder's width at the base scale its check chooses (see the class),
+   * with the uniform one default_base_h_over_spacing x estimatePointSpacing(R); see getUsedGaussianWidth(). */
   void setGaussianWidth (double h) { width_ = h; }
   double getGaussianWidth () const { return width_; }
   /** \brief The h of the last run (0 before a run or after a failure). */
@@ -84,6 +93,17 @@ public:
   [[deprecated ("use setGaussianWidth")]] void setSearchRadius (double h) { setGaussianWidth (h); }
   [[deprecated ("use getGaussianWidth")]] double getSearchRadius () const { return getGaussianWidth (); }
   [[deprecated ("use getUsedGaussianWidth")]] double getUsedSearchRadius () const { return getUsedGaussianWidth (); }
+
+  /** \brief How a derived h is chosen (default codec::LevelSchedule::Local, the encoder's; Uniform: one
+   * global h, default_base_h_over_spacing x R's mean spacing, as before the local schedule). */
+  void setLevelSchedule (codec::LevelSchedule schedule) { schedule_ = schedule; }
+  codec::LevelSchedule getLevelSchedule () const { return schedule_; }
+  /** \brief The base scale of the last run (codec::EncoderOptions::base_scale): the one the local
+   * schedule's check chose, else 1 (0 after a failure). */
+  double getUsedBaseScale () const { return used_base_scale_; }
+  /** \brief How the local schedule's unquantized refinement of the chosen base set covered R (the
+   * base-scale check's measure); zeros when no check ran. */
+  const refine::Coverage& getBaseScaleCoverage () const { return coverage_; }
 
   /** \brief Maximum deviation epsilon of the two normals, as 1 - |<n_R, n_Q>|, in [0, 1]. The default
    * 0.01 (8.1 degrees) rejects mostly points on thin or strongly curved parts; 0 rejects every point,
@@ -141,6 +161,9 @@ protected:
   /** \brief The base set in selection order into selection_order_ (refine::selectBaseSet over R);
    * false (after a PCL_ERROR) on bad input or cancellation. */
   bool selectBase ();
+  /** \brief The base set of the local schedule's derived h (codec::selectLocalBaseSet) into \a chosen. */
+  bool selectLocalBase (const pcl::PointCloud<pcl::PointXYZ>::Ptr& positions, const refine::BaseSelectionOptions& options,
+                        std::vector<std::size_t>& chosen, std::string& error);
   /** \brief R: the distinct finite points of the filter's indices, in increasing index order (their
    * input indices); the others are counted in statistics_.non_finite. */
   pcl::Indices referenceIndices ();
@@ -148,6 +171,9 @@ protected:
   void setError (const char* method, const std::string& reason);
 
   double width_ = 0.0;
+  codec::LevelSchedule schedule_ = codec::LevelSchedule::Local;
+  double used_base_scale_ = 0.0;
+  refine::Coverage coverage_;
   double max_normal_deviation_ = 0.01;
   std::uint64_t seed_ = 0x5eed;
   bool coverage_pass_ = true;

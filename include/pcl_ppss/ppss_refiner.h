@@ -6,6 +6,7 @@
  */
 #pragma once
 
+#include <pcl_ppss/codec/local_hierarchy.h>
 #include <pcl_ppss/mls/curvature_field.h>
 #include <pcl_ppss/mls_surface.h>
 #include <pcl_ppss/point_spacing.h>
@@ -32,12 +33,19 @@ namespace pcl_ppss {
  * refine/level_attributes.h), and normal and curvature of the final surface S_{P_L} where PointOutT has them. getHierarchy()
  * holds the per-level offsets, the displacement and parent of every point, and per-level statistics.
  *
- * Schedule: setNumberOfLevels(L), setGaussianWidth(h_0), setSamplingInterval(rho_0) with both halved at
- * every level (the paper's default), or setSchedule() for any other; h_0 defaults to twice the base set's
- * point spacing and rho_0 to h_0 / 4, so that each level has about four times the points of the one before
- * (the first step fewer when P_0 is packed tighter than rho_0 / 2). Keeping h halved even when rho_0
- * is set smaller relative to P_0 (the bench's configuration) is what measured best, against
- * h_i = 2 rho_{i-1} (docs/DESIGN.md 4).
+ * Schedule (setLevelSchedule): by default, with a reference cloud and the compact kernel, the encoder's
+ * local schedule without quantization (codec::localRefinementSettings, docs/DESIGN.md 5.1 and 8): rho_0
+ * is 3.2 x R's spacing x the base scale (setBaseScale; derived from the base set, so that
+ * PPSSBaseSampler's output is refined as the encoder refines it), h_0 twice the base set's spacing,
+ * each region stops refining at R's own density there (R's spacing map at the base points), the
+ * levels are as many as R's densest region needs, and S_R's width follows R's local spacing; the base
+ * set and the levels are then PPSSCodec's, up to its quantization. The uniform schedule (or the
+ * Gaussian kernel, no reference cloud, or an explicit setSchedule()): setNumberOfLevels(L) (3 when
+ * derived), setGaussianWidth(h_0), setSamplingInterval(rho_0) with both halved at every level (the
+ * paper's default) everywhere; h_0 defaults to twice the base set's point spacing and rho_0 to h_0 / 4,
+ * so that each level has about four times the points of the one before (the first step fewer when P_0
+ * is packed tighter than rho_0 / 2). Keeping h halved even when rho_0 is set smaller relative to P_0
+ * (the bench's configuration) is what measured best, against h_i = 2 rho_{i-1} (docs/DESIGN.md 4).
  *
  * The result is bit-identical for any number of threads. setDisplacementHook() sees every displacement
  * before its point is placed (the codec quantizes there).
@@ -58,7 +66,18 @@ public:
   void setReferenceCloud (const PointCloudInConstPtr& reference) { reference_ = reference; }
   const PointCloudInConstPtr& getReferenceCloud () const { return reference_; }
 
-  /** \brief Refinement steps L (default 3): the output is P_L. */
+  /** \brief How the levels are scheduled (default codec::LevelSchedule::Local; see the class). */
+  void setLevelSchedule (codec::LevelSchedule schedule) { level_schedule_ = schedule; }
+  codec::LevelSchedule getLevelSchedule () const { return level_schedule_; }
+  /** \brief The local schedule's base scale (codec::EncoderOptions::base_scale): rho_0 is 3.2 x R's
+   * spacing x it; 0 (the default) derives it from the base set (codec::baseScaleOfBaseSet). */
+  void setBaseScale (double scale) { base_scale_ = scale; }
+  double getBaseScale () const { return base_scale_; }
+  /** \brief The base scale the last process() used (0: not the local schedule). */
+  double getUsedBaseScale () const { return used_base_scale_; }
+
+  /** \brief Refinement steps L: the output is P_L. -1 (the default) derives it: as many as R's densest
+   * region needs with the local schedule, 3 with the uniform one. */
   void setNumberOfLevels (int levels) { levels_ = levels; }
   int getNumberOfLevels () const { return levels_; }
   /** \brief h_0, the Gaussian width of S_{P_0}; 0 (default) derives it: twice the base set's spacing. */
@@ -162,6 +181,10 @@ public:
   const std::string& getErrorMessage () const { return error_; }
 
 protected:
+  /** \brief The local schedule's refinement of this run (codec::refineLocally) into hierarchy_; false
+   * (error_ set) when it cannot be derived or fails. */
+  bool refineLocally (const pcl::PointCloud<pcl::PointXYZ>& base, const std::vector<Eigen::Vector3f>& orientation,
+                      const pcl::PointCloud<pcl::PointXYZ>::Ptr& reference, refine::RefinementRun& run);
   /** \brief The stages of a run: the base set, R, refine::refineBaseSet, the output cloud. */
   void performProcessing (PointCloudOut& output) override;
   /** \brief The finite points of indices_ (their indices into base_indices_), with the direction
@@ -183,7 +206,10 @@ protected:
   using pcl::CloudSurfaceProcessing<PointInT, PointOutT>::indices_;
 
   PointCloudInConstPtr reference_;
-  int levels_ = 3;
+  codec::LevelSchedule level_schedule_ = codec::LevelSchedule::Local;
+  double base_scale_ = 0.0;
+  double used_base_scale_ = 0.0;
+  int levels_ = -1;
   double h0_ = 0.0;
   double used_h0_ = 0.0;
   double rho0_ = 0.0;

@@ -111,10 +111,26 @@ spacingMapOf (const pcl::PointCloud<pcl::PointXYZ>& base, double base_spacing, c
               const StreamHeader& header)
 {
   // The base set is relative to the box's corner (moveBack), so the lattice's origin is zero.
+  return spacingMapAt (base, base_spacing, codes, Eigen::Vector3d::Zero (), header.diagonal ());
+}
+
+refine::SpacingMap
+spacingMapAt (const pcl::PointCloud<pcl::PointXYZ>& base, double base_spacing, const SpacingCodes& codes,
+              const Eigen::Vector3d& origin, double diagonal)
+{
   double step = base_spacing;
   if (!(step > 0.0))
-    step = header.diagonal () / 64.0;
-  return refine::SpacingMap (sitesOf (base), spacingValues (codes), step, Eigen::Vector3d::Zero ());
+    step = diagonal / 64.0;
+  return refine::SpacingMap (sitesOf (base), spacingValues (codes), step, origin);
+}
+
+std::function<double (const Eigen::Vector3d&)>
+localReferenceWidths (const refine::SpacingMap& map, double error_abs, double noise)
+{
+  return [map, error_abs, noise] (const Eigen::Vector3d& x) {
+    const double interval = map.at (x);
+    return interval > 0.0 ? referenceWidthFor (error_abs, interval / rho_over_level_spacing, noise) : 0.0;
+  };
 }
 
 int

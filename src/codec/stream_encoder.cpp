@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pcl_ppss/codec/base_set_coder.h>
+#include <pcl_ppss/codec/local_hierarchy.h>
 #include <pcl_ppss/codec/detail/byte_io.h>
 #include <pcl_ppss/codec/detail/local_schedule.h>
 #include <pcl_ppss/codec/detail/stream_common.h>
@@ -163,7 +164,7 @@ double
 firstInterval (const EncoderOptions& options, double spacing)
 {
   return options.sampling_interval > 0.0 ? options.sampling_interval
-                                         : default_rho0_over_spacing * spacing * baseScaleOf (options);
+                                         : localFirstInterval (spacing, baseScaleOf (options));
 }
 
 } // namespace
@@ -207,8 +208,7 @@ prepareReference (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, con
 double
 baseWidthOf (const EncoderOptions& options, double spacing)
 {
-  return options.base_width > 0.0 ? options.base_width
-                                  : default_base_width_over_spacing * spacing * baseScaleOf (options);
+  return options.base_width > 0.0 ? options.base_width : localBaseWidth (spacing, baseScaleOf (options));
 }
 
 bool
@@ -335,12 +335,7 @@ encodeLevels (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& base, const Prepar
   {
     setLocalSchedule (settings, spacing_map, header);
     if (!(options.reference_width > 0.0))
-    { // S_R as wide as R's own spacing there asks (the map holds it x rho_over_level_spacing)
-      settings.reference_width_at = [spacing_map, error_abs, noise] (const Eigen::Vector3d& x) {
-        const double interval = spacing_map.at (x);
-        return interval > 0.0 ? referenceWidthFor (error_abs, interval / rho_over_level_spacing, noise) : 0.0;
-      };
-    }
+      settings.reference_width_at = localReferenceWidths (spacing_map, error_abs, noise);
   }
   settings.hook = [&coders] (const refine::InsertionContext& insertion, double delta) {
     return coders.place (insertion, delta);

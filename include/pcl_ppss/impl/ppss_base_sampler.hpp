@@ -61,11 +61,17 @@ pcl_ppss::PPSSBaseSampler<PointT>::selectBase ()
     positions->push_back (pcl::PointXYZ ((*input_)[index].x, (*input_)[index].y, (*input_)[index].z));
   const std::size_t non_finite = statistics_.non_finite;
   std::vector<std::size_t> chosen;
-  const refine::BaseSelectionStatus status = refine::selectBaseSet (positions, options, chosen, statistics_, error);
+  const bool local =
+    schedule_ == codec::LevelSchedule::Local && kernel_ == mls::WeightKernel::Compact && width_ == 0.0;
+  used_base_scale_ = 1.0;
+  const bool ok = local ? selectLocalBase (positions, options, chosen, error)
+                        : refine::selectBaseSet (positions, options, chosen, statistics_, error) ==
+                            refine::BaseSelectionStatus::Ok;
   statistics_.non_finite = non_finite;
   statistics_.reference_points = reference.size ();
-  if (status != refine::BaseSelectionStatus::Ok)
+  if (!ok)
   {
+    used_base_scale_ = 0.0;
     setError ("applyFilter", error);
     return false;
   }
@@ -73,6 +79,18 @@ pcl_ppss::PPSSBaseSampler<PointT>::selectBase ()
   for (const std::size_t k : chosen)
     selection_order_.push_back (reference[k]);
   return true;
+}
+
+template <typename PointT>
+bool
+pcl_ppss::PPSSBaseSampler<PointT>::selectLocalBase (const pcl::PointCloud<pcl::PointXYZ>::Ptr& positions,
+                                                    const refine::BaseSelectionOptions& options,
+                                                    std::vector<std::size_t>& chosen, std::string& error)
+{
+  codec::LocalReference reference;
+  if (!codec::prepareLocalReference (positions, threads_, true, reference, error))
+    return false;
+  return codec::selectLocalBaseSet (reference, options, chosen, used_base_scale_, coverage_, statistics_, error);
 }
 
 template <typename PointT>
@@ -91,6 +109,8 @@ pcl_ppss::PPSSBaseSampler<PointT>::applyFilter (pcl::Indices& indices)
   error_.clear ();
   selection_order_.clear ();
   statistics_ = PPSSBaseSamplerStatistics ();
+  coverage_ = refine::Coverage ();
+  used_base_scale_ = 0.0;
   if (removed_indices_)
     removed_indices_->clear ();
   const bool ok = selectBase ();

@@ -22,6 +22,7 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::process (PointCloudOut& output)
   base_indices_.clear ();
   used_schedule_.clear ();
   used_h0_ = 0.0;
+  used_base_scale_ = 0.0;
   skipped_non_finite_ = 0;
   skipped_reference_non_finite_ = 0;
   used_reference_width_ = 0.0;
@@ -96,7 +97,7 @@ pcl_ppss::refine::RefinementSettings
 pcl_ppss::PPSSRefiner<PointInT, PointOutT>::refinementSettings () const
 {
   refine::RefinementSettings settings;
-  settings.levels = levels_;
+  settings.levels = levels_ == -1 ? 3 : levels_; // the uniform schedule's derived count
   settings.h0 = h0_;
   settings.rho0 = rho0_;
   settings.schedule = schedule_;
@@ -127,8 +128,12 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::performProcessing (PointCloudOut& ou
   std::vector<Eigen::Vector3f> orientation;
   const auto base = collectBase (orientation);
   const auto reference = collectReference ();
+  const bool local = reference && level_schedule_ == codec::LevelSchedule::Local &&
+                     kernel_ == mls::WeightKernel::Compact && schedule_.empty ();
   refine::RefinementRun run;
-  const bool ok = refine::refineBaseSet (base, orientation, reference, refinementSettings (), run, hierarchy_, error_);
+  const bool ok = local ? refineLocally (*base, orientation, reference, run)
+                        : refine::refineBaseSet (base, orientation, reference, refinementSettings (), run, hierarchy_,
+                                                 error_);
   used_schedule_ = run.schedule;
   used_h0_ = run.h0;
   used_reference_width_ = run.reference_width;
@@ -139,6 +144,36 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::performProcessing (PointCloudOut& ou
     return;
   }
   writeOutput (output);
+}
+
+template <typename PointInT, typename PointOutT>
+bool
+pcl_ppss::PPSSRefiner<PointInT, PointOutT>::refineLocally (const pcl::PointCloud<pcl::PointXYZ>& base,
+                                                           const std::vector<Eigen::Vector3f>& orientation,
+                                                           const pcl::PointCloud<pcl::PointXYZ>::Ptr& reference,
+                                                           refine::RefinementRun& run)
+{
+  if (levels_ < -1)
+  {
+    error_ = "the number of levels must be >= 0, or -1 (derived); got " + std::to_string (levels_);
+    return false;
+  }
+  codec::LocalReference prepared;
+  if (!codec::prepareLocalReference (reference, threads_, false, prepared, error_))
+    return false;
+  codec::LocalScheduleRequest request;
+  request.levels = levels_;
+  request.h0 = h0_;
+  request.rho0 = rho0_;
+  request.base_scale = base_scale_ > 0.0 ? base_scale_ : codec::baseScaleOfBaseSet (base, prepared.spacing);
+  request.reference_width = reference_width_;
+  request.threads = threads_;
+  refine::RefinementSettings settings = refinementSettings ();
+  settings.target_spacing = nullptr;
+  if (target_spacing_) // a caller's target replaces R's map; it sees positions relative to R's box corner
+    settings.target_spacing = target_spacing_;
+  used_base_scale_ = request.base_scale;
+  return codec::refineLocally (base, orientation, prepared, request, settings, run, hierarchy_, error_);
 }
 
 template <typename PointInT, typename PointOutT>

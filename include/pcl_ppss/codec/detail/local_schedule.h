@@ -18,6 +18,10 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <Eigen/Core>
+
+#include <functional>
+
 namespace pcl_ppss {
 namespace codec {
 namespace detail {
@@ -45,6 +49,17 @@ double relativeNoise (const pcl::PointCloud<pcl::PointXYZ>& cloud, const mls::Ce
  * box's corner (so it moves with the cloud). */
 refine::SpacingMap spacingMapOf (const pcl::PointCloud<pcl::PointXYZ>& base, double base_spacing,
                                  const SpacingCodes& codes, const StreamHeader& header);
+
+/** \brief spacingMapOf on a lattice with a node at \a origin (the box's corner of positions that are not
+ * relative to it); \a diagonal: the box's, whose 64th is the step without a base spacing. */
+refine::SpacingMap spacingMapAt (const pcl::PointCloud<pcl::PointXYZ>& base, double base_spacing,
+                                 const SpacingCodes& codes, const Eigen::Vector3d& origin, double diagonal);
+
+/** \brief The width of S_R at x that R's own spacing there asks (referenceWidthFor (\a error_abs, its
+ * spacing, \a noise)), from the map's interval (R's spacing x rho_over_level_spacing); 0 where the map
+ * holds none. */
+std::function<double (const Eigen::Vector3d&)> localReferenceWidths (const refine::SpacingMap& map, double error_abs,
+                                                                     double noise);
 
 /** \brief Steps of the local schedule, with the base points as samples of the surface: a step of
  * interval rho projects the points where t < settled_ratio x rho and adds about 3 x
