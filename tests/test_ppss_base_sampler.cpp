@@ -164,15 +164,23 @@ TEST (PPSSBaseSampler, WithoutCoverageCurvedAndSharpPartsAreLeftOpen)
   {
     const double h = cloud == cylinder ? 0.04 : 0.0;
     PPSSBaseSampler<pcl::PointXYZ> open, covered;
+    // One h for both (the uniform schedule: the local one's base-scale check would refine the open
+    // base set's holes at a finer scale).
     const auto paper = sample (
       cloud,
       [&] (auto& s) {
         s.setGaussianWidth (h);
         s.setCoveragePass (false);
+        s.setLevelSchedule (codec::LevelSchedule::Uniform);
       },
       &open);
     const auto full = sample (
-      cloud, [&] (auto& s) { s.setGaussianWidth (h); }, &covered);
+      cloud,
+      [&] (auto& s) {
+        s.setGaussianWidth (h);
+        s.setLevelSchedule (codec::LevelSchedule::Uniform);
+      },
+      &covered);
     const double used_h = open.getUsedGaussianWidth ();
     EXPECT_GT (open.getStatistics ().rejected_deviation, 0u);
     EXPECT_GT (uncoveredCount (*cloud, allIndices (*cloud), paper, used_h), 0u);
@@ -484,10 +492,17 @@ TEST (PPSSBaseSampler, BunnyBaseSetIsThreeToSixPercent)
   const auto& stats = sampler.getStatistics ();
   const double fraction = static_cast<double> (base.size ()) / static_cast<double> (bunny->size ());
   RecordProperty ("base_fraction", std::to_string (fraction));
-  // Measured 4.07% (1410 accepted + 52 added by the coverage pass of 35,947) when this test was written.
+  // Measured 4.07% (1410 accepted + 52 added by the coverage pass of 35,947) with the uniform schedule's
+  // h = 4 x the mean spacing when this test was written; the local schedule's 3.4 x its spacing keeps more.
   EXPECT_GE (fraction, 0.03);
   EXPECT_LE (fraction, 0.06);
-  EXPECT_DOUBLE_EQ (sampler.getUsedGaussianWidth (), default_base_h_over_spacing * estimatePointSpacing (*bunny));
+  // The local schedule's derived h: the encoder's, at the base scale its check chose (the bunny is
+  // evenly sampled: its reconstruction at scale 1 covers it, as the encoder's does). The spacing is
+  // measured on R relative to its box corner, as the encoder measures it: the same to float rounding.
+  EXPECT_EQ (sampler.getUsedBaseScale (), 1.0);
+  const double width = codec::localBaseWidth (mls::estimateSurfaceSpacing (*bunny), 1.0);
+  EXPECT_NEAR (sampler.getUsedGaussianWidth (), width, 1e-6 * width);
+  EXPECT_GE (sampler.getBaseScaleCoverage ().point_ratio, codec::least_point_ratio);
   EXPECT_EQ (stats.reference_points, bunny->size ());
   EXPECT_EQ (stats.visited, bunny->size ());
   EXPECT_EQ (stats.tested, stats.accepted + stats.rejected_deviation + stats.rejected_degenerate);

@@ -144,8 +144,9 @@ public:
   /** \brief The band filter, by its level gains: gain g_i on the displacements of level i + 1 (missing entries: 1),
    * applied to the finished hierarchy (refine::filterHierarchy): 0 removes a band, > 1 enhances it.
    * Unit gains give the plain result bit for bit; all-zero gains the reference-free upsampling of the
-   * base set (without a displacement hook the reference is then not read at all). getHierarchy() is
-   * then the filtered one. */
+   * base set with the uniform schedule (without a displacement hook the reference is then not read at
+   * all; the local schedule still reads R's spacing map, so its levels end where R's density does).
+   * getHierarchy() is then the filtered one. */
   void setLevelGains (const std::vector<double>& gains) { gains_ = gains; }
   const std::vector<double>& getLevelGains () const { return gains_; }
   /** \brief Adaptive refinement: every step keeps only the candidates where \a target asks for a finer

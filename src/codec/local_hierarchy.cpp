@@ -48,7 +48,8 @@ pointsAt (const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<std::si
 }
 
 /** \brief One trial of the base-scale check: the base set of R at \a scale and the coverage of its
- * unquantized refinement. */
+ * unquantized refinement (an empty coverage when the base set is too small to derive one: then there
+ * is nothing to check). False only when the sampling fails. */
 bool
 trialAtScale (const LocalReference& reference, const refine::BaseSelectionOptions& sampler, double scale,
               std::vector<std::size_t>& base_indices, refine::Coverage& coverage,
@@ -69,14 +70,15 @@ trialAtScale (const LocalReference& reference, const refine::BaseSelectionOption
   refine::RefinementSettings settings;
   settings.threads = sampler.threads;
   settings.final_geometry = false; // the check needs the positions only
-  if (!localRefinementSettings (*base, reference, request, settings, error))
-    return false;
   refine::RefinementRun run;
   refine::Hierarchy hierarchy;
+  std::string unchecked;
   // Normals towards R's box corner, as the encoder's (its positions are relative to the corner).
-  if (!refine::refineBaseSet (base, detail::viewpointHints (*base), reference.cloud, settings, run, hierarchy, error))
-    return false;
-  coverage = refine::measureCoverage (reference.coverage, hierarchy.points);
+  if (localRefinementSettings (*base, reference, request, settings, unchecked) &&
+      refine::refineBaseSet (base, detail::viewpointHints (*base), reference.cloud, settings, run, hierarchy, unchecked))
+    coverage = refine::measureCoverage (reference.coverage, hierarchy.points);
+  else
+    coverage = refine::Coverage ();
   return true;
 }
 
@@ -133,6 +135,12 @@ localRefinementSettings (const pcl::PointCloud<pcl::PointXYZ>& base, const Local
   // base points do not inflate, rho_0 from R's spacing at the base scale.
   const mls::SpacingEstimates base_spacings = mls::estimateSpacings (base, request.threads);
   const double h0 = request.h0 > 0.0 ? request.h0 : mls::default_h_over_spacing * base_spacings.without_far;
+  if (!(h0 > 0.0))
+  {
+    error = "cannot derive h_0 from a base set of " + std::to_string (base.size ()) +
+            " points (fewer than 9, or no extent); set it with setGaussianWidth()";
+    return false;
+  }
   const double rho0 = request.rho0 > 0.0 ? request.rho0 : localFirstInterval (reference.spacing, request.base_scale);
   const SpacingCodes codes = detail::localScheduleCodes (*reference.grid, base, reference.spacing);
   const refine::SpacingMap map =
@@ -205,7 +213,8 @@ selectLocalBaseSet (const LocalReference& reference, const refine::BaseSelection
   {
     if (!trialAtScale (reference, sampler, scale, base_indices, coverage, statistics, error))
       return false;
-    const bool short_of_r = coverage.point_ratio < least_point_ratio || coverage.hole_share > most_hole_share;
+    const bool short_of_r = coverage.measured > 0 && (coverage.point_ratio < least_point_ratio ||
+                                                      coverage.hole_share > most_hole_share);
     if (!short_of_r || step >= max_base_scale_steps)
       return true;
     scale *= std::exp2 (-1.0 / 3.0);

@@ -102,11 +102,15 @@ TEST (BandFilter, ZeroGainsGiveTheReferenceFreeUpsamplingOfTheBaseSet)
 {
   PCL_PPSS_REQUIRE_DATA ();
   Output zero, upsampled, plain;
+  // The uniform schedule: the reference-free upsampling is uniform, while the local schedule's levels
+  // follow R's spacing map whatever the gains.
   auto a = bunnyRefiner (true, {0.0, 0.0, 0.0});
+  a.setLevelSchedule (codec::LevelSchedule::Uniform);
   a.process (zero);
   auto b = bunnyRefiner (false, {});
   b.process (upsampled);
   auto c = bunnyRefiner (true, {});
+  c.setLevelSchedule (codec::LevelSchedule::Uniform);
   c.process (plain);
   ASSERT_GT (upsampled.size (), bunny ().base->size ());
   EXPECT_TRUE (sameBits (zero, upsampled));

@@ -87,12 +87,14 @@ minimumDistanceTo (const Cloud& cloud, std::size_t begin, std::size_t end, std::
   return best;
 }
 
-/** The base set of \a reference by PPSSBaseSampler (radius 0: its default). */
+/** The base set of \a reference by PPSSBaseSampler (radius 0: the uniform schedule's default, 4 x the
+ * mean spacing, with which these tests' bounds were measured). */
 Cloud::Ptr
 sampleBase (const Cloud::Ptr& reference, double radius = 0.0, unsigned int threads = 0)
 {
   PPSSBaseSampler<pcl::PointXYZ> sampler;
   sampler.setInputCloud (reference);
+  sampler.setLevelSchedule (codec::LevelSchedule::Uniform);
   sampler.setGaussianWidth (radius);
   sampler.setNumberOfThreads (threads);
   auto base = pcl::make_shared<Cloud> ();
@@ -302,6 +304,9 @@ TEST (PPSSRefiner, HookSeesEveryCandidateInOrderAndDecidesThePlacement)
     refiner.setInputCloud (base);
     refiner.setReferenceCloud (ref);
     refiner.setNumberOfLevels (2);
+    // The uniform schedule: the reference-free upsampling is uniform, while the local schedule's levels
+    // follow R's spacing map whatever the hook returns.
+    refiner.setLevelSchedule (codec::LevelSchedule::Uniform);
     refiner.setDisplacementHook (hook);
     pcl::PointCloud<pcl::PointXYZ> out;
     refiner.process (out);
@@ -518,7 +523,7 @@ TEST (PPSSRefiner, BadInputGivesAClearErrorAndNoOutput)
   expectFailure (line, "collinear");
 
   auto sphere = fibonacciSphere (200, 1.0);
-  refiner.setNumberOfLevels (-1);
+  refiner.setNumberOfLevels (-2); // -1 derives the count
   expectFailure (sphere, "negative levels");
   refiner.setNumberOfLevels (1);
   refiner.setSchedule ({{0.5, 0.2}});
