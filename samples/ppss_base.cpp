@@ -140,6 +140,9 @@ main (int argc, char** argv)
     return EXIT_FAILURE;
   }
   const auto& stats = sampler.getStatistics ();
+  if (local && width == 0.0)
+    print_info ("Derived -width %g (the local schedule's: %g x the point spacing x the base scale %g).\n", stats.h,
+                pcl_ppss::codec::default_base_width_over_spacing, sampler.getUsedBaseScale ());
   const double percent = 100.0 * static_cast<double> (output.size ()) / static_cast<double> (stats.reference_points);
   print_info ("Base set: %zu of %zu points (%.2f%%) in %.0f ms, h = %g, epsilon = %g, seed = 0x%llx.\n", output.size (),
               stats.reference_points, percent, ms, stats.h, epsilon, static_cast<unsigned long long> (seed));

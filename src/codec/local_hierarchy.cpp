@@ -141,7 +141,11 @@ localRefinementSettings (const pcl::PointCloud<pcl::PointXYZ>& base, const Local
             " points (fewer than 9, or no extent); set it with setGaussianWidth()";
     return false;
   }
-  const double rho0 = request.rho0 > 0.0 ? request.rho0 : localFirstInterval (reference.spacing, request.base_scale);
+  // A base set far denser than a base sampler's (R itself) has h_0 below the derived rho_0: the uniform
+  // rule's rho_0 = h_0 / 4 then (the encoder's base sets never are).
+  double rho0 = request.rho0 > 0.0 ? request.rho0 : localFirstInterval (reference.spacing, request.base_scale);
+  if (!(request.rho0 > 0.0) && !(rho0 < h0))
+    rho0 = 0.25 * h0;
   const SpacingCodes codes = detail::localScheduleCodes (*reference.grid, base, reference.spacing);
   const refine::SpacingMap map =
     detail::spacingMapAt (base, base_spacings.mean, codes, Eigen::Vector3d::Zero (), reference.diagonal);

@@ -63,7 +63,9 @@ struct LocalScheduleRequest
 {
   int levels = -1;              ///< refinement steps; -1: localLevelCount of the base set's codes
   double h0 = 0.0;              ///< h_0; 0: 2 x the base set's spacing without far points
-  double rho0 = 0.0;            ///< rho_0; 0: localFirstInterval (R's spacing, base_scale)
+  /** \brief rho_0; 0: localFirstInterval (R's spacing, base_scale), or h_0 / 4 where that is not below
+   * h_0 (a base set far denser than a base sampler's, such as R itself). */
+  double rho0 = 0.0;
   double base_scale = 1.0;      ///< the base scale the base set was sampled at
   double error_abs = 0.0;       ///< the displacements' error e D of the width ladder; 0: none (narrowest)
   double reference_width = 0.0; ///< one width of S_R; 0: referenceWidthFor R's local spacing
