@@ -112,7 +112,8 @@ main (int argc, char** argv)
   print_info ("Loaded %s: %zu points (%zu non-finite skipped) in %.0f ms.\n", in_path.c_str (), cloud->size (),
               non_finite, timer.toc ());
 
-  if (!local && width == 0.0 && !pcl_ppss::tools::deriveWidth (*cloud, pcl_ppss::default_base_h_over_spacing, in_path, width))
+  if (!local && width == 0.0 &&
+      !pcl_ppss::tools::deriveWidth (*cloud, pcl_ppss::default_base_h_over_spacing, in_path, width))
     return EXIT_FAILURE;
 
   pcl_ppss::PPSSBaseSampler<pcl::PointXYZ> sampler;
@@ -154,8 +155,8 @@ main (int argc, char** argv)
   print_info ("  schedule: %s, base scale %g%s", schedule.c_str (), sampler.getUsedBaseScale (),
               check.measured > 0 ? "" : ".\n");
   if (check.measured > 0)
-    print_info (" (its levels without quantization: %.4f of IN's points, %.4f of them in holes).\n",
-                check.point_ratio, check.hole_share);
+    print_info (" (its levels without quantization: %.4f of IN's points, %.4f of them in holes).\n", check.point_ratio,
+                check.hole_share);
   if (!pcl_ppss::tools::saveCloudAtomically (out_path, output))
     return EXIT_FAILURE;
   print_info ("Wrote %s (%zu points).\n", out_path.c_str (), output.size ());

@@ -182,7 +182,8 @@ TEST (HierarchyPaths, TheClassesBuildTheCodecsHierarchyOnAnUnevenCloud)
   {
     const double relative = std::abs (static_cast<double> (ours[k]) - static_cast<double> (theirs[k])) /
                             static_cast<double> (std::max<std::size_t> (theirs[k], 1));
-    RecordProperty ("level" + std::to_string (k) + "_points", std::to_string (ours[k]) + "/" + std::to_string (theirs[k]));
+    RecordProperty ("level" + std::to_string (k) + "_points",
+                    std::to_string (ours[k]) + "/" + std::to_string (theirs[k]));
     EXPECT_LE (relative, 0.01) << "level " << k << ": " << ours[k] << " against " << theirs[k];
   }
 
@@ -192,12 +193,13 @@ TEST (HierarchyPaths, TheClassesBuildTheCodecsHierarchyOnAnUnevenCloud)
   // other way (measured: median 0.6-0.75 e D, and 96-100% of each level within 2 e D).
   for (std::size_t k = 1; k < ours.size (); ++k)
   {
-    const auto distances = nearestDistances (*pointsOf (classes, classes.level_offsets[k], classes.level_offsets[k + 1]),
-                                             pointsOf (coded, coded.level_offsets[k], coded.level_offsets[k + 1]));
+    const auto distances =
+      nearestDistances (*pointsOf (classes, classes.level_offsets[k], classes.level_offsets[k + 1]),
+                        pointsOf (coded, coded.level_offsets[k], coded.level_offsets[k + 1]));
     const double median = distances[distances.size () / 2];
-    const double within = static_cast<double> (std::upper_bound (distances.begin (), distances.end (), 2.0 * bound) -
-                                               distances.begin ()) /
-                          static_cast<double> (distances.size ());
+    const double within =
+      static_cast<double> (std::upper_bound (distances.begin (), distances.end (), 2.0 * bound) - distances.begin ()) /
+      static_cast<double> (distances.size ());
     RecordProperty ("level" + std::to_string (k) + "_within_2eD", std::to_string (within));
     EXPECT_LE (median, bound) << "level " << k;
     EXPECT_GE (within, 0.9) << "level " << k;

@@ -162,8 +162,9 @@ protected:
    * false (after a PCL_ERROR) on bad input or cancellation. */
   bool selectBase ();
   /** \brief The base set of the local schedule's derived h (codec::selectLocalBaseSet) into \a chosen. */
-  bool selectLocalBase (const pcl::PointCloud<pcl::PointXYZ>::Ptr& positions, const refine::BaseSelectionOptions& options,
-                        std::vector<std::size_t>& chosen, std::string& error);
+  bool selectLocalBase (const pcl::PointCloud<pcl::PointXYZ>::Ptr& positions,
+                        const refine::BaseSelectionOptions& options, std::vector<std::size_t>& chosen,
+                        std::string& error);
   /** \brief R: the distinct finite points of the filter's indices, in increasing index order (their
    * input indices); the others are counted in statistics_.non_finite. */
   pcl::Indices referenceIndices ();

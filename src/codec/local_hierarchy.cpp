@@ -75,7 +75,8 @@ trialAtScale (const LocalReference& reference, const refine::BaseSelectionOption
   std::string unchecked;
   // Normals towards R's box corner, as the encoder's (its positions are relative to the corner).
   if (localRefinementSettings (*base, reference, request, settings, unchecked) &&
-      refine::refineBaseSet (base, detail::viewpointHints (*base), reference.cloud, settings, run, hierarchy, unchecked))
+      refine::refineBaseSet (base, detail::viewpointHints (*base), reference.cloud, settings, run, hierarchy,
+                             unchecked))
     coverage = refine::measureCoverage (reference.coverage, hierarchy.points);
   else
     coverage = refine::Coverage ();
@@ -168,8 +169,9 @@ localRefinementSettings (const pcl::PointCloud<pcl::PointXYZ>& base, const Local
 
 bool
 refineLocally (const pcl::PointCloud<pcl::PointXYZ>& base, const std::vector<Eigen::Vector3f>& orientation,
-               const LocalReference& reference, const LocalScheduleRequest& request, refine::RefinementSettings settings,
-               refine::RefinementRun& run, refine::Hierarchy& out, std::string& error)
+               const LocalReference& reference, const LocalScheduleRequest& request,
+               refine::RefinementSettings settings, refine::RefinementRun& run, refine::Hierarchy& out,
+               std::string& error)
 {
   const auto shifted = detail::shiftedCloud (base, reference.origin);
   const refine::TargetSpacing given = settings.target_spacing;
@@ -217,8 +219,8 @@ selectLocalBaseSet (const LocalReference& reference, const refine::BaseSelection
   {
     if (!trialAtScale (reference, sampler, scale, base_indices, coverage, statistics, error))
       return false;
-    const bool short_of_r = coverage.measured > 0 && (coverage.point_ratio < least_point_ratio ||
-                                                      coverage.hole_share > most_hole_share);
+    const bool short_of_r =
+      coverage.measured > 0 && (coverage.point_ratio < least_point_ratio || coverage.hole_share > most_hole_share);
     if (!short_of_r || step >= max_base_scale_steps)
       return true;
     scale *= std::exp2 (-1.0 / 3.0);

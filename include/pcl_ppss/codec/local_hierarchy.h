@@ -34,7 +34,7 @@ namespace codec {
  * box corner (the spacing map's lattice and the candidates' dither are anchored there). */
 struct LocalReference
 {
-  pcl::PointCloud<pcl::PointXYZ>::ConstPtr cloud; ///< R relative to origin, in R's order
+  pcl::PointCloud<pcl::PointXYZ>::ConstPtr cloud;    ///< R relative to origin, in R's order
   Eigen::Vector3d origin = Eigen::Vector3d::Zero (); ///< R's box corner
   double diagonal = 0.0;                             ///< R's box diagonal D
   double spacing = 0.0;                              ///< mls::estimateSurfaceSpacing (R)
@@ -61,8 +61,8 @@ PCL_PPSS_EXPORT double localFirstInterval (double spacing, double scale);
  * encoder does. */
 struct LocalScheduleRequest
 {
-  int levels = -1;              ///< refinement steps; -1: localLevelCount of the base set's codes
-  double h0 = 0.0;              ///< h_0; 0: 2 x the base set's spacing without far points
+  int levels = -1; ///< refinement steps; -1: localLevelCount of the base set's codes
+  double h0 = 0.0; ///< h_0; 0: 2 x the base set's spacing without far points
   /** \brief rho_0; 0: localFirstInterval (R's spacing, base_scale), or h_0 / 4 where that is not below
    * h_0 (a base set far denser than a base sampler's, such as R itself). */
   double rho0 = 0.0;

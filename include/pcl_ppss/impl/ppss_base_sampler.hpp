@@ -61,12 +61,11 @@ pcl_ppss::PPSSBaseSampler<PointT>::selectBase ()
     positions->push_back (pcl::PointXYZ ((*input_)[index].x, (*input_)[index].y, (*input_)[index].z));
   const std::size_t non_finite = statistics_.non_finite;
   std::vector<std::size_t> chosen;
-  const bool local =
-    schedule_ == codec::LevelSchedule::Local && kernel_ == mls::WeightKernel::Compact && width_ == 0.0;
+  const bool local = schedule_ == codec::LevelSchedule::Local && kernel_ == mls::WeightKernel::Compact && width_ == 0.0;
   used_base_scale_ = 1.0;
-  const bool ok = local ? selectLocalBase (positions, options, chosen, error)
-                        : refine::selectBaseSet (positions, options, chosen, statistics_, error) ==
-                            refine::BaseSelectionStatus::Ok;
+  const bool ok =
+    local ? selectLocalBase (positions, options, chosen, error)
+          : refine::selectBaseSet (positions, options, chosen, statistics_, error) == refine::BaseSelectionStatus::Ok;
   statistics_.non_finite = non_finite;
   statistics_.reference_points = reference.size ();
   if (!ok)

@@ -131,9 +131,9 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::performProcessing (PointCloudOut& ou
   const bool local = reference && level_schedule_ == codec::LevelSchedule::Local &&
                      kernel_ == mls::WeightKernel::Compact && schedule_.empty ();
   refine::RefinementRun run;
-  const bool ok = local ? refineLocally (*base, orientation, reference, run)
-                        : refine::refineBaseSet (base, orientation, reference, refinementSettings (), run, hierarchy_,
-                                                 error_);
+  const bool ok =
+    local ? refineLocally (*base, orientation, reference, run)
+          : refine::refineBaseSet (base, orientation, reference, refinementSettings (), run, hierarchy_, error_);
   used_schedule_ = run.schedule;
   used_h0_ = run.h0;
   used_reference_width_ = run.reference_width;
