@@ -158,6 +158,8 @@ buildHierarchy (const Options& options, const Model& model, unsigned int threads
   pcl_ppss::PPSSRefiner<pcl::PointXYZ, pcl::PointNormal> refiner;
   refiner.setInputCloud (base);
   refiner.setReferenceCloud (model.reference);
+  // The bench's configuration: the global halving schedule its figures were measured with.
+  refiner.setLevelSchedule (pcl_ppss::codec::LevelSchedule::Uniform);
   refiner.setNumberOfLevels (options.levels);
   refiner.setSamplingInterval (options.rho0_factor * model.spacing);
   refiner.setGaussianWidth (options.h0_factor > 0.0 ? options.h0_factor * run.base_spacing : 0.0);

@@ -132,6 +132,7 @@ filterCloud (const std::string& in_path, const FilterOptions& o, pcl::PointCloud
   pcl_ppss::PPSSRefiner<pcl::PointXYZ, pcl::PointNormal> refiner;
   refiner.setInputCloud (base);
   refiner.setReferenceCloud (cloud);
+  refiner.setLevelSchedule (pcl_ppss::codec::LevelSchedule::Uniform); // the uniform schedule's levels, as above
   refiner.setNumberOfLevels (o.levels);
   refiner.setSamplingInterval (pcl_ppss::codec::default_rho0_over_spacing * spacing);
   refiner.setLevelGains (o.gains);
