@@ -214,28 +214,39 @@ TEST (HierarchyPaths, TheClassesBuildTheCodecsHierarchyOnAnUnevenCloud)
   }
 }
 
-TEST (HierarchyPaths, TheClassesDefaultsEndAtTheInputsDensity)
+TEST (HierarchyPaths, TheClassesDefaultsEndAtTheInputsDensityForAnyThreadCount)
 {
   // ppss_base then ppss_refine -reference IN: the sampler's output in index order, every default.
   const Cloud::Ptr& r = sheet ();
-  PPSSBaseSampler<pcl::PointXYZ> sampler;
-  sampler.setInputCloud (r);
-  auto base = pcl::make_shared<Cloud> ();
-  sampler.filter (*base);
-  ASSERT_FALSE (base->empty ()) << sampler.getErrorMessage ();
-  EXPECT_GE (sampler.getBaseScaleCoverage ().point_ratio, pcl_ppss::codec::least_point_ratio);
-  PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ> refiner;
-  refiner.setInputCloud (base);
-  refiner.setReferenceCloud (r);
-  Cloud refined;
-  refiner.process (refined);
-  ASSERT_FALSE (refined.empty ()) << refiner.getErrorMessage ();
-  const double ratio = static_cast<double> (refined.size ()) / static_cast<double> (r->size ());
-  EXPECT_GE (ratio, 0.95);
-  EXPECT_LE (ratio, 1.15);
-  // The sampler's check measured the refinement of this very base set (in the encoder's order, its
-  // indices increasing): the refiner's count is the one it saw, to the order's effect on the packing.
-  EXPECT_NEAR (ratio, sampler.getBaseScaleCoverage ().point_ratio, 0.02);
+  std::vector<Cloud> outputs;
+  for (const unsigned int threads : {1u, 2u})
+  {
+    PPSSBaseSampler<pcl::PointXYZ> sampler;
+    sampler.setInputCloud (r);
+    sampler.setNumberOfThreads (threads);
+    auto base = pcl::make_shared<Cloud> ();
+    sampler.filter (*base);
+    ASSERT_FALSE (base->empty ()) << sampler.getErrorMessage ();
+    EXPECT_GE (sampler.getBaseScaleCoverage ().point_ratio, pcl_ppss::codec::least_point_ratio);
+    PPSSRefiner<pcl::PointXYZ, pcl::PointXYZ> refiner;
+    refiner.setInputCloud (base);
+    refiner.setReferenceCloud (r);
+    refiner.setNumberOfThreads (threads);
+    outputs.emplace_back ();
+    refiner.process (outputs.back ());
+    ASSERT_FALSE (outputs.back ().empty ()) << refiner.getErrorMessage ();
+    const double ratio = static_cast<double> (outputs.back ().size ()) / static_cast<double> (r->size ());
+    EXPECT_GE (ratio, 0.95);
+    EXPECT_LE (ratio, 1.15);
+    // The sampler's check measured the refinement of this very base set (in index order, as the
+    // encoder's check refines its own): the refiner's count is the one it saw, to the normals'
+    // orientation hints (the check's face R's box corner as the encoder's do, the refiner's the
+    // sensor origin), which tip a few candidates (measured: 4 of 20,000 points).
+    EXPECT_NEAR (ratio, sampler.getBaseScaleCoverage ().point_ratio, 1e-3);
+  }
+  ASSERT_EQ (outputs[0].size (), outputs[1].size ());
+  for (std::size_t k = 0; k < outputs[0].size (); ++k)
+    ASSERT_EQ (outputs[0][k].getVector3fMap (), outputs[1][k].getVector3fMap ()) << k;
 }
 
 TEST (HierarchyPaths, TheUniformScheduleIsTheGlobalHalvingOfBefore)

@@ -133,7 +133,8 @@ public:
   unsigned int getNumberOfThreads () const { return threads_; }
 
   /** \brief Called after every batch of the selection pass with (visited, |R|); false cancels
-   * (nothing is kept). */
+   * (nothing is kept). The local schedule's base-scale check samples once per scale it tries: the
+   * count then starts again from 0. */
   void setProgressCallback (const ProgressCallback& progress) { progress_ = progress; }
 
   /** \brief The base points of the last run in the order they were chosen: the selection pass's
