@@ -138,7 +138,8 @@ public:
   /** \brief Progress (done, total), from the calling thread; returning false cancels. */
   void setProgressCallback (const ProgressCallback& progress) { progress_ = progress; }
   /** \brief Sees every displacement, in acceptance order, and returns the one to place (see
-   * refine::DisplacementHook). */
+   * refine::DisplacementHook). With the local schedule, as in the encoder, the positions it sees are
+   * relative to the reference cloud's box corner. */
   void setDisplacementHook (const refine::DisplacementHook& hook) { hook_ = hook; }
 
   /** \brief The band filter, by its level gains: gain g_i on the displacements of level i + 1 (missing entries: 1),
@@ -151,7 +152,7 @@ public:
   const std::vector<double>& getLevelGains () const { return gains_; }
   /** \brief Adaptive refinement: every step keeps only the candidates where \a target asks for a finer
    * spacing than the level has (refine::TargetSpacing, e.g. refine::viewDistanceSpacing); empty
-   * (default): uniform levels. */
+   * (default): uniform levels, or with the local schedule R's own spacing map (which a target replaces). */
   void setTargetSpacing (const refine::TargetSpacing& target) { target_spacing_ = target; }
   /** \brief Settled points are not projected (refine::BuildOptions::settled_ratio); default 0. */
   void setSettledRatio (double ratio) { settled_ratio_ = ratio; }

@@ -177,11 +177,17 @@ refineLocally (const pcl::PointCloud<pcl::PointXYZ>& base, const std::vector<Eig
   const refine::TargetSpacing given = settings.target_spacing;
   if (shifted->size () >= 3 && !localRefinementSettings (*shifted, reference, request, settings, error))
     return false;
-  if (given)
-    settings.target_spacing = given;
+  if (given) // the caller's target sees R's own coordinates
+    settings.target_spacing = [given, origin = reference.origin] (const refine::SpacingQuery& query) {
+      refine::SpacingQuery moved = query;
+      moved.position += origin;
+      return given (moved);
+    };
   if (!refine::refineBaseSet (shifted, orientation, reference.cloud, settings, run, out, error))
     return false;
   detail::moveBack (out, reference.origin);
+  for (std::size_t k = 0; k < base.size () && k < out.points.size (); ++k)
+    out.points[k] = base[k]; // the base set as given, not its round trip through the corner's frame
   return true;
 }
 

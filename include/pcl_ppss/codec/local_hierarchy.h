@@ -84,8 +84,9 @@ PCL_PPSS_EXPORT bool localRefinementSettings (const pcl::PointCloud<pcl::PointXY
 
 /** \brief refine::refineBaseSet of \a base (in R's own coordinates) towards R with the local schedule
  * (localRefinementSettings of \a request over \a settings), relative to R's box corner as the encoder
- * refines, the result moved back to R's coordinates. A target spacing in \a settings replaces R's map;
- * the positions it and a displacement hook see are relative to the corner. */
+ * refines, the result moved back to R's coordinates. A target spacing in \a settings replaces R's map
+ * (it is asked at positions in R's coordinates); the positions a displacement hook sees are relative
+ * to the corner. */
 PCL_PPSS_EXPORT bool refineLocally (const pcl::PointCloud<pcl::PointXYZ>& base,
                                     const std::vector<Eigen::Vector3f>& orientation, const LocalReference& reference,
                                     const LocalScheduleRequest& request, refine::RefinementSettings settings,

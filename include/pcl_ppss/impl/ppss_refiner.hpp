@@ -168,10 +168,7 @@ pcl_ppss::PPSSRefiner<PointInT, PointOutT>::refineLocally (const pcl::PointCloud
   request.base_scale = base_scale_ > 0.0 ? base_scale_ : codec::baseScaleOfBaseSet (base, prepared.spacing);
   request.reference_width = reference_width_;
   request.threads = threads_;
-  refine::RefinementSettings settings = refinementSettings ();
-  settings.target_spacing = nullptr;
-  if (target_spacing_) // a caller's target replaces R's map; it sees positions relative to R's box corner
-    settings.target_spacing = target_spacing_;
+  const refine::RefinementSettings settings = refinementSettings (); // a caller's target replaces R's map
   used_base_scale_ = request.base_scale;
   return codec::refineLocally (base, orientation, prepared, request, settings, run, hierarchy_, error_);
 }
