@@ -190,7 +190,7 @@ TEST (HierarchyPaths, TheClassesBuildTheCodecsHierarchyOnAnUnevenCloud)
   // Positions within the bound: each level's points where the codec's are, to the quantization of
   // the base set and of the displacements (a point is placed from its parent's plane, itself within
   // about e D, then displaced to within e D of S_R), except near the few decisions that fell the
-  // other way (measured: median 0.6-0.75 e D, and 96-100% of each level within 2 e D).
+  // other way (measured: median 0.58-0.75 e D, and 96-100% of each level within 2 e D).
   for (std::size_t k = 1; k < ours.size (); ++k)
   {
     const auto distances =
