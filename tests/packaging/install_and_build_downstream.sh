@@ -7,7 +7,8 @@
 #     package.xml) and that the exported targets name no path of the source or build tree;
 #  3. configure tests/downstream with CMAKE_PREFIX_PATH=<prefix> (no package registry), build it,
 #     check it found pcl_ppss in the prefix, and run it;
-#  4. the same for tests/downstream/io, which asks for the component io (pcl_ppss::pcl_ppss_io).
+#  4. the same for tests/downstream/io, which asks for the component io (pcl_ppss::pcl_ppss_io), and
+#     its second program: one template function compiled against PCL's octree codec and PPSSCodec.
 # Everything happens under one temporary directory, removed on exit. No network.
 set -euo pipefail
 
@@ -131,4 +132,8 @@ if command -v ldd >/dev/null 2>&1; then
 fi
 echo "[packaging] run $io_exe"
 (cd "$IO_BUILD" && "$io_exe") || fail "ppss_downstream_io returned non-zero"
+codecs_exe="$(find "$IO_BUILD" -type f -name ppss_downstream_codecs -perm -u+x -print -quit)"
+[[ -n "$codecs_exe" ]] || fail "no ppss_downstream_codecs executable built"
+echo "[packaging] run $codecs_exe"
+"$codecs_exe" || fail "ppss_downstream_codecs returned non-zero"
 echo "[packaging] passed"

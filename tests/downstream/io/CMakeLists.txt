@@ -19,3 +19,8 @@ endif()
 
 add_executable(ppss_downstream_io main.cpp)
 target_link_libraries(ppss_downstream_io PRIVATE pcl_ppss::pcl_ppss_io)
+
+# A stage written for PCL's octree codec, instantiated with it and with PPSSCodec (PCL's io holds the
+# octree codec; the component io found it).
+add_executable(ppss_downstream_codecs codecs.cpp)
+target_link_libraries(ppss_downstream_codecs PRIVATE pcl_ppss::pcl_ppss pcl_io)
