@@ -23,30 +23,6 @@ namespace {
 /** \brief R's points the base-scale check measures (the encoder's coverage_samples). */
 constexpr std::size_t coverage_samples = 10000;
 
-/** \brief Empty when \a reference can be prepared, else why not (the encoder's checks of R). */
-std::string
-checkLocalReference (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference)
-{
-  if (!reference || reference->size () < 16)
-    return "the reference cloud needs at least 16 finite points (got " +
-           std::to_string (reference ? reference->size () : 0) + ")";
-  for (const auto& p : *reference)
-    if (!std::isfinite (p.x) || !std::isfinite (p.y) || !std::isfinite (p.z))
-      return "the reference cloud has non-finite points";
-  return {};
-}
-
-/** \brief The base points \a indices of R as a cloud, in that order. */
-pcl::PointCloud<pcl::PointXYZ>::Ptr
-pointsAt (const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<std::size_t>& indices)
-{
-  auto points = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
-  points->reserve (indices.size ());
-  for (const auto index : indices)
-    points->push_back (cloud[index]);
-  return points;
-}
-
 /** \brief One trial of the base-scale check: the base set of R at \a scale and the coverage of its
  * unquantized refinement (an empty coverage when the base set is too small to derive one: then there
  * is nothing to check). False only when the sampling fails. */
@@ -63,7 +39,7 @@ trialAtScale (const LocalReference& reference, const refine::BaseSelectionOption
     return false;
   std::vector<std::size_t> sorted = base_indices; // the encoder refines its base set in index order
   std::sort (sorted.begin (), sorted.end ());
-  const auto base = pointsAt (*reference.cloud, sorted);
+  const auto base = detail::pointsAt (*reference.cloud, sorted);
   LocalScheduleRequest request;
   request.base_scale = scale;
   request.threads = sampler.threads;
@@ -90,7 +66,7 @@ prepareLocalReference (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference
                        bool with_coverage, LocalReference& prepared, std::string& error)
 {
   prepared = LocalReference ();
-  if (error = checkLocalReference (reference); !error.empty ())
+  if (error = detail::checkReferencePoints (reference, "the reference cloud"); !error.empty ())
     return false;
   pcl::PointXYZ lo, hi;
   pcl::getMinMax3D (*reference, lo, hi);

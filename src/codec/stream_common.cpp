@@ -116,6 +116,28 @@ viewpointHints (const pcl::PointCloud<pcl::PointXYZ>& base)
   return hints;
 }
 
+std::string
+checkReferencePoints (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const std::string& what,
+                      const std::string& remedy)
+{
+  if (!cloud || cloud->size () < 16)
+    return what + " needs at least 16 finite points (got " + std::to_string (cloud ? cloud->size () : 0) + ")";
+  for (const auto& p : *cloud)
+    if (!std::isfinite (p.x) || !std::isfinite (p.y) || !std::isfinite (p.z))
+      return what + " has non-finite points" + remedy;
+  return {};
+}
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr
+pointsAt (const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::vector<std::size_t>& indices)
+{
+  auto points = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  points->reserve (indices.size ());
+  for (const auto index : indices)
+    points->push_back (cloud[index]);
+  return points;
+}
+
 } // namespace detail
 } // namespace codec
 } // namespace pcl_ppss

@@ -60,12 +60,7 @@ LevelDecoders::place (const refine::InsertionContext& insertion)
     error = "level " + std::to_string (level + 1) + " is corrupt (its coded displacements do not decode)";
     return std::numeric_limits<double>::infinity ();
   }
-  predictor.record (insertion, symbol, prediction);
-  ++symbols[level];
-  if (symbol.skip)
-    return std::numeric_limits<double>::quiet_NaN ();
-  ++points[level];
-  return quantizer.value (symbol.k);
+  return recordDisplacement (predictor, insertion, symbol, prediction, quantizer, symbols[level], points[level]);
 }
 
 std::string

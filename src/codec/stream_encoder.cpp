@@ -57,12 +57,9 @@ checkAttributeInput (const pcl::PointCloud<pcl::PointXYZ>& reference, const Enco
 std::string
 checkEncoderInput (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& reference, const EncoderOptions& options)
 {
-  if (!reference || reference->size () < 16)
-    return "the cloud to encode needs at least 16 finite points (got " +
-           std::to_string (reference ? reference->size () : 0) + ")";
-  for (const auto& p : *reference)
-    if (!std::isfinite (p.x) || !std::isfinite (p.y) || !std::isfinite (p.z))
-      return "the cloud to encode has non-finite points (remove them first)";
+  if (std::string refused = checkReferencePoints (reference, "the cloud to encode", " (remove them first)");
+      !refused.empty ())
+    return refused;
   if (!(options.error_bound > 0.0 && options.error_bound < 1.0) ||
       !(options.base_error_bound >= 0.0 && options.base_error_bound < 1.0))
     return "the error bound must be in (0, 1) (a fraction of the bounding-box diagonal); got " +
@@ -260,11 +257,7 @@ samplingCloudOf (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const En
   if (!(scale > largest_undecimated_base_scale * (1.0 + 1e-9)))
     return cloud;
   subset = firstPointPerCube (*cloud, spacing * scale / largest_undecimated_base_scale);
-  auto kept = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
-  kept->reserve (subset.size ());
-  for (const std::size_t i : subset)
-    kept->push_back ((*cloud)[i]);
-  return kept;
+  return pointsAt (*cloud, subset);
 }
 
 } // namespace

@@ -9,6 +9,8 @@
 #pragma once
 
 #include <pcl_ppss/codec/base_set_coder.h>
+#include <pcl_ppss/codec/displacement_coder.h>
+#include <pcl_ppss/codec/displacement_predictor.h>
 #include <pcl_ppss/codec/stream_codec.h>
 #include <pcl_ppss/codec/stream_header.h>
 #include <pcl_ppss/refine/hierarchy.h>
@@ -21,6 +23,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
+#include <string>
 #include <vector>
 
 namespace pcl_ppss {
@@ -53,6 +57,31 @@ void describeHeader (const StreamHeader& header, CodecStatistics& statistics);
 /** \brief The direction each base normal should agree with: towards the cloud's sensor origin (zero),
  * as PPSSRefiner takes it for points without normals. */
 std::vector<Eigen::Vector3f> viewpointHints (const pcl::PointCloud<pcl::PointXYZ>& base);
+
+/** \brief Empty when \a cloud (R, called \a what in the message) holds at least 16 points, all finite,
+ * else why not, with \a remedy after the non-finite one: the encoder's and the PCL classes' check of R. */
+std::string checkReferencePoints (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const std::string& what,
+                                  const std::string& remedy = std::string ());
+
+/** \brief The points \a indices of \a cloud as a cloud, in that order. */
+pcl::PointCloud<pcl::PointXYZ>::Ptr pointsAt (const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                                              const std::vector<std::size_t>& indices);
+
+/** \brief Both sides' end of one coded displacement, in the same order (the decoder repeats the
+ * encoder's predictor): \a symbol recorded in the predictor and counted in \a symbols; a skip places
+ * no point (NaN), any other symbol is counted in \a points and placed at its quantized value. */
+inline double
+recordDisplacement (DisplacementPredictor& predictor, const refine::InsertionContext& insertion,
+                    const CodedDisplacement& symbol, const DisplacementPrediction& prediction,
+                    const DisplacementQuantizer& quantizer, std::uint32_t& symbols, std::uint32_t& points)
+{
+  predictor.record (insertion, symbol, prediction);
+  ++symbols;
+  if (symbol.skip)
+    return std::numeric_limits<double>::quiet_NaN ();
+  ++points;
+  return quantizer.value (symbol.k);
+}
 
 } // namespace detail
 } // namespace codec

@@ -9,6 +9,7 @@
 
 #include <pcl_ppss/codec/detail/range_coder.h>
 #include <pcl_ppss/codec/detail/stream_attributes.h>
+#include <pcl_ppss/codec/detail/stream_common.h>
 #include <pcl_ppss/codec/displacement_coder.h>
 #include <pcl_ppss/codec/displacement_predictor.h>
 #include <pcl_ppss/codec/spacing_coder.h>
@@ -119,12 +120,7 @@ struct LevelEncoders
       residual.k = symbol.k - prediction.value;
     }
     models[level].encode (*encoders[level], prediction.context, residual);
-    predictor.record (insertion, symbol, prediction);
-    ++symbols[level];
-    if (symbol.skip)
-      return std::numeric_limits<double>::quiet_NaN ();
-    ++points[level];
-    return quantizer.value (symbol.k);
+    return recordDisplacement (predictor, insertion, symbol, prediction, quantizer, symbols[level], points[level]);
   }
 
   const DisplacementQuantizer quantizer;
